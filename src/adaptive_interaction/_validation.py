@@ -1,0 +1,78 @@
+"""Input checks shared by the public API (private module).
+
+Each helper returns a clean ``float64`` value or raises
+:class:`~adaptive_interaction.errors.InvalidArgument` naming the argument.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import InvalidArgument, NonFiniteValue
+
+FloatArray = NDArray[np.float64]
+
+
+def _describe(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        return f"array of shape {value.shape} and dtype {value.dtype}"
+    return f"{type(value).__name__} {value!r}"
+
+
+def vector(name: str, value: ArrayLike, size: int) -> FloatArray:
+    """Return ``value`` as a finite float vector of length ``size``."""
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise InvalidArgument(name, f"a real vector of length {size}", _describe(value)) from error
+    if array.shape != (size,):
+        raise InvalidArgument(name, f"a vector of shape ({size},)", _describe(array))
+    if not np.all(np.isfinite(array)):
+        raise NonFiniteValue(name, "finite values", f"{array}")
+    return array
+
+
+def positive_scalar(name: str, value: Any, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as a finite float that is > 0 (or >= 0 with ``allow_zero``)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidArgument(name, "a real number", _describe(value))
+    number = float(value)
+    if not math.isfinite(number):
+        raise NonFiniteValue(name, "a finite number", number)
+    if number < 0.0 or (number == 0.0 and not allow_zero):
+        raise InvalidArgument(name, "a number >= 0" if allow_zero else "a number > 0", number)
+    return number
+
+
+def positive_diagonal(name: str, value: ArrayLike, size: int) -> FloatArray:
+    """Return a gain given as a scalar or a diagonal as a positive vector of length ``size``."""
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise InvalidArgument(
+            name, f"a positive scalar or a vector of length {size}", _describe(value)
+        ) from error
+    if array.ndim == 0:
+        array = np.full(size, float(array))
+    if array.shape != (size,):
+        raise InvalidArgument(
+            name, f"a positive scalar or a vector of shape ({size},)", _describe(array)
+        )
+    if not np.all(np.isfinite(array)):
+        raise NonFiniteValue(name, "finite values", f"{array}")
+    if np.any(array <= 0.0):
+        raise InvalidArgument(name, "strictly positive values", f"{array}")
+    return array
+
+
+def unit_vector(name: str, value: ArrayLike) -> FloatArray:
+    """Return a 3-vector normalised to unit length (it must not be zero)."""
+    array = vector(name, value, 3)
+    norm = float(np.linalg.norm(array))
+    if norm < 1e-12:
+        raise InvalidArgument(name, "a non-zero 3-vector", f"{array}")
+    return array / norm

@@ -1,0 +1,58 @@
+"""The contact environment: an elastic, frictionless, unilateral plane (eqs. 5–6).
+
+While the tip is inside the surface (``n·(x − x0) > 0``), the robot exerts on the
+environment the wrench ``h = [K (x − x0); 0]`` with ``K = k n nᵀ`` (eq. 6); outside it,
+``h = 0``. ``n`` is the unit normal pointing *into* the surface and ``x0`` a point of the
+undeformed surface, so the normal force ``n·h = k · penetration`` is positive when pressing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ._validation import FloatArray, positive_scalar, unit_vector, vector
+
+
+@dataclass(frozen=True)
+class ContactPlane:
+    """A flat elastic surface.
+
+    Attributes:
+        normal: Unit normal pointing into the surface, shape (3,), world frame.
+        point: A point ``x0`` of the undeformed surface, shape (3,) [m].
+        stiffness: Normal stiffness ``k`` [N/m], > 0.
+    """
+
+    normal: FloatArray
+    point: FloatArray
+    stiffness: float
+
+    def __init__(self, normal: ArrayLike, point: ArrayLike, stiffness: float) -> None:
+        object.__setattr__(self, "normal", unit_vector("normal", normal))
+        object.__setattr__(self, "point", vector("point", point, 3).copy())
+        object.__setattr__(self, "stiffness", positive_scalar("stiffness", stiffness))
+        self.normal.flags.writeable = False
+        self.point.flags.writeable = False
+
+    def penetration(self, x: FloatArray) -> float:
+        """Signed depth ``n·(x − x0)`` of point ``x`` [m]: > 0 inside the surface."""
+        n, p = self.normal, self.point
+        return float(n[0] * (x[0] - p[0]) + n[1] * (x[1] - p[1]) + n[2] * (x[2] - p[2]))
+
+    def wrench(self, x: FloatArray, out: FloatArray | None = None) -> FloatArray:
+        """Wrench ``h`` the robot exerts at the tip ``x`` (eqs. 5–6), shape (6,) [N, N m]."""
+        out = np.zeros(6) if out is None else out
+        depth = self.penetration(x)
+        if depth > 0.0:
+            np.multiply(self.normal, self.stiffness * depth, out=out[:3])
+        else:
+            out[:3] = 0.0
+        out[3:] = 0.0
+        return out
+
+    def equilibrium_depth(self, force: float) -> float:
+        """Penetration at which the normal force equals ``force`` [m]: ``force / k``."""
+        return force / self.stiffness

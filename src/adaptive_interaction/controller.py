@@ -1,0 +1,388 @@
+"""The adaptive interaction controller: control law (7) with estimation laws (8) and (15).
+
+With tracking errors ``q̃ = q_d − q``, ``σ = q̃̇ + Λ q̃``, ``q̇_r = q̇_d + Λ q̃``,
+``q̈_r = q̈_d + Λ q̃̇``, the torque is (eq. 7)::
+
+    u = Y(q, q̇, q̇_r, q̈_r) π̂ + Jᵀ Sᵀ ĥ + K_D σ  =  Y_a π̂_a + K_D σ
+
+and the estimates move, depending on the phase, by
+
+* ``free`` (eq. 8): ``π̂̇ = K_π⁻¹ Yᵀ σ`` and ``ĥ̇ = K_h⁻¹ S J σ`` (all of ``π̂_a`` adapts);
+* ``contact`` (eqs. 14–15): ``π̂`` frozen, ``ĥ̇ = K_h⁻¹ S J σ``; with ``π̂`` frozen,
+  ``Y π̂`` is an inverse-dynamics evaluation, so the step uses two RNEA passes on a model
+  holding ``π̂`` instead of the regressor;
+* ``fixed``: nothing adapts.
+
+``J`` is the tip frame's world-aligned Jacobian and ``S`` selects the estimated wrench
+components, so ``ĥ`` is the wrench the robot exerts on the environment at the tip, in
+world-aligned axes, ``[f; m]`` [N; N m]. The estimates are integrated by explicit Euler
+over the step ``dt``. Along closed-loop solutions on the exact model, ``V`` of (9) / (16)
+decreases as ``V̇ = −σᵀ (K_D + F) σ`` (eq. 10).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from ._validation import FloatArray, positive_diagonal, positive_scalar, vector
+from .errors import InvalidArgument, NonFiniteTorque, NonFiniteValue
+from .regressor import Regressor, wrench_indices
+
+_INV_SQRT5 = 1.0 / math.sqrt(5.0)
+
+
+class Phase(str, Enum):
+    """Which estimation law runs."""
+
+    FREE = "free"
+    """Law (8): the dynamic parameters and the wrench adapt."""
+    CONTACT = "contact"
+    """Laws (14)–(15): parameters frozen, only the wrench adapts."""
+    FIXED = "fixed"
+    """No adaptation: a fixed-parameter Slotine–Li controller."""
+
+    @classmethod
+    def parse(cls, value: Any, argument: str = "phase") -> Phase:
+        """Return the phase named by ``value`` (a :class:`Phase` or its string)."""
+        try:
+            return cls(value)
+        except ValueError as error:
+            raise InvalidArgument(
+                argument, f"one of {[p.value for p in cls]}", repr(value)
+            ) from error
+
+
+def _check_gain(name: str, value: ArrayLike) -> None:
+    array = np.asarray(value, dtype=float)
+    if array.ndim > 1 or array.size == 0:
+        raise InvalidArgument(name, "a positive scalar or a 1-D array of positive values", array)
+    if not np.all(np.isfinite(array)) or np.any(array <= 0):
+        raise InvalidArgument(name, "strictly positive finite values", array)
+
+
+@dataclass(frozen=True)
+class Gains:
+    """Controller gains, with the paper's meaning (Table 3). Scalars or diagonals.
+
+    Attributes:
+        k_d: ``K_D``, damping on ``σ`` [N m s/rad], shape () or (nv,).
+        lam: ``Λ``, slope of the sliding variable ``σ = q̃̇ + Λ q̃`` [1/s], shape () or (nv,).
+        k_pi: ``K_π``, the parameter block of ``K_πa`` in (8); larger is slower adaptation;
+            shape () or (n_params,).
+        k_h: ``K_h``, the wrench block of ``K_πa`` in (8), and the gain of (15)
+            [N s / (N m)·...]; shape () or (r,). Table 3: ``5e-4``.
+    """
+
+    k_d: ArrayLike = 10.0
+    lam: ArrayLike = 10.0
+    k_pi: ArrayLike = 1.0
+    k_h: ArrayLike = 5e-4
+
+    def __post_init__(self) -> None:
+        for name in ("k_d", "lam", "k_pi", "k_h"):
+            _check_gain(f"gains.{name}", getattr(self, name))
+
+
+class AdaptiveInteractionController:
+    """Slotine–Li adaptive controller with contact-wrench estimation (eqs. 7, 8, 14, 15).
+
+    Args:
+        regressor: The robot's :class:`~adaptive_interaction.regressor.Regressor`.
+        wrench: Estimated wrench components, names from ``"fx" "fy" "fz" "mx" "my" "mz"``
+            (world-aligned, at the tip frame). Default: the robot's (forces, or ``fx, fz``
+            for the planar paper arm).
+        gains: :class:`Gains`; default Table 3 of the paper.
+        initial_parameters: ``π̂(0)``, shape (n_params,); default the URDF's parameters.
+        initial_wrench: ``ĥ(0)``, the full 6-vector [N, N m]; default zero. Components that
+            are not estimated are ignored.
+        phase: Initial phase, ``"free"``, ``"contact"`` or ``"fixed"``.
+
+    The step allocates no array in the free phase on arms with ``nq == nv``; its torque
+    is returned in an internal buffer that the next step overwrites (copy it to keep it).
+    """
+
+    def __init__(
+        self,
+        regressor: Regressor,
+        wrench: tuple[str, ...] | list[str] | None = None,
+        gains: Gains | None = None,
+        initial_parameters: ArrayLike | None = None,
+        initial_wrench: ArrayLike | None = None,
+        phase: Phase | str = Phase.FREE,
+    ) -> None:
+        if not isinstance(regressor, Regressor):
+            raise InvalidArgument("regressor", "an adaptive_interaction.Regressor", type(regressor).__name__)
+        gains = Gains() if gains is None else gains
+        if not isinstance(gains, Gains):
+            raise InvalidArgument("gains", "an adaptive_interaction.Gains", type(gains).__name__)
+        self.regressor = regressor
+        self.robot = regressor.robot
+        model = regressor.model
+        self.model: pin.Model = model
+        self.data: pin.Data = model.createData()
+        nv, p = model.nv, regressor.n_params
+        self.nv, self.n_params = nv, p
+        self.wrench: tuple[str, ...] = tuple(self.robot.wrench if wrench is None else wrench)
+        self.wrench_indices = wrench_indices(self.wrench)
+        r = len(self.wrench_indices)
+        first = self.wrench_indices[0]
+        contiguous = self.wrench_indices == tuple(range(first, first + r))
+        self._wrench_slice = slice(first, first + r) if contiguous else None
+        self._index_array = np.array(self.wrench_indices)
+        self._tip = self.robot.tip_frame_id
+        self._vector_error = model.nq == nv and all(
+            model.joints[j].shortname() in _VECTOR_JOINTS for j in range(1, model.njoints)
+        )
+
+        self.gains = gains
+        self._k_d = positive_diagonal("gains.k_d", gains.k_d, nv)
+        self._lam = positive_diagonal("gains.lam", gains.lam, nv)
+        self._inv_k_pi = 1.0 / positive_diagonal("gains.k_pi", gains.k_pi, p)
+        self._inv_k_h = 1.0 / positive_diagonal("gains.k_h", gains.k_h, r)
+
+        self._initial_parameters = (
+            regressor.true_parameters()
+            if initial_parameters is None
+            else vector("initial_parameters", initial_parameters, p).copy()
+        )
+        full_wrench = np.zeros(6) if initial_wrench is None else vector("initial_wrench", initial_wrench, 6)
+        self._initial_wrench = full_wrench[list(self.wrench_indices)].copy()
+        self._initial_phase = Phase.parse(phase)
+
+        # Estimates.
+        self._theta = self._initial_parameters.copy()
+        self._h = self._initial_wrench.copy()
+        self._h_rate = np.zeros(r)
+        # Inverse-dynamics model holding the frozen π̂ (contact and fixed phases).
+        self._id_model: pin.Model = model.copy()
+        self._id_data: pin.Data = self._id_model.createData()
+        self._id_stale = True
+
+        # Work buffers.
+        self._e = np.zeros(nv)
+        self._de = np.zeros(nv)
+        self._sigma = np.zeros(nv)
+        self._dq_r = np.zeros(nv)
+        self._ddq_r = np.zeros(nv)
+        self._tmp = np.zeros(nv)
+        self._tau = np.zeros(nv)
+        self._v_plus = np.zeros(nv)
+        self._v_minus = np.zeros(nv)
+        self._a = np.zeros(nv)
+        self._zero = np.zeros(nv)
+        self._coulomb = np.zeros(nv)
+        self._Y = np.zeros((nv, p))
+        self._JS = np.zeros((r, nv))
+        self._d_theta = np.zeros(p)
+        self._d_h = np.zeros(r)
+        self._h_full = np.zeros(6)
+        self._h_full[list(self.wrench_indices)] = self._h
+        self._h_rate_full = np.zeros(6)
+        self._phase = self._initial_phase
+
+    # ------------------------------------------------------------------ state
+    @property
+    def phase(self) -> Phase:
+        """Current phase; set it with a :class:`Phase` or ``"free"``/``"contact"``/``"fixed"``."""
+        return self._phase
+
+    @phase.setter
+    def phase(self, value: Phase | str) -> None:
+        self._phase = Phase.parse(value)
+
+    @property
+    def theta_hat(self) -> FloatArray:
+        """Estimated dynamic parameters ``π̂``, shape (n_params,) (a copy)."""
+        return self._theta.copy()
+
+    @theta_hat.setter
+    def theta_hat(self, value: ArrayLike) -> None:
+        self._theta[:] = vector("theta_hat", value, self.n_params)
+        self._id_stale = True
+
+    @property
+    def h_hat(self) -> FloatArray:
+        """Estimated wrench ``ĥ`` on the environment, world-aligned ``[f; m]``, shape (6,),
+        zero in the components that are not estimated [N, N m] (a copy)."""
+        return self._h_full.copy()
+
+    @h_hat.setter
+    def h_hat(self, value: ArrayLike) -> None:
+        self._h[:] = vector("h_hat", value, 6)[list(self.wrench_indices)]
+        self._h_full[list(self.wrench_indices)] = self._h
+
+    @property
+    def h_hat_rate(self) -> FloatArray:
+        """``ĥ̇`` of the last step, shape (6,) [N/s] (a view, overwritten by the next step)."""
+        return self._h_rate_full
+
+    @property
+    def sigma(self) -> FloatArray:
+        """Sliding variable ``σ = q̃̇ + Λ q̃`` of the last step, shape (nv,) [rad/s] (a view)."""
+        return self._sigma
+
+    def reset(self) -> None:
+        """Return to the initial estimates and phase."""
+        self._theta[:] = self._initial_parameters
+        self._h[:] = self._initial_wrench
+        self._h_rate[:] = 0.0
+        self._h_rate_full[:] = 0.0
+        self._phase = self._initial_phase
+        self._h_full[list(self.wrench_indices)] = self._h
+        self._id_stale = True
+
+    # ------------------------------------------------------------------ step
+    def step(
+        self,
+        q: FloatArray,
+        dq: FloatArray,
+        q_d: FloatArray,
+        dq_d: FloatArray,
+        ddq_d: FloatArray,
+        dt: float,
+    ) -> FloatArray:
+        """One control step: torque (7), then the estimates advance by ``dt``.
+
+        Args:
+            q: Measured configuration, shape (nq,) [rad].
+            dq: Measured velocity, shape (nv,) [rad/s].
+            q_d: Desired configuration, shape (nq,) [rad].
+            dq_d: Desired velocity, shape (nv,) [rad/s].
+            ddq_d: Desired acceleration, shape (nv,) [rad/s²].
+            dt: Control period [s], > 0.
+
+        Returns:
+            Joint torque ``u``, shape (nv,) [N m]; an internal buffer, overwritten by the
+            next call.
+
+        Raises:
+            InvalidArgument: Wrong shape or type, or ``dt <= 0``.
+            NonFiniteValue: An input holds NaN/inf (estimates unchanged).
+            NonFiniteTorque: The torque is not finite (estimates unchanged).
+        """
+        model = self.model
+        nq, nv = model.nq, model.nv
+        if not (
+            type(q) is np.ndarray
+            and type(dq) is np.ndarray
+            and type(q_d) is np.ndarray
+            and type(dq_d) is np.ndarray
+            and type(ddq_d) is np.ndarray
+            and q.shape == q_d.shape == (nq,)
+            and dq.shape == dq_d.shape == ddq_d.shape == (nv,)
+            and q.dtype == dq.dtype == q_d.dtype == dq_d.dtype == ddq_d.dtype == np.float64
+        ):
+            q, dq, q_d, dq_d, ddq_d = self._converted(q, dq, q_d, dq_d, ddq_d)
+        if not (isinstance(dt, float) and dt > 0.0 and dt < math.inf):
+            dt = positive_scalar("dt", dt)
+
+        e, de, sigma, dq_r, ddq_r, tmp, tau = (
+            self._e, self._de, self._sigma, self._dq_r, self._ddq_r, self._tmp, self._tau
+        )
+        if self._vector_error:
+            np.subtract(q_d, q, out=e)
+        else:
+            e[:] = pin.difference(model, q, q_d)
+        np.subtract(dq_d, dq, out=de)
+        np.multiply(self._lam, e, out=tmp)
+        np.add(de, tmp, out=sigma)
+        np.add(dq_d, tmp, out=dq_r)
+        np.multiply(self._lam, de, out=tmp)
+        np.add(ddq_d, tmp, out=ddq_r)
+
+        J = pin.computeFrameJacobian(model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
+        JS = J[self._wrench_slice] if self._wrench_slice is not None else np.take(
+            J, self.wrench_indices, axis=0, out=self._JS
+        )
+        free = self._phase is Phase.FREE
+        if free:
+            self.regressor.evaluate(q, dq, dq_r, ddq_r, self._Y)
+            np.dot(self._Y, self._theta, out=tau)
+        else:
+            self._inverse_dynamics(q, dq, dq_r, ddq_r, tau)
+        np.dot(self._h, JS, out=tmp)
+        tau += tmp
+        np.multiply(self._k_d, sigma, out=tmp)
+        tau += tmp
+        if not math.isfinite(float(np.dot(tau, tau))):
+            self._raise_non_finite(q, dq, q_d, dq_d, ddq_d)
+
+        if self._phase is not Phase.FIXED:
+            d_h = self._d_h
+            np.dot(JS, sigma, out=d_h)
+            d_h *= self._inv_k_h
+            if free:
+                d_theta = self._d_theta
+                np.dot(sigma, self._Y, out=d_theta)
+                d_theta *= self._inv_k_pi
+                d_theta *= dt
+                self._theta += d_theta
+                self._id_stale = True
+            self._h_rate[:] = d_h
+            d_h *= dt
+            self._h += d_h
+            self._h_full[self._index_array] = self._h
+            self._h_rate_full[self._index_array] = self._h_rate
+        else:
+            self._h_rate_full[:] = 0.0
+        return tau
+
+    def _inverse_dynamics(
+        self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray, out: FloatArray
+    ) -> None:
+        """``Y(q, q̇, q̇_r, q̈_r) π̂`` by two RNEA passes on the model holding ``π̂`` (eq. 14)."""
+        if self._id_stale:
+            self.regressor.apply_parameters(self._theta, self._id_model)
+            self._id_stale = False
+        m, d = self._id_model, self._id_data
+        v_plus, v_minus, a = self._v_plus, self._v_minus, self._a
+        np.add(dq, dq_r, out=v_plus)
+        v_plus *= _INV_SQRT5
+        np.multiply(ddq_r, 0.8, out=a)
+        np.subtract(dq, dq_r, out=v_minus)
+        np.multiply(pin.rnea(m, d, q, v_plus, a), 1.25, out=out)
+        np.multiply(pin.rnea(m, d, q, v_minus, self._zero), 0.25, out=v_plus)
+        out -= v_plus
+        reg = self.regressor
+        if reg.viscous_friction:
+            np.multiply(m.damping, dq_r, out=v_plus)
+            out += v_plus
+        if reg.coulomb_friction:
+            reg.coulomb_sign(dq, out=self._coulomb)
+            self._coulomb *= m.friction
+            out += self._coulomb
+
+    # ------------------------------------------------------------------ errors
+    def _converted(self, *arrays: Any) -> tuple[FloatArray, ...]:
+        nq, nv = self.model.nq, self.model.nv
+        names = ("q", "dq", "q_d", "dq_d", "ddq_d")
+        sizes = (nq, nv, nq, nv, nv)
+        return tuple(vector(n, a, s) for n, a, s in zip(names, arrays, sizes, strict=True))
+
+    def _raise_non_finite(self, *arrays: FloatArray) -> None:
+        for name, array in zip(("q", "dq", "q_d", "dq_d", "ddq_d"), arrays, strict=True):
+            if not np.all(np.isfinite(array)):
+                raise NonFiniteValue(name, "finite values", f"{array}")
+        raise NonFiniteTorque(
+            f"tau: the control law gave a non-finite torque {self._tau} from finite inputs "
+            f"(theta_hat finite: {bool(np.all(np.isfinite(self._theta)))}); estimates unchanged"
+        )
+
+
+_VECTOR_JOINTS = {
+    "JointModelRX",
+    "JointModelRY",
+    "JointModelRZ",
+    "JointModelRevoluteUnaligned",
+    "JointModelPX",
+    "JointModelPY",
+    "JointModelPZ",
+    "JointModelPrismaticUnaligned",
+}

@@ -1,0 +1,118 @@
+"""Exception types.
+
+Every error the library raises on purpose derives from :class:`AdaptiveInteractionError`.
+Input errors also derive from :class:`ValueError` or :class:`LookupError`, so code that
+already catches those keeps working. Messages name the argument, what was expected and
+what was received.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+
+class AdaptiveInteractionError(Exception):
+    """Root of every exception raised by adaptive-interaction."""
+
+
+class InvalidArgument(AdaptiveInteractionError, ValueError):
+    """An argument has the wrong shape, type, sign or value.
+
+    Attributes:
+        argument: Name of the offending argument.
+    """
+
+    def __init__(self, argument: str, expected: str, received: object) -> None:
+        self.argument = argument
+        self.expected = expected
+        self.received = received
+        super().__init__(f"{argument}: expected {expected}, got {received}")
+
+
+class NonFiniteValue(InvalidArgument):
+    """An input array holds NaN or infinity."""
+
+
+class NonFiniteTorque(AdaptiveInteractionError, ArithmeticError):
+    """The control law produced a non-finite torque from finite inputs.
+
+    The controller's estimates are left as they were before the failing step.
+    """
+
+
+class RobotNotFound(AdaptiveInteractionError, LookupError):
+    """A robot name is neither bundled, nor in example-robot-data, nor a URDF path.
+
+    Attributes:
+        name: The name that was asked for.
+        known: The robot names that can be loaded.
+    """
+
+    def __init__(self, name: str, known: Iterable[str]) -> None:
+        self.name = name
+        self.known = tuple(sorted(known))
+        super().__init__(
+            f"robot: no robot named {name!r} and no such URDF file; known robots: "
+            + ", ".join(self.known)
+        )
+
+
+class FrameNotFound(AdaptiveInteractionError, LookupError):
+    """A frame name does not exist in the model.
+
+    Attributes:
+        name: The frame that was asked for.
+        available: The frames of the model.
+    """
+
+    def __init__(self, name: str, available: Iterable[str]) -> None:
+        self.name = name
+        self.available = tuple(available)
+        super().__init__(
+            f"tip_frame: no frame named {name!r}; available frames: " + ", ".join(self.available)
+        )
+
+
+class ScenarioNotFound(AdaptiveInteractionError, LookupError):
+    """A scenario name is not registered.
+
+    Attributes:
+        name: The name that was asked for.
+        known: The registered scenario names.
+    """
+
+    def __init__(self, name: str, known: Iterable[str]) -> None:
+        self.name = name
+        self.known = tuple(known)
+        super().__init__(f"scenario: no scenario named {name!r}; known: " + ", ".join(self.known))
+
+
+class ModelError(AdaptiveInteractionError, ValueError):
+    """A URDF/SRDF file could not be read or describes an unusable model."""
+
+
+class UnreachableTarget(AdaptiveInteractionError, ValueError):
+    """Inverse kinematics did not reach a Cartesian target.
+
+    Attributes:
+        time: Time of the reference sample [s].
+        target: The Cartesian target that was not reached [m].
+        residual: Norm of the remaining task error.
+    """
+
+    def __init__(self, time: float, target: object, residual: float, reason: str) -> None:
+        self.time = time
+        self.target = target
+        self.residual = residual
+        super().__init__(
+            f"reference: target {target} at t = {time:.4f} s is not reachable "
+            f"({reason}; task residual {residual:.3g})"
+        )
+
+
+class NotObservable(AdaptiveInteractionError, ValueError):
+    """The chosen wrench components cannot be estimated in this configuration (eq. 18)."""
+
+
+class SimulationDiverged(AdaptiveInteractionError, ArithmeticError):
+    """The simulated plant state became non-finite."""

@@ -1,0 +1,64 @@
+"""The outer force loop (eq. 19): integral regulation of the *estimated* normal force.
+
+``δx_n(t) = k_f ∫ (h_d − n·ĥ) dt`` shifts the Cartesian reference along the contact normal
+``n``; tangential motion is untouched. The shift is bounded (``|δx_n| ≤ max_shift``) with
+conditional integration as anti-windup: at the bound the integrator stops while the error
+pushes further out.
+"""
+
+from __future__ import annotations
+
+from ._validation import FloatArray, positive_scalar, unit_vector
+
+
+class ForceLoop:
+    """Integral force regulator along the contact normal (eq. 19).
+
+    Args:
+        normal: Unit normal into the surface, shape (3,) (the ``n`` of eq. 6).
+        desired_force: ``h_d``, desired normal force [N], >= 0.
+        gain: ``k_f`` [m/(N s)], > 0: shift rate per newton of force error.
+        max_shift: Bound on ``|δx_n|`` [m], > 0 (anti-windup).
+
+    Attributes:
+        shift: ``δx_n`` [m].
+        shift_rate: ``δẋ_n`` [m/s].
+        shift_acceleration: ``δẍ_n = −k_f n·ĥ̇`` [m/s²] (zero while saturated).
+    """
+
+    def __init__(
+        self, normal: FloatArray, desired_force: float, gain: float, max_shift: float
+    ) -> None:
+        self.normal = unit_vector("normal", normal)
+        self.desired_force = positive_scalar("desired_force", desired_force, allow_zero=True)
+        self.gain = positive_scalar("gain", gain)
+        self.max_shift = positive_scalar("max_shift", max_shift)
+        self.reset()
+
+    def reset(self) -> None:
+        """Zero the shift."""
+        self.shift = 0.0
+        self.shift_rate = 0.0
+        self.shift_acceleration = 0.0
+
+    def normal_force(self, wrench: FloatArray) -> float:
+        """Normal component ``n·f`` of a wrench ``[f; m]`` [N]."""
+        n = self.normal
+        return float(n[0] * wrench[0] + n[1] * wrench[1] + n[2] * wrench[2])
+
+    def update(self, h_hat: FloatArray, h_hat_rate: FloatArray, dt: float) -> float:
+        """Advance the integrator by ``dt`` with the current estimate; return the shift [m].
+
+        Args:
+            h_hat: Estimated wrench ``ĥ`` (6,) [N, N m].
+            h_hat_rate: Its rate ``ĥ̇`` (6,) [N/s], for the shift's acceleration.
+            dt: Step [s].
+        """
+        rate = self.gain * (self.desired_force - self.normal_force(h_hat))
+        acceleration = -self.gain * self.normal_force(h_hat_rate)
+        shift = self.shift + rate * dt
+        if shift > self.max_shift or shift < -self.max_shift:
+            shift = max(-self.max_shift, min(self.max_shift, shift))
+            rate = acceleration = 0.0
+        self.shift, self.shift_rate, self.shift_acceleration = shift, rate, acceleration
+        return shift

@@ -1,0 +1,261 @@
+"""Reference generation: Cartesian paths, exciting joint trajectories, inverse kinematics.
+
+The controller tracks a joint reference ``(q_d, q̇_d, q̈_d)``. In contact tasks it comes from
+a Cartesian tip reference ``x_d(t) = path(t) + δx_n(t) n`` (the force loop's shift, eq. 19,
+along the normal) through inverse kinematics that is exact to machine precision, with
+``q̇_d = J⁻¹ ẋ_d`` and ``q̈_d = J⁻¹ (ẍ_d − J̇ q̇_d)`` the derivatives of that exact solution.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from ._validation import FloatArray, positive_scalar, vector
+from .errors import InvalidArgument, UnreachableTarget
+from .robot import Robot
+
+
+def quintic_timing(tau: float) -> tuple[float, float, float]:
+    """Smooth 0→1 timing law ``s = 10τ³ − 15τ⁴ + 6τ⁵`` and its derivatives in ``τ``.
+
+    Zero velocity and acceleration at both ends; ``τ`` is clipped to ``[0, 1]``.
+    """
+    if tau <= 0.0:
+        return 0.0, 0.0, 0.0
+    if tau >= 1.0:
+        return 1.0, 0.0, 0.0
+    t2 = tau * tau
+    s = t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2)
+    ds = 30.0 * t2 * (1.0 - 2.0 * tau + t2)
+    dds = 60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2)
+    return s, ds, dds
+
+
+@dataclass(frozen=True)
+class LinearPath:
+    """Straight tip path from ``start`` to ``end`` with quintic timing.
+
+    The tip holds ``start`` for ``t < delay``, moves during ``duration`` and then holds ``end``.
+
+    Attributes:
+        start: Start point, shape (3,) [m], world frame.
+        end: End point, shape (3,) [m].
+        duration: Duration of the motion [s], > 0.
+        delay: Time spent at ``start`` before moving [s], >= 0.
+    """
+
+    start: FloatArray
+    end: FloatArray
+    duration: float
+    delay: float = 0.0
+
+    def __init__(self, start: ArrayLike, end: ArrayLike, duration: float, delay: float = 0.0) -> None:
+        object.__setattr__(self, "start", vector("start", start, 3).copy())
+        object.__setattr__(self, "end", vector("end", end, 3).copy())
+        object.__setattr__(self, "duration", positive_scalar("duration", duration))
+        object.__setattr__(self, "delay", positive_scalar("delay", delay, allow_zero=True))
+
+    def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Position [m], velocity [m/s] and acceleration [m/s²] at time ``t`` [s], each (3,)."""
+        s, ds, dds = quintic_timing((t - self.delay) / self.duration)
+        delta = self.end - self.start
+        return (
+            self.start + s * delta,
+            (ds / self.duration) * delta,
+            (dds / self.duration**2) * delta,
+        )
+
+
+@dataclass(frozen=True)
+class ExcitingTrajectory:
+    """Joint trajectory for parameter identification: a windowed sum of sines about a posture.
+
+    ``q(t) = q0 + w(t) Σ_k a_k sin(ω_k t + φ_k)`` with the window
+    ``w(t) = sin⁴(π t / T)``, so the trajectory starts and ends at ``q0`` at rest with zero
+    acceleration (it joins the contact task smoothly). Several incommensurate frequencies
+    per joint make ``∫ Yᵀ Y dt`` well conditioned (persistent excitation, eq. 12).
+
+    Attributes:
+        posture: ``q0``, shape (nv,) [rad].
+        amplitudes: ``a``, shape (nv, K) [rad].
+        frequencies: ``ω``, shape (nv, K) [rad/s].
+        phases: ``φ``, shape (nv, K) [rad].
+        duration: ``T`` [s].
+    """
+
+    posture: FloatArray
+    amplitudes: FloatArray
+    frequencies: FloatArray
+    phases: FloatArray
+    duration: float
+
+    def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(q, q̇, q̈)`` at time ``t`` [s], each (nv,)."""
+        T = self.duration
+        tc = min(max(t, 0.0), T)
+        c = math.pi / T
+        s_, c_ = math.sin(c * tc), math.cos(c * tc)
+        w = s_**4
+        dw = 4.0 * s_**3 * c_ * c
+        ddw = (12.0 * s_**2 * c_**2 - 4.0 * s_**4) * c * c
+        arg = self.frequencies * tc + self.phases
+        sin_, cos_ = np.sin(arg), np.cos(arg)
+        f = np.sum(self.amplitudes * sin_, axis=1)
+        df = np.sum(self.amplitudes * self.frequencies * cos_, axis=1)
+        ddf = -np.sum(self.amplitudes * self.frequencies**2 * sin_, axis=1)
+        return (
+            self.posture + w * f,
+            dw * f + w * df,
+            ddw * f + 2.0 * dw * df + w * ddf,
+        )
+
+    @classmethod
+    def random(
+        cls,
+        posture: ArrayLike,
+        duration: float,
+        amplitude: float = 0.5,
+        base_frequency: float = 1.0,
+        harmonics: int = 3,
+        seed: int = 0,
+    ) -> ExcitingTrajectory:
+        """A reproducible exciting trajectory about ``posture``.
+
+        Args:
+            posture: ``q0``, shape (nv,) [rad].
+            duration: ``T`` [s], > 0.
+            amplitude: Bound on the sum of amplitudes per joint [rad], > 0.
+            base_frequency: Lowest frequency [rad/s]; others are scaled by ``√2, √3, …``.
+            harmonics: Number of sines per joint, >= 1.
+            seed: Seed of the phases.
+        """
+        q0 = np.asarray(posture, dtype=float)
+        positive_scalar("duration", duration)
+        positive_scalar("amplitude", amplitude)
+        positive_scalar("base_frequency", base_frequency)
+        if not isinstance(harmonics, int) or harmonics < 1:
+            raise InvalidArgument("harmonics", "an integer >= 1", repr(harmonics))
+        nv = q0.shape[0]
+        rng = np.random.default_rng(seed)
+        ratios = np.sqrt(np.arange(1, harmonics * nv + 1, dtype=float)).reshape(nv, harmonics)
+        frequencies = base_frequency * ratios
+        amplitudes = np.full((nv, harmonics), amplitude / harmonics)
+        phases = rng.uniform(0.0, 2.0 * math.pi, size=(nv, harmonics))
+        return cls(q0, amplitudes, frequencies, phases, float(duration))
+
+
+class InverseKinematics:
+    """Exact position inverse kinematics of the tip frame (Newton) and its derivatives.
+
+    The task is the tip position along ``axes`` (world axes 0, 1, 2 = x, y, z); the number
+    of axes must equal the number of joints (square task: the paper's planar arm uses
+    ``axes=(0, 2)``). Newton steps from a warm start converge quadratically, to
+    ``tolerance`` in one or two iterations along a smooth path.
+
+    Args:
+        robot: The robot (its tip frame is the task frame).
+        axes: Task axes; default the robot's estimated force axes.
+        tolerance: Position residual at which Newton stops [m].
+        max_iterations: Newton iteration cap per solve.
+        min_singular_value: Below this smallest singular value of the task Jacobian the
+            target counts as singular (unreachable) [m/rad].
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        axes: tuple[int, ...] | None = None,
+        tolerance: float = 1e-13,
+        max_iterations: int = 20,
+        min_singular_value: float = 1e-4,
+    ) -> None:
+        if axes is None:
+            axes = tuple(i for i, name in enumerate(("fx", "fy", "fz")) if name in robot.wrench)
+        axes = tuple(int(a) for a in axes)
+        if len(axes) != robot.nv or any(a not in (0, 1, 2) for a in axes) or len(set(axes)) != len(axes):
+            raise InvalidArgument(
+                "axes", f"{robot.nv} distinct position axes from (0, 1, 2) (square task)", axes
+            )
+        if robot.nq != robot.nv:
+            raise InvalidArgument("robot", "a robot with nq == nv for exact IK", f"nq={robot.nq}")
+        self.robot = robot
+        self.axes = axes
+        self.model: pin.Model = robot.model
+        self.data: pin.Data = robot.model.createData()
+        self.tolerance = positive_scalar("tolerance", tolerance)
+        self.max_iterations = int(max_iterations)
+        self.min_singular_value = positive_scalar("min_singular_value", min_singular_value)
+        self._frame = robot.tip_frame_id
+        self._rows = list(axes)
+
+    def tip_position(self, q: FloatArray) -> FloatArray:
+        """Tip position ``x(q)`` in the world [m], shape (3,)."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return self.data.oMf[self._frame].translation.copy()
+
+    def solve(self, q_guess: FloatArray, target: FloatArray, time: float = 0.0) -> FloatArray:
+        """Configuration whose tip reaches ``target`` on the task axes, from ``q_guess``.
+
+        Raises:
+            UnreachableTarget: Newton did not converge or the Jacobian became singular.
+        """
+        model, data, frame, rows = self.model, self.data, self._frame, self._rows
+        q = np.array(q_guess, dtype=float)
+        residual = math.inf
+        for _ in range(self.max_iterations):
+            pin.forwardKinematics(model, data, q)
+            x = pin.updateFramePlacement(model, data, frame).translation
+            error = target[rows] - x[rows]
+            residual = float(np.max(np.abs(error)))
+            if residual <= self.tolerance:
+                return q
+            J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[rows]
+            try:
+                q += np.linalg.solve(J, error)
+            except np.linalg.LinAlgError:
+                break
+        if residual <= 1e3 * self.tolerance:
+            return q
+        raise UnreachableTarget(time, target, residual, "Newton did not converge")
+
+    def differential(
+        self, q: FloatArray, velocity: FloatArray, acceleration: FloatArray, time: float = 0.0
+    ) -> tuple[FloatArray, FloatArray]:
+        """Joint velocity and acceleration realising the tip ``velocity``, ``acceleration``.
+
+        ``q̇ = J⁻¹ ẋ``, ``q̈ = J⁻¹ (ẍ − J̇ q̇)``, on the task axes (world-aligned Jacobian of
+        the tip, ``J̇ q̇`` from Pinocchio's classical frame acceleration at ``q̈ = 0``).
+
+        Raises:
+            UnreachableTarget: The task Jacobian is singular at ``q``.
+        """
+        model, data, frame, rows = self.model, self.data, self._frame, self._rows
+        J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[rows]
+        singular = np.linalg.svd(J, compute_uv=False)[-1]
+        if singular < self.min_singular_value:
+            raise UnreachableTarget(
+                time, self.tip_position(q), float(singular), "kinematic singularity"
+            )
+        dq = np.linalg.solve(J, velocity[rows])
+        pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
+        bias = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
+        ddq = np.linalg.solve(J, acceleration[rows] - bias.linear[rows])
+        return dq, ddq
+
+    def joint_reference(
+        self,
+        q_guess: FloatArray,
+        position: FloatArray,
+        velocity: FloatArray,
+        acceleration: FloatArray,
+        time: float = 0.0,
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(q_d, q̇_d, q̈_d)`` for a tip reference (position, velocity, acceleration)."""
+        q = self.solve(q_guess, position, time)
+        dq, ddq = self.differential(q, velocity, acceleration, time)
+        return q, dq, ddq

@@ -1,0 +1,298 @@
+"""The Slotine–Li regressor (eq. 2) and the wrench columns of the augmented regressor (eq. 4).
+
+The regressor ``Y(q, q̇, q̇_r, q̈_r)`` is linear in the parameter vector ``π``::
+
+    Y π = B(q) q̈_r + C(q, q̇) q̇_r + g(q) + F q̇_r + I_a q̈_r + F_c s(q̇)
+
+with ``C`` the Christoffel-consistent Coriolis matrix (``Ḃ − 2C`` skew-symmetric; the
+Lyapunov argument (9)–(10) needs it). Pinocchio's
+:func:`pinocchio.computeJointTorqueRegressor` gives the regressor ``Y_rnea(q, v, a)`` of
+``B a + C(q, v) v + g`` for a single velocity. Since ``c(v, w) = C(q, v) w`` is a symmetric
+bilinear form, polarisation yields the mixed term from two calls::
+
+    Y_SL = 5/4 · Y_rnea(q, (q̇ + q̇_r)/√5, 4/5 · q̈_r) − 1/4 · Y_rnea(q, q̇ − q̇_r, 0)
+
+(the gravity columns appear with weight 5/4 − 1/4 = 1, the inertia columns with
+5/4 · 4/5 = 1, and ``1/4 [c(q̇+q̇_r) − c(q̇−q̇_r)] = c(q̇, q̇_r)``).
+
+Parameter layout (``n_params`` columns, each named):
+
+* per moving body, Pinocchio's dynamic parameters of the body about its joint frame:
+  ``[m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`` (``Inertia.toDynamicParameters``);
+* optionally per degree of freedom, viscous friction ``fv`` (column ``diag(q̇_r)``), rotor
+  inertia / armature ``Ia`` (column ``diag(q̈_r)``) and Coulomb friction ``fc`` (column
+  ``diag(tanh(q̇ / v_c))``, a smooth sign).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ._validation import FloatArray, positive_scalar, vector
+from .errors import InvalidArgument
+from .robot import WRENCH_COMPONENTS, Robot
+
+#: Names of the ten inertial parameters of one body, in Pinocchio's order.
+BODY_PARAMETER_NAMES: tuple[str, ...] = (
+    "m",
+    "mcx",
+    "mcy",
+    "mcz",
+    "Ixx",
+    "Ixy",
+    "Iyy",
+    "Ixz",
+    "Iyz",
+    "Izz",
+)
+
+_INV_SQRT5 = 1.0 / math.sqrt(5.0)
+
+
+def body_names(model: pin.Model) -> tuple[str, ...]:
+    """Name of the body moved by each joint (the first BODY frame attached to it)."""
+    names = [str(model.names[j]) for j in range(1, model.njoints)]
+    for frame in model.frames:
+        joint = int(frame.parentJoint)
+        if frame.type == pin.FrameType.BODY and joint > 0 and names[joint - 1] == model.names[joint]:
+            names[joint - 1] = frame.name
+    return tuple(names)
+
+
+def dof_names(model: pin.Model) -> tuple[str, ...]:
+    """Name of each degree of freedom (joint name, with an index for multi-DOF joints)."""
+    names: list[str] = []
+    for j in range(1, model.njoints):
+        nv = model.joints[j].nv
+        base = str(model.names[j])
+        names.extend([base] if nv == 1 else [f"{base}[{k}]" for k in range(nv)])
+    return tuple(names)
+
+
+def wrench_indices(components: tuple[str, ...] | list[str]) -> tuple[int, ...]:
+    """Indices in ``[fx, fy, fz, mx, my, mz]`` of the named wrench components (order kept).
+
+    Raises:
+        InvalidArgument: A name is unknown, repeated, or the selection is empty.
+    """
+    if isinstance(components, str) or len(components) == 0:
+        raise InvalidArgument(
+            "wrench", f"a non-empty sequence of names from {WRENCH_COMPONENTS}", repr(components)
+        )
+    indices: list[int] = []
+    for name in components:
+        if name not in WRENCH_COMPONENTS:
+            raise InvalidArgument("wrench", f"component names from {WRENCH_COMPONENTS}", repr(name))
+        index = WRENCH_COMPONENTS.index(name)
+        if index in indices:
+            raise InvalidArgument("wrench", "each component at most once", repr(components))
+        indices.append(index)
+    return tuple(indices)
+
+
+class Regressor:
+    """Slotine–Li regressor of a robot (eq. 2), with optional friction and armature columns.
+
+    Args:
+        robot: The robot.
+        viscous_friction: Add a viscous-friction column per DOF (``F q̇_r``). Default: on
+            when the model has non-zero ``damping``.
+        armature: Add a rotor-inertia column per DOF (``I_a q̈_r``). Default: on when the
+            model has non-zero ``armature``.
+        coulomb_friction: Add a smooth Coulomb column per DOF (``F_c tanh(q̇ / v_c)``).
+            Default: on when the model has non-zero ``friction``.
+        coulomb_velocity: Velocity scale ``v_c`` of the smooth sign [rad/s], > 0.
+
+    Attributes:
+        robot: The robot.
+        n_params: Number of parameters ``p``.
+        parameter_names: Name of each parameter, e.g. ``"link2.m"``, ``"joint1.fv"``.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        viscous_friction: bool | None = None,
+        armature: bool | None = None,
+        coulomb_friction: bool | None = None,
+        coulomb_velocity: float = 0.01,
+    ) -> None:
+        if not isinstance(robot, Robot):
+            raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
+        self.robot = robot
+        model = robot.model
+        self.model: pin.Model = model
+        self.data: pin.Data = model.createData()
+        nv, n_bodies = model.nv, model.njoints - 1
+        self.viscous_friction = bool(np.any(model.damping != 0) if viscous_friction is None else viscous_friction)
+        self.armature = bool(np.any(model.armature != 0) if armature is None else armature)
+        self.coulomb_friction = bool(
+            np.any(model.friction != 0) if coulomb_friction is None else coulomb_friction
+        )
+        self.coulomb_velocity = positive_scalar("coulomb_velocity", coulomb_velocity)
+
+        names = [f"{body}.{p}" for body in body_names(model) for p in BODY_PARAMETER_NAMES]
+        self.n_inertial = 10 * n_bodies
+        offset = self.n_inertial
+        self._viscous_offset = self._armature_offset = self._coulomb_offset = -1
+        for enabled, suffix, attr in (
+            (self.viscous_friction, "fv", "_viscous_offset"),
+            (self.armature, "Ia", "_armature_offset"),
+            (self.coulomb_friction, "fc", "_coulomb_offset"),
+        ):
+            if enabled:
+                setattr(self, attr, offset)
+                names.extend(f"{dof}.{suffix}" for dof in dof_names(model))
+                offset += nv
+        self.parameter_names: tuple[str, ...] = tuple(names)
+        self.n_params: int = offset
+        self._nv = nv
+        self._nq = model.nq
+        # Work buffers (the call allocates nothing but Pinocchio's two returned matrices).
+        self._v_plus = np.zeros(nv)
+        self._v_minus = np.zeros(nv)
+        self._a = np.zeros(nv)
+        self._zero = np.zeros(nv)
+        self._scratch = np.zeros((nv, self.n_inertial))
+
+    # ------------------------------------------------------------------ parameters
+    def true_parameters(self) -> FloatArray:
+        """Parameter vector ``π`` of the robot's model (URDF inertias, friction, armature)."""
+        return self.parameters_of(self.model)
+
+    def parameters_of(self, model: pin.Model) -> FloatArray:
+        """Parameter vector ``π`` of another model with the same structure (e.g. with payload)."""
+        if model.njoints != self.model.njoints or model.nv != self._nv:
+            raise InvalidArgument(
+                "model", f"a model with {self.model.njoints} joints", f"{model.njoints} joints"
+            )
+        parts = [model.inertias[j].toDynamicParameters() for j in range(1, model.njoints)]
+        if self.viscous_friction:
+            parts.append(np.asarray(model.damping, dtype=float))
+        if self.armature:
+            parts.append(np.asarray(model.armature, dtype=float))
+        if self.coulomb_friction:
+            parts.append(np.asarray(model.friction, dtype=float))
+        return np.concatenate(parts)
+
+    def apply_parameters(self, parameters: FloatArray, model: pin.Model) -> None:
+        """Write ``π`` into ``model`` (inertias, damping, armature, friction), in place.
+
+        Blocks that are not parameters are set to zero in ``model`` so that its inverse
+        dynamics equals ``Y π`` exactly. Used to evaluate ``Y π`` by RNEA (eq. 14).
+        """
+        theta = vector("parameters", parameters, self.n_params)
+        for j in range(1, model.njoints):
+            block = theta[10 * (j - 1) : 10 * j]
+            model.inertias[j] = pin.Inertia.FromDynamicParameters(block)
+        nv = self._nv
+        zeros = np.zeros(nv)
+        model.damping = theta[self._viscous_offset : self._viscous_offset + nv].copy() if self.viscous_friction else zeros
+        model.armature = theta[self._armature_offset : self._armature_offset + nv].copy() if self.armature else zeros
+        model.friction = theta[self._coulomb_offset : self._coulomb_offset + nv].copy() if self.coulomb_friction else zeros
+
+    def coulomb_sign(self, dq: FloatArray, out: FloatArray | None = None) -> FloatArray:
+        """Smooth sign ``tanh(q̇ / v_c)`` used by the Coulomb columns, shape (nv,)."""
+        out = np.empty(self._nv) if out is None else out
+        np.multiply(dq, 1.0 / self.coulomb_velocity, out=out)
+        return np.tanh(out, out=out)
+
+    # ------------------------------------------------------------------ evaluation
+    def __call__(
+        self,
+        q: FloatArray,
+        dq: FloatArray,
+        dq_r: FloatArray,
+        ddq_r: FloatArray,
+        out: FloatArray | None = None,
+    ) -> FloatArray:
+        """Evaluate ``Y(q, q̇, q̇_r, q̈_r)`` (eq. 2).
+
+        Args:
+            q: Joint configuration, shape (nq,) [rad or m].
+            dq: Joint velocity ``q̇``, shape (nv,) [rad/s].
+            dq_r: Reference velocity ``q̇_r``, shape (nv,) [rad/s].
+            ddq_r: Reference acceleration ``q̈_r``, shape (nv,) [rad/s²].
+            out: Optional C-contiguous (nv, n_params) array to write into.
+
+        Returns:
+            ``Y``, shape (nv, n_params): ``Y π`` is a torque [N m].
+        """
+        if out is None:
+            q, dq, dq_r, ddq_r = self._checked(q, dq, dq_r, ddq_r)
+            out = np.zeros((self._nv, self.n_params))
+        self.evaluate(q, dq, dq_r, ddq_r, out)
+        return out
+
+    def evaluate(
+        self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray, out: FloatArray
+    ) -> None:
+        """Write ``Y`` into ``out`` with no input checks (the control step's hot path).
+
+        ``out`` must be a zero-initialised (nv, n_params) C-contiguous array that only this
+        method writes: the friction and armature blocks are diagonal and their off-diagonal
+        zeros are never touched again.
+        """
+        v_plus, v_minus, a = self._v_plus, self._v_minus, self._a
+        np.add(dq, dq_r, out=v_plus)
+        v_plus *= _INV_SQRT5
+        np.multiply(ddq_r, 0.8, out=a)
+        np.subtract(dq, dq_r, out=v_minus)
+        inertial = out[:, : self.n_inertial]
+        y_plus = pin.computeJointTorqueRegressor(self.model, self.data, q, v_plus, a)
+        np.multiply(y_plus, 1.25, out=inertial)
+        y_minus = pin.computeJointTorqueRegressor(self.model, self.data, q, v_minus, self._zero)
+        np.multiply(y_minus, 0.25, out=self._scratch)
+        inertial -= self._scratch
+        flat = out.reshape(-1)
+        stride = self.n_params + 1
+        nv = self._nv
+        if self.viscous_friction:
+            start = self._viscous_offset
+            flat[start : start + nv * stride : stride] = dq_r
+        if self.armature:
+            start = self._armature_offset
+            flat[start : start + nv * stride : stride] = ddq_r
+        if self.coulomb_friction:
+            start = self._coulomb_offset
+            self.coulomb_sign(dq, out=flat[start : start + nv * stride : stride])
+
+    def augmented(
+        self,
+        q: FloatArray,
+        dq: FloatArray,
+        dq_r: FloatArray,
+        ddq_r: FloatArray,
+        wrench: tuple[str, ...] | None = None,
+    ) -> FloatArray:
+        """Augmented regressor ``Y_a = [Y, Jᵀ Sᵀ]`` (eq. 4), shape (nv, n_params + r).
+
+        ``Y_a [π; S h]`` is the torque of eq. (3); ``S`` selects the ``wrench`` components
+        (default: the robot's) of the world-aligned wrench at the tip frame.
+        """
+        indices = wrench_indices(self.robot.wrench if wrench is None else wrench)
+        Y = self(q, dq, dq_r, ddq_r)
+        J = wrench_jacobian(self.model, self.data, np.asarray(q, dtype=float), self.robot.tip_frame_id)
+        return np.hstack([Y, J[list(indices)].T])
+
+    def _checked(
+        self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        return (
+            vector("q", q, self._nq),
+            vector("dq", dq, self._nv),
+            vector("dq_r", dq_r, self._nv),
+            vector("ddq_r", ddq_r, self._nv),
+        )
+
+
+def wrench_jacobian(
+    model: pin.Model, data: pin.Data, q: FloatArray, frame: int
+) -> FloatArray:
+    """World-aligned frame Jacobian ``J`` (6, nv) of ``frame``: ``τ = Jᵀ h`` for a wrench ``h``
+    (``[f; m]``, [N; N m]) applied at the frame origin with world-aligned components."""
+    return pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)

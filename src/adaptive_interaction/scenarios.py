@@ -1,0 +1,127 @@
+"""Registered experiments: ``get(name)`` builds one, ``names()`` lists them.
+
+``paper``
+    The paper's simulation (Section 4): the bundled 2-DOF arm, ``π`` known, law (15), a
+    linear path along a horizontal surface, force loop (19) to 0.8 N.
+``paper-adaptive``
+    The full method: the simulated arm carries a 0.5 kg payload the controller does not
+    know; a free-motion phase with an exciting trajectory identifies it with law (8), then
+    the paper's contact task runs with law (15).
+
+Choices the paper leaves open, for both (stated here and in the README):
+
+* contact surface: the horizontal plane ``z = −0.30 m`` below the shoulder, normal
+  ``n = (0, 0, −1)`` (into the surface), stiffness ``k = 1000 N/m`` (a stiff rubber pad):
+  the 0.8 N set point is then reached at 0.8 mm penetration;
+* path: from ``x = 0.25 m`` to ``x = 0.45 m``, 3 mm above the undeformed surface (the force
+  loop brings the tip into contact), quintic timing over 3 s after a 1.5 s wait, then a
+  1.5 s hold so the last second is at rest;
+* force-loop gain ``k_f = 0.004 m/(N s)``: with ``k`` it sets a 0.25 s force time constant,
+  slower than the estimator (``K_h``) and the inner loop (``Λ``, ``K_D``) so the loops do
+  not fight; shift bounded to 2 cm;
+* control at 1 kHz, plant integrated by RK4 at the same rate with the torque held.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .contact import ContactPlane
+from .controller import Gains, Phase
+from .errors import ScenarioNotFound
+from .reference import ExcitingTrajectory, LinearPath
+from .robot import load_robot
+from .simulation import Scenario
+
+ScenarioFactory = Callable[[], Scenario]
+
+_REGISTRY: dict[str, tuple[ScenarioFactory, str]] = {}
+
+#: Paper Table 3 gains (``K_πa`` of Table 3 is 2×2: the wrench block ``K_h``).
+PAPER_GAINS = Gains(k_d=10.0, lam=10.0, k_pi=1.0, k_h=5e-4)
+
+
+def register(name: str, description: str) -> Callable[[ScenarioFactory], ScenarioFactory]:
+    """Decorator registering a scenario factory under ``name``."""
+
+    def decorator(factory: ScenarioFactory) -> ScenarioFactory:
+        _REGISTRY[name] = (factory, description)
+        return factory
+
+    return decorator
+
+
+def names() -> tuple[str, ...]:
+    """Registered scenario names."""
+    return tuple(_REGISTRY)
+
+
+def describe() -> dict[str, str]:
+    """Registered scenario names with their one-line descriptions."""
+    return {name: description for name, (_, description) in _REGISTRY.items()}
+
+
+def get(name: str) -> Scenario:
+    """Build the scenario registered as ``name``.
+
+    Raises:
+        ScenarioNotFound: ``name`` is not registered (the message lists the names).
+    """
+    if not isinstance(name, str) or name not in _REGISTRY:
+        raise ScenarioNotFound(str(name), names())
+    return _REGISTRY[name][0]()
+
+
+def _paper_surface() -> ContactPlane:
+    return ContactPlane(normal=(0.0, 0.0, -1.0), point=(0.0, 0.0, -0.30), stiffness=1000.0)
+
+
+def _paper_path() -> LinearPath:
+    height = -0.30 + 0.003
+    return LinearPath(start=(0.25, 0.0, height), end=(0.45, 0.0, height), duration=3.0, delay=1.5)
+
+
+@register("paper", "The paper's experiment: 2-DOF arm, known model, law (15), force loop to 0.8 N")
+def paper() -> Scenario:
+    """The paper's simulation (Section 4, Figs. 2–5)."""
+    robot = load_robot("paper_2dof")
+    return Scenario(
+        name="paper",
+        description=_REGISTRY["paper"][1],
+        robot=robot,
+        gains=PAPER_GAINS,
+        contact=_paper_surface(),
+        desired_force=0.8,
+        path=_paper_path(),
+        task_duration=6.0,
+        force_gain=0.004,
+        max_shift=0.02,
+        task_phase=Phase.CONTACT,
+        initial_guess=np.array([-0.2, -1.8]),
+    )
+
+
+@register(
+    "paper-adaptive",
+    "Unknown 0.5 kg payload: free-motion identification with law (8), then the paper's task",
+)
+def paper_adaptive() -> Scenario:
+    """The full method: identify an unknown payload in free motion, then the contact task."""
+    base = paper()
+    plant = base.robot.with_payload(0.5, center=(0.03, 0.0, 0.0))
+    free = ExcitingTrajectory.random(
+        np.zeros(base.robot.nv), duration=12.0, amplitude=0.6, base_frequency=2.0, seed=3
+    )
+    return base.replace(
+        name="paper-adaptive",
+        description=_REGISTRY["paper-adaptive"][1],
+        plant_robot=plant,
+        free_motion=free,
+        gains=Gains(k_d=10.0, lam=10.0, k_pi=PAPER_ADAPTIVE_K_PI, k_h=5e-4),
+    )
+
+
+#: Parameter adaptation gain of ``paper-adaptive`` (``K_π``, a scalar).
+PAPER_ADAPTIVE_K_PI = 0.05

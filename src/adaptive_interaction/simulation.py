@@ -1,0 +1,389 @@
+"""Closed-loop simulation: the plant (1) with contact (5)–(6), the controller, the references.
+
+The plant integrates ``B q̈ + C q̇ + F q̇ + F_c s(q̇) + g = u − Jᵀ h`` with Pinocchio's
+articulated-body algorithm (``aba``, which includes the rotor inertia ``model.armature``);
+viscous and Coulomb friction (``model.damping``, ``model.friction``; no Pinocchio algorithm
+applies them) and the contact wrench are added to the torque. The torque is held constant
+over a control period (zero-order hold) while the plant takes ``physics_substeps`` classical
+Runge–Kutta 4 steps. Everything is deterministic.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ._validation import FloatArray, positive_scalar, vector
+from .contact import ContactPlane
+from .controller import AdaptiveInteractionController, Gains, Phase
+from .errors import InvalidArgument, SimulationDiverged
+from .force_loop import ForceLoop
+from .reference import ExcitingTrajectory, InverseKinematics, LinearPath
+from .regressor import Regressor
+from .robot import Robot
+
+ProgressCallback = Callable[[int, int], None]
+
+
+class Plant:
+    """The simulated arm: rigid-body dynamics, joint friction and the contact plane.
+
+    Args:
+        robot: The true robot (its model is the plant; may differ from the controller's).
+        contact: The environment, or ``None`` for free space.
+        coulomb_velocity: Velocity scale of the smooth Coulomb sign ``tanh(q̇ / v_c)`` [rad/s].
+    """
+
+    def __init__(
+        self, robot: Robot, contact: ContactPlane | None, coulomb_velocity: float = 0.01
+    ) -> None:
+        self.robot = robot
+        self.model: pin.Model = robot.model
+        self.data: pin.Data = robot.model.createData()
+        self.contact = contact
+        self.coulomb_velocity = positive_scalar("coulomb_velocity", coulomb_velocity)
+        self._frame = robot.tip_frame_id
+        self._has_coulomb = bool(np.any(self.model.friction != 0))
+        self._vector_q = robot.nq == robot.nv
+        self._wrench = np.zeros(6)
+        self.q = pin.neutral(self.model)
+        self.dq = np.zeros(self.model.nv)
+
+    def reset(self, q: FloatArray, dq: FloatArray | None = None) -> None:
+        """Set the state ``(q, q̇)``."""
+        self.q = vector("q", q, self.model.nq).copy()
+        self.dq = np.zeros(self.model.nv) if dq is None else vector("dq", dq, self.model.nv).copy()
+
+    def tip_position(self, q: FloatArray) -> FloatArray:
+        """Tip position [m] at ``q`` (a copy)."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return self.data.oMf[self._frame].translation.copy()
+
+    def contact_wrench(self, q: FloatArray, out: FloatArray | None = None) -> FloatArray:
+        """True wrench ``h`` (6,) the robot exerts on the environment at ``q`` [N, N m]."""
+        out = np.zeros(6) if out is None else out
+        if self.contact is None:
+            out[:] = 0.0
+            return out
+        pin.forwardKinematics(self.model, self.data, q)
+        x = pin.updateFramePlacement(self.model, self.data, self._frame).translation
+        return self.contact.wrench(x, out)
+
+    def acceleration(self, q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+        """``q̈`` from (1) for torque ``tau`` [N m] at state ``(q, q̇)``."""
+        model, data = self.model, self.data
+        total = tau - model.damping * dq
+        if self._has_coulomb:
+            total -= model.friction * np.tanh(dq / self.coulomb_velocity)
+        if self.contact is not None:
+            pin.forwardKinematics(model, data, q)
+            x = pin.updateFramePlacement(model, data, self._frame).translation
+            if self.contact.penetration(x) > 0.0:
+                h = self.contact.wrench(x, self._wrench)
+                J = pin.computeFrameJacobian(model, data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
+                total -= h @ J
+        return pin.aba(model, data, q, dq, total)
+
+    def _advance(self, q: FloatArray, dq: FloatArray, dt: float) -> FloatArray:
+        if self._vector_q:
+            return q + dq * dt
+        return pin.integrate(self.model, q, dq * dt)
+
+    def step(self, tau: FloatArray, dt: float, substeps: int = 1) -> None:
+        """Advance the state by ``dt`` [s] with the torque ``tau`` held (RK4 substeps)."""
+        h = dt / substeps
+        q, dq = self.q, self.dq
+        for _ in range(substeps):
+            a1 = self.acceleration(q, dq, tau)
+            v2 = dq + 0.5 * h * a1
+            q2 = self._advance(q, dq, 0.5 * h)
+            a2 = self.acceleration(q2, v2, tau)
+            v3 = dq + 0.5 * h * a2
+            q3 = self._advance(q, v2, 0.5 * h)
+            a3 = self.acceleration(q3, v3, tau)
+            v4 = dq + h * a3
+            q4 = self._advance(q, v3, h)
+            a4 = self.acceleration(q4, v4, tau)
+            q = self._advance(q, (dq + 2.0 * v2 + 2.0 * v3 + v4) / 6.0, h)
+            dq = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        self.q, self.dq = q, dq
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """One experiment: robot, controller settings, environment, task and timing.
+
+    The run has an optional free-motion identification phase (joint-space exciting
+    trajectory, law ``free_phase``), then the contact task: the tip follows ``path``
+    (times relative to the task start) shifted along the normal by the force loop (19),
+    with law ``task_phase``.
+
+    Attributes:
+        name: Registry name.
+        description: One line for listings.
+        robot: The robot as the controller knows it (its URDF model).
+        gains: Controller gains.
+        contact: The contact plane.
+        desired_force: ``h_d`` [N].
+        path: Nominal tip path of the contact task.
+        task_duration: Duration of the contact task [s].
+        force_gain: ``k_f`` of (19) [m/(N s)].
+        max_shift: Anti-windup bound on the force-loop shift [m].
+        wrench: Estimated components; default the robot's.
+        plant_robot: The true robot simulated as the plant; default ``robot``.
+        initial_parameters: ``π̂(0)``; default the URDF's parameters of ``robot``.
+        free_motion: Exciting trajectory of the identification phase, or ``None``.
+        free_phase: Law during the free-motion phase.
+        task_phase: Law during the contact task.
+        control_rate: Control frequency [Hz].
+        physics_substeps: RK4 steps per control period.
+        initial_guess: IK starting guess for the first path point (selects the branch).
+        ik_axes: Task axes of the IK (default the robot's force axes).
+        window: Length of the final window over which metrics are taken [s].
+    """
+
+    name: str
+    description: str
+    robot: Robot
+    gains: Gains
+    contact: ContactPlane
+    desired_force: float
+    path: LinearPath
+    task_duration: float
+    force_gain: float
+    max_shift: float = 0.02
+    wrench: tuple[str, ...] | None = None
+    plant_robot: Robot | None = None
+    initial_parameters: FloatArray | None = None
+    free_motion: ExcitingTrajectory | None = None
+    free_phase: Phase = Phase.FREE
+    task_phase: Phase = Phase.CONTACT
+    control_rate: float = 1000.0
+    physics_substeps: int = 1
+    initial_guess: FloatArray | None = None
+    ik_axes: tuple[int, ...] | None = None
+    window: float = 1.0
+
+    def __post_init__(self) -> None:
+        positive_scalar("desired_force", self.desired_force, allow_zero=True)
+        positive_scalar("task_duration", self.task_duration)
+        positive_scalar("control_rate", self.control_rate)
+        positive_scalar("window", self.window)
+        if not isinstance(self.physics_substeps, int) or self.physics_substeps < 1:
+            raise InvalidArgument("physics_substeps", "an integer >= 1", repr(self.physics_substeps))
+
+    @property
+    def free_duration(self) -> float:
+        """Duration of the free-motion phase [s] (0 without one)."""
+        return 0.0 if self.free_motion is None else self.free_motion.duration
+
+    @property
+    def duration(self) -> float:
+        """Total simulated time [s]."""
+        return self.free_duration + self.task_duration
+
+    @property
+    def dt(self) -> float:
+        """Control period [s]."""
+        return 1.0 / self.control_rate
+
+    @property
+    def plant(self) -> Robot:
+        """The robot simulated as the plant."""
+        return self.robot if self.plant_robot is None else self.plant_robot
+
+    def replace(self, **changes: object) -> Scenario:
+        """A copy with some fields changed (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True, eq=False)
+class Log:
+    """What a run recorded, one row per control step.
+
+    Attributes:
+        t: Time [s], (N,).
+        q, dq: Measured joint position [rad] (N, nq) and velocity [rad/s] (N, nv).
+        q_d, dq_d, ddq_d: Joint reference (N, nq), (N, nv), (N, nv).
+        tau: Applied torque [N m] (N, nv).
+        x, x_d: Tip position and its reference in the world [m] (N, 3).
+        h, h_hat: True and estimated wrench on the environment, world-aligned [N, N m] (N, 6).
+        phase: Controller phase per step, strings (N,).
+        theta_hat: Parameter estimate ``π̂`` before the step (N, n_params).
+        shift: Force-loop shift ``δx_n`` [m] (N,).
+        metadata: Scenario name, parameter and wrench names, contact, desired force.
+    """
+
+    t: FloatArray
+    q: FloatArray
+    dq: FloatArray
+    q_d: FloatArray
+    dq_d: FloatArray
+    ddq_d: FloatArray
+    tau: FloatArray
+    x: FloatArray
+    x_d: FloatArray
+    h: FloatArray
+    h_hat: FloatArray
+    phase: np.ndarray
+    theta_hat: FloatArray
+    shift: FloatArray
+    metadata: dict[str, object] = field(default_factory=dict)
+
+    _ARRAYS = (
+        "t", "q", "dq", "q_d", "dq_d", "ddq_d", "tau", "x", "x_d", "h", "h_hat", "phase",
+        "theta_hat", "shift",
+    )
+
+    def save(self, path: str | Path) -> Path:
+        """Write the log to a compressed ``.npz`` file; return its path."""
+        path = Path(path)
+        arrays = {name: getattr(self, name) for name in self._ARRAYS}
+        np.savez_compressed(path, metadata=json.dumps(self.metadata), **arrays)
+        return path if path.suffix == ".npz" else path.with_suffix(path.suffix + ".npz")
+
+    @classmethod
+    def load(cls, path: str | Path) -> Log:
+        """Read a log written by :meth:`save`."""
+        with np.load(Path(path), allow_pickle=False) as data:
+            arrays = {name: np.array(data[name]) for name in cls._ARRAYS}
+            metadata = json.loads(str(data["metadata"]))
+        return cls(**arrays, metadata=metadata)
+
+    def slice(self, mask: np.ndarray) -> Log:
+        """The rows selected by a boolean ``mask`` (N,)."""
+        arrays = {name: getattr(self, name)[mask] for name in self._ARRAYS}
+        return Log(**arrays, metadata=self.metadata)
+
+
+def build_controller(scenario: Scenario) -> AdaptiveInteractionController:
+    """The controller a scenario runs (its regressor on the controller's robot model)."""
+    regressor = Regressor(scenario.robot)
+    return AdaptiveInteractionController(
+        regressor,
+        wrench=scenario.wrench,
+        gains=scenario.gains,
+        initial_parameters=scenario.initial_parameters,
+        phase=scenario.free_phase if scenario.free_motion is not None else scenario.task_phase,
+    )
+
+
+def task_start_configuration(scenario: Scenario, ik: InverseKinematics) -> FloatArray:
+    """Joint configuration at the first point of the contact path."""
+    guess = scenario.robot.reference_posture if scenario.initial_guess is None else scenario.initial_guess
+    return ik.solve(np.asarray(guess, dtype=float), scenario.path.start, 0.0)
+
+
+def simulate(
+    scenario: Scenario,
+    progress: ProgressCallback | None = None,
+    controller: AdaptiveInteractionController | None = None,
+) -> Log:
+    """Run a scenario in closed loop and record it.
+
+    Args:
+        scenario: The experiment.
+        progress: Called as ``progress(done, total)`` every 100 control steps.
+        controller: A controller to use instead of :func:`build_controller`'s (e.g. one
+            with custom initial estimates); it is reset first.
+
+    Returns:
+        The :class:`Log` of the run (one row per control step).
+    """
+    if not isinstance(scenario, Scenario):
+        raise InvalidArgument("scenario", "an adaptive_interaction Scenario", type(scenario).__name__)
+    ctrl = build_controller(scenario) if controller is None else controller
+    ctrl.reset()
+    ik = InverseKinematics(scenario.robot, scenario.ik_axes)
+    loop = ForceLoop(
+        scenario.contact.normal, scenario.desired_force, scenario.force_gain, scenario.max_shift
+    )
+    plant = Plant(scenario.plant, scenario.contact)
+    q_task = task_start_configuration(scenario, ik)
+    free = scenario.free_motion
+    if free is not None:
+        if not np.allclose(free.posture, q_task, atol=1e-9):
+            free = dataclasses.replace(free, posture=q_task)
+        q0, _, _ = free.sample(0.0)
+    else:
+        q0 = q_task
+    plant.reset(q0)
+
+    dt = scenario.dt
+    n_steps = int(round(scenario.duration / dt))
+    nq, nv, p = scenario.robot.nq, scenario.robot.nv, ctrl.n_params
+    t_log = np.arange(n_steps) * dt
+    log = {
+        "q": np.zeros((n_steps, nq)), "dq": np.zeros((n_steps, nv)),
+        "q_d": np.zeros((n_steps, nq)), "dq_d": np.zeros((n_steps, nv)),
+        "ddq_d": np.zeros((n_steps, nv)), "tau": np.zeros((n_steps, nv)),
+        "x": np.zeros((n_steps, 3)), "x_d": np.zeros((n_steps, 3)),
+        "h": np.zeros((n_steps, 6)), "h_hat": np.zeros((n_steps, 6)),
+        "theta_hat": np.zeros((n_steps, p)), "shift": np.zeros(n_steps),
+    }
+    phases = np.empty(n_steps, dtype="<U7")
+    normal = scenario.contact.normal
+    free_duration = scenario.free_duration
+    free_steps = int(round(free_duration / dt))
+    task_phase = scenario.task_phase
+    q_d = q0.copy()
+    dq_d = np.zeros(nv)
+    ddq_d = np.zeros(nv)
+    h_true = np.zeros(6)
+    for k in range(n_steps):
+        t = k * dt
+        q, dq = plant.q, plant.dq
+        if k < free_steps and free is not None:
+            q_d, dq_d, ddq_d = free.sample(t)
+            x_d = ik.tip_position(q_d)
+            shift = 0.0
+        else:
+            if k == free_steps:
+                ctrl.phase = task_phase
+                loop.reset()
+            tau_k = t - free_duration
+            shift = loop.update(ctrl.h_hat, ctrl.h_hat_rate, dt) if k > free_steps else 0.0
+            position, velocity, acceleration = scenario.path.sample(tau_k)
+            x_d = position + shift * normal
+            velocity = velocity + loop.shift_rate * normal
+            acceleration = acceleration + loop.shift_acceleration * normal
+            guess = q_d + dq_d * dt + (0.5 * dt * dt) * ddq_d
+            q_d, dq_d, ddq_d = ik.joint_reference(guess, x_d, velocity, acceleration, t)
+        log["theta_hat"][k] = ctrl.theta_hat
+        tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, dt)
+        plant.contact_wrench(q, h_true)
+        log["q"][k], log["dq"][k] = q, dq
+        log["q_d"][k], log["dq_d"][k], log["ddq_d"][k] = q_d, dq_d, ddq_d
+        log["tau"][k] = tau
+        log["x"][k] = plant.data.oMf[plant.robot.tip_frame_id].translation
+        log["x_d"][k] = x_d
+        log["h"][k] = h_true
+        log["h_hat"][k] = ctrl.h_hat
+        log["shift"][k] = shift
+        phases[k] = ctrl.phase.value
+        plant.step(tau, dt, scenario.physics_substeps)
+        if progress is not None and (k % 100 == 99 or k == n_steps - 1):
+            progress(k + 1, n_steps)
+        if not (math.isfinite(float(plant.q @ plant.q)) and math.isfinite(float(plant.dq @ plant.dq))):
+            raise SimulationDiverged(f"simulate: the plant state became non-finite at t = {t:.4f} s")
+    metadata: dict[str, object] = {
+        "scenario": scenario.name,
+        "robot": scenario.robot.name,
+        "parameter_names": list(ctrl.regressor.parameter_names),
+        "wrench": list(ctrl.wrench),
+        "contact_normal": scenario.contact.normal.tolist(),
+        "contact_point": scenario.contact.point.tolist(),
+        "contact_stiffness": scenario.contact.stiffness,
+        "desired_force": scenario.desired_force,
+        "free_duration": free_duration,
+        "dt": dt,
+        "window": scenario.window,
+    }
+    return Log(t=t_log, phase=phases, metadata=metadata, **log)
