@@ -11,7 +11,9 @@ and the estimates move, depending on the phase, by
 * ``contact`` (eqs. 14–15): ``π̂`` frozen, ``ĥ̇ = K_h⁻¹ S J σ``; with ``π̂`` frozen,
   ``Y π̂`` is an inverse-dynamics evaluation, so the step uses two RNEA passes on a model
   holding ``π̂`` instead of the regressor;
-* ``fixed``: nothing adapts.
+* ``fixed``: nothing adapts;
+* ``identify``: ``π̂̇ = K_π⁻¹ Yᵀ σ`` with ``ĥ`` held (law (8) without the wrench rows, for
+  free motion where ``h = 0`` is known).
 
 ``J`` is the tip frame's world-aligned Jacobian and ``S`` selects the estimated wrench
 components, so ``ĥ`` is the wrench the robot exerts on the environment at the tip, in
@@ -47,6 +49,10 @@ class Phase(str, Enum):
     """Laws (14)–(15): parameters frozen, only the wrench adapts."""
     FIXED = "fixed"
     """No adaptation: a fixed-parameter Slotine–Li controller."""
+    IDENTIFY = "identify"
+    """Law (8) on ``π̂`` alone, ``ĥ`` held: identification in free space, where ``h = 0``
+    is known. (In law (8) proper the wrench block absorbs a payload's weight, which is
+    statically identical to a constant force at the tip; see the README.)"""
 
     @classmethod
     def parse(cls, value: Any, argument: str = "phase") -> Phase:
@@ -159,6 +165,8 @@ class AdaptiveInteractionController:
         # Estimates.
         self._theta = self._initial_parameters.copy()
         self._h = self._initial_wrench.copy()
+        self._h_next = np.zeros(r)
+        self._theta_next = np.zeros(p)
         self._h_rate = np.zeros(r)
         # Inverse-dynamics model holding the frozen π̂ (contact and fixed phases).
         self._id_model: pin.Model = model.copy()
@@ -180,8 +188,6 @@ class AdaptiveInteractionController:
         self._coulomb = np.zeros(nv)
         self._Y = np.zeros((nv, p))
         self._JS = np.zeros((r, nv))
-        self._d_theta = np.zeros(p)
-        self._d_h = np.zeros(r)
         self._h_full = np.zeros(6)
         self._h_full[list(self.wrench_indices)] = self._h
         self._h_rate_full = np.zeros(6)
@@ -301,34 +307,45 @@ class AdaptiveInteractionController:
         JS = J[self._wrench_slice] if self._wrench_slice is not None else np.take(
             J, self.wrench_indices, axis=0, out=self._JS
         )
-        free = self._phase is Phase.FREE
-        if free:
-            self.regressor.evaluate(q, dq, dq_r, ddq_r, self._Y)
-            np.dot(self._Y, self._theta, out=tau)
+        # Estimation laws first (semi-implicit Euler: the torque below uses the estimates
+        # of the end of the step). Explicit Euler, torque before update, makes the
+        # σ–π̃ loop of (7)–(8) a forward-Euler oscillator that diverges once
+        # dt · ‖Y K_π⁻¹ Yᵀ‖ / ‖B‖ exceeds the damping K_D / B; this ordering is the
+        # symplectic variant, stable for any such loop with ω · dt < 2.
+        phase = self._phase
+        theta, h = self._theta, self._h
+        adapt_wrench = phase is Phase.FREE or phase is Phase.CONTACT
+        adapt_parameters = phase is Phase.FREE or phase is Phase.IDENTIFY
+        if adapt_wrench:
+            h_rate, h = self._h_rate, self._h_next
+            np.dot(JS, sigma, out=h_rate)
+            h_rate *= self._inv_k_h
+            np.multiply(h_rate, dt, out=h)
+            h += self._h
+        if adapt_parameters:
+            Y, theta = self._Y, self._theta_next
+            self.regressor.evaluate(q, dq, dq_r, ddq_r, Y)
+            np.dot(sigma, Y, out=theta)
+            theta *= self._inv_k_pi
+            theta *= dt
+            theta += self._theta
+            np.dot(Y, theta, out=tau)
         else:
             self._inverse_dynamics(q, dq, dq_r, ddq_r, tau)
-        np.dot(self._h, JS, out=tmp)
+        np.dot(h, JS, out=tmp)
         tau += tmp
         np.multiply(self._k_d, sigma, out=tmp)
         tau += tmp
         if not math.isfinite(float(np.dot(tau, tau))):
             self._raise_non_finite(q, dq, q_d, dq_d, ddq_d)
 
-        if self._phase is not Phase.FIXED:
-            d_h = self._d_h
-            np.dot(JS, sigma, out=d_h)
-            d_h *= self._inv_k_h
-            if free:
-                d_theta = self._d_theta
-                np.dot(sigma, self._Y, out=d_theta)
-                d_theta *= self._inv_k_pi
-                d_theta *= dt
-                self._theta += d_theta
-                self._id_stale = True
-            self._h_rate[:] = d_h
-            d_h *= dt
-            self._h += d_h
-            self._h_full[self._index_array] = self._h
+        # Commit (buffer swaps: nothing is copied).
+        if adapt_parameters:
+            self._theta, self._theta_next = theta, self._theta
+            self._id_stale = True
+        if adapt_wrench:
+            self._h, self._h_next = h, self._h
+            self._h_full[self._index_array] = h
             self._h_rate_full[self._index_array] = self._h_rate
         else:
             self._h_rate_full[:] = 0.0

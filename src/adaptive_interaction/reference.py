@@ -72,6 +72,31 @@ class LinearPath:
 
 
 @dataclass(frozen=True)
+class JointMove:
+    """Joint-space rest-to-rest move from ``start`` to ``end`` with quintic timing.
+
+    Attributes:
+        start: Initial configuration, shape (nv,) [rad].
+        end: Final configuration, shape (nv,) [rad].
+        duration: Duration [s], > 0.
+    """
+
+    start: FloatArray
+    end: FloatArray
+    duration: float
+
+    def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(q, q̇, q̈)`` at time ``t`` [s], each (nv,)."""
+        s, ds, dds = quintic_timing(t / self.duration)
+        delta = self.end - self.start
+        return (
+            self.start + s * delta,
+            (ds / self.duration) * delta,
+            (dds / self.duration**2) * delta,
+        )
+
+
+@dataclass(frozen=True)
 class ExcitingTrajectory:
     """Joint trajectory for parameter identification: a windowed sum of sines about a posture.
 

@@ -27,6 +27,7 @@ Parameter layout (``n_params`` columns, each named):
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
 import pinocchio as pin
@@ -278,6 +279,24 @@ class Regressor:
         Y = self(q, dq, dq_r, ddq_r)
         J = wrench_jacobian(self.model, self.data, np.asarray(q, dtype=float), self.robot.tip_frame_id)
         return np.hstack([Y, J[list(indices)].T])
+
+    def column_energy(self, samples: Iterable[tuple[FloatArray, FloatArray, FloatArray]]) -> FloatArray:
+        """Mean square of each regressor column along ``(q, q̇, q̈)`` samples, shape (n_params,).
+
+        Evaluated with ``q̇_r = q̇`` and ``q̈_r = q̈`` (perfect tracking). Dividing it by a rate
+        gives a diagonal ``K_π`` that equalises the adaptation speed of all parameters
+        (a diagonal Gauss–Newton preconditioner of law (8)).
+        """
+        total = np.zeros(self.n_params)
+        count = 0
+        Y = np.zeros((self._nv, self.n_params))
+        for q, dq, ddq in samples:
+            self.evaluate(q, dq, dq, ddq, Y)
+            total += np.einsum("ij,ij->j", Y, Y)
+            count += 1
+        if count == 0:
+            raise InvalidArgument("samples", "at least one (q, dq, ddq) sample", "none")
+        return total / count
 
     def _checked(
         self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray

@@ -33,6 +33,7 @@ from .controller import Gains, Phase
 from .errors import ScenarioNotFound
 from .reference import ExcitingTrajectory, LinearPath
 from .robot import load_robot
+from .regressor import Regressor
 from .simulation import Scenario
 
 ScenarioFactory = Callable[[], Scenario]
@@ -103,25 +104,75 @@ def paper() -> Scenario:
     )
 
 
-@register(
-    "paper-adaptive",
-    "Unknown 0.5 kg payload: free-motion identification with law (8), then the paper's task",
-)
-def paper_adaptive() -> Scenario:
-    """The full method: identify an unknown payload in free motion, then the contact task."""
+#: Posture of the paper arm's identification phase: the tip 22 cm above the surface, so
+#: the exciting motion (±0.5 rad per joint) never touches it.
+PAPER_FREE_POSTURE = (0.5, -1.2)
+
+#: Adaptation speed of ``paper-adaptive`` (``K_π = column energy / rate``) [1/s]-like.
+PAPER_ADAPTATION_RATE = 10.0
+
+
+def _paper_identification(free_phase: Phase, name: str) -> Scenario:
     base = paper()
     plant = base.robot.with_payload(0.5, center=(0.03, 0.0, 0.0))
     free = ExcitingTrajectory.random(
-        np.zeros(base.robot.nv), duration=12.0, amplitude=0.6, base_frequency=2.0, seed=3
+        np.array(PAPER_FREE_POSTURE), duration=15.0, amplitude=0.5, base_frequency=1.5, seed=3
     )
+    energy = Regressor(base.robot).column_energy(
+        free.sample(t) for t in np.linspace(0.0, free.duration, 600)
+    )
+    k_pi = np.where(energy > 1e-12 * energy.max(), energy, energy.max()) / PAPER_ADAPTATION_RATE
     return base.replace(
-        name="paper-adaptive",
-        description=_REGISTRY["paper-adaptive"][1],
+        name=name,
+        description=_REGISTRY[name][1],
         plant_robot=plant,
         free_motion=free,
-        gains=Gains(k_d=10.0, lam=10.0, k_pi=PAPER_ADAPTIVE_K_PI, k_h=5e-4),
+        approach_duration=2.0,
+        settle_duration=1.0,
+        free_phase=free_phase,
+        gains=Gains(k_d=10.0, lam=10.0, k_pi=k_pi, k_h=5e-4),
     )
 
 
-#: Parameter adaptation gain of ``paper-adaptive`` (``K_π``, a scalar).
-PAPER_ADAPTIVE_K_PI = 0.05
+@register(
+    "paper-adaptive",
+    "Unknown 0.5 kg payload: identified in free motion (law 8, h=0 known), then the paper's task",
+)
+def paper_adaptive() -> Scenario:
+    """The full method: identify an unknown payload in free motion, then the contact task.
+
+    The free phase runs law (8) on ``π̂`` with ``ĥ`` held at zero (``Phase.IDENTIFY``): in
+    free space ``h = 0`` is known, and adapting ``ĥ`` too lets it absorb the payload's
+    weight (see ``paper-adaptive-law8``).
+    """
+    return _paper_identification(Phase.IDENTIFY, "paper-adaptive")
+
+
+@register(
+    "paper-adaptive-law8",
+    "As paper-adaptive, but the free phase adapts the wrench too (law 8 as printed)",
+)
+def paper_adaptive_law8() -> Scenario:
+    """Comparison: law (8) with the wrench block adapting during free motion."""
+    return _paper_identification(Phase.FREE, "paper-adaptive-law8")
+
+
+@register(
+    "paper-skip-identification",
+    "Unknown 0.5 kg payload and no free phase: the force estimate absorbs the model error",
+)
+def paper_skip_identification() -> Scenario:
+    """Comparison: the paper's task with the payload unknown and not identified."""
+    base = paper()
+    return base.replace(
+        name="paper-skip-identification",
+        description=_REGISTRY["paper-skip-identification"][1],
+        plant_robot=base.robot.with_payload(0.5, center=(0.03, 0.0, 0.0)),
+    )
+
+
+def variants(scenario: Scenario) -> dict[str, Scenario]:
+    """Comparison runs shown beside a scenario in figures and metrics (may be empty)."""
+    if scenario.name == "paper-adaptive":
+        return {"law (8) with wrench": paper_adaptive_law8(), "no free phase": paper_skip_identification()}
+    return {}

@@ -25,7 +25,7 @@ from .contact import ContactPlane
 from .controller import AdaptiveInteractionController, Gains, Phase
 from .errors import InvalidArgument, SimulationDiverged
 from .force_loop import ForceLoop
-from .reference import ExcitingTrajectory, InverseKinematics, LinearPath
+from .reference import ExcitingTrajectory, InverseKinematics, JointMove, LinearPath
 from .regressor import Regressor
 from .robot import Robot
 
@@ -139,7 +139,13 @@ class Scenario:
         wrench: Estimated components; default the robot's.
         plant_robot: The true robot simulated as the plant; default ``robot``.
         initial_parameters: ``π̂(0)``; default the URDF's parameters of ``robot``.
-        free_motion: Exciting trajectory of the identification phase, or ``None``.
+        free_motion: Exciting trajectory of the identification phase, or ``None``. It
+            must keep the tip off the surface; a rest-to-rest joint move of
+            ``approach_duration`` then brings the arm to the start of the contact path.
+        approach_duration: Duration of that move [s].
+        settle_duration: Rest at the start of the contact path, still in free space and in
+            ``free_phase``, before the task begins [s]: the estimates settle on the gravity
+            load of the configuration where contact starts.
         free_phase: Law during the free-motion phase.
         task_phase: Law during the contact task.
         control_rate: Control frequency [Hz].
@@ -163,6 +169,8 @@ class Scenario:
     plant_robot: Robot | None = None
     initial_parameters: FloatArray | None = None
     free_motion: ExcitingTrajectory | None = None
+    approach_duration: float = 2.0
+    settle_duration: float = 0.0
     free_phase: Phase = Phase.FREE
     task_phase: Phase = Phase.CONTACT
     control_rate: float = 1000.0
@@ -182,7 +190,9 @@ class Scenario:
     @property
     def free_duration(self) -> float:
         """Duration of the free-motion phase [s] (0 without one)."""
-        return 0.0 if self.free_motion is None else self.free_motion.duration
+        if self.free_motion is None:
+            return 0.0
+        return self.free_motion.duration + self.approach_duration + self.settle_duration
 
     @property
     def duration(self) -> float:
@@ -308,10 +318,10 @@ def simulate(
     plant = Plant(scenario.plant, scenario.contact)
     q_task = task_start_configuration(scenario, ik)
     free = scenario.free_motion
+    approach = None
     if free is not None:
-        if not np.allclose(free.posture, q_task, atol=1e-9):
-            free = dataclasses.replace(free, posture=q_task)
-        q0, _, _ = free.sample(0.0)
+        q0 = free.posture.copy()
+        approach = JointMove(free.posture, q_task, scenario.approach_duration)
     else:
         q0 = q_task
     plant.reset(q0)
@@ -340,8 +350,11 @@ def simulate(
     for k in range(n_steps):
         t = k * dt
         q, dq = plant.q, plant.dq
-        if k < free_steps and free is not None:
-            q_d, dq_d, ddq_d = free.sample(t)
+        if k < free_steps and free is not None and approach is not None:
+            if t < free.duration:
+                q_d, dq_d, ddq_d = free.sample(t)
+            else:
+                q_d, dq_d, ddq_d = approach.sample(t - free.duration)
             x_d = ik.tip_position(q_d)
             shift = 0.0
         else:
