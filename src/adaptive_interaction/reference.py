@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -96,6 +97,89 @@ class JointMove:
         )
 
 
+class JointTrajectory(Protocol):
+    """A joint reference over ``[0, duration]``; ``posture`` is where it starts."""
+
+    @property
+    def duration(self) -> float: ...
+
+    @property
+    def posture(self) -> FloatArray: ...
+
+    @property
+    def final_posture(self) -> FloatArray: ...
+
+    def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]: ...
+
+
+@dataclass(frozen=True)
+class RestToRestTour:
+    """Rest-to-rest joint moves through ``waypoints``, dwelling ``dwell`` seconds at each.
+
+    At rest the tracking error of the adaptive law (8) only sees the gravity torque, so a
+    tour of static poses identifies the gravity parameters the contact task relies on.
+
+    Attributes:
+        waypoints: Configurations, shape (K, nv) [rad]; the tour starts at the first.
+        move_duration: Duration of each move [s].
+        dwell: Rest at each waypoint [s].
+    """
+
+    waypoints: FloatArray
+    move_duration: float
+    dwell: float
+
+    @property
+    def posture(self) -> FloatArray:
+        return self.waypoints[0]
+
+    @property
+    def final_posture(self) -> FloatArray:
+        return self.waypoints[-1]
+
+    @property
+    def duration(self) -> float:
+        return self.dwell + (len(self.waypoints) - 1) * (self.move_duration + self.dwell)
+
+    def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(q, q̇, q̈)`` at time ``t`` [s], each (nv,)."""
+        period = self.move_duration + self.dwell
+        local = t - self.dwell
+        if local <= 0.0:
+            zero = np.zeros_like(self.waypoints[0])
+            return self.waypoints[0].copy(), zero, zero.copy()
+        index = min(int(local // period), len(self.waypoints) - 2)
+        move = JointMove(self.waypoints[index], self.waypoints[index + 1], self.move_duration)
+        return move.sample(local - index * period)
+
+
+@dataclass(frozen=True)
+class TrajectorySequence:
+    """Joint trajectories played one after the other (each must start where the last ends)."""
+
+    parts: tuple[JointTrajectory, ...]
+
+    @property
+    def posture(self) -> FloatArray:
+        return self.parts[0].posture
+
+    @property
+    def final_posture(self) -> FloatArray:
+        return self.parts[-1].final_posture
+
+    @property
+    def duration(self) -> float:
+        return float(sum(part.duration for part in self.parts))
+
+    def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(q, q̇, q̈)`` at time ``t`` [s], each (nv,)."""
+        for part in self.parts[:-1]:
+            if t < part.duration:
+                return part.sample(t)
+            t -= part.duration
+        return self.parts[-1].sample(t)
+
+
 @dataclass(frozen=True)
 class ExcitingTrajectory:
     """Joint trajectory for parameter identification: a windowed sum of sines about a posture.
@@ -118,6 +202,11 @@ class ExcitingTrajectory:
     frequencies: FloatArray
     phases: FloatArray
     duration: float
+
+    @property
+    def final_posture(self) -> FloatArray:
+        """Where the trajectory ends (``q0``: the window closes)."""
+        return self.posture
 
     def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``(q, q̇, q̈)`` at time ``t`` [s], each (nv,)."""

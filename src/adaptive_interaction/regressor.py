@@ -158,7 +158,6 @@ class Regressor:
         self._v_minus = np.zeros(nv)
         self._a = np.zeros(nv)
         self._zero = np.zeros(nv)
-        self._scratch = np.zeros((nv, self.n_inertial))
 
     # ------------------------------------------------------------------ parameters
     def true_parameters(self) -> FloatArray:
@@ -243,12 +242,15 @@ class Regressor:
         v_plus *= _INV_SQRT5
         np.multiply(ddq_r, 0.8, out=a)
         np.subtract(dq, dq_r, out=v_minus)
-        inertial = out[:, : self.n_inertial]
+        # Arithmetic on Pinocchio's fresh, contiguous arrays, then one strided copy into
+        # ``out``: ufuncs writing into the non-contiguous block of ``out`` would allocate
+        # internal buffers on every call.
         y_plus = pin.computeJointTorqueRegressor(self.model, self.data, q, v_plus, a)
-        np.multiply(y_plus, 1.25, out=inertial)
+        y_plus *= 1.25
         y_minus = pin.computeJointTorqueRegressor(self.model, self.data, q, v_minus, self._zero)
-        np.multiply(y_minus, 0.25, out=self._scratch)
-        inertial -= self._scratch
+        y_minus *= 0.25
+        y_plus -= y_minus
+        out[:, : self.n_inertial] = y_plus
         flat = out.reshape(-1)
         stride = self.n_params + 1
         nv = self._nv

@@ -104,20 +104,23 @@ def paper() -> Scenario:
     )
 
 
-#: Posture of the paper arm's identification phase: the tip 22 cm above the surface, so
-#: the exciting motion (±0.5 rad per joint) never touches it.
-PAPER_FREE_POSTURE = (0.5, -1.2)
+#: Centre posture of the paper arm's identification motion. With the excitation below
+#: the tip stays at least 3.5 cm above the surface (checked by the tests).
+PAPER_FREE_POSTURE = (0.7, -1.6)
 
-#: Adaptation speed of ``paper-adaptive`` (``K_π = column energy / rate``) [1/s]-like.
-PAPER_ADAPTATION_RATE = 10.0
+#: Exciting motion of ``paper-adaptive``: picked by a search over seeds, amplitudes and
+#: frequencies for the largest smallest eigenvalue (0.027) of the column-normalised
+#: information matrix ``∫ Yᵀ Y dt`` on the identifiable subspace (eq. 12).
+PAPER_EXCITATION = {"duration": 20.0, "amplitude": 0.8, "base_frequency": 1.0, "harmonics": 2, "seed": 1}
+
+#: Adaptation speed of ``paper-adaptive``: ``K_π = column energy / rate``.
+PAPER_ADAPTATION_RATE = 30.0
 
 
 def _paper_identification(free_phase: Phase, name: str) -> Scenario:
     base = paper()
     plant = base.robot.with_payload(0.5, center=(0.03, 0.0, 0.0))
-    free = ExcitingTrajectory.random(
-        np.array(PAPER_FREE_POSTURE), duration=15.0, amplitude=0.5, base_frequency=1.5, seed=3
-    )
+    free = ExcitingTrajectory.random(np.array(PAPER_FREE_POSTURE), **PAPER_EXCITATION)
     energy = Regressor(base.robot).column_energy(
         free.sample(t) for t in np.linspace(0.0, free.duration, 600)
     )

@@ -25,7 +25,7 @@ from .contact import ContactPlane
 from .controller import AdaptiveInteractionController, Gains, Phase
 from .errors import InvalidArgument, SimulationDiverged
 from .force_loop import ForceLoop
-from .reference import ExcitingTrajectory, InverseKinematics, JointMove, LinearPath
+from .reference import InverseKinematics, JointTrajectory, LinearPath, RestToRestTour
 from .regressor import Regressor
 from .robot import Robot
 
@@ -143,10 +143,15 @@ class Scenario:
             must keep the tip off the surface; a rest-to-rest joint move of
             ``approach_duration`` then brings the arm to the start of the contact path.
         approach_duration: Duration of that move [s].
+        approach_clearance: The move passes through the pose ``approach_clearance`` [m]
+            above the first path point (along ``−n``).
         settle_duration: Rest at the start of the contact path, still in free space and in
             ``free_phase``, before the task begins [s]: the estimates settle on the gravity
             load of the configuration where contact starts.
         free_phase: Law during the free-motion phase.
+        approach_phase: Law during the approach move and the settling rest (default
+            ``free_phase``). A slow, non-exciting move lets law (8) drift along poorly
+            excited directions; ``Phase.FIXED`` freezes what the exciting motion found.
         task_phase: Law during the contact task.
         control_rate: Control frequency [Hz].
         physics_substeps: RK4 steps per control period.
@@ -168,10 +173,12 @@ class Scenario:
     wrench: tuple[str, ...] | None = None
     plant_robot: Robot | None = None
     initial_parameters: FloatArray | None = None
-    free_motion: ExcitingTrajectory | None = None
+    free_motion: JointTrajectory | None = None
     approach_duration: float = 2.0
+    approach_clearance: float = 0.05
     settle_duration: float = 0.0
     free_phase: Phase = Phase.FREE
+    approach_phase: Phase | None = None
     task_phase: Phase = Phase.CONTACT
     control_rate: float = 1000.0
     physics_substeps: int = 1
@@ -321,7 +328,16 @@ def simulate(
     approach = None
     if free is not None:
         q0 = free.posture.copy()
-        approach = JointMove(free.posture, q_task, scenario.approach_duration)
+        # Approach through a pre-contact pose (``approach_clearance`` off the surface) so
+        # the joint-space interpolation cannot cut through the surface.
+        pre_contact = ik.solve(
+            q_task, scenario.path.start - scenario.approach_clearance * scenario.contact.normal
+        )
+        approach = RestToRestTour(
+            np.array([free.final_posture, pre_contact, q_task]),
+            move_duration=0.5 * scenario.approach_duration,
+            dwell=0.0,
+        )
     else:
         q0 = q_task
     plant.reset(q0)
@@ -338,11 +354,13 @@ def simulate(
         "h": np.zeros((n_steps, 6)), "h_hat": np.zeros((n_steps, 6)),
         "theta_hat": np.zeros((n_steps, p)), "shift": np.zeros(n_steps),
     }
-    phases = np.empty(n_steps, dtype="<U7")
+    phases = np.empty(n_steps, dtype=f"<U{max(len(p.value) for p in Phase)}")
     normal = scenario.contact.normal
     free_duration = scenario.free_duration
     free_steps = int(round(free_duration / dt))
     task_phase = scenario.task_phase
+    approach_phase = scenario.free_phase if scenario.approach_phase is None else scenario.approach_phase
+    approach_step = int(round((free.duration if free is not None else 0.0) / dt))
     q_d = q0.copy()
     dq_d = np.zeros(nv)
     ddq_d = np.zeros(nv)
@@ -354,6 +372,8 @@ def simulate(
             if t < free.duration:
                 q_d, dq_d, ddq_d = free.sample(t)
             else:
+                if k == approach_step:
+                    ctrl.phase = approach_phase
                 q_d, dq_d, ddq_d = approach.sample(t - free.duration)
             x_d = ik.tip_position(q_d)
             shift = 0.0

@@ -1,0 +1,117 @@
+"""Command line: ``adaptive-interaction run|scenarios``.
+
+User errors (unknown scenario, unwritable output folder, ...) print one line on stderr and
+exit with status 2; no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from . import scenarios
+from .errors import AdaptiveInteractionError
+from .metrics import all_metrics
+from .simulation import Log, Scenario, simulate
+
+
+def _progress_bar(label: str, enabled: bool) -> tuple[Any, Any]:
+    bar = tqdm(total=0, desc=label, unit="step", disable=not enabled, leave=False, file=sys.stderr)
+
+    def update(done: int, total: int) -> None:
+        if bar.total != total:
+            bar.total = total
+        bar.n = done
+        bar.refresh()
+
+    return bar, update
+
+
+def _simulate(scenario: Scenario, show_progress: bool) -> Log:
+    bar, update = _progress_bar(scenario.name, show_progress)
+    try:
+        return simulate(scenario, progress=update)
+    finally:
+        bar.close()
+
+
+def _format(value: object) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def run(scenario_name: str, out: Path, show_progress: bool = True) -> dict[str, Any]:
+    """Run a scenario and its comparison variants; write figures, metrics and logs."""
+    # Imported here: matplotlib is only needed by this command.
+    from .plots import save_comparison, save_figures
+
+    scenario = scenarios.get(scenario_name)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
+    log = _simulate(scenario, show_progress)
+    metrics = all_metrics(log, scenario)
+    log.save(out / "log.npz")
+    figures = save_figures(log, scenario, out)
+    variants = scenarios.variants(scenario)
+    if variants:
+        runs = {"this run": (log, scenario)}
+        metrics["variants"] = {}
+        for label, variant in variants.items():
+            variant_log = _simulate(variant, show_progress)
+            runs[label] = (variant_log, variant)
+            metrics["variants"][label] = all_metrics(variant_log, variant)
+        figures.append(save_comparison(runs, out / "comparison_normal_force.png"))
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    print(f"{scenario.name}: {scenario.description}")
+    for key, value in metrics.items():
+        if key != "variants":
+            print(f"  {key:28s} {_format(value)}")
+    for label, values in metrics.get("variants", {}).items():
+        print(f"  [{label}] final normal force {values['final_normal_force']:.4g} N, "
+              f"estimate {values['final_normal_estimate']:.4g} N")
+    print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
+    return metrics
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="adaptive-interaction",
+        description="Sensorless force/position control: adaptive interaction control with "
+        "contact-force estimation (Slotine-Li + wrench estimation + outer force loop).",
+    )
+    commands = parser.add_subparsers(dest="command", required=True)
+    run_parser = commands.add_parser("run", help="run a scenario: figures, metrics.json, log")
+    run_parser.add_argument("scenario", nargs="?", default="paper",
+                            help="scenario name (default: paper); see 'scenarios'")
+    run_parser.add_argument("--out", type=Path, default=None,
+                            help="output folder (default: out/<scenario>)")
+    run_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    commands.add_parser("scenarios", help="list the registered scenarios")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``adaptive-interaction`` command."""
+    args = _build_parser().parse_args(argv)
+    try:
+        if args.command == "scenarios":
+            for name, description in scenarios.describe().items():
+                print(f"{name:28s} {description}")
+            return 0
+        out = args.out if args.out is not None else Path("out") / args.scenario
+        run(args.scenario, out, show_progress=not args.no_progress)
+        return 0
+    except AdaptiveInteractionError as error:
+        print(f"adaptive-interaction: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,129 @@
+"""Numbers that say whether a run did what the paper promises (Figs. 2–5).
+
+All are taken from a :class:`~adaptive_interaction.simulation.Log`; "final" means over the
+last ``window`` seconds of the run, "task" over the contact task (after any free phase).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._validation import FloatArray
+from .reference import ExcitingTrajectory
+from .regressor import Regressor
+from .simulation import Log, Scenario
+
+
+def normal_component(wrench: FloatArray, normal: FloatArray) -> FloatArray:
+    """``n·f`` of wrenches ``[f; m]`` (N, 6) → (N,) [N]."""
+    return wrench[:, :3] @ normal
+
+
+def tangential_norm(wrench: FloatArray, normal: FloatArray) -> FloatArray:
+    """``‖f − (n·f) n‖`` of wrenches (N, 6) → (N,) [N]."""
+    force = wrench[:, :3]
+    return np.linalg.norm(force - np.outer(force @ normal, normal), axis=1)
+
+
+def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
+    """Force, estimation and tracking metrics of a contact task.
+
+    Keys (forces [N], positions [m], angles [rad], times [s]):
+        ``final_normal_force``, ``final_normal_estimate`` (means over the final window);
+        ``final_force_error`` / ``final_estimate_error``: max ``|n·h − h_d|`` and
+        ``|n·ĥ − h_d|`` over the window, relative to ``h_d``;
+        ``final_estimation_error``: max ``|n·ĥ − n·h|`` relative to ``h_d``;
+        ``final_tangential_estimate``: max tangential ``‖ĥ‖``;
+        ``final_joint_error``: max ``|q_d − q|``; ``task_joint_error``: the same over the task;
+        ``final_penetration`` (mean) and ``penetration_error`` relative to ``h_d / k``;
+        ``task_tangential_path_error``: max tangential distance of the tip from its reference;
+        ``time_to_contact``: from the task start to the first contact;
+        ``free_phase_contact_force``: max ``‖f‖`` during the free phase (should be 0).
+    """
+    normal, desired = scenario.contact.normal, scenario.desired_force
+    final = log.t >= log.t[-1] - scenario.window + 0.5 * scenario.dt
+    task = log.t >= scenario.free_duration - 0.5 * scenario.dt
+    h_n = normal_component(log.h, normal)
+    h_hat_n = normal_component(log.h_hat, normal)
+    scale = desired if desired > 0 else 1.0
+    penetration = (log.x - scenario.contact.point) @ normal
+    expected_depth = scenario.contact.equilibrium_depth(desired)
+    offset = log.x - log.x_d
+    tangential_offset = offset - np.outer(offset @ normal, normal)
+    joint_error = np.abs(log.q_d - log.q)
+    touching = np.flatnonzero(task & (h_n > 0))
+    return {
+        "final_normal_force": float(h_n[final].mean()),
+        "final_normal_estimate": float(h_hat_n[final].mean()),
+        "final_force_error": float(np.max(np.abs(h_n[final] - desired)) / scale),
+        "final_estimate_error": float(np.max(np.abs(h_hat_n[final] - desired)) / scale),
+        "final_estimation_error": float(np.max(np.abs(h_hat_n[final] - h_n[final])) / scale),
+        "final_tangential_estimate": float(np.max(tangential_norm(log.h_hat[final], normal))),
+        "final_joint_error": float(np.max(joint_error[final])),
+        "task_joint_error": float(np.max(joint_error[task])),
+        "final_penetration": float(penetration[final].mean()),
+        "expected_penetration": float(expected_depth),
+        "penetration_error": float(
+            abs(penetration[final].mean() - expected_depth) / max(expected_depth, 1e-12)
+        ),
+        "task_tangential_path_error": float(np.max(np.linalg.norm(tangential_offset[task], axis=1))),
+        "time_to_contact": float(log.t[touching[0]] - scenario.free_duration)
+        if touching.size
+        else float("nan"),
+        "free_phase_contact_force": float(
+            np.max(np.linalg.norm(log.h[~task, :3], axis=1)) if np.any(~task) else 0.0
+        ),
+    }
+
+
+def torque_prediction_error(
+    regressor: Regressor,
+    parameters: FloatArray,
+    true_parameters: FloatArray,
+    trajectory: ExcitingTrajectory,
+    samples: int = 400,
+) -> float:
+    """RMS torque error ``‖Y (π̂ − π)‖`` along a trajectory (perfect tracking) [N m]."""
+    error = 0.0
+    for t in np.linspace(0.0, trajectory.duration, samples):
+        q, dq, ddq = trajectory.sample(t)
+        error += float(np.sum((regressor(q, dq, dq, ddq) @ (parameters - true_parameters)) ** 2))
+    return float(np.sqrt(error / samples))
+
+
+def identification_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
+    """How well the free phase identified the plant (empty without a free phase).
+
+    Keys: ``initial_torque_error`` and ``identified_torque_error`` (RMS [N m] on a held-out
+    exciting trajectory about the same posture, other frequencies and phases), and their
+    ratio ``torque_error_reduction``.
+    """
+    if scenario.free_motion is None:
+        return {}
+    regressor = Regressor(scenario.robot)
+    truth = regressor.parameters_of(scenario.plant.model)
+    end = int(round(scenario.free_duration / scenario.dt)) - 1
+    held_out = ExcitingTrajectory.random(
+        scenario.free_motion.posture, duration=10.0, amplitude=0.4, base_frequency=1.3, seed=101
+    )
+    initial = torque_prediction_error(regressor, log.theta_hat[0], truth, held_out)
+    identified = torque_prediction_error(regressor, log.theta_hat[end], truth, held_out)
+    return {
+        "initial_torque_error": initial,
+        "identified_torque_error": identified,
+        "torque_error_reduction": initial / max(identified, 1e-300),
+    }
+
+
+def all_metrics(log: Log, scenario: Scenario) -> dict[str, Any]:
+    """Contact and identification metrics together, with the run's identity."""
+    return {
+        "scenario": scenario.name,
+        "robot": scenario.robot.name,
+        "desired_force": scenario.desired_force,
+        "contact_stiffness": scenario.contact.stiffness,
+        **contact_metrics(log, scenario),
+        **identification_metrics(log, scenario),
+    }

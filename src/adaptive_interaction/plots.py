@@ -1,0 +1,155 @@
+"""Figures of a run, after the paper's Figs. 2–5 (matplotlib, no display needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from .metrics import normal_component  # noqa: E402
+from .simulation import Log, Scenario  # noqa: E402
+
+
+def _task_time(log: Log, scenario: Scenario) -> np.ndarray:
+    return log.t - scenario.free_duration
+
+
+def _tangent(scenario: Scenario, log: Log) -> np.ndarray:
+    """Unit direction of the path in the surface (the tangential axis of Figs. 3 and 5)."""
+    n = scenario.contact.normal
+    direction = scenario.path.end - scenario.path.start
+    direction = direction - (direction @ n) * n
+    norm = np.linalg.norm(direction)
+    if norm < 1e-12:
+        helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        direction = helper - (helper @ n) * n
+        norm = np.linalg.norm(direction)
+    return direction / norm
+
+
+def normal_force_figure(log: Log, scenario: Scenario) -> Figure:
+    """Fig. 2: normal contact force, true and estimated, with the set point."""
+    n = scenario.contact.normal
+    t = _task_time(log, scenario)
+    fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
+    ax.plot(t, normal_component(log.h, n), label="true $n^T h$", lw=2)
+    ax.plot(t, normal_component(log.h_hat, n), "--", label=r"estimated $n^T \hat h$", lw=1.6)
+    ax.axhline(scenario.desired_force, color="k", lw=0.8, ls=":", label="desired $h_d$")
+    ax.set(xlabel="time from task start [s]", ylabel="normal force [N]",
+           title=f"{scenario.name}: normal contact force (Fig. 2)")
+    ax.set_xlim(min(0.0, t[0]) if scenario.free_duration == 0 else 0.0, t[-1])
+    ax.legend(loc="lower right")
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def tangential_force_figure(log: Log, scenario: Scenario) -> Figure:
+    """Fig. 3: contact force along the surface, true and estimated."""
+    tangent = _tangent(scenario, log)
+    t = _task_time(log, scenario)
+    fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
+    ax.plot(t, log.h[:, :3] @ tangent, label="true", lw=2)
+    ax.plot(t, log.h_hat[:, :3] @ tangent, "--", label="estimated", lw=1.6)
+    ax.set(xlabel="time from task start [s]", ylabel="tangential force [N]",
+           title=f"{scenario.name}: force along the surface (Fig. 3)")
+    ax.set_xlim(0.0, t[-1])
+    ax.legend()
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def joint_error_figure(log: Log, scenario: Scenario) -> Figure:
+    """Fig. 4: joint tracking errors ``q_d − q``."""
+    fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
+    error = log.q_d - log.q
+    for j in range(error.shape[1]):
+        ax.plot(log.t, error[:, j], label=f"joint {j + 1}")
+    if scenario.free_duration > 0:
+        ax.axvline(scenario.free_duration, color="k", lw=0.8, ls=":", label="contact task starts")
+    ax.set(xlabel="time [s]", ylabel=r"$\tilde q$ [rad]",
+           title=f"{scenario.name}: joint tracking errors (Fig. 4)")
+    ax.legend(ncol=min(4, error.shape[1] + 1), fontsize="small")
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def trajectory_figure(log: Log, scenario: Scenario) -> Figure:
+    """Fig. 5: tip motion, normal (with the force-loop correction) and tangential."""
+    n = scenario.contact.normal
+    tangent = _tangent(scenario, log)
+    t = _task_time(log, scenario)
+    task = t >= 0
+    x0 = scenario.contact.point
+    depth = (log.x - x0) @ n
+    depth_d = (log.x_d - x0) @ n
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5.4), sharex=True, layout="constrained")
+    top.plot(t[task], 1e3 * depth[task], label="tip", lw=2)
+    top.plot(t[task], 1e3 * depth_d[task], "--", label="reference incl. force loop", lw=1.6)
+    top.axhline(1e3 * scenario.contact.equilibrium_depth(scenario.desired_force), color="k",
+                lw=0.8, ls=":", label="$h_d / k$")
+    top.axhline(0.0, color="0.5", lw=0.8)
+    top.set(ylabel="depth into surface [mm]", title=f"{scenario.name}: tip trajectory (Fig. 5)")
+    top.legend(fontsize="small")
+    top.grid(alpha=0.3)
+    bottom.plot(t[task], (log.x[task] - x0) @ tangent, label="tip", lw=2)
+    bottom.plot(t[task], (log.x_d[task] - x0) @ tangent, "--", label="reference", lw=1.6)
+    bottom.set(xlabel="time from task start [s]", ylabel="along the surface [m]")
+    bottom.legend(fontsize="small")
+    bottom.grid(alpha=0.3)
+    return fig
+
+
+def comparison_figure(runs: dict[str, tuple[Log, Scenario]]) -> Figure:
+    """Normal force estimate against the true force, for several runs of one task."""
+    fig, ax = plt.subplots(figsize=(7, 3.8), layout="constrained")
+    for i, (label, (log, scenario)) in enumerate(runs.items()):
+        n = scenario.contact.normal
+        t = _task_time(log, scenario)
+        task = t >= 0
+        color = f"C{i}"
+        ax.plot(t[task], normal_component(log.h, n)[task], color=color, lw=2, label=f"{label}: true")
+        ax.plot(t[task], normal_component(log.h_hat, n)[task], "--", color=color, lw=1.4,
+                label=f"{label}: estimated")
+    first = next(iter(runs.values()))[1]
+    ax.axhline(first.desired_force, color="k", lw=0.8, ls=":", label="desired")
+    ax.set(xlabel="time from task start [s]", ylabel="normal force [N]",
+           title="normal force: true (solid) and estimated (dashed)")
+    ax.legend(fontsize="x-small", ncol=2)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+FIGURES = {
+    "fig2_normal_force": normal_force_figure,
+    "fig3_tangential_force": tangential_force_figure,
+    "fig4_joint_errors": joint_error_figure,
+    "fig5_trajectory": trajectory_figure,
+}
+
+
+def save_figures(log: Log, scenario: Scenario, directory: str | Path) -> list[Path]:
+    """Write Figs. 2–5 of a run as PNG files into ``directory``; return their paths."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, make in FIGURES.items():
+        fig = make(log, scenario)
+        path = directory / f"{name}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def save_comparison(runs: dict[str, tuple[Log, Scenario]], path: str | Path) -> Path:
+    """Write :func:`comparison_figure` to ``path``."""
+    fig = comparison_figure(runs)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

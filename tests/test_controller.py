@@ -1,0 +1,195 @@
+"""Control law (7) and estimation laws (8), (15) of AdaptiveInteractionController."""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.regressor import wrench_indices
+
+from .conftest import random_state
+
+DT = 1e-3
+
+
+def reference_step(ctrl, q, dq, q_d, dq_d, ddq_d, dt, adapt_parameters, adapt_wrench):
+    """Eqs. (7), (8), (15) written out densely, with the semi-implicit ordering."""
+    robot, reg = ctrl.robot, ctrl.regressor
+    gains = ctrl.gains
+    lam = np.broadcast_to(gains.lam, (robot.nv,))
+    e = pin.difference(robot.model, q, q_d)
+    de = dq_d - dq
+    sigma = de + lam * e
+    dq_r, ddq_r = dq_d + lam * e, ddq_d + lam * de
+    Y = reg(q, dq, dq_r, ddq_r)
+    J = pin.computeFrameJacobian(
+        robot.model, robot.model.createData(), q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
+    )
+    rows = list(wrench_indices(ctrl.wrench))
+    JS = J[rows]
+    theta, h = ctrl.theta_hat, ctrl.h_hat[rows]
+    if adapt_parameters:
+        theta = theta + dt * (Y.T @ sigma) / np.broadcast_to(gains.k_pi, theta.shape)
+    if adapt_wrench:
+        h = h + dt * (JS @ sigma) / np.broadcast_to(gains.k_h, h.shape)
+    tau = Y @ theta + JS.T @ h + np.broadcast_to(gains.k_d, (robot.nv,)) * sigma
+    return tau, theta, h
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "panda", "kinova", "xarm7"])
+@pytest.mark.parametrize(
+    ("phase", "adapt_parameters", "adapt_wrench"),
+    [("free", True, True), ("contact", False, True), ("fixed", False, False),
+     ("identify", True, False)],
+)
+def test_step_matches_the_equations(robots, name, phase, adapt_parameters, adapt_wrench):
+    robot = robots[name]
+    rng = np.random.default_rng(1)
+    reg = ai.Regressor(robot)
+    theta0 = reg.true_parameters() * rng.uniform(0.8, 1.2, reg.n_params)
+    gains = ai.Gains(k_d=rng.uniform(5, 15, robot.nv), lam=7.0, k_pi=0.3, k_h=1e-3)
+    ctrl = ai.AdaptiveInteractionController(
+        reg, gains=gains, initial_parameters=theta0, initial_wrench=rng.normal(size=6),
+        phase=phase,
+    )
+    for _ in range(3):
+        q, dq, _, _ = random_state(robot, rng)
+        q_d, dq_d, ddq_d = random_state(robot, rng)[:3]
+        dq_d, ddq_d = rng.normal(size=(2, robot.nv))
+        expected, theta, h = reference_step(
+            ctrl, q, dq, q_d, dq_d, ddq_d, DT, adapt_parameters, adapt_wrench
+        )
+        tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, DT)
+        # contact/fixed evaluate Y π̂ by two RNEA passes instead of the regressor: equal up
+        # to rounding (relative 1e-10 of the torque scale).
+        scale = max(1.0, float(np.max(np.abs(expected))))
+        np.testing.assert_allclose(tau, expected, atol=1e-10 * scale)
+        np.testing.assert_allclose(ctrl.theta_hat, theta, atol=1e-12)
+        np.testing.assert_allclose(ctrl.h_hat[list(wrench_indices(ctrl.wrench))], h, atol=1e-12)
+
+
+def test_h_hat_is_zero_where_not_estimated(paper_robot):
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), phase="contact")
+    assert ctrl.wrench == ("fx", "fz")
+    q = np.array([0.3, -1.2])
+    for _ in range(5):
+        ctrl.step(q, np.zeros(2), q + 0.01, np.ones(2), np.zeros(2), DT)
+    h = ctrl.h_hat
+    assert h.shape == (6,)
+    assert h[0] != 0 and h[2] != 0
+    np.testing.assert_array_equal(h[[1, 3, 4, 5]], 0.0)
+
+
+def test_reset_restores_estimates_and_phase(paper_robot):
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), phase="free")
+    theta0 = ctrl.theta_hat
+    q = np.array([0.3, -1.2])
+    ctrl.step(q, np.zeros(2), q + 0.05, np.ones(2), np.ones(2), DT)
+    ctrl.phase = "fixed"
+    assert not np.allclose(ctrl.theta_hat, theta0)
+    ctrl.reset()
+    np.testing.assert_array_equal(ctrl.theta_hat, theta0)
+    np.testing.assert_array_equal(ctrl.h_hat, 0.0)
+    assert ctrl.phase == ai.Phase.FREE == "free"
+
+
+def test_step_returns_its_own_buffer_and_allocates_only_in_pinocchio(robots):
+    """The library's own code allocates nothing per step; the only per-step allocations are
+    the arrays Pinocchio's Python bindings return (two regressor matrices, one Jacobian)."""
+    robot = robots["panda"]
+    reg = ai.Regressor(robot)
+    ctrl = ai.AdaptiveInteractionController(reg, phase="free")
+    rng = np.random.default_rng(0)
+    q, dq, _, _ = random_state(robot, rng)
+    q_d, dq_d, ddq_d = q + 0.01, rng.normal(size=7), rng.normal(size=7)
+    first = ctrl.step(q, dq, q_d, dq_d, ddq_d, DT)
+    binding_bytes = 8 * (2 * robot.nv * reg.n_inertial + 6 * robot.nv)
+    tracemalloc.start()
+    for _ in range(50):
+        tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, DT)
+        assert tau is first
+    current, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    # Nothing is kept from step to step, and at no time more than the binding's arrays
+    # (plus 2 KiB of interpreter bookkeeping) is alive.
+    assert current < 2048
+    assert peak < binding_bytes + 2048
+
+
+class TestBadInput:
+    @pytest.fixture()
+    def ctrl(self, paper_robot):
+        return ai.AdaptiveInteractionController(ai.Regressor(paper_robot))
+
+    @pytest.fixture()
+    def args(self):
+        q = np.array([0.3, -1.2])
+        return [q, np.zeros(2), q.copy(), np.zeros(2), np.zeros(2), DT]
+
+    @pytest.mark.parametrize(("index", "name"), [(0, "q"), (1, "dq"), (2, "q_d"), (3, "dq_d"),
+                                                 (4, "ddq_d")])
+    def test_wrong_shape_names_the_argument(self, ctrl, args, index, name):
+        args[index] = np.zeros(3)
+        with pytest.raises(ai.InvalidArgument, match=rf"^{name}: expected a vector of shape \(2,\)"):
+            ctrl.step(*args)
+
+    @pytest.mark.parametrize(("index", "name"), [(0, "q"), (1, "dq"), (4, "ddq_d")])
+    @pytest.mark.parametrize("bad", [np.nan, np.inf])
+    def test_non_finite_input_raises_and_keeps_estimates(self, ctrl, args, index, name, bad):
+        theta, h = ctrl.theta_hat, ctrl.h_hat
+        args[index] = args[index].copy()
+        args[index][1] = bad
+        with pytest.raises(ai.NonFiniteValue, match=rf"^{name}: expected finite values"):
+            ctrl.step(*args)
+        np.testing.assert_array_equal(ctrl.theta_hat, theta)
+        np.testing.assert_array_equal(ctrl.h_hat, h)
+
+    def test_lists_are_accepted(self, ctrl, args):
+        tau = ctrl.step(*[list(a) for a in args[:5]], DT)
+        assert np.all(np.isfinite(tau))
+
+    @pytest.mark.parametrize("dt", [0.0, -1e-3, np.nan, np.inf, "0.001"])
+    def test_bad_dt(self, ctrl, args, dt):
+        args[5] = dt
+        with pytest.raises(ai.InvalidArgument, match="^dt: "):
+            ctrl.step(*args)
+
+    @pytest.mark.parametrize("field", ["k_d", "lam", "k_pi", "k_h"])
+    @pytest.mark.parametrize("value", [0.0, -1.0, np.nan, [1.0, -2.0]])
+    def test_non_positive_gains(self, field, value):
+        with pytest.raises(ai.InvalidArgument, match=rf"^gains.{field}: "):
+            ai.Gains(**{field: value})
+
+    def test_gain_of_wrong_length(self, paper_robot):
+        with pytest.raises(ai.InvalidArgument, match=r"^gains.k_d: .*shape \(2,\)"):
+            ai.AdaptiveInteractionController(ai.Regressor(paper_robot), gains=ai.Gains(k_d=[1, 2, 3]))
+
+    @pytest.mark.parametrize("wrench", [("fx", "fq"), ("fx", "fx"), (), "fx"])
+    def test_bad_wrench_components(self, paper_robot, wrench):
+        with pytest.raises(ai.InvalidArgument, match="^wrench: "):
+            ai.AdaptiveInteractionController(ai.Regressor(paper_robot), wrench=wrench)
+
+    def test_unknown_phase(self, ctrl):
+        with pytest.raises(ai.InvalidArgument, match=r"^phase: expected one of \['free'"):
+            ctrl.phase = "pressing"
+
+    def test_initial_parameters_shape(self, paper_robot):
+        with pytest.raises(ai.InvalidArgument, match="^initial_parameters: "):
+            ai.AdaptiveInteractionController(ai.Regressor(paper_robot), initial_parameters=[1.0])
+
+    def test_non_finite_torque_from_finite_inputs(self, ctrl, args):
+        ctrl.theta_hat = np.full(ctrl.n_params, 1e300)
+        with pytest.raises(ai.NonFiniteTorque, match="^tau: "):
+            ctrl.step(*args)
+
+    def test_errors_are_value_errors(self):
+        assert issubclass(ai.InvalidArgument, ValueError)
+        assert issubclass(ai.RobotNotFound, LookupError)
+        assert issubclass(ai.FrameNotFound, LookupError)
+        assert issubclass(ai.ScenarioNotFound, LookupError)
+        for error in (ai.InvalidArgument, ai.RobotNotFound, ai.NonFiniteTorque):
+            assert issubclass(error, ai.AdaptiveInteractionError)

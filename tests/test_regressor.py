@@ -1,0 +1,121 @@
+"""The Slotine–Li regressor (eq. 2) against Pinocchio's own dynamics, on every named robot."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.regressor import wrench_indices
+
+from .conftest import ROBOT_NAMES, random_state
+
+# Relative tolerance of the identity: the two polarised regressor calls and the dense
+# crba/Coriolis/gravity evaluation differ only by floating-point rounding, ~1e-15 relative
+# per operation over a few hundred operations; 1e-10 leaves five orders of margin and
+# still catches any wrong coefficient (a single-term error is O(1) relative).
+RTOL = 1e-10
+
+
+def reference_torque(robot, q, dq, dq_r, ddq_r, coulomb_velocity=0.01):
+    """B q̈_r + C(q, q̇) q̇_r + g + F q̇_r + F_c tanh(q̇/v) from Pinocchio's dense terms."""
+    model = robot.model
+    data = model.createData()
+    B = pin.crba(model, data, q)
+    B = np.triu(B) + np.triu(B, 1).T
+    C = pin.computeCoriolisMatrix(model, data, q, dq)
+    g = pin.computeGeneralizedGravity(model, data, q)
+    return B @ ddq_r + C @ dq_r + g + model.damping * dq_r + model.friction * np.tanh(
+        dq / coulomb_velocity
+    )
+
+
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+def test_slotine_li_identity(robots, name):
+    robot = robots[name]
+    regressor = ai.Regressor(robot)
+    theta = regressor.true_parameters()
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        q, dq, dq_r, ddq_r = random_state(robot, rng)
+        Y = regressor(q, dq, dq_r, ddq_r)
+        expected = reference_torque(robot, q, dq, dq_r, ddq_r)
+        scale = max(1.0, float(np.max(np.abs(expected))))
+        np.testing.assert_allclose(Y @ theta, expected, rtol=0, atol=RTOL * scale)
+
+
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+def test_equals_rnea_when_reference_is_the_motion(robots, name):
+    robot = robots[name]
+    regressor = ai.Regressor(robot)
+    model, data = robot.model, robot.model.createData()
+    rng = np.random.default_rng(3)
+    q, dq, _, ddq = random_state(robot, rng)
+    expected = pin.rnea(model, data, q, dq, ddq) + model.damping * dq
+    expected += model.friction * np.tanh(dq / regressor.coulomb_velocity)
+    Y = regressor(q, dq, dq, ddq)
+    scale = max(1.0, float(np.max(np.abs(expected))))
+    np.testing.assert_allclose(Y @ regressor.true_parameters(), expected, atol=RTOL * scale)
+
+
+def test_parameter_layout_of_paper_arm(paper_robot):
+    regressor = ai.Regressor(paper_robot)
+    # 2 bodies × 10 inertial parameters, viscous friction and armature (both in the URDF/SRDF).
+    assert regressor.n_params == 24
+    assert regressor.parameter_names[:2] == ("link1.m", "link1.mcx")
+    assert regressor.parameter_names[20:] == ("joint1.fv", "joint2.fv", "joint1.Ia", "joint2.Ia")
+    theta = regressor.true_parameters()
+    # Link 1 carries motor 2 (14 kg) at the elbow, merged by the URDF parser.
+    assert theta[0] == pytest.approx(9.78 + 14.0)
+    np.testing.assert_allclose(theta[20:], [0.5, 0.5, 0.267, 0.267])
+
+
+def test_optional_columns_can_be_switched(paper_robot):
+    bare = ai.Regressor(paper_robot, viscous_friction=False, armature=False)
+    full = ai.Regressor(paper_robot, coulomb_friction=True)
+    assert bare.n_params == 20
+    assert full.n_params == 26
+    assert full.parameter_names[-1] == "joint2.fc"
+
+
+def test_apply_parameters_makes_rnea_equal_to_regressor(robots):
+    robot = robots["xarm7"]  # viscous and Coulomb friction from the URDF
+    regressor = ai.Regressor(robot)
+    rng = np.random.default_rng(5)
+    theta = regressor.true_parameters() * rng.uniform(0.5, 1.5, regressor.n_params)
+    model = robot.model.copy()
+    regressor.apply_parameters(theta, model)
+    q, dq, _, ddq = random_state(robot, rng)
+    tau = pin.rnea(model, model.createData(), q, dq, ddq) + model.damping * dq
+    tau += model.friction * np.tanh(dq / regressor.coulomb_velocity)
+    np.testing.assert_allclose(regressor(q, dq, dq, ddq) @ theta, tau, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "panda", "ur5"])
+def test_augmented_regressor_adds_jacobian_transpose_columns(robots, name):
+    robot = robots[name]
+    regressor = ai.Regressor(robot)
+    rng = np.random.default_rng(11)
+    q, dq, dq_r, ddq_r = random_state(robot, rng)
+    wrench = rng.normal(size=6)
+    components = robot.wrench
+    Y_a = regressor.augmented(q, dq, dq_r, ddq_r)
+    assert Y_a.shape == (robot.nv, regressor.n_params + len(components))
+    J = pin.computeFrameJacobian(
+        robot.model, robot.model.createData(), q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
+    )
+    S_h = wrench[list(wrench_indices(components))]
+    expected = regressor(q, dq, dq_r, ddq_r) @ regressor.true_parameters() + J[
+        list(wrench_indices(components))
+    ].T @ S_h
+    np.testing.assert_allclose(Y_a @ np.concatenate([regressor.true_parameters(), S_h]), expected)
+
+
+def test_column_energy_is_mean_square(paper_robot):
+    regressor = ai.Regressor(paper_robot)
+    rng = np.random.default_rng(0)
+    samples = [tuple(rng.normal(size=(3, 2))) for _ in range(5)]
+    energy = regressor.column_energy(samples)
+    expected = np.mean([regressor(q, v, v, a) ** 2 for q, v, a in samples], axis=0).sum(axis=0)
+    np.testing.assert_allclose(energy, expected)

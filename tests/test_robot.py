@@ -1,0 +1,84 @@
+"""Robot loading: bundled arm, example-robot-data arms, URDF paths, errors."""
+
+from __future__ import annotations
+
+import shutil
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+
+from .conftest import ROBOT_NAMES
+
+
+def test_bundled_arm_is_found_in_the_installed_package():
+    robots_dir = Path(str(resources.files("adaptive_interaction") / "robots"))
+    assert (robots_dir / "paper_2dof.urdf").is_file()
+    robot = ai.load_robot("paper_2dof")
+    assert robot.urdf_path is not None and robot.urdf_path.parent == robots_dir
+
+
+def test_paper_arm_has_table_2_values(paper_robot):
+    model = paper_robot.model
+    assert (paper_robot.nq, paper_robot.nv, paper_robot.tip_frame) == (2, 2, "tip")
+    np.testing.assert_allclose(model.armature, [0.267, 0.267])  # I_r1 (and I_r2 = I_r1)
+    np.testing.assert_allclose(model.damping, [0.5, 0.5])
+    link1, link2 = model.inertias[1], model.inertias[2]
+    assert link1.mass == pytest.approx(9.78 + 14.0)  # link 1 + motor 2 at the elbow
+    assert link2.mass == pytest.approx(4.45)
+    # Centre of mass of link 1 with motor 2: (M1 Lc1 + Mm2 L1) / (M1 + Mm2).
+    assert link1.lever[0] == pytest.approx((9.78 * 0.136 + 14.0 * 0.359) / 23.78)
+    # Tip at L1 + L2 along x at q = 0; q1 = +90° lifts it to +z (vertical plane, gravity -z).
+    ik = ai.InverseKinematics(paper_robot)
+    np.testing.assert_allclose(ik.tip_position(np.zeros(2)), [0.599, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(ik.tip_position(np.array([np.pi / 2, 0])), [0, 0, 0.599], atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+def test_named_robots_load(robots, name):
+    robot = robots[name]
+    assert robot.nv >= 2
+    assert robot.tip_frame in robot.frame_names
+    assert robot.reference_posture.shape == (robot.nq,)
+    assert not any("finger" in joint or "Gripper" in joint for joint in robot.joint_names)
+
+
+def test_urdf_path_and_tip_frame(tmp_path):
+    source = Path(str(resources.files("adaptive_interaction") / "robots" / "paper_2dof.urdf"))
+    urdf = tmp_path / "my_arm.urdf"
+    shutil.copy(source, urdf)
+    robot = ai.load_robot(urdf, tip_frame="link2")
+    assert robot.name == "my_arm" and robot.tip_frame == "link2"
+    # No SRDF beside the copy: no rotor inertia.
+    np.testing.assert_array_equal(robot.model.armature, 0.0)
+
+
+def test_unknown_robot_lists_known_names():
+    with pytest.raises(ai.RobotNotFound) as info:
+        ai.load_robot("not-a-robot")
+    assert "panda" in info.value.known and "paper_2dof" in str(info.value)
+    assert isinstance(info.value, LookupError)
+
+
+def test_unknown_frame_lists_frames():
+    with pytest.raises(ai.FrameNotFound, match="^tip_frame: no frame named 'hand'") as info:
+        ai.load_robot("paper_2dof", tip_frame="hand")
+    assert "tip" in info.value.available
+
+
+def test_malformed_urdf(tmp_path):
+    urdf = tmp_path / "broken.urdf"
+    urdf.write_text("<robot name='x'><link name='a'><joint>")
+    with pytest.raises(ai.ModelError, match="^urdf: "):
+        ai.load_robot(urdf)
+
+
+def test_payload_changes_only_the_copy(paper_robot):
+    heavy = paper_robot.with_payload(0.5, center=(0.03, 0, 0))
+    assert heavy.model.inertias[2].mass == pytest.approx(4.95)
+    assert paper_robot.model.inertias[2].mass == pytest.approx(4.45)
+    with pytest.raises(ai.InvalidArgument, match="^mass: "):
+        paper_robot.with_payload(-1.0)

@@ -1,0 +1,122 @@
+"""The paper's experiment and the identification experiment, end to end (Figs. 2–5).
+
+Targets come from the paper (Figs. 2–5) as DESIGN.md §3 states them in numbers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.metrics import all_metrics
+
+
+@pytest.fixture(scope="module")
+def paper_run():
+    scenario = ai.scenarios.get("paper")
+    return scenario, ai.simulate(scenario)
+
+
+@pytest.fixture(scope="module")
+def identification_runs():
+    runs = {}
+    for name in ("paper-adaptive", "paper-adaptive-law8", "paper-skip-identification"):
+        scenario = ai.scenarios.get(name)
+        log = ai.simulate(scenario)
+        runs[name] = (scenario, log, all_metrics(log, scenario))
+    return runs
+
+
+def test_registry():
+    assert ai.scenarios.names()[:2] == ("paper", "paper-adaptive")
+    with pytest.raises(ai.ScenarioNotFound, match="known: paper"):
+        ai.scenarios.get("nope")
+
+
+def test_paper_scenario_matches_table_3(paper_run):
+    scenario, _ = paper_run
+    assert scenario.robot.name == "paper_2dof"
+    assert scenario.desired_force == 0.8
+    assert scenario.task_phase == ai.Phase.CONTACT and scenario.free_motion is None
+    assert (scenario.gains.k_d, scenario.gains.lam, scenario.gains.k_h) == (10.0, 10.0, 5e-4)
+    np.testing.assert_allclose(scenario.contact.normal, [0, 0, -1])
+
+
+def test_paper_figures_2_to_5(paper_run):
+    scenario, log = paper_run
+    m = all_metrics(log, scenario)
+    # Fig. 2: over the last second the true and the estimated normal force are within 1 %
+    # of 0.8 N.
+    assert m["final_force_error"] < 0.01
+    assert m["final_estimate_error"] < 0.01
+    # Fig. 3: the tangential estimate vanishes (below 1 % of 0.8 N).
+    assert m["final_tangential_estimate"] < 0.008
+    # Fig. 4: joint errors vanish once the force is constant.
+    assert m["final_joint_error"] < 1e-4
+    # Fig. 5: the tip settles at the penetration h_d / k, and the tangential path is the
+    # reference's.
+    assert m["penetration_error"] < 0.05
+    assert m["task_tangential_path_error"] < 1e-4
+    # The tip starts off the surface and the force loop brings it into contact.
+    assert 0.2 < m["time_to_contact"] < 2.0
+    assert log.h[0, 2] == 0.0
+
+
+def test_phase_and_log_shapes(paper_run):
+    scenario, log = paper_run
+    n = len(log.t)
+    assert n == round(scenario.duration * scenario.control_rate)
+    assert log.q.shape == (n, 2) and log.h.shape == (n, 6) and log.x.shape == (n, 3)
+    assert set(log.phase) == {"contact"}
+    np.testing.assert_array_equal(log.h_hat[:, [1, 3, 4, 5]], 0.0)
+
+
+def test_log_roundtrip(paper_run, tmp_path):
+    _, log = paper_run
+    path = log.save(tmp_path / "log.npz")
+    again = ai.Log.load(path)
+    np.testing.assert_array_equal(again.h_hat, log.h_hat)
+    np.testing.assert_array_equal(again.phase, log.phase)
+    assert again.metadata["scenario"] == "paper"
+
+
+def test_simulation_is_deterministic(paper_run):
+    scenario, log = paper_run
+    short = scenario.replace(task_duration=0.5)
+    a, b = ai.simulate(short), ai.simulate(short)
+    np.testing.assert_array_equal(a.tau, b.tau)
+    np.testing.assert_array_equal(a.tau, log.tau[: len(a.t)])
+
+
+def test_free_phase_never_touches_the_surface(identification_runs):
+    for scenario, log, metrics in identification_runs.values():
+        if scenario.free_motion is not None:
+            assert metrics["free_phase_contact_force"] == 0.0
+            assert {"identify", "contact"} <= set(log.phase) or {"free", "contact"} <= set(log.phase)
+
+
+def test_identification_improves_the_model(identification_runs):
+    _, _, m = identification_runs["paper-adaptive"]
+    # Held-out trajectory: the identified model predicts torques several times better.
+    assert m["torque_error_reduction"] > 3.0
+
+
+def test_identification_reduces_the_force_bias(identification_runs):
+    _, _, identified = identification_runs["paper-adaptive"]
+    _, _, skipped = identification_runs["paper-skip-identification"]
+    # Without identification the payload's weight (0.5 kg · 9.81 = 4.9 N) is mistaken for
+    # contact force: the true force is several times the set point.
+    assert skipped["final_estimation_error"] > 4.0
+    assert identified["final_estimation_error"] < skipped["final_estimation_error"] / 10
+
+
+def test_law_8_lets_the_wrench_absorb_the_payload(identification_runs):
+    """Law (8) as printed adapts ĥ in free motion too: the payload's weight, statically a
+    constant force at the tip, goes into ĥ rather than into π̂."""
+    scenario, log, m = identification_runs["paper-adaptive-law8"]
+    end = int(round(scenario.free_motion.duration / scenario.dt)) - 1
+    weight = 0.5 * 9.81
+    assert abs(log.h_hat[end, 2]) > 0.5 * weight
+    _, _, identify = identification_runs["paper-adaptive"]
+    assert identify["torque_error_reduction"] > 2 * m["torque_error_reduction"]
