@@ -30,7 +30,6 @@ def random_state(robot: ai.Robot, rng: np.random.Generator) -> tuple[np.ndarray,
     model_copy = model.copy()
     model_copy.lowerPositionLimit = np.maximum(lower, -np.pi)
     model_copy.upperPositionLimit = np.minimum(upper, np.pi)
-    np.random.seed(int(rng.integers(2**31)))
     pin.seed(int(rng.integers(2**31)))
     q = pin.randomConfiguration(model_copy)
     dq, dq_r, ddq_r = rng.normal(size=(3, model.nv))

@@ -14,8 +14,12 @@ def test_run_paper_writes_figures_metrics_and_log(tmp_path, capsys):
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["scenario"] == "paper"
     assert abs(metrics["final_normal_force"] - 0.8) < 0.008
-    for name in ("fig2_normal_force", "fig3_tangential_force", "fig4_joint_errors",
-                 "fig5_trajectory"):
+    for name in (
+        "fig2_normal_force",
+        "fig3_tangential_force",
+        "fig4_joint_errors",
+        "fig5_trajectory",
+    ):
         assert (out / f"{name}.png").stat().st_size > 10_000
     assert ai.Log.load(out / "log.npz").t.shape[0] == 6000
     assert "final_normal_force" in capsys.readouterr().out

@@ -43,8 +43,12 @@ def reference_step(ctrl, q, dq, q_d, dq_d, ddq_d, dt, adapt_parameters, adapt_wr
 @pytest.mark.parametrize("name", ["paper_2dof", "panda", "kinova", "xarm7"])
 @pytest.mark.parametrize(
     ("phase", "adapt_parameters", "adapt_wrench"),
-    [("free", True, True), ("contact", False, True), ("fixed", False, False),
-     ("identify", True, False)],
+    [
+        ("free", True, True),
+        ("contact", False, True),
+        ("fixed", False, False),
+        ("identify", True, False),
+    ],
 )
 def test_step_matches_the_equations(robots, name, phase, adapt_parameters, adapt_wrench):
     robot = robots[name]
@@ -53,7 +57,10 @@ def test_step_matches_the_equations(robots, name, phase, adapt_parameters, adapt
     theta0 = reg.true_parameters() * rng.uniform(0.8, 1.2, reg.n_params)
     gains = ai.Gains(k_d=rng.uniform(5, 15, robot.nv), lam=7.0, k_pi=0.3, k_h=1e-3)
     ctrl = ai.AdaptiveInteractionController(
-        reg, gains=gains, initial_parameters=theta0, initial_wrench=rng.normal(size=6),
+        reg,
+        gains=gains,
+        initial_parameters=theta0,
+        initial_wrench=rng.normal(size=6),
         phase=phase,
     )
     for _ in range(3):
@@ -130,11 +137,14 @@ class TestBadInput:
         q = np.array([0.3, -1.2])
         return [q, np.zeros(2), q.copy(), np.zeros(2), np.zeros(2), DT]
 
-    @pytest.mark.parametrize(("index", "name"), [(0, "q"), (1, "dq"), (2, "q_d"), (3, "dq_d"),
-                                                 (4, "ddq_d")])
+    @pytest.mark.parametrize(
+        ("index", "name"), [(0, "q"), (1, "dq"), (2, "q_d"), (3, "dq_d"), (4, "ddq_d")]
+    )
     def test_wrong_shape_names_the_argument(self, ctrl, args, index, name):
         args[index] = np.zeros(3)
-        with pytest.raises(ai.InvalidArgument, match=rf"^{name}: expected a vector of shape \(2,\)"):
+        with pytest.raises(
+            ai.InvalidArgument, match=rf"^{name}: expected a vector of shape \(2,\)"
+        ):
             ctrl.step(*args)
 
     @pytest.mark.parametrize(("index", "name"), [(0, "q"), (1, "dq"), (4, "ddq_d")])
@@ -166,7 +176,9 @@ class TestBadInput:
 
     def test_gain_of_wrong_length(self, paper_robot):
         with pytest.raises(ai.InvalidArgument, match=r"^gains.k_d: .*shape \(2,\)"):
-            ai.AdaptiveInteractionController(ai.Regressor(paper_robot), gains=ai.Gains(k_d=[1, 2, 3]))
+            ai.AdaptiveInteractionController(
+                ai.Regressor(paper_robot), gains=ai.Gains(k_d=[1, 2, 3])
+            )
 
     @pytest.mark.parametrize("wrench", [("fx", "fq"), ("fx", "fx"), (), "fx"])
     def test_bad_wrench_components(self, paper_robot, wrench):

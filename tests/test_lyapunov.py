@@ -38,13 +38,16 @@ def lyapunov_run(robot, ctrl, plant, true_parameters, true_wrench, weights):
     rows = [ai.WRENCH_COMPONENTS.index(c) for c in ctrl.wrench]
     trajectory = ai.ExcitingTrajectory.random(
         robot.reference_posture if robot.nv > 2 else np.array([0.3, -1.2]),
-        DURATION, amplitude=0.4, base_frequency=3.0, seed=1,
+        DURATION,
+        amplitude=0.4,
+        base_frequency=3.0,
+        seed=1,
     )
     q0 = trajectory.sample(0.0)[0]
     plant.reset(q0 + 0.02)
     k_pi, k_h, k_d = weights
     values, predicted = [], []
-    for k in range(int(round(DURATION / DT))):
+    for k in range(round(DURATION / DT)):
         q_d, dq_d, ddq_d = trajectory.sample(k * DT)
         q, dq = plant.q, plant.dq
         tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, DT).copy()
@@ -70,8 +73,11 @@ def test_free_motion_law_8_decreases_v(paper_robot):
     rng = np.random.default_rng(0)
     gains = ai.Gains(k_d=10.0, lam=10.0, k_pi=1.0, k_h=5e-4)
     ctrl = ai.AdaptiveInteractionController(
-        reg, gains=gains, initial_parameters=truth * rng.uniform(0.7, 1.3, truth.size),
-        initial_wrench=[1.0, 0, -0.5, 0, 0, 0], phase="free",
+        reg,
+        gains=gains,
+        initial_parameters=truth * rng.uniform(0.7, 1.3, truth.size),
+        initial_wrench=[1.0, 0, -0.5, 0, 0, 0],
+        phase="free",
     )
     values, predicted = lyapunov_run(
         paper_robot, ctrl, ai.Plant(paper_robot, None), truth, np.zeros(6), (1.0, 5e-4, 10.0)

@@ -26,8 +26,12 @@ def reference_torque(robot, q, dq, dq_r, ddq_r, coulomb_velocity=0.01):
     B = np.triu(B) + np.triu(B, 1).T
     C = pin.computeCoriolisMatrix(model, data, q, dq)
     g = pin.computeGeneralizedGravity(model, data, q)
-    return B @ ddq_r + C @ dq_r + g + model.damping * dq_r + model.friction * np.tanh(
-        dq / coulomb_velocity
+    return (
+        B @ ddq_r
+        + C @ dq_r
+        + g
+        + model.damping * dq_r
+        + model.friction * np.tanh(dq / coulomb_velocity)
     )
 
 
@@ -106,9 +110,10 @@ def test_augmented_regressor_adds_jacobian_transpose_columns(robots, name):
         robot.model, robot.model.createData(), q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
     )
     S_h = wrench[list(wrench_indices(components))]
-    expected = regressor(q, dq, dq_r, ddq_r) @ regressor.true_parameters() + J[
-        list(wrench_indices(components))
-    ].T @ S_h
+    expected = (
+        regressor(q, dq, dq_r, ddq_r) @ regressor.true_parameters()
+        + J[list(wrench_indices(components))].T @ S_h
+    )
     np.testing.assert_allclose(Y_a @ np.concatenate([regressor.true_parameters(), S_h]), expected)
 
 

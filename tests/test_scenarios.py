@@ -93,7 +93,9 @@ def test_free_phase_never_touches_the_surface(identification_runs):
     for scenario, log, metrics in identification_runs.values():
         if scenario.free_motion is not None:
             assert metrics["free_phase_contact_force"] == 0.0
-            assert {"identify", "contact"} <= set(log.phase) or {"free", "contact"} <= set(log.phase)
+            assert {"identify", "contact"} <= set(log.phase) or {"free", "contact"} <= set(
+                log.phase
+            )
 
 
 def test_identification_improves_the_model(identification_runs):
@@ -115,7 +117,7 @@ def test_law_8_lets_the_wrench_absorb_the_payload(identification_runs):
     """Law (8) as printed adapts ĥ in free motion too: the payload's weight, statically a
     constant force at the tip, goes into ĥ rather than into π̂."""
     scenario, log, m = identification_runs["paper-adaptive-law8"]
-    end = int(round(scenario.free_motion.duration / scenario.dt)) - 1
+    end = round(scenario.free_motion.duration / scenario.dt) - 1
     weight = 0.5 * 9.81
     assert abs(log.h_hat[end, 2]) > 0.5 * weight
     _, _, identify = identification_runs["paper-adaptive"]

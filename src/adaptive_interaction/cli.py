@@ -74,8 +74,10 @@ def run(scenario_name: str, out: Path, show_progress: bool = True) -> dict[str, 
         if key != "variants":
             print(f"  {key:28s} {_format(value)}")
     for label, values in metrics.get("variants", {}).items():
-        print(f"  [{label}] final normal force {values['final_normal_force']:.4g} N, "
-              f"estimate {values['final_normal_estimate']:.4g} N")
+        print(
+            f"  [{label}] final normal force {values['final_normal_force']:.4g} N, "
+            f"estimate {values['final_normal_estimate']:.4g} N"
+        )
     print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
     return metrics
 
@@ -88,10 +90,15 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     commands = parser.add_subparsers(dest="command", required=True)
     run_parser = commands.add_parser("run", help="run a scenario: figures, metrics.json, log")
-    run_parser.add_argument("scenario", nargs="?", default="paper",
-                            help="scenario name (default: paper); see 'scenarios'")
-    run_parser.add_argument("--out", type=Path, default=None,
-                            help="output folder (default: out/<scenario>)")
+    run_parser.add_argument(
+        "scenario",
+        nargs="?",
+        default="paper",
+        help="scenario name (default: paper); see 'scenarios'",
+    )
+    run_parser.add_argument(
+        "--out", type=Path, default=None, help="output folder (default: out/<scenario>)"
+    )
     run_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     commands.add_parser("scenarios", help="list the registered scenarios")
     return parser

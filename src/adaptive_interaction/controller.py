@@ -124,7 +124,9 @@ class AdaptiveInteractionController:
         phase: Phase | str = Phase.FREE,
     ) -> None:
         if not isinstance(regressor, Regressor):
-            raise InvalidArgument("regressor", "an adaptive_interaction.Regressor", type(regressor).__name__)
+            raise InvalidArgument(
+                "regressor", "an adaptive_interaction.Regressor", type(regressor).__name__
+            )
         gains = Gains() if gains is None else gains
         if not isinstance(gains, Gains):
             raise InvalidArgument("gains", "an adaptive_interaction.Gains", type(gains).__name__)
@@ -158,7 +160,9 @@ class AdaptiveInteractionController:
             if initial_parameters is None
             else vector("initial_parameters", initial_parameters, p).copy()
         )
-        full_wrench = np.zeros(6) if initial_wrench is None else vector("initial_wrench", initial_wrench, 6)
+        full_wrench = (
+            np.zeros(6) if initial_wrench is None else vector("initial_wrench", initial_wrench, 6)
+        )
         self._initial_wrench = full_wrench[list(self.wrench_indices)].copy()
         self._initial_phase = Phase.parse(phase)
 
@@ -290,7 +294,13 @@ class AdaptiveInteractionController:
             dt = positive_scalar("dt", dt)
 
         e, de, sigma, dq_r, ddq_r, tmp, tau = (
-            self._e, self._de, self._sigma, self._dq_r, self._ddq_r, self._tmp, self._tau
+            self._e,
+            self._de,
+            self._sigma,
+            self._dq_r,
+            self._ddq_r,
+            self._tmp,
+            self._tau,
         )
         if self._vector_error:
             np.subtract(q_d, q, out=e)
@@ -304,8 +314,10 @@ class AdaptiveInteractionController:
         np.add(ddq_d, tmp, out=ddq_r)
 
         J = pin.computeFrameJacobian(model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
-        JS = J[self._wrench_slice] if self._wrench_slice is not None else np.take(
-            J, self.wrench_indices, axis=0, out=self._JS
+        JS = (
+            J[self._wrench_slice]
+            if self._wrench_slice is not None
+            else np.take(J, self.wrench_indices, axis=0, out=self._JS)
         )
         # Estimation laws first (semi-implicit Euler: the torque below uses the estimates
         # of the end of the step). Explicit Euler, torque before update, makes the

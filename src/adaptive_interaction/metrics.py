@@ -68,7 +68,9 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         "penetration_error": float(
             abs(penetration[final].mean() - expected_depth) / max(expected_depth, 1e-12)
         ),
-        "task_tangential_path_error": float(np.max(np.linalg.norm(tangential_offset[task], axis=1))),
+        "task_tangential_path_error": float(
+            np.max(np.linalg.norm(tangential_offset[task], axis=1))
+        ),
         "time_to_contact": float(log.t[touching[0]] - scenario.free_duration)
         if touching.size
         else float("nan"),
@@ -104,7 +106,7 @@ def identification_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         return {}
     regressor = Regressor(scenario.robot)
     truth = regressor.parameters_of(scenario.plant.model)
-    end = int(round(scenario.free_duration / scenario.dt)) - 1
+    end = round(scenario.free_duration / scenario.dt) - 1
     held_out = ExcitingTrajectory.random(
         scenario.free_motion.posture, duration=10.0, amplitude=0.4, base_frequency=1.3, seed=101
     )

@@ -8,12 +8,12 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
 
-from .metrics import normal_component  # noqa: E402
-from .simulation import Log, Scenario  # noqa: E402
+from .metrics import normal_component
+from .simulation import Log, Scenario
 
 
 def _task_time(log: Log, scenario: Scenario) -> np.ndarray:
@@ -41,8 +41,11 @@ def normal_force_figure(log: Log, scenario: Scenario) -> Figure:
     ax.plot(t, normal_component(log.h, n), label="true $n^T h$", lw=2)
     ax.plot(t, normal_component(log.h_hat, n), "--", label=r"estimated $n^T \hat h$", lw=1.6)
     ax.axhline(scenario.desired_force, color="k", lw=0.8, ls=":", label="desired $h_d$")
-    ax.set(xlabel="time from task start [s]", ylabel="normal force [N]",
-           title=f"{scenario.name}: normal contact force (Fig. 2)")
+    ax.set(
+        xlabel="time from task start [s]",
+        ylabel="normal force [N]",
+        title=f"{scenario.name}: normal contact force (Fig. 2)",
+    )
     ax.set_xlim(min(0.0, t[0]) if scenario.free_duration == 0 else 0.0, t[-1])
     ax.legend(loc="lower right")
     ax.grid(alpha=0.3)
@@ -56,8 +59,11 @@ def tangential_force_figure(log: Log, scenario: Scenario) -> Figure:
     fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
     ax.plot(t, log.h[:, :3] @ tangent, label="true", lw=2)
     ax.plot(t, log.h_hat[:, :3] @ tangent, "--", label="estimated", lw=1.6)
-    ax.set(xlabel="time from task start [s]", ylabel="tangential force [N]",
-           title=f"{scenario.name}: force along the surface (Fig. 3)")
+    ax.set(
+        xlabel="time from task start [s]",
+        ylabel="tangential force [N]",
+        title=f"{scenario.name}: force along the surface (Fig. 3)",
+    )
     ax.set_xlim(0.0, t[-1])
     ax.legend()
     ax.grid(alpha=0.3)
@@ -72,8 +78,11 @@ def joint_error_figure(log: Log, scenario: Scenario) -> Figure:
         ax.plot(log.t, error[:, j], label=f"joint {j + 1}")
     if scenario.free_duration > 0:
         ax.axvline(scenario.free_duration, color="k", lw=0.8, ls=":", label="contact task starts")
-    ax.set(xlabel="time [s]", ylabel=r"$\tilde q$ [rad]",
-           title=f"{scenario.name}: joint tracking errors (Fig. 4)")
+    ax.set(
+        xlabel="time [s]",
+        ylabel=r"$\tilde q$ [rad]",
+        title=f"{scenario.name}: joint tracking errors (Fig. 4)",
+    )
     ax.legend(ncol=min(4, error.shape[1] + 1), fontsize="small")
     ax.grid(alpha=0.3)
     return fig
@@ -91,8 +100,13 @@ def trajectory_figure(log: Log, scenario: Scenario) -> Figure:
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5.4), sharex=True, layout="constrained")
     top.plot(t[task], 1e3 * depth[task], label="tip", lw=2)
     top.plot(t[task], 1e3 * depth_d[task], "--", label="reference incl. force loop", lw=1.6)
-    top.axhline(1e3 * scenario.contact.equilibrium_depth(scenario.desired_force), color="k",
-                lw=0.8, ls=":", label="$h_d / k$")
+    top.axhline(
+        1e3 * scenario.contact.equilibrium_depth(scenario.desired_force),
+        color="k",
+        lw=0.8,
+        ls=":",
+        label="$h_d / k$",
+    )
     top.axhline(0.0, color="0.5", lw=0.8)
     top.set(ylabel="depth into surface [mm]", title=f"{scenario.name}: tip trajectory (Fig. 5)")
     top.legend(fontsize="small")
@@ -113,13 +127,24 @@ def comparison_figure(runs: dict[str, tuple[Log, Scenario]]) -> Figure:
         t = _task_time(log, scenario)
         task = t >= 0
         color = f"C{i}"
-        ax.plot(t[task], normal_component(log.h, n)[task], color=color, lw=2, label=f"{label}: true")
-        ax.plot(t[task], normal_component(log.h_hat, n)[task], "--", color=color, lw=1.4,
-                label=f"{label}: estimated")
+        ax.plot(
+            t[task], normal_component(log.h, n)[task], color=color, lw=2, label=f"{label}: true"
+        )
+        ax.plot(
+            t[task],
+            normal_component(log.h_hat, n)[task],
+            "--",
+            color=color,
+            lw=1.4,
+            label=f"{label}: estimated",
+        )
     first = next(iter(runs.values()))[1]
     ax.axhline(first.desired_force, color="k", lw=0.8, ls=":", label="desired")
-    ax.set(xlabel="time from task start [s]", ylabel="normal force [N]",
-           title="normal force: true (solid) and estimated (dashed)")
+    ax.set(
+        xlabel="time from task start [s]",
+        ylabel="normal force [N]",
+        title="normal force: true (solid) and estimated (dashed)",
+    )
     ax.legend(fontsize="x-small", ncol=2)
     ax.grid(alpha=0.3)
     return fig

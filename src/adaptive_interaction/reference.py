@@ -55,7 +55,9 @@ class LinearPath:
     duration: float
     delay: float = 0.0
 
-    def __init__(self, start: ArrayLike, end: ArrayLike, duration: float, delay: float = 0.0) -> None:
+    def __init__(
+        self, start: ArrayLike, end: ArrayLike, duration: float, delay: float = 0.0
+    ) -> None:
         object.__setattr__(self, "start", vector("start", start, 3).copy())
         object.__setattr__(self, "end", vector("end", end, 3).copy())
         object.__setattr__(self, "duration", positive_scalar("duration", duration))
@@ -291,7 +293,11 @@ class InverseKinematics:
         if axes is None:
             axes = tuple(i for i, name in enumerate(("fx", "fy", "fz")) if name in robot.wrench)
         axes = tuple(int(a) for a in axes)
-        if len(axes) != robot.nv or any(a not in (0, 1, 2) for a in axes) or len(set(axes)) != len(axes):
+        if (
+            len(axes) != robot.nv
+            or any(a not in (0, 1, 2) for a in axes)
+            or len(set(axes)) != len(axes)
+        ):
             raise InvalidArgument(
                 "axes", f"{robot.nv} distinct position axes from (0, 1, 2) (square task)", axes
             )

@@ -58,7 +58,11 @@ def body_names(model: pin.Model) -> tuple[str, ...]:
     names = [str(model.names[j]) for j in range(1, model.njoints)]
     for frame in model.frames:
         joint = int(frame.parentJoint)
-        if frame.type == pin.FrameType.BODY and joint > 0 and names[joint - 1] == model.names[joint]:
+        if (
+            frame.type == pin.FrameType.BODY
+            and joint > 0
+            and names[joint - 1] == model.names[joint]
+        ):
             names[joint - 1] = frame.name
     return tuple(names)
 
@@ -129,7 +133,9 @@ class Regressor:
         self.model: pin.Model = model
         self.data: pin.Data = model.createData()
         nv, n_bodies = model.nv, model.njoints - 1
-        self.viscous_friction = bool(np.any(model.damping != 0) if viscous_friction is None else viscous_friction)
+        self.viscous_friction = bool(
+            np.any(model.damping != 0) if viscous_friction is None else viscous_friction
+        )
         self.armature = bool(np.any(model.armature != 0) if armature is None else armature)
         self.coulomb_friction = bool(
             np.any(model.friction != 0) if coulomb_friction is None else coulomb_friction
@@ -191,9 +197,21 @@ class Regressor:
             model.inertias[j] = pin.Inertia.FromDynamicParameters(block)
         nv = self._nv
         zeros = np.zeros(nv)
-        model.damping = theta[self._viscous_offset : self._viscous_offset + nv].copy() if self.viscous_friction else zeros
-        model.armature = theta[self._armature_offset : self._armature_offset + nv].copy() if self.armature else zeros
-        model.friction = theta[self._coulomb_offset : self._coulomb_offset + nv].copy() if self.coulomb_friction else zeros
+        model.damping = (
+            theta[self._viscous_offset : self._viscous_offset + nv].copy()
+            if self.viscous_friction
+            else zeros
+        )
+        model.armature = (
+            theta[self._armature_offset : self._armature_offset + nv].copy()
+            if self.armature
+            else zeros
+        )
+        model.friction = (
+            theta[self._coulomb_offset : self._coulomb_offset + nv].copy()
+            if self.coulomb_friction
+            else zeros
+        )
 
     def coulomb_sign(self, dq: FloatArray, out: FloatArray | None = None) -> FloatArray:
         """Smooth sign ``tanh(q̇ / v_c)`` used by the Coulomb columns, shape (nv,)."""
@@ -279,10 +297,14 @@ class Regressor:
         """
         indices = wrench_indices(self.robot.wrench if wrench is None else wrench)
         Y = self(q, dq, dq_r, ddq_r)
-        J = wrench_jacobian(self.model, self.data, np.asarray(q, dtype=float), self.robot.tip_frame_id)
+        J = wrench_jacobian(
+            self.model, self.data, np.asarray(q, dtype=float), self.robot.tip_frame_id
+        )
         return np.hstack([Y, J[list(indices)].T])
 
-    def column_energy(self, samples: Iterable[tuple[FloatArray, FloatArray, FloatArray]]) -> FloatArray:
+    def column_energy(
+        self, samples: Iterable[tuple[FloatArray, FloatArray, FloatArray]]
+    ) -> FloatArray:
         """Mean square of each regressor column along ``(q, q̇, q̈)`` samples, shape (n_params,).
 
         Evaluated with ``q̇_r = q̇`` and ``q̈_r = q̈`` (perfect tracking). Dividing it by a rate
@@ -311,9 +333,7 @@ class Regressor:
         )
 
 
-def wrench_jacobian(
-    model: pin.Model, data: pin.Data, q: FloatArray, frame: int
-) -> FloatArray:
+def wrench_jacobian(model: pin.Model, data: pin.Data, q: FloatArray, frame: int) -> FloatArray:
     """World-aligned frame Jacobian ``J`` (6, nv) of ``frame``: ``τ = Jᵀ h`` for a wrench ``h``
     (``[f; m]``, [N; N m]) applied at the frame origin with world-aligned components."""
     return pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from ._validation import FloatArray, positive_scalar, vector
 from .errors import FrameNotFound, InvalidArgument, ModelError, RobotNotFound
@@ -134,8 +135,8 @@ class Robot:
     def with_payload(
         self,
         mass: float,
-        center: FloatArray | None = None,
-        inertia: FloatArray | None = None,
+        center: ArrayLike | None = None,
+        inertia: ArrayLike | None = None,
     ) -> Robot:
         """Return a copy with a rigid payload attached to the tip frame.
 

@@ -25,6 +25,7 @@ Choices the paper leaves open, for both (stated here and in the README):
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -32,8 +33,8 @@ from .contact import ContactPlane
 from .controller import Gains, Phase
 from .errors import ScenarioNotFound
 from .reference import ExcitingTrajectory, LinearPath
-from .robot import load_robot
 from .regressor import Regressor
+from .robot import load_robot
 from .simulation import Scenario
 
 ScenarioFactory = Callable[[], Scenario]
@@ -111,7 +112,13 @@ PAPER_FREE_POSTURE = (0.7, -1.6)
 #: Exciting motion of ``paper-adaptive``: picked by a search over seeds, amplitudes and
 #: frequencies for the largest smallest eigenvalue (0.027) of the column-normalised
 #: information matrix ``∫ Yᵀ Y dt`` on the identifiable subspace (eq. 12).
-PAPER_EXCITATION = {"duration": 20.0, "amplitude": 0.8, "base_frequency": 1.0, "harmonics": 2, "seed": 1}
+PAPER_EXCITATION: dict[str, Any] = {
+    "duration": 20.0,
+    "amplitude": 0.8,
+    "base_frequency": 1.0,
+    "harmonics": 2,
+    "seed": 1,
+}
 
 #: Adaptation speed of ``paper-adaptive``: ``K_π = column energy / rate``.
 PAPER_ADAPTATION_RATE = 30.0
@@ -177,5 +184,8 @@ def paper_skip_identification() -> Scenario:
 def variants(scenario: Scenario) -> dict[str, Scenario]:
     """Comparison runs shown beside a scenario in figures and metrics (may be empty)."""
     if scenario.name == "paper-adaptive":
-        return {"law (8) with wrench": paper_adaptive_law8(), "no free phase": paper_skip_identification()}
+        return {
+            "law (8) with wrench": paper_adaptive_law8(),
+            "no free phase": paper_skip_identification(),
+        }
     return {}

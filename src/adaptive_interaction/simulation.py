@@ -192,7 +192,9 @@ class Scenario:
         positive_scalar("control_rate", self.control_rate)
         positive_scalar("window", self.window)
         if not isinstance(self.physics_substeps, int) or self.physics_substeps < 1:
-            raise InvalidArgument("physics_substeps", "an integer >= 1", repr(self.physics_substeps))
+            raise InvalidArgument(
+                "physics_substeps", "an integer >= 1", repr(self.physics_substeps)
+            )
 
     @property
     def free_duration(self) -> float:
@@ -255,8 +257,20 @@ class Log:
     metadata: dict[str, object] = field(default_factory=dict)
 
     _ARRAYS = (
-        "t", "q", "dq", "q_d", "dq_d", "ddq_d", "tau", "x", "x_d", "h", "h_hat", "phase",
-        "theta_hat", "shift",
+        "t",
+        "q",
+        "dq",
+        "q_d",
+        "dq_d",
+        "ddq_d",
+        "tau",
+        "x",
+        "x_d",
+        "h",
+        "h_hat",
+        "phase",
+        "theta_hat",
+        "shift",
     )
 
     def save(self, path: str | Path) -> Path:
@@ -294,7 +308,11 @@ def build_controller(scenario: Scenario) -> AdaptiveInteractionController:
 
 def task_start_configuration(scenario: Scenario, ik: InverseKinematics) -> FloatArray:
     """Joint configuration at the first point of the contact path."""
-    guess = scenario.robot.reference_posture if scenario.initial_guess is None else scenario.initial_guess
+    guess = (
+        scenario.robot.reference_posture
+        if scenario.initial_guess is None
+        else scenario.initial_guess
+    )
     return ik.solve(np.asarray(guess, dtype=float), scenario.path.start, 0.0)
 
 
@@ -315,7 +333,9 @@ def simulate(
         The :class:`Log` of the run (one row per control step).
     """
     if not isinstance(scenario, Scenario):
-        raise InvalidArgument("scenario", "an adaptive_interaction Scenario", type(scenario).__name__)
+        raise InvalidArgument(
+            "scenario", "an adaptive_interaction Scenario", type(scenario).__name__
+        )
     ctrl = build_controller(scenario) if controller is None else controller
     ctrl.reset()
     ik = InverseKinematics(scenario.robot, scenario.ik_axes)
@@ -343,24 +363,32 @@ def simulate(
     plant.reset(q0)
 
     dt = scenario.dt
-    n_steps = int(round(scenario.duration / dt))
+    n_steps = round(scenario.duration / dt)
     nq, nv, p = scenario.robot.nq, scenario.robot.nv, ctrl.n_params
-    t_log = np.arange(n_steps) * dt
+    t_log = np.arange(n_steps, dtype=np.float64) * dt
     log = {
-        "q": np.zeros((n_steps, nq)), "dq": np.zeros((n_steps, nv)),
-        "q_d": np.zeros((n_steps, nq)), "dq_d": np.zeros((n_steps, nv)),
-        "ddq_d": np.zeros((n_steps, nv)), "tau": np.zeros((n_steps, nv)),
-        "x": np.zeros((n_steps, 3)), "x_d": np.zeros((n_steps, 3)),
-        "h": np.zeros((n_steps, 6)), "h_hat": np.zeros((n_steps, 6)),
-        "theta_hat": np.zeros((n_steps, p)), "shift": np.zeros(n_steps),
+        "q": np.zeros((n_steps, nq)),
+        "dq": np.zeros((n_steps, nv)),
+        "q_d": np.zeros((n_steps, nq)),
+        "dq_d": np.zeros((n_steps, nv)),
+        "ddq_d": np.zeros((n_steps, nv)),
+        "tau": np.zeros((n_steps, nv)),
+        "x": np.zeros((n_steps, 3)),
+        "x_d": np.zeros((n_steps, 3)),
+        "h": np.zeros((n_steps, 6)),
+        "h_hat": np.zeros((n_steps, 6)),
+        "theta_hat": np.zeros((n_steps, p)),
+        "shift": np.zeros(n_steps),
     }
     phases = np.empty(n_steps, dtype=f"<U{max(len(p.value) for p in Phase)}")
     normal = scenario.contact.normal
     free_duration = scenario.free_duration
-    free_steps = int(round(free_duration / dt))
+    free_steps = round(free_duration / dt)
     task_phase = scenario.task_phase
-    approach_phase = scenario.free_phase if scenario.approach_phase is None else scenario.approach_phase
-    approach_step = int(round((free.duration if free is not None else 0.0) / dt))
+    approach_phase = (
+        scenario.free_phase if scenario.approach_phase is None else scenario.approach_phase
+    )
+    approach_step = round((free.duration if free is not None else 0.0) / dt)
     q_d = q0.copy()
     dq_d = np.zeros(nv)
     ddq_d = np.zeros(nv)
@@ -404,8 +432,12 @@ def simulate(
         plant.step(tau, dt, scenario.physics_substeps)
         if progress is not None and (k % 100 == 99 or k == n_steps - 1):
             progress(k + 1, n_steps)
-        if not (math.isfinite(float(plant.q @ plant.q)) and math.isfinite(float(plant.dq @ plant.dq))):
-            raise SimulationDiverged(f"simulate: the plant state became non-finite at t = {t:.4f} s")
+        if not (
+            math.isfinite(float(plant.q @ plant.q)) and math.isfinite(float(plant.dq @ plant.dq))
+        ):
+            raise SimulationDiverged(
+                f"simulate: the plant state became non-finite at t = {t:.4f} s"
+            )
     metadata: dict[str, object] = {
         "scenario": scenario.name,
         "robot": scenario.robot.name,
