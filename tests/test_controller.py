@@ -205,3 +205,28 @@ class TestBadInput:
         assert issubclass(ai.ScenarioNotFound, LookupError)
         for error in (ai.InvalidArgument, ai.RobotNotFound, ai.NonFiniteTorque):
             assert issubclass(error, ai.AdaptiveInteractionError)
+
+
+def test_adaptation_gain_makes_excited_directions_isotropic(paper_robot):
+    reg = ai.Regressor(paper_robot)
+    trajectory = ai.ExcitingTrajectory.random(np.array([0.7, -1.6]), 20.0, seed=1)
+    M = reg.information_matrix(trajectory.sample(t) for t in np.linspace(0, 20, 400))
+    K = ai.adaptation_gain(M, rate=15.0, regularization=1e-6)
+    np.linalg.cholesky(K)  # symmetric positive definite: the Lyapunov argument holds
+    rates = np.sort(np.linalg.eigvals(np.linalg.solve(K, M)).real)
+    excited = rates[rates > 1.0]
+    # 9 identifiable combinations on the planar arm (20 body parameters, 2 friction and
+    # 2 armature columns, minus unexcited and collinear ones); each adapts at `rate`
+    # λ/(λ + ε λ_max) of it, with ε = 1e-6: a 1 % deficit only for λ < 1e-4 λ_max.
+    assert excited.size == 9
+    assert np.all(excited <= 15.0 * (1 + 1e-9))
+    assert np.all(excited > 15.0 * (1 - 1e-2))
+    ctrl = ai.AdaptiveInteractionController(reg, gains=ai.Gains(k_pi=K), phase="identify")
+    assert np.all(np.isfinite(ctrl.step(*[np.full(2, 0.1)] * 5, DT)))
+
+
+def test_matrix_gain_must_be_positive_definite():
+    with pytest.raises(ai.InvalidArgument, match="^gains.k_pi: expected a positive definite"):
+        ai.Gains(k_pi=-np.eye(3))
+    with pytest.raises(ai.InvalidArgument, match="^gains.k_pi: expected a symmetric"):
+        ai.Gains(k_pi=np.arange(9.0).reshape(3, 3) + 10 * np.eye(3))

@@ -100,8 +100,9 @@ def test_free_phase_never_touches_the_surface(identification_runs):
 
 def test_identification_improves_the_model(identification_runs):
     _, _, m = identification_runs["paper-adaptive"]
-    # Held-out trajectory: the identified model predicts torques several times better.
-    assert m["torque_error_reduction"] > 3.0
+    # Held-out trajectory: the identified model predicts torques several times better
+    # (measured: 99× smaller RMS error).
+    assert m["torque_error_reduction"] > 10.0
 
 
 def test_identification_reduces_the_force_bias(identification_runs):
@@ -111,6 +112,16 @@ def test_identification_reduces_the_force_bias(identification_runs):
     # contact force: the true force is several times the set point.
     assert skipped["final_estimation_error"] > 4.0
     assert identified["final_estimation_error"] < skipped["final_estimation_error"] / 10
+
+
+def test_identified_model_gives_the_right_force_estimate(identification_runs):
+    """After identification the contact-phase estimate is within 2 % of the true force
+    (measured 1.1 %), and the force regulation of Figs. 2–5 holds again."""
+    _, _, m = identification_runs["paper-adaptive"]
+    assert m["final_estimation_error"] < 0.02
+    assert m["final_estimate_error"] < 0.01
+    assert m["final_force_error"] < 0.03
+    assert m["final_tangential_estimate"] < 0.016
 
 
 def test_law_8_lets_the_wrench_absorb_the_payload(identification_runs):

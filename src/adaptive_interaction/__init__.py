@@ -8,7 +8,7 @@ of contact force", eqs. 1–19).
 
 from . import scenarios
 from .contact import ContactPlane
-from .controller import AdaptiveInteractionController, Gains, Phase
+from .controller import AdaptiveInteractionController, Gains, Phase, adaptation_gain
 from .errors import (
     AdaptiveInteractionError,
     FrameNotFound,
@@ -57,6 +57,7 @@ __all__ = [
     "SimulationDiverged",
     "UnreachableTarget",
     "__version__",
+    "adaptation_gain",
     "load_robot",
     "robot_names",
     "scenarios",

@@ -65,11 +65,26 @@ class Phase(str, Enum):
             ) from error
 
 
-def _check_gain(name: str, value: ArrayLike) -> None:
-    array = np.asarray(value, dtype=float)
+def _check_gain(name: str, value: ArrayLike, allow_matrix: bool = False) -> None:
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise InvalidArgument(name, "a positive scalar or array", repr(value)) from error
+    if not np.all(np.isfinite(array)):
+        raise InvalidArgument(name, "finite values", array)
+    if allow_matrix and array.ndim == 2:
+        if array.shape[0] != array.shape[1] or not np.allclose(array, array.T, rtol=1e-12):
+            raise InvalidArgument(name, "a symmetric square matrix", f"shape {array.shape}")
+        try:
+            np.linalg.cholesky(array)
+        except np.linalg.LinAlgError as error:
+            raise InvalidArgument(
+                name, "a positive definite matrix", "a matrix that is not"
+            ) from error
+        return
     if array.ndim > 1 or array.size == 0:
         raise InvalidArgument(name, "a positive scalar or a 1-D array of positive values", array)
-    if not np.all(np.isfinite(array)) or np.any(array <= 0):
+    if np.any(array <= 0):
         raise InvalidArgument(name, "strictly positive finite values", array)
 
 
@@ -80,10 +95,11 @@ class Gains:
     Attributes:
         k_d: ``K_D``, damping on ``σ`` [N m s/rad], shape () or (nv,).
         lam: ``Λ``, slope of the sliding variable ``σ = q̃̇ + Λ q̃`` [1/s], shape () or (nv,).
-        k_pi: ``K_π``, the parameter block of ``K_πa`` in (8); larger is slower adaptation;
-            shape () or (n_params,).
-        k_h: ``K_h``, the wrench block of ``K_πa`` in (8), and the gain of (15)
-            [N s / (N m)·...]; shape () or (r,). Table 3: ``5e-4``.
+        k_pi: ``K_π``, the parameter block of ``K_πa`` in (8) (larger is slower adaptation):
+            shape (), (n_params,) or a symmetric positive definite (n_params, n_params)
+            matrix (see :func:`adaptation_gain`).
+        k_h: ``K_h``, the wrench block of ``K_πa`` in (8) and the gain of (15), shape () or
+            (r,); ``ĥ̇ = K_h⁻¹ S J σ`` so ``K_h`` is in [N s/m per N]. Table 3: ``5e-4``.
     """
 
     k_d: ArrayLike = 10.0
@@ -93,7 +109,7 @@ class Gains:
 
     def __post_init__(self) -> None:
         for name in ("k_d", "lam", "k_pi", "k_h"):
-            _check_gain(f"gains.{name}", getattr(self, name))
+            _check_gain(f"gains.{name}", getattr(self, name), allow_matrix=name == "k_pi")
 
 
 class AdaptiveInteractionController:
@@ -152,7 +168,14 @@ class AdaptiveInteractionController:
         self.gains = gains
         self._k_d = positive_diagonal("gains.k_d", gains.k_d, nv)
         self._lam = positive_diagonal("gains.lam", gains.lam, nv)
-        self._inv_k_pi = 1.0 / positive_diagonal("gains.k_pi", gains.k_pi, p)
+        k_pi = np.asarray(gains.k_pi, dtype=float)
+        if k_pi.ndim == 2:
+            if k_pi.shape != (p, p):
+                raise InvalidArgument("gains.k_pi", f"a ({p}, {p}) matrix", f"shape {k_pi.shape}")
+            self._inv_k_pi = np.linalg.inv(k_pi)
+        else:
+            self._inv_k_pi = 1.0 / positive_diagonal("gains.k_pi", gains.k_pi, p)
+        self._k_pi_matrix = k_pi.ndim == 2
         self._inv_k_h = 1.0 / positive_diagonal("gains.k_h", gains.k_h, r)
 
         self._initial_parameters = (
@@ -171,6 +194,7 @@ class AdaptiveInteractionController:
         self._h = self._initial_wrench.copy()
         self._h_next = np.zeros(r)
         self._theta_next = np.zeros(p)
+        self._gradient = np.zeros(p)
         self._h_rate = np.zeros(r)
         # Inverse-dynamics model holding the frozen π̂ (contact and fixed phases).
         self._id_model: pin.Model = model.copy()
@@ -337,8 +361,12 @@ class AdaptiveInteractionController:
         if adapt_parameters:
             Y, theta = self._Y, self._theta_next
             self.regressor.evaluate(q, dq, dq_r, ddq_r, Y)
-            np.dot(sigma, Y, out=theta)
-            theta *= self._inv_k_pi
+            if self._k_pi_matrix:
+                np.dot(sigma, Y, out=self._gradient)
+                np.dot(self._inv_k_pi, self._gradient, out=theta)
+            else:
+                np.dot(sigma, Y, out=theta)
+                theta *= self._inv_k_pi
             theta *= dt
             theta += self._theta
             np.dot(Y, theta, out=tau)
@@ -415,3 +443,40 @@ _VECTOR_JOINTS = {
     "JointModelPZ",
     "JointModelPrismaticUnaligned",
 }
+
+
+def adaptation_gain(
+    information: FloatArray, rate: float, regularization: float = 1e-4
+) -> FloatArray:
+    """A matrix ``K_π`` for law (8) under which every excited direction adapts at ``rate``.
+
+    With the information matrix ``M = mean(Yᵀ Y)`` of a planned trajectory (eq. 12,
+    :meth:`Regressor.information_matrix`), ``K_π = M / rate`` makes the averaged error
+    dynamics ``π̃̇ ≈ −K_π⁻¹ M π̃ / K_D`` isotropic: every excited direction converges at
+    ``rate / K_D`` instead of at a speed set by its own, possibly tiny, eigenvalue. The
+    matrix is computed in column-normalised coordinates and regularised by
+    ``regularization`` (relative to the largest normalised eigenvalue), so directions that
+    the trajectory does not excite adapt slowly instead of not at all. Any symmetric
+    positive definite ``K_π`` keeps the Lyapunov argument (9)–(10).
+
+    Args:
+        information: ``M``, shape (p, p), symmetric positive semi-definite.
+        rate: Adaptation speed [same units as ``K_D``], > 0.
+        regularization: Relative floor on the normalised eigenvalues, > 0.
+
+    Returns:
+        ``K_π``, shape (p, p), symmetric positive definite.
+    """
+    M = np.asarray(information, dtype=float)
+    if M.ndim != 2 or M.shape[0] != M.shape[1] or not np.all(np.isfinite(M)):
+        raise InvalidArgument("information", "a finite square matrix", f"shape {M.shape}")
+    rate = positive_scalar("rate", rate)
+    regularization = positive_scalar("regularization", regularization)
+    diagonal = np.diag(M).copy()
+    floor = 1e-12 * max(float(diagonal.max()), 1e-300)
+    scale = np.sqrt(np.where(diagonal > floor, diagonal, float(diagonal.max()) or 1.0))
+    normalised = M / np.outer(scale, scale)
+    normalised = 0.5 * (normalised + normalised.T)
+    largest = float(np.linalg.eigvalsh(normalised)[-1])
+    normalised += regularization * max(largest, 1.0) * np.eye(M.shape[0])
+    return np.outer(scale, scale) * normalised / rate

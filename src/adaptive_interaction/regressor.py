@@ -322,6 +322,24 @@ class Regressor:
             raise InvalidArgument("samples", "at least one (q, dq, ddq) sample", "none")
         return total / count
 
+    def information_matrix(
+        self, samples: Iterable[tuple[FloatArray, FloatArray, FloatArray]]
+    ) -> FloatArray:
+        """Mean ``Yᵀ Y`` along ``(q, q̇, q̈)`` samples, shape (n_params, n_params) (eq. 12).
+
+        Evaluated with ``q̇_r = q̇``, ``q̈_r = q̈`` (perfect tracking of the samples).
+        """
+        total = np.zeros((self.n_params, self.n_params))
+        count = 0
+        Y = np.zeros((self._nv, self.n_params))
+        for q, dq, ddq in samples:
+            self.evaluate(q, dq, dq, ddq, Y)
+            total += Y.T @ Y
+            count += 1
+        if count == 0:
+            raise InvalidArgument("samples", "at least one (q, dq, ddq) sample", "none")
+        return total / count
+
     def _checked(
         self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from .contact import ContactPlane
-from .controller import Gains, Phase
+from .controller import Gains, Phase, adaptation_gain
 from .errors import ScenarioNotFound
 from .reference import ExcitingTrajectory, LinearPath
 from .regressor import Regressor
@@ -113,25 +113,27 @@ PAPER_FREE_POSTURE = (0.7, -1.6)
 #: frequencies for the largest smallest eigenvalue (0.027) of the column-normalised
 #: information matrix ``∫ Yᵀ Y dt`` on the identifiable subspace (eq. 12).
 PAPER_EXCITATION: dict[str, Any] = {
-    "duration": 20.0,
+    "duration": 120.0,
     "amplitude": 0.8,
     "base_frequency": 1.0,
     "harmonics": 2,
     "seed": 1,
 }
 
-#: Adaptation speed of ``paper-adaptive``: ``K_π = column energy / rate``.
-PAPER_ADAPTATION_RATE = 30.0
+#: Adaptation speed of ``paper-adaptive``: ``K_π = M / rate`` with ``M`` the information
+#: matrix of the exciting motion (:func:`~adaptive_interaction.controller.adaptation_gain`),
+#: so every excited direction converges at about ``rate / K_D = 1.5 /s``.
+PAPER_ADAPTATION_RATE = 15.0
 
 
 def _paper_identification(free_phase: Phase, name: str) -> Scenario:
     base = paper()
     plant = base.robot.with_payload(0.5, center=(0.03, 0.0, 0.0))
     free = ExcitingTrajectory.random(np.array(PAPER_FREE_POSTURE), **PAPER_EXCITATION)
-    energy = Regressor(base.robot).column_energy(
-        free.sample(t) for t in np.linspace(0.0, free.duration, 600)
+    information = Regressor(base.robot).information_matrix(
+        free.sample(t) for t in np.linspace(0.0, free.duration, 2000)
     )
-    k_pi = np.where(energy > 1e-12 * energy.max(), energy, energy.max()) / PAPER_ADAPTATION_RATE
+    k_pi = adaptation_gain(information, PAPER_ADAPTATION_RATE)
     return base.replace(
         name=name,
         description=_REGISTRY[name][1],
