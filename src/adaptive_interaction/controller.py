@@ -17,8 +17,9 @@ and the estimates move, depending on the phase, by
 
 ``J`` is the tip frame's world-aligned Jacobian and ``S`` selects the estimated wrench
 components, so ``ĥ`` is the wrench the robot exerts on the environment at the tip, in
-world-aligned axes, ``[f; m]`` [N; N m]. The estimates are integrated by explicit Euler
-over the step ``dt``. Along closed-loop solutions on the exact model, ``V`` of (9) / (16)
+world-aligned axes, ``[f; m]`` [N; N m]. The estimates are integrated by Euler steps
+over the step ``dt`` (semi-implicitly, see :meth:`AdaptiveInteractionController.step`).
+Along closed-loop solutions on the exact model, ``V`` of (9) / (16)
 decreases as ``V̇ = −σᵀ (K_D + F) σ`` (eq. 10).
 """
 
@@ -124,10 +125,11 @@ class AdaptiveInteractionController:
         initial_parameters: ``π̂(0)``, shape (n_params,); default the URDF's parameters.
         initial_wrench: ``ĥ(0)``, the full 6-vector [N, N m]; default zero. Components that
             are not estimated are ignored.
-        phase: Initial phase, ``"free"``, ``"contact"`` or ``"fixed"``.
+        phase: Initial phase, ``"free"``, ``"contact"``, ``"fixed"`` or ``"identify"``.
 
-    The step allocates no array in the free phase on arms with ``nq == nv``; its torque
-    is returned in an internal buffer that the next step overwrites (copy it to keep it).
+    The library's own code allocates nothing per step (only Pinocchio's bindings return
+    fresh arrays); the torque is returned in an internal buffer that the next step
+    overwrites (copy it to keep it).
     """
 
     def __init__(
@@ -159,24 +161,27 @@ class AdaptiveInteractionController:
         first = self.wrench_indices[0]
         contiguous = self.wrench_indices == tuple(range(first, first + r))
         self._wrench_slice = slice(first, first + r) if contiguous else None
-        self._index_array = np.array(self.wrench_indices)
+        self._index_list = list(self.wrench_indices)
         self._tip = self.robot.tip_frame_id
         self._vector_error = model.nq == nv and all(
             model.joints[j].shortname() in _VECTOR_JOINTS for j in range(1, model.njoints)
         )
+        self._input_shapes = ((model.nq,), (nv,), (model.nq,), (nv,), (nv,))
 
         self.gains = gains
         self._k_d = positive_diagonal("gains.k_d", gains.k_d, nv)
         self._lam = positive_diagonal("gains.lam", gains.lam, nv)
         k_pi = np.asarray(gains.k_pi, dtype=float)
-        if k_pi.ndim == 2:
+        self._k_pi_matrix = k_pi.ndim == 2
+        if self._k_pi_matrix:
             if k_pi.shape != (p, p):
                 raise InvalidArgument("gains.k_pi", f"a ({p}, {p}) matrix", f"shape {k_pi.shape}")
             self._inv_k_pi = np.linalg.inv(k_pi)
         else:
             self._inv_k_pi = 1.0 / positive_diagonal("gains.k_pi", gains.k_pi, p)
-        self._k_pi_matrix = k_pi.ndim == 2
+        self._k_pi_uniform = not self._k_pi_matrix and bool(np.all(self._inv_k_pi == self._inv_k_pi[0]))
         self._inv_k_h = 1.0 / positive_diagonal("gains.k_h", gains.k_h, r)
+        self._k_h_uniform = bool(np.all(self._inv_k_h == self._inv_k_h[0]))
 
         self._initial_parameters = (
             regressor.true_parameters()
@@ -186,45 +191,98 @@ class AdaptiveInteractionController:
         full_wrench = (
             np.zeros(6) if initial_wrench is None else vector("initial_wrench", initial_wrench, 6)
         )
-        self._initial_wrench = full_wrench[list(self.wrench_indices)].copy()
+        self._initial_wrench = full_wrench[self._index_list].copy()
         self._initial_phase = Phase.parse(phase)
+        self._phase = self._initial_phase
 
-        # Estimates.
+        # Estimates, each with a spare buffer: a step writes the new estimate into the spare
+        # and swaps the two only once the torque is known to be finite.
         self._theta = self._initial_parameters.copy()
+        self._theta_next = np.zeros(p)
         self._h = self._initial_wrench.copy()
         self._h_next = np.zeros(r)
-        self._theta_next = np.zeros(p)
+        self._d_h = np.zeros(r)
+        self._d_theta = np.zeros(p)
         self._gradient = np.zeros(p)
-        self._h_rate = np.zeros(r)
-        # Inverse-dynamics model holding the frozen π̂ (contact and fixed phases).
-        self._id_model: pin.Model = model.copy()
-        self._id_data: pin.Data = self._id_model.createData()
+        self._last_dt = 1.0
+        # Inverse-dynamics models holding the frozen π̂ (contact and fixed phases), with
+        # gravity scaled by the polarisation weights 5/4 and 1/4 (see regressor.py).
+        self._id_sum = model.copy()
+        self._id_difference = model.copy()
+        self._id_sum_data = self._id_sum.createData()
+        self._id_difference_data = self._id_difference.createData()
         self._id_stale = True
 
-        # Work buffers.
-        self._e = np.zeros(nv)
-        self._de = np.zeros(nv)
-        self._sigma = np.zeros(nv)
-        self._dq_r = np.zeros(nv)
-        self._ddq_r = np.zeros(nv)
-        self._tmp = np.zeros(nv)
+        # One matrix turns z = [q̃, q̃̇, q̇, q̇_d, q̈_d] into every vector the step needs
+        # (one BLAS call instead of a dozen element-wise ones); rows are grouped in blocks
+        # of nv, named by the _W_* indices below.
+        self._z = np.zeros(5 * nv)
+        self._w = np.zeros(_W_BLOCKS * nv)
+        self._mix = np.zeros((_W_BLOCKS * nv, 5 * nv))
+        blocks = [self._w[i * nv : (i + 1) * nv] for i in range(_W_BLOCKS)]
+        (
+            self._sigma,
+            self._dq_r,
+            self._ddq_r,
+            self._half_sum,
+            self._half_difference,
+            self._damping_free,
+            self._damping_id,
+            self._sigma_wrench,
+            self._sigma_parameters,
+        ) = blocks
+        self._fill_mix(dt=1.0)
+
         self._tau = np.zeros(nv)
-        self._v_plus = np.zeros(nv)
-        self._v_minus = np.zeros(nv)
-        self._a = np.zeros(nv)
+        self._tmp = np.zeros(nv)
         self._zero = np.zeros(nv)
         self._coulomb = np.zeros(nv)
         self._Y = np.zeros((nv, p))
         self._JS = np.zeros((r, nv))
-        self._h_full = np.zeros(6)
-        self._h_full[list(self.wrench_indices)] = self._h
-        self._h_rate_full = np.zeros(6)
-        self._phase = self._initial_phase
+
+    def _fill_mix(self, dt: float) -> None:
+        """(Re)build the linear map from ``z`` to the step's vectors for a period ``dt``."""
+        nv = self.nv
+        eye, lam, k_d = np.eye(nv), np.diag(self._lam), np.diag(self._k_d)
+        e, de, dq, dq_d, ddq_d = (slice(i * nv, (i + 1) * nv) for i in range(5))
+        mix = self._mix
+        mix[:] = 0.0
+
+        def block(index: int) -> np.ndarray:
+            return mix[index * nv : (index + 1) * nv]
+
+        sigma = np.hstack([lam, eye, 0 * eye, 0 * eye, 0 * eye])  # q̃̇ + Λ q̃
+        dq_r = np.hstack([lam, 0 * eye, 0 * eye, eye, 0 * eye])  # q̇_d + Λ q̃
+        block(_W_SIGMA)[:] = sigma
+        block(_W_DQ_R)[:] = dq_r
+        block(_W_DDQ_R)[:, de] = lam  # q̈_d + Λ q̃̇
+        block(_W_DDQ_R)[:, ddq_d] = eye
+        block(_W_HALF_SUM)[:] = 0.5 * dq_r
+        block(_W_HALF_SUM)[:, dq] += 0.5 * eye  # (q̇ + q̇_r)/2
+        block(_W_HALF_DIFFERENCE)[:] = -0.5 * dq_r
+        block(_W_HALF_DIFFERENCE)[:, dq] += 0.5 * eye  # (q̇ − q̇_r)/2
+        block(_W_DAMPING_FREE)[:] = k_d @ sigma  # K_D σ
+        friction = self._id_sum.damping if self.regressor.viscous_friction else np.zeros(nv)
+        block(_W_DAMPING_ID)[:] = k_d @ sigma + np.diag(friction) @ dq_r  # K_D σ + F̂ q̇_r
+        self._set_period(dt)
+        _ = e, dq_d
+
+    def _set_period(self, dt: float) -> None:
+        """Rescale the two ``dt``-dependent blocks of the mixing map (cheap: no rebuild)."""
+        nv, mix = self.nv, self._mix
+        sigma = mix[_W_SIGMA * nv : (_W_SIGMA + 1) * nv]
+        wrench_scale = dt * (self._inv_k_h[0] if self._k_h_uniform else 1.0)
+        np.multiply(sigma, wrench_scale, out=mix[_W_SIGMA_WRENCH * nv : (_W_SIGMA_WRENCH + 1) * nv])
+        parameter_scale = dt * (self._inv_k_pi[0] if self._k_pi_uniform else 1.0)
+        np.multiply(
+            sigma, parameter_scale, out=mix[_W_SIGMA_PARAMETERS * nv : (_W_SIGMA_PARAMETERS + 1) * nv]
+        )
+        self._last_dt = dt
 
     # ------------------------------------------------------------------ state
     @property
     def phase(self) -> Phase:
-        """Current phase; set it with a :class:`Phase` or ``"free"``/``"contact"``/``"fixed"``."""
+        """Current phase; set it with a :class:`Phase` or its string value."""
         return self._phase
 
     @phase.setter
@@ -245,17 +303,21 @@ class AdaptiveInteractionController:
     def h_hat(self) -> FloatArray:
         """Estimated wrench ``ĥ`` on the environment, world-aligned ``[f; m]``, shape (6,),
         zero in the components that are not estimated [N, N m] (a copy)."""
-        return self._h_full.copy()
+        full = np.zeros(6)
+        full[self._index_list] = self._h
+        return full
 
     @h_hat.setter
     def h_hat(self, value: ArrayLike) -> None:
-        self._h[:] = vector("h_hat", value, 6)[list(self.wrench_indices)]
-        self._h_full[list(self.wrench_indices)] = self._h
+        self._h[:] = vector("h_hat", value, 6)[self._index_list]
 
     @property
     def h_hat_rate(self) -> FloatArray:
-        """``ĥ̇`` of the last step, shape (6,) [N/s] (a view, overwritten by the next step)."""
-        return self._h_rate_full
+        """``ĥ̇`` during the last step, shape (6,) [N/s] (zero when ``ĥ`` did not adapt)."""
+        full = np.zeros(6)
+        if self._last_dt > 0 and (self._phase is Phase.FREE or self._phase is Phase.CONTACT):
+            full[self._index_list] = self._d_h / self._last_dt
+        return full
 
     @property
     def sigma(self) -> FloatArray:
@@ -266,10 +328,8 @@ class AdaptiveInteractionController:
         """Return to the initial estimates and phase."""
         self._theta[:] = self._initial_parameters
         self._h[:] = self._initial_wrench
-        self._h_rate[:] = 0.0
-        self._h_rate_full[:] = 0.0
+        self._d_h[:] = 0.0
         self._phase = self._initial_phase
-        self._h_full[list(self.wrench_indices)] = self._h
         self._id_stale = True
 
     # ------------------------------------------------------------------ step
@@ -282,7 +342,7 @@ class AdaptiveInteractionController:
         ddq_d: FloatArray,
         dt: float,
     ) -> FloatArray:
-        """One control step: torque (7), then the estimates advance by ``dt``.
+        """One control step: the estimates advance by ``dt``, then the torque (7).
 
         Args:
             q: Measured configuration, shape (nq,) [rad].
@@ -300,128 +360,127 @@ class AdaptiveInteractionController:
             InvalidArgument: Wrong shape or type, or ``dt <= 0``.
             NonFiniteValue: An input holds NaN/inf (estimates unchanged).
             NonFiniteTorque: The torque is not finite (estimates unchanged).
+
+        The estimation laws are integrated semi-implicitly: ``π̂`` and ``ĥ`` are updated
+        from this step's ``σ`` first and the torque uses the updated values. (Explicit
+        Euler, torque first, makes the ``σ``–``π̃`` loop of (7)–(8) a forward-Euler
+        oscillator that diverges once ``dt · ‖Y K_π⁻¹ Yᵀ‖ / ‖B‖`` exceeds ``K_D / B``;
+        this ordering is its symplectic variant.)
         """
-        model = self.model
-        nq, nv = model.nq, model.nv
-        if not (
-            type(q) is np.ndarray
-            and type(dq) is np.ndarray
-            and type(q_d) is np.ndarray
-            and type(dq_d) is np.ndarray
-            and type(ddq_d) is np.ndarray
-            and q.shape == q_d.shape == (nq,)
-            and dq.shape == dq_d.shape == ddq_d.shape == (nv,)
-            and q.dtype == dq.dtype == q_d.dtype == dq_d.dtype == ddq_d.dtype == np.float64
-        ):
+        try:
+            valid = (
+                (q.shape, dq.shape, q_d.shape, dq_d.shape, ddq_d.shape) == self._input_shapes
+                and q.dtype == dq.dtype == q_d.dtype == dq_d.dtype == ddq_d.dtype == _FLOAT64
+            )
+        except AttributeError:
+            valid = False
+        if not valid:
             q, dq, q_d, dq_d, ddq_d = self._converted(q, dq, q_d, dq_d, ddq_d)
-        if not (isinstance(dt, float) and dt > 0.0 and dt < math.inf):
-            dt = positive_scalar("dt", dt)
+        if dt != self._last_dt:
+            if not (isinstance(dt, float) and 0.0 < dt < math.inf):
+                dt = positive_scalar("dt", dt)
+            self._set_period(dt)
+        phase = self._phase
+        uses_regressor = phase is Phase.FREE or phase is Phase.IDENTIFY
+        if self._id_stale and not uses_regressor:
+            self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂ in the map
 
-        e, de, sigma, dq_r, ddq_r, tmp, tau = (
-            self._e,
-            self._de,
-            self._sigma,
-            self._dq_r,
-            self._ddq_r,
-            self._tmp,
-            self._tau,
-        )
+        nv, z = self.nv, self._z
         if self._vector_error:
-            np.subtract(q_d, q, out=e)
+            np.subtract(q_d, q, out=z[:nv])
         else:
-            e[:] = pin.difference(model, q, q_d)
-        np.subtract(dq_d, dq, out=de)
-        np.multiply(self._lam, e, out=tmp)
-        np.add(de, tmp, out=sigma)
-        np.add(dq_d, tmp, out=dq_r)
-        np.multiply(self._lam, de, out=tmp)
-        np.add(ddq_d, tmp, out=ddq_r)
+            z[:nv] = pin.difference(self.model, q, q_d)
+        np.subtract(dq_d, dq, out=z[nv : 2 * nv])
+        z[2 * nv : 3 * nv] = dq
+        z[3 * nv : 4 * nv] = dq_d
+        z[4 * nv :] = ddq_d
+        np.dot(self._mix, z, out=self._w)
 
-        J = pin.computeFrameJacobian(model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
+        J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
         JS = (
             J[self._wrench_slice]
             if self._wrench_slice is not None
             else np.take(J, self.wrench_indices, axis=0, out=self._JS)
         )
-        # Estimation laws first (semi-implicit Euler: the torque below uses the estimates
-        # of the end of the step). Explicit Euler, torque before update, makes the
-        # σ–π̃ loop of (7)–(8) a forward-Euler oscillator that diverges once
-        # dt · ‖Y K_π⁻¹ Yᵀ‖ / ‖B‖ exceeds the damping K_D / B; this ordering is the
-        # symplectic variant, stable for any such loop with ω · dt < 2.
-        phase = self._phase
-        theta, h = self._theta, self._h
         adapt_wrench = phase is Phase.FREE or phase is Phase.CONTACT
-        adapt_parameters = phase is Phase.FREE or phase is Phase.IDENTIFY
+        h = self._h
         if adapt_wrench:
-            h_rate, h = self._h_rate, self._h_next
-            np.dot(JS, sigma, out=h_rate)
-            h_rate *= self._inv_k_h
-            np.multiply(h_rate, dt, out=h)
-            h += self._h
-        if adapt_parameters:
+            d_h, h = self._d_h, self._h_next
+            np.dot(JS, self._sigma_wrench, out=d_h)  # dt K_h⁻¹ S J σ
+            if not self._k_h_uniform:
+                d_h *= self._inv_k_h
+            np.add(self._h, d_h, out=h)
+        tau = self._tau
+        theta = self._theta
+        if uses_regressor:
             Y, theta = self._Y, self._theta_next
-            self.regressor.evaluate(q, dq, dq_r, ddq_r, Y)
-            if self._k_pi_matrix:
-                np.dot(sigma, Y, out=self._gradient)
-                np.dot(self._inv_k_pi, self._gradient, out=theta)
+            self.regressor.evaluate_polarized(
+                q, dq, self._dq_r, self._ddq_r, self._half_sum, self._half_difference, Y
+            )
+            d_theta = self._d_theta
+            if self._k_pi_uniform:
+                np.dot(self._sigma_parameters, Y, out=d_theta)  # dt K_π⁻¹ Yᵀ σ
+            elif self._k_pi_matrix:
+                np.dot(self._sigma_parameters, Y, out=self._gradient)
+                np.dot(self._inv_k_pi, self._gradient, out=d_theta)
             else:
-                np.dot(sigma, Y, out=theta)
-                theta *= self._inv_k_pi
-            theta *= dt
-            theta += self._theta
+                np.dot(self._sigma_parameters, Y, out=d_theta)
+                d_theta *= self._inv_k_pi
+            np.add(self._theta, d_theta, out=theta)
             np.dot(Y, theta, out=tau)
+            tau += self._damping_free
         else:
-            self._inverse_dynamics(q, dq, dq_r, ddq_r, tau)
-        np.dot(h, JS, out=tmp)
-        tau += tmp
-        np.multiply(self._k_d, sigma, out=tmp)
-        tau += tmp
+            self._inverse_dynamics(q, dq, tau)
+        np.dot(h, JS, out=self._tmp)
+        tau += self._tmp
         if not math.isfinite(float(np.dot(tau, tau))):
             self._raise_non_finite(q, dq, q_d, dq_d, ddq_d)
 
         # Commit (buffer swaps: nothing is copied).
-        if adapt_parameters:
+        if theta is not self._theta:
             self._theta, self._theta_next = theta, self._theta
             self._id_stale = True
-        if adapt_wrench:
+        if h is not self._h:
             self._h, self._h_next = h, self._h
-            self._h_full[self._index_array] = h
-            self._h_rate_full[self._index_array] = self._h_rate
-        else:
-            self._h_rate_full[:] = 0.0
         return tau
 
-    def _inverse_dynamics(
-        self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray, out: FloatArray
-    ) -> None:
-        """``Y(q, q̇, q̇_r, q̈_r) π̂`` by two RNEA passes on the model holding ``π̂`` (eq. 14)."""
-        if self._id_stale:
-            self.regressor.apply_parameters(self._theta, self._id_model)
-            self._id_stale = False
-        m, d = self._id_model, self._id_data
-        v_plus, v_minus, a = self._v_plus, self._v_minus, self._a
-        np.add(dq, dq_r, out=v_plus)
-        v_plus *= _INV_SQRT5
-        np.multiply(ddq_r, 0.8, out=a)
-        np.subtract(dq, dq_r, out=v_minus)
-        np.multiply(pin.rnea(m, d, q, v_plus, a), 1.25, out=out)
-        np.multiply(pin.rnea(m, d, q, v_minus, self._zero), 0.25, out=v_plus)
-        out -= v_plus
-        reg = self.regressor
-        if reg.viscous_friction:
-            np.multiply(m.damping, dq_r, out=v_plus)
-            out += v_plus
-        if reg.coulomb_friction:
-            reg.coulomb_sign(dq, out=self._coulomb)
-            self._coulomb *= m.friction
+    def _inverse_dynamics(self, q: FloatArray, dq: FloatArray, out: FloatArray) -> None:
+        """``Y(q, q̇, q̇_r, q̈_r) π̂ + K_D σ`` by two RNEA passes on models holding ``π̂``.
+
+        ``Y π̂ = rnea_{5/4 g}(q, (q̇+q̇_r)/2, q̈_r) − rnea_{1/4 g}(q, (q̇−q̇_r)/2, 0) + F̂ q̇_r``
+        (the regressor's polarisation, eq. 14), ``F̂ q̇_r + K_D σ`` coming from the mixing map.
+        """
+        np.subtract(
+            pin.rnea(self._id_sum, self._id_sum_data, q, self._half_sum, self._ddq_r),
+            pin.rnea(
+                self._id_difference, self._id_difference_data, q, self._half_difference, self._zero
+            ),
+            out=out,
+        )
+        out += self._damping_id
+        if self.regressor.coulomb_friction:
+            self.regressor.coulomb_sign(dq, out=self._coulomb)
+            self._coulomb *= self._id_sum.friction
             out += self._coulomb
+
+    def _refresh_inverse_dynamics(self) -> None:
+        reg = self.regressor
+        for model, factor in ((self._id_sum, 1.25), (self._id_difference, 0.25)):
+            reg.apply_parameters(self._theta, model)
+            gravity = model.gravity
+            gravity.linear = factor * np.asarray(self.model.gravity.linear)
+            model.gravity = gravity
+        self._id_stale = False
+        self._fill_mix(self._last_dt)
 
     # ------------------------------------------------------------------ errors
     def _converted(self, *arrays: Any) -> tuple[FloatArray, ...]:
         nq, nv = self.model.nq, self.model.nv
         names = ("q", "dq", "q_d", "dq_d", "ddq_d")
         sizes = (nq, nv, nq, nv, nv)
-        return tuple(vector(n, a, s) for n, a, s in zip(names, arrays, sizes, strict=True))
+        return tuple(
+            np.ascontiguousarray(vector(n, a, s)) for n, a, s in zip(names, arrays, sizes, strict=True)
+        )
 
     def _raise_non_finite(self, *arrays: FloatArray) -> None:
         for name, array in zip(("q", "dq", "q_d", "dq_d", "ddq_d"), arrays, strict=True):
@@ -432,6 +491,22 @@ class AdaptiveInteractionController:
             f"(theta_hat finite: {bool(np.all(np.isfinite(self._theta)))}); estimates unchanged"
         )
 
+
+_FLOAT64 = np.dtype(np.float64)
+
+# Blocks of the mixing map's output (see AdaptiveInteractionController._fill_mix).
+(
+    _W_SIGMA,
+    _W_DQ_R,
+    _W_DDQ_R,
+    _W_HALF_SUM,
+    _W_HALF_DIFFERENCE,
+    _W_DAMPING_FREE,
+    _W_DAMPING_ID,
+    _W_SIGMA_WRENCH,
+    _W_SIGMA_PARAMETERS,
+) = range(9)
+_W_BLOCKS = 9
 
 _VECTOR_JOINTS = {
     "JointModelRX",

@@ -13,7 +13,9 @@ bilinear form, polarisation yields the mixed term from two calls::
     Y_SL = 5/4 · Y_rnea(q, (q̇ + q̇_r)/√5, 4/5 · q̈_r) − 1/4 · Y_rnea(q, q̇ − q̇_r, 0)
 
 (the gravity columns appear with weight 5/4 − 1/4 = 1, the inertia columns with
-5/4 · 4/5 = 1, and ``1/4 [c(q̇+q̇_r) − c(q̇−q̇_r)] = c(q̇, q̇_r)``).
+5/4 · 4/5 = 1, and ``1/4 [c(q̇+q̇_r) − c(q̇−q̇_r)] = c(q̇, q̇_r)``). The weights are folded
+into the calls (gravity scaled in two model copies, velocities halved), so the two
+matrices only need one subtraction.
 
 Parameter layout (``n_params`` columns, each named):
 
@@ -26,7 +28,6 @@ Parameter layout (``n_params`` columns, each named):
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 
 import numpy as np
@@ -50,7 +51,6 @@ BODY_PARAMETER_NAMES: tuple[str, ...] = (
     "Izz",
 )
 
-_INV_SQRT5 = 1.0 / math.sqrt(5.0)
 
 
 def body_names(model: pin.Model) -> tuple[str, ...]:
@@ -162,8 +162,11 @@ class Regressor:
         # Work buffers (the call allocates nothing but Pinocchio's two returned matrices).
         self._v_plus = np.zeros(nv)
         self._v_minus = np.zeros(nv)
-        self._a = np.zeros(nv)
         self._zero = np.zeros(nv)
+        self._inertial_only = self.n_params == self.n_inertial
+        # Two copies of the model with gravity scaled by 5/4 and 1/4 (polarisation weights).
+        self._model_sum, self._data_sum = _scaled_gravity(model, 1.25)
+        self._model_difference, self._data_difference = _scaled_gravity(model, 0.25)
 
     # ------------------------------------------------------------------ parameters
     def true_parameters(self) -> FloatArray:
@@ -249,26 +252,48 @@ class Regressor:
     def evaluate(
         self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray, out: FloatArray
     ) -> None:
-        """Write ``Y`` into ``out`` with no input checks (the control step's hot path).
+        """Write ``Y`` into ``out`` with no input checks.
 
         ``out`` must be a zero-initialised (nv, n_params) C-contiguous array that only this
         method writes: the friction and armature blocks are diagonal and their off-diagonal
         zeros are never touched again.
         """
-        v_plus, v_minus, a = self._v_plus, self._v_minus, self._a
-        np.add(dq, dq_r, out=v_plus)
-        v_plus *= _INV_SQRT5
-        np.multiply(ddq_r, 0.8, out=a)
-        np.subtract(dq, dq_r, out=v_minus)
+        half_sum, half_difference = self._v_plus, self._v_minus
+        np.add(dq, dq_r, out=half_sum)
+        half_sum *= 0.5
+        np.subtract(dq, dq_r, out=half_difference)
+        half_difference *= 0.5
+        self.evaluate_polarized(q, dq, dq_r, ddq_r, half_sum, half_difference, out)
+
+    def evaluate_polarized(
+        self,
+        q: FloatArray,
+        dq: FloatArray,
+        dq_r: FloatArray,
+        ddq_r: FloatArray,
+        half_sum: FloatArray,
+        half_difference: FloatArray,
+        out: FloatArray,
+    ) -> None:
+        """:meth:`evaluate` given ``(q̇ + q̇_r)/2`` and ``(q̇ − q̇_r)/2`` (the control step's path).
+
+        The polarisation weights of the module docstring are folded into the calls: with
+        ``Y_γ`` the regressor of a model whose gravity is scaled by ``γ``,
+        ``Y_SL = Y_{5/4}(q, (q̇+q̇_r)/2, q̈_r) − Y_{1/4}(q, (q̇−q̇_r)/2, 0)``, since
+        ``5/4 · c(v/√5·…)`` and ``1/4 · c(v)`` equal ``c(v/2)`` by homogeneity.
+        """
         # Arithmetic on Pinocchio's fresh, contiguous arrays, then one strided copy into
-        # ``out``: ufuncs writing into the non-contiguous block of ``out`` would allocate
-        # internal buffers on every call.
-        y_plus = pin.computeJointTorqueRegressor(self.model, self.data, q, v_plus, a)
-        y_plus *= 1.25
-        y_minus = pin.computeJointTorqueRegressor(self.model, self.data, q, v_minus, self._zero)
-        y_minus *= 0.25
-        y_plus -= y_minus
-        out[:, : self.n_inertial] = y_plus
+        # ``out``: ufuncs writing into a non-contiguous block allocate internal buffers.
+        y_sum = pin.computeJointTorqueRegressor(
+            self._model_sum, self._data_sum, q, half_sum, ddq_r
+        )
+        y_sum -= pin.computeJointTorqueRegressor(
+            self._model_difference, self._data_difference, q, half_difference, self._zero
+        )
+        if self._inertial_only:
+            out[...] = y_sum
+            return
+        out[:, : self.n_inertial] = y_sum
         flat = out.reshape(-1)
         stride = self.n_params + 1
         nv = self._nv
@@ -349,6 +374,14 @@ class Regressor:
             vector("dq_r", dq_r, self._nv),
             vector("ddq_r", ddq_r, self._nv),
         )
+
+
+def _scaled_gravity(model: pin.Model, factor: float) -> tuple[pin.Model, pin.Data]:
+    scaled = model.copy()
+    gravity = scaled.gravity
+    gravity.linear = factor * np.asarray(model.gravity.linear)
+    scaled.gravity = gravity
+    return scaled, scaled.createData()
 
 
 def wrench_jacobian(model: pin.Model, data: pin.Data, q: FloatArray, frame: int) -> FloatArray:

@@ -1,0 +1,323 @@
+"""Timing of the control step and its parts against Pinocchio's own primitives.
+
+Every case is timed through the public API after a warm-up, in batches of ``batch`` calls
+(so the timer's own cost, ~50 ns, is spread), and reported as the median, 95th and 99th
+percentile of the per-call time over the batches, in microseconds. The *floor* of a scene
+is one ``pin.computeJointTorqueRegressor`` call on the same robot and state, measured in
+the same process; ratios are taken against it.
+
+Used by ``adaptive-interaction bench`` and ``benchmarks/bench_step.py``.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .contact import ContactPlane
+from .controller import AdaptiveInteractionController, Gains, Phase
+from .errors import InvalidArgument
+from .force_loop import ForceLoop
+from .regressor import Regressor
+from .robot import Robot, load_robot
+from .simulation import Plant
+
+SCHEMA_VERSION = 1
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Per-call time of one case [µs]."""
+
+    scene: str
+    case: str
+    median: float
+    p95: float
+    p99: float
+    ratio_to_regressor: float
+    calls: int
+
+
+def measure(function: Callable[[], object], repeats: int, batch: int = 10) -> np.ndarray:
+    """Per-call times [µs] of ``function``, one value per batch of ``batch`` calls."""
+    for _ in range(max(20, repeats // 10)):
+        function()
+    times = np.empty(repeats)
+    clock = time.perf_counter_ns
+    for i in range(repeats):
+        start = clock()
+        for _ in range(batch):
+            function()
+        times[i] = (clock() - start) / batch / 1e3
+    return times
+
+
+def chain_robot(n: int, seed: int = 0) -> Robot:
+    """A synthetic serial arm of ``n`` revolute joints (alternating y and z axes, 0.1 m links,
+    random physically valid inertias), to show how the cost grows with ``n``."""
+    if not isinstance(n, int) or n < 1:
+        raise InvalidArgument("n", "a number of joints >= 1", repr(n))
+    rng = np.random.default_rng(seed)
+    model = pin.Model()
+    parent = 0
+    placement = pin.SE3.Identity()
+    for j in range(n):
+        joint = pin.JointModelRY() if j % 2 == 0 else pin.JointModelRZ()
+        parent = model.addJoint(parent, joint, placement, f"joint{j + 1}")
+        mass = float(rng.uniform(0.5, 3.0))
+        inertia = pin.Inertia.FromCylinder(mass, 0.03, 0.1)
+        inertia.lever = np.array([0.05, 0.0, 0.0])
+        model.appendBodyToJoint(parent, inertia, pin.SE3.Identity())
+        model.addBodyFrame(f"link{j + 1}", parent, pin.SE3.Identity(), -1)
+        placement = pin.SE3(np.eye(3), np.array([0.1, 0.0, 0.0]))
+    model.addFrame(pin.Frame("tip", parent, placement, pin.FrameType.OP_FRAME))
+    model.damping = np.full(n, 0.1)
+    tip = model.getFrameId("tip")
+    return Robot(f"chain{n}", model, "tip", tip, reference_posture=pin.neutral(model))
+
+
+def _state(robot: Robot, seed: int = 0) -> tuple[np.ndarray, ...]:
+    rng = np.random.default_rng(seed)
+    q = pin.neutral(robot.model)
+    if robot.nq == robot.nv:
+        q = q + rng.uniform(-0.5, 0.5, robot.nq)
+    dq, dq_d, ddq_d = rng.normal(scale=0.3, size=(3, robot.nv))
+    q_d = pin.integrate(robot.model, q, rng.normal(scale=0.01, size=robot.nv))
+    return q, dq, q_d, dq_d, ddq_d
+
+
+class NaiveController:
+    """The step a user would transcribe by hand from the paper, kept as a speed baseline.
+
+    Three regressor calls (gravity and inertia, then the Coriolis term by polarisation),
+    the augmented regressor by ``np.hstack``, NumPy temporaries everywhere. It computes
+    the same torque as :class:`AdaptiveInteractionController` in the free phase.
+    """
+
+    def __init__(self, regressor: Regressor, gains: Gains) -> None:
+        robot = regressor.robot
+        self.model, self.data = robot.model, robot.model.createData()
+        self.tip = robot.tip_frame_id
+        self.rows = [0, 1, 2] if "fy" in robot.wrench else [0, 2]
+        self.k_d, self.lam = float(np.mean(gains.k_d)), float(np.mean(gains.lam))
+        self.k = float(np.mean(gains.k_pi))
+        self.regressor = regressor
+        self.theta = np.concatenate([regressor.true_parameters(), np.zeros(len(self.rows))])
+
+    def step(self, q, dq, q_d, dq_d, ddq_d, dt):  # type: ignore[no-untyped-def]
+        m, d = self.model, self.data
+        e = pin.difference(m, q, q_d)
+        de = dq_d - dq
+        sigma = de + self.lam * e
+        dq_r = dq_d + self.lam * e
+        ddq_r = ddq_d + self.lam * de
+        zero = np.zeros(m.nv)
+        Y = pin.computeJointTorqueRegressor(m, d, q, zero, ddq_r).copy()
+        Y += 0.25 * pin.computeJointTorqueRegressor(m, d, q, dq + dq_r, zero)
+        Y -= 0.25 * pin.computeJointTorqueRegressor(m, d, q, dq - dq_r, zero)
+        extra = []
+        if self.regressor.viscous_friction:
+            extra.append(np.diag(dq_r))
+        if self.regressor.armature:
+            extra.append(np.diag(ddq_r))
+        if self.regressor.coulomb_friction:
+            extra.append(np.diag(np.tanh(dq / self.regressor.coulomb_velocity)))
+        J = pin.computeFrameJacobian(m, d, q, self.tip, pin.LOCAL_WORLD_ALIGNED)
+        Y_a = np.hstack([Y, *extra, J[self.rows].T])
+        self.theta = self.theta + dt * (Y_a.T @ sigma) / self.k
+        return Y_a @ self.theta + self.k_d * sigma
+
+
+def scene_cases(robot: Robot) -> dict[str, Callable[[], object]]:
+    """The cases timed for one robot: the floor, the parts and the whole step."""
+    model, data = robot.model, robot.model.createData()
+    q, dq, q_d, dq_d, ddq_d = _state(robot)
+    regressor = Regressor(robot)
+    Y = np.zeros((robot.nv, regressor.n_params))
+    gains = Gains()
+    controllers = {
+        phase: AdaptiveInteractionController(regressor, gains=gains, phase=phase)
+        for phase in (Phase.FREE, Phase.CONTACT, Phase.FIXED)
+    }
+    naive = NaiveController(regressor, gains)
+    frame = robot.tip_frame_id
+    contact = ContactPlane((0, 0, -1), (0, 0, -10.0), 1000.0)
+    plant = Plant(robot, contact)
+    plant.reset(q, dq)
+    tau = np.zeros(robot.nv)
+    loop = ForceLoop(contact.normal, 5.0, 0.004, 0.02)
+    h_hat, h_rate = np.array([0.0, 0, 4.0, 0, 0, 0]), np.zeros(6)
+    dt = 1e-3
+    cases: dict[str, Callable[[], object]] = {
+        "floor: computeJointTorqueRegressor": lambda: pin.computeJointTorqueRegressor(
+            model, data, q, dq, ddq_d
+        ),
+        "floor: rnea": lambda: pin.rnea(model, data, q, dq, ddq_d),
+        "floor: frame Jacobian": lambda: pin.computeFrameJacobian(
+            model, data, q, frame, pin.LOCAL_WORLD_ALIGNED
+        ),
+        "regressor (Slotine-Li)": lambda: regressor.evaluate(q, dq, dq_d, ddq_d, Y),
+        "step free (law 8)": lambda: controllers[Phase.FREE].step(q, dq, q_d, dq_d, ddq_d, dt),
+        "step contact (law 15)": lambda: controllers[Phase.CONTACT].step(
+            q, dq, q_d, dq_d, ddq_d, dt
+        ),
+        "step fixed": lambda: controllers[Phase.FIXED].step(q, dq, q_d, dq_d, ddq_d, dt),
+        "naive step free (baseline)": lambda: naive.step(q, dq, q_d, dq_d, ddq_d, dt),
+        "force loop update": lambda: loop.update(h_hat, h_rate, dt),
+        "plant step (RK4)": lambda: (plant.reset(q, dq), plant.step(tau, dt)),
+    }
+    if robot.nq == robot.nv:
+        try:
+            from .reference import InverseKinematics
+
+            axes = tuple(i for i, c in enumerate(("fx", "fy", "fz")) if c in robot.wrench)
+            if len(axes) == robot.nv:
+                ik = InverseKinematics(robot, axes)
+                target = ik.tip_position(q)
+                v3, a3 = np.zeros(3), np.zeros(3)
+                cases["reference (IK) step"] = lambda: ik.joint_reference(q, target, v3, a3)
+        except Exception:  # pragma: no cover - IK not applicable to this arm
+            pass
+    return cases
+
+
+def benchmark_scene(name: str, robot: Robot, repeats: int, batch: int = 10) -> list[Timing]:
+    """Time every case of one robot."""
+    cases = scene_cases(robot)
+    results: dict[str, np.ndarray] = {}
+    for case, function in cases.items():
+        results[case] = measure(function, repeats, batch)
+    floor = float(np.median(results["floor: computeJointTorqueRegressor"]))
+    return [
+        Timing(
+            scene=name,
+            case=case,
+            median=float(np.median(times)),
+            p95=float(np.percentile(times, 95)),
+            p99=float(np.percentile(times, 99)),
+            ratio_to_regressor=float(np.median(times)) / floor,
+            calls=repeats * batch,
+        )
+        for case, times in results.items()
+    ]
+
+
+#: The standard scenes: robot names (loaded by :func:`load_robot`) or ``chainN``.
+STANDARD_SCENES: tuple[str, ...] = ("paper_2dof", "ur5", "panda", "xarm7")
+CHAIN_SIZES: tuple[int, ...] = (2, 4, 7, 10, 15, 20, 30)
+
+
+def scene_robot(name: str) -> Robot:
+    """The robot of a scene name (a robot name, or ``chainN``)."""
+    if name.startswith("chain") and name[5:].isdigit():
+        return chain_robot(int(name[5:]))
+    return load_robot(name)
+
+
+def scenario_real_time_factor(name: str = "paper") -> dict[str, float]:
+    """Simulated time over wall time of a whole registered scenario."""
+    from . import scenarios
+    from .simulation import simulate
+
+    scenario = scenarios.get(name)
+    start = time.perf_counter()
+    simulate(scenario)
+    wall = time.perf_counter() - start
+    return {"simulated": scenario.duration, "wall": wall, "real_time_factor": scenario.duration / wall}
+
+
+def machine() -> dict[str, Any]:
+    """What the numbers were measured on."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "cpu": cpu,
+        "python": platform.python_version(),
+        "pinocchio": pin.__version__,
+        "numpy": np.__version__,
+    }
+
+
+def run(
+    scenes: Iterable[str],
+    repeats: int = 300,
+    batch: int = 10,
+    with_scenario: bool = True,
+) -> dict[str, Any]:
+    """Benchmark ``scenes``; return a JSON-ready report (schema ``SCHEMA_VERSION``)."""
+    timings: list[Timing] = []
+    for name in scenes:
+        timings.extend(benchmark_scene(name, scene_robot(name), repeats, batch))
+    report: dict[str, Any] = {
+        "schema": SCHEMA_VERSION,
+        "machine": machine(),
+        "repeats": repeats,
+        "batch": batch,
+        "timings": [asdict(t) for t in timings],
+    }
+    if with_scenario:
+        report["scenario"] = {"paper": scenario_real_time_factor("paper")}
+    return report
+
+
+def format_table(report: dict[str, Any]) -> str:
+    """The report as an aligned text table."""
+    lines = [
+        f"machine: {report['machine']['cpu']}, Python {report['machine']['python']}, "
+        f"pinocchio {report['machine']['pinocchio']}",
+        f"{'scene':12s} {'case':36s} {'median µs':>10s} {'p95 µs':>9s} {'p99 µs':>9s} "
+        f"{'× regressor':>12s}",
+    ]
+    for t in report["timings"]:
+        lines.append(
+            f"{t['scene']:12s} {t['case']:36s} {t['median']:10.2f} {t['p95']:9.2f} "
+            f"{t['p99']:9.2f} {t['ratio_to_regressor']:12.2f}"
+        )
+    for name, values in report.get("scenario", {}).items():
+        lines.append(
+            f"scenario {name}: {values['simulated']:.1f} s simulated in {values['wall']:.2f} s "
+            f"wall = {values['real_time_factor']:.1f}× real time"
+        )
+    return "\n".join(lines)
+
+
+def compare(before: dict[str, Any], after: dict[str, Any]) -> str:
+    """Median per case of two reports, with the change in percent."""
+    old = {(t["scene"], t["case"]): t["median"] for t in before["timings"]}
+    lines = [f"{'scene':12s} {'case':36s} {'before µs':>10s} {'after µs':>10s} {'change':>8s}"]
+    for t in after["timings"]:
+        key = (t["scene"], t["case"])
+        if key in old:
+            change = 100.0 * (t["median"] - old[key]) / old[key]
+            lines.append(
+                f"{key[0]:12s} {key[1]:36s} {old[key]:10.2f} {t['median']:10.2f} {change:+7.1f}%"
+            )
+    return "\n".join(lines)
+
+
+def save(report: dict[str, Any], path: str | Path) -> None:
+    """Write a report as JSON."""
+    Path(path).write_text(json.dumps(report, indent=2) + "\n")
+
+
+def load(path: str | Path) -> dict[str, Any]:
+    """Read a report written by :func:`save`."""
+    report: dict[str, Any] = json.loads(Path(path).read_text())
+    if report.get("schema") != SCHEMA_VERSION:
+        raise InvalidArgument(str(path), f"a benchmark report of schema {SCHEMA_VERSION}", report.get("schema"))
+    return report
+
