@@ -76,7 +76,7 @@ def chain_robot(n: int, seed: int = 0) -> Robot:
         inertia = pin.Inertia.FromCylinder(mass, 0.03, 0.1)
         inertia.lever = np.array([0.05, 0.0, 0.0])
         model.appendBodyToJoint(parent, inertia, pin.SE3.Identity())
-        model.addBodyFrame(f"link{j + 1}", parent, pin.SE3.Identity(), -1)
+        model.addFrame(pin.Frame(f"link{j + 1}", parent, pin.SE3.Identity(), pin.FrameType.BODY))
         placement = pin.SE3(np.eye(3), np.array([0.1, 0.0, 0.0]))
     model.addFrame(pin.Frame("tip", parent, placement, pin.FrameType.OP_FRAME))
     model.damping = np.full(n, 0.1)
@@ -107,12 +107,26 @@ class NaiveController:
         self.model, self.data = robot.model, robot.model.createData()
         self.tip = robot.tip_frame_id
         self.rows = [0, 1, 2] if "fy" in robot.wrench else [0, 2]
-        self.k_d, self.lam = float(np.mean(gains.k_d)), float(np.mean(gains.lam))
-        self.k = float(np.mean(gains.k_pi))
+        self.k_d = np.asarray(gains.k_d, dtype=float)
+        self.lam = np.asarray(gains.lam, dtype=float)
         self.regressor = regressor
         self.theta = np.concatenate([regressor.true_parameters(), np.zeros(len(self.rows))])
+        self.k = np.concatenate(
+            [
+                np.broadcast_to(gains.k_pi, regressor.n_params),
+                np.broadcast_to(gains.k_h, len(self.rows)),
+            ]
+        )
 
-    def step(self, q, dq, q_d, dq_d, ddq_d, dt):  # type: ignore[no-untyped-def]
+    def step(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        q_d: np.ndarray,
+        dq_d: np.ndarray,
+        ddq_d: np.ndarray,
+        dt: float,
+    ) -> np.ndarray:
         m, d = self.model, self.data
         e = pin.difference(m, q, q_d)
         de = dq_d - dq
@@ -134,6 +148,11 @@ class NaiveController:
         Y_a = np.hstack([Y, *extra, J[self.rows].T])
         self.theta = self.theta + dt * (Y_a.T @ sigma) / self.k
         return Y_a @ self.theta + self.k_d * sigma
+
+
+def _plant_step(plant: Plant, q: np.ndarray, dq: np.ndarray, tau: np.ndarray, dt: float) -> None:
+    plant.reset(q, dq)
+    plant.step(tau, dt)
 
 
 def scene_cases(robot: Robot) -> dict[str, Callable[[], object]]:
@@ -172,7 +191,7 @@ def scene_cases(robot: Robot) -> dict[str, Callable[[], object]]:
         "step fixed": lambda: controllers[Phase.FIXED].step(q, dq, q_d, dq_d, ddq_d, dt),
         "naive step free (baseline)": lambda: naive.step(q, dq, q_d, dq_d, ddq_d, dt),
         "force loop update": lambda: loop.update(h_hat, h_rate, dt),
-        "plant step (RK4)": lambda: (plant.reset(q, dq), plant.step(tau, dt)),
+        "plant step (RK4)": lambda: _plant_step(plant, q, dq, tau, dt),
     }
     if robot.nq == robot.nv:
         try:
@@ -231,7 +250,11 @@ def scenario_real_time_factor(name: str = "paper") -> dict[str, float]:
     start = time.perf_counter()
     simulate(scenario)
     wall = time.perf_counter() - start
-    return {"simulated": scenario.duration, "wall": wall, "real_time_factor": scenario.duration / wall}
+    return {
+        "simulated": scenario.duration,
+        "wall": wall,
+        "real_time_factor": scenario.duration / wall,
+    }
 
 
 def machine() -> dict[str, Any]:
@@ -317,7 +340,8 @@ def save(report: dict[str, Any], path: str | Path) -> None:
 def load(path: str | Path) -> dict[str, Any]:
     """Read a report written by :func:`save`."""
     report: dict[str, Any] = json.loads(Path(path).read_text())
-    if report.get("schema") != SCHEMA_VERSION:
-        raise InvalidArgument(str(path), f"a benchmark report of schema {SCHEMA_VERSION}", report.get("schema"))
+    if not isinstance(report, dict) or report.get("schema") != SCHEMA_VERSION:
+        raise InvalidArgument(
+            str(path), f"a benchmark report of schema {SCHEMA_VERSION}", report.get("schema")
+        )
     return report
-

@@ -1,4 +1,4 @@
-"""Command line: ``adaptive-interaction run|scenarios``.
+"""Command line: ``adaptive-interaction run|scenarios|bench``.
 
 User errors (unknown scenario, unwritable output folder, ...) print one line on stderr and
 exit with status 2; no traceback.
@@ -82,6 +82,22 @@ def run(scenario_name: str, out: Path, show_progress: bool = True) -> dict[str, 
     return metrics
 
 
+def _bench(repeats: int, save: Path | None, compare: Path | None) -> int:
+    from . import benchmark
+
+    if repeats < 1:
+        raise AdaptiveInteractionError(f"--repeats: expected a number >= 1, got {repeats}")
+    previous = benchmark.load(compare) if compare is not None else None
+    report = benchmark.run(benchmark.STANDARD_SCENES, repeats=repeats)
+    print(benchmark.format_table(report))
+    if save is not None:
+        benchmark.save(report, save)
+    if previous is not None:
+        print()
+        print(benchmark.compare(previous, report))
+    return 0
+
+
 def _build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="adaptive-interaction",
@@ -101,6 +117,12 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     run_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     commands.add_parser("scenarios", help="list the registered scenarios")
+    bench_parser = commands.add_parser(
+        "bench", help="time the control step against Pinocchio's primitives (under a minute)"
+    )
+    bench_parser.add_argument("--repeats", type=int, default=200, help="batches per case")
+    bench_parser.add_argument("--save", type=Path, help="write the report as JSON")
+    bench_parser.add_argument("--compare", type=Path, help="a previous JSON report")
     return parser
 
 
@@ -112,6 +134,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             for name, description in scenarios.describe().items():
                 print(f"{name:28s} {description}")
             return 0
+        if args.command == "bench":
+            return _bench(args.repeats, args.save, args.compare)
         out = args.out if args.out is not None else Path("out") / args.scenario
         run(args.scenario, out, show_progress=not args.no_progress)
         return 0

@@ -130,6 +130,13 @@ class AdaptiveInteractionController:
     The library's own code allocates nothing per step (only Pinocchio's bindings return
     fresh arrays); the torque is returned in an internal buffer that the next step
     overwrites (copy it to keep it).
+
+    Implementation: the step keeps the transposed augmented regressor of (4),
+    ``Y_aᵀ = [Yᵀ; S J; (K_D σ)ᵀ]``, and ``π̂_a = [π̂; ĥ; 1]``, so that (7) is one product
+    ``u = Y_a π̂_a`` and (8) one product ``Y_aᵀ σ``; all the vectors built from the errors
+    (``σ``, ``q̇_r``, ``q̈_r``, the polarisation velocities, ``K_D σ``) come from one
+    matrix–vector product with the stacked inputs. This keeps the Python-level work to a
+    dozen NumPy calls beside Pinocchio's.
     """
 
     def __init__(
@@ -172,16 +179,26 @@ class AdaptiveInteractionController:
         self._k_d = positive_diagonal("gains.k_d", gains.k_d, nv)
         self._lam = positive_diagonal("gains.lam", gains.lam, nv)
         k_pi = np.asarray(gains.k_pi, dtype=float)
-        self._k_pi_matrix = k_pi.ndim == 2
-        if self._k_pi_matrix:
+        if k_pi.ndim == 2:
             if k_pi.shape != (p, p):
                 raise InvalidArgument("gains.k_pi", f"a ({p}, {p}) matrix", f"shape {k_pi.shape}")
-            self._inv_k_pi = np.linalg.inv(k_pi)
+            inv_k_pi = np.linalg.inv(k_pi)
         else:
-            self._inv_k_pi = 1.0 / positive_diagonal("gains.k_pi", gains.k_pi, p)
-        self._k_pi_uniform = not self._k_pi_matrix and bool(np.all(self._inv_k_pi == self._inv_k_pi[0]))
-        self._inv_k_h = 1.0 / positive_diagonal("gains.k_h", gains.k_h, r)
-        self._k_h_uniform = bool(np.all(self._inv_k_h == self._inv_k_h[0]))
+            inv_k_pi = np.diag(1.0 / positive_diagonal("gains.k_pi", gains.k_pi, p))
+        inv_k_h = 1.0 / positive_diagonal("gains.k_h", gains.k_h, r)
+        self._inv_k_h = inv_k_h
+        self._k_h_uniform = bool(np.all(inv_k_h == inv_k_h[0]))
+        # Gain of (8) on π̂_a = [π̂; ĥ; 1] per phase: law (8) adapts both blocks, the
+        # identification phase only π̂; the constant 1 (it multiplies K_D σ) never moves.
+        n_a = p + r + 1
+        self._gain_free = np.zeros((n_a, n_a))
+        self._gain_free[:p, :p] = inv_k_pi
+        self._gain_free[p : p + r, p : p + r] = np.diag(inv_k_h)
+        self._gain_identify = self._gain_free.copy()
+        self._gain_identify[p : p + r, p : p + r] = 0.0
+        diagonal = bool(np.all(inv_k_pi == np.diag(np.diag(inv_k_pi))))
+        self._scale_free = np.diag(self._gain_free).copy() if diagonal else None
+        self._scale_identify = np.diag(self._gain_identify).copy() if diagonal else None
 
         self._initial_parameters = (
             regressor.true_parameters()
@@ -195,15 +212,14 @@ class AdaptiveInteractionController:
         self._initial_phase = Phase.parse(phase)
         self._phase = self._initial_phase
 
-        # Estimates, each with a spare buffer: a step writes the new estimate into the spare
-        # and swaps the two only once the torque is known to be finite.
-        self._theta = self._initial_parameters.copy()
-        self._theta_next = np.zeros(p)
-        self._h = self._initial_wrench.copy()
+        # π̂_a and its spare: a step writes the new estimate into the spare and swaps the
+        # two only once the torque is known to be finite.
+        self._theta_a = np.zeros(n_a)
+        self._theta_a_next = np.zeros(n_a)
+        self._gradient = np.zeros(n_a)
+        self._d_theta_a = np.zeros(n_a)
         self._h_next = np.zeros(r)
         self._d_h = np.zeros(r)
-        self._d_theta = np.zeros(p)
-        self._gradient = np.zeros(p)
         self._last_dt = 1.0
         # Inverse-dynamics models holding the frozen π̂ (contact and fixed phases), with
         # gravity scaled by the polarisation weights 5/4 and 1/4 (see regressor.py).
@@ -211,73 +227,83 @@ class AdaptiveInteractionController:
         self._id_difference = model.copy()
         self._id_sum_data = self._id_sum.createData()
         self._id_difference_data = self._id_difference.createData()
-        self._id_stale = True
 
-        # One matrix turns z = [q̃, q̃̇, q̇, q̇_d, q̈_d] into every vector the step needs
-        # (one BLAS call instead of a dozen element-wise ones); rows are grouped in blocks
-        # of nv, named by the _W_* indices below.
-        self._z = np.zeros(5 * nv)
-        self._w = np.zeros(_W_BLOCKS * nv)
-        self._mix = np.zeros((_W_BLOCKS * nv, 5 * nv))
-        blocks = [self._w[i * nv : (i + 1) * nv] for i in range(_W_BLOCKS)]
+        # Rows [0, n_a) of `_rows` are Y_aᵀ; rows [n_a − 1, n_a − 1 + blocks) are the
+        # outputs of the mixing map, whose first block (K_D σ) is Y_aᵀ's last row.
+        self._rows = np.zeros((n_a - 1 + _W_BLOCKS, nv))
+        self._Y_aT = self._rows[:n_a]
+        self._w = self._rows[n_a - 1 :].reshape(-1)
         (
+            self._damping_free,
             self._sigma,
             self._dq_r,
             self._ddq_r,
             self._half_sum,
             self._half_difference,
-            self._damping_free,
             self._damping_id,
+            self._sigma_dt,
             self._sigma_wrench,
-            self._sigma_parameters,
-        ) = blocks
-        self._fill_mix(dt=1.0)
-
+        ) = (self._w[i * nv : (i + 1) * nv] for i in range(_W_BLOCKS))
+        self._z = np.zeros(5 * nv)
+        self._mix = np.zeros((_W_BLOCKS * nv, 5 * nv))
         self._tau = np.zeros(nv)
         self._tmp = np.zeros(nv)
         self._zero = np.zeros(nv)
         self._coulomb = np.zeros(nv)
-        self._Y = np.zeros((nv, p))
         self._JS = np.zeros((r, nv))
+        self.reset()
 
-    def _fill_mix(self, dt: float) -> None:
-        """(Re)build the linear map from ``z`` to the step's vectors for a period ``dt``."""
+    # ------------------------------------------------------------------ mixing map
+    def _fill_mix(self) -> None:
+        """Build the linear map from the stacked inputs ``z`` to the step's vectors.
+
+        ``z = [q_d, q̇_d, q, q̇, q̈_d]`` (or ``[q̃, q̇_d, 0, q̇, q̈_d]`` when ``q̃`` needs
+        ``pin.difference``), so that ``q̃ = z₀ − z₂`` and ``q̃̇ = z₁ − z₃``.
+        """
         nv = self.nv
-        eye, lam, k_d = np.eye(nv), np.diag(self._lam), np.diag(self._k_d)
-        e, de, dq, dq_d, ddq_d = (slice(i * nv, (i + 1) * nv) for i in range(5))
-        mix = self._mix
-        mix[:] = 0.0
-
-        def block(index: int) -> np.ndarray:
-            return mix[index * nv : (index + 1) * nv]
-
-        sigma = np.hstack([lam, eye, 0 * eye, 0 * eye, 0 * eye])  # q̃̇ + Λ q̃
-        dq_r = np.hstack([lam, 0 * eye, 0 * eye, eye, 0 * eye])  # q̇_d + Λ q̃
-        block(_W_SIGMA)[:] = sigma
-        block(_W_DQ_R)[:] = dq_r
-        block(_W_DDQ_R)[:, de] = lam  # q̈_d + Λ q̃̇
-        block(_W_DDQ_R)[:, ddq_d] = eye
-        block(_W_HALF_SUM)[:] = 0.5 * dq_r
-        block(_W_HALF_SUM)[:, dq] += 0.5 * eye  # (q̇ + q̇_r)/2
-        block(_W_HALF_DIFFERENCE)[:] = -0.5 * dq_r
-        block(_W_HALF_DIFFERENCE)[:, dq] += 0.5 * eye  # (q̇ − q̇_r)/2
-        block(_W_DAMPING_FREE)[:] = k_d @ sigma  # K_D σ
+        eye, zero = np.eye(nv), np.zeros((nv, nv))
+        lam, k_d = np.diag(self._lam), np.diag(self._k_d)
+        # In terms of x = [q̃, q̃̇, q̇, q̇_d, q̈_d]:
+        sigma = np.hstack([lam, eye, zero, zero, zero])  # q̃̇ + Λ q̃
+        dq_r = np.hstack([lam, zero, zero, eye, zero])  # q̇_d + Λ q̃
+        ddq_r = np.hstack([zero, lam, zero, zero, eye])  # q̈_d + Λ q̃̇
+        dq = np.hstack([zero, zero, eye, zero, zero])
         friction = self._id_sum.damping if self.regressor.viscous_friction else np.zeros(nv)
-        block(_W_DAMPING_ID)[:] = k_d @ sigma + np.diag(friction) @ dq_r  # K_D σ + F̂ q̇_r
-        self._set_period(dt)
-        _ = e, dq_d
-
-    def _set_period(self, dt: float) -> None:
-        """Rescale the two ``dt``-dependent blocks of the mixing map (cheap: no rebuild)."""
-        nv, mix = self.nv, self._mix
-        sigma = mix[_W_SIGMA * nv : (_W_SIGMA + 1) * nv]
-        wrench_scale = dt * (self._inv_k_h[0] if self._k_h_uniform else 1.0)
-        np.multiply(sigma, wrench_scale, out=mix[_W_SIGMA_WRENCH * nv : (_W_SIGMA_WRENCH + 1) * nv])
-        parameter_scale = dt * (self._inv_k_pi[0] if self._k_pi_uniform else 1.0)
-        np.multiply(
-            sigma, parameter_scale, out=mix[_W_SIGMA_PARAMETERS * nv : (_W_SIGMA_PARAMETERS + 1) * nv]
+        wrench_scale = self._last_dt * (self._inv_k_h[0] if self._k_h_uniform else 1.0)
+        blocks = {
+            _W_DAMPING_FREE: k_d @ sigma,
+            _W_SIGMA: sigma,
+            _W_DQ_R: dq_r,
+            _W_DDQ_R: ddq_r,
+            _W_HALF_SUM: 0.5 * (dq + dq_r),
+            _W_HALF_DIFFERENCE: 0.5 * (dq - dq_r),
+            _W_DAMPING_ID: k_d @ sigma + np.diag(friction) @ dq_r,
+            _W_SIGMA_DT: self._last_dt * sigma,
+            _W_SIGMA_WRENCH: wrench_scale * sigma,
+        }
+        # x = T z
+        T = np.block(
+            [
+                [eye, zero, -eye, zero, zero],
+                [zero, eye, zero, -eye, zero],
+                [zero, zero, zero, eye, zero],
+                [zero, eye, zero, zero, zero],
+                [zero, zero, zero, zero, eye],
+            ]
         )
-        self._last_dt = dt
+        for index, block in blocks.items():
+            self._mix[index * nv : (index + 1) * nv] = block @ T
+
+    def _refresh_inverse_dynamics(self) -> None:
+        """Write ``π̂`` into the two RNEA models (and ``F̂`` into the mixing map)."""
+        theta = self._theta_a[: self.n_params]
+        for model, factor in ((self._id_sum, 1.25), (self._id_difference, 0.25)):
+            self.regressor.apply_parameters(theta, model)
+            gravity = model.gravity
+            gravity.linear = factor * np.asarray(self.model.gravity.linear)
+            model.gravity = gravity
+        self._id_stale = False
+        self._fill_mix()
 
     # ------------------------------------------------------------------ state
     @property
@@ -292,11 +318,11 @@ class AdaptiveInteractionController:
     @property
     def theta_hat(self) -> FloatArray:
         """Estimated dynamic parameters ``π̂``, shape (n_params,) (a copy)."""
-        return self._theta.copy()
+        return self._theta_a[: self.n_params].copy()
 
     @theta_hat.setter
     def theta_hat(self, value: ArrayLike) -> None:
-        self._theta[:] = vector("theta_hat", value, self.n_params)
+        self._theta_a[: self.n_params] = vector("theta_hat", value, self.n_params)
         self._id_stale = True
 
     @property
@@ -304,19 +330,18 @@ class AdaptiveInteractionController:
         """Estimated wrench ``ĥ`` on the environment, world-aligned ``[f; m]``, shape (6,),
         zero in the components that are not estimated [N, N m] (a copy)."""
         full = np.zeros(6)
-        full[self._index_list] = self._h
+        full[self._index_list] = self._theta_a[self.n_params : -1]
         return full
 
     @h_hat.setter
     def h_hat(self, value: ArrayLike) -> None:
-        self._h[:] = vector("h_hat", value, 6)[self._index_list]
+        self._theta_a[self.n_params : -1] = vector("h_hat", value, 6)[self._index_list]
 
     @property
     def h_hat_rate(self) -> FloatArray:
         """``ĥ̇`` during the last step, shape (6,) [N/s] (zero when ``ĥ`` did not adapt)."""
         full = np.zeros(6)
-        if self._last_dt > 0 and (self._phase is Phase.FREE or self._phase is Phase.CONTACT):
-            full[self._index_list] = self._d_h / self._last_dt
+        full[self._index_list] = self._d_h / self._last_dt
         return full
 
     @property
@@ -326,11 +351,14 @@ class AdaptiveInteractionController:
 
     def reset(self) -> None:
         """Return to the initial estimates and phase."""
-        self._theta[:] = self._initial_parameters
-        self._h[:] = self._initial_wrench
+        p = self.n_params
+        self._theta_a[:p] = self._initial_parameters
+        self._theta_a[p:-1] = self._initial_wrench
+        self._theta_a[-1] = 1.0
+        self._theta_a_next[-1] = 1.0
         self._d_h[:] = 0.0
         self._phase = self._initial_phase
-        self._id_stale = True
+        self._refresh_inverse_dynamics()
 
     # ------------------------------------------------------------------ step
     def step(
@@ -376,79 +404,81 @@ class AdaptiveInteractionController:
             valid = False
         if not valid:
             q, dq, q_d, dq_d, ddq_d = self._converted(q, dq, q_d, dq_d, ddq_d)
-        if dt != self._last_dt:
+        phase = self._phase
+        regressor_path = phase is Phase.FREE or phase is Phase.IDENTIFY
+        if dt != self._last_dt or (self._id_stale and not regressor_path):
             if not (isinstance(dt, float) and 0.0 < dt < math.inf):
                 dt = positive_scalar("dt", dt)
-            self._set_period(dt)
-        phase = self._phase
-        uses_regressor = phase is Phase.FREE or phase is Phase.IDENTIFY
-        if self._id_stale and not uses_regressor:
-            self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂ in the map
+            self._last_dt = dt
+            if self._id_stale and not regressor_path:
+                self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂
+            else:
+                self._fill_mix()
 
-        nv, z = self.nv, self._z
+        z = self._z
         if self._vector_error:
-            np.subtract(q_d, q, out=z[:nv])
+            np.concatenate((q_d, dq_d, q, dq, ddq_d), out=z)
         else:
+            nv = self.nv
             z[:nv] = pin.difference(self.model, q, q_d)
-        np.subtract(dq_d, dq, out=z[nv : 2 * nv])
-        z[2 * nv : 3 * nv] = dq
-        z[3 * nv : 4 * nv] = dq_d
-        z[4 * nv :] = ddq_d
+            z[nv : 2 * nv] = dq_d
+            z[3 * nv : 4 * nv] = dq
+            z[4 * nv :] = ddq_d
         np.dot(self._mix, z, out=self._w)
-
         J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
         JS = (
             J[self._wrench_slice]
             if self._wrench_slice is not None
             else np.take(J, self.wrench_indices, axis=0, out=self._JS)
         )
-        adapt_wrench = phase is Phase.FREE or phase is Phase.CONTACT
-        h = self._h
-        if adapt_wrench:
-            d_h, h = self._d_h, self._h_next
-            np.dot(JS, self._sigma_wrench, out=d_h)  # dt K_h⁻¹ S J σ
-            if not self._k_h_uniform:
-                d_h *= self._inv_k_h
-            np.add(self._h, d_h, out=h)
         tau = self._tau
-        theta = self._theta
-        if uses_regressor:
-            Y, theta = self._Y, self._theta_next
-            self.regressor.evaluate_polarized(
-                q, dq, self._dq_r, self._ddq_r, self._half_sum, self._half_difference, Y
+        if regressor_path:
+            p = self.n_params
+            Y_aT = self._Y_aT
+            self.regressor.evaluate_transposed(
+                q, dq, self._dq_r, self._ddq_r, self._half_sum, self._half_difference, Y_aT[:p]
             )
-            d_theta = self._d_theta
-            if self._k_pi_uniform:
-                np.dot(self._sigma_parameters, Y, out=d_theta)  # dt K_π⁻¹ Yᵀ σ
-            elif self._k_pi_matrix:
-                np.dot(self._sigma_parameters, Y, out=self._gradient)
-                np.dot(self._inv_k_pi, self._gradient, out=d_theta)
+            Y_aT[p:-1] = JS
+            gradient, theta_a = self._gradient, self._theta_a_next
+            np.dot(Y_aT, self._sigma_dt, out=gradient)  # dt Y_aᵀ σ
+            scale = self._scale_free if phase is Phase.FREE else self._scale_identify
+            if scale is not None:
+                np.multiply(gradient, scale, out=self._d_theta_a)
             else:
-                np.dot(self._sigma_parameters, Y, out=d_theta)
-                d_theta *= self._inv_k_pi
-            np.add(self._theta, d_theta, out=theta)
-            np.dot(Y, theta, out=tau)
-            tau += self._damping_free
+                gain = self._gain_free if phase is Phase.FREE else self._gain_identify
+                np.dot(gain, gradient, out=self._d_theta_a)
+            np.add(self._theta_a, self._d_theta_a, out=theta_a)
+            np.dot(theta_a, Y_aT, out=tau)  # Y_a π̂_a + K_D σ, eq. (7)
         else:
+            h = self._theta_a[self.n_params : -1]
+            if phase is Phase.CONTACT:
+                d_h = self._d_h
+                np.dot(JS, self._sigma_wrench, out=d_h)  # dt K_h⁻¹ S J σ, eq. (15)
+                if not self._k_h_uniform:
+                    d_h *= self._inv_k_h
+                h = np.add(h, d_h, out=self._h_next)
             self._inverse_dynamics(q, dq, tau)
-        np.dot(h, JS, out=self._tmp)
-        tau += self._tmp
+            np.dot(h, JS, out=self._tmp)
+            tau += self._tmp
         if not math.isfinite(float(np.dot(tau, tau))):
             self._raise_non_finite(q, dq, q_d, dq_d, ddq_d)
 
-        # Commit (buffer swaps: nothing is copied).
-        if theta is not self._theta:
-            self._theta, self._theta_next = theta, self._theta
+        # Commit.
+        if regressor_path:
+            self._theta_a, self._theta_a_next = self._theta_a_next, self._theta_a
+            self._d_h[:] = self._d_theta_a[self.n_params : -1]
             self._id_stale = True
-        if h is not self._h:
-            self._h, self._h_next = h, self._h
+        elif phase is Phase.CONTACT:
+            self._theta_a[self.n_params : -1] = self._h_next
+        else:
+            self._d_h[:] = 0.0
         return tau
 
     def _inverse_dynamics(self, q: FloatArray, dq: FloatArray, out: FloatArray) -> None:
         """``Y(q, q̇, q̇_r, q̈_r) π̂ + K_D σ`` by two RNEA passes on models holding ``π̂``.
 
         ``Y π̂ = rnea_{5/4 g}(q, (q̇+q̇_r)/2, q̈_r) − rnea_{1/4 g}(q, (q̇−q̇_r)/2, 0) + F̂ q̇_r``
-        (the regressor's polarisation, eq. 14), ``F̂ q̇_r + K_D σ`` coming from the mixing map.
+        (the regressor's polarisation, eq. 14); ``F̂ q̇_r + K_D σ`` comes from the mixing map.
         """
         np.subtract(
             pin.rnea(self._id_sum, self._id_sum_data, q, self._half_sum, self._ddq_r),
@@ -463,48 +493,41 @@ class AdaptiveInteractionController:
             self._coulomb *= self._id_sum.friction
             out += self._coulomb
 
-    def _refresh_inverse_dynamics(self) -> None:
-        reg = self.regressor
-        for model, factor in ((self._id_sum, 1.25), (self._id_difference, 0.25)):
-            reg.apply_parameters(self._theta, model)
-            gravity = model.gravity
-            gravity.linear = factor * np.asarray(self.model.gravity.linear)
-            model.gravity = gravity
-        self._id_stale = False
-        self._fill_mix(self._last_dt)
-
     # ------------------------------------------------------------------ errors
     def _converted(self, *arrays: Any) -> tuple[FloatArray, ...]:
         nq, nv = self.model.nq, self.model.nv
         names = ("q", "dq", "q_d", "dq_d", "ddq_d")
         sizes = (nq, nv, nq, nv, nv)
         return tuple(
-            np.ascontiguousarray(vector(n, a, s)) for n, a, s in zip(names, arrays, sizes, strict=True)
+            np.ascontiguousarray(vector(n, a, s))
+            for n, a, s in zip(names, arrays, sizes, strict=True)
         )
 
     def _raise_non_finite(self, *arrays: FloatArray) -> None:
         for name, array in zip(("q", "dq", "q_d", "dq_d", "ddq_d"), arrays, strict=True):
             if not np.all(np.isfinite(array)):
                 raise NonFiniteValue(name, "finite values", f"{array}")
+        theta_finite = bool(np.all(np.isfinite(self._theta_a)))
         raise NonFiniteTorque(
             f"tau: the control law gave a non-finite torque {self._tau} from finite inputs "
-            f"(theta_hat finite: {bool(np.all(np.isfinite(self._theta)))}); estimates unchanged"
+            f"(estimates finite: {theta_finite}); estimates unchanged"
         )
 
 
 _FLOAT64 = np.dtype(np.float64)
 
-# Blocks of the mixing map's output (see AdaptiveInteractionController._fill_mix).
+# Blocks of the mixing map's output (see AdaptiveInteractionController._fill_mix). The
+# first one must stay first: it doubles as the last row of Y_aᵀ.
 (
+    _W_DAMPING_FREE,
     _W_SIGMA,
     _W_DQ_R,
     _W_DDQ_R,
     _W_HALF_SUM,
     _W_HALF_DIFFERENCE,
-    _W_DAMPING_FREE,
     _W_DAMPING_ID,
+    _W_SIGMA_DT,
     _W_SIGMA_WRENCH,
-    _W_SIGMA_PARAMETERS,
 ) = range(9)
 _W_BLOCKS = 9
 

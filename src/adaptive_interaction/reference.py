@@ -8,6 +8,7 @@ along the normal) through inverse kinematics that is exact to machine precision,
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Protocol
@@ -311,7 +312,13 @@ class InverseKinematics:
         self.max_iterations = int(max_iterations)
         self.min_singular_value = positive_scalar("min_singular_value", min_singular_value)
         self._frame = robot.tip_frame_id
-        self._rows = list(axes)
+        # A slice where the axes allow it ((0, 2) → 0:3:2): basic indexing is a view.
+        step = axes[1] - axes[0] if len(axes) > 1 else 1
+        regular = step > 0 and all(b - a == step for a, b in itertools.pairwise(axes))
+        self._rows: slice | list[int] = (
+            slice(axes[0], axes[-1] + 1, step) if regular else list(axes)
+        )
+        self._zero = np.zeros(robot.nv)
 
     def tip_position(self, q: FloatArray) -> FloatArray:
         """Tip position ``x(q)`` in the world [m], shape (3,)."""
@@ -324,23 +331,29 @@ class InverseKinematics:
         Raises:
             UnreachableTarget: Newton did not converge or the Jacobian became singular.
         """
+        return self._newton(q_guess, target, time)[0]
+
+    def _newton(
+        self, q_guess: FloatArray, target: FloatArray, time: float
+    ) -> tuple[FloatArray, FloatArray]:
+        """Newton iterations; also return the task Jacobian at the solution."""
         model, data, frame, rows = self.model, self.data, self._frame, self._rows
         q = np.array(q_guess, dtype=float)
         residual = math.inf
         for _ in range(self.max_iterations):
-            pin.forwardKinematics(model, data, q)
-            x = pin.updateFramePlacement(model, data, frame).translation
-            error = target[rows] - x[rows]
+            # computeFrameJacobian runs the forward kinematics and updates data.oMf[frame].
+            J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[rows]
+            error = target[rows] - data.oMf[frame].translation[rows]
             residual = float(np.max(np.abs(error)))
             if residual <= self.tolerance:
-                return q
-            J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[rows]
-            try:
-                q += np.linalg.solve(J, error)
-            except np.linalg.LinAlgError:
+                return q, J
+            J_inverse = _inverse(J)
+            if J_inverse is None:
                 break
+            q += J_inverse @ error
         if residual <= 1e3 * self.tolerance:
-            return q
+            J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[rows]
+            return q, J
         raise UnreachableTarget(time, target, residual, "Newton did not converge")
 
     def differential(
@@ -354,17 +367,30 @@ class InverseKinematics:
         Raises:
             UnreachableTarget: The task Jacobian is singular at ``q``.
         """
+        J = pin.computeFrameJacobian(
+            self.model, self.data, q, self._frame, pin.LOCAL_WORLD_ALIGNED
+        )[self._rows]
+        return self._differential(q, J, velocity, acceleration, time)
+
+    def _differential(
+        self,
+        q: FloatArray,
+        J: FloatArray,
+        velocity: FloatArray,
+        acceleration: FloatArray,
+        time: float,
+    ) -> tuple[FloatArray, FloatArray]:
         model, data, frame, rows = self.model, self.data, self._frame, self._rows
-        J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[rows]
-        singular = np.linalg.svd(J, compute_uv=False)[-1]
-        if singular < self.min_singular_value:
+        J_inverse = _inverse(J)
+        # Smallest singular value ≥ 1 / ‖J⁻¹‖₂ ≥ 1 / ‖J⁻¹‖_F: a cheap, safe singularity test.
+        if J_inverse is None or 1.0 / np.linalg.norm(J_inverse) < self.min_singular_value:
             raise UnreachableTarget(
-                time, self.tip_position(q), float(singular), "kinematic singularity"
+                time, data.oMf[frame].translation.copy(), 0.0, "kinematic singularity"
             )
-        dq = np.linalg.solve(J, velocity[rows])
-        pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
+        dq = J_inverse @ velocity[rows]
+        pin.forwardKinematics(model, data, q, dq, self._zero)
         bias = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
-        ddq = np.linalg.solve(J, acceleration[rows] - bias.linear[rows])
+        ddq = J_inverse @ (acceleration[rows] - bias.linear[rows])
         return dq, ddq
 
     def joint_reference(
@@ -376,6 +402,33 @@ class InverseKinematics:
         time: float = 0.0,
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``(q_d, q̇_d, q̈_d)`` for a tip reference (position, velocity, acceleration)."""
-        q = self.solve(q_guess, position, time)
-        dq, ddq = self.differential(q, velocity, acceleration, time)
+        q, J = self._newton(q_guess, position, time)
+        dq, ddq = self._differential(q, J, velocity, acceleration, time)
         return q, dq, ddq
+
+
+def _inverse(matrix: FloatArray) -> FloatArray | None:
+    """Inverse of a small square matrix, or ``None`` if it is singular.
+
+    Closed-form (adjugate) for 1×1 to 3×3, where ``np.linalg.inv``'s fixed overhead
+    (~3 µs) would dominate the reference step; LAPACK otherwise.
+    """
+    n = matrix.shape[0]
+    if n == 2:
+        (a, b), (c, d) = matrix
+        det = a * d - b * c
+        if det == 0.0:
+            return None
+        return np.array([[d, -b], [-c, a]]) / det
+    if n == 3:
+        cofactor = np.cross(matrix[[1, 2, 0]], matrix[[2, 0, 1]])
+        det = float(matrix[0] @ cofactor[0])
+        if det == 0.0:
+            return None
+        return cofactor.T / det
+    if n == 1:
+        return None if matrix[0, 0] == 0.0 else np.array([[1.0 / matrix[0, 0]]])
+    try:
+        return np.asarray(np.linalg.inv(matrix), dtype=np.float64)
+    except np.linalg.LinAlgError:
+        return None

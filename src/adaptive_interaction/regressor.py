@@ -52,7 +52,6 @@ BODY_PARAMETER_NAMES: tuple[str, ...] = (
 )
 
 
-
 def body_names(model: pin.Model) -> tuple[str, ...]:
     """Name of the body moved by each joint (the first BODY frame attached to it)."""
     names = [str(model.names[j]) for j in range(1, model.njoints)]
@@ -284,27 +283,59 @@ class Regressor:
         """
         # Arithmetic on Pinocchio's fresh, contiguous arrays, then one strided copy into
         # ``out``: ufuncs writing into a non-contiguous block allocate internal buffers.
-        y_sum = pin.computeJointTorqueRegressor(
-            self._model_sum, self._data_sum, q, half_sum, ddq_r
-        )
+        y_sum = pin.computeJointTorqueRegressor(self._model_sum, self._data_sum, q, half_sum, ddq_r)
         y_sum -= pin.computeJointTorqueRegressor(
             self._model_difference, self._data_difference, q, half_difference, self._zero
         )
+        self._write(y_sum, dq, dq_r, ddq_r, out, transposed=False)
+
+    def evaluate_transposed(
+        self,
+        q: FloatArray,
+        dq: FloatArray,
+        dq_r: FloatArray,
+        ddq_r: FloatArray,
+        half_sum: FloatArray,
+        half_difference: FloatArray,
+        out_transposed: FloatArray,
+    ) -> None:
+        """:meth:`evaluate_polarized` writing ``Yᵀ`` into a C-contiguous (n_params, nv) array."""
+        y_sum = pin.computeJointTorqueRegressor(self._model_sum, self._data_sum, q, half_sum, ddq_r)
+        y_sum -= pin.computeJointTorqueRegressor(
+            self._model_difference, self._data_difference, q, half_difference, self._zero
+        )
+        self._write(y_sum, dq, dq_r, ddq_r, out_transposed, transposed=True)
+
+    def _write(
+        self,
+        y_inertial: FloatArray,
+        dq: FloatArray,
+        dq_r: FloatArray,
+        ddq_r: FloatArray,
+        out: FloatArray,
+        transposed: bool,
+    ) -> None:
+        nv, n = self._nv, self.n_inertial
+        if transposed:
+            out[:n] = y_inertial.T
+        else:
+            out[:, :n] = y_inertial
         if self._inertial_only:
-            out[...] = y_sum
             return
-        out[:, : self.n_inertial] = y_sum
+        # Diagonal blocks: element (i, offset + i) of Y, i.e. a strided view of the flat
+        # buffer (stride p + 1 in Y, nv + 1 in Yᵀ).
         flat = out.reshape(-1)
-        stride = self.n_params + 1
-        nv = self._nv
-        if self.viscous_friction:
-            start = self._viscous_offset
-            flat[start : start + nv * stride : stride] = dq_r
-        if self.armature:
-            start = self._armature_offset
-            flat[start : start + nv * stride : stride] = ddq_r
+        stride = nv + 1 if transposed else self.n_params + 1
+        factor = nv if transposed else 1
+        for enabled, offset, values in (
+            (self.viscous_friction, self._viscous_offset, dq_r),
+            (self.armature, self._armature_offset, ddq_r),
+        ):
+            if enabled:
+                start = offset * factor
+                flat[start : start + nv * stride : stride] = values
         if self.coulomb_friction:
-            start = self._coulomb_offset
+            start = self._coulomb_offset * factor
             self.coulomb_sign(dq, out=flat[start : start + nv * stride : stride])
 
     def augmented(

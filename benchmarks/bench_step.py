@@ -1,0 +1,95 @@
+"""Control-step benchmarks: the library's step against Pinocchio's own primitives.
+
+Examples:
+    python benchmarks/bench_step.py                       # standard arms, table on stdout
+    python benchmarks/bench_step.py --chains --plot docs/figures/step_cost_vs_joints.png
+    python benchmarks/bench_step.py --save after.json --compare before.json
+
+Timings are medians / p95 / p99 of per-call times over batches (see
+``adaptive_interaction.benchmark``); ratios are to one ``computeJointTorqueRegressor`` call
+on the same robot and state, measured in the same process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from adaptive_interaction import benchmark
+
+
+def plot_growth(report: dict, path: Path) -> None:
+    """Step cost against the number of joints of the synthetic chains (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cases = {
+        "floor: computeJointTorqueRegressor": "one computeJointTorqueRegressor",
+        "floor: rnea": "one rnea",
+        "step free (law 8)": "step, free phase (law 8)",
+        "step contact (law 15)": "step, contact phase (law 15)",
+        "naive step free (baseline)": "hand-written step (baseline)",
+    }
+    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    for case, label in cases.items():
+        points = sorted(
+            (int(t["scene"][5:]), t["median"])
+            for t in report["timings"]
+            if t["scene"].startswith("chain") and t["case"] == case
+        )
+        if points:
+            n, cost = zip(*points, strict=True)
+            ax.plot(n, cost, "o-", label=label)
+    ax.set(
+        xlabel="number of joints n",
+        ylabel="median time per call [µs]",
+        title=f"control-step cost vs n ({report['machine']['cpu']})",
+    )
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--scenes",
+        nargs="*",
+        default=list(benchmark.STANDARD_SCENES),
+        help="robot names or chainN (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--chains",
+        action="store_true",
+        help=f"add the synthetic chains n = {benchmark.CHAIN_SIZES}",
+    )
+    parser.add_argument("--repeats", type=int, default=300, help="batches per case")
+    parser.add_argument("--batch", type=int, default=10, help="calls per batch")
+    parser.add_argument(
+        "--no-scenario", action="store_true", help="skip the whole-scenario real-time factor"
+    )
+    parser.add_argument("--save", type=Path, help="write the report as JSON")
+    parser.add_argument("--compare", type=Path, help="a previous JSON report to compare with")
+    parser.add_argument("--plot", type=Path, help="write the cost-vs-joints figure (PNG)")
+    args = parser.parse_args(argv)
+    scenes = list(args.scenes)
+    if args.chains:
+        scenes += [f"chain{n}" for n in benchmark.CHAIN_SIZES]
+    report = benchmark.run(scenes, args.repeats, args.batch, with_scenario=not args.no_scenario)
+    print(benchmark.format_table(report))
+    if args.save:
+        benchmark.save(report, args.save)
+    if args.compare:
+        print()
+        print(benchmark.compare(benchmark.load(args.compare), report))
+    if args.plot:
+        plot_growth(report, args.plot)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

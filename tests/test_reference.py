@@ -1,0 +1,106 @@
+"""References: paths, exciting trajectories, IK, the force loop and the contact plane."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.reference import JointMove, RestToRestTour, TrajectorySequence
+
+# Central differences with step h have truncation error O(h²) ≈ 1e-10 relative for the
+# smooth signals below and rounding error O(ε/h) ≈ 1e-10: 1e-7 is a safe bound.
+FD_STEP = 1e-5
+FD_TOL = 1e-7
+
+
+def assert_consistent(sample, times):
+    for t in times:
+        _q, dq, ddq = sample(t)
+        q_plus, dq_plus, _ = sample(t + FD_STEP)
+        q_minus, dq_minus, _ = sample(t - FD_STEP)
+        np.testing.assert_allclose((q_plus - q_minus) / (2 * FD_STEP), dq, atol=FD_TOL)
+        np.testing.assert_allclose((dq_plus - dq_minus) / (2 * FD_STEP), ddq, atol=FD_TOL * 10)
+
+
+def test_linear_path_is_smooth_and_ends_at_rest():
+    path = ai.LinearPath((0, 0, 0), (0.2, 0, 0.1), duration=2.0, delay=0.5)
+    assert_consistent(path.sample, [0.7, 1.3, 2.2])
+    for t in (0.0, 0.5, 2.5, 4.0):
+        _, v, a = path.sample(t)
+        np.testing.assert_array_equal(v, 0.0)
+        np.testing.assert_array_equal(a, 0.0)
+    np.testing.assert_allclose(path.sample(3.0)[0], [0.2, 0, 0.1])
+
+
+def test_exciting_trajectory_derivatives_and_rest_at_ends():
+    trajectory = ai.ExcitingTrajectory.random(np.array([0.3, -1.0]), 10.0, seed=2)
+    assert_consistent(trajectory.sample, [0.5, 3.3, 7.9])
+    for t in (0.0, 10.0):
+        q, dq, ddq = trajectory.sample(t)
+        np.testing.assert_allclose(q, [0.3, -1.0], atol=1e-15)
+        np.testing.assert_allclose(dq, 0.0, atol=1e-12)
+        np.testing.assert_allclose(ddq, 0.0, atol=1e-10)
+
+
+def test_tour_and_sequence_are_continuous():
+    a, b, c = np.zeros(2), np.array([0.5, -0.2]), np.array([0.1, 0.4])
+    tour = RestToRestTour(np.array([a, b, c]), move_duration=1.0, dwell=0.5)
+    assert tour.duration == pytest.approx(0.5 + 2 * 1.5)
+    np.testing.assert_allclose(tour.sample(1.6)[0], b)  # dwelling at b
+    sequence = TrajectorySequence((tour, JointMove(c, a, 1.0)))
+    assert sequence.duration == pytest.approx(tour.duration + 1.0)
+    assert_consistent(sequence.sample, [0.9, 2.2, tour.duration + 0.4])
+    np.testing.assert_allclose(sequence.sample(sequence.duration)[0], a)
+
+
+def test_inverse_kinematics_is_exact(paper_robot):
+    ik = ai.InverseKinematics(paper_robot)
+    target = np.array([0.35, 0.0, -0.3])
+    q = ik.solve(np.array([-0.2, -1.8]), target)
+    np.testing.assert_allclose(ik.tip_position(q)[[0, 2]], target[[0, 2]], atol=1e-12)
+
+
+def test_differential_kinematics_matches_the_path(paper_robot):
+    """q̇_d, q̈_d of the reference are the time derivatives of the exact IK solution."""
+    ik = ai.InverseKinematics(paper_robot)
+    path = ai.LinearPath((0.25, 0, -0.3), (0.45, 0, -0.3), duration=3.0)
+    guess = np.array([-0.2, -1.8])
+
+    def sample(t):
+        x, v, a = path.sample(t)
+        return ik.joint_reference(guess, x, v, a, t)
+
+    assert_consistent(sample, [0.6, 1.5, 2.4])
+
+
+def test_unreachable_target_names_time_and_target(paper_robot):
+    ik = ai.InverseKinematics(paper_robot)
+    with pytest.raises(ai.UnreachableTarget, match=r"^reference: target .* at t = 1.5000 s"):
+        ik.solve(np.array([-0.2, -1.8]), np.array([2.0, 0.0, 0.0]), time=1.5)
+
+
+def test_force_loop_integrates_and_saturates():
+    loop = ai.ForceLoop(normal=(0, 0, -1), desired_force=0.8, gain=0.004, max_shift=0.001)
+    h_hat = np.zeros(6)
+    shift = loop.update(h_hat, np.zeros(6), 0.1)
+    assert shift == pytest.approx(0.004 * 0.8 * 0.1)
+    assert loop.shift_rate == pytest.approx(0.0032)
+    for _ in range(10):
+        loop.update(h_hat, np.zeros(6), 0.1)
+    assert loop.shift == pytest.approx(0.001)  # anti-windup bound
+    assert loop.shift_rate == 0.0
+    pressing = np.array([0, 0, -2.0, 0, 0, 0])  # n·ĥ = 2 N > 0.8 N: back off at once
+    assert loop.update(pressing, np.zeros(6), 0.01) < 0.001
+
+
+def test_contact_plane_is_unilateral():
+    plane = ai.ContactPlane(normal=(0, 0, -2), point=(0, 0, -0.3), stiffness=1000.0)
+    np.testing.assert_allclose(plane.normal, [0, 0, -1])
+    np.testing.assert_array_equal(plane.wrench(np.array([0.3, 0, -0.29])), 0.0)
+    h = plane.wrench(np.array([0.3, 0, -0.301]))
+    np.testing.assert_allclose(h, [0, 0, -1.0, 0, 0, 0], atol=1e-9)  # 1 mm · 1000 N/m along n
+    with pytest.raises(ai.InvalidArgument, match="^stiffness: "):
+        ai.ContactPlane((0, 0, 1), (0, 0, 0), 0.0)
+    with pytest.raises(ai.InvalidArgument, match="^normal: "):
+        ai.ContactPlane((0, 0, 0), (0, 0, 0), 1.0)
