@@ -28,13 +28,15 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
+from .clik import TOOL_DOWN, ClosedLoopIK
 from .contact import ContactPlane
 from .controller import Gains, Phase, adaptation_gain
-from .errors import ScenarioNotFound
+from .errors import ScenarioNotFound, UnreachableTarget
 from .reference import ExcitingTrajectory, LinearPath
 from .regressor import Regressor
-from .robot import load_robot
+from .robot import Robot, load_robot
 from .simulation import Scenario
 
 ScenarioFactory = Callable[[], Scenario]
@@ -191,3 +193,109 @@ def variants(scenario: Scenario) -> dict[str, Scenario]:
             "no free phase": paper_skip_identification(),
         }
     return {}
+
+
+# ---------------------------------------------------------------------- spatial arms
+#: Large-arm table task: desired force [N], surface stiffness [N/m] (1 mm at 5 N), force
+#: time constant [s] (k_f = 1 / (τ k)), tip start height above the surface [m] and the
+#: sliding stroke [m].
+TABLE_FORCE = 5.0
+TABLE_STIFFNESS = 5000.0
+TABLE_FORCE_TIME_CONSTANT = 0.25
+TABLE_GAP = 0.003
+TABLE_STROKE = 0.15
+#: Gains of the large-arm tasks. K_D is set per joint to ``TABLE_DAMPING_RATE · B_jj`` at
+#: the start pose: light wrists (B_jj ~ 1e-4 kg m² on the xArm7) would make a uniform
+#: K_D = 10 unstable at 1 kHz (K_D dt / B_jj ≫ 2). Λ as in the paper; K_h = 1e-3.
+TABLE_DAMPING_RATE = 20.0
+TABLE_LAMBDA = 10.0
+TABLE_WRENCH_GAIN = 1e-3
+
+
+def inertia_scaled_gains(robot: Robot, q: np.ndarray, rate: float = TABLE_DAMPING_RATE) -> Gains:
+    """Gains with ``K_D = rate · diag(B(q))`` (so ``K_D / B_jj`` is the same on every joint)."""
+    B = pin.crba(robot.model, robot.model.createData(), q)
+    return Gains(k_d=rate * np.diag(B).copy(), lam=TABLE_LAMBDA, k_pi=1.0, k_h=TABLE_WRENCH_GAIN)
+
+
+def _candidate_starts(robot: Robot) -> list[np.ndarray]:
+    """Tool positions in front of the arm to try, nearest to its reference pose first."""
+    posture = robot.reference_posture
+    tip = ClosedLoopIK(robot).tip_position(posture)
+    radial = (
+        tip[:2] / np.linalg.norm(tip[:2]) if np.linalg.norm(tip[:2]) > 0.15 else np.array([1.0, 0])
+    )
+    starts = []
+    for radius in (0.45, 0.4, 0.5, 0.35, 0.55, 0.3, 0.6):
+        for height in (tip[2] - 0.1, tip[2] - 0.2, tip[2], tip[2] - 0.3, 0.1, 0.2, 0.3):
+            starts.append(np.array([radius * radial[0], radius * radial[1], height]))
+    return starts
+
+
+def table_scenario(
+    robot: Robot,
+    name: str | None = None,
+    desired_force: float = TABLE_FORCE,
+    stiffness: float = TABLE_STIFFNESS,
+    gains: Gains | None = None,
+) -> Scenario:
+    """A table-contact task for any spatial arm: approach, press, slide, hold.
+
+    The tool points straight down (:data:`~adaptive_interaction.clik.TOOL_DOWN`) and starts
+    ``TABLE_GAP`` above a horizontal surface placed reachably in front of the arm; the
+    force loop presses to ``desired_force`` and the tool slides ``TABLE_STROKE`` sideways
+    (perpendicular to the reach direction). The start is the first candidate (nearest to
+    the robot's reference pose) from which the whole stroke is reachable within the joint
+    limits with the tool held down.
+
+    Raises:
+        UnreachableTarget: No candidate start works for this arm.
+    """
+    ik = ClosedLoopIK(robot)
+    last_error: UnreachableTarget | None = None
+    for start in _candidate_starts(robot):
+        radial = np.array([start[0], start[1], 0.0]) / np.linalg.norm(start[:2])
+        side = np.cross([0.0, 0.0, 1.0], radial)
+        begin, end = start - 0.5 * TABLE_STROKE * side, start + 0.5 * TABLE_STROKE * side
+        try:
+            q = ik.solve(robot.reference_posture, begin)
+            for s in np.linspace(0.0, 1.0, 7):
+                q = ik.solve(q, begin + s * (end - begin))
+            q_start = ik.solve(q, begin)
+        except UnreachableTarget as error:
+            last_error = error
+            continue
+        surface = ContactPlane(
+            normal=(0.0, 0.0, -1.0), point=(0.0, 0.0, begin[2] - TABLE_GAP), stiffness=stiffness
+        )
+        return Scenario(
+            name=name or f"{robot.name}-table",
+            description=f"{robot.name}: press {desired_force:g} N on a table and slide",
+            robot=robot,
+            gains=inertia_scaled_gains(robot, q_start) if gains is None else gains,
+            contact=surface,
+            desired_force=desired_force,
+            path=LinearPath(begin, end, duration=3.0, delay=1.5),
+            task_duration=7.5,
+            force_gain=1.0 / (TABLE_FORCE_TIME_CONSTANT * stiffness),
+            max_shift=0.02,
+            task_phase=Phase.CONTACT,
+            initial_guess=q_start,
+            tool_orientation=TOOL_DOWN,
+            integrator="implicit-euler",
+            physics_substeps=4,
+        )
+    assert last_error is not None
+    raise last_error
+
+
+def _register_table(robot_name: str) -> None:
+    name = f"{robot_name}-table"
+
+    @register(name, f"{robot_name}: tool down, press {TABLE_FORCE:g} N on a table, slide 15 cm")
+    def factory() -> Scenario:
+        return table_scenario(load_robot(robot_name), name=name)
+
+
+for _robot_name in ("panda", "ur5", "kinova", "xarm7"):
+    _register_table(_robot_name)

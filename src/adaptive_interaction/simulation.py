@@ -21,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._validation import FloatArray, positive_scalar, vector
+from .clik import ClosedLoopIK
 from .contact import ContactPlane
 from .controller import AdaptiveInteractionController, Gains, Phase
 from .errors import InvalidArgument, SimulationDiverged
@@ -39,11 +40,23 @@ class Plant:
         robot: The true robot (its model is the plant; may differ from the controller's).
         contact: The environment, or ``None`` for free space.
         coulomb_velocity: Velocity scale of the smooth Coulomb sign ``tanh(q̇ / v_c)`` [rad/s].
+        integrator: ``"rk4"`` (classical Runge–Kutta, default) or ``"implicit-euler"``
+            (semi-implicit Euler with the viscous friction implicit: stable whatever the
+            ratio of friction to inertia).
     """
 
     def __init__(
-        self, robot: Robot, contact: ContactPlane | None, coulomb_velocity: float = 0.01
+        self,
+        robot: Robot,
+        contact: ContactPlane | None,
+        coulomb_velocity: float = 0.01,
+        integrator: str = "rk4",
     ) -> None:
+        if integrator not in INTEGRATORS:
+            raise InvalidArgument("integrator", f"one of {INTEGRATORS}", repr(integrator))
+        self.integrator = integrator
+        self._implicit_model: pin.Model | None = None
+        self._implicit_data: pin.Data | None = None
         self.robot = robot
         self.model: pin.Model = robot.model
         self.data: pin.Data = robot.model.createData()
@@ -78,6 +91,10 @@ class Plant:
 
     def acceleration(self, q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
         """``q̈`` from (1) for torque ``tau`` [N m] at state ``(q, q̇)``."""
+        return pin.aba(self.model, self.data, q, dq, self._generalized_force(q, dq, tau))
+
+    def _generalized_force(self, q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+        """``u − F q̇ − F_c s(q̇) − Jᵀ h``: everything but the rigid-body terms [N m]."""
         model, data = self.model, self.data
         total = tau - model.damping * dq
         if self._has_coulomb:
@@ -89,7 +106,7 @@ class Plant:
                 h = self.contact.wrench(x, self._wrench)
                 J = pin.computeFrameJacobian(model, data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
                 total -= h @ J
-        return pin.aba(model, data, q, dq, total)
+        return total
 
     def _advance(self, q: FloatArray, dq: FloatArray, dt: float) -> FloatArray:
         if self._vector_q:
@@ -97,8 +114,12 @@ class Plant:
         return pin.integrate(self.model, q, dq * dt)
 
     def step(self, tau: FloatArray, dt: float, substeps: int = 1) -> None:
-        """Advance the state by ``dt`` [s] with the torque ``tau`` held (RK4 substeps)."""
+        """Advance the state by ``dt`` [s] with the torque ``tau`` held, in ``substeps``
+        steps of the plant's integrator."""
         h = dt / substeps
+        if self.integrator == "implicit-euler":
+            self._implicit_euler(tau, h, substeps)
+            return
         q, dq = self.q, self.dq
         for _ in range(substeps):
             a1 = self.acceleration(q, dq, tau)
@@ -114,6 +135,34 @@ class Plant:
             q = self._advance(q, (dq + 2.0 * v2 + 2.0 * v3 + v4) / 6.0, h)
             dq = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         self.q, self.dq = q, dq
+
+    def _implicit_euler(self, tau: FloatArray, h: float, substeps: int) -> None:
+        """Semi-implicit Euler, linearly implicit in the joint friction.
+
+        With ``D = F + F_c s'(q̇)`` the friction's slope, ``(B + h D)(q̇⁺ − q̇) = h (u − F q̇
+        − F_c s(q̇) − ...)``: ``aba`` on a model whose armature is raised by ``h D`` computes
+        exactly that, so joints whose friction is large against their inertia (``D / B ≫
+        1/h``: light wrists with URDF damping and Coulomb friction) stay stable.
+        """
+        if self._implicit_model is None:
+            self._implicit_model = self.model.copy()
+            self._implicit_data = self._implicit_model.createData()
+        model, data = self._implicit_model, self._implicit_data
+        base = self.model
+        q, dq = self.q, self.dq
+        for _ in range(substeps):
+            slope = base.damping
+            if self._has_coulomb:
+                scaled = dq / self.coulomb_velocity
+                slope = slope + base.friction / self.coulomb_velocity / np.cosh(scaled) ** 2
+            model.armature = base.armature + h * slope
+            total = self._generalized_force(q, dq, tau)
+            dq = dq + h * pin.aba(model, data, q, dq, total)
+            q = self._advance(q, dq, h)
+        self.q, self.dq = q, dq
+
+
+INTEGRATORS = ("rk4", "implicit-euler")
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,9 +203,14 @@ class Scenario:
             excited directions; ``Phase.FIXED`` freezes what the exciting motion found.
         task_phase: Law during the contact task.
         control_rate: Control frequency [Hz].
-        physics_substeps: RK4 steps per control period.
+        physics_substeps: Plant integration steps per control period.
+        integrator: Plant integrator, ``"rk4"`` or ``"implicit-euler"`` (see :class:`Plant`).
         initial_guess: IK starting guess for the first path point (selects the branch).
-        ik_axes: Task axes of the IK (default the robot's force axes).
+        ik_axes: Task axes of the exact position IK (default the robot's force axes).
+        tool_orientation: Held tool orientation (3×3, world) for spatial arms: the
+            reference then comes from closed-loop IK (:class:`~adaptive_interaction.clik.
+            ClosedLoopIK`) with the tool position tracked and this orientation held. ``None``
+            (planar arms): exact position IK on ``ik_axes``.
         window: Length of the final window over which metrics are taken [s].
     """
 
@@ -182,8 +236,10 @@ class Scenario:
     task_phase: Phase = Phase.CONTACT
     control_rate: float = 1000.0
     physics_substeps: int = 1
+    integrator: str = "rk4"
     initial_guess: FloatArray | None = None
     ik_axes: tuple[int, ...] | None = None
+    tool_orientation: FloatArray | None = None
     window: float = 1.0
 
     def __post_init__(self) -> None:
@@ -191,6 +247,8 @@ class Scenario:
         positive_scalar("task_duration", self.task_duration)
         positive_scalar("control_rate", self.control_rate)
         positive_scalar("window", self.window)
+        if self.integrator not in INTEGRATORS:
+            raise InvalidArgument("integrator", f"one of {INTEGRATORS}", repr(self.integrator))
         if not isinstance(self.physics_substeps, int) or self.physics_substeps < 1:
             raise InvalidArgument(
                 "physics_substeps", "an integer >= 1", repr(self.physics_substeps)
@@ -306,7 +364,9 @@ def build_controller(scenario: Scenario) -> AdaptiveInteractionController:
     )
 
 
-def task_start_configuration(scenario: Scenario, ik: InverseKinematics) -> FloatArray:
+def task_start_configuration(
+    scenario: Scenario, ik: InverseKinematics | ClosedLoopIK
+) -> FloatArray:
     """Joint configuration at the first point of the contact path."""
     guess = (
         scenario.robot.reference_posture
@@ -314,6 +374,13 @@ def task_start_configuration(scenario: Scenario, ik: InverseKinematics) -> Float
         else scenario.initial_guess
     )
     return ik.solve(np.asarray(guess, dtype=float), scenario.path.start, 0.0)
+
+
+def build_tracker(scenario: Scenario) -> InverseKinematics | ClosedLoopIK:
+    """The inverse kinematics a scenario uses (exact position IK, or CLIK with orientation)."""
+    if scenario.tool_orientation is None:
+        return InverseKinematics(scenario.robot, scenario.ik_axes)
+    return ClosedLoopIK(scenario.robot, scenario.tool_orientation, posture=scenario.initial_guess)
 
 
 def simulate(
@@ -338,11 +405,11 @@ def simulate(
         )
     ctrl = build_controller(scenario) if controller is None else controller
     ctrl.reset()
-    ik = InverseKinematics(scenario.robot, scenario.ik_axes)
+    ik = build_tracker(scenario)
     loop = ForceLoop(
         scenario.contact.normal, scenario.desired_force, scenario.force_gain, scenario.max_shift
     )
-    plant = Plant(scenario.plant, scenario.contact)
+    plant = Plant(scenario.plant, scenario.contact, integrator=scenario.integrator)
     q_task = task_start_configuration(scenario, ik)
     free = scenario.free_motion
     approach = None
@@ -409,14 +476,19 @@ def simulate(
             if k == free_steps:
                 ctrl.phase = task_phase
                 loop.reset()
+                if isinstance(ik, ClosedLoopIK):
+                    ik.reset(q_task)
             tau_k = t - free_duration
             shift = loop.update(ctrl.h_hat, ctrl.h_hat_rate, dt) if k > free_steps else 0.0
             position, velocity, acceleration = scenario.path.sample(tau_k)
             x_d = position + shift * normal
             velocity = velocity + loop.shift_rate * normal
             acceleration = acceleration + loop.shift_acceleration * normal
-            guess = q_d + dq_d * dt + (0.5 * dt * dt) * ddq_d
-            q_d, dq_d, ddq_d = ik.joint_reference(guess, x_d, velocity, acceleration, t)
+            if isinstance(ik, ClosedLoopIK):
+                q_d, dq_d, ddq_d = ik.track(x_d, velocity, acceleration, dt, t)
+            else:
+                guess = q_d + dq_d * dt + (0.5 * dt * dt) * ddq_d
+                q_d, dq_d, ddq_d = ik.joint_reference(guess, x_d, velocity, acceleration, t)
         log["theta_hat"][k] = ctrl.theta_hat
         tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, dt)
         plant.contact_wrench(q, h_true)
