@@ -230,3 +230,17 @@ def test_matrix_gain_must_be_positive_definite():
         ai.Gains(k_pi=-np.eye(3))
     with pytest.raises(ai.InvalidArgument, match="^gains.k_pi: expected a symmetric"):
         ai.Gains(k_pi=np.arange(9.0).reshape(3, 3) + 10 * np.eye(3))
+
+
+def test_observability_of_the_wrench_components(paper_robot):
+    """Condition (18): the planar arm cannot feel fy (its S J row is zero)."""
+    q = np.array([0.3, -1.2])
+    planar = ai.AdaptiveInteractionController(ai.Regressor(paper_robot))
+    assert planar.observability(q) > 0.1
+    planar.check_observability(q)
+    sideways = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), wrench=("fx", "fy"))
+    assert sideways.observability(q) < 1e-12
+    with pytest.raises(ai.NotObservable, match=r"^wrench: the components \['fx', 'fy'\]"):
+        sideways.check_observability(q)
+    # Stretched out, the arm cannot push along its own axis either (a singularity).
+    assert planar.observability(np.array([0.0, 0.0])) < 1e-12

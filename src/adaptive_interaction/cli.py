@@ -16,8 +16,9 @@ from typing import Any
 from tqdm import tqdm
 
 from . import scenarios
-from .errors import AdaptiveInteractionError
+from .errors import AdaptiveInteractionError, InvalidArgument
 from .metrics import all_metrics
+from .robot import load_robot
 from .simulation import Log, Scenario, simulate
 
 
@@ -45,12 +46,25 @@ def _format(value: object) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
-def run(scenario_name: str, out: Path, show_progress: bool = True) -> dict[str, Any]:
+def user_robot_scenario(robot: str, tip_frame: str | None) -> Scenario:
+    """The default table task for a user's arm (a URDF path or a robot name)."""
+    arm = load_robot(robot, tip_frame=tip_frame)
+    if arm.nv < 6:
+        raise InvalidArgument(
+            "--robot",
+            "a spatial arm with at least 6 joints (the table task holds the tool orientation)",
+            f"{arm.name} with {arm.nv} joints",
+        )
+    return scenarios.table_scenario(arm, name=f"{arm.name}-table")
+
+
+def run(scenario: str | Scenario, out: Path, show_progress: bool = True) -> dict[str, Any]:
     """Run a scenario and its comparison variants; write figures, metrics and logs."""
     # Imported here: matplotlib is only needed by this command.
     from .plots import save_comparison, save_figures
 
-    scenario = scenarios.get(scenario_name)
+    if isinstance(scenario, str):
+        scenario = scenarios.get(scenario)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
@@ -116,6 +130,12 @@ def _build_parser() -> argparse.ArgumentParser:
         "--out", type=Path, default=None, help="output folder (default: out/<scenario>)"
     )
     run_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    run_parser.add_argument(
+        "--robot",
+        help="your arm: a URDF path (or a robot name); runs "
+        "the default table task on it instead of SCENARIO",
+    )
+    run_parser.add_argument("--tip-frame", help="tool frame of --robot (default: its last frame)")
     commands.add_parser("scenarios", help="list the registered scenarios")
     bench_parser = commands.add_parser(
         "bench", help="time the control step against Pinocchio's primitives (under a minute)"
@@ -136,8 +156,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         if args.command == "bench":
             return _bench(args.repeats, args.save, args.compare)
-        out = args.out if args.out is not None else Path("out") / args.scenario
-        run(args.scenario, out, show_progress=not args.no_progress)
+        if args.tip_frame is not None and args.robot is None:
+            raise InvalidArgument("--tip-frame", "to go with --robot", "no --robot")
+        target: str | Scenario = args.scenario
+        if args.robot is not None:
+            target = user_robot_scenario(args.robot, args.tip_frame)
+        name = target if isinstance(target, str) else target.name
+        out = args.out if args.out is not None else Path("out") / name
+        run(target, out, show_progress=not args.no_progress)
         return 0
     except AdaptiveInteractionError as error:
         print(f"adaptive-interaction: error: {error}", file=sys.stderr)

@@ -141,11 +141,17 @@ class ClosedLoopIK:
             J_pinv, _ = self._pseudo_inverse(J)
             null = np.eye(self.model.nv) - J_pinv @ J
             step = J_pinv @ error + 0.1 * null @ pin.difference(self.model, q, self.posture)
-            q = pin.integrate(self.model, q, step)
+            q = self._clamp(pin.integrate(self.model, q, step))
         if residual > 1e-10:
             raise UnreachableTarget(time, position, residual, "no pose with the held orientation")
         self._wrap_into_limits(q)
         self._check_limits(q, time, position)
+        return q
+
+    def _clamp(self, q: FloatArray) -> FloatArray:
+        """Project single-coordinate joints into their limits (projected Newton)."""
+        for index, _ in self._limited:
+            q[index] = min(max(q[index], self._lower[index]), self._upper[index])
         return q
 
     def _wrap_into_limits(self, q: FloatArray) -> None:

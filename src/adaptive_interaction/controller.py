@@ -35,7 +35,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ._validation import FloatArray, positive_diagonal, positive_scalar, vector
-from .errors import InvalidArgument, NonFiniteTorque, NonFiniteValue
+from .errors import InvalidArgument, NonFiniteTorque, NonFiniteValue, NotObservable
 from .regressor import Regressor, wrench_indices
 
 _INV_SQRT5 = 1.0 / math.sqrt(5.0)
@@ -348,6 +348,28 @@ class AdaptiveInteractionController:
     def sigma(self) -> FloatArray:
         """Sliding variable ``σ = q̃̇ + Λ q̃`` of the last step, shape (nv,) [rad/s] (a view)."""
         return self._sigma
+
+    def observability(self, q: ArrayLike) -> float:
+        """Smallest singular value of ``S J(q)``: how well the estimated wrench components
+        are observable at ``q`` (condition (18); zero means some are not) [m or rad]."""
+        q = vector("q", q, self.model.nq)
+        J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
+        return float(np.linalg.svd(J[self._index_list], compute_uv=False)[-1])
+
+    def check_observability(self, q: ArrayLike, tolerance: float = 1e-6) -> None:
+        """Raise :class:`NotObservable` if ``S J(q)`` loses rank (eq. 18).
+
+        A component whose row of ``S J`` is (nearly) a combination of the others produces
+        no tracking error the law (15) can see: its estimate would drift. The message names
+        the components and the smallest singular value.
+        """
+        smallest = self.observability(q)
+        if smallest < tolerance:
+            raise NotObservable(
+                f"wrench: the components {list(self.wrench)} are not all observable at this "
+                f"configuration (smallest singular value of S J = {smallest:.3g} < "
+                f"{tolerance:g}); estimate fewer components, e.g. forces only"
+            )
 
     def reset(self) -> None:
         """Return to the initial estimates and phase."""

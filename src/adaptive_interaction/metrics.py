@@ -40,6 +40,7 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         ``final_penetration`` (mean) and ``penetration_error`` relative to ``h_d / k``;
         ``task_tangential_path_error``: max tangential distance of the tip from its reference;
         ``time_to_contact``: from the task start to the first contact;
+        ``joint_limit_violation``: how far the arm went past a joint limit (0: never) [rad];
         ``free_phase_contact_force``: max ``‖f‖`` during the free phase (should be 0).
     """
     normal, desired = scenario.contact.normal, scenario.desired_force
@@ -74,10 +75,27 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         "time_to_contact": float(log.t[touching[0]] - scenario.free_duration)
         if touching.size
         else float("nan"),
+        "joint_limit_violation": joint_limit_violation(log, scenario),
         "free_phase_contact_force": float(
             np.max(np.linalg.norm(log.h[~task, :3], axis=1)) if np.any(~task) else 0.0
         ),
     }
+
+
+def joint_limit_violation(log: Log, scenario: Scenario) -> float:
+    """Largest excursion of a single-coordinate joint beyond its URDF limits [rad or m]."""
+    model = scenario.plant.model
+    worst = 0.0
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.nq != 1:
+            continue  # continuous joints (cos, sin) have no position limit
+        i = joint.idx_q
+        lower, upper = model.lowerPositionLimit[i], model.upperPositionLimit[i]
+        if upper - lower > 1e9:
+            continue
+        worst = max(worst, float(np.max(lower - log.q[:, i])), float(np.max(log.q[:, i] - upper)))
+    return max(worst, 0.0)
 
 
 def torque_prediction_error(

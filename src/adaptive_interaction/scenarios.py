@@ -218,6 +218,11 @@ def inertia_scaled_gains(robot: Robot, q: np.ndarray, rate: float = TABLE_DAMPIN
     return Gains(k_d=rate * np.diag(B).copy(), lam=TABLE_LAMBDA, k_pi=1.0, k_h=TABLE_WRENCH_GAIN)
 
 
+#: Tool orientations tried, in order: the tool's z axis down (most URDF tool frames), then
+#: its x axis down (e.g. the Z1's gripper).
+TOOL_DOWN_ORIENTATIONS = (TOOL_DOWN, np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]))
+
+
 def _candidate_starts(robot: Robot) -> list[np.ndarray]:
     """Tool positions in front of the arm to try, nearest to its reference pose first."""
     posture = robot.reference_posture
@@ -226,10 +231,23 @@ def _candidate_starts(robot: Robot) -> list[np.ndarray]:
         tip[:2] / np.linalg.norm(tip[:2]) if np.linalg.norm(tip[:2]) > 0.15 else np.array([1.0, 0])
     )
     starts = []
-    for radius in (0.45, 0.4, 0.5, 0.35, 0.55, 0.3, 0.6):
-        for height in (tip[2] - 0.1, tip[2] - 0.2, tip[2], tip[2] - 0.3, 0.1, 0.2, 0.3):
+    for radius in (0.45, 0.4, 0.5, 0.35, 0.55, 0.3, 0.6, 0.25):
+        for height in (tip[2] - 0.1, tip[2] - 0.2, tip[2], tip[2] - 0.3, 0.1, 0.2, 0.3, 0.0):
             starts.append(np.array([radius * radial[0], radius * radial[1], height]))
     return starts
+
+
+def _initial_guesses(robot: Robot) -> list[np.ndarray]:
+    """The reference posture, then the middle of the joint ranges (arms whose reference
+    posture sits on its joint limits, like the Z1's folded zero pose)."""
+    model = robot.model
+    middle = robot.reference_posture.copy()
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        lower, upper = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
+        if joint.nq == 1 and upper - lower < 1e9:
+            middle[joint.idx_q] = 0.5 * (lower + upper)
+    return [robot.reference_posture, middle]
 
 
 def table_scenario(
@@ -251,42 +269,51 @@ def table_scenario(
     Raises:
         UnreachableTarget: No candidate start works for this arm.
     """
-    ik = ClosedLoopIK(robot)
     last_error: UnreachableTarget | None = None
-    for start in _candidate_starts(robot):
-        radial = np.array([start[0], start[1], 0.0]) / np.linalg.norm(start[:2])
-        side = np.cross([0.0, 0.0, 1.0], radial)
-        begin, end = start - 0.5 * TABLE_STROKE * side, start + 0.5 * TABLE_STROKE * side
-        try:
-            q = ik.solve(robot.reference_posture, begin)
-            for s in np.linspace(0.0, 1.0, 7):
-                q = ik.solve(q, begin + s * (end - begin))
-            q_start = ik.solve(q, begin)
-        except UnreachableTarget as error:
-            last_error = error
-            continue
-        surface = ContactPlane(
-            normal=(0.0, 0.0, -1.0), point=(0.0, 0.0, begin[2] - TABLE_GAP), stiffness=stiffness
-        )
-        return Scenario(
-            name=name or f"{robot.name}-table",
-            description=f"{robot.name}: press {desired_force:g} N on a table and slide",
-            robot=robot,
-            gains=inertia_scaled_gains(robot, q_start) if gains is None else gains,
-            contact=surface,
-            desired_force=desired_force,
-            path=LinearPath(begin, end, duration=3.0, delay=1.5),
-            task_duration=7.5,
-            force_gain=1.0 / (TABLE_FORCE_TIME_CONSTANT * stiffness),
-            max_shift=0.02,
-            task_phase=Phase.CONTACT,
-            initial_guess=q_start,
-            tool_orientation=TOOL_DOWN,
-            integrator="implicit-euler",
-            physics_substeps=4,
-        )
-    assert last_error is not None
-    raise last_error
+    found = None
+    for orientation in TOOL_DOWN_ORIENTATIONS:
+        ik = ClosedLoopIK(robot, orientation)
+        for start in _candidate_starts(robot):
+            radial = np.array([start[0], start[1], 0.0]) / np.linalg.norm(start[:2])
+            side = np.cross([0.0, 0.0, 1.0], radial)
+            begin, end = start - 0.5 * TABLE_STROKE * side, start + 0.5 * TABLE_STROKE * side
+            for guess in _initial_guesses(robot):
+                try:
+                    q = ik.solve(guess, begin)
+                    for s in np.linspace(0.0, 1.0, 7):
+                        q = ik.solve(q, begin + s * (end - begin))
+                    found = (orientation, begin, end, ik.solve(q, begin))
+                    break
+                except UnreachableTarget as error:
+                    last_error = error
+            if found is not None:
+                break
+        if found is not None:
+            break
+    if found is None:
+        assert last_error is not None
+        raise last_error
+    orientation, begin, end, q_start = found
+    surface = ContactPlane(
+        normal=(0.0, 0.0, -1.0), point=(0.0, 0.0, begin[2] - TABLE_GAP), stiffness=stiffness
+    )
+    return Scenario(
+        name=name or f"{robot.name}-table",
+        description=f"{robot.name}: press {desired_force:g} N on a table and slide",
+        robot=robot,
+        gains=inertia_scaled_gains(robot, q_start) if gains is None else gains,
+        contact=surface,
+        desired_force=desired_force,
+        path=LinearPath(begin, end, duration=3.0, delay=1.5),
+        task_duration=7.5,
+        force_gain=1.0 / (TABLE_FORCE_TIME_CONSTANT * stiffness),
+        max_shift=0.02,
+        task_phase=Phase.CONTACT,
+        initial_guess=q_start,
+        tool_orientation=orientation,
+        integrator="implicit-euler",
+        physics_substeps=4,
+    )
 
 
 def _register_table(robot_name: str) -> None:

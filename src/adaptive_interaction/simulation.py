@@ -411,6 +411,7 @@ def simulate(
     )
     plant = Plant(scenario.plant, scenario.contact, integrator=scenario.integrator)
     q_task = task_start_configuration(scenario, ik)
+    ctrl.check_observability(q_task)
     free = scenario.free_motion
     approach = None
     if free is not None:

@@ -1,0 +1,103 @@
+"""The interaction experiment on 6- and 7-DOF arms, same code path as the paper's arm.
+
+Targets (issue "Any URDF arm"): over the last second, true and estimated normal force
+within 2 % of the set point, tangential estimate below 2 % of it, tangential path within
+1 mm of the reference, joint errors below 1e-3 rad, no joint outside its limits.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.cli import main
+from adaptive_interaction.clik import ClosedLoopIK
+from adaptive_interaction.metrics import all_metrics
+
+TABLE_SCENARIOS = ["panda-table", "ur5-table", "kinova-table", "xarm7-table"]
+
+
+@pytest.fixture(scope="module", params=TABLE_SCENARIOS)
+def table_run(request):
+    scenario = ai.scenarios.get(request.param)
+    log = ai.simulate(scenario)
+    return scenario, log, all_metrics(log, scenario)
+
+
+def test_table_task_meets_the_targets(table_run):
+    scenario, log, m = table_run
+    assert scenario.desired_force == 5.0
+    assert m["final_force_error"] < 0.02
+    assert m["final_estimate_error"] < 0.02
+    assert m["final_tangential_estimate"] < 0.02 * scenario.desired_force
+    assert m["task_tangential_path_error"] < 1e-3
+    assert m["final_joint_error"] < 1e-3
+    assert m["joint_limit_violation"] == 0.0
+    # The tool really slid the whole stroke on the surface.
+    stroke = np.linalg.norm(scenario.path.end - scenario.path.start)
+    assert np.linalg.norm(log.x[-1] - log.x[0]) > 0.95 * stroke
+
+
+def test_tool_orientation_is_held(table_run):
+    scenario, log, _ = table_run
+    robot = scenario.robot
+    data = robot.model.createData()
+    worst = 0.0
+    for q in log.q_d[::250]:
+        pin.framesForwardKinematics(robot.model, data, q)
+        rotation = data.oMf[robot.tip_frame_id].rotation
+        worst = max(worst, float(np.linalg.norm(pin.log3(scenario.tool_orientation @ rotation.T))))
+    assert worst < 1e-3  # rad, CLIK error of the reference
+
+
+def test_clik_reference_is_self_consistent(robots):
+    """q̇_d is the rate of q_d and q̈_d the rate of q̇_d (semi-implicit Euler, exactly)."""
+    scenario = ai.scenarios.get("panda-table")
+    ik = ClosedLoopIK(scenario.robot, scenario.tool_orientation, posture=scenario.initial_guess)
+    q0 = ik.solve(scenario.initial_guess, scenario.path.start)
+    ik.reset(q0)
+    dt = 1e-3
+    samples = []
+    for k in range(3000):
+        x, v, a = scenario.path.sample(1.0 + k * dt)
+        samples.append(ik.track(x, v, a, dt))
+    for (q, dq, ddq), (q_next, dq_next, _) in zip(samples[:-1], samples[1:], strict=True):
+        np.testing.assert_allclose(dq_next, dq + dt * ddq, atol=1e-12)
+        np.testing.assert_allclose(q_next, q + dt * dq_next, atol=1e-12)
+    # And the tool follows the path: position error of the reference below 10 µm.
+    errors = [
+        np.abs(ik.tip_position(q) - scenario.path.sample(1.0 + k * dt)[0]).max()
+        for k, (q, _, _) in enumerate(samples)
+    ]
+    assert max(errors) < 1e-5
+
+
+def test_unreachable_path_names_the_joint(robots):
+    ik = ClosedLoopIK(robots["panda"])
+    with pytest.raises(ai.UnreachableTarget, match="reference: target"):
+        ik.solve(robots["panda"].reference_posture, np.array([2.0, 0.0, 0.3]))
+
+
+def test_user_urdf_from_the_command_line(tmp_path, capsys):
+    share = ai.robot.example_robot_data_root()
+    urdf = share / "example-robot-data/robots/ur_description/urdf/ur10_robot.urdf"
+    out = tmp_path / "ur10"
+    code = main(
+        ["run", "--robot", str(urdf), "--tip-frame", "tool0", "--out", str(out), "--no-progress"]
+    )
+    assert code == 0
+    metrics = (out / "metrics.json").read_text()
+    assert '"scenario": "ur10_robot-table"' in metrics
+    assert main(["run", "--robot", "paper_2dof", "--no-progress", "--out", str(out)]) == 2
+    assert "--robot: expected a spatial arm" in capsys.readouterr().err
+
+
+def test_friction_from_the_urdf_reaches_plant_and_regressor(robots):
+    for name in ("xarm7", "z1"):
+        robot = robots[name]
+        assert np.all(robot.model.damping > 0) and np.all(robot.model.friction > 0)
+        regressor = ai.Regressor(robot)
+        assert regressor.viscous_friction and regressor.coulomb_friction
+        assert regressor.parameter_names[-1].endswith(".fc")
