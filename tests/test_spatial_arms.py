@@ -7,6 +7,8 @@ within 2 % of the set point, tangential estimate below 2 % of it, tangential pat
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -63,7 +65,7 @@ def test_clik_reference_is_self_consistent(robots):
     for k in range(3000):
         x, v, a = scenario.path.sample(1.0 + k * dt)
         samples.append(ik.track(x, v, a, dt))
-    for (q, dq, ddq), (q_next, dq_next, _) in zip(samples[:-1], samples[1:], strict=True):
+    for (q, dq, ddq), (q_next, dq_next, _) in itertools.pairwise(samples):
         np.testing.assert_allclose(dq_next, dq + dt * ddq, atol=1e-12)
         np.testing.assert_allclose(q_next, q + dt * dq_next, atol=1e-12)
     # And the tool follows the path: position error of the reference below 10 µm.
@@ -101,3 +103,22 @@ def test_friction_from_the_urdf_reaches_plant_and_regressor(robots):
         regressor = ai.Regressor(robot)
         assert regressor.viscous_friction and regressor.coulomb_friction
         assert regressor.parameter_names[-1].endswith(".fc")
+
+
+@pytest.fixture(scope="module", params=["panda-table-adaptive", "ur5-table-adaptive"])
+def identification_run(request):
+    scenario = ai.scenarios.get(request.param)
+    log = ai.simulate(scenario)
+    return scenario, log, all_metrics(log, scenario)
+
+
+def test_two_phase_variant_identifies_the_payload(identification_run):
+    scenario, _, m = identification_run
+    assert scenario.free_phase == ai.Phase.IDENTIFY
+    assert m["free_phase_contact_force"] == 0.0
+    assert m["joint_limit_violation"] == 0.0
+    # Held-out torques at least 5× better than the URDF model's (measured: Panda 31×,
+    # UR5 128×), and the final force estimate within 3 % of the true force.
+    assert m["torque_error_reduction"] > 5.0
+    assert m["final_estimation_error"] < 0.03
+    assert m["final_force_error"] < 0.03

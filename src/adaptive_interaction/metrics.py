@@ -117,16 +117,22 @@ def identification_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     """How well the free phase identified the plant (empty without a free phase).
 
     Keys: ``initial_torque_error`` and ``identified_torque_error`` (RMS [N m] on a held-out
-    exciting trajectory about the same posture, other frequencies and phases), and their
-    ratio ``torque_error_reduction``.
+    exciting trajectory about the same posture, half the amplitude, other frequencies and
+    phases), and their ratio ``torque_error_reduction``.
     """
     if scenario.free_motion is None:
         return {}
     regressor = Regressor(scenario.robot)
     truth = regressor.parameters_of(scenario.plant.model)
     end = round(scenario.free_duration / scenario.dt) - 1
+    # Same region as the identification motion (half its amplitude), other frequencies
+    # and phases: a fair test of what was identified, without extrapolation.
+    free = scenario.free_motion
+    amplitude = 0.4
+    if isinstance(free, ExcitingTrajectory):
+        amplitude = 0.5 * float(np.max(np.sum(np.abs(free.amplitudes), axis=1)))
     held_out = ExcitingTrajectory.random(
-        scenario.free_motion.posture, duration=10.0, amplitude=0.4, base_frequency=1.3, seed=101
+        free.posture, duration=10.0, amplitude=amplitude, base_frequency=1.3, seed=101
     )
     initial = torque_prediction_error(regressor, log.theta_hat[0], truth, held_out)
     identified = torque_prediction_error(regressor, log.theta_hat[end], truth, held_out)

@@ -80,24 +80,28 @@ class JointMove:
     """Joint-space rest-to-rest move from ``start`` to ``end`` with quintic timing.
 
     Attributes:
-        start: Initial configuration, shape (nv,) [rad].
-        end: Final configuration, shape (nv,) [rad].
+        start: Initial configuration, shape (nq,) [rad].
+        end: Final configuration, shape (nq,) [rad].
         duration: Duration [s], > 0.
+        model: For configuration spaces that are not vector spaces (continuous joints,
+            ``nq != nv``): the move is then ``start ⊕ s(t) (end ⊖ start)``.
     """
 
     start: FloatArray
     end: FloatArray
     duration: float
+    model: pin.Model | None = None
 
     def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """``(q, q̇, q̈)`` at time ``t`` [s], each (nv,)."""
+        """``(q, q̇, q̈)`` at time ``t`` [s], shapes (nq,), (nv,), (nv,)."""
         s, ds, dds = quintic_timing(t / self.duration)
-        delta = self.end - self.start
-        return (
-            self.start + s * delta,
-            (ds / self.duration) * delta,
-            (dds / self.duration**2) * delta,
-        )
+        if self.model is None:
+            delta = self.end - self.start
+            q = self.start + s * delta
+        else:
+            delta = pin.difference(self.model, self.start, self.end)
+            q = pin.integrate(self.model, self.start, s * delta)
+        return q, (ds / self.duration) * delta, (dds / self.duration**2) * delta
 
 
 class JointTrajectory(Protocol):
@@ -131,6 +135,7 @@ class RestToRestTour:
     waypoints: FloatArray
     move_duration: float
     dwell: float
+    model: pin.Model | None = None
 
     @property
     def posture(self) -> FloatArray:
@@ -149,10 +154,12 @@ class RestToRestTour:
         period = self.move_duration + self.dwell
         local = t - self.dwell
         if local <= 0.0:
-            zero = np.zeros_like(self.waypoints[0])
-            return self.waypoints[0].copy(), zero, zero.copy()
+            nv = self.model.nv if self.model is not None else self.waypoints.shape[1]
+            return self.waypoints[0].copy(), np.zeros(nv), np.zeros(nv)
         index = min(int(local // period), len(self.waypoints) - 2)
-        move = JointMove(self.waypoints[index], self.waypoints[index + 1], self.move_duration)
+        move = JointMove(
+            self.waypoints[index], self.waypoints[index + 1], self.move_duration, self.model
+        )
         return move.sample(local - index * period)
 
 
@@ -193,11 +200,12 @@ class ExcitingTrajectory:
     per joint make ``∫ Yᵀ Y dt`` well conditioned (persistent excitation, eq. 12).
 
     Attributes:
-        posture: ``q0``, shape (nv,) [rad].
+        posture: ``q0``, shape (nq,) [rad].
         amplitudes: ``a``, shape (nv, K) [rad].
         frequencies: ``ω``, shape (nv, K) [rad/s].
         phases: ``φ``, shape (nv, K) [rad].
         duration: ``T`` [s].
+        model: Set when ``nq != nv``: ``q = q0 ⊕ w(t) Σ …`` (Pinocchio's integrate).
     """
 
     posture: FloatArray
@@ -205,6 +213,7 @@ class ExcitingTrajectory:
     frequencies: FloatArray
     phases: FloatArray
     duration: float
+    model: pin.Model | None = None
 
     @property
     def final_posture(self) -> FloatArray:
@@ -225,11 +234,13 @@ class ExcitingTrajectory:
         f = np.sum(self.amplitudes * sin_, axis=1)
         df = np.sum(self.amplitudes * self.frequencies * cos_, axis=1)
         ddf = -np.sum(self.amplitudes * self.frequencies**2 * sin_, axis=1)
-        return (
-            self.posture + w * f,
-            dw * f + w * df,
-            ddw * f + 2.0 * dw * df + w * ddf,
+        offset = w * f
+        q = (
+            self.posture + offset
+            if self.model is None
+            else pin.integrate(self.model, self.posture, offset)
         )
+        return q, dw * f + w * df, ddw * f + 2.0 * dw * df + w * ddf
 
     @classmethod
     def random(
@@ -240,6 +251,7 @@ class ExcitingTrajectory:
         base_frequency: float = 1.0,
         harmonics: int = 3,
         seed: int = 0,
+        model: pin.Model | None = None,
     ) -> ExcitingTrajectory:
         """A reproducible exciting trajectory about ``posture``.
 
@@ -250,6 +262,8 @@ class ExcitingTrajectory:
             base_frequency: Lowest frequency [rad/s]; others are scaled by ``√2, √3, …``.
             harmonics: Number of sines per joint, >= 1.
             seed: Seed of the phases.
+            model: Needed when ``nq != nv`` (continuous joints): the posture is then a
+                configuration and the sines act in the tangent space.
         """
         q0 = np.asarray(posture, dtype=float)
         positive_scalar("duration", duration)
@@ -257,13 +271,13 @@ class ExcitingTrajectory:
         positive_scalar("base_frequency", base_frequency)
         if not isinstance(harmonics, int) or harmonics < 1:
             raise InvalidArgument("harmonics", "an integer >= 1", repr(harmonics))
-        nv = q0.shape[0]
+        nv = q0.shape[0] if model is None else model.nv
         rng = np.random.default_rng(seed)
         ratios = np.sqrt(np.arange(1, harmonics * nv + 1, dtype=float)).reshape(nv, harmonics)
         frequencies = base_frequency * ratios
         amplitudes = np.full((nv, harmonics), amplitude / harmonics)
         phases = rng.uniform(0.0, 2.0 * math.pi, size=(nv, harmonics))
-        return cls(q0, amplitudes, frequencies, phases, float(duration))
+        return cls(q0, amplitudes, frequencies, phases, float(duration), model)
 
 
 class InverseKinematics:

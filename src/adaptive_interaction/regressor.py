@@ -379,18 +379,24 @@ class Regressor:
         return total / count
 
     def information_matrix(
-        self, samples: Iterable[tuple[FloatArray, FloatArray, FloatArray]]
+        self,
+        samples: Iterable[tuple[FloatArray, FloatArray, FloatArray]],
+        weights: FloatArray | None = None,
     ) -> FloatArray:
-        """Mean ``Yᵀ Y`` along ``(q, q̇, q̈)`` samples, shape (n_params, n_params) (eq. 12).
+        """Mean ``Yᵀ W Y`` along ``(q, q̇, q̈)`` samples, shape (n_params, n_params) (eq. 12).
 
         Evaluated with ``q̇_r = q̇``, ``q̈_r = q̈`` (perfect tracking of the samples).
+        ``weights`` is the diagonal of ``W`` (nv,), default ones. With ``W = (K_D + F)⁻¹``
+        it is the matrix that sets the speed of law (8) per direction, since the tracking
+        error settles at ``σ ≈ −(K_D + F)⁻¹ Y π̃``.
         """
+        w = np.ones(self._nv) if weights is None else vector("weights", weights, self._nv)
         total = np.zeros((self.n_params, self.n_params))
         count = 0
         Y = np.zeros((self._nv, self.n_params))
         for q, dq, ddq in samples:
             self.evaluate(q, dq, dq, ddq, Y)
-            total += Y.T @ Y
+            total += Y.T @ (w[:, None] * Y)
             count += 1
         if count == 0:
             raise InvalidArgument("samples", "at least one (q, dq, ddq) sample", "none")

@@ -425,6 +425,7 @@ def simulate(
             np.array([free.final_posture, pre_contact, q_task]),
             move_duration=0.5 * scenario.approach_duration,
             dwell=0.0,
+            model=None if scenario.robot.nq == scenario.robot.nv else scenario.robot.model,
         )
     else:
         q0 = q_task
