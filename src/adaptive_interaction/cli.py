@@ -34,10 +34,10 @@ def _progress_bar(label: str, enabled: bool) -> tuple[Any, Any]:
     return bar, update
 
 
-def _simulate(scenario: Scenario, show_progress: bool) -> Log:
+def _simulate(scenario: Scenario, show_progress: bool, monitor: Any = None) -> Log:
     bar, update = _progress_bar(scenario.name, show_progress)
     try:
-        return simulate(scenario, progress=update)
+        return simulate(scenario, progress=update, monitor=monitor)
     finally:
         bar.close()
 
@@ -58,7 +58,14 @@ def user_robot_scenario(robot: str, tip_frame: str | None) -> Scenario:
     return scenarios.table_scenario(arm, name=f"{arm.name}-table")
 
 
-def run(scenario: str | Scenario, out: Path, show_progress: bool = True) -> dict[str, Any]:
+def run(
+    scenario: str | Scenario,
+    out: Path,
+    show_progress: bool = True,
+    viz: bool = False,
+    speed: float = 1.0,
+    record: bool = False,
+) -> dict[str, Any]:
     """Run a scenario and its comparison variants; write figures, metrics and logs."""
     # Imported here: matplotlib is only needed by this command.
     from .plots import save_comparison, save_figures
@@ -69,8 +76,22 @@ def run(scenario: str | Scenario, out: Path, show_progress: bool = True) -> dict
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
-    log = _simulate(scenario, show_progress)
+    if viz:
+        from .viz import SceneView, live_monitor
+
+        view = SceneView(scenario.robot, scenario)
+        print(f"meshcat viewer: {view.url}  (streaming at {speed:g}× real time)", flush=True)
+        try:
+            log = _simulate(scenario, show_progress, live_monitor(view, speed))
+        finally:
+            view.close()
+    else:
+        log = _simulate(scenario, show_progress)
     metrics = all_metrics(log, scenario)
+    if record:
+        from .viz import record as record_replay
+
+        print(f"wrote {record_replay(log, scenario, out / 'replay.html')}")
     log.save(out / "log.npz")
     figures = save_figures(log, scenario, out)
     variants = scenarios.variants(scenario)
@@ -136,6 +157,19 @@ def _build_parser() -> argparse.ArgumentParser:
         "the default table task on it instead of SCENARIO",
     )
     run_parser.add_argument("--tip-frame", help="tool frame of --robot (default: its last frame)")
+    run_parser.add_argument(
+        "--viz",
+        action="store_true",
+        help="stream the run to a meshcat viewer on 127.0.0.1 (prints its URL)",
+    )
+    run_parser.add_argument(
+        "--speed", type=float, default=1.0, help="with --viz: playback speed relative to real time"
+    )
+    run_parser.add_argument(
+        "--record",
+        action="store_true",
+        help="write replay.html: an offline meshcat replay of the run",
+    )
     commands.add_parser("scenarios", help="list the registered scenarios")
     bench_parser = commands.add_parser(
         "bench", help="time the control step against Pinocchio's primitives (under a minute)"
@@ -163,7 +197,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             target = user_robot_scenario(args.robot, args.tip_frame)
         name = target if isinstance(target, str) else target.name
         out = args.out if args.out is not None else Path("out") / name
-        run(target, out, show_progress=not args.no_progress)
+        if not args.speed > 0:
+            raise InvalidArgument("--speed", "a number > 0", args.speed)
+        run(
+            target,
+            out,
+            show_progress=not args.no_progress,
+            viz=args.viz,
+            speed=args.speed,
+            record=args.record,
+        )
         return 0
     except AdaptiveInteractionError as error:
         print(f"adaptive-interaction: error: {error}", file=sys.stderr)

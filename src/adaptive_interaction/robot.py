@@ -227,7 +227,9 @@ def load_robot(
     try:
         model = pin.buildModelFromUrdf(str(urdf))
         visual = (
-            pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.VISUAL, package_dirs)
+            pin.buildGeomFromUrdf(
+                model, str(urdf), pin.GeometryType.VISUAL, package_dirs=package_dirs
+            )
             if load_visuals
             else None
         )

@@ -31,6 +31,8 @@ from .regressor import Regressor
 from .robot import Robot
 
 ProgressCallback = Callable[[int, int], None]
+#: Called every control step as ``monitor(t, q, h, h_hat, phase)`` (e.g. a live viewer).
+StepMonitor = Callable[[float, FloatArray, FloatArray, FloatArray, str], None]
 
 
 class Plant:
@@ -387,6 +389,7 @@ def simulate(
     scenario: Scenario,
     progress: ProgressCallback | None = None,
     controller: AdaptiveInteractionController | None = None,
+    monitor: StepMonitor | None = None,
 ) -> Log:
     """Run a scenario in closed loop and record it.
 
@@ -395,6 +398,8 @@ def simulate(
         progress: Called as ``progress(done, total)`` every 100 control steps.
         controller: A controller to use instead of :func:`build_controller`'s (e.g. one
             with custom initial estimates); it is reset first.
+        monitor: Called every control step with ``(t, q, h, ĥ, phase)``; see
+            :func:`adaptive_interaction.viz.live_monitor`.
 
     Returns:
         The :class:`Log` of the run (one row per control step).
@@ -503,6 +508,8 @@ def simulate(
         log["h_hat"][k] = ctrl.h_hat
         log["shift"][k] = shift
         phases[k] = ctrl.phase.value
+        if monitor is not None:
+            monitor(t, q, h_true, log["h_hat"][k], phases[k])
         plant.step(tau, dt, scenario.physics_substeps)
         if progress is not None and (k % 100 == 99 or k == n_steps - 1):
             progress(k + 1, n_steps)

@@ -1,0 +1,372 @@
+"""meshcat views of a run: live in a browser, or as a self-contained replay file.
+
+The scene shows the robot (its URDF visuals, through Pinocchio's ``MeshcatVisualizer``),
+the contact surface as a translucent slab, the desired tip path (black), the tip trail
+(white), the true (red) and estimated (yellow, drawn 3 cm beside it) contact force as
+arrows ending at the tip, scaled by ``force_scale`` [m/N], and the controller phase as the
+colour of the tip marker (free: cyan, contact: violet, identify: green, fixed: grey).
+The arrow nodes carry their meaning and scale in their names, which meshcat's control
+panel lists (the legend).
+
+Everything runs headless: the meshcat server binds to 127.0.0.1 and nothing opens a
+window. :func:`record` writes an HTML file that replays the whole run offline.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ._validation import FloatArray, positive_scalar
+from .errors import AdaptiveInteractionError
+from .robot import Robot, load_robot, robot_names
+from .simulation import Log, Scenario
+
+#: Colour of the tip marker per controller phase (RGB hex).
+PHASE_COLORS = {"free": 0x00CCCC, "contact": 0xAA44FF, "identify": 0x22AA44, "fixed": 0x888888}
+TRUE_FORCE_COLOR = 0xDD2222
+ESTIMATED_FORCE_COLOR = 0xFFCC00
+TRAIL_COLOR = 0xFFFFFF
+PATH_COLOR = 0x000000
+#: The estimated-force arrow is drawn this far beside the true one [m], along the path, so
+#: that both stay visible when they agree.
+ARROW_SPACING = 0.03
+_HIDDEN_SCALE = [1e-9, 1e-9, 1e-9]
+_HIDDEN = np.diag([*_HIDDEN_SCALE, 1.0])
+
+
+def _meshcat() -> Any:
+    try:
+        import meshcat
+        import meshcat.geometry
+    except ImportError as error:  # pragma: no cover - meshcat is a dependency
+        raise AdaptiveInteractionError("viz: the meshcat package is not installed") from error
+    return meshcat
+
+
+def _visual_robot(robot: Robot) -> Robot:
+    """The robot with its visual geometry loaded (meshes resolved)."""
+    if robot.visual_model is not None:
+        return robot
+    base_name = robot.name.split("+")[0]  # "paper_2dof+payload" draws as paper_2dof
+    source: str | Path | None = base_name if base_name in robot_names() else robot.urdf_path
+    if source is None:
+        raise AdaptiveInteractionError(f"viz: robot {robot.name!r} has no URDF to draw")
+    loaded = load_robot(source, tip_frame=robot.tip_frame, load_visuals=True)
+    if loaded.nq != robot.nq:
+        raise AdaptiveInteractionError(f"viz: the URDF of {robot.name!r} has other joints")
+    return dataclasses.replace(robot, visual_model=loaded.visual_model)
+
+
+def _arrow_pose(tip: FloatArray, vector: FloatArray) -> tuple[FloatArray, list[float]]:
+    """Rigid transform and scale taking meshcat's unit cylinder (along y, centred) to an
+    arrow along ``vector`` that ends at ``tip`` (a force drawn pushing on its point)."""
+    length = float(np.linalg.norm(vector))
+    if length < 1e-9:
+        return np.eye(4), _HIDDEN_SCALE
+    y = vector / length
+    helper = np.array([1.0, 0.0, 0.0]) if abs(y[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
+    x = np.cross(y, helper)
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2] = x, y, np.cross(x, y)
+    T[:3, 3] = tip - 0.5 * vector
+    return T, [1.0, length, 1.0]
+
+
+def _arrow_transform(tip: FloatArray, vector: FloatArray) -> FloatArray:
+    """:func:`_arrow_pose` as one homogeneous matrix (scale folded in)."""
+    T, scale = _arrow_pose(tip, vector)
+    return T @ np.diag([*scale, 1.0])
+
+
+def _translation(point: FloatArray) -> FloatArray:
+    T = np.eye(4)
+    T[:3, 3] = point
+    return T
+
+
+class SceneView:
+    """A meshcat scene of one robot and task, for live updates (throttled) or recording.
+
+    Args:
+        robot: The robot to draw (visual meshes are loaded if needed).
+        scenario: Draws its surface and desired path; optional.
+        viewer: An existing ``meshcat.Visualizer``; default a new server on 127.0.0.1.
+        rate: Maximum number of redraws per second for :meth:`update` [Hz].
+        force_scale: Arrow length per newton [m/N].
+        trail: Number of tip positions kept in the trail.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        scenario: Scenario | None = None,
+        viewer: Any = None,
+        rate: float = 30.0,
+        force_scale: float | None = None,
+        trail: int = 400,
+    ) -> None:
+        meshcat = _meshcat()
+        from pinocchio.visualize import MeshcatVisualizer
+
+        self.robot = _visual_robot(robot)
+        self.scenario = scenario
+        self.period = 1.0 / positive_scalar("rate", rate)
+        if force_scale is None:
+            force = (
+                scenario.desired_force if scenario is not None and scenario.desired_force else 5.0
+            )
+            force_scale = 0.1 / force  # the set point draws 10 cm long
+        self.force_scale = positive_scalar("force_scale", force_scale)
+        self.viewer = meshcat.Visualizer() if viewer is None else viewer
+        self._owns_server = viewer is None
+        self._geometry = meshcat.geometry
+        self._visualizer = MeshcatVisualizer(
+            self.robot.model, self.robot.visual_model, self.robot.visual_model
+        )
+        self._visualizer.initViewer(viewer=self.viewer, open=False)
+        self._visualizer.loadViewerModel(rootNodeName="robot")
+        self._data = self.robot.model.createData()
+        self._tip = self.robot.tip_frame_id
+        self._trail: list[FloatArray] = []
+        self._trail_length = int(trail)
+        self._last_draw = -np.inf
+        self._phase: str | None = None
+        # Node names double as the legend in meshcat's control panel. No spaces or
+        # ". : [ ]": three.js animation bindings rename or reserve those characters.
+        scale_label = f"{1000 * self.force_scale:.0f}mm_per_N"
+        self.true_node = f"forces/true_force_red_{scale_label}"
+        self.estimate_node = f"forces/estimated_force_yellow_{scale_label}"
+        side = np.array([1.0, 0.0, 0.0])
+        if scenario is not None:
+            direction = scenario.path.end - scenario.path.start
+            if np.linalg.norm(direction) > 1e-9:
+                side = direction / np.linalg.norm(direction)
+        self._estimate_offset = ARROW_SPACING * side
+        self._build_scene()
+
+    # ------------------------------------------------------------------ scene
+    def _material(self, color: int, opacity: float = 1.0) -> Any:
+        return self._geometry.MeshLambertMaterial(
+            color=color, opacity=opacity, transparent=opacity < 1.0
+        )
+
+    def _build_scene(self) -> None:
+        g, vis = self._geometry, self.viewer
+        scenario = self.scenario
+        if scenario is not None:
+            n, center = scenario.contact.normal, scenario.contact.point.copy()
+            middle = 0.5 * (scenario.path.start + scenario.path.end)
+            center = middle + (scenario.contact.point - middle) @ n * n
+            z = -n
+            helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+            x = np.cross(helper, z)
+            x /= np.linalg.norm(x)
+            T = np.eye(4)
+            T[:3, 0], T[:3, 1], T[:3, 2] = x, np.cross(z, x), z
+            T[:3, 3] = center + 0.01 * n  # the slab's top face is the surface
+            vis["surface"].set_object(g.Box([0.6, 0.6, 0.02]), self._material(0x99AACC, 0.45))
+            vis["surface"].set_transform(T)
+            path = np.stack([scenario.path.start, scenario.path.end]).T
+            vis["desired path"].set_object(
+                g.Line(g.PointsGeometry(path), g.LineBasicMaterial(color=PATH_COLOR, linewidth=3))
+            )
+        self._aim_camera()
+        for node, color in (
+            (self.true_node, TRUE_FORCE_COLOR),
+            (self.estimate_node, ESTIMATED_FORCE_COLOR),
+        ):
+            vis[node].set_object(g.Cylinder(1.0, 0.008), self._material(color))
+            vis[node].set_transform(_HIDDEN)
+        for phase, color in PHASE_COLORS.items():
+            vis[f"tip/{phase}"].set_object(g.Sphere(0.02), self._material(color))
+            vis[f"tip/{phase}"].set_transform(_HIDDEN)
+
+    def _aim_camera(self) -> None:
+        """Orbit about the middle of the path (or the tip), seen from the front-left side."""
+        if self.scenario is not None:
+            target = 0.5 * (self.scenario.path.start + self.scenario.path.end)
+        else:
+            target = self._tip_position(self.robot.reference_posture)
+        # Halfway to the base horizontally, at the height of the task: the arm is in view.
+        target = np.array([0.5 * target[0], 0.5 * target[1], target[2]])
+        spatial = self.robot.nv >= 6
+        offset = np.array([0.6, -1.7, 0.6]) if spatial else np.array([0.35, -1.0, 0.3])
+        self.viewer["/Cameras/default"].set_transform(_translation(target))
+        # meshcat's camera node is y-up: (x, y, z)_world -> (x, z, -y)
+        self.viewer["/Cameras/default/rotated/<object>"].set_property(
+            "position", [float(offset[0]), float(offset[2]), float(-offset[1])]
+        )
+
+    def _tip_position(self, q: FloatArray) -> FloatArray:
+        pin.framesForwardKinematics(self.robot.model, self._data, q)
+        return self._data.oMf[self._tip].translation.copy()
+
+    # ------------------------------------------------------------------ live
+    @property
+    def url(self) -> str:
+        """Address of the viewer page (http://127.0.0.1:...)."""
+        return str(self.viewer.url())
+
+    def update(
+        self,
+        q: FloatArray,
+        h: FloatArray | None = None,
+        h_hat: FloatArray | None = None,
+        phase: str | None = None,
+        force: bool = False,
+    ) -> bool:
+        """Draw configuration ``q`` with the true and estimated wrench and the phase.
+
+        Cheap to call at the control rate: it redraws at most ``rate`` times per second
+        (wall clock) and returns whether it drew. The tip trail records every call.
+        """
+        tip = self._tip_position(np.asarray(q, dtype=float))
+        self._trail.append(tip)
+        del self._trail[: -self._trail_length]
+        now = time.perf_counter()
+        if not force and now - self._last_draw < self.period:
+            return False
+        self._last_draw = now
+        vis = self.viewer
+        self._visualizer.display(np.asarray(q, dtype=float))
+        for node, wrench, offset in (
+            (self.true_node, h, 0.0),
+            (self.estimate_node, h_hat, self._estimate_offset),
+        ):
+            if wrench is not None:
+                vector = self.force_scale * np.asarray(wrench, dtype=float)[:3]
+                vis[node].set_transform(_arrow_transform(tip + offset, vector))
+        if phase is not None and phase != self._phase:
+            for name in PHASE_COLORS:
+                vis[f"tip/{name}"].set_transform(_HIDDEN)
+            self._phase = phase
+        if self._phase is not None:
+            vis[f"tip/{self._phase}"].set_transform(_translation(tip))
+        if len(self._trail) > 1:
+            g = self._geometry
+            points = np.array(self._trail).T
+            vis["tip trail"].set_object(
+                g.Line(
+                    g.PointsGeometry(points), g.LineBasicMaterial(color=TRAIL_COLOR, linewidth=2)
+                )
+            )
+        return True
+
+    def close(self) -> None:
+        """Stop the meshcat server this view started (if it started one)."""
+        if self._owns_server:
+            window = self.viewer.window
+            process = getattr(window, "server_proc", None)
+            if process is not None and process.poll() is None:
+                process.kill()
+                process.wait()
+            # Close our socket only: the zmq context is the process-wide instance.
+            window.zmq_socket.close(linger=0)
+
+    def __enter__(self) -> SceneView:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ replay
+    def animate(self, log: Log, fps: float = 30.0) -> None:
+        """Load the whole run as a meshcat animation (played in the browser)."""
+        meshcat = _meshcat()
+        animation = meshcat.animation.Animation(default_framerate=fps)
+        model, visual = self.robot.model, self.robot.visual_model
+        assert visual is not None  # loaded by _visual_robot
+        geometry_data = pin.GeometryData(visual)
+        data = self._data
+        period = float(np.median(np.diff(log.t))) if len(log.t) > 1 else 1e-3
+        step = max(1, round(1.0 / (fps * period)))
+        indices = range(0, len(log.t), step)
+        g = self._geometry
+        self.viewer["tip trail"].set_object(
+            g.Line(
+                g.PointsGeometry(np.asarray(log.x).T),
+                g.LineBasicMaterial(color=TRAIL_COLOR, linewidth=2),
+            )
+        )
+        for frame_index, k in enumerate(indices):
+            q = log.q[k]
+            pin.forwardKinematics(model, data, q)
+            pin.updateGeometryPlacements(model, data, visual, geometry_data)
+            pin.updateFramePlacement(model, data, self._tip)
+            tip = data.oMf[self._tip].translation
+            # meshcat animates position and quaternion only: scales are separate tracks.
+            with animation.at_frame(self.viewer, frame_index) as frame:
+                for i, obj in enumerate(visual.geometryObjects):
+                    node = frame[self._visualizer.getViewerNodeName(obj, pin.GeometryType.VISUAL)]
+                    node.set_transform(geometry_data.oMg[i].homogeneous)
+                    node.set_property("scale", "vector3", [float(v) for v in obj.meshScale])
+                for node_name, wrench, offset in (
+                    (self.true_node, log.h[k], 0.0),
+                    (self.estimate_node, log.h_hat[k], self._estimate_offset),
+                ):
+                    T, scale = _arrow_pose(tip + offset, self.force_scale * wrench[:3])
+                    frame[node_name].set_transform(T)
+                    frame[node_name].set_property("scale", "vector3", scale)
+                for name in PHASE_COLORS:
+                    marker = frame[f"tip/{name}"]
+                    marker.set_transform(_translation(tip))
+                    active = str(log.phase[k]) == name
+                    marker.set_property("scale", "vector3", [1.0] * 3 if active else _HIDDEN_SCALE)
+        self.viewer.set_animation(animation, play=True, repetitions=1)
+
+
+def show(
+    log: Log, scenario: Scenario, speed: float = 1.0, view: SceneView | None = None
+) -> SceneView:
+    """Replay a logged run live in a meshcat server, at ``speed`` times real time.
+
+    Returns the view (its :attr:`SceneView.url` is where to look); close it when done.
+    """
+    speed = positive_scalar("speed", speed)
+    view = SceneView(scenario.robot, scenario) if view is None else view
+    start = time.perf_counter()
+    for k in range(len(log.t)):
+        lag = log.t[k] / speed - (time.perf_counter() - start)
+        if lag > 0:
+            time.sleep(lag)
+        view.update(log.q[k], log.h[k], log.h_hat[k], str(log.phase[k]), force=k == len(log.t) - 1)
+    return view
+
+
+def record(log: Log, scenario: Scenario, path: str | Path, fps: float = 30.0) -> Path:
+    """Write ``path``: a self-contained HTML replay of the run (opens offline, no server).
+
+    A temporary meshcat server on 127.0.0.1 assembles the scene and is stopped afterwards.
+    """
+    path = Path(path)
+    with SceneView(scenario.robot, scenario) as view:
+        view.update(log.q[0], log.h[0], log.h_hat[0], str(log.phase[0]), force=True)
+        view.animate(log, fps=fps)
+        html = view.viewer.static_html()
+    try:
+        path.write_text(html)
+    except OSError as error:
+        raise AdaptiveInteractionError(f"--out: cannot write {path}: {error.strerror}") from error
+    return path
+
+
+def live_monitor(view: SceneView, speed: float = 1.0) -> Any:
+    """A :func:`~adaptive_interaction.simulation.simulate` monitor that streams the run to
+    ``view``, paced to ``speed`` times real time."""
+    speed = positive_scalar("speed", speed)
+    start = [time.perf_counter()]
+
+    def monitor(t: float, q: FloatArray, h: FloatArray, h_hat: FloatArray, phase: str) -> None:
+        lag = t / speed - (time.perf_counter() - start[0])
+        if lag > 0:
+            time.sleep(lag)
+        view.update(q, h, h_hat, phase)
+
+    return monitor

@@ -1,0 +1,143 @@
+"""meshcat views: the offline replay in a real browser, and the live server."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import socket
+import subprocess
+import urllib.request
+from pathlib import Path
+from urllib.parse import urlparse
+
+import matplotlib.image
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction import viz
+from adaptive_interaction.cli import main
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+REQUIRED = os.environ.get("ADAPTIVE_INTERACTION_REQUIRE_BROWSER") == "1"
+
+
+def screenshot(page: Path, out: Path, virtual_ms: int) -> str:
+    """Render ``page`` headless (software WebGL) after ``virtual_ms``; return its log."""
+    if CHROMIUM is None:
+        if REQUIRED:
+            pytest.fail("chromium is required (ADAPTIVE_INTERACTION_REQUIRE_BROWSER=1)")
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    profile = out.with_suffix(".profile")
+    result = subprocess.run(
+        [
+            CHROMIUM,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--use-gl=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            f"--user-data-dir={profile}",
+            "--window-size=800,600",
+            f"--virtual-time-budget={virtual_ms}",
+            "--enable-logging=stderr",
+            "--v=0",
+            f"--screenshot={out}",
+            page.as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert out.is_file(), result.stderr[-2000:]
+    return result.stderr
+
+
+def colour_pixels(image: np.ndarray, rgb: tuple[float, float, float], tol: float = 0.2) -> int:
+    return int(np.sum(np.all(np.abs(image[..., :3] - np.array(rgb)) < tol, axis=-1)))
+
+
+@pytest.fixture(scope="module")
+def paper_log():
+    scenario = ai.scenarios.get("paper")
+    return scenario, ai.simulate(scenario)
+
+
+def test_replay_renders_robot_and_forces_in_a_real_browser(paper_log, tmp_path):
+    scenario, log = paper_log
+    page = viz.record(log, scenario, tmp_path / "replay.html")
+    html = page.read_text()
+    assert "<script" in html and "http://" not in html.split("<script", 1)[1][:200]
+    early_log = screenshot(page, tmp_path / "early.png", 2500)
+    late_log = screenshot(page, tmp_path / "late.png", 5500)
+    early = matplotlib.image.imread(tmp_path / "early.png")
+    late = matplotlib.image.imread(tmp_path / "late.png")
+    for image in (early, late):
+        # The robot's white links, the red true-force and yellow estimated-force arrows
+        # (0.8 N drawn 10 cm long) are all on screen; 30 pixels is a few percent of each.
+        assert colour_pixels(image, (1.0, 1.0, 1.0), 0.1) > 500
+        assert colour_pixels(image, (0.87, 0.13, 0.13)) > 30
+        assert colour_pixels(image, (1.0, 0.8, 0.0)) > 30
+    # The animation plays: the arm slid 20 cm between the two times.
+    assert np.sum(np.abs(early - late).sum(axis=-1) > 0.3) > 500
+    for text in (early_log, late_log):
+        assert "Uncaught" not in text
+
+
+def test_the_javascript_error_check_can_fail(tmp_path):
+    page = tmp_path / "bad.html"
+    page.write_text("<html><body><script>throw new Error('boom')</script></body></html>")
+    assert "Uncaught Error: boom" in screenshot(page, tmp_path / "bad.png", 500)
+
+
+def port_open(url: str) -> bool:
+    parsed = urlparse(url)
+    with socket.socket() as sock:
+        sock.settimeout(1.0)
+        return sock.connect_ex((parsed.hostname, parsed.port)) == 0
+
+
+def test_live_server_serves_the_viewer_accepts_updates_and_shuts_down(paper_log):
+    scenario, log = paper_log
+    view = viz.SceneView(scenario.robot, scenario, rate=30.0)
+    try:
+        assert urlparse(view.url).hostname == "127.0.0.1"
+        page = urllib.request.urlopen(view.url, timeout=10).read().decode()
+        assert "meshcat" in page.lower()
+        assert view.update(log.q[3000], log.h[3000], log.h_hat[3000], "contact", force=True)
+        # Throttled: an immediate second call does not redraw (cheap beside a 1 kHz loop).
+        assert not view.update(log.q[3001], log.h[3001], log.h_hat[3001], "contact")
+        process = view.viewer.window.server_proc
+    finally:
+        view.close()
+    assert process.poll() is not None  # the server process is gone
+    assert not port_open(view.url)
+
+
+def test_cli_viz_streams_and_record_writes_replay(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert (
+        main(
+            [
+                "run",
+                "paper",
+                "--viz",
+                "--speed",
+                "100",
+                "--record",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
+    printed = capsys.readouterr().out
+    assert "meshcat viewer: http://127.0.0.1:" in printed
+    assert (out / "replay.html").stat().st_size > 100_000
+    assert main(["run", "paper", "--speed", "0", "--no-progress", "--out", str(out)]) == 2
