@@ -339,9 +339,14 @@ def save(report: dict[str, Any], path: str | Path) -> None:
 
 def load(path: str | Path) -> dict[str, Any]:
     """Read a report written by :func:`save`."""
-    report: dict[str, Any] = json.loads(Path(path).read_text())
+    try:
+        report = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as error:
+        raise InvalidArgument(str(path), "a readable JSON benchmark report", str(error)) from error
     if not isinstance(report, dict) or report.get("schema") != SCHEMA_VERSION:
         raise InvalidArgument(
-            str(path), f"a benchmark report of schema {SCHEMA_VERSION}", report.get("schema")
+            str(path),
+            f"a benchmark report of schema {SCHEMA_VERSION}",
+            report.get("schema") if isinstance(report, dict) else type(report).__name__,
         )
     return report

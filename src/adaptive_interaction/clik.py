@@ -59,8 +59,10 @@ class ClosedLoopIK:
         self.model: pin.Model = robot.model
         self.data: pin.Data = robot.model.createData()
         self.orientation = np.array(TOOL_DOWN if orientation is None else orientation, dtype=float)
-        if self.orientation.shape != (3, 3) or not np.allclose(
-            self.orientation @ self.orientation.T, np.eye(3), atol=1e-9
+        if (
+            self.orientation.shape != (3, 3)
+            or not np.allclose(self.orientation @ self.orientation.T, np.eye(3), atol=1e-9)
+            or np.linalg.det(self.orientation) < 0
         ):
             raise InvalidArgument("orientation", "a 3x3 rotation matrix", self.orientation)
         self.posture = (
@@ -128,7 +130,8 @@ class ClosedLoopIK:
         Raises:
             UnreachableTarget: The pose is not reached to 1e-10 or violates a joint limit.
         """
-        q = np.array(q_guess, dtype=float)
+        q = vector("q_guess", q_guess, self.model.nq).copy()
+        position = vector("position", position, 3)
         residual = math.inf
         for _ in range(iterations):
             error = self.pose_error(q, position)

@@ -8,12 +8,14 @@ undeformed surface, so the normal force ``n·h = k · penetration`` is positive 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ._validation import FloatArray, positive_scalar, unit_vector, vector
+from .errors import InvalidArgument, NonFiniteValue
 
 
 @dataclass(frozen=True)
@@ -45,7 +47,11 @@ class ContactPlane:
     def wrench(self, x: FloatArray, out: FloatArray | None = None) -> FloatArray:
         """Wrench ``h`` the robot exerts at the tip ``x`` (eqs. 5–6), shape (6,) [N, N m]."""
         out = np.zeros(6) if out is None else out
+        if len(x) != 3:
+            raise InvalidArgument("x", "a 3-vector [m]", f"length {len(x)}")
         depth = self.penetration(x)
+        if not math.isfinite(depth):
+            raise NonFiniteValue("x", "a finite position", f"{x}")
         if depth > 0.0:
             np.multiply(self.normal, self.stiffness * depth, out=out[:3])
         else:
@@ -55,4 +61,4 @@ class ContactPlane:
 
     def equilibrium_depth(self, force: float) -> float:
         """Penetration at which the normal force equals ``force`` [m]: ``force / k``."""
-        return force / self.stiffness
+        return positive_scalar("force", force, allow_zero=True) / self.stiffness

@@ -220,6 +220,7 @@ class AdaptiveInteractionController:
         self._d_theta_a = np.zeros(n_a)
         self._h_next = np.zeros(r)
         self._d_h = np.zeros(r)
+        self._d_h_next = np.zeros(r)
         self._last_dt = 1.0
         # Inverse-dynamics models holding the frozen π̂ (contact and fixed phases), with
         # gravity scaled by the polarisation weights 5/4 and 1/4 (see regressor.py).
@@ -294,6 +295,16 @@ class AdaptiveInteractionController:
         for index, block in blocks.items():
             self._mix[index * nv : (index + 1) * nv] = block @ T
 
+    def _set_period(self, dt: float) -> None:
+        """Rescale the two ``dt``-dependent blocks of the mixing map in place (no allocation:
+        a loop that passes a measured, jittery ``dt`` stays fast)."""
+        nv, mix = self.nv, self._mix
+        sigma = mix[_W_SIGMA * nv : (_W_SIGMA + 1) * nv]
+        np.multiply(sigma, dt, out=mix[_W_SIGMA_DT * nv : (_W_SIGMA_DT + 1) * nv])
+        wrench_scale = dt * (self._inv_k_h[0] if self._k_h_uniform else 1.0)
+        np.multiply(sigma, wrench_scale, out=mix[_W_SIGMA_WRENCH * nv : (_W_SIGMA_WRENCH + 1) * nv])
+        self._last_dt = dt
+
     def _refresh_inverse_dynamics(self) -> None:
         """Write ``π̂`` into the two RNEA models (and ``F̂`` into the mixing map)."""
         theta = self._theta_a[: self.n_params]
@@ -346,8 +357,8 @@ class AdaptiveInteractionController:
 
     @property
     def sigma(self) -> FloatArray:
-        """Sliding variable ``σ = q̃̇ + Λ q̃`` of the last step, shape (nv,) [rad/s] (a view)."""
-        return self._sigma
+        """Sliding variable ``σ = q̃̇ + Λ q̃`` of the last step, shape (nv,) [rad/s] (a copy)."""
+        return self._sigma.copy()
 
     def observability(self, q: ArrayLike) -> float:
         """Smallest singular value of ``S J(q)``: how well the estimated wrench components
@@ -363,6 +374,7 @@ class AdaptiveInteractionController:
         no tracking error the law (15) can see: its estimate would drift. The message names
         the components and the smallest singular value.
         """
+        tolerance = positive_scalar("tolerance", tolerance)
         smallest = self.observability(q)
         if smallest < tolerance:
             raise NotObservable(
@@ -428,14 +440,14 @@ class AdaptiveInteractionController:
             q, dq, q_d, dq_d, ddq_d = self._converted(q, dq, q_d, dq_d, ddq_d)
         phase = self._phase
         regressor_path = phase is Phase.FREE or phase is Phase.IDENTIFY
-        if dt != self._last_dt or (self._id_stale and not regressor_path):
+        if type(dt) is not float or dt != self._last_dt or (self._id_stale and not regressor_path):
             if not (isinstance(dt, float) and 0.0 < dt < math.inf):
                 dt = positive_scalar("dt", dt)
-            self._last_dt = dt
             if self._id_stale and not regressor_path:
+                self._last_dt = dt
                 self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂
             else:
-                self._fill_mix()
+                self._set_period(dt)
 
         z = self._z
         if self._vector_error:
@@ -474,7 +486,7 @@ class AdaptiveInteractionController:
         else:
             h = self._theta_a[self.n_params : -1]
             if phase is Phase.CONTACT:
-                d_h = self._d_h
+                d_h = self._d_h_next
                 np.dot(JS, self._sigma_wrench, out=d_h)  # dt K_h⁻¹ S J σ, eq. (15)
                 if not self._k_h_uniform:
                     d_h *= self._inv_k_h
@@ -492,6 +504,7 @@ class AdaptiveInteractionController:
             self._id_stale = True
         elif phase is Phase.CONTACT:
             self._theta_a[self.n_params : -1] = self._h_next
+            self._d_h, self._d_h_next = self._d_h_next, self._d_h
         else:
             self._d_h[:] = 0.0
         return tau
@@ -592,7 +605,11 @@ def adaptation_gain(
         raise InvalidArgument("information", "a finite square matrix", f"shape {M.shape}")
     rate = positive_scalar("rate", rate)
     regularization = positive_scalar("regularization", regularization)
+    if not np.allclose(M, M.T, rtol=1e-9, atol=1e-12 * float(np.max(np.abs(M)) or 1.0)):
+        raise InvalidArgument("information", "a symmetric matrix", "an asymmetric one")
     diagonal = np.diag(M).copy()
+    if np.any(diagonal < 0):
+        raise InvalidArgument("information", "a positive semi-definite matrix", "negative diagonal")
     floor = 1e-12 * max(float(diagonal.max()), 1e-300)
     scale = np.sqrt(np.where(diagonal > floor, diagonal, float(diagonal.max()) or 1.0))
     normalised = M / np.outer(scale, scale)

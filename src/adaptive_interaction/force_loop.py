@@ -8,7 +8,10 @@ pushes further out.
 
 from __future__ import annotations
 
+import math
+
 from ._validation import FloatArray, positive_scalar, unit_vector
+from .errors import InvalidArgument, NonFiniteValue
 
 
 class ForceLoop:
@@ -43,6 +46,8 @@ class ForceLoop:
 
     def normal_force(self, wrench: FloatArray) -> float:
         """Normal component ``n·f`` of a wrench ``[f; m]`` [N]."""
+        if len(wrench) != 6:
+            raise InvalidArgument("wrench", "a 6-vector [f; m]", f"length {len(wrench)}")
         n = self.normal
         return float(n[0] * wrench[0] + n[1] * wrench[1] + n[2] * wrench[2])
 
@@ -54,8 +59,13 @@ class ForceLoop:
             h_hat_rate: Its rate ``ĥ̇`` (6,) [N/s], for the shift's acceleration.
             dt: Step [s].
         """
-        rate = self.gain * (self.desired_force - self.normal_force(h_hat))
-        acceleration = -self.gain * self.normal_force(h_hat_rate)
+        if not (isinstance(dt, float) and 0.0 < dt < math.inf):
+            dt = positive_scalar("dt", dt)
+        force, force_rate = self.normal_force(h_hat), self.normal_force(h_hat_rate)
+        if not (math.isfinite(force) and math.isfinite(force_rate)):
+            raise NonFiniteValue("h_hat", "finite wrenches", f"{h_hat}, rate {h_hat_rate}")
+        rate = self.gain * (self.desired_force - force)
+        acceleration = -self.gain * force_rate
         shift = self.shift + rate * dt
         if shift > self.max_shift or shift < -self.max_shift:
             shift = max(-self.max_shift, min(self.max_shift, shift))

@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
 from ._validation import FloatArray
 from .reference import ExcitingTrajectory
@@ -53,7 +54,7 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     expected_depth = scenario.contact.equilibrium_depth(desired)
     offset = log.x - log.x_d
     tangential_offset = offset - np.outer(offset @ normal, normal)
-    joint_error = np.abs(log.q_d - log.q)
+    joint_error = np.abs(joint_errors(log, scenario))
     touching = np.flatnonzero(task & (h_n > 0))
     return {
         "final_normal_force": float(h_n[final].mean()),
@@ -80,6 +81,16 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
             np.max(np.linalg.norm(log.h[~task, :3], axis=1)) if np.any(~task) else 0.0
         ),
     }
+
+
+def joint_errors(log: Log, scenario: Scenario) -> FloatArray:
+    """``q̃ = q_d ⊖ q`` per step, (N, nv) [rad] (``pin.difference`` on continuous joints)."""
+    robot = scenario.robot
+    if robot.nq == robot.nv:
+        return log.q_d - log.q
+    return np.array(
+        [pin.difference(robot.model, q, q_d) for q, q_d in zip(log.q, log.q_d, strict=True)]
+    )
 
 
 def joint_limit_violation(log: Log, scenario: Scenario) -> float:
@@ -131,8 +142,14 @@ def identification_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     amplitude = 0.4
     if isinstance(free, ExcitingTrajectory):
         amplitude = 0.5 * float(np.max(np.sum(np.abs(free.amplitudes), axis=1)))
+    robot = scenario.robot
     held_out = ExcitingTrajectory.random(
-        free.posture, duration=10.0, amplitude=amplitude, base_frequency=1.3, seed=101
+        free.posture,
+        duration=10.0,
+        amplitude=amplitude,
+        base_frequency=1.3,
+        seed=101,
+        model=None if robot.nq == robot.nv else robot.model,
     )
     initial = torque_prediction_error(regressor, log.theta_hat[0], truth, held_out)
     identified = torque_prediction_error(regressor, log.theta_hat[end], truth, held_out)

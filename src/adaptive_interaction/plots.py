@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from .metrics import normal_component
+from .metrics import joint_errors, normal_component
 from .simulation import Log, Scenario
 
 
@@ -73,7 +73,7 @@ def tangential_force_figure(log: Log, scenario: Scenario) -> Figure:
 def joint_error_figure(log: Log, scenario: Scenario) -> Figure:
     """Fig. 4: joint tracking errors ``q_d − q``."""
     fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
-    error = log.q_d - log.q
+    error = joint_errors(log, scenario)
     for j in range(error.shape[1]):
         ax.plot(log.t, error[:, j], label=f"joint {j + 1}")
     if scenario.free_duration > 0:

@@ -307,6 +307,8 @@ class InverseKinematics:
     ) -> None:
         if axes is None:
             axes = tuple(i for i, name in enumerate(("fx", "fy", "fz")) if name in robot.wrench)
+        if not all(isinstance(a, (int, np.integer)) for a in axes):
+            raise InvalidArgument("axes", "integer position axes from (0, 1, 2)", axes)
         axes = tuple(int(a) for a in axes)
         if (
             len(axes) != robot.nv
@@ -323,7 +325,13 @@ class InverseKinematics:
         self.model: pin.Model = robot.model
         self.data: pin.Data = robot.model.createData()
         self.tolerance = positive_scalar("tolerance", tolerance)
-        self.max_iterations = int(max_iterations)
+        if (
+            isinstance(max_iterations, bool)
+            or not isinstance(max_iterations, int)
+            or max_iterations < 1
+        ):
+            raise InvalidArgument("max_iterations", "an integer >= 1", repr(max_iterations))
+        self.max_iterations = max_iterations
         self.min_singular_value = positive_scalar("min_singular_value", min_singular_value)
         self._frame = robot.tip_frame_id
         # A slice where the axes allow it ((0, 2) → 0:3:2): basic indexing is a view.
@@ -345,6 +353,8 @@ class InverseKinematics:
         Raises:
             UnreachableTarget: Newton did not converge or the Jacobian became singular.
         """
+        q_guess = vector("q_guess", q_guess, self.robot.nq)
+        target = vector("target", target, 3)
         return self._newton(q_guess, target, time)[0]
 
     def _newton(

@@ -82,7 +82,7 @@ def wrench_indices(components: tuple[str, ...] | list[str]) -> tuple[int, ...]:
     Raises:
         InvalidArgument: A name is unknown, repeated, or the selection is empty.
     """
-    if isinstance(components, str) or len(components) == 0:
+    if not isinstance(components, (tuple, list)) or len(components) == 0:
         raise InvalidArgument(
             "wrench", f"a non-empty sequence of names from {WRENCH_COMPONENTS}", repr(components)
         )
@@ -132,6 +132,13 @@ class Regressor:
         self.model: pin.Model = model
         self.data: pin.Data = model.createData()
         nv, n_bodies = model.nv, model.njoints - 1
+        for name, flag in (
+            ("viscous_friction", viscous_friction),
+            ("armature", armature),
+            ("coulomb_friction", coulomb_friction),
+        ):
+            if flag is not None and not isinstance(flag, bool):
+                raise InvalidArgument(name, "True, False or None (from the model)", repr(flag))
         self.viscous_friction = bool(
             np.any(model.damping != 0) if viscous_friction is None else viscous_friction
         )
@@ -237,14 +244,26 @@ class Regressor:
             dq: Joint velocity ``q̇``, shape (nv,) [rad/s].
             dq_r: Reference velocity ``q̇_r``, shape (nv,) [rad/s].
             ddq_r: Reference acceleration ``q̈_r``, shape (nv,) [rad/s²].
-            out: Optional C-contiguous (nv, n_params) array to write into.
+            out: Optional C-contiguous float64 (nv, n_params) array to write into.
 
         Returns:
             ``Y``, shape (nv, n_params): ``Y π`` is a torque [N m].
         """
+        q, dq, dq_r, ddq_r = self._checked(q, dq, dq_r, ddq_r)
         if out is None:
-            q, dq, dq_r, ddq_r = self._checked(q, dq, dq_r, ddq_r)
             out = np.zeros((self._nv, self.n_params))
+        else:
+            shape = (self._nv, self.n_params)
+            if (
+                not isinstance(out, np.ndarray)
+                or out.shape != shape
+                or out.dtype != np.float64
+                or not out.flags.c_contiguous
+            ):
+                raise InvalidArgument(
+                    "out", f"a C-contiguous float64 array of shape {shape}", repr(type(out))
+                )
+            out[...] = 0.0
         self.evaluate(q, dq, dq_r, ddq_r, out)
         return out
 

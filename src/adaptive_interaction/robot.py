@@ -59,11 +59,9 @@ ROBOTS: dict[str, RobotSpec] = {
         srdf="panda_description/srdf/panda.srdf",
         locked_joints=("panda_finger_joint1", "panda_finger_joint2"),
     ),
-    "ur3": RobotSpec("ur_description/urdf/ur3_robot.urdf", "tool0", "ur_description/srdf/ur.srdf"),
-    "ur5": RobotSpec("ur_description/urdf/ur5_robot.urdf", "tool0", "ur_description/srdf/ur.srdf"),
-    "ur10": RobotSpec(
-        "ur_description/urdf/ur10_robot.urdf", "tool0", "ur_description/srdf/ur.srdf"
-    ),
+    "ur3": RobotSpec("ur_description/urdf/ur3_robot.urdf", "tool0"),
+    "ur5": RobotSpec("ur_description/urdf/ur5_robot.urdf", "tool0", "ur_description/srdf/ur5.srdf"),
+    "ur10": RobotSpec("ur_description/urdf/ur10_robot.urdf", "tool0"),
     "kinova": RobotSpec(
         "kinova_description/robots/kinova.urdf",
         "j2s6s200_end_effector",
@@ -154,6 +152,12 @@ class Robot:
         inertia_mat = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, dtype=float)
         if inertia_mat.shape != (3, 3) or not np.all(np.isfinite(inertia_mat)):
             raise InvalidArgument("inertia", "a finite 3x3 matrix", inertia_mat)
+        if not np.allclose(inertia_mat, inertia_mat.T) or np.any(
+            np.linalg.eigvalsh(inertia_mat) < 0
+        ):
+            raise InvalidArgument(
+                "inertia", "a symmetric positive semi-definite matrix", inertia_mat
+            )
         model = self.model.copy()
         frame = model.frames[self.tip_frame_id]
         payload = pin.Inertia(mass, center_vec, inertia_mat)
@@ -238,6 +242,8 @@ def load_robot(
     if model.nv == 0:
         raise ModelError(f"urdf: {urdf} has no moving joint")
     posture = pin.neutral(model)
+    if srdf is not None and (srdf_path is None or not srdf_path.is_file()):
+        raise ModelError(f"srdf: no such file {srdf}")
     if srdf_path is not None and srdf_path.is_file():
         text = srdf_path.read_text(errors="replace")
         try:
@@ -259,6 +265,9 @@ def load_robot(
     wrench_names = tuple(wrench) if wrench is not None else (spec.wrench if spec else None)
     if wrench_names is None:
         wrench_names = ("fx", "fy", "fz")
+    for component in wrench_names:
+        if component not in WRENCH_COMPONENTS:
+            raise InvalidArgument("wrench", f"component names from {WRENCH_COMPONENTS}", component)
     return Robot(
         name=name,
         model=model,

@@ -24,7 +24,7 @@ from ._validation import FloatArray, positive_scalar, vector
 from .clik import ClosedLoopIK
 from .contact import ContactPlane
 from .controller import AdaptiveInteractionController, Gains, Phase
-from .errors import InvalidArgument, SimulationDiverged
+from .errors import InvalidArgument, NotObservable, SimulationDiverged
 from .force_loop import ForceLoop
 from .reference import InverseKinematics, JointTrajectory, LinearPath, RestToRestTour
 from .regressor import Regressor
@@ -118,6 +118,12 @@ class Plant:
     def step(self, tau: FloatArray, dt: float, substeps: int = 1) -> None:
         """Advance the state by ``dt`` [s] with the torque ``tau`` held, in ``substeps``
         steps of the plant's integrator."""
+        if not (isinstance(tau, np.ndarray) and tau.shape == (self.model.nv,)):
+            tau = vector("tau", tau, self.model.nv)
+        if not (isinstance(dt, float) and 0.0 < dt < math.inf):
+            dt = positive_scalar("dt", dt)
+        if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+            raise InvalidArgument("substeps", "an integer >= 1", repr(substeps))
         h = dt / substeps
         if self.integrator == "implicit-euler":
             self._implicit_euler(tau, h, substeps)
@@ -245,6 +251,31 @@ class Scenario:
     window: float = 1.0
 
     def __post_init__(self) -> None:
+        for name, kind in (
+            ("robot", Robot),
+            ("gains", Gains),
+            ("contact", ContactPlane),
+            ("path", LinearPath),
+        ):
+            if not isinstance(getattr(self, name), kind):
+                raise InvalidArgument(
+                    name, f"a {kind.__name__}", type(getattr(self, name)).__name__
+                )
+        for name in ("free_phase", "task_phase"):
+            object.__setattr__(self, name, Phase.parse(getattr(self, name), name))
+        if self.approach_phase is not None:
+            object.__setattr__(
+                self, "approach_phase", Phase.parse(self.approach_phase, "approach_phase")
+            )
+        positive_scalar("force_gain", self.force_gain)
+        positive_scalar("max_shift", self.max_shift)
+        positive_scalar("approach_duration", self.approach_duration)
+        positive_scalar("settle_duration", self.settle_duration, allow_zero=True)
+        positive_scalar("approach_clearance", self.approach_clearance, allow_zero=True)
+        if self.initial_guess is not None:
+            object.__setattr__(
+                self, "initial_guess", vector("initial_guess", self.initial_guess, self.robot.nq)
+            )
         positive_scalar("desired_force", self.desired_force, allow_zero=True)
         positive_scalar("task_duration", self.task_duration)
         positive_scalar("control_rate", self.control_rate)
@@ -343,9 +374,14 @@ class Log:
     @classmethod
     def load(cls, path: str | Path) -> Log:
         """Read a log written by :meth:`save`."""
-        with np.load(Path(path), allow_pickle=False) as data:
-            arrays = {name: np.array(data[name]) for name in cls._ARRAYS}
-            metadata = json.loads(str(data["metadata"]))
+        try:
+            with np.load(Path(path), allow_pickle=False) as data:
+                arrays = {name: np.array(data[name]) for name in cls._ARRAYS}
+                metadata = json.loads(str(data["metadata"]))
+        except (OSError, KeyError, ValueError) as error:
+            raise InvalidArgument(
+                "path", "a log written by Log.save", f"{path}: {error}"
+            ) from error
         return cls(**arrays, metadata=metadata)
 
     def slice(self, mask: np.ndarray) -> Log:
@@ -376,6 +412,16 @@ def task_start_configuration(
         else scenario.initial_guess
     )
     return ik.solve(np.asarray(guess, dtype=float), scenario.path.start, 0.0)
+
+
+def _check_normal_is_estimated(wrench: tuple[str, ...], normal: FloatArray) -> None:
+    """The force loop (19) regulates ``n·ĥ``: the estimated forces must span ``n``."""
+    axes = [i for i, name in enumerate(("fx", "fy", "fz")) if name in wrench]
+    if float(np.linalg.norm(normal[axes])) < 1.0 - 1e-9:
+        raise NotObservable(
+            f"wrench: the estimated components {list(wrench)} do not contain the contact "
+            f"normal {normal.tolist()}: the force loop would regulate a force it cannot see"
+        )
 
 
 def build_tracker(scenario: Scenario) -> InverseKinematics | ClosedLoopIK:
@@ -410,6 +456,7 @@ def simulate(
         )
     ctrl = build_controller(scenario) if controller is None else controller
     ctrl.reset()
+    ctrl.phase = scenario.free_phase if scenario.free_motion is not None else scenario.task_phase
     ik = build_tracker(scenario)
     loop = ForceLoop(
         scenario.contact.normal, scenario.desired_force, scenario.force_gain, scenario.max_shift
@@ -417,6 +464,7 @@ def simulate(
     plant = Plant(scenario.plant, scenario.contact, integrator=scenario.integrator)
     q_task = task_start_configuration(scenario, ik)
     ctrl.check_observability(q_task)
+    _check_normal_is_estimated(ctrl.wrench, scenario.contact.normal)
     free = scenario.free_motion
     approach = None
     if free is not None:
@@ -462,7 +510,7 @@ def simulate(
     approach_phase = (
         scenario.free_phase if scenario.approach_phase is None else scenario.approach_phase
     )
-    approach_step = round((free.duration if free is not None else 0.0) / dt)
+    approaching = False
     q_d = q0.copy()
     dq_d = np.zeros(nv)
     ddq_d = np.zeros(nv)
@@ -474,8 +522,9 @@ def simulate(
             if t < free.duration:
                 q_d, dq_d, ddq_d = free.sample(t)
             else:
-                if k == approach_step:
+                if not approaching:
                     ctrl.phase = approach_phase
+                    approaching = True
                 q_d, dq_d, ddq_d = approach.sample(t - free.duration)
             x_d = ik.tip_position(q_d)
             shift = 0.0
