@@ -244,3 +244,61 @@ def test_observability_of_the_wrench_components(paper_robot):
         sideways.check_observability(q)
     # Stretched out, the arm cannot push along its own axis either (a singularity).
     assert planar.observability(np.array([0.0, 0.0])) < 1e-12
+
+
+def test_matrix_and_per_component_gains_switching_phases_and_jittery_dt(robots):
+    """The dense equations hold for a full K_π matrix, a per-component K_h, a dt that changes
+    every step and phases that switch mid-run."""
+    robot = robots["panda"]
+    reg = ai.Regressor(robot)
+    rng = np.random.default_rng(4)
+    A = rng.normal(size=(reg.n_params, reg.n_params))
+    k_pi = A @ A.T / reg.n_params + np.eye(reg.n_params)
+    gains = ai.Gains(k_d=rng.uniform(5, 15, 7), lam=8.0, k_pi=k_pi, k_h=[1e-3, 2e-3, 5e-4])
+    ctrl = ai.AdaptiveInteractionController(reg, gains=gains, phase="free")
+    laws = {
+        "free": (True, True),
+        "contact": (False, True),
+        "identify": (True, False),
+        "fixed": (False, False),
+    }
+    inverse = np.linalg.inv(k_pi)
+    for phase in ["free", "contact", "free", "identify", "fixed", "contact"]:
+        ctrl.phase = phase
+        dt = float(rng.uniform(0.8e-3, 1.2e-3))
+        q, dq, _, _ = random_state(robot, rng)
+        q_d, dq_d, ddq_d = q + 0.01, rng.normal(size=7), rng.normal(size=7)
+        adapt_parameters, adapt_wrench = laws[phase]
+        # reference_step with the matrix gain: replace the diagonal division.
+        Y = reg(q, dq, dq_d + 8.0 * (q_d - q), ddq_d + 8.0 * (dq_d - dq))
+        sigma = (dq_d - dq) + 8.0 * (q_d - q)
+        J = pin.computeFrameJacobian(
+            robot.model, robot.model.createData(), q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
+        )[:3]
+        theta, h = ctrl.theta_hat, ctrl.h_hat[:3]
+        if adapt_parameters:
+            theta = theta + dt * inverse @ (Y.T @ sigma)
+        if adapt_wrench:
+            h = h + dt * (J @ sigma) / np.array([1e-3, 2e-3, 5e-4])
+        expected = Y @ theta + J.T @ h + gains.k_d * sigma
+        tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, dt)
+        np.testing.assert_allclose(tau, expected, atol=1e-9 * max(1.0, np.abs(expected).max()))
+        np.testing.assert_allclose(ctrl.theta_hat, theta, atol=1e-9)
+        np.testing.assert_allclose(ctrl.h_hat[:3], h, atol=1e-9)
+
+
+def test_jittery_dt_allocates_nothing_new(robots):
+    """A measured dt that changes every step must not rebuild the mixing map."""
+    robot = robots["panda"]
+    reg = ai.Regressor(robot)
+    ctrl = ai.AdaptiveInteractionController(reg, phase="contact")
+    q = robot.reference_posture + 0.1
+    args = (q, np.zeros(7), q + 0.01, np.zeros(7), np.zeros(7))
+    ctrl.step(*args, 1e-3)
+    tracemalloc.start()
+    for k in range(50):
+        ctrl.step(*args, 1e-3 + 1e-7 * k)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    binding_bytes = 8 * (2 * robot.nv + 6 * robot.nv)  # two rnea torques, one Jacobian
+    assert peak < binding_bytes + 2048

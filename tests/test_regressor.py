@@ -124,3 +124,38 @@ def test_column_energy_is_mean_square(paper_robot):
     energy = regressor.column_energy(samples)
     expected = np.mean([regressor(q, v, v, a) ** 2 for q, v, a in samples], axis=0).sum(axis=0)
     np.testing.assert_allclose(energy, expected)
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "panda", "kinova", "xarm7"])
+def test_identity_with_random_physical_parameters(robots, name):
+    """Every column counts: random bodies (all ten inertial parameters non-zero), random
+    friction and armature, written into a model copy with apply_parameters, must give the
+    same torque by the regressor as by that model's dense dynamics."""
+    robot = robots[name]
+    regressor = ai.Regressor(robot, viscous_friction=True, armature=True, coulomb_friction=True)
+    rng = np.random.default_rng(21)
+    pin.seed(5)
+    theta = np.concatenate(
+        [pin.Inertia.Random().toDynamicParameters() for _ in range(robot.model.njoints - 1)]
+        + [rng.uniform(0.1, 2.0, robot.nv) for _ in range(3)]
+    )
+    model = robot.model.copy()
+    regressor.apply_parameters(theta, model)
+    other = ai.Robot(robot.name, model, robot.tip_frame, robot.tip_frame_id)
+    for _ in range(5):
+        q, dq, dq_r, ddq_r = random_state(robot, rng)
+        expected = reference_torque(other, q, dq, dq_r, ddq_r)
+        scale = max(1.0, float(np.max(np.abs(expected))))
+        Y = regressor(q, dq, dq_r, ddq_r)
+        np.testing.assert_allclose(Y @ theta, expected, atol=RTOL * scale)
+
+
+def test_out_argument_is_checked_and_overwritten(paper_robot):
+    regressor = ai.Regressor(paper_robot)
+    args = (np.array([0.3, -1.0]), np.ones(2), np.full(2, 0.5), np.ones(2))
+    out = np.ones((2, regressor.n_params))
+    np.testing.assert_array_equal(regressor(*args, out=out), regressor(*args))
+    with pytest.raises(ai.InvalidArgument, match="^out: "):
+        regressor(*args, out=np.ones((regressor.n_params, 2)).T)
+    with pytest.raises(ai.InvalidArgument, match="^q: "):
+        regressor([0.1, 0.2, 0.3], *args[1:])

@@ -93,9 +93,30 @@ def test_free_phase_never_touches_the_surface(identification_runs):
     for scenario, log, metrics in identification_runs.values():
         if scenario.free_motion is not None:
             assert metrics["free_phase_contact_force"] == 0.0
-            assert {"identify", "contact"} <= set(log.phase) or {"free", "contact"} <= set(
-                log.phase
-            )
+            assert set(log.phase) == {scenario.free_phase.value, "contact"}
+
+
+def test_phases_follow_the_scenario_with_a_user_controller(identification_runs):
+    """A controller passed to simulate runs the scenario's laws, switching on time."""
+    scenario = identification_runs["paper-adaptive"][0].replace(
+        free_motion=ai.ExcitingTrajectory.random(
+            np.array([0.7, -1.6]), duration=0.5004, amplitude=0.1, seed=1
+        ),
+        approach_phase=ai.Phase.FIXED,
+        task_duration=0.2,
+    )
+    controller = ai.simulation.build_controller(scenario)
+    controller.phase = "contact"
+    log = ai.simulate(scenario, controller=controller)
+    assert log.phase[0] == "identify"
+    assert "fixed" in set(log.phase)  # the approach phase is applied
+    assert log.phase[-1] == "contact"
+
+
+def test_force_loop_needs_the_normal_component(identification_runs):
+    scenario = ai.scenarios.get("paper").replace(wrench=("fx",))
+    with pytest.raises(ai.NotObservable, match="do not contain the contact normal"):
+        ai.simulate(scenario)
 
 
 def test_identification_improves_the_model(identification_runs):

@@ -76,10 +76,14 @@ def test_clik_reference_is_self_consistent(robots):
     assert max(errors) < 1e-5
 
 
-def test_unreachable_path_names_the_joint(robots):
+def test_unreachable_targets_name_time_and_cause(robots):
     ik = ClosedLoopIK(robots["panda"])
-    with pytest.raises(ai.UnreachableTarget, match="reference: target"):
-        ik.solve(robots["panda"].reference_posture, np.array([2.0, 0.0, 0.3]))
+    with pytest.raises(ai.UnreachableTarget, match="reference: target .* at t = 2.0000 s"):
+        ik.solve(robots["panda"].reference_posture, np.array([2.0, 0.0, 0.3]), time=2.0)
+    # A pose reachable only past a joint limit names the joint.
+    ur5 = ClosedLoopIK(robots["ur5"], joint_margin=3.0)
+    with pytest.raises(ai.UnreachableTarget, match=r"joint \w+ at .* leaves its limits"):
+        ur5.solve(robots["ur5"].reference_posture, np.array([0.4, 0.1, 0.2]))
 
 
 def test_user_urdf_from_the_command_line(tmp_path, capsys):
