@@ -90,11 +90,6 @@ class ClosedLoopIK:
             for j in range(1, model.njoints)
             if model.joints[j].nq == 1 and model.upperPositionLimit[model.joints[j].idx_q] < 1e9
         ]
-        self._revolute = [
-            (index, name)
-            for index, name in self._limited
-            if model.joints[model.getJointId(name)].shortname().startswith("JointModelR")
-        ]
         self._zero = np.zeros(model.nv)
         self.q = self.posture.copy()
         self.dq = np.zeros(model.nv)
@@ -147,7 +142,6 @@ class ClosedLoopIK:
             q = self._clamp(pin.integrate(self.model, q, step))
         if residual > 1e-10:
             raise UnreachableTarget(time, position, residual, "no pose with the held orientation")
-        self._wrap_into_limits(q)
         self._check_limits(q, time, position)
         return q
 
@@ -156,15 +150,6 @@ class ClosedLoopIK:
         for index, _ in self._limited:
             q[index] = min(max(q[index], self._lower[index]), self._upper[index])
         return q
-
-    def _wrap_into_limits(self, q: FloatArray) -> None:
-        """Shift revolute angles by ±2π where that brings them inside their limits."""
-        for index, _ in self._revolute:
-            for shift in (2.0 * math.pi, -2.0 * math.pi):
-                if not self._lower[index] <= q[index] <= self._upper[index] and (
-                    self._lower[index] <= q[index] + shift <= self._upper[index]
-                ):
-                    q[index] += shift
 
     def _check_limits(self, q: FloatArray, time: float, target: FloatArray) -> None:
         margin = self.joint_margin

@@ -100,7 +100,7 @@ class Gains:
             shape (), (n_params,) or a symmetric positive definite (n_params, n_params)
             matrix (see :func:`adaptation_gain`).
         k_h: ``K_h``, the wrench block of ``K_πa`` in (8) and the gain of (15), shape () or
-            (r,); ``ĥ̇ = K_h⁻¹ S J σ`` so ``K_h`` is in [N s/m per N]. Table 3: ``5e-4``.
+            (r,); ``ĥ̇ = K_h⁻¹ S J σ``, so ``K_h`` is in [m/N]. Table 3: ``5e-4``.
     """
 
     k_d: ArrayLike = 10.0

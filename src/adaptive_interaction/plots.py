@@ -20,7 +20,7 @@ def _task_time(log: Log, scenario: Scenario) -> np.ndarray:
     return log.t - scenario.free_duration
 
 
-def _tangent(scenario: Scenario, log: Log) -> np.ndarray:
+def _tangent(scenario: Scenario) -> np.ndarray:
     """Unit direction of the path in the surface (the tangential axis of Figs. 3 and 5)."""
     n = scenario.contact.normal
     direction = scenario.path.end - scenario.path.start
@@ -46,7 +46,7 @@ def normal_force_figure(log: Log, scenario: Scenario) -> Figure:
         ylabel="normal force [N]",
         title=f"{scenario.name}: normal contact force (Fig. 2)",
     )
-    ax.set_xlim(min(0.0, t[0]) if scenario.free_duration == 0 else 0.0, t[-1])
+    ax.set_xlim(0.0, t[-1])
     ax.legend(loc="lower right")
     ax.grid(alpha=0.3)
     return fig
@@ -54,7 +54,7 @@ def normal_force_figure(log: Log, scenario: Scenario) -> Figure:
 
 def tangential_force_figure(log: Log, scenario: Scenario) -> Figure:
     """Fig. 3: contact force along the surface, true and estimated."""
-    tangent = _tangent(scenario, log)
+    tangent = _tangent(scenario)
     t = _task_time(log, scenario)
     fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
     ax.plot(t, log.h[:, :3] @ tangent, label="true", lw=2)
@@ -91,7 +91,7 @@ def joint_error_figure(log: Log, scenario: Scenario) -> Figure:
 def trajectory_figure(log: Log, scenario: Scenario) -> Figure:
     """Fig. 5: tip motion, normal (with the force-loop correction) and tangential."""
     n = scenario.contact.normal
-    tangent = _tangent(scenario, log)
+    tangent = _tangent(scenario)
     t = _task_time(log, scenario)
     task = t >= 0
     x0 = scenario.contact.point

@@ -127,7 +127,7 @@ class RestToRestTour:
     tour of static poses identifies the gravity parameters the contact task relies on.
 
     Attributes:
-        waypoints: Configurations, shape (K, nv) [rad]; the tour starts at the first.
+        waypoints: Configurations, shape (K, nq) [rad]; the tour starts at the first.
         move_duration: Duration of each move [s].
         dwell: Rest at each waypoint [s].
     """
@@ -406,7 +406,8 @@ class InverseKinematics:
     ) -> tuple[FloatArray, FloatArray]:
         model, data, frame, rows = self.model, self.data, self._frame, self._rows
         J_inverse = _inverse(J)
-        # Smallest singular value ≥ 1 / ‖J⁻¹‖₂ ≥ 1 / ‖J⁻¹‖_F: a cheap, safe singularity test.
+        # Smallest singular value = 1 / ‖J⁻¹‖₂ ≥ 1 / ‖J⁻¹‖_F: a cheap test, conservative by
+        # at most √n.
         if J_inverse is None or 1.0 / np.linalg.norm(J_inverse) < self.min_singular_value:
             raise UnreachableTarget(
                 time, data.oMf[frame].translation.copy(), 0.0, "kinematic singularity"

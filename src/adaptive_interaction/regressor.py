@@ -300,13 +300,8 @@ class Regressor:
         ``Y_SL = Y_{5/4}(q, (q̇+q̇_r)/2, q̈_r) − Y_{1/4}(q, (q̇−q̇_r)/2, 0)``, since
         ``5/4 · c(v/√5·…)`` and ``1/4 · c(v)`` equal ``c(v/2)`` by homogeneity.
         """
-        # Arithmetic on Pinocchio's fresh, contiguous arrays, then one strided copy into
-        # ``out``: ufuncs writing into a non-contiguous block allocate internal buffers.
-        y_sum = pin.computeJointTorqueRegressor(self._model_sum, self._data_sum, q, half_sum, ddq_r)
-        y_sum -= pin.computeJointTorqueRegressor(
-            self._model_difference, self._data_difference, q, half_difference, self._zero
-        )
-        self._write(y_sum, dq, dq_r, ddq_r, out, transposed=False)
+        y = self._inertial_block(q, ddq_r, half_sum, half_difference)
+        self._write(y, dq, dq_r, ddq_r, out, transposed=False)
 
     def evaluate_transposed(
         self,
@@ -319,11 +314,20 @@ class Regressor:
         out_transposed: FloatArray,
     ) -> None:
         """:meth:`evaluate_polarized` writing ``Yᵀ`` into a C-contiguous (n_params, nv) array."""
-        y_sum = pin.computeJointTorqueRegressor(self._model_sum, self._data_sum, q, half_sum, ddq_r)
-        y_sum -= pin.computeJointTorqueRegressor(
+        y = self._inertial_block(q, ddq_r, half_sum, half_difference)
+        self._write(y, dq, dq_r, ddq_r, out_transposed, transposed=True)
+
+    def _inertial_block(
+        self, q: FloatArray, ddq_r: FloatArray, half_sum: FloatArray, half_difference: FloatArray
+    ) -> FloatArray:
+        """The body-parameter columns: two Pinocchio calls and one in-place subtraction on
+        their fresh, contiguous arrays (ufuncs writing into a non-contiguous block of the
+        output would allocate internal buffers)."""
+        y = pin.computeJointTorqueRegressor(self._model_sum, self._data_sum, q, half_sum, ddq_r)
+        y -= pin.computeJointTorqueRegressor(
             self._model_difference, self._data_difference, q, half_difference, self._zero
         )
-        self._write(y_sum, dq, dq_r, ddq_r, out_transposed, transposed=True)
+        return y
 
     def _write(
         self,

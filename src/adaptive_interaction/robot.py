@@ -36,7 +36,7 @@ class RobotSpec:
         urdf: Path of the URDF, relative to its data root.
         tip_frame: Default tip (contact) frame.
         srdf: Path of the SRDF (rotor parameters, reference posture), if any.
-        locked_joints: Joints fixed at their neutral value (grippers).
+        locked_joints: Joints fixed at their reference-posture value (grippers).
         wrench: Default estimated wrench components.
         bundled: True for robots shipped inside this package.
     """
@@ -218,7 +218,7 @@ def load_robot(
         wrench: Default wrench components to estimate (e.g. ``("fx", "fy", "fz")``).
         srdf: SRDF with ``<rotor_params>`` (armature) and reference postures; for a URDF
             path, default ``<same stem>.srdf`` beside it if that exists.
-        locked_joints: Joints to fix at their neutral value (e.g. gripper fingers).
+        locked_joints: Joints to fix at their reference-posture value (e.g. fingers).
         load_visuals: Also load the visual geometry (meshes), for the viewer.
 
     Raises:

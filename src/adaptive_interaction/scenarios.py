@@ -350,7 +350,8 @@ def table_identification_scenario(robot: Robot, name: str | None = None, seed: i
     """:func:`table_scenario` with an unknown payload identified in free motion first.
 
     The plant carries ``TABLE_PAYLOAD`` at the tool; the controller starts from the URDF.
-    The free phase runs law (8) on ``π̂`` (``Phase.IDENTIFY``, ``K_π = M / 15``) along a
+    The free phase runs law (8) on ``π̂`` (``Phase.IDENTIFY``, ``K_π = M_w / 0.5`` with
+    ``M_w = mean(Yᵀ (K_D + F)⁻¹ Y)``) along a
     windowed sum of sines about a pose ``TABLE_CLEARANCE`` above the path start, checked
     to stay above the surface and inside the joint limits; then the table task.
     """
