@@ -302,3 +302,17 @@ def test_jittery_dt_allocates_nothing_new(robots):
     tracemalloc.stop()
     binding_bytes = 8 * (2 * robot.nv + 6 * robot.nv)  # two rnea torques, one Jacobian
     assert peak < binding_bytes + 2048
+
+
+def test_excitation_report_separates_rest_from_exciting_motion(paper_robot):
+    """Condition (12): holding still excites only gravity; a sum of sines excites more."""
+    from adaptive_interaction.metrics import excitation
+
+    reg = ai.Regressor(paper_robot)
+    rest = [(np.array([0.7, -1.6]), np.zeros(2), np.zeros(2))] * 50
+    moving = ai.ExcitingTrajectory.random(np.array([0.7, -1.6]), 20.0, amplitude=0.8, seed=1)
+    samples = [moving.sample(t) for t in np.linspace(0, 20, 400)]
+    still, excited = excitation(reg, rest), excitation(reg, samples)
+    assert still["excited_combinations"] == 2  # one pose: its two gravity torques only
+    assert excited["excited_combinations"] == 9
+    assert 0 < excited["smallest_excitation"] <= 1.0

@@ -124,12 +124,38 @@ def torque_prediction_error(
     return float(np.sqrt(error / samples))
 
 
+def excitation(
+    regressor: Regressor, samples: list[tuple[FloatArray, FloatArray, FloatArray]]
+) -> dict[str, float]:
+    """Persistent excitation of a stretch of reference (condition (12)).
+
+    The information matrix ``mean(Yᵀ Y)`` along ``(q_d, q̇_d, q̈_d)`` samples, normalised by
+    its diagonal so that all parameters weigh the same: its rank (the number of excited
+    parameter combinations, tolerance 1e-9) and its smallest non-zero eigenvalue (how well
+    the weakest of them is excited; 1 would be ideal, small is slow convergence of (8)).
+    """
+    M = regressor.information_matrix(samples)
+    diagonal = np.diag(M)
+    excited = diagonal > 1e-12 * float(diagonal.max())
+    normalised = M[np.ix_(excited, excited)] / np.sqrt(
+        np.outer(diagonal[excited], diagonal[excited])
+    )
+    eigenvalues = np.linalg.eigvalsh(normalised)
+    nonzero = eigenvalues[eigenvalues > 1e-9 * eigenvalues[-1]]
+    return {
+        "excited_combinations": float(nonzero.size),
+        "smallest_excitation": float(nonzero[0]),
+        "excitation_condition": float(nonzero[-1] / nonzero[0]),
+    }
+
+
 def identification_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     """How well the free phase identified the plant (empty without a free phase).
 
     Keys: ``initial_torque_error`` and ``identified_torque_error`` (RMS [N m] on a held-out
     exciting trajectory about the same posture, half the amplitude, other frequencies and
-    phases), and their ratio ``torque_error_reduction``.
+    phases), their ratio ``torque_error_reduction``, and the :func:`excitation` of the
+    free-phase reference.
     """
     if scenario.free_motion is None:
         return {}
@@ -153,10 +179,13 @@ def identification_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     )
     initial = torque_prediction_error(regressor, log.theta_hat[0], truth, held_out)
     identified = torque_prediction_error(regressor, log.theta_hat[end], truth, held_out)
+    free_rows = np.flatnonzero(log.t < free.duration)[::10]
+    samples = [(log.q_d[i], log.dq_d[i], log.ddq_d[i]) for i in free_rows]
     return {
         "initial_torque_error": initial,
         "identified_torque_error": identified,
         "torque_error_reduction": initial / max(identified, 1e-300),
+        **excitation(regressor, samples),
     }
 
 
