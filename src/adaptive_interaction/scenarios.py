@@ -112,8 +112,8 @@ def paper() -> Scenario:
 PAPER_FREE_POSTURE = (0.7, -1.6)
 
 #: Exciting motion of ``paper-adaptive``: picked by a search over seeds, amplitudes and
-#: frequencies for the largest smallest eigenvalue (0.027) of the column-normalised
-#: information matrix ``∫ Yᵀ Y dt`` on the identifiable subspace (eq. 12).
+#: frequencies (20 s windows) for the largest smallest eigenvalue of the column-normalised
+#: information matrix ``∫ Yᵀ Y dt`` on the identifiable subspace (eq. 12); stretched to 120 s.
 PAPER_EXCITATION: dict[str, Any] = {
     "duration": 120.0,
     "amplitude": 0.8,
