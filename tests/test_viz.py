@@ -70,11 +70,13 @@ def paper_log():
 
 def test_replay_renders_robot_and_forces_in_a_real_browser(paper_log, tmp_path):
     scenario, log = paper_log
-    page = viz.record(log, scenario, tmp_path / "replay.html")
+    # From 1.5 s on the tip is in contact, so both arrows are drawn at any animation time
+    # (the page's load time eats an unknown part of the virtual time budget).
+    page = viz.record(log.slice(log.t >= 1.5), scenario, tmp_path / "replay.html")
     html = page.read_text()
     assert "<script" in html and "http://" not in html.split("<script", 1)[1][:200]
-    early_log = screenshot(page, tmp_path / "early.png", 2500)
-    late_log = screenshot(page, tmp_path / "late.png", 5500)
+    early_log = screenshot(page, tmp_path / "early.png", 1500)
+    late_log = screenshot(page, tmp_path / "late.png", 4500)
     early = matplotlib.image.imread(tmp_path / "early.png")
     late = matplotlib.image.imread(tmp_path / "late.png")
     for image in (early, late):
@@ -83,7 +85,7 @@ def test_replay_renders_robot_and_forces_in_a_real_browser(paper_log, tmp_path):
         assert colour_pixels(image, (1.0, 1.0, 1.0), 0.1) > 500
         assert colour_pixels(image, (0.87, 0.13, 0.13)) > 30
         assert colour_pixels(image, (1.0, 0.8, 0.0)) > 30
-    # The animation plays: the arm slid 20 cm between the two times.
+    # The animation plays: the arm slides along the surface between the two times.
     assert np.sum(np.abs(early - late).sum(axis=-1) > 0.3) > 500
     for text in (early_log, late_log):
         assert "Uncaught" not in text

@@ -2,8 +2,8 @@
 
 The scene shows the robot (its URDF visuals, through Pinocchio's ``MeshcatVisualizer``),
 the contact surface as a translucent slab, the desired tip path (black), the tip trail
-(white), the true (red) and estimated (yellow, drawn 3 cm beside it) contact force as
-arrows ending at the tip, scaled by ``force_scale`` [m/N], and the controller phase as the
+(white), the true (red) and estimated (yellow) contact force as arrows drawn 3 and 6 cm
+beside the tip along the path, scaled by ``force_scale`` [m/N], and the controller phase as the
 colour of the tip marker (free: cyan, contact: violet, identify: green, fixed: grey).
 The arrow nodes carry their meaning and scale in their names, which meshcat's control
 panel lists (the legend).
@@ -33,8 +33,9 @@ TRUE_FORCE_COLOR = 0xDD2222
 ESTIMATED_FORCE_COLOR = 0xFFCC00
 TRAIL_COLOR = 0xFFFFFF
 PATH_COLOR = 0x000000
-#: The estimated-force arrow is drawn this far beside the true one [m], along the path, so
-#: that both stay visible when they agree.
+#: The true and the estimated force arrows are drawn this far and twice as far from the tip
+#: [m], along the path, so that both stay visible when they agree and neither hides inside
+#: the last link.
 ARROW_SPACING = 0.03
 _HIDDEN_SCALE = [1e-9, 1e-9, 1e-9]
 _HIDDEN = np.diag([*_HIDDEN_SCALE, 1.0])
@@ -196,8 +197,19 @@ class SceneView:
             target = self._tip_position(self.robot.reference_posture)
         # Halfway to the base horizontally, at the height of the task: the arm is in view.
         target = np.array([0.5 * target[0], 0.5 * target[1], target[2]])
-        spatial = self.robot.nv >= 6
-        offset = np.array([0.6, -1.7, 0.6]) if spatial else np.array([0.35, -1.0, 0.3])
+        offset = np.array([0.35, -1.0, 0.3])  # the planar arm, seen across its x-z plane
+        if self.robot.nv >= 6 and self.scenario is not None:
+            # Spatial arms: look across the path from beyond the tool, so the arrows (3 and
+            # 6 cm along the path) stand side by side.
+            along = self.scenario.path.end - self.scenario.path.start
+            along[2] = 0.0
+            along = along / max(float(np.linalg.norm(along)), 1e-9)
+            across = np.cross([0.0, 0.0, 1.0], along)
+            if across @ target < 0:
+                across = -across
+            target = 0.5 * (self.scenario.path.start + self.scenario.path.end)
+            target[2] += 0.15
+            offset = 0.9 * across - 0.25 * along + np.array([0.0, 0.0, 0.35])
         self.viewer["/Cameras/default"].set_transform(_translation(target))
         # meshcat's camera node is y-up: (x, y, z)_world -> (x, z, -y)
         self.viewer["/Cameras/default/rotated/<object>"].set_property(
@@ -237,8 +249,8 @@ class SceneView:
         vis = self.viewer
         self._visualizer.display(np.asarray(q, dtype=float))
         for node, wrench, offset in (
-            (self.true_node, h, 0.0),
-            (self.estimate_node, h_hat, self._estimate_offset),
+            (self.true_node, h, self._estimate_offset),
+            (self.estimate_node, h_hat, 2.0 * self._estimate_offset),
         ):
             if wrench is not None:
                 vector = self.force_scale * np.asarray(wrench, dtype=float)[:3]
@@ -308,8 +320,8 @@ class SceneView:
                     node.set_transform(geometry_data.oMg[i].homogeneous)
                     node.set_property("scale", "vector3", [float(v) for v in obj.meshScale])
                 for node_name, wrench, offset in (
-                    (self.true_node, log.h[k], 0.0),
-                    (self.estimate_node, log.h_hat[k], self._estimate_offset),
+                    (self.true_node, log.h[k], self._estimate_offset),
+                    (self.estimate_node, log.h_hat[k], 2.0 * self._estimate_offset),
                 ):
                     T, scale = _arrow_pose(tip + offset, self.force_scale * wrench[:3])
                     frame[node_name].set_transform(T)
