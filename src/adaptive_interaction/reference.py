@@ -265,7 +265,11 @@ class ExcitingTrajectory:
             model: Needed when ``nq != nv`` (continuous joints): the posture is then a
                 configuration and the sines act in the tangent space.
         """
-        q0 = np.asarray(posture, dtype=float)
+        q0 = vector("posture", posture, model.nq if model is not None else np.size(posture))
+        if q0.ndim != 1 or q0.size == 0:
+            raise InvalidArgument("posture", "a non-empty configuration vector", q0)
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+            raise InvalidArgument("seed", "an integer", repr(seed))
         positive_scalar("duration", duration)
         positive_scalar("amplitude", amplitude)
         positive_scalar("base_frequency", base_frequency)

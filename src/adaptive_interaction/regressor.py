@@ -394,6 +394,7 @@ class Regressor:
         count = 0
         Y = np.zeros((self._nv, self.n_params))
         for q, dq, ddq in samples:
+            q, dq, _, ddq = self._checked(q, dq, dq, ddq)
             self.evaluate(q, dq, dq, ddq, Y)
             total += np.einsum("ij,ij->j", Y, Y)
             count += 1
@@ -418,6 +419,7 @@ class Regressor:
         count = 0
         Y = np.zeros((self._nv, self.n_params))
         for q, dq, ddq in samples:
+            q, dq, _, ddq = self._checked(q, dq, dq, ddq)
             self.evaluate(q, dq, dq, ddq, Y)
             total += Y.T @ (w[:, None] * Y)
             count += 1

@@ -324,7 +324,8 @@ class Log:
         q_d, dq_d, ddq_d: Joint reference (N, nq), (N, nv), (N, nv).
         tau: Applied torque [N m] (N, nv).
         x, x_d: Tip position and its reference in the world [m] (N, 3).
-        h, h_hat: True and estimated wrench on the environment, world-aligned [N, N m] (N, 6).
+        h, h_hat: True wrench on the environment at the step's state, and the estimate after
+            the step's update, world-aligned [N, N m] (N, 6).
         phase: Controller phase per step, strings (N,).
         theta_hat: Parameter estimate ``π̂`` before the step (N, n_params).
         shift: Force-loop shift ``δx_n`` [m] (N,).
