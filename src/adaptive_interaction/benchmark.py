@@ -22,10 +22,12 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from .clik import ClosedLoopIK
 from .contact import ContactPlane
 from .controller import AdaptiveInteractionController, Gains, Phase
-from .errors import InvalidArgument
+from .errors import InvalidArgument, UnreachableTarget
 from .force_loop import ForceLoop
+from .reference import InverseKinematics
 from .regressor import Regressor
 from .robot import Robot, load_robot
 from .simulation import Plant
@@ -193,18 +195,24 @@ def scene_cases(robot: Robot) -> dict[str, Callable[[], object]]:
         "force loop update": lambda: loop.update(h_hat, h_rate, dt),
         "plant step (RK4)": lambda: _plant_step(plant, q, dq, tau, dt),
     }
-    if robot.nq == robot.nv:
+    v3, a3 = np.zeros(3), np.zeros(3)
+    axes = tuple(i for i, c in enumerate(("fx", "fy", "fz")) if c in robot.wrench)
+    if robot.nq == robot.nv and len(axes) == robot.nv:
+        ik = InverseKinematics(robot, axes)
+        target = ik.tip_position(q)
+        cases["reference (IK) step"] = lambda: ik.joint_reference(q, target, v3, a3)
+    elif robot.nv >= 6:
+        data_ik = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data_ik, q)
+        pose = data_ik.oMf[frame]
+        clik = ClosedLoopIK(robot, pose.rotation.copy(), posture=q)
+        clik.reset(q)
+        target = pose.translation.copy()
         try:
-            from .reference import InverseKinematics
-
-            axes = tuple(i for i, c in enumerate(("fx", "fy", "fz")) if c in robot.wrench)
-            if len(axes) == robot.nv:
-                ik = InverseKinematics(robot, axes)
-                target = ik.tip_position(q)
-                v3, a3 = np.zeros(3), np.zeros(3)
-                cases["reference (IK) step"] = lambda: ik.joint_reference(q, target, v3, a3)
-        except Exception:  # pragma: no cover - IK not applicable to this arm
-            pass
+            clik.track(target, v3, a3, dt)
+            cases["reference (CLIK) step"] = lambda: clik.track(target, v3, a3, dt)
+        except UnreachableTarget:
+            pass  # the benchmark state is singular for this arm (Kinova's neutral pose)
     return cases
 
 
