@@ -341,12 +341,26 @@ TABLE_EXCITATION: dict[str, float] = {
     "harmonics": 2,
 }
 TABLE_CLEARANCE = 0.15
-#: Convergence rate of every excited direction of law (8) in the large-arm variants [1/s].
-#: (1.5 /s diverged on the Panda's light wrist; 0.5 /s is stable on the Panda and the UR5.)
+#: Convergence rate of every excited direction of law (8) in the large-arm variants [1/s]
+#: (1.5 /s diverged on the Panda's light wrist).
 TABLE_ADAPTATION_RATE = 0.5
+#: Relative floor on the normalised information matrix in ``K_π``: directions excited less
+#: than this adapt proportionally slower. At 1e-4 the Kinova's and the xArm7's weakly
+#: excited directions drifted to non-physical inertias (negative rotational inertia about
+#: the centre of mass) and the contact task diverged; 3e-2 keeps them near the URDF.
+TABLE_REGULARIZATION = 3e-2
+#: Per-arm regularisation where the default is not the best found (xArm7: 1e-2 gives a
+#: 2.8 % final estimate error, 3e-2 gives 5.7 %).
+TABLE_REGULARIZATION_PER_ARM = {"xarm7": 1e-2}
 
 
-def table_identification_scenario(robot: Robot, name: str | None = None, seed: int = 0) -> Scenario:
+def table_identification_scenario(
+    robot: Robot,
+    name: str | None = None,
+    seed: int = 0,
+    rate: float | None = None,
+    regularization: float | None = None,
+) -> Scenario:
     """:func:`table_scenario` with an unknown payload identified in free motion first.
 
     The plant carries ``TABLE_PAYLOAD`` at the tool; the controller starts from the URDF.
@@ -402,7 +416,11 @@ def table_identification_scenario(robot: Robot, name: str | None = None, seed: i
         gains=Gains(
             k_d=base.gains.k_d,
             lam=base.gains.lam,
-            k_pi=adaptation_gain(information, TABLE_ADAPTATION_RATE),
+            k_pi=adaptation_gain(
+                information,
+                TABLE_ADAPTATION_RATE if rate is None else rate,
+                TABLE_REGULARIZATION if regularization is None else regularization,
+            ),
             k_h=base.gains.k_h,
         ),
     )
@@ -417,9 +435,12 @@ def _register_table_identification(robot_name: str) -> None:
         "then the table task",
     )
     def factory() -> Scenario:
-        return table_identification_scenario(load_robot(robot_name), name=name)
+        return table_identification_scenario(
+            load_robot(robot_name),
+            name=name,
+            regularization=TABLE_REGULARIZATION_PER_ARM.get(robot_name),
+        )
 
 
-# Kinova and xArm7 are left out: their identification runs diverge (see the README).
-for _robot_name in ("panda", "ur5"):
+for _robot_name in ("panda", "ur5", "kinova", "xarm7"):
     _register_table_identification(_robot_name)
