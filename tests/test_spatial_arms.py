@@ -134,3 +134,15 @@ def test_two_phase_variant_identifies_the_payload(identification_run):
     # force (measured 0.4 %, 0.7 %, 1.9 %, 2.8 %).
     assert m["torque_error_reduction"] > 5.0
     assert m["final_estimation_error"] < 0.03
+
+
+def test_full_wrench_estimation_on_a_redundant_arm():
+    """All six components (S J is 6×7, full rank on the Panda): the forces as before, and
+    the moments at the tip, which are truly zero for a point contact, vanish."""
+    scenario = ai.scenarios.get("panda-table").replace(wrench=("fx", "fy", "fz", "mx", "my", "mz"))
+    log = ai.simulate(scenario)
+    m = all_metrics(log, scenario)
+    assert m["final_estimate_error"] < 0.02
+    assert m["final_estimation_error"] < 0.02
+    final = log.t >= log.t[-1] - 1.0
+    assert np.abs(log.h_hat[final, 3:]).max() < 0.01  # N m: under 1 % of 5 N × 0.2 m
