@@ -469,8 +469,15 @@ class AdaptiveInteractionController:
         if regressor_path:
             p = self.n_params
             Y_aT = self._Y_aT
-            self.regressor.evaluate_transposed(
-                q, dq, self._dq_r, self._ddq_r, self._half_sum, self._half_difference, Y_aT[:p]
+            self.regressor.evaluate_polarized(
+                q,
+                dq,
+                self._dq_r,
+                self._ddq_r,
+                self._half_sum,
+                self._half_difference,
+                Y_aT[:p],
+                transposed=True,
             )
             Y_aT[p:-1] = JS
             gradient, theta_a = self._gradient, self._theta_a_next

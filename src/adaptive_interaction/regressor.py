@@ -292,8 +292,11 @@ class Regressor:
         half_sum: FloatArray,
         half_difference: FloatArray,
         out: FloatArray,
+        transposed: bool = False,
     ) -> None:
         """:meth:`evaluate` given ``(q̇ + q̇_r)/2`` and ``(q̇ − q̇_r)/2`` (the control step's path).
+
+        With ``transposed``, ``out`` is a C-contiguous (n_params, nv) array and receives ``Yᵀ``.
 
         The polarisation weights of the module docstring are folded into the calls: with
         ``Y_γ`` the regressor of a model whose gravity is scaled by ``γ``,
@@ -301,21 +304,7 @@ class Regressor:
         ``5/4 · c(v/√5·…)`` and ``1/4 · c(v)`` equal ``c(v/2)`` by homogeneity.
         """
         y = self._inertial_block(q, ddq_r, half_sum, half_difference)
-        self._write(y, dq, dq_r, ddq_r, out, transposed=False)
-
-    def evaluate_transposed(
-        self,
-        q: FloatArray,
-        dq: FloatArray,
-        dq_r: FloatArray,
-        ddq_r: FloatArray,
-        half_sum: FloatArray,
-        half_difference: FloatArray,
-        out_transposed: FloatArray,
-    ) -> None:
-        """:meth:`evaluate_polarized` writing ``Yᵀ`` into a C-contiguous (n_params, nv) array."""
-        y = self._inertial_block(q, ddq_r, half_sum, half_difference)
-        self._write(y, dq, dq_r, ddq_r, out_transposed, transposed=True)
+        self._write(y, dq, dq_r, ddq_r, out, transposed)
 
     def _inertial_block(
         self, q: FloatArray, ddq_r: FloatArray, half_sum: FloatArray, half_difference: FloatArray
