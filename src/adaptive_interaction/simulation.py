@@ -220,6 +220,10 @@ class Scenario:
             ClosedLoopIK`) with the tool position tracked and this orientation held. ``None``
             (planar arms): exact position IK on ``ik_axes``.
         window: Length of the final window over which metrics are taken [s].
+        encoder_resolution: Quantisation step of the measured ``q`` [rad] (0: none).
+        position_noise: Standard deviation of Gaussian noise on the measured ``q`` [rad].
+        velocity_noise: Standard deviation of Gaussian noise on the measured ``q̇`` [rad/s].
+        seed: Seed of the measurement noise (runs are reproducible).
     """
 
     name: str
@@ -249,6 +253,10 @@ class Scenario:
     ik_axes: tuple[int, ...] | None = None
     tool_orientation: FloatArray | None = None
     window: float = 1.0
+    encoder_resolution: float = 0.0
+    position_noise: float = 0.0
+    velocity_noise: float = 0.0
+    seed: int = 0
 
     def __post_init__(self) -> None:
         for name, kind in (
@@ -276,6 +284,16 @@ class Scenario:
             object.__setattr__(
                 self, "initial_guess", vector("initial_guess", self.initial_guess, self.robot.nq)
             )
+        for name in ("encoder_resolution", "position_noise", "velocity_noise"):
+            positive_scalar(name, getattr(self, name), allow_zero=True)
+        if (self.encoder_resolution or self.position_noise) and self.robot.nq != self.robot.nv:
+            raise InvalidArgument(
+                "encoder_resolution",
+                "no position noise on arms with continuous joints",
+                self.robot.name,
+            )
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)):
+            raise InvalidArgument("seed", "an integer", repr(self.seed))
         positive_scalar("desired_force", self.desired_force, allow_zero=True)
         positive_scalar("task_duration", self.task_duration)
         positive_scalar("control_rate", self.control_rate)
@@ -415,6 +433,28 @@ def task_start_configuration(
     return ik.solve(np.asarray(guess, dtype=float), scenario.path.start, 0.0)
 
 
+class _Sensor:
+    """What the controller measures: the plant state, quantised and with seeded noise."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.resolution = scenario.encoder_resolution
+        self.position_noise = scenario.position_noise
+        self.velocity_noise = scenario.velocity_noise
+        self.rng = np.random.default_rng(scenario.seed)
+        self.ideal = not (self.resolution or self.position_noise or self.velocity_noise)
+
+    def measure(self, q: FloatArray, dq: FloatArray) -> tuple[FloatArray, FloatArray]:
+        if self.ideal:
+            return q, dq
+        if self.position_noise:
+            q = q + self.rng.normal(0.0, self.position_noise, q.shape)
+        if self.resolution:
+            q = np.round(q / self.resolution) * self.resolution
+        if self.velocity_noise:
+            dq = dq + self.rng.normal(0.0, self.velocity_noise, dq.shape)
+        return q, dq
+
+
 def _check_normal_is_estimated(wrench: tuple[str, ...], normal: FloatArray) -> None:
     """The force loop (19) regulates ``n·ĥ``: the estimated forces must span ``n``."""
     axes = [i for i, name in enumerate(("fx", "fy", "fz")) if name in wrench]
@@ -512,6 +552,7 @@ def simulate(
         scenario.free_phase if scenario.approach_phase is None else scenario.approach_phase
     )
     approaching = False
+    sensor = _Sensor(scenario)
     q_d = q0.copy()
     dq_d = np.zeros(nv)
     ddq_d = np.zeros(nv)
@@ -547,7 +588,7 @@ def simulate(
                 guess = q_d + dq_d * dt + (0.5 * dt * dt) * ddq_d
                 q_d, dq_d, ddq_d = ik.joint_reference(guess, x_d, velocity, acceleration, t)
         log["theta_hat"][k] = ctrl.theta_hat
-        tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, dt)
+        tau = ctrl.step(*sensor.measure(q, dq), q_d, dq_d, ddq_d, dt)
         plant.contact_wrench(q, h_true)
         log["q"][k], log["dq"][k] = q, dq
         log["q_d"][k], log["dq_d"][k], log["ddq_d"][k] = q_d, dq_d, ddq_d
