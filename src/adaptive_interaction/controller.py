@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike
 
 from ._validation import FloatArray, positive_diagonal, positive_scalar, vector
 from .errors import InvalidArgument, NonFiniteTorque, NonFiniteValue, NotObservable
-from .regressor import Regressor, wrench_indices
+from .regressor import Regressor, excited_columns, wrench_indices
 
 _INV_SQRT5 = 1.0 / math.sqrt(5.0)
 
@@ -617,8 +617,7 @@ def adaptation_gain(
     diagonal = np.diag(M).copy()
     if np.any(diagonal < 0):
         raise InvalidArgument("information", "a positive semi-definite matrix", "negative diagonal")
-    floor = 1e-12 * max(float(diagonal.max()), 1e-300)
-    scale = np.sqrt(np.where(diagonal > floor, diagonal, float(diagonal.max()) or 1.0))
+    scale, _ = excited_columns(M)
     normalised = M / np.outer(scale, scale)
     normalised = 0.5 * (normalised + normalised.T)
     largest = float(np.linalg.eigvalsh(normalised)[-1])

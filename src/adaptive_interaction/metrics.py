@@ -13,7 +13,7 @@ import pinocchio as pin
 
 from ._validation import FloatArray
 from .reference import ExcitingTrajectory
-from .regressor import Regressor
+from .regressor import Regressor, excited_columns
 from .simulation import Log, Scenario
 
 
@@ -135,11 +135,8 @@ def excitation(
     the weakest of them is excited; 1 would be ideal, small is slow convergence of (8)).
     """
     M = regressor.information_matrix(samples)
-    diagonal = np.diag(M)
-    excited = diagonal > 1e-12 * float(diagonal.max())
-    normalised = M[np.ix_(excited, excited)] / np.sqrt(
-        np.outer(diagonal[excited], diagonal[excited])
-    )
+    scale, excited = excited_columns(M)
+    normalised = M[np.ix_(excited, excited)] / np.outer(scale[excited], scale[excited])
     eigenvalues = np.linalg.eigvalsh(normalised)
     nonzero = eigenvalues[eigenvalues > 1e-9 * eigenvalues[-1]]
     return {

@@ -364,9 +364,10 @@ class Regressor:
         (default: the robot's) of the world-aligned wrench at the tip frame.
         """
         indices = wrench_indices(self.robot.wrench if wrench is None else wrench)
+        q = vector("q", q, self._nq)
         Y = self(q, dq, dq_r, ddq_r)
-        J = wrench_jacobian(
-            self.model, self.data, np.asarray(q, dtype=float), self.robot.tip_frame_id
+        J = pin.computeFrameJacobian(
+            self.model, self.data, q, self.robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
         )
         return np.hstack([Y, J[list(indices)].T])
 
@@ -435,7 +436,13 @@ def _scaled_gravity(model: pin.Model, factor: float) -> tuple[pin.Model, pin.Dat
     return scaled, scaled.createData()
 
 
-def wrench_jacobian(model: pin.Model, data: pin.Data, q: FloatArray, frame: int) -> FloatArray:
-    """World-aligned frame Jacobian ``J`` (6, nv) of ``frame``: ``τ = Jᵀ h`` for a wrench ``h``
-    (``[f; m]``, [N; N m]) applied at the frame origin with world-aligned components."""
-    return pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+def excited_columns(information: FloatArray) -> tuple[FloatArray, np.ndarray]:
+    """Column scales ``√M_ii`` of an information matrix and the mask of excited columns.
+
+    A column counts as excited when its mean square exceeds 1e-12 of the largest; the
+    scale of an unexcited column is set to the largest one (so dividing by it is safe).
+    """
+    diagonal = np.diag(information)
+    largest = float(diagonal.max()) if diagonal.size else 0.0
+    excited = diagonal > 1e-12 * max(largest, 1e-300)
+    return np.sqrt(np.where(excited, diagonal, largest or 1.0)), excited
