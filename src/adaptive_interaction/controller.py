@@ -37,6 +37,7 @@ from numpy.typing import ArrayLike
 from ._validation import FloatArray, positive_diagonal, positive_scalar, vector
 from .errors import InvalidArgument, NonFiniteTorque, NonFiniteValue, NotObservable
 from .regressor import Regressor, excited_columns, wrench_indices
+from .safeguards import Safeguards
 
 _INV_SQRT5 = 1.0 / math.sqrt(5.0)
 
@@ -126,6 +127,12 @@ class AdaptiveInteractionController:
         initial_wrench: ``ĥ(0)``, the full 6-vector [N, N m]; default zero. Components that
             are not estimated are ignored.
         phase: Initial phase, ``"free"``, ``"contact"``, ``"fixed"`` or ``"identify"``.
+        safeguards: :class:`~adaptive_interaction.safeguards.Safeguards` (projection, dead
+            zone, leakage, torque saturation); default none, the paper's laws as printed.
+
+    Switching phase is bumpless: the torque (7) has the same form in every phase and the
+    estimates carry over, so only the adaptation changes. Changing ``K_D`` or ``Λ``
+    changes the torque itself; :meth:`set_gains` can blend them over a transition time.
 
     The library's own code allocates nothing per step (only Pinocchio's bindings return
     fresh arrays); the torque is returned in an internal buffer that the next step
@@ -147,6 +154,7 @@ class AdaptiveInteractionController:
         initial_parameters: ArrayLike | None = None,
         initial_wrench: ArrayLike | None = None,
         phase: Phase | str = Phase.FREE,
+        safeguards: Safeguards | None = None,
     ) -> None:
         if not isinstance(regressor, Regressor):
             raise InvalidArgument(
@@ -175,30 +183,12 @@ class AdaptiveInteractionController:
         )
         self._input_shapes = ((model.nq,), (nv,), (model.nq,), (nv,), (nv,))
 
-        self.gains = gains
+        self._initial_gains = gains
+        self._set_adaptation_gains(gains)
         self._k_d = positive_diagonal("gains.k_d", gains.k_d, nv)
         self._lam = positive_diagonal("gains.lam", gains.lam, nv)
-        k_pi = np.asarray(gains.k_pi, dtype=float)
-        if k_pi.ndim == 2:
-            if k_pi.shape != (p, p):
-                raise InvalidArgument("gains.k_pi", f"a ({p}, {p}) matrix", f"shape {k_pi.shape}")
-            inv_k_pi = np.linalg.inv(k_pi)
-        else:
-            inv_k_pi = np.diag(1.0 / positive_diagonal("gains.k_pi", gains.k_pi, p))
-        inv_k_h = 1.0 / positive_diagonal("gains.k_h", gains.k_h, r)
-        self._inv_k_h = inv_k_h
-        self._k_h_uniform = bool(np.all(inv_k_h == inv_k_h[0]))
-        # Gain of (8) on π̂_a = [π̂; ĥ; 1] per phase: law (8) adapts both blocks, the
-        # identification phase only π̂; the constant 1 (it multiplies K_D σ) never moves.
-        n_a = p + r + 1
-        self._gain_free = np.zeros((n_a, n_a))
-        self._gain_free[:p, :p] = inv_k_pi
-        self._gain_free[p : p + r, p : p + r] = np.diag(inv_k_h)
-        self._gain_identify = self._gain_free.copy()
-        self._gain_identify[p : p + r, p : p + r] = 0.0
-        diagonal = bool(np.all(inv_k_pi == np.diag(np.diag(inv_k_pi))))
-        self._scale_free = np.diag(self._gain_free).copy() if diagonal else None
-        self._scale_identify = np.diag(self._gain_identify).copy() if diagonal else None
+        self._blend: tuple[FloatArray, FloatArray, FloatArray, FloatArray, float] | None = None
+        self._blend_elapsed = 0.0
 
         self._initial_parameters = (
             regressor.true_parameters()
@@ -211,9 +201,11 @@ class AdaptiveInteractionController:
         self._initial_wrench = full_wrench[self._index_list].copy()
         self._initial_phase = Phase.parse(phase)
         self._phase = self._initial_phase
+        self._configure_safeguards(safeguards)
 
         # π̂_a and its spare: a step writes the new estimate into the spare and swaps the
         # two only once the torque is known to be finite.
+        n_a = p + r + 1
         self._theta_a = np.zeros(n_a)
         self._theta_a_next = np.zeros(n_a)
         self._gradient = np.zeros(n_a)
@@ -222,6 +214,7 @@ class AdaptiveInteractionController:
         self._d_h = np.zeros(r)
         self._d_h_next = np.zeros(r)
         self._last_dt = 1.0
+        self.saturated = False
         # Inverse-dynamics models holding the frozen π̂ (contact and fixed phases), with
         # gravity scaled by the polarisation weights 5/4 and 1/4 (see regressor.py).
         self._id_sum = model.copy()
@@ -253,6 +246,32 @@ class AdaptiveInteractionController:
         self._coulomb = np.zeros(nv)
         self._JS = np.zeros((r, nv))
         self.reset()
+
+    def _set_adaptation_gains(self, gains: Gains) -> None:
+        """Store the gains and build the adaptation gain of (8) on ``π̂_a`` per phase."""
+        p, r = self.n_params, len(self.wrench_indices)
+        self.gains = gains
+        k_pi = np.asarray(gains.k_pi, dtype=float)
+        if k_pi.ndim == 2:
+            if k_pi.shape != (p, p):
+                raise InvalidArgument("gains.k_pi", f"a ({p}, {p}) matrix", f"shape {k_pi.shape}")
+            inv_k_pi = np.linalg.inv(k_pi)
+        else:
+            inv_k_pi = np.diag(1.0 / positive_diagonal("gains.k_pi", gains.k_pi, p))
+        inv_k_h = 1.0 / positive_diagonal("gains.k_h", gains.k_h, r)
+        self._inv_k_h = inv_k_h
+        self._k_h_uniform = bool(np.all(inv_k_h == inv_k_h[0]))
+        # Gain of (8) on π̂_a = [π̂; ĥ; 1] per phase: law (8) adapts both blocks, the
+        # identification phase only π̂; the constant 1 (it multiplies K_D σ) never moves.
+        n_a = p + r + 1
+        self._gain_free = np.zeros((n_a, n_a))
+        self._gain_free[:p, :p] = inv_k_pi
+        self._gain_free[p : p + r, p : p + r] = np.diag(inv_k_h)
+        self._gain_identify = self._gain_free.copy()
+        self._gain_identify[p : p + r, p : p + r] = 0.0
+        diagonal = bool(np.all(inv_k_pi == np.diag(np.diag(inv_k_pi))))
+        self._scale_free = np.diag(self._gain_free).copy() if diagonal else None
+        self._scale_identify = np.diag(self._gain_identify).copy() if diagonal else None
 
     # ------------------------------------------------------------------ mixing map
     def _fill_mix(self) -> None:
@@ -383,8 +402,131 @@ class AdaptiveInteractionController:
                 f"{tolerance:g}); estimate fewer components, e.g. forces only"
             )
 
+    def set_gains(self, gains: Gains, blend_time: float = 0.0) -> None:
+        """Change the gains during a run, keeping the estimates.
+
+        ``K_π`` and ``K_h`` only set adaptation rates and change at once. ``K_D`` and ``Λ``
+        enter the torque (7) directly (``K_D σ``, and ``Λ`` through ``σ``, ``q̇_r``,
+        ``q̈_r``), so a sudden change is a torque step; with ``blend_time > 0`` they move
+        linearly from the old to the new values over that time (bumpless transfer), one
+        rebuild of the mixing map per step while blending.
+
+        Args:
+            gains: The new :class:`Gains`.
+            blend_time: Transition time for ``K_D`` and ``Λ`` [s], >= 0.
+        """
+        if not isinstance(gains, Gains):
+            raise InvalidArgument("gains", "an adaptive_interaction.Gains", type(gains).__name__)
+        blend_time = positive_scalar("blend_time", blend_time, allow_zero=True)
+        k_d = positive_diagonal("gains.k_d", gains.k_d, self.nv)
+        lam = positive_diagonal("gains.lam", gains.lam, self.nv)
+        self._set_adaptation_gains(gains)
+        if blend_time > 0.0:
+            self._blend = (self._k_d.copy(), self._lam.copy(), k_d, lam, blend_time)
+            self._blend_elapsed = 0.0
+        else:
+            self._blend = None
+            self._k_d, self._lam = k_d, lam
+        self._fill_mix()
+
+    def _advance_blend(self, dt: float) -> None:
+        assert self._blend is not None
+        k_d0, lam0, k_d1, lam1, duration = self._blend
+        self._blend_elapsed += dt
+        alpha = min(1.0, self._blend_elapsed / duration)
+        self._k_d = (1.0 - alpha) * k_d0 + alpha * k_d1
+        self._lam = (1.0 - alpha) * lam0 + alpha * lam1
+        if alpha >= 1.0:
+            self._blend = None
+        self._fill_mix()
+
+    def _configure_safeguards(self, safeguards: Safeguards | None) -> None:
+        if safeguards is not None and not isinstance(safeguards, Safeguards):
+            raise InvalidArgument(
+                "safeguards", "an adaptive_interaction.Safeguards", type(safeguards).__name__
+            )
+        self.safeguards = Safeguards() if safeguards is None else safeguards
+        guard = self.safeguards
+        self._guarded = guard.active
+        p, nv = self.n_params, self.nv
+
+        def bounds(name: str, value: ArrayLike | None, size: int, fill: float) -> FloatArray:
+            if value is None:
+                return np.full(size, fill)
+            array = np.asarray(value, dtype=float)
+            if array.ndim == 0:
+                return np.full(size, float(array))
+            if array.shape != (size,):
+                raise InvalidArgument(
+                    f"safeguards.{name}", f"a scalar or shape ({size},)", f"shape {array.shape}"
+                )
+            return array.copy()
+
+        self._lower = bounds("parameter_lower", guard.parameter_lower, p, -math.inf)
+        self._upper = bounds("parameter_upper", guard.parameter_upper, p, math.inf)
+        self._box = guard.parameter_lower is not None or guard.parameter_upper is not None
+        self._torque_limit = (
+            None
+            if guard.torque_limit is None
+            else bounds("torque_limit", guard.torque_limit, nv, math.inf)
+        )
+        self._initial_estimates = np.concatenate((self._initial_parameters, self._initial_wrench))
+        self._force_rows = [i for i, name in enumerate(self.wrench) if name.startswith("f")]
+        self._moment_rows = [i for i, name in enumerate(self.wrench) if name.startswith("m")]
+        outside = (self._initial_parameters < self._lower) | (
+            self._initial_parameters > self._upper
+        )
+        if np.any(outside):
+            names = [self.regressor.parameter_names[i] for i in np.flatnonzero(outside)]
+            raise InvalidArgument(
+                "initial_parameters", "values within the safeguards' bounds", f"{names} outside"
+            )
+
+    def _guard_update(self, current: FloatArray, step: FloatArray, start: int, stop: int) -> None:
+        """Apply dead zone, leakage and projection to an estimate update, in place.
+
+        ``current[start:stop]`` (slices of ``π̂_a``) moves by ``step`` (same length); on
+        return ``step`` holds the guarded increment.
+        """
+        guard, p = self.safeguards, self.n_params
+        if guard.dead_zone > 0.0 and float(np.linalg.norm(self._sigma)) < guard.dead_zone:
+            step[:] = 0.0
+            return
+        if guard.leakage > 0.0:
+            initial = self._initial_estimates[start:stop]
+            step -= (guard.leakage * self._last_dt) * (current - initial)
+        updated = current + step
+        if self._box and start < p:
+            end = min(stop, p) - start
+            np.clip(
+                updated[:end],
+                self._lower[start : start + end],
+                self._upper[start : start + end],
+                out=updated[:end],
+            )
+        if stop > p:
+            wrench = updated[p - start :]
+            for rows, bound in (
+                (self._force_rows, guard.max_force),
+                (self._moment_rows, guard.max_moment),
+            ):
+                if bound is not None and rows:
+                    norm = float(np.linalg.norm(wrench[rows]))
+                    if norm > bound:
+                        wrench[rows] *= bound / norm
+        np.subtract(updated, current, out=step)
+
+    def _exceeds_limit(self, tau: FloatArray) -> bool:
+        """Whether ``tau`` exceeds the torque limit (sets :attr:`saturated`)."""
+        limit = self._torque_limit
+        self.saturated = limit is not None and not bool(np.all(np.abs(tau) <= limit))
+        return self.saturated
+
     def reset(self) -> None:
-        """Return to the initial estimates and phase."""
+        """Return to the initial estimates, gains and phase."""
+        if self.gains is not self._initial_gains or self._blend is not None:
+            self.set_gains(self._initial_gains)
+        self.saturated = False
         p = self.n_params
         self._theta_a[:p] = self._initial_parameters
         self._theta_a[p:-1] = self._initial_wrench
@@ -440,6 +582,8 @@ class AdaptiveInteractionController:
             q, dq, q_d, dq_d, ddq_d = self._converted(q, dq, q_d, dq_d, ddq_d)
         phase = self._phase
         regressor_path = phase is Phase.FREE or phase is Phase.IDENTIFY
+        if self._blend is not None:
+            self._advance_blend(positive_scalar("dt", dt))
         if type(dt) is not float or dt != self._last_dt or (self._id_stale and not regressor_path):
             if not (isinstance(dt, float) and 0.0 < dt < math.inf):
                 dt = positive_scalar("dt", dt)
@@ -488,8 +632,17 @@ class AdaptiveInteractionController:
             else:
                 gain = self._gain_free if phase is Phase.FREE else self._gain_identify
                 np.dot(gain, gradient, out=self._d_theta_a)
+            if self._guarded:
+                stop = p + len(self.wrench_indices) if phase is Phase.FREE else p
+                self._guard_update(self._theta_a[:stop], self._d_theta_a[:stop], 0, stop)
             np.add(self._theta_a, self._d_theta_a, out=theta_a)
             np.dot(theta_a, Y_aT, out=tau)  # Y_a π̂_a + K_D σ, eq. (7)
+            if self._torque_limit is not None and self._exceeds_limit(tau):
+                # Saturated: the torque of (7) is not applied, so adaptation pauses.
+                theta_a[:] = self._theta_a
+                self._d_theta_a[:] = 0.0
+                np.dot(theta_a, Y_aT, out=tau)
+                np.clip(tau, -self._torque_limit, self._torque_limit, out=tau)
         else:
             h = self._theta_a[self.n_params : -1]
             if phase is Phase.CONTACT:
@@ -497,10 +650,22 @@ class AdaptiveInteractionController:
                 np.dot(JS, self._sigma_wrench, out=d_h)  # dt K_h⁻¹ S J σ, eq. (15)
                 if not self._k_h_uniform:
                     d_h *= self._inv_k_h
+                if self._guarded:
+                    p = self.n_params
+                    self._guard_update(h, d_h, p, p + len(self.wrench_indices))
                 h = np.add(h, d_h, out=self._h_next)
             self._inverse_dynamics(q, dq, tau)
             np.dot(h, JS, out=self._tmp)
             tau += self._tmp
+            if self._torque_limit is not None and self._exceeds_limit(tau):
+                if phase is Phase.CONTACT:  # adaptation pauses: back to the held ĥ
+                    self._d_h_next[:] = 0.0
+                    h_held = self._theta_a[self.n_params : -1]
+                    np.subtract(h_held, self._h_next, out=self._h_next)
+                    np.dot(self._h_next, JS, out=self._tmp)
+                    tau += self._tmp
+                    self._h_next[:] = h_held
+                np.clip(tau, -self._torque_limit, self._torque_limit, out=tau)
         if not math.isfinite(float(np.dot(tau, tau))):
             self._raise_non_finite(q, dq, q_d, dq_d, ddq_d)
 

@@ -1,0 +1,190 @@
+"""Estimator safeguards: projection, dead zone, leakage and torque saturation.
+
+The laws (8) and (15) are pure integrators of ``Y_aᵀ σ``: on the exact model and with
+exact measurements the Lyapunov argument (9)–(10) bounds everything, but noise, delay,
+unmodelled dynamics or a saturated actuator feed them a ``σ`` that is not caused by
+parameter error, and the estimates drift. The classical remedies of robust adaptive
+control (Ioannou & Sun, *Robust Adaptive Control*, ch. 8) are available here, each
+optional; the defaults (:class:`Safeguards` ``()``) change nothing, so the paper's
+behaviour is kept unless they are asked for.
+
+* **Projection** (``max_force``, ``max_moment``, ``parameter_lower/upper``): after each
+  update ``ĥ``'s force and moment parts are projected onto balls and ``π̂`` onto a box.
+  With a diagonal ``K_π`` clipping a box is the projection in the ``K_π`` metric, which
+  keeps ``V̇ ≤ −σᵀ K_D σ`` whenever the true parameters lie in the box (Ioannou & Sun,
+  §8.5.6); with a full matrix ``K_π`` it is a safe approximation (the estimates stay in
+  bounds; the monotone decrease of ``V`` is no longer guaranteed).
+* **Dead zone** (``dead_zone``): no adaptation while ``‖σ‖ < dead_zone`` [rad/s]; the
+  estimates stop integrating noise once tracking is as good as the noise allows.
+* **Leakage** (``leakage``, σ-modification): ``π̂̇_a = K_πa⁻¹ Y_aᵀ σ − ρ (π̂_a − π̂_a(0))``
+  makes the estimator input-to-state stable against bounded disturbances, at the price of a
+  bias ``∝ ρ`` (the estimate of a constant force settles at ``h / (1 + ρ K_h / ‖S J‖²
+  …)``: keep ``ρ`` well below the adaptation rate).
+* **Torque saturation** (``torque_limit``): ``u`` is clipped to ``±limit`` and, on every
+  step where a joint saturates, adaptation is paused. The proof needs the torque of (7)
+  to be applied; a clipped torque leaves a ``σ`` that no parameter change can remove, and
+  integrating it winds the estimates up (the adaptive analogue of integrator windup).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from ._validation import FloatArray, positive_scalar
+from .errors import InvalidArgument
+from .regressor import Regressor
+
+
+@dataclass(frozen=True)
+class Safeguards:
+    """Optional safeguards of the estimation laws (all off by default).
+
+    Attributes:
+        max_force: Bound on ``‖ĥ_f‖`` (the estimated force components) [N], or ``None``.
+        max_moment: Bound on ``‖ĥ_m‖`` (the estimated moment components) [N m], or ``None``.
+        parameter_lower: Lower bounds on ``π̂``, shape (n_params,) (``-inf`` for none), or
+            ``None``.
+        parameter_upper: Upper bounds on ``π̂``, shape (n_params,) (``inf`` for none), or
+            ``None``.
+        dead_zone: No adaptation while ``‖σ‖₂ <`` this [rad/s], >= 0.
+        leakage: σ-modification rate ``ρ`` [1/s], >= 0: the adapting estimates decay toward
+            their initial values at this rate.
+        torque_limit: ``|u_i| ≤ torque_limit_i`` [N m], shape () or (nv,), or ``None``;
+            adaptation pauses on saturated steps.
+    """
+
+    max_force: float | None = None
+    max_moment: float | None = None
+    parameter_lower: ArrayLike | None = None
+    parameter_upper: ArrayLike | None = None
+    dead_zone: float = 0.0
+    leakage: float = 0.0
+    torque_limit: ArrayLike | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("max_force", "max_moment"):
+            if getattr(self, name) is not None:
+                positive_scalar(f"safeguards.{name}", getattr(self, name))
+        positive_scalar("safeguards.dead_zone", self.dead_zone, allow_zero=True)
+        positive_scalar("safeguards.leakage", self.leakage, allow_zero=True)
+        for name in ("parameter_lower", "parameter_upper", "torque_limit"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            try:
+                array = np.array(value, dtype=float)
+            except (TypeError, ValueError) as error:
+                raise InvalidArgument(f"safeguards.{name}", "a real array", repr(value)) from error
+            if array.ndim > 1 or np.any(np.isnan(array)):
+                raise InvalidArgument(
+                    f"safeguards.{name}", "a scalar or 1-D array without NaN", array
+                )
+            if name == "torque_limit" and (array.size == 0 or np.any(array <= 0)):
+                raise InvalidArgument(f"safeguards.{name}", "strictly positive limits", array)
+            array.flags.writeable = False
+            object.__setattr__(self, name, array)
+        lower, upper = self.parameter_lower, self.parameter_upper
+        if lower is not None and upper is not None:
+            lower_array, upper_array = np.asarray(lower), np.asarray(upper)
+            if lower_array.shape != upper_array.shape or np.any(lower_array > upper_array):
+                raise InvalidArgument(
+                    "safeguards.parameter_upper",
+                    "an array of the lower bounds' shape, >= them",
+                    upper_array,
+                )
+
+    @property
+    def active(self) -> bool:
+        """Whether any safeguard is on."""
+        return any(
+            (
+                self.max_force is not None,
+                self.max_moment is not None,
+                self.parameter_lower is not None,
+                self.parameter_upper is not None,
+                self.dead_zone > 0.0,
+                self.leakage > 0.0,
+                self.torque_limit is not None,
+            )
+        )
+
+    @classmethod
+    def recommended(
+        cls,
+        regressor: Regressor,
+        max_force: float = 100.0,
+        factor: float = 3.0,
+        payload: float = 2.0,
+        dead_zone: float = 0.0,
+        leakage: float = 0.0,
+        torque_limits: bool = True,
+    ) -> Safeguards:
+        """Safeguards sized from the robot's URDF.
+
+        The parameter box: each link's mass in ``[m/factor, factor m + payload]`` (masses stay
+        positive); its first moments within ``±(factor m + payload) · ℓ`` and its inertias
+        within ``±(factor m + payload) · ℓ²``, with ``ℓ`` the distance from the base to the
+        farthest joint plus 0.2 m (a payload cannot sit farther than the arm reaches); the
+        friction and rotor-inertia entries in ``[0, factor · value]`` (or ``[0, 1]`` where
+        the URDF gives 0). The torque limit is the URDF's ``effort`` (joints without one,
+        effort 0 or inf, are unlimited).
+
+        Args:
+            regressor: The controller's regressor (its URDF parameters set the box).
+            max_force: Bound on the estimated force [N], > 0 (and on the moment, times
+                ``ℓ``) [N m].
+            factor: Allowed ratio to the URDF values, > 1.
+            payload: Largest payload the box must admit [kg], >= 0.
+            dead_zone, leakage: As in :class:`Safeguards`.
+            torque_limits: Saturate at the URDF's effort limits.
+        """
+        if not isinstance(regressor, Regressor):
+            raise InvalidArgument(
+                "regressor", "an adaptive_interaction.Regressor", type(regressor).__name__
+            )
+        max_force = positive_scalar("max_force", max_force)
+        factor = positive_scalar("factor", factor)
+        if factor <= 1.0:
+            raise InvalidArgument("factor", "a number > 1", factor)
+        payload = positive_scalar("payload", payload, allow_zero=True)
+        model = regressor.model
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        reach = max(float(np.linalg.norm(data.oMi[j].translation)) for j in range(model.njoints))
+        length = reach + 0.2
+        true = regressor.true_parameters()
+        lower = np.full(regressor.n_params, -np.inf)
+        upper = np.full(regressor.n_params, np.inf)
+        # Per body [m, mc (3), Ixx, Ixy, Iyy, Ixz, Iyz, Izz]: the diagonal inertias (4, 6, 9)
+        # are positive, every entry is bounded by the heaviest body spread at the reach.
+        diagonal = np.zeros(10, dtype=bool)
+        diagonal[[4, 6, 9]] = True
+        for body in range(regressor.n_inertial // 10):
+            block = slice(10 * body, 10 * body + 10)
+            mass = float(true[10 * body])
+            heaviest = factor * mass + payload
+            bound = np.r_[heaviest, np.full(3, heaviest * length), np.full(6, heaviest * length**2)]
+            upper[block] = bound
+            lower[block] = np.where(diagonal, 0.0, -bound)
+            lower[10 * body] = mass / factor
+        joint = true[regressor.n_inertial :]
+        lower[regressor.n_inertial :] = 0.0
+        upper[regressor.n_inertial :] = np.where(joint > 0, factor * joint, 1.0)
+        limit: FloatArray | None = None
+        if torque_limits:
+            effort = np.asarray(model.effortLimit, dtype=float)
+            effort = np.where((effort > 0) & np.isfinite(effort), effort, np.inf)
+            limit = effort if np.any(np.isfinite(effort)) else None
+        return cls(
+            max_force=max_force,
+            max_moment=max_force * length,
+            parameter_lower=lower,
+            parameter_upper=upper,
+            dead_zone=dead_zone,
+            leakage=leakage,
+            torque_limit=limit,
+        )
