@@ -1,4 +1,4 @@
-"""Command line: ``adaptive-interaction run|scenarios|bench``.
+"""Command line: ``adaptive-interaction run|scenarios|bench|sweep``.
 
 User errors (unknown scenario, unwritable output folder, ...) print one line on stderr and
 exit with status 2; no traceback.
@@ -133,6 +133,51 @@ def _bench(repeats: int, save: Path | None, compare: Path | None) -> int:
     return 0
 
 
+def _sweep(
+    scenario: str,
+    runs: int,
+    seed: int,
+    safeguards: bool,
+    workers: int | None,
+    out: Path,
+    show_progress: bool,
+) -> int:
+    from .sweep import sweep
+
+    if runs < 1:
+        raise InvalidArgument("--runs", "an integer >= 1", runs)
+    if seed < 0:
+        raise InvalidArgument("--seed", "an integer >= 0", seed)
+    if workers is not None and workers < 1:
+        raise InvalidArgument("--workers", "an integer >= 1", workers)
+    scenarios.get(scenario)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
+    bar = tqdm(
+        total=runs, desc=f"sweep {scenario}", unit="run", disable=not show_progress, file=sys.stderr
+    )
+
+    def update(done: int, total: int) -> None:
+        bar.n = done
+        bar.refresh()
+
+    try:
+        result = sweep(
+            scenario, runs, seed, safeguards=safeguards, max_workers=workers, progress=update
+        )
+    finally:
+        bar.close()
+    label = "safeguards" if safeguards else "no-safeguards"
+    path = result.save(out / f"sweep-{scenario}-{label}.json")
+    table = result.table()
+    (out / f"sweep-{scenario}-{label}.md").write_text(table + "\n")
+    print(table)
+    print(f"wrote {path}")
+    return 0
+
+
 def _build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="adaptive-interaction",
@@ -177,6 +222,20 @@ def _build_parser() -> argparse.ArgumentParser:
     bench_parser.add_argument("--repeats", type=int, default=200, help="batches per case")
     bench_parser.add_argument("--save", type=Path, help="write the report as JSON")
     bench_parser.add_argument("--compare", type=Path, help="a previous JSON report")
+    sweep_parser = commands.add_parser(
+        "sweep", help="robustness campaign: N randomised variants (faults, model errors, gains)"
+    )
+    sweep_parser.add_argument("scenario", help="scenario name; see 'scenarios'")
+    sweep_parser.add_argument("--runs", type=int, default=200, help="number of variants")
+    sweep_parser.add_argument("--seed", type=int, default=0, help="campaign seed")
+    sweep_parser.add_argument(
+        "--no-safeguards", action="store_true", help="the paper's laws as printed"
+    )
+    sweep_parser.add_argument("--workers", type=int, help="processes (default: CPU count)")
+    sweep_parser.add_argument(
+        "--out", type=Path, default=Path("out"), help="output folder (default: out)"
+    )
+    sweep_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return parser
 
 
@@ -190,6 +249,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         if args.command == "bench":
             return _bench(args.repeats, args.save, args.compare)
+        if args.command == "sweep":
+            return _sweep(
+                args.scenario,
+                args.runs,
+                args.seed,
+                not args.no_safeguards,
+                args.workers,
+                args.out,
+                not args.no_progress,
+            )
         if args.tip_frame is not None and args.robot is None:
             raise InvalidArgument("--tip-frame", "to go with --robot", "no --robot")
         target: str | Scenario = args.scenario

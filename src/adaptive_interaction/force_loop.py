@@ -38,9 +38,11 @@ class ForceLoop:
         self.max_shift = positive_scalar("max_shift", max_shift)
         self.reset()
 
-    def reset(self) -> None:
-        """Zero the shift."""
-        self.shift = 0.0
+    def reset(self, shift: float = 0.0) -> None:
+        """Set the shift (default zero) at rest."""
+        if not (isinstance(shift, float) and abs(shift) <= self.max_shift) and shift != 0.0:
+            raise InvalidArgument("shift", f"a float within ±{self.max_shift} m", repr(shift))
+        self.shift = float(shift)
         self.shift_rate = 0.0
         self.shift_acceleration = 0.0
 
@@ -71,4 +73,18 @@ class ForceLoop:
             shift = max(-self.max_shift, min(self.max_shift, shift))
             rate = acceleration = 0.0
         self.shift, self.shift_rate, self.shift_acceleration = shift, rate, acceleration
+        return shift
+
+    def approach(self, speed: float, dt: float) -> float:
+        """Guarded move out of contact: the shift grows along ``n`` at ``speed`` [m/s] for
+        ``dt`` [s] (bounded like :meth:`update`); return the shift [m]. The force loop
+        then continues from the shift reached (bumpless)."""
+        if not (isinstance(dt, float) and 0.0 < dt < math.inf):
+            dt = positive_scalar("dt", dt)
+        speed = positive_scalar("speed", speed)
+        shift = self.shift + speed * dt
+        rate = speed
+        if shift > self.max_shift:
+            shift, rate = self.max_shift, 0.0
+        self.shift, self.shift_rate, self.shift_acceleration = shift, rate, 0.0
         return shift

@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,12 +24,15 @@ import pinocchio as pin
 from ._validation import FloatArray, positive_scalar, vector
 from .clik import ClosedLoopIK
 from .contact import ContactPlane
+from .contact_detection import ContactDetection, ContactDetector
 from .controller import AdaptiveInteractionController, Gains, Phase
 from .errors import InvalidArgument, NotObservable, SimulationDiverged
+from .faults import Faults
 from .force_loop import ForceLoop
 from .reference import InverseKinematics, JointTrajectory, LinearPath, RestToRestTour
 from .regressor import Regressor
 from .robot import Robot
+from .safeguards import Safeguards
 
 ProgressCallback = Callable[[int, int], None]
 #: Called every control step as ``monitor(t, q, h, h_hat, phase)`` (e.g. a live viewer).
@@ -45,6 +49,8 @@ class Plant:
         integrator: ``"rk4"`` (classical Runge–Kutta, default) or ``"implicit-euler"``
             (semi-implicit Euler with the viscous friction implicit: stable whatever the
             ratio of friction to inertia).
+        torque_saturation: Clip the applied torque at the model's effort limits (joints
+            whose limit is 0 or inf are not clipped).
     """
 
     def __init__(
@@ -53,6 +59,7 @@ class Plant:
         contact: ContactPlane | None,
         coulomb_velocity: float = 0.01,
         integrator: str = "rk4",
+        torque_saturation: bool = False,
     ) -> None:
         if integrator not in INTEGRATORS:
             raise InvalidArgument("integrator", f"one of {INTEGRATORS}", repr(integrator))
@@ -68,6 +75,12 @@ class Plant:
         self._has_coulomb = bool(np.any(self.model.friction != 0))
         self._vector_q = robot.nq == robot.nv
         self._wrench = np.zeros(6)
+        effort = np.asarray(self.model.effortLimit, dtype=float)
+        self.torque_limit: FloatArray | None = (
+            np.where((effort > 0) & np.isfinite(effort), effort, np.inf)
+            if torque_saturation
+            else None
+        )
         self.q = pin.neutral(self.model)
         self.dq = np.zeros(self.model.nv)
 
@@ -120,6 +133,8 @@ class Plant:
         steps of the plant's integrator."""
         if not (isinstance(tau, np.ndarray) and tau.shape == (self.model.nv,)):
             tau = vector("tau", tau, self.model.nv)
+        if self.torque_limit is not None:
+            tau = np.clip(tau, -self.torque_limit, self.torque_limit)
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
@@ -223,7 +238,14 @@ class Scenario:
         encoder_resolution: Quantisation step of the measured ``q`` [rad] (0: none).
         position_noise: Standard deviation of Gaussian noise on the measured ``q`` [rad].
         velocity_noise: Standard deviation of Gaussian noise on the measured ``q̇`` [rad/s].
-        seed: Seed of the measurement noise (runs are reproducible).
+        seed: Seed of the measurement noise and of the faults (runs are reproducible).
+        safeguards: Estimator safeguards of the controller (default none).
+        faults: Faults injected into the run (:class:`~adaptive_interaction.faults.Faults`).
+        contact_detection: Automatic phase switching from ``ĥ``
+            (:class:`~adaptive_interaction.contact_detection.ContactDetection`): the task
+            starts ``start_clearance`` above the surface in ``free_phase``, approaches,
+            switches to ``task_phase`` on touch and back on loss of contact. ``None``: the
+            task starts on the surface in ``task_phase``, as in the paper.
     """
 
     name: str
@@ -257,6 +279,9 @@ class Scenario:
     position_noise: float = 0.0
     velocity_noise: float = 0.0
     seed: int = 0
+    safeguards: Safeguards | None = None
+    faults: Faults = field(default_factory=Faults)
+    contact_detection: ContactDetection | None = None
 
     def __post_init__(self) -> None:
         for name, kind in (
@@ -264,10 +289,14 @@ class Scenario:
             ("gains", Gains),
             ("contact", ContactPlane),
             ("path", LinearPath),
+            ("faults", Faults),
+            ("safeguards", (Safeguards, type(None))),
+            ("contact_detection", (ContactDetection, type(None))),
         ):
             if not isinstance(getattr(self, name), kind):
+                expected = kind[0] if isinstance(kind, tuple) else kind
                 raise InvalidArgument(
-                    name, f"a {kind.__name__}", type(getattr(self, name)).__name__
+                    name, f"a {expected.__name__}", type(getattr(self, name)).__name__
                 )
         for name in ("free_phase", "task_phase"):
             object.__setattr__(self, name, Phase.parse(getattr(self, name), name))
@@ -347,6 +376,8 @@ class Log:
         phase: Controller phase per step, strings (N,).
         theta_hat: Parameter estimate ``π̂`` before the step (N, n_params).
         shift: Force-loop shift ``δx_n`` [m] (N,).
+        in_contact: Whether the controller considers itself in contact (N,): the
+            detector's state with contact detection, else whether the contact task runs.
         metadata: Scenario name, parameter and wrench names, contact, desired force.
     """
 
@@ -364,6 +395,7 @@ class Log:
     phase: np.ndarray
     theta_hat: FloatArray
     shift: FloatArray
+    in_contact: np.ndarray
     metadata: dict[str, object] = field(default_factory=dict)
 
     _ARRAYS = (
@@ -381,6 +413,7 @@ class Log:
         "phase",
         "theta_hat",
         "shift",
+        "in_contact",
     )
 
     def save(self, path: str | Path) -> Path:
@@ -417,8 +450,17 @@ def build_controller(scenario: Scenario) -> AdaptiveInteractionController:
         wrench=scenario.wrench,
         gains=scenario.gains,
         initial_parameters=scenario.initial_parameters,
-        phase=scenario.free_phase if scenario.free_motion is not None else scenario.task_phase,
+        phase=_initial_phase(scenario),
+        safeguards=scenario.safeguards,
     )
+
+
+def _initial_phase(scenario: Scenario) -> Phase:
+    if scenario.free_motion is not None:
+        return scenario.free_phase
+    if scenario.contact_detection is not None:
+        return scenario.contact_detection.free_phase
+    return scenario.task_phase
 
 
 def task_start_configuration(
@@ -430,7 +472,10 @@ def task_start_configuration(
         if scenario.initial_guess is None
         else scenario.initial_guess
     )
-    return ik.solve(np.asarray(guess, dtype=float), scenario.path.start, 0.0)
+    start = scenario.path.start
+    if scenario.contact_detection is not None:
+        start = start - scenario.contact_detection.start_clearance * scenario.contact.normal
+    return ik.solve(np.asarray(guess, dtype=float), start, 0.0)
 
 
 class _Sensor:
@@ -453,6 +498,59 @@ class _Sensor:
         if self.velocity_noise:
             dq = dq + self.rng.normal(0.0, self.velocity_noise, dq.shape)
         return q, dq
+
+
+class _Disturbances:
+    """The faults of a scenario that act on the loop: delay, jitter, surface, payload."""
+
+    def __init__(self, scenario: Scenario, plant: Plant) -> None:
+        faults = scenario.faults
+        self.faults = faults
+        self.rng = np.random.default_rng([scenario.seed, 1])
+        self.history: deque[tuple[FloatArray, FloatArray]] = deque(
+            maxlen=faults.measurement_delay + 1
+        )
+        self.nominal_contact = plant.contact
+        step = faults.surface_step
+        self.retracted_contact = None
+        if step is not None and plant.contact is not None:
+            contact = plant.contact
+            self.retracted_contact = ContactPlane(
+                contact.normal, contact.point + step.depth * contact.normal, contact.stiffness
+            )
+        self.loaded = False
+        self.scenario = scenario
+
+    def period(self, dt: float) -> float:
+        """This control period [s]."""
+        jitter = self.faults.rate_jitter
+        return dt if jitter == 0.0 else dt * (1.0 + jitter * float(self.rng.uniform(-1, 1)))
+
+    def plant_at(self, t: float, plant: Plant) -> Plant:
+        """The plant at time ``t``: the surface position and the payload."""
+        faults = self.faults
+        if faults.surface_step is not None:
+            retracted = faults.surface_step.active(t)
+            plant.contact = self.retracted_contact if retracted else self.nominal_contact
+        change = faults.payload_change
+        if change is not None and not self.loaded and t >= change.time:
+            loaded = Plant(
+                self.scenario.plant.with_payload(change.mass),
+                plant.contact,
+                integrator=plant.integrator,
+                torque_saturation=plant.torque_limit is not None,
+            )
+            loaded.reset(plant.q, plant.dq)
+            self.loaded = True
+            return loaded
+        return plant
+
+    def delayed(self, q: FloatArray, dq: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The measurement ``measurement_delay`` periods old (the oldest kept at start)."""
+        if self.faults.measurement_delay == 0:
+            return q, dq
+        self.history.append((q.copy(), dq.copy()))
+        return self.history[0]
 
 
 def _check_normal_is_estimated(wrench: tuple[str, ...], normal: FloatArray) -> None:
@@ -497,12 +595,27 @@ def simulate(
         )
     ctrl = build_controller(scenario) if controller is None else controller
     ctrl.reset()
-    ctrl.phase = scenario.free_phase if scenario.free_motion is not None else scenario.task_phase
+    ctrl.phase = _initial_phase(scenario)
     ik = build_tracker(scenario)
     loop = ForceLoop(
         scenario.contact.normal, scenario.desired_force, scenario.force_gain, scenario.max_shift
     )
-    plant = Plant(scenario.plant, scenario.contact, integrator=scenario.integrator)
+    faults = scenario.faults
+    true_contact = (
+        scenario.contact
+        if faults.stiffness_factor == 1.0
+        else ContactPlane(
+            scenario.contact.normal,
+            scenario.contact.point,
+            scenario.contact.stiffness * faults.stiffness_factor,
+        )
+    )
+    plant = Plant(
+        scenario.plant,
+        true_contact,
+        integrator=scenario.integrator,
+        torque_saturation=faults.torque_saturation,
+    )
     q_task = task_start_configuration(scenario, ik)
     ctrl.check_observability(q_task)
     _check_normal_is_estimated(ctrl.wrench, scenario.contact.normal)
@@ -528,7 +641,7 @@ def simulate(
     dt = scenario.dt
     n_steps = round(scenario.duration / dt)
     nq, nv, p = scenario.robot.nq, scenario.robot.nv, ctrl.n_params
-    t_log = np.arange(n_steps, dtype=np.float64) * dt
+    t_log = np.zeros(n_steps)
     log = {
         "q": np.zeros((n_steps, nq)),
         "dq": np.zeros((n_steps, nv)),
@@ -542,6 +655,7 @@ def simulate(
         "h_hat": np.zeros((n_steps, 6)),
         "theta_hat": np.zeros((n_steps, p)),
         "shift": np.zeros(n_steps),
+        "in_contact": np.zeros(n_steps, dtype=bool),
     }
     phases = np.empty(n_steps, dtype=f"<U{max(len(p.value) for p in Phase)}")
     normal = scenario.contact.normal
@@ -551,14 +665,19 @@ def simulate(
     approach_phase = (
         scenario.free_phase if scenario.approach_phase is None else scenario.approach_phase
     )
-    approaching = False
+    detection = scenario.contact_detection
+    detector = None if detection is None else ContactDetector(normal, detection)
+    approaching = taring_done = False
     sensor = _Sensor(scenario)
+    disturbances = _Disturbances(scenario, plant)
     q_d = q0.copy()
     dq_d = np.zeros(nv)
     ddq_d = np.zeros(nv)
     h_true = np.zeros(6)
+    t = task_start = 0.0
     for k in range(n_steps):
-        t = k * dt
+        step_dt = disturbances.period(dt)
+        plant = disturbances.plant_at(t, plant)
         q, dq = plant.q, plant.dq
         if k < free_steps and free is not None and approach is not None:
             if t < free.duration:
@@ -572,24 +691,46 @@ def simulate(
             shift = 0.0
         else:
             if k == free_steps:
-                ctrl.phase = task_phase
-                loop.reset()
+                task_start = t
+                ctrl.phase = task_phase if detection is None else detection.free_phase
+                loop.reset(0.0 if detection is None else -detection.start_clearance)
+                if detector is not None:
+                    detector.reset()
                 if isinstance(ik, ClosedLoopIK):
                     ik.reset(q_task)
-            tau_k = t - free_duration
-            shift = loop.update(ctrl.h_hat, ctrl.h_hat_rate, dt) if k > free_steps else 0.0
+            tau_k = t - task_start
+            if detector is None:
+                shift = loop.update(ctrl.h_hat, ctrl.h_hat_rate, step_dt) if k > free_steps else 0.0
+            elif k == free_steps or detection is None or tau_k < detection.tare_time:
+                shift = loop.shift  # tare: hold still while ĥ settles on the model's bias
+                tau_k = 0.0
+            else:
+                if not taring_done:
+                    detector.tare(ctrl.h_hat)
+                    taring_done = True
+                tau_k -= detection.tare_time
+                was_in_contact = detector.in_contact
+                if detector.update(ctrl.h_hat, step_dt) != was_in_contact:
+                    ctrl.phase = task_phase if detector.in_contact else detection.free_phase
+                shift = (
+                    loop.update(detector.tared(ctrl.h_hat), ctrl.h_hat_rate, step_dt)
+                    if detector.in_contact
+                    else loop.approach(detection.approach_speed, step_dt)
+                )
             position, velocity, acceleration = scenario.path.sample(tau_k)
             x_d = position + shift * normal
             velocity = velocity + loop.shift_rate * normal
             acceleration = acceleration + loop.shift_acceleration * normal
             if isinstance(ik, ClosedLoopIK):
-                q_d, dq_d, ddq_d = ik.track(x_d, velocity, acceleration, dt, t)
+                q_d, dq_d, ddq_d = ik.track(x_d, velocity, acceleration, step_dt, t)
             else:
-                guess = q_d + dq_d * dt + (0.5 * dt * dt) * ddq_d
+                guess = q_d + dq_d * step_dt + (0.5 * step_dt * step_dt) * ddq_d
                 q_d, dq_d, ddq_d = ik.joint_reference(guess, x_d, velocity, acceleration, t)
         log["theta_hat"][k] = ctrl.theta_hat
-        tau = ctrl.step(*sensor.measure(q, dq), q_d, dq_d, ddq_d, dt)
+        q_measured, dq_measured = disturbances.delayed(*sensor.measure(q, dq))
+        tau = ctrl.step(q_measured, dq_measured, q_d, dq_d, ddq_d, step_dt)
         plant.contact_wrench(q, h_true)
+        t_log[k] = t
         log["q"][k], log["dq"][k] = q, dq
         log["q_d"][k], log["dq_d"][k], log["ddq_d"][k] = q_d, dq_d, ddq_d
         log["tau"][k] = tau
@@ -598,10 +739,12 @@ def simulate(
         log["h"][k] = h_true
         log["h_hat"][k] = ctrl.h_hat
         log["shift"][k] = shift
+        log["in_contact"][k] = k >= free_steps if detector is None else detector.in_contact
         phases[k] = ctrl.phase.value
         if monitor is not None:
             monitor(t, q, h_true, log["h_hat"][k], phases[k])
-        plant.step(tau, dt, scenario.physics_substeps)
+        plant.step(tau, step_dt, scenario.physics_substeps)
+        t += step_dt
         if progress is not None and (k % 100 == 99 or k == n_steps - 1):
             progress(k + 1, n_steps)
         if not (
@@ -622,5 +765,6 @@ def simulate(
         "free_duration": free_duration,
         "dt": dt,
         "window": scenario.window,
+        "tare": [] if detector is None else detector.bias.tolist(),
     }
     return Log(t=t_log, phase=phases, metadata=metadata, **log)

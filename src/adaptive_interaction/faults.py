@@ -1,0 +1,97 @@
+"""Fault injection for the simulator: what a real cell does to an idealised controller.
+
+A :class:`Faults` (the scenario's ``faults``) adds to the simulation, on top of the sensor
+model (encoder quantisation and Gaussian noise, :class:`~adaptive_interaction.simulation.
+Scenario`):
+
+* ``measurement_delay``: the controller sees the state of ``k`` control periods ago;
+* ``rate_jitter``: each control period is ``dt (1 + j u)``, ``u`` uniform in ``[−1, 1]``
+  (seeded); the controller is given the measured period, the plant integrates it;
+* ``stiffness_factor``: the true contact stiffness is this multiple of the nominal one;
+* ``surface_step``: the surface retreats by ``depth`` (along ``n``, away from the tool)
+  for ``duration`` and then returns (loss and return of contact);
+* ``payload_change``: the plant picks up a payload mid-run (the controller is not told);
+* ``torque_saturation``: the plant's actuators clip the torque at the URDF's effort limits.
+
+Times are absolute simulation times [s].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ._validation import positive_scalar
+from .errors import InvalidArgument
+
+
+@dataclass(frozen=True)
+class SurfaceStep:
+    """The surface moves away by ``depth`` [m] during ``[start, start + duration)`` [s]."""
+
+    start: float
+    duration: float
+    depth: float
+
+    def __post_init__(self) -> None:
+        positive_scalar("surface_step.start", self.start, allow_zero=True)
+        positive_scalar("surface_step.duration", self.duration)
+        positive_scalar("surface_step.depth", self.depth)
+
+    def active(self, t: float) -> bool:
+        """Whether the surface is retracted at time ``t`` [s]."""
+        return self.start <= t < self.start + self.duration
+
+
+@dataclass(frozen=True)
+class PayloadChange:
+    """At ``time`` [s] the plant's tip picks up a point mass ``mass`` [kg]."""
+
+    time: float
+    mass: float
+
+    def __post_init__(self) -> None:
+        positive_scalar("payload_change.time", self.time, allow_zero=True)
+        positive_scalar("payload_change.mass", self.mass)
+
+
+@dataclass(frozen=True)
+class Faults:
+    """Faults injected into a simulated run (all off by default).
+
+    Attributes:
+        measurement_delay: Delay of the measured state [control periods], integer >= 0.
+        rate_jitter: Relative jitter ``j`` of the control period, in ``[0, 0.5]``.
+        stiffness_factor: True contact stiffness over the nominal one, > 0.
+        surface_step: Loss and return of contact, or ``None``.
+        payload_change: Unannounced payload, or ``None``.
+        torque_saturation: Clip the plant's torque at the URDF's effort limits.
+    """
+
+    measurement_delay: int = 0
+    rate_jitter: float = 0.0
+    stiffness_factor: float = 1.0
+    surface_step: SurfaceStep | None = None
+    payload_change: PayloadChange | None = None
+    torque_saturation: bool = False
+
+    def __post_init__(self) -> None:
+        delay = self.measurement_delay
+        if isinstance(delay, bool) or not isinstance(delay, int) or delay < 0:
+            raise InvalidArgument("faults.measurement_delay", "an integer >= 0", repr(delay))
+        jitter = positive_scalar("faults.rate_jitter", self.rate_jitter, allow_zero=True)
+        if jitter > 0.5:
+            raise InvalidArgument("faults.rate_jitter", "a fraction in [0, 0.5]", jitter)
+        positive_scalar("faults.stiffness_factor", self.stiffness_factor)
+        for name, kind in (("surface_step", SurfaceStep), ("payload_change", PayloadChange)):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, kind):
+                raise InvalidArgument(f"faults.{name}", f"a {kind.__name__}", type(value).__name__)
+        if not isinstance(self.torque_saturation, bool):
+            raise InvalidArgument(
+                "faults.torque_saturation", "True or False", repr(self.torque_saturation)
+            )
+
+    @property
+    def active(self) -> bool:
+        """Whether any fault is injected."""
+        return self != Faults()

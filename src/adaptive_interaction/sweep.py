@@ -1,0 +1,318 @@
+"""Robustness campaigns: many randomised variants of a scenario, run in parallel.
+
+Each run draws, from its own seed, a :class:`Variant`: sensor noise and quantisation, a
+measurement delay, control-rate jitter, a contact stiffness off the nominal one, a model
+error (each link's mass and inertia scaled by a random factor: a density error, so the
+controller's model stays a physical rigid body), gains scaled up or down, an unannounced
+payload picked up mid-task, and a loss and return of contact. The runs go through any
+:class:`concurrent.futures.Executor` (a process pool by default; a Dask distributed
+client's ``get_executor()`` works the same), and the result is summarised as counts and
+percentiles.
+
+A run *diverged* if the simulation raised a library error (non-finite state or torque,
+an unreachable reference) or its state left the bound ``max |q̇| ≤ 50 rad/s``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import scenarios
+from ._validation import positive_scalar
+from .contact_detection import ContactDetection
+from .errors import AdaptiveInteractionError, InvalidArgument
+from .faults import Faults, PayloadChange, SurfaceStep
+from .metrics import contact_metrics
+from .regressor import Regressor
+from .safeguards import Safeguards
+from .simulation import Scenario, simulate
+
+#: A run whose joint speed exceeds this diverged (unbounded state) [rad/s].
+SPEED_BOUND = 50.0
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class Variant:
+    """The perturbations of one run (see the module docstring); drawn by :meth:`draw`."""
+
+    index: int
+    seed: int
+    encoder_resolution: float
+    position_noise: float
+    velocity_noise: float
+    measurement_delay: int
+    rate_jitter: float
+    stiffness_factor: float
+    model_error: float
+    gain_factor: float
+    payload: float
+    contact_loss: bool
+    """``payload``: weight of the payload picked up mid-task, as a fraction of the desired
+    force (an unannounced payload's weight is, to the estimator, a force at the tip)."""
+
+    @classmethod
+    def draw(cls, index: int, seed: int) -> Variant:
+        """The ``index``-th variant of a campaign seeded with ``seed`` (reproducible)."""
+        rng = np.random.default_rng([seed, index])
+        return cls(
+            index=index,
+            seed=int(rng.integers(0, 2**31 - 1)),
+            encoder_resolution=float(rng.choice([0.0, 1e-5, 1e-4])),
+            position_noise=float(rng.uniform(0.0, 1e-5)),
+            velocity_noise=float(rng.uniform(0.0, 2e-3)),
+            measurement_delay=int(rng.integers(0, 2)),
+            rate_jitter=float(rng.uniform(0.0, 0.2)),
+            stiffness_factor=float(np.exp(rng.uniform(np.log(0.5), np.log(2.0)))),
+            model_error=float(rng.uniform(0.0, 0.01)),
+            gain_factor=float(np.exp(rng.uniform(np.log(0.7), np.log(1.5)))),
+            payload=float(rng.choice([0.0, rng.uniform(0.0, 0.2)])),
+            contact_loss=bool(rng.random() < 0.5),
+        )
+
+
+def default_safeguards(scenario: Scenario) -> Safeguards:
+    """The safeguards a campaign turns on: the URDF-sized parameter box and force bound
+    (10 × the desired force + 10 N), torque limits at the URDF's efforts, a dead zone at
+    ``1e-3`` rad/s (the velocity noise level) and a leakage of ``1e-3`` /s (a time constant
+    of 17 minutes: no visible bias over a task)."""
+    return Safeguards.recommended(
+        Regressor(scenario.robot),
+        max_force=10.0 * scenario.desired_force + 10.0,
+        dead_zone=1e-3,
+        leakage=1e-3,
+    )
+
+
+def apply_variant(scenario: Scenario, variant: Variant, safeguards: bool = True) -> Scenario:
+    """The scenario perturbed by ``variant``, with or without :func:`default_safeguards`."""
+    if not isinstance(variant, Variant):
+        raise InvalidArgument("variant", "a Variant", type(variant).__name__)
+    rng = np.random.default_rng(variant.seed)
+    regressor = Regressor(scenario.robot)
+    initial = (
+        regressor.true_parameters()
+        if scenario.initial_parameters is None
+        else np.array(scenario.initial_parameters, dtype=float)
+    )
+    n_bodies = regressor.n_inertial // 10
+    scale = 1.0 + variant.model_error * rng.uniform(-1.0, 1.0, n_bodies)
+    initial[: regressor.n_inertial] *= np.repeat(scale, 10)
+    gains = scenario.gains
+    k_d = np.asarray(gains.k_d, dtype=float) * variant.gain_factor
+    lam = np.asarray(gains.lam, dtype=float) * variant.gain_factor
+    task_start = scenario.free_duration
+    task = scenario.task_duration
+    depth = 3.0 * scenario.desired_force / scenario.contact.stiffness
+    faults = Faults(
+        measurement_delay=variant.measurement_delay,
+        rate_jitter=variant.rate_jitter,
+        stiffness_factor=variant.stiffness_factor,
+        surface_step=SurfaceStep(task_start + 0.45 * task, 0.1 * task, depth)
+        if variant.contact_loss
+        else None,
+        payload_change=PayloadChange(
+            task_start + 0.3 * task, variant.payload * scenario.desired_force / GRAVITY
+        )
+        if variant.payload > 0.0
+        else None,
+        torque_saturation=True,
+    )
+    no_position_noise = scenario.robot.nq != scenario.robot.nv
+    changes: dict[str, Any] = {
+        "name": f"{scenario.name}#{variant.index}",
+        "gains": type(gains)(k_d=k_d, lam=lam, k_pi=gains.k_pi, k_h=gains.k_h),
+        "initial_parameters": initial,
+        "encoder_resolution": 0.0 if no_position_noise else variant.encoder_resolution,
+        "position_noise": 0.0 if no_position_noise else variant.position_noise,
+        "velocity_noise": variant.velocity_noise,
+        "seed": variant.seed,
+        "faults": faults,
+        "contact_detection": ContactDetection.for_force(scenario.desired_force),
+        "safeguards": None,
+    }
+    perturbed = scenario.replace(**changes)
+    if safeguards:
+        guard = default_safeguards(scenario)
+        lower, upper = np.asarray(guard.parameter_lower), np.asarray(guard.parameter_upper)
+        perturbed = perturbed.replace(
+            safeguards=guard, initial_parameters=np.clip(initial, lower, upper)
+        )
+    return perturbed
+
+
+def run_variant(scenario_name: str, variant: Variant, safeguards: bool) -> dict[str, Any]:
+    """Run one variant of a registered scenario; return its outcome (a JSON-able dict).
+
+    A top-level function of names and plain data, so that it can be shipped to a process
+    pool or a cluster worker (which rebuilds the scenario from the registry).
+    """
+    scenario = apply_variant(scenarios.get(scenario_name), variant, safeguards)
+    outcome: dict[str, Any] = {"variant": asdict(variant), "diverged": False, "reason": ""}
+    try:
+        log = simulate(scenario)
+    except AdaptiveInteractionError as error:
+        outcome.update(diverged=True, reason=f"{type(error).__name__}: {error}")
+        return outcome
+    top_speed = float(np.max(np.abs(log.dq)))
+    if not math.isfinite(top_speed) or top_speed > SPEED_BOUND:
+        outcome.update(diverged=True, reason=f"unbounded state: max |dq| = {top_speed:.3g} rad/s")
+        return outcome
+    metrics = contact_metrics(log, scenario)
+    # The force the loop regulates is the tared estimate ĥ − b (see contact_detection).
+    tare = np.asarray(log.metadata.get("tare") or np.zeros(6), dtype=float)
+    normal = scenario.contact.normal
+    final = log.t >= log.t[-1] - scenario.window
+    estimate_error = float(
+        np.mean(np.abs((log.h_hat[final, :3] - tare[:3] - log.h[final, :3]) @ normal))
+        / scenario.desired_force
+    )
+    touching = np.flatnonzero(log.in_contact & (log.t >= scenario.free_duration))
+    outcome.update(
+        final_force_error=metrics["final_force_error"],
+        final_estimate_error=estimate_error,
+        max_tracking_error=metrics["task_joint_error"],
+        time_to_contact=float(log.t[touching[0]] - scenario.free_duration)
+        if touching.size
+        else float("nan"),
+        max_speed=top_speed,
+    )
+    return outcome
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Outcomes of a campaign, one dict per run (ordered by variant index)."""
+
+    scenario: str
+    seed: int
+    safeguards: bool
+    runs: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def diverged(self) -> int:
+        """Number of diverged runs."""
+        return sum(1 for run in self.runs if run["diverged"])
+
+    def summary(self) -> dict[str, Any]:
+        """Counts and percentiles (50, 95, max) of the finished runs' metrics."""
+        finished = [run for run in self.runs if not run["diverged"]]
+        summary: dict[str, Any] = {
+            "scenario": self.scenario,
+            "seed": self.seed,
+            "safeguards": self.safeguards,
+            "runs": len(self.runs),
+            "diverged": self.diverged,
+        }
+        for key in (
+            "final_force_error",
+            "final_estimate_error",
+            "max_tracking_error",
+            "time_to_contact",
+        ):
+            values = np.array([run[key] for run in finished], dtype=float)
+            values = values[np.isfinite(values)]
+            summary[key] = (
+                {
+                    "p50": float(np.percentile(values, 50)),
+                    "p95": float(np.percentile(values, 95)),
+                    "max": float(np.max(values)),
+                }
+                if values.size
+                else None
+            )
+        return summary
+
+    def table(self) -> str:
+        """The summary as a Markdown table."""
+        summary = self.summary()
+        lines = [
+            f"{self.scenario}, {len(self.runs)} runs, seed {self.seed}, safeguards "
+            f"{'on' if self.safeguards else 'off'}: {self.diverged} diverged",
+            "",
+            "| metric | p50 | p95 | max |",
+            "| --- | --- | --- | --- |",
+        ]
+        units = {
+            "final_force_error": ("final force error", 100.0, "%"),
+            "final_estimate_error": ("final estimation error (tared)", 100.0, "%"),
+            "max_tracking_error": ("max joint tracking error", 1.0, " rad"),
+            "time_to_contact": ("time to contact", 1.0, " s"),
+        }
+        for key, (label, factor, unit) in units.items():
+            stats = summary[key]
+            if stats is None:
+                lines.append(f"| {label} | – | – | – |")
+                continue
+            cells = " | ".join(f"{factor * stats[p]:.3g}{unit}" for p in ("p50", "p95", "max"))
+            lines.append(f"| {label} | {cells} |")
+        return "\n".join(lines)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the summary and every run to a JSON file; return its path."""
+        path = Path(path)
+        payload = {"summary": self.summary(), "runs": self.runs}
+        path.write_text(json.dumps(payload, indent=1, default=float))
+        return path
+
+
+def sweep(
+    scenario: str,
+    runs: int,
+    seed: int = 0,
+    safeguards: bool = True,
+    executor: Executor | None = None,
+    max_workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> SweepResult:
+    """Run ``runs`` randomised variants of a registered scenario.
+
+    Args:
+        scenario: A registered scenario name (:func:`adaptive_interaction.scenarios.names`).
+        runs: Number of variants, >= 1.
+        seed: Campaign seed (variant ``i`` is drawn from ``(seed, i)``).
+        safeguards: Run with :func:`default_safeguards` (else the paper's laws as printed).
+        executor: Where to run, any :class:`concurrent.futures.Executor`; default a
+            :class:`~concurrent.futures.ProcessPoolExecutor` with ``max_workers``.
+        max_workers: Size of the default process pool (default: the CPU count).
+        progress: Called as ``progress(done, total)`` as runs finish.
+
+    Returns:
+        The :class:`SweepResult`.
+    """
+    if not isinstance(scenario, str):
+        raise InvalidArgument("scenario", "a registered scenario name", repr(scenario))
+    scenarios.get(scenario)  # unknown names fail here, before any worker starts
+    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+        raise InvalidArgument("runs", "an integer >= 1", repr(runs))
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise InvalidArgument("seed", "an integer >= 0", repr(seed))
+    if executor is not None and not isinstance(executor, Executor):
+        raise InvalidArgument("executor", "a concurrent.futures.Executor", type(executor).__name__)
+    if max_workers is not None:
+        positive_scalar("max_workers", max_workers)
+    own = executor is None
+    pool = ProcessPoolExecutor(max_workers=max_workers) if own else executor
+    assert pool is not None
+    try:
+        futures: dict[Future[dict[str, Any]], int] = {
+            pool.submit(run_variant, scenario, Variant.draw(i, seed), safeguards): i
+            for i in range(runs)
+        }
+        outcomes: list[dict[str, Any] | None] = [None] * runs
+        for done, future in enumerate(as_completed(futures), start=1):
+            outcomes[futures[future]] = future.result()
+            if progress is not None:
+                progress(done, runs)
+    finally:
+        if own:
+            pool.shutdown(cancel_futures=True)
+    return SweepResult(scenario, seed, safeguards, [o for o in outcomes if o is not None])
