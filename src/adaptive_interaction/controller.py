@@ -482,30 +482,31 @@ class AdaptiveInteractionController:
                 "initial_parameters", "values within the safeguards' bounds", f"{names} outside"
             )
 
-    def _guard_update(self, current: FloatArray, step: FloatArray, start: int, stop: int) -> None:
-        """Apply dead zone, leakage and projection to an estimate update, in place.
+    def _guard_step(self, current: FloatArray, step: FloatArray, start: int, stop: int) -> None:
+        """Dead zone and leakage on an estimate increment, in place.
 
-        ``current[start:stop]`` (slices of ``π̂_a``) moves by ``step`` (same length); on
-        return ``step`` holds the guarded increment.
+        ``current`` is ``π̂_a[start:stop]`` and ``step`` its increment over this step.
         """
-        guard, p = self.safeguards, self.n_params
+        guard = self.safeguards
         if guard.dead_zone > 0.0 and float(np.linalg.norm(self._sigma)) < guard.dead_zone:
             step[:] = 0.0
-            return
-        if guard.leakage > 0.0:
+        elif guard.leakage > 0.0:
             initial = self._initial_estimates[start:stop]
             step -= (guard.leakage * self._last_dt) * (current - initial)
-        updated = current + step
+
+    def _project(self, estimate: FloatArray, start: int, stop: int) -> None:
+        """Project ``π̂_a[start:stop]`` (given as ``estimate``) onto the bounds, in place."""
+        guard, p = self.safeguards, self.n_params
         if self._box and start < p:
             end = min(stop, p) - start
             np.clip(
-                updated[:end],
+                estimate[:end],
                 self._lower[start : start + end],
                 self._upper[start : start + end],
-                out=updated[:end],
+                out=estimate[:end],
             )
         if stop > p:
-            wrench = updated[p - start :]
+            wrench = estimate[p - start :]
             for rows, bound in (
                 (self._force_rows, guard.max_force),
                 (self._moment_rows, guard.max_moment),
@@ -514,7 +515,6 @@ class AdaptiveInteractionController:
                     norm = float(np.linalg.norm(wrench[rows]))
                     if norm > bound:
                         wrench[rows] *= bound / norm
-        np.subtract(updated, current, out=step)
 
     def _exceeds_limit(self, tau: FloatArray) -> bool:
         """Whether ``tau`` exceeds the torque limit (sets :attr:`saturated`)."""
@@ -634,8 +634,12 @@ class AdaptiveInteractionController:
                 np.dot(gain, gradient, out=self._d_theta_a)
             if self._guarded:
                 stop = p + len(self.wrench_indices) if phase is Phase.FREE else p
-                self._guard_update(self._theta_a[:stop], self._d_theta_a[:stop], 0, stop)
-            np.add(self._theta_a, self._d_theta_a, out=theta_a)
+                self._guard_step(self._theta_a[:stop], self._d_theta_a[:stop], 0, stop)
+                np.add(self._theta_a, self._d_theta_a, out=theta_a)
+                self._project(theta_a[:stop], 0, stop)
+                np.subtract(theta_a, self._theta_a, out=self._d_theta_a)
+            else:
+                np.add(self._theta_a, self._d_theta_a, out=theta_a)
             np.dot(theta_a, Y_aT, out=tau)  # Y_a π̂_a + K_D σ, eq. (7)
             if self._torque_limit is not None and self._exceeds_limit(tau):
                 # Saturated: the torque of (7) is not applied, so adaptation pauses.
@@ -652,8 +656,13 @@ class AdaptiveInteractionController:
                     d_h *= self._inv_k_h
                 if self._guarded:
                     p = self.n_params
-                    self._guard_update(h, d_h, p, p + len(self.wrench_indices))
-                h = np.add(h, d_h, out=self._h_next)
+                    stop = p + len(self.wrench_indices)
+                    self._guard_step(h, d_h, p, stop)
+                    h = np.add(h, d_h, out=self._h_next)
+                    self._project(h, p, stop)
+                    np.subtract(h, self._theta_a[p:-1], out=d_h)
+                else:
+                    h = np.add(h, d_h, out=self._h_next)
             self._inverse_dynamics(q, dq, tau)
             np.dot(h, JS, out=self._tmp)
             tau += self._tmp

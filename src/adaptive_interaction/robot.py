@@ -10,8 +10,12 @@ default. Rotor inertia is not a URDF field: it is read from an SRDF next to the 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import os
 import sys
+import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
@@ -198,6 +202,32 @@ def _bundled_dir() -> Path:
     return Path(str(resources.files("adaptive_interaction") / "robots"))
 
 
+@contextlib.contextmanager
+def _native_stderr_captured() -> Iterator[list[str]]:
+    """Capture what native code (urdfdom) writes to the process's stderr.
+
+    The URDF parser prints its diagnostics on file descriptor 2 before Pinocchio raises;
+    they are collected here (and put in the error message) instead of being spilled
+    beside the library's one-line error.
+    """
+    messages: list[str] = []
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError, AttributeError):  # no real fd 2 (e.g. some notebooks)
+        yield messages
+        return
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield messages
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            messages.extend(sink.read().decode(errors="replace").splitlines())
+
+
 def load_robot(
     name_or_path: str | Path,
     tip_frame: str | None = None,
@@ -229,7 +259,8 @@ def load_robot(
     spec, urdf, package_dirs, srdf_path, name = _resolve(name_or_path, srdf)
     locked = tuple(locked_joints) or (spec.locked_joints if spec else ())
     try:
-        model = pin.buildModelFromUrdf(str(urdf))
+        with _native_stderr_captured() as native_messages:
+            model = pin.buildModelFromUrdf(str(urdf))
         visual = (
             pin.buildGeomFromUrdf(
                 model, str(urdf), pin.GeometryType.VISUAL, package_dirs=package_dirs
@@ -238,7 +269,9 @@ def load_robot(
             else None
         )
     except (RuntimeError, ValueError) as error:
-        raise ModelError(f"urdf: cannot build a model from {urdf}: {error}") from error
+        detail = next((line.strip() for line in native_messages if line.strip()), "")
+        detail = f" ({detail})" if detail else ""
+        raise ModelError(f"urdf: cannot build a model from {urdf}: {error}{detail}") from error
     if model.nv == 0:
         raise ModelError(f"urdf: {urdf} has no moving joint")
     posture = pin.neutral(model)

@@ -1,0 +1,209 @@
+"""Estimator safeguards: projection, dead zone, leakage, torque saturation, bumpless changes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.errors import InvalidArgument
+from adaptive_interaction.safeguards import Safeguards
+
+DT = 1e-3
+
+
+@pytest.fixture(scope="module")
+def paper_regressor() -> ai.Regressor:
+    return ai.Regressor(ai.load_robot("paper_2dof"))
+
+
+def _state(nv: int, seed: int = 0) -> tuple[np.ndarray, ...]:
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-1, 1, nv)
+    return q, rng.normal(size=nv), q + 0.05, rng.normal(size=nv), rng.normal(size=nv)
+
+
+def test_default_safeguards_change_nothing(paper_regressor: ai.Regressor) -> None:
+    """``Safeguards()`` is inactive: the same torques and estimates, bit for bit."""
+    plain = ai.AdaptiveInteractionController(paper_regressor)
+    guarded = ai.AdaptiveInteractionController(paper_regressor, safeguards=Safeguards())
+    assert not Safeguards().active
+    for k in range(20):
+        state = _state(2, k)
+        np.testing.assert_array_equal(plain.step(*state, DT), guarded.step(*state, DT))
+    np.testing.assert_array_equal(plain.theta_hat, guarded.theta_hat)
+    np.testing.assert_array_equal(plain.h_hat, guarded.h_hat)
+
+
+@pytest.mark.parametrize("phase", ["free", "contact"])
+def test_force_projection_bounds_the_estimate(paper_regressor: ai.Regressor, phase: str) -> None:
+    """A persistent error drives ``ĥ`` far without projection; with it ``‖ĥ_f‖ ≤ max_force``."""
+    bound = 2.0
+    guard = Safeguards(max_force=bound)
+    ctrl = ai.AdaptiveInteractionController(paper_regressor, safeguards=guard, phase=phase)
+    free = ai.AdaptiveInteractionController(paper_regressor, phase=phase)
+    q = np.array([0.3, -1.2])
+    for _ in range(500):
+        ctrl.step(q, np.zeros(2), q + 0.2, np.zeros(2), np.zeros(2), DT)
+        free.step(q, np.zeros(2), q + 0.2, np.zeros(2), np.zeros(2), DT)
+    assert np.linalg.norm(free.h_hat[:3]) > 10 * bound  # the bound is really reached
+    assert np.linalg.norm(ctrl.h_hat[:3]) <= bound * (1 + 1e-12)
+
+
+def test_parameter_box_holds_every_step(paper_regressor: ai.Regressor) -> None:
+    """Law (8) with a fast gain leaves the URDF box within a few steps; projected, never."""
+    guard = Safeguards.recommended(paper_regressor, factor=1.5, payload=0.0)
+    gains = ai.Gains(k_pi=1e-3)
+    ctrl = ai.AdaptiveInteractionController(paper_regressor, gains=gains, safeguards=guard)
+    free = ai.AdaptiveInteractionController(paper_regressor, gains=gains)
+    lower, upper = np.asarray(guard.parameter_lower), np.asarray(guard.parameter_upper)
+    left = False
+    for k in range(300):
+        state = _state(2, k)
+        ctrl.step(*state, DT)
+        free.step(*state, DT)
+        theta = ctrl.theta_hat
+        assert np.all(theta >= lower) and np.all(theta <= upper)
+        left |= bool(np.any((free.theta_hat < lower) | (free.theta_hat > upper)))
+    assert left
+
+
+def test_recommended_box_contains_the_urdf_and_a_payload() -> None:
+    """The true parameters, with and without a 2 kg payload, lie in the recommended box, and
+    the torque limits are the URDF's efforts."""
+    for name in ("paper_2dof", "panda", "ur5", "kinova", "xarm7", "z1"):
+        robot = ai.load_robot(name)
+        reg = ai.Regressor(robot)
+        guard = Safeguards.recommended(reg, payload=2.0)
+        lower, upper = np.asarray(guard.parameter_lower), np.asarray(guard.parameter_upper)
+        for theta in (
+            reg.true_parameters(),
+            reg.parameters_of(robot.with_payload(2.0, center=[0, 0, 0.05]).model),
+        ):
+            assert np.all(theta >= lower) and np.all(theta <= upper), name
+        np.testing.assert_array_equal(guard.torque_limit, robot.model.effortLimit)
+
+
+def test_dead_zone_stops_adaptation_below_threshold(paper_regressor: ai.Regressor) -> None:
+    guard = Safeguards(dead_zone=0.01)
+    ctrl = ai.AdaptiveInteractionController(paper_regressor, safeguards=guard)
+    q = np.array([0.3, -1.2])
+    before = ctrl.theta_hat
+    ctrl.step(q, np.zeros(2), q + 1e-4, np.zeros(2), np.zeros(2), DT)  # ‖σ‖ ≈ 1.4e-3
+    np.testing.assert_array_equal(ctrl.theta_hat, before)
+    ctrl.step(q, np.zeros(2), q + 1e-2, np.zeros(2), np.zeros(2), DT)  # ‖σ‖ ≈ 0.14
+    assert np.any(ctrl.theta_hat != before)
+
+
+def test_leakage_decays_the_wrench_at_its_rate(paper_regressor: ai.Regressor) -> None:
+    """With ``σ = 0`` exactly, law (15) with σ-modification is ``ĥ̇ = −ρ ĥ``: after ``k``
+    steps ``ĥ = (1 − ρ dt)^k ĥ(0)`` (explicit Euler of the decay), to rounding."""
+    rho = 2.0
+    ctrl = ai.AdaptiveInteractionController(
+        paper_regressor,
+        safeguards=Safeguards(leakage=rho),
+        phase="contact",
+        initial_wrench=[0.0] * 6,
+    )
+    ctrl.h_hat = [1.0, 0, -3.0, 0, 0, 0]
+    q = np.array([0.3, -1.2])
+    for _ in range(100):
+        ctrl.step(q, np.zeros(2), q, np.zeros(2), np.zeros(2), DT)
+    expected = (1 - rho * DT) ** 100 * np.array([1.0, 0, -3.0])
+    np.testing.assert_allclose(ctrl.h_hat[:3], expected, rtol=1e-12)
+
+
+@pytest.mark.parametrize("phase", ["free", "contact"])
+def test_saturation_clips_and_pauses_adaptation(paper_regressor: ai.Regressor, phase: str) -> None:
+    limit = 1.0
+    ctrl = ai.AdaptiveInteractionController(
+        paper_regressor, safeguards=Safeguards(torque_limit=limit), phase=phase
+    )
+    q = np.array([0.3, -1.2])
+    theta, h = ctrl.theta_hat, ctrl.h_hat
+    tau = ctrl.step(q, np.zeros(2), q + 0.3, np.zeros(2), np.zeros(2), DT)
+    assert ctrl.saturated
+    assert np.all(np.abs(tau) <= limit)
+    np.testing.assert_array_equal(ctrl.theta_hat, theta)  # paused: nothing adapted
+    np.testing.assert_array_equal(ctrl.h_hat, h)
+    # The same step unsaturated moves the estimates and returns the torque of (7).
+    reference = ai.AdaptiveInteractionController(paper_regressor, phase=phase)
+    unclipped = reference.step(q, np.zeros(2), q + 0.3, np.zeros(2), np.zeros(2), DT)
+    assert np.max(np.abs(unclipped)) > limit
+
+
+def test_phase_switch_is_bumpless(paper_regressor: ai.Regressor) -> None:
+    """The torque of (7) has the same form in every phase: at the same state, a ``contact``
+    step right after ``free`` steps gives the same ``ĥ`` as a ``free`` step and a torque
+    that differs exactly by ``Y Δπ̂``, the one increment of ``π̂`` the contact law skips."""
+    a = ai.AdaptiveInteractionController(paper_regressor)
+    b = ai.AdaptiveInteractionController(paper_regressor)
+    for k in range(50):
+        state = _state(2, k)
+        a.step(*state, DT)
+        b.step(*state, DT)
+    b.phase = "contact"
+    q, dq, q_d, dq_d, ddq_d = _state(2, 99)
+    tau_free = a.step(q, dq, q_d, dq_d, ddq_d, DT).copy()
+    tau_contact = b.step(q, dq, q_d, dq_d, ddq_d, DT).copy()
+    lam = 10.0  # Gains() default Λ
+    Y = paper_regressor(q, dq, dq_d + lam * (q_d - q), ddq_d + lam * (dq_d - dq))
+    np.testing.assert_allclose(a.h_hat, b.h_hat, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        tau_free - tau_contact, Y @ (a.theta_hat - b.theta_hat), rtol=1e-9, atol=1e-10
+    )
+
+
+def test_gain_blending_removes_the_torque_step(paper_regressor: ai.Regressor) -> None:
+    """A 4× change of ``K_D`` at a tracking error is a torque step of 3 K_D σ; blended over
+    0.1 s the largest per-step change is about that step / 100 steps."""
+    q = np.array([0.3, -1.2])
+    state = (q, np.zeros(2), q + 0.01, np.zeros(2), np.zeros(2))
+
+    def largest_jump(blend: float) -> float:
+        ctrl = ai.AdaptiveInteractionController(paper_regressor, phase="fixed")
+        previous = ctrl.step(*state, DT).copy()
+        ctrl.set_gains(ai.Gains(k_d=40.0), blend_time=blend)
+        jumps = []
+        for _ in range(150):
+            tau = ctrl.step(*state, DT).copy()
+            jumps.append(float(np.max(np.abs(tau - previous))))
+            previous = tau
+        return max(jumps)
+
+    sudden, blended = largest_jump(0.0), largest_jump(0.1)
+    assert sudden > 0.5  # 30 N m s/rad × σ = 0.1 rad/s: 3 N m
+    assert blended < 1.5 * sudden / 100
+
+
+def test_reset_restores_the_initial_gains(paper_regressor: ai.Regressor) -> None:
+    ctrl = ai.AdaptiveInteractionController(paper_regressor, gains=ai.Gains(k_d=10.0))
+    ctrl.set_gains(ai.Gains(k_d=40.0))
+    ctrl.reset()
+    assert ctrl.gains.k_d == 10.0
+
+
+def test_bad_safeguards_are_rejected(paper_regressor: ai.Regressor) -> None:
+    with pytest.raises(InvalidArgument, match="safeguards.max_force"):
+        Safeguards(max_force=-1.0)
+    with pytest.raises(InvalidArgument, match="safeguards.torque_limit"):
+        Safeguards(torque_limit=[1.0, 0.0])
+    with pytest.raises(InvalidArgument, match="safeguards.dead_zone"):
+        Safeguards(dead_zone=-0.1)
+    with pytest.raises(InvalidArgument, match="safeguards.parameter_upper"):
+        Safeguards(parameter_lower=[0.0, 1.0], parameter_upper=[1.0, 0.5])
+    with pytest.raises(InvalidArgument, match="safeguards.parameter_lower"):
+        ai.AdaptiveInteractionController(
+            paper_regressor, safeguards=Safeguards(parameter_lower=np.zeros(3))
+        )
+    with pytest.raises(InvalidArgument, match="initial_parameters"):
+        ai.AdaptiveInteractionController(
+            paper_regressor,
+            safeguards=Safeguards(parameter_lower=np.full(paper_regressor.n_params, 1e3)),
+        )
+    with pytest.raises(InvalidArgument, match="safeguards"):
+        ai.AdaptiveInteractionController(paper_regressor, safeguards="on")  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgument, match="factor"):
+        Safeguards.recommended(paper_regressor, factor=0.5)
+    with pytest.raises(InvalidArgument, match="blend_time"):
+        ai.AdaptiveInteractionController(paper_regressor).set_gains(ai.Gains(), blend_time=-1)
