@@ -1,0 +1,222 @@
+"""Contact detection, fault injection and robustness campaigns."""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.contact_detection import ContactDetection, ContactDetector
+from adaptive_interaction.errors import InvalidArgument, ScenarioNotFound
+from adaptive_interaction.faults import Faults, PayloadChange, SurfaceStep
+from adaptive_interaction.simulation import Plant
+from adaptive_interaction.sweep import SweepResult, Variant, apply_variant, run_variant, sweep
+
+NORMAL = np.array([0.0, 0.0, -1.0])
+
+
+def _wrench(normal_force: float) -> np.ndarray:
+    return np.r_[normal_force * NORMAL, np.zeros(3)]
+
+
+def test_detector_hysteresis_and_dwell() -> None:
+    settings = ContactDetection(on_force=0.5, off_force=0.2, dwell_time=0.01)
+    detector = ContactDetector(NORMAL, settings)
+    dt = 1e-3
+    for _ in range(100):  # between the thresholds: never in contact
+        assert not detector.update(_wrench(0.4), dt)
+    for _ in range(9):  # above, but shorter than the dwell
+        assert not detector.update(_wrench(0.6), dt)
+    assert not detector.update(_wrench(0.1), dt)  # interrupted: the timer restarts
+    for _ in range(9):
+        detector.update(_wrench(0.6), dt)
+    assert not detector.in_contact
+    assert detector.update(_wrench(0.6), dt)  # the 10th step of 1 ms: dwell reached
+    for _ in range(100):  # between the thresholds: stays in contact
+        assert detector.update(_wrench(0.3), dt)
+    for _ in range(10):
+        detector.update(_wrench(0.1), dt)
+    assert not detector.in_contact and detector.switches == 2
+
+
+def test_detector_tare_subtracts_the_bias() -> None:
+    detector = ContactDetector(NORMAL, ContactDetection(on_force=0.5, off_force=0.2, dwell_time=0))
+    detector.tare(_wrench(3.0))
+    assert not detector.update(_wrench(3.4), 1e-3)  # 0.4 N above the bias
+    assert detector.update(_wrench(3.6), 1e-3)
+    np.testing.assert_allclose(detector.tared(_wrench(3.6))[:3] @ NORMAL, 0.6)
+
+
+def test_bad_detection_and_fault_settings() -> None:
+    with pytest.raises(InvalidArgument, match="off_force"):
+        ContactDetection(on_force=0.2, off_force=0.3)
+    with pytest.raises(InvalidArgument, match="free_phase"):
+        ContactDetection(on_force=0.2, off_force=0.1, free_phase="fixed")  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgument, match="measurement_delay"):
+        Faults(measurement_delay=-1)
+    with pytest.raises(InvalidArgument, match="rate_jitter"):
+        Faults(rate_jitter=0.9)
+    with pytest.raises(InvalidArgument, match="stiffness_factor"):
+        Faults(stiffness_factor=0.0)
+    with pytest.raises(InvalidArgument, match="surface_step.depth"):
+        SurfaceStep(1.0, 1.0, -0.01)
+    with pytest.raises(InvalidArgument, match="payload_change"):
+        Faults(payload_change=0.5)  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgument, match="faults"):
+        ai.scenarios.get("paper").replace(faults=None)
+
+
+@pytest.fixture(scope="module")
+def paper() -> ai.simulation.Scenario:
+    return ai.scenarios.get("paper")
+
+
+def _normal(log: ai.simulation.Log, scenario: ai.simulation.Scenario) -> tuple[np.ndarray, ...]:
+    n = scenario.contact.normal
+    return log.h[:, :3] @ n, log.h_hat[:, :3] @ n
+
+
+def test_loss_and_return_of_contact_switch_phases(paper: ai.simulation.Scenario) -> None:
+    """The surface retreats 3 mm (3.75× the 0.8 mm equilibrium depth) for 0.5 s: the tip
+    loses contact, the detector switches back to the approach, and contact is found again;
+    the force then returns to within 5 % of h_d (the paper-scenario tolerance of #6)."""
+    scenario = paper.replace(
+        contact_detection=ContactDetection.for_force(paper.desired_force),
+        faults=Faults(surface_step=SurfaceStep(start=2.5, duration=0.5, depth=0.003)),
+    )
+    log = ai.simulate(scenario)
+    force, estimate = _normal(log, scenario)
+    retracted = (log.t >= 2.5) & (log.t < 3.0)
+    assert np.any(force[retracted] == 0.0)  # contact really lost
+    changes = np.flatnonzero(np.diff(log.in_contact.astype(int)))
+    assert len(changes) >= 3  # touch, loss, touch again
+    assert log.in_contact[-1]
+    assert set(log.phase) == {"contact"}  # law (15) throughout (the default out of contact)
+    final = log.t >= log.t[-1] - scenario.window
+    assert abs(np.mean(force[final]) - scenario.desired_force) < 0.05 * scenario.desired_force
+    assert abs(np.mean(estimate[final]) - scenario.desired_force) < 0.05 * scenario.desired_force
+
+
+def test_delay_jitter_and_noise_keep_the_estimate(paper: ai.simulation.Scenario) -> None:
+    """Realistic sensing (1e-5 rad encoder, 1e-3 rad/s velocity noise), one period of delay
+    and 10 % rate jitter: the normal-force estimate stays within 5 % of h_d."""
+    scenario = paper.replace(
+        encoder_resolution=1e-5,
+        velocity_noise=1e-3,
+        seed=3,
+        faults=Faults(measurement_delay=1, rate_jitter=0.1),
+    )
+    log = ai.simulate(scenario)
+    dt = np.diff(log.t)
+    assert dt.min() < 0.95 * scenario.dt and dt.max() > 1.05 * scenario.dt  # jitter applied
+    assert np.all(dt >= 0.9 * scenario.dt - 1e-12) and np.all(dt <= 1.1 * scenario.dt + 1e-12)
+    _, estimate = _normal(log, scenario)
+    final = log.t >= log.t[-1] - scenario.window
+    assert abs(np.mean(estimate[final]) - scenario.desired_force) < 0.05 * scenario.desired_force
+
+
+def test_stiffness_factor_changes_the_penetration_not_the_force(
+    paper: ai.simulation.Scenario,
+) -> None:
+    """A surface twice as stiff as the nominal: the force loop regulates the force, so the
+    depth halves (within 5 %) and the force stays at h_d (within 1 %, the paper target)."""
+    log = ai.simulate(paper.replace(faults=Faults(stiffness_factor=2.0)))
+    force, _ = _normal(log, paper)
+    final = log.t >= log.t[-1] - paper.window
+    depth = np.mean((log.x[final] - paper.contact.point) @ paper.contact.normal)
+    expected = paper.desired_force / (2.0 * paper.contact.stiffness)
+    assert abs(depth - expected) < 0.05 * expected
+    assert abs(np.mean(force[final]) - paper.desired_force) < 0.01 * paper.desired_force
+
+
+def test_unannounced_payload_biases_the_estimate_by_its_weight(
+    paper: ai.simulation.Scenario,
+) -> None:
+    """With ``π̂`` frozen, a payload's weight is indistinguishable from a contact force
+    (both are constant forces at the tip). The weight ``m g`` pulls the tip along ``n``
+    (down), which the estimator reads as the environment pushing the tip, i.e. as the
+    robot exerting ``−m g`` along ``n``: ``n·(ĥ − h) = −m g`` (within 5 %, the loop's
+    residual error at the end of the run)."""
+    mass = 0.02
+    log = ai.simulate(paper.replace(faults=Faults(payload_change=PayloadChange(2.0, mass))))
+    force, estimate = _normal(log, paper)
+    final = log.t >= log.t[-1] - paper.window
+    bias = np.mean(estimate[final] - force[final])
+    weight = mass * 9.81
+    assert abs(bias + weight) < 0.05 * weight
+
+
+def test_plant_torque_saturation_clips_at_the_effort_limits() -> None:
+    robot = ai.load_robot("paper_2dof")
+    limit = np.asarray(robot.model.effortLimit)
+    clipped = Plant(robot, None, torque_saturation=True)
+    free = Plant(robot, None)
+    clipped.reset(np.zeros(2))
+    free.reset(np.zeros(2))
+    reference = Plant(robot, None)
+    reference.reset(np.zeros(2))
+    huge = 10.0 * limit
+    clipped.step(huge, 1e-3)
+    free.step(huge, 1e-3)
+    reference.step(limit.copy(), 1e-3)
+    np.testing.assert_allclose(clipped.dq, reference.dq, rtol=1e-12)
+    assert np.all(np.abs(free.dq) > np.abs(clipped.dq))
+
+
+def test_variants_are_reproducible_and_apply() -> None:
+    assert Variant.draw(3, 7) == Variant.draw(3, 7)
+    assert Variant.draw(3, 7) != Variant.draw(4, 7)
+    scenario = apply_variant(ai.scenarios.get("paper"), Variant.draw(0, 0), safeguards=True)
+    assert scenario.safeguards is not None and scenario.contact_detection is not None
+    assert scenario.faults.torque_saturation
+    off = apply_variant(ai.scenarios.get("paper"), Variant.draw(0, 0), safeguards=False)
+    assert off.safeguards is None
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_run_variant_reports_divergence_instead_of_raising() -> None:
+    """A run that blows up is reported as diverged with its reason: a surface 1e9 times
+    stiffer (1e12 N/m against ~25 kg of effective mass: ω dt ≈ 200, far past the stability
+    limit of the plant's RK4 at 1 kHz) makes the state non-finite at the touch."""
+    variant = Variant.draw(0, 0)
+    unstable = Variant(**{**variant.__dict__, "stiffness_factor": 1e9})
+    outcome = run_variant("paper", unstable, safeguards=False)
+    assert outcome["diverged"] and "SimulationDiverged" in outcome["reason"]
+
+
+def test_sweep_runs_through_any_executor() -> None:
+    """Two runs in a thread pool (the same interface as a process pool or a Dask client's
+    executor) give the same outcomes as running the variants directly."""
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        result = sweep("paper", runs=2, seed=5, executor=pool)
+    assert isinstance(result, SweepResult) and len(result.runs) == 2
+    direct = run_variant("paper", Variant.draw(1, 5), safeguards=True)
+    assert result.runs[1]["final_force_error"] == direct["final_force_error"]
+    summary = result.summary()
+    assert summary["runs"] == 2 and summary["diverged"] == result.diverged
+    assert "| final force error |" in result.table()
+
+
+def test_sweep_on_a_dask_local_cluster() -> None:
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        result = sweep("paper", runs=1, seed=5, executor=client.get_executor())
+    assert len(result.runs) == 1 and not result.runs[0]["diverged"]
+
+
+def test_sweep_rejects_bad_arguments(tmp_path: object) -> None:
+    with pytest.raises(ScenarioNotFound):
+        sweep("nope", runs=2)
+    with pytest.raises(InvalidArgument, match="runs"):
+        sweep("paper", runs=0)
+    with pytest.raises(InvalidArgument, match="seed"):
+        sweep("paper", runs=1, seed=-1)
+    with pytest.raises(InvalidArgument, match="executor"):
+        sweep("paper", runs=1, executor="pool")  # type: ignore[arg-type]
