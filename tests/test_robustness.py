@@ -81,14 +81,16 @@ def _normal(log: ai.simulation.Log, scenario: ai.simulation.Scenario) -> tuple[n
 def test_loss_and_return_of_contact_switch_phases(paper: ai.simulation.Scenario) -> None:
     """The surface retreats 3 mm (3.75× the 0.8 mm equilibrium depth) for 0.5 s: the tip
     loses contact, the detector switches back to the approach, and contact is found again;
-    the force then returns to within 5 % of h_d (the paper-scenario tolerance of #6)."""
+    the force then returns to within 5 % of h_d (the paper-scenario tolerance of #6). The
+    task is lengthened to 10 s: tare (1 s), approach (3 mm at 2 mm/s) and re-approach."""
     scenario = paper.replace(
+        task_duration=10.0,
         contact_detection=ContactDetection.for_force(paper.desired_force),
-        faults=Faults(surface_step=SurfaceStep(start=2.5, duration=0.5, depth=0.003)),
+        faults=Faults(surface_step=SurfaceStep(start=4.0, duration=0.5, depth=0.003)),
     )
     log = ai.simulate(scenario)
     force, estimate = _normal(log, scenario)
-    retracted = (log.t >= 2.5) & (log.t < 3.0)
+    retracted = (log.t >= 4.0) & (log.t < 4.5)
     assert np.any(force[retracted] == 0.0)  # contact really lost
     changes = np.flatnonzero(np.diff(log.in_contact.astype(int)))
     assert len(changes) >= 3  # touch, loss, touch again

@@ -56,7 +56,7 @@ class ContactDetection:
     on_force: float
     off_force: float
     dwell_time: float = 0.02
-    approach_speed: float = 0.005
+    approach_speed: float = 0.002
     start_clearance: float = 0.0
     free_phase: Phase = Phase.CONTACT
     tare_time: float = 1.0

@@ -75,16 +75,20 @@ class ForceLoop:
         self.shift, self.shift_rate, self.shift_acceleration = shift, rate, acceleration
         return shift
 
-    def approach(self, speed: float, dt: float) -> float:
-        """Guarded move out of contact: the shift grows along ``n`` at ``speed`` [m/s] for
-        ``dt`` [s] (bounded like :meth:`update`); return the shift [m]. The force loop
-        then continues from the shift reached (bumpless)."""
+    def approach(self, speed: float, dt: float, ramp_time: float = 0.2) -> float:
+        """Guarded move out of contact: the shift grows along ``n`` at ``speed`` [m/s],
+        reached with constant acceleration over ``ramp_time`` [s] (a velocity step would
+        be a tracking error, which the wrench estimate reads as a force); bounded like
+        :meth:`update`. Returns the shift [m]; the force loop continues from it."""
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
         speed = positive_scalar("speed", speed)
-        shift = self.shift + speed * dt
-        rate = speed
+        ramp_time = positive_scalar("ramp_time", ramp_time)
+        acceleration = speed / ramp_time
+        rate = min(speed, max(0.0, self.shift_rate) + acceleration * dt)
+        acceleration = (rate - self.shift_rate) / dt
+        shift = self.shift + rate * dt
         if shift > self.max_shift:
-            shift, rate = self.max_shift, 0.0
-        self.shift, self.shift_rate, self.shift_acceleration = shift, rate, 0.0
+            shift, rate, acceleration = self.max_shift, 0.0, 0.0
+        self.shift, self.shift_rate, self.shift_acceleration = shift, rate, acceleration
         return shift

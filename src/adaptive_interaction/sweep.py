@@ -81,13 +81,17 @@ class Variant:
 
 def default_safeguards(scenario: Scenario) -> Safeguards:
     """The safeguards a campaign turns on: the URDF-sized parameter box and force bound
-    (10 × the desired force + 10 N), torque limits at the URDF's efforts, a dead zone at
-    ``1e-3`` rad/s (the velocity noise level) and a leakage of ``1e-3`` /s (a time constant
-    of 17 minutes: no visible bias over a task)."""
+    (10 × the desired force + 10 N), torque limits at the URDF's efforts, and a leakage of
+    ``1e-3`` /s (a time constant of 17 minutes: no visible bias over a task).
+
+    The dead zone stays off: at the campaign's noise level (``‖σ‖ ~ 1e-3`` rad/s) a dead
+    zone that filters noise also stops ``ĥ`` during the slow approach, and the touch is
+    detected late (measured on the paper arm with a 1e-3 rad/s zone: 0.2 s late, with the
+    true force at 2.4 × ``h_d`` when it is).
+    """
     return Safeguards.recommended(
         Regressor(scenario.robot),
         max_force=10.0 * scenario.desired_force + 10.0,
-        dead_zone=1e-3,
         leakage=1e-3,
     )
 
