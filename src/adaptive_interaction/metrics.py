@@ -12,6 +12,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._validation import FloatArray
+from .errors import InvalidArgument
 from .reference import ExcitingTrajectory
 from .regressor import Regressor, excited_columns
 from .simulation import Log, Scenario
@@ -183,6 +184,53 @@ def identification_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         "identified_torque_error": identified,
         "torque_error_reduction": initial / max(identified, 1e-300),
         **excitation(regressor, samples),
+    }
+
+
+def estimator_metrics(
+    log: Log, scenario: Scenario, estimate: str = "h_hat", band: float = 0.05
+) -> dict[str, float]:
+    """How well one estimate of the contact force follows the true one, over the task.
+
+    Args:
+        log: A run.
+        scenario: Its scenario.
+        estimate: The log's estimate to judge: ``"h_hat"`` (the adaptive law) or
+            ``"h_observer"`` (the momentum observer).
+        band: Settling band, as a fraction of ``h_d``.
+
+    Returns:
+        ``steady_state_error``: ``mean |n·(ĥ − h)|`` over the final window, relative to
+        ``h_d``; ``tangential_error``: mean tangential ``‖ĥ − h‖`` there [N];
+        ``settling_time``: from the first contact until ``|n·(ĥ − h)|`` stays within
+        ``band · h_d`` [s] (NaN if it never does); ``rms_error``: RMS of ``n·(ĥ − h)`` over
+        the task after first contact, relative to ``h_d``.
+    """
+    if estimate not in ("h_hat", "h_observer"):
+        raise InvalidArgument("estimate", "'h_hat' or 'h_observer'", repr(estimate))
+    values = getattr(log, estimate)
+    if not np.all(np.isfinite(values)):
+        raise InvalidArgument(estimate, "a logged estimate (run with observer_gain)", "NaN")
+    normal, desired = scenario.contact.normal, scenario.desired_force
+    error = normal_component(values - log.h, normal)
+    final = log.t >= log.t[-1] - scenario.window + 0.5 * scenario.dt
+    touching = np.flatnonzero(
+        (normal_component(log.h, normal) > 0) & (log.t >= scenario.free_duration)
+    )
+    settling, rms = float("nan"), float("nan")
+    if touching.size:
+        first = touching[0]
+        outside = np.flatnonzero(np.abs(error[first:]) > band * desired)
+        if outside.size == 0:
+            settling = 0.0
+        elif first + outside[-1] + 1 < len(log.t):
+            settling = float(log.t[first + outside[-1] + 1] - log.t[first])
+        rms = float(np.sqrt(np.mean(error[first:] ** 2)) / desired)
+    return {
+        "steady_state_error": float(np.mean(np.abs(error[final])) / desired),
+        "tangential_error": float(np.mean(tangential_norm(values[final] - log.h[final], normal))),
+        "settling_time": settling,
+        "rms_error": rms,
     }
 
 

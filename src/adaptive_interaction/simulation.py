@@ -29,6 +29,7 @@ from .controller import AdaptiveInteractionController, Gains, Phase
 from .errors import InvalidArgument, NotObservable, SimulationDiverged
 from .faults import Faults
 from .force_loop import ForceLoop
+from .observer import MomentumObserver
 from .reference import InverseKinematics, JointTrajectory, LinearPath, RestToRestTour
 from .regressor import Regressor
 from .robot import Robot
@@ -246,6 +247,10 @@ class Scenario:
             starts ``start_clearance`` above the surface in ``free_phase``, approaches,
             switches to ``task_phase`` on touch and back on loss of contact. ``None``: the
             task starts on the surface in ``task_phase``, as in the paper.
+        observer_gain: Run a generalized-momentum observer
+            (:class:`~adaptive_interaction.observer.MomentumObserver`, gain ``K_O`` [1/s])
+            beside the controller, on the controller's model and measurements; it only
+            estimates (logged as ``h_observer``). ``None``: no observer.
     """
 
     name: str
@@ -282,6 +287,7 @@ class Scenario:
     safeguards: Safeguards | None = None
     faults: Faults = field(default_factory=Faults)
     contact_detection: ContactDetection | None = None
+    observer_gain: float | None = None
 
     def __post_init__(self) -> None:
         for name, kind in (
@@ -323,6 +329,8 @@ class Scenario:
             )
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)):
             raise InvalidArgument("seed", "an integer", repr(self.seed))
+        if self.observer_gain is not None:
+            positive_scalar("observer_gain", self.observer_gain)
         positive_scalar("desired_force", self.desired_force, allow_zero=True)
         positive_scalar("task_duration", self.task_duration)
         positive_scalar("control_rate", self.control_rate)
@@ -378,6 +386,8 @@ class Log:
         shift: Force-loop shift ``δx_n`` [m] (N,).
         in_contact: Whether the controller considers itself in contact (N,): the
             detector's state with contact detection, else whether the contact task runs.
+        h_observer: The momentum observer's wrench estimate at the step's state (N, 6)
+            (NaN without an observer).
         metadata: Scenario name, parameter and wrench names, contact, desired force.
     """
 
@@ -396,6 +406,7 @@ class Log:
     theta_hat: FloatArray
     shift: FloatArray
     in_contact: np.ndarray
+    h_observer: FloatArray
     metadata: dict[str, object] = field(default_factory=dict)
 
     _ARRAYS = (
@@ -414,6 +425,7 @@ class Log:
         "theta_hat",
         "shift",
         "in_contact",
+        "h_observer",
     )
 
     def save(self, path: str | Path) -> Path:
@@ -656,6 +668,7 @@ def simulate(
         "theta_hat": np.zeros((n_steps, p)),
         "shift": np.zeros(n_steps),
         "in_contact": np.zeros(n_steps, dtype=bool),
+        "h_observer": np.full((n_steps, 6), np.nan),
     }
     phases = np.empty(n_steps, dtype=f"<U{max(len(p.value) for p in Phase)}")
     normal = scenario.contact.normal
@@ -667,6 +680,12 @@ def simulate(
     )
     detection = scenario.contact_detection
     detector = None if detection is None else ContactDetector(normal, detection)
+    observer = (
+        None
+        if scenario.observer_gain is None
+        else MomentumObserver(scenario.robot, scenario.observer_gain, wrench=ctrl.wrench)
+    )
+    previous_tau, previous_dt = np.zeros(nv), dt
     approaching = taring_done = False
     sensor = _Sensor(scenario)
     disturbances = _Disturbances(scenario, plant)
@@ -729,6 +748,13 @@ def simulate(
         log["theta_hat"][k] = ctrl.theta_hat
         q_measured, dq_measured = disturbances.delayed(*sensor.measure(q, dq))
         tau = ctrl.step(q_measured, dq_measured, q_d, dq_d, ddq_d, step_dt)
+        if observer is not None:
+            if k == 0:
+                observer.reset(q_measured, dq_measured)
+            else:
+                observer.update(q_measured, dq_measured, previous_tau, previous_dt)
+            log["h_observer"][k] = observer.h_hat
+            previous_tau[:], previous_dt = tau, step_dt
         plant.contact_wrench(q, h_true)
         t_log[k] = t
         log["q"][k], log["dq"][k] = q, dq

@@ -1,0 +1,65 @@
+"""The momentum observer beside the adaptive controller, and the estimator comparison."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.comparison import comparison_table, conditions
+from adaptive_interaction.errors import InvalidArgument
+from adaptive_interaction.metrics import estimator_metrics
+
+
+@pytest.fixture(scope="module")
+def paper_run() -> tuple[ai.simulation.Log, ai.simulation.Scenario]:
+    scenario = ai.scenarios.get("paper").replace(observer_gain=50.0)
+    return ai.simulate(scenario), scenario
+
+
+def test_observer_recovers_the_force_on_the_exact_model(
+    paper_run: tuple[ai.simulation.Log, ai.simulation.Scenario],
+) -> None:
+    """#7's target: within 1 % of the true force at steady state (exact model, paper)."""
+    log, scenario = paper_run
+    metrics = estimator_metrics(log, scenario, "h_observer")
+    assert metrics["steady_state_error"] < 0.01
+    assert metrics["tangential_error"] < 0.01 * scenario.desired_force
+    adaptive = estimator_metrics(log, scenario, "h_hat")
+    assert adaptive["steady_state_error"] < 0.01
+    assert 0.0 <= metrics["settling_time"] < scenario.task_duration
+
+
+def test_without_observer_the_log_says_so() -> None:
+    scenario = ai.scenarios.get("paper").replace(task_duration=0.05)
+    log = ai.simulate(scenario)
+    assert np.all(np.isnan(log.h_observer))
+    with pytest.raises(InvalidArgument, match="h_observer"):
+        estimator_metrics(log, scenario, "h_observer")
+    with pytest.raises(InvalidArgument, match="estimate"):
+        estimator_metrics(log, scenario, "h")
+
+
+def test_unknown_payload_biases_both_estimators_alike() -> None:
+    """A payload neither model has is a constant force at the tip to both estimators: both
+    steady-state estimates are off by its weight (25 % of h_d), to within 2 % of h_d."""
+    scenario = conditions(ai.scenarios.get("paper"))["unknown payload"]
+    log = ai.simulate(scenario)
+    for estimate in ("h_hat", "h_observer"):
+        error = estimator_metrics(log, scenario, estimate)["steady_state_error"]
+        assert abs(error - 0.25) < 0.02, estimate
+
+
+def test_comparison_table_lists_every_condition_and_estimator() -> None:
+    fake = {
+        "a": {
+            "adaptive": {
+                "steady_state_error": 0.01,
+                "rms_error": 0.1,
+                "settling_time": float("nan"),
+                "tangential_error": 0.0,
+            }
+        }
+    }
+    table = comparison_table(fake)
+    assert "| a | adaptive | 1 % | 10 % | never |" in table
