@@ -39,6 +39,8 @@ from .errors import InvalidArgument, NonFiniteTorque, NonFiniteValue, NotObserva
 from .regressor import Regressor, excited_columns, wrench_indices
 from .safeguards import Safeguards
 
+PARAMETRIZATIONS = ("euclidean", "log-cholesky")
+
 _INV_SQRT5 = 1.0 / math.sqrt(5.0)
 
 
@@ -129,6 +131,15 @@ class AdaptiveInteractionController:
         phase: Initial phase, ``"free"``, ``"contact"``, ``"fixed"`` or ``"identify"``.
         safeguards: :class:`~adaptive_interaction.safeguards.Safeguards` (projection, dead
             zone, leakage, torque saturation); default none, the paper's laws as printed.
+        parametrization: How law (8) moves ``π̂``: ``"euclidean"`` (the paper's
+            ``π̂̇ = K_π⁻¹ Yᵀ σ``) or ``"log-cholesky"``, physically consistent: each body's
+            10 parameters are adapted in log-Cholesky coordinates ``θ`` (Rucker & Wensing
+            2022; friction and rotor inertia as ``log``), ``θ̇ = K_θ⁻¹ (∂π/∂θ)ᵀ Yᵀ σ``
+            with ``K_θ = J₀ᵀ K_π J₀`` (``J₀ = ∂π/∂θ`` at ``π̂(0)``, so both laws start with
+            the same rates), and ``π̂ = π(θ)`` is a physical rigid body at every step. The
+            Lyapunov argument (9)–(10) is not claimed for this law (``V``'s parameter term
+            is not quadratic in ``θ``); the parameter box of ``safeguards`` is not applied
+            (the map is the constraint). Needs the full (not base) regressor.
 
     Switching phase is bumpless: the torque (7) has the same form in every phase and the
     estimates carry over, so only the adaptation changes. Changing ``K_D`` or ``Λ``
@@ -155,6 +166,7 @@ class AdaptiveInteractionController:
         initial_wrench: ArrayLike | None = None,
         phase: Phase | str = Phase.FREE,
         safeguards: Safeguards | None = None,
+        parametrization: str = "euclidean",
     ) -> None:
         if not isinstance(regressor, Regressor):
             raise InvalidArgument(
@@ -202,6 +214,32 @@ class AdaptiveInteractionController:
         self._initial_phase = Phase.parse(phase)
         self._phase = self._initial_phase
         self._configure_safeguards(safeguards)
+        if parametrization not in PARAMETRIZATIONS:
+            raise InvalidArgument(
+                "parametrization", f"one of {PARAMETRIZATIONS}", repr(parametrization)
+            )
+        self.parametrization = parametrization
+        self._consistent: Any = None
+        if parametrization == "log-cholesky":
+            if getattr(regressor, "base", None) is not None:
+                raise InvalidArgument(
+                    "parametrization",
+                    "'euclidean' with a base-parameter regressor (log-Cholesky coordinates "
+                    "are per body)",
+                    repr(parametrization),
+                )
+            from .physical import LogCholeskyMap
+
+            self._consistent = LogCholeskyMap(regressor)
+            self._box = False
+            self._lc_theta = self._consistent.to_coordinates(self._initial_parameters)
+            self._lc_initial = self._lc_theta.copy()
+            self._lc_theta_next = np.zeros(p)
+            self._lc_pullback = np.zeros(p)
+            self._lc_step = np.zeros(p)
+            self._lc_parameters = np.zeros(p)
+            self._lc_advanced = False
+            self._set_consistent_gain()
 
         # π̂_a and its spare: a step writes the new estimate into the spare and swaps the
         # two only once the torque is known to be finite.
@@ -245,6 +283,7 @@ class AdaptiveInteractionController:
         self._zero = np.zeros(nv)
         self._coulomb = np.zeros(nv)
         self._JS = np.zeros((r, nv))
+        self._last_used_regressor = False
         self.reset()
 
     def _set_adaptation_gains(self, gains: Gains) -> None:
@@ -272,6 +311,23 @@ class AdaptiveInteractionController:
         diagonal = bool(np.all(inv_k_pi == np.diag(np.diag(inv_k_pi))))
         self._scale_free = np.diag(self._gain_free).copy() if diagonal else None
         self._scale_identify = np.diag(self._gain_identify).copy() if diagonal else None
+        if getattr(self, "_consistent", None) is not None:
+            self._set_consistent_gain()
+
+    def _set_consistent_gain(self) -> None:
+        """``K_θ = J₀ᵀ K_π J₀ + μ I``: the log-Cholesky law's gain (see the class doc).
+
+        ``μ = 1e-4 λ_max(J₀ᵀ K_π J₀)`` bounds the adaptation rate of coordinates that barely
+        move ``π`` (a thin link's log-inertia about its axis, where ``J₀``'s column is
+        ~0): without it their rate ``∝ 1/‖J₀ e_i‖²`` is enormous and the loop diverges.
+        """
+        p = self.n_params
+        jacobian = self._consistent.jacobian(self._lc_initial)
+        inv_k_pi = self._gain_free[:p, :p]
+        k_theta = jacobian.T @ np.linalg.solve(inv_k_pi, jacobian)
+        k_theta = 0.5 * (k_theta + k_theta.T)
+        mu = _LOG_CHOLESKY_FLOOR * float(np.linalg.eigvalsh(k_theta)[-1])
+        self._lc_gain = np.linalg.inv(k_theta + mu * np.eye(p))
 
     # ------------------------------------------------------------------ mixing map
     def _fill_mix(self) -> None:
@@ -352,7 +408,10 @@ class AdaptiveInteractionController:
 
     @theta_hat.setter
     def theta_hat(self, value: ArrayLike) -> None:
-        self._theta_a[: self.n_params] = vector("theta_hat", value, self.n_params)
+        theta = vector("theta_hat", value, self.n_params)
+        if self._consistent is not None:
+            self._lc_theta = self._consistent.to_coordinates(theta)
+        self._theta_a[: self.n_params] = theta
         self._id_stale = True
 
     @property
@@ -379,12 +438,25 @@ class AdaptiveInteractionController:
         """Sliding variable ``σ = q̃̇ + Λ q̃`` of the last step, shape (nv,) [rad/s] (a copy)."""
         return self._sigma.copy()
 
+    @property
+    def last_regressor_transposed(self) -> FloatArray | None:
+        """``Y_aᵀ = [Yᵀ; S J]`` of the last step, shape (n_params + r, nv), or ``None`` if
+        the last step did not evaluate the regressor (contact and fixed phases). A view of
+        an internal buffer (for monitors: :class:`~adaptive_interaction.excitation.
+        ExcitationMonitor`)."""
+        return self._Y_aT[:-1] if self._last_used_regressor else None
+
+    def wrench_jacobian(self, q: ArrayLike) -> FloatArray:
+        """``S J(q)``: the rows of the tip Jacobian (world-aligned) of the estimated wrench
+        components, shape (r, nv) (a new array)."""
+        q = vector("q", q, self.model.nq)
+        J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
+        return J[self._index_list]
+
     def observability(self, q: ArrayLike) -> float:
         """Smallest singular value of ``S J(q)``: how well the estimated wrench components
         are observable at ``q`` (condition (18); zero means some are not) [m or rad]."""
-        q = vector("q", q, self.model.nq)
-        J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
-        return float(np.linalg.svd(J[self._index_list], compute_uv=False)[-1])
+        return float(np.linalg.svd(self.wrench_jacobian(q), compute_uv=False)[-1])
 
     def check_observability(self, q: ArrayLike, tolerance: float = 1e-6) -> None:
         """Raise :class:`NotObservable` if ``S J(q)`` loses rank (eq. 18).
@@ -529,6 +601,8 @@ class AdaptiveInteractionController:
         self.saturated = False
         p = self.n_params
         self._theta_a[:p] = self._initial_parameters
+        if self._consistent is not None:
+            self._lc_theta = self._lc_initial.copy()
         self._theta_a[p:-1] = self._initial_wrench
         self._theta_a[-1] = 1.0
         self._theta_a_next[-1] = 1.0
@@ -632,19 +706,30 @@ class AdaptiveInteractionController:
             else:
                 gain = self._gain_free if phase is Phase.FREE else self._gain_identify
                 np.dot(gain, gradient, out=self._d_theta_a)
+            start = 0
+            if self._consistent is not None:
+                self._consistent_step(gradient[:p])
+                start = p
             if self._guarded:
                 stop = p + len(self.wrench_indices) if phase is Phase.FREE else p
-                self._guard_step(self._theta_a[:stop], self._d_theta_a[:stop], 0, stop)
+                if stop > start:
+                    self._guard_step(
+                        self._theta_a[start:stop], self._d_theta_a[start:stop], start, stop
+                    )
                 np.add(self._theta_a, self._d_theta_a, out=theta_a)
-                self._project(theta_a[:stop], 0, stop)
+                if stop > start:
+                    self._project(theta_a[start:stop], start, stop)
                 np.subtract(theta_a, self._theta_a, out=self._d_theta_a)
             else:
                 np.add(self._theta_a, self._d_theta_a, out=theta_a)
+            if self._consistent is not None:
+                theta_a[:p] = self._lc_parameters  # exactly π(θ), not π̂ + (π(θ) − π̂)
             np.dot(theta_a, Y_aT, out=tau)  # Y_a π̂_a + K_D σ, eq. (7)
             if self._torque_limit is not None and self._exceeds_limit(tau):
                 # Saturated: the torque of (7) is not applied, so adaptation pauses.
                 theta_a[:] = self._theta_a
                 self._d_theta_a[:] = 0.0
+                self._lc_advanced = False
                 np.dot(theta_a, Y_aT, out=tau)
                 np.clip(tau, -self._torque_limit, self._torque_limit, out=tau)
         else:
@@ -679,8 +764,11 @@ class AdaptiveInteractionController:
             self._raise_non_finite(q, dq, q_d, dq_d, ddq_d)
 
         # Commit.
+        self._last_used_regressor = regressor_path
         if regressor_path:
             self._theta_a, self._theta_a_next = self._theta_a_next, self._theta_a
+            if self._consistent is not None and self._lc_advanced:
+                self._lc_theta, self._lc_theta_next = self._lc_theta_next, self._lc_theta
             self._d_h[:] = self._d_theta_a[self.n_params : -1]
             self._id_stale = True
         elif phase is Phase.CONTACT:
@@ -689,6 +777,31 @@ class AdaptiveInteractionController:
         else:
             self._d_h[:] = 0.0
         return tau
+
+    def _consistent_step(self, gradient: FloatArray) -> None:
+        """Law (8) in log-Cholesky coordinates: ``θ⁺ = θ + K_θ⁻¹ (∂π/∂θ)ᵀ g`` with
+        ``g = dt Yᵀ σ``, then ``π(θ⁺)`` into the spare buffer and its increment into
+        ``_d_theta_a[:p]`` (dead zone and leakage act on ``θ``; the step is bounded by
+        ``_LOG_CHOLESKY_TRUST`` per coordinate)."""
+        p, guard = self.n_params, self.safeguards
+        self._consistent.write_pullback(self._lc_theta, gradient, self._lc_pullback)
+        step = self._lc_step
+        np.dot(self._lc_gain, self._lc_pullback, out=step)
+        if self._guarded:
+            if guard.dead_zone > 0.0 and float(np.linalg.norm(self._sigma)) < guard.dead_zone:
+                step[:] = 0.0
+            elif guard.leakage > 0.0:
+                step -= (guard.leakage * self._last_dt) * (self._lc_theta - self._lc_initial)
+        largest = float(np.max(np.abs(step)))
+        if largest > _LOG_CHOLESKY_TRUST:  # a trust region on the log coordinates
+            step *= _LOG_CHOLESKY_TRUST / largest
+        np.add(self._lc_theta, step, out=self._lc_theta_next)
+        self._consistent.write_parameters(self._lc_theta_next, self._lc_parameters)
+        if not np.all(np.isfinite(self._lc_parameters)):  # exp overflow: hold the estimate
+            self._lc_parameters[:] = self._theta_a[:p]
+            self._lc_theta_next[:] = self._lc_theta
+        np.subtract(self._lc_parameters, self._theta_a[:p], out=self._d_theta_a[:p])
+        self._lc_advanced = True
 
     def _inverse_dynamics(self, q: FloatArray, dq: FloatArray, out: FloatArray) -> None:
         """``Y(q, q̇, q̇_r, q̈_r) π̂ + K_D σ`` by two RNEA passes on models holding ``π̂``.
@@ -731,6 +844,15 @@ class AdaptiveInteractionController:
 
 
 _FLOAT64 = np.dtype(np.float64)
+#: Largest change of a log-Cholesky coordinate per step. The coordinates are logarithms
+#: (``θ = log √m``, ``log`` of the Cholesky diagonal), so 0.05 is a 5 % change of a mass or
+#: a principal length per step. Near-degenerate bodies of a URDF (a rod's zero inertia
+#: about its axis) have coordinates at −10 or below, where a Euclidean-sized step in ``π``
+#: is an enormous step in ``θ`` (``J₀⁻¹`` is huge there); without the bound one such step
+#: overflows ``exp``.
+_LOG_CHOLESKY_TRUST = 0.05
+#: Relative floor ``μ`` of the log-Cholesky gain (see ``_set_consistent_gain``).
+_LOG_CHOLESKY_FLOOR = 1e-4
 
 # Blocks of the mixing map's output (see AdaptiveInteractionController._fill_mix). The
 # first one must stay first: it doubles as the last row of Y_aᵀ.

@@ -116,3 +116,8 @@ class NotObservable(AdaptiveInteractionError, ValueError):
 
 class SimulationDiverged(AdaptiveInteractionError, ArithmeticError):
     """The simulated plant state became non-finite."""
+
+
+class InsufficientExcitation(UserWarning):
+    """A warning: the free phase ended with weak persistent excitation (eq. 12), so the
+    identified parameters may not have converged."""

@@ -24,6 +24,10 @@ Parameter layout (``n_params`` columns, each named):
 * optionally per degree of freedom, viscous friction ``fv`` (column ``diag(q̇_r)``), rotor
   inertia / armature ``Ia`` (column ``diag(q̈_r)``) and Coulomb friction ``fc`` (column
   ``diag(tanh(q̇ / v_c))``, a smooth sign).
+
+With ``base=True`` the regressor works in base (identifiable) coordinates ``β = E π``
+(:mod:`~adaptive_interaction.base_parameters`): its columns are the base columns ``Y_b``
+of the full regressor, with ``Y_b β = Y π``.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._validation import FloatArray, positive_scalar, vector
+from .base_parameters import BaseParameters
 from .errors import InvalidArgument
 from .robot import WRENCH_COMPONENTS, Robot
 
@@ -109,11 +114,24 @@ class Regressor:
         coulomb_friction: Add a smooth Coulomb column per DOF (``F_c tanh(q̇ / v_c)``).
             Default: on when the model has non-zero ``friction``.
         coulomb_velocity: Velocity scale ``v_c`` of the smooth sign [rad/s], > 0.
+        base: Work in base parameters ``β = E π``: ``True`` computes them with
+            :meth:`BaseParameters.of` (default samples, tolerance and seed); a
+            :class:`BaseParameters` built from a regressor with the same columns is used
+            as given. Default ``False``: the full vector ``π``.
 
     Attributes:
         robot: The robot.
-        n_params: Number of parameters ``p``.
-        parameter_names: Name of each parameter, e.g. ``"link2.m"``, ``"joint1.fv"``.
+        n_params: Number of parameters ``p`` (``n_base`` with ``base``).
+        parameter_names: Name of each parameter, e.g. ``"link2.m"``, ``"joint1.fv"``; with
+            ``base``, the combinations, e.g. ``"link2.Izz + 0.25 link3.m"``.
+        n_full_params: Number of parameters of the full vector ``π``.
+        full_parameter_names: Names of the full vector ``π``.
+        base: The :class:`BaseParameters`, or ``None`` for the full vector.
+
+    With ``base``, every method speaks base coordinates: ``Y`` is ``Y_b`` (nv, n_base),
+    :meth:`true_parameters` and :meth:`parameters_of` return ``β``, and
+    :meth:`apply_parameters` writes the full ``π`` with ``E π = β`` that keeps the
+    robot's URDF values on the dependent columns (so RNEA on that model equals ``Y_b β``).
     """
 
     def __init__(
@@ -124,6 +142,7 @@ class Regressor:
         armature: bool | None = None,
         coulomb_friction: bool | None = None,
         coulomb_velocity: float = 0.01,
+        base: bool | BaseParameters = False,
     ) -> None:
         if not isinstance(robot, Robot):
             raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
@@ -161,7 +180,9 @@ class Regressor:
                 setattr(self, attr, offset)
                 names.extend(f"{dof}.{suffix}" for dof in dof_names(model))
                 offset += nv
-        self.parameter_names: tuple[str, ...] = tuple(names)
+        self.full_parameter_names: tuple[str, ...] = tuple(names)
+        self.n_full_params: int = offset
+        self.parameter_names: tuple[str, ...] = self.full_parameter_names
         self.n_params: int = offset
         self._nv = nv
         self._nq = model.nq
@@ -169,22 +190,93 @@ class Regressor:
         self._v_plus = np.zeros(nv)
         self._v_minus = np.zeros(nv)
         self._zero = np.zeros(nv)
-        self._inertial_only = self.n_params == self.n_inertial
+        self._inertial_only = self.n_full_params == self.n_inertial
         # Two copies of the model with gravity scaled by 5/4 and 1/4 (polarisation weights).
         self._model_sum, self._data_sum = _scaled_gravity(model, 1.25)
         self._model_difference, self._data_difference = _scaled_gravity(model, 0.25)
+        self.base: BaseParameters | None = None
+        self._base_indices: np.ndarray | None = None
+        if base is not False:
+            self._use_base(base)
+
+    def _use_base(self, base: bool | BaseParameters) -> None:
+        """Switch to base coordinates (called once, by the constructor)."""
+        if base is True:
+            base = BaseParameters.of(self)
+        elif not isinstance(base, BaseParameters):
+            raise InvalidArgument("base", "True, False or a BaseParameters", repr(base))
+        elif base.full_names != self.full_parameter_names:
+            raise InvalidArgument(
+                "base",
+                f"BaseParameters of a regressor with the columns {self.full_parameter_names}",
+                f"one with the columns {base.full_names}",
+            )
+        # Dependent columns of a lifted π keep the URDF's values (apply_parameters).
+        self._reference = self._full_parameters_of(self.model)
+        self.base = base
+        self._base_indices = np.asarray(base.indices, dtype=np.intp)
+        self.n_params = base.n_base
+        self.parameter_names = base.names
+        # Y: the full regressor is written into `_full` (whose off-diagonal friction entries
+        # stay zero), then its base columns are gathered out of it. Yᵀ (the control step's
+        # path): the inertial base rows are gathered straight from Pinocchio's matrix and
+        # the diagonal entries of the friction base rows written in place, as without base.
+        nv = self._nv
+        self._full = np.zeros((nv, self.n_full_params))
+        indices = self._base_indices
+        base_inertial = indices[indices < self.n_inertial]
+        self._n_base_inertial = int(base_inertial.size)
+        # Flat indices into Pinocchio's C-ordered (nv, n_inertial) block of the entries of
+        # Y_bᵀ's inertial rows: one `take` transposes and selects.
+        self._inertial_gather = np.ascontiguousarray(
+            np.arange(nv, dtype=np.intp)[None, :] * self.n_inertial + base_inertial[:, None]
+        )
+        row_of = {int(column): row for row, column in enumerate(indices)}
+        # Per friction block with base columns: (source: 0 q̇_r, 1 q̈_r, 2 Coulomb sign; the
+        # first flat index of the block when all of it is base, else the flat indices,
+        # DOFs and a buffer of its base entries).
+        self._friction_plan: list[tuple[int, int, np.ndarray, np.ndarray, np.ndarray]] = []
+        empty = np.zeros(0, dtype=np.intp)
+        for source, (enabled, offset) in enumerate(
+            (
+                (self.viscous_friction, self._viscous_offset),
+                (self.armature, self._armature_offset),
+                (self.coulomb_friction, self._coulomb_offset),
+            )
+        ):
+            entries = [
+                (row_of[offset + i], i) for i in range(nv) if enabled and offset + i in row_of
+            ]
+            if len(entries) == nv:
+                self._friction_plan.append((source, entries[0][0] * nv, empty, empty, empty))
+            elif entries:
+                positions = np.array([row * nv + i for row, i in entries], dtype=np.intp)
+                dofs = np.array([i for _, i in entries], dtype=np.intp)
+                self._friction_plan.append((source, -1, positions, dofs, np.zeros(dofs.size)))
+        self._friction_values = np.zeros(nv)
 
     # ------------------------------------------------------------------ parameters
     def true_parameters(self) -> FloatArray:
-        """Parameter vector ``π`` of the robot's model (URDF inertias, friction, armature)."""
+        """Parameter vector ``π`` of the robot's model (URDF inertias, friction, armature);
+        ``β = E π`` with ``base``."""
         return self.parameters_of(self.model)
 
     def parameters_of(self, model: pin.Model) -> FloatArray:
-        """Parameter vector ``π`` of another model with the same structure (e.g. with payload)."""
+        """Parameter vector ``π`` of another model with the same structure (e.g. with
+        payload); ``β = E π`` with ``base``."""
+        theta = self._full_parameters_of(model)
+        return theta if self.base is None else self.base.project(theta)
+
+    def _check_model(self, model: pin.Model) -> None:
+        if not isinstance(model, pin.Model):
+            raise InvalidArgument("model", "a pinocchio.Model", type(model).__name__)
         if model.njoints != self.model.njoints or model.nv != self._nv:
             raise InvalidArgument(
                 "model", f"a model with {self.model.njoints} joints", f"{model.njoints} joints"
             )
+
+    def _full_parameters_of(self, model: pin.Model) -> FloatArray:
+        self._check_model(model)
         parts = [model.inertias[j].toDynamicParameters() for j in range(1, model.njoints)]
         if self.viscous_friction:
             parts.append(np.asarray(model.damping, dtype=float))
@@ -199,8 +291,15 @@ class Regressor:
 
         Blocks that are not parameters are set to zero in ``model`` so that its inverse
         dynamics equals ``Y π`` exactly. Used to evaluate ``Y π`` by RNEA (eq. 14).
+
+        With ``base``, ``parameters`` is ``β`` and the model receives
+        ``π = base.lift(β, reference=URDF π)``: any ``π`` with ``E π = β`` gives the torque
+        ``Y π = Y_b β``; this one differs from the URDF only in the base columns.
         """
         theta = vector("parameters", parameters, self.n_params)
+        if self.base is not None:
+            theta = self.base.lift(theta, self._reference)
+        self._check_model(model)
         for j in range(1, model.njoints):
             block = theta[10 * (j - 1) : 10 * j]
             model.inertias[j] = pin.Inertia.FromDynamicParameters(block)
@@ -304,7 +403,31 @@ class Regressor:
         ``5/4 · c(v/√5·…)`` and ``1/4 · c(v)`` equal ``c(v/2)`` by homogeneity.
         """
         y = self._inertial_block(q, ddq_r, half_sum, half_difference)
-        self._write(y, dq, dq_r, ddq_r, out, transposed)
+        if self._base_indices is None:
+            self._write(y, dq, dq_r, ddq_r, out, transposed)
+            return
+        # Base columns by gathers into `out` (see _use_base). The ndarray method `take`
+        # costs a fraction of the `np.take` wrapper; mode="clip" keeps it from buffering
+        # `out` (the indices are valid).
+        if transposed:
+            self._write_base_transposed(y, dq, dq_r, ddq_r, out)
+        else:
+            self._write(y, dq, dq_r, ddq_r, self._full, False)
+            self._full.take(self._base_indices, axis=1, out=out, mode="clip")
+
+    def evaluate_full(
+        self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray, out: FloatArray
+    ) -> None:
+        """Write the full regressor ``Y`` (nv, n_full_params) into ``out``, even with
+        ``base``; no input checks, same contract on ``out`` as :meth:`evaluate` without
+        ``base``."""
+        half_sum, half_difference = self._v_plus, self._v_minus
+        np.add(dq, dq_r, out=half_sum)
+        half_sum *= 0.5
+        np.subtract(dq, dq_r, out=half_difference)
+        half_difference *= 0.5
+        y = self._inertial_block(q, ddq_r, half_sum, half_difference)
+        self._write(y, dq, dq_r, ddq_r, out, False)
 
     def _inertial_block(
         self, q: FloatArray, ddq_r: FloatArray, half_sum: FloatArray, half_difference: FloatArray
@@ -337,7 +460,7 @@ class Regressor:
         # Diagonal blocks: element (i, offset + i) of Y, i.e. a strided view of the flat
         # buffer (stride p + 1 in Y, nv + 1 in Yᵀ).
         flat = out.reshape(-1)
-        stride = nv + 1 if transposed else self.n_params + 1
+        stride = nv + 1 if transposed else self.n_full_params + 1
         factor = nv if transposed else 1
         for enabled, offset, values in (
             (self.viscous_friction, self._viscous_offset, dq_r),
@@ -349,6 +472,42 @@ class Regressor:
         if self.coulomb_friction:
             start = self._coulomb_offset * factor
             self.coulomb_sign(dq, out=flat[start : start + nv * stride : stride])
+
+    def _write_base_transposed(
+        self,
+        y_inertial: FloatArray,
+        dq: FloatArray,
+        dq_r: FloatArray,
+        ddq_r: FloatArray,
+        out: FloatArray,
+    ) -> None:
+        """``Y_bᵀ`` into ``out`` (n_base, nv): a gather of the inertial rows, no full ``Yᵀ``
+        copy; the friction rows' diagonal entries in place (their other entries stay zero,
+        as in :meth:`evaluate`'s contract)."""
+        y_inertial.take(self._inertial_gather, out=out[: self._n_base_inertial], mode="clip")
+        if not self._friction_plan:
+            return
+        nv = self._nv
+        flat = out.reshape(-1)
+        stride = nv + 1
+        for source, start, positions, dofs, buffer in self._friction_plan:
+            if start >= 0:
+                block = flat[start : start + nv * stride : stride]
+                if source == 0:
+                    block[...] = dq_r
+                elif source == 1:
+                    block[...] = ddq_r
+                else:
+                    self.coulomb_sign(dq, out=block)
+            else:
+                values = (
+                    dq_r
+                    if source == 0
+                    else ddq_r
+                    if source == 1
+                    else self.coulomb_sign(dq, out=self._friction_values)
+                )
+                flat[positions] = values.take(dofs, out=buffer, mode="clip")
 
     def augmented(
         self,

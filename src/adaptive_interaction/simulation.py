@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import warnings
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -26,7 +27,8 @@ from .clik import ClosedLoopIK
 from .contact import ContactPlane
 from .contact_detection import ContactDetection, ContactDetector
 from .controller import AdaptiveInteractionController, Gains, Phase
-from .errors import InvalidArgument, NotObservable, SimulationDiverged
+from .errors import InsufficientExcitation, InvalidArgument, NotObservable, SimulationDiverged
+from .excitation import ExcitationMonitor
 from .faults import Faults
 from .force_loop import ForceLoop
 from .observer import MomentumObserver
@@ -251,6 +253,16 @@ class Scenario:
             (:class:`~adaptive_interaction.observer.MomentumObserver`, gain ``K_O`` [1/s])
             beside the controller, on the controller's model and measurements; it only
             estimates (logged as ``h_observer``). ``None``: no observer.
+        excitation_window: Run an :class:`~adaptive_interaction.excitation.
+            ExcitationMonitor` with this window [s] (logged as ``excitation`` and
+            ``wrench_excitation``); ``None``: no monitor. With a free phase, a warning
+            (:class:`~adaptive_interaction.errors.InsufficientExcitation`) is issued when
+            the smallest normalised eigenvalue of (12) is below ``min_excitation`` as the
+            free phase ends.
+        min_excitation: The threshold of that warning (normalised eigenvalue, in (0, 1]).
+        parametrization: The controller's law for ``π̂``: ``"euclidean"`` (the paper's) or
+            ``"log-cholesky"`` (physically consistent; see
+            :class:`~adaptive_interaction.controller.AdaptiveInteractionController`).
     """
 
     name: str
@@ -288,6 +300,9 @@ class Scenario:
     faults: Faults = field(default_factory=Faults)
     contact_detection: ContactDetection | None = None
     observer_gain: float | None = None
+    excitation_window: float | None = None
+    min_excitation: float = 1e-8
+    parametrization: str = "euclidean"
 
     def __post_init__(self) -> None:
         for name, kind in (
@@ -331,6 +346,10 @@ class Scenario:
             raise InvalidArgument("seed", "an integer", repr(self.seed))
         if self.observer_gain is not None:
             positive_scalar("observer_gain", self.observer_gain)
+        if self.excitation_window is not None:
+            positive_scalar("excitation_window", self.excitation_window)
+        if not 0.0 < positive_scalar("min_excitation", self.min_excitation) <= 1.0:
+            raise InvalidArgument("min_excitation", "a number in (0, 1]", self.min_excitation)
         positive_scalar("desired_force", self.desired_force, allow_zero=True)
         positive_scalar("task_duration", self.task_duration)
         positive_scalar("control_rate", self.control_rate)
@@ -388,6 +407,9 @@ class Log:
             detector's state with contact detection, else whether the contact task runs.
         h_observer: The momentum observer's wrench estimate at the step's state (N, 6)
             (NaN without an observer).
+        excitation: Windowed excitation of (12) after the step (N, 3): rank, smallest
+            normalised eigenvalue, condition number (NaN without a monitor).
+        wrench_excitation: The same for (18) (N, 3).
         metadata: Scenario name, parameter and wrench names, contact, desired force.
     """
 
@@ -407,6 +429,8 @@ class Log:
     shift: FloatArray
     in_contact: np.ndarray
     h_observer: FloatArray
+    excitation: FloatArray
+    wrench_excitation: FloatArray
     metadata: dict[str, object] = field(default_factory=dict)
 
     _ARRAYS = (
@@ -426,6 +450,8 @@ class Log:
         "shift",
         "in_contact",
         "h_observer",
+        "excitation",
+        "wrench_excitation",
     )
 
     def save(self, path: str | Path) -> Path:
@@ -464,6 +490,7 @@ def build_controller(scenario: Scenario) -> AdaptiveInteractionController:
         initial_parameters=scenario.initial_parameters,
         phase=_initial_phase(scenario),
         safeguards=scenario.safeguards,
+        parametrization=scenario.parametrization,
     )
 
 
@@ -563,6 +590,20 @@ class _Disturbances:
             return q, dq
         self.history.append((q.copy(), dq.copy()))
         return self.history[0]
+
+
+def _warn_if_weak(monitor: ExcitationMonitor, scenario: Scenario) -> None:
+    report = monitor.regressor
+    if report is not None and report.smallest < scenario.min_excitation:
+        warnings.warn(
+            InsufficientExcitation(
+                f"{scenario.name}: the free phase ends with weak excitation (eq. 12): smallest "
+                f"normalised eigenvalue {report.smallest:.3g} < {scenario.min_excitation:g} "
+                f"({report.rank} combinations excited, condition {report.condition:.3g}); the "
+                "identified parameters may not have converged: lengthen or enrich the motion"
+            ),
+            stacklevel=3,
+        )
 
 
 def _check_normal_is_estimated(wrench: tuple[str, ...], normal: FloatArray) -> None:
@@ -669,6 +710,8 @@ def simulate(
         "shift": np.zeros(n_steps),
         "in_contact": np.zeros(n_steps, dtype=bool),
         "h_observer": np.full((n_steps, 6), np.nan),
+        "excitation": np.full((n_steps, 3), np.nan),
+        "wrench_excitation": np.full((n_steps, 3), np.nan),
     }
     phases = np.empty(n_steps, dtype=f"<U{max(len(p.value) for p in Phase)}")
     normal = scenario.contact.normal
@@ -686,6 +729,15 @@ def simulate(
         else MomentumObserver(scenario.robot, scenario.observer_gain, wrench=ctrl.wrench)
     )
     previous_tau, previous_dt = np.zeros(nv), dt
+    excitation = (
+        None
+        if scenario.excitation_window is None
+        else ExcitationMonitor(
+            ctrl.n_params + len(ctrl.wrench_indices),
+            len(ctrl.wrench_indices),
+            scenario.excitation_window,
+        )
+    )
     approaching = taring_done = False
     sensor = _Sensor(scenario)
     disturbances = _Disturbances(scenario, plant)
@@ -755,6 +807,18 @@ def simulate(
                 observer.update(q_measured, dq_measured, previous_tau, previous_dt)
             log["h_observer"][k] = observer.h_hat
             previous_tau[:], previous_dt = tau, step_dt
+        if excitation is not None:
+            excitation.update(
+                ctrl.last_regressor_transposed, ctrl.wrench_jacobian(q_measured), step_dt
+            )
+            for key, report in (
+                ("excitation", excitation.regressor),
+                ("wrench_excitation", excitation.wrench),
+            ):
+                assert report is not None
+                log[key][k] = (report.rank, report.smallest, report.condition)
+            if free is not None and k == free_steps - 1:
+                _warn_if_weak(excitation, scenario)
         plant.contact_wrench(q, h_true)
         t_log[k] = t
         log["q"][k], log["dq"][k] = q, dq
