@@ -118,9 +118,7 @@ def test_malformed_inputs_raise_library_errors(
 
 @PROFILE
 @given(data=st.data())
-def test_regressor_of_finite_states_is_finite(
-    regressor: ai.Regressor, data: st.DataObject
-) -> None:
+def test_regressor_of_finite_states_is_finite(regressor: ai.Regressor, data: st.DataObject) -> None:
     nv = regressor.model.nv
     q, dq, dq_r, _, ddq_r = data.draw(_inputs(nv))
     Y = regressor(q, dq, dq_r, ddq_r)
