@@ -146,6 +146,12 @@ class Safeguards:
             raise InvalidArgument(
                 "regressor", "an adaptive_interaction.Regressor", type(regressor).__name__
             )
+        if regressor.base is not None:
+            raise InvalidArgument(
+                "regressor",
+                "a full-parameter Regressor (the box is per body; base parameters mix bodies)",
+                "a base-parameter regressor",
+            )
         max_force = positive_scalar("max_force", max_force)
         factor = positive_scalar("factor", factor)
         if factor <= 1.0:
