@@ -104,3 +104,33 @@ def test_contact_plane_is_unilateral():
         ai.ContactPlane((0, 0, 1), (0, 0, 0), 0.0)
     with pytest.raises(ai.InvalidArgument, match="^normal: "):
         ai.ContactPlane((0, 0, 0), (0, 0, 0), 1.0)
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "panda", "ur5", "kinova", "xarm7", "z1"])
+def test_exciting_trajectory_stays_inside_the_joint_limits(name: str) -> None:
+    """The bound ``|w Σ a sin| ≤ Σ a`` holds at every time, so dense samples never come
+    within the margin of a limit; and the motion excites (each joint moves)."""
+    from adaptive_interaction.reference import exciting_trajectory
+
+    robot = ai.load_robot(name)
+    margin = 0.1
+    trajectory = exciting_trajectory(robot, duration=20.0, margin=margin, seed=3)
+    model = robot.model
+    lower, upper = model.lowerPositionLimit, model.upperPositionLimit
+    samples = np.array([trajectory.sample(t)[0] for t in np.linspace(0, 20.0, 2001)])
+    limited = np.isfinite(lower) & np.isfinite(upper) & (upper - lower < 1e3)
+    if robot.nq == robot.nv:
+        assert np.all(samples[:, limited] >= lower[limited] + margin - 1e-12)
+        assert np.all(samples[:, limited] <= upper[limited] - margin + 1e-12)
+        assert np.all(np.ptp(samples, axis=0) > 0.05)
+    else:
+        assert np.all(np.isfinite(samples))
+
+
+def test_exciting_trajectory_rejects_a_posture_at_a_limit() -> None:
+    from adaptive_interaction.reference import exciting_trajectory
+
+    robot = ai.load_robot("panda")
+    posture = np.array(robot.model.upperPositionLimit)
+    with pytest.raises(ai.InvalidArgument, match="posture"):
+        exciting_trajectory(robot, 10.0, posture=posture)

@@ -8,6 +8,7 @@ along the normal) through inverse kinematics that is exact to machine precision,
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
@@ -282,6 +283,90 @@ class ExcitingTrajectory:
         amplitudes = np.full((nv, harmonics), amplitude / harmonics)
         phases = rng.uniform(0.0, 2.0 * math.pi, size=(nv, harmonics))
         return cls(q0, amplitudes, frequencies, phases, float(duration), model)
+
+
+def exciting_trajectory(
+    robot: Robot,
+    duration: float,
+    posture: ArrayLike | None = None,
+    margin: float = 0.1,
+    max_amplitude: float = 0.8,
+    base_frequency: float = 1.0,
+    harmonics: int = 3,
+    seed: int = 0,
+) -> ExcitingTrajectory:
+    """An exciting finite Fourier series for any robot, inside its joint limits.
+
+    Each joint gets ``harmonics`` sines whose amplitudes sum to
+    ``a_j = min(max_amplitude, d_j − margin)``, with ``d_j`` the distance from the posture
+    to the nearer limit of joint ``j`` (unlimited joints: ``max_amplitude``). Since
+    ``|w(t) Σ_k a_jk sin(…)| ≤ a_j``, the trajectory stays ``margin`` inside every limit
+    at all times (not only at samples).
+
+    Args:
+        robot: The robot (its model's position limits are used).
+        duration: ``T`` [s], > 0.
+        posture: ``q0`` (nq,); default the middle of the limits (the robot's reference
+            posture on unlimited joints).
+        margin: Clearance from the limits [rad or m], >= 0.
+        max_amplitude: Cap on the per-joint amplitude [rad or m], > 0.
+        base_frequency, harmonics, seed: As in :meth:`ExcitingTrajectory.random`.
+
+    Raises:
+        InvalidArgument: The posture is closer than ``margin`` to a limit.
+    """
+    if not isinstance(robot, Robot):
+        raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
+    model = robot.model
+    margin = positive_scalar("margin", margin, allow_zero=True)
+    max_amplitude = positive_scalar("max_amplitude", max_amplitude)
+    lower = np.asarray(model.lowerPositionLimit, dtype=float)
+    upper = np.asarray(model.upperPositionLimit, dtype=float)
+    vector_q = model.nq == model.nv
+    limited = np.isfinite(lower) & np.isfinite(upper) & (upper - lower < 1e3)
+    if posture is None:
+        q0 = np.array(robot.reference_posture, dtype=float)
+        single = np.zeros(model.nq, dtype=bool)  # coordinates of one-coordinate joints
+        for j in range(1, model.njoints):
+            if model.joints[j].nq == 1:
+                single[model.joints[j].idx_q] = True
+        q0 = np.where(limited & single, 0.5 * (lower + upper), q0)
+    else:
+        q0 = vector("posture", posture, model.nq)
+    amplitudes = np.full(model.nv, max_amplitude)
+    if vector_q:
+        distance = np.where(limited, np.minimum(q0 - lower, upper - q0), np.inf)
+        if np.any(distance <= margin):
+            joint = int(np.argmin(distance))
+            raise InvalidArgument(
+                "posture",
+                f"a posture more than margin = {margin} inside the limits",
+                f"joint {joint} at {q0[joint]:.4g} in [{lower[joint]:.4g}, {upper[joint]:.4g}]",
+            )
+        amplitudes = np.minimum(amplitudes, distance - margin)
+    else:
+        # Continuous joints (nq != nv): limit the revolute ones that have finite limits.
+        for j in range(1, model.njoints):
+            joint = model.joints[j]
+            if joint.nq == joint.nv == 1:
+                i, v = joint.idx_q, joint.idx_v
+                if limited[i]:
+                    d = min(q0[i] - lower[i], upper[i] - q0[i])
+                    if d <= margin:
+                        raise InvalidArgument(
+                            "posture", f"joint {j} more than {margin} inside its limits", q0[i]
+                        )
+                    amplitudes[v] = min(amplitudes[v], d - margin)
+    trajectory = ExcitingTrajectory.random(
+        q0,
+        duration,
+        amplitude=1.0,
+        base_frequency=base_frequency,
+        harmonics=harmonics,
+        seed=seed,
+        model=None if vector_q else model,
+    )
+    return dataclasses.replace(trajectory, amplitudes=trajectory.amplitudes * amplitudes[:, None])
 
 
 class InverseKinematics:
