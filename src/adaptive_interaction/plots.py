@@ -150,6 +150,29 @@ def comparison_figure(runs: dict[str, tuple[Log, Scenario]]) -> Figure:
     return fig
 
 
+def excitation_figure(log: Log, scenario: Scenario) -> Figure:
+    """The excitation monitor: smallest normalised eigenvalue and condition number of the
+    windowed (12) and (18), and the rank of (12), against time (needs
+    ``excitation_window``)."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    top.semilogy(log.t, log.excitation[:, 1], "C0", label="(12) smallest eigenvalue")
+    top.semilogy(log.t, log.wrench_excitation[:, 1], "C1", label="(18) smallest eigenvalue")
+    top.semilogy(log.t, log.excitation[:, 2], "C0--", lw=0.8, label="(12) condition")
+    top.set_ylabel("normalised")
+    top.legend(fontsize=8)
+    top.grid(alpha=0.3)
+    bottom.plot(log.t, log.excitation[:, 0], "C0")
+    bottom.set_ylabel("excited combinations (12)")
+    bottom.set_xlabel("t [s]")
+    bottom.grid(alpha=0.3)
+    if scenario.free_motion is not None:
+        for axis in (top, bottom):
+            axis.axvline(scenario.free_motion.duration, color="0.5", ls=":", lw=1)
+    fig.suptitle(f"{scenario.name}: persistent excitation (window {scenario.excitation_window} s)")
+    fig.tight_layout()
+    return fig
+
+
 FIGURES = {
     "fig2_normal_force": normal_force_figure,
     "fig3_tangential_force": tangential_force_figure,
@@ -159,11 +182,15 @@ FIGURES = {
 
 
 def save_figures(log: Log, scenario: Scenario, directory: str | Path) -> list[Path]:
-    """Write Figs. 2–5 of a run as PNG files into ``directory``; return their paths."""
+    """Write Figs. 2–5 of a run (and the excitation figure when the run has a monitor) as
+    PNG files into ``directory``; return their paths."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
-    for name, make in FIGURES.items():
+    figures = dict(FIGURES)
+    if np.all(np.isfinite(log.excitation)):
+        figures["excitation"] = excitation_figure
+    for name, make in figures.items():
         fig = make(log, scenario)
         path = directory / f"{name}.png"
         fig.savefig(path, dpi=110)

@@ -256,9 +256,10 @@ class Scenario:
         excitation_window: Run an :class:`~adaptive_interaction.excitation.
             ExcitationMonitor` with this window [s] (logged as ``excitation`` and
             ``wrench_excitation``); ``None``: no monitor. With a free phase, a warning
-            (:class:`~adaptive_interaction.errors.InsufficientExcitation`) is issued when
-            the smallest normalised eigenvalue of (12) is below ``min_excitation`` as the
-            free phase ends.
+            (:class:`~adaptive_interaction.errors.InsufficientExcitation`) is issued as the
+            exciting motion ends if (12) has fewer excited combinations than are
+            identifiable (base dimension + wrench components) or its smallest normalised
+            eigenvalue is below ``min_excitation``.
         min_excitation: The threshold of that warning (normalised eigenvalue, in (0, 1]).
         parametrization: The controller's law for ``π̂``: ``"euclidean"`` (the paper's) or
             ``"log-cholesky"`` (physically consistent; see
@@ -592,15 +593,28 @@ class _Disturbances:
         return self.history[0]
 
 
-def _warn_if_weak(monitor: ExcitationMonitor, scenario: Scenario) -> None:
+def _warn_if_weak(
+    monitor: ExcitationMonitor, scenario: Scenario, ctrl: AdaptiveInteractionController
+) -> None:
+    """Warn if the free phase excited fewer combinations than are identifiable (the base
+    dimension plus the wrench components) or the weakest of them below ``min_excitation``."""
+    from .base_parameters import BaseParameters
+
     report = monitor.regressor
-    if report is not None and report.smallest < scenario.min_excitation:
+    if report is None:
+        return
+    regressor = ctrl.regressor
+    identifiable = (
+        regressor.n_params if regressor.base is not None else BaseParameters.of(regressor).n_base
+    ) + len(ctrl.wrench_indices)
+    if report.rank < identifiable or report.smallest < scenario.min_excitation:
         warnings.warn(
             InsufficientExcitation(
-                f"{scenario.name}: the free phase ends with weak excitation (eq. 12): smallest "
-                f"normalised eigenvalue {report.smallest:.3g} < {scenario.min_excitation:g} "
-                f"({report.rank} combinations excited, condition {report.condition:.3g}); the "
-                "identified parameters may not have converged: lengthen or enrich the motion"
+                f"{scenario.name}: the free phase ends with weak excitation (eq. 12): "
+                f"{report.rank} of {identifiable} identifiable combinations excited, smallest "
+                f"normalised eigenvalue {report.smallest:.3g} (threshold "
+                f"{scenario.min_excitation:g}); the identified parameters may not have "
+                "converged: lengthen or enrich the motion"
             ),
             stacklevel=3,
         )
@@ -757,6 +771,8 @@ def simulate(
                 if not approaching:
                     ctrl.phase = approach_phase
                     approaching = True
+                    if excitation is not None:  # the identification motion is over
+                        _warn_if_weak(excitation, scenario, ctrl)
                 q_d, dq_d, ddq_d = approach.sample(t - free.duration)
             x_d = ik.tip_position(q_d)
             shift = 0.0
@@ -817,8 +833,6 @@ def simulate(
             ):
                 assert report is not None
                 log[key][k] = (report.rank, report.smallest, report.condition)
-            if free is not None and k == free_steps - 1:
-                _warn_if_weak(excitation, scenario)
         plant.contact_wrench(q, h_true)
         t_log[k] = t
         log["q"][k], log["dq"][k] = q, dq
