@@ -188,7 +188,7 @@ def save_figures(log: Log, scenario: Scenario, directory: str | Path) -> list[Pa
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
     figures = dict(FIGURES)
-    if np.all(np.isfinite(log.excitation)):
+    if not np.all(np.isnan(log.excitation)):
         figures["excitation"] = excitation_figure
     for name, make in figures.items():
         fig = make(log, scenario)
