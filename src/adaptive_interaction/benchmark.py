@@ -27,9 +27,11 @@ from .contact import ContactPlane
 from .controller import AdaptiveInteractionController, Gains, Phase
 from .errors import InvalidArgument, UnreachableTarget
 from .force_loop import ForceLoop
+from .observer import MomentumObserver
 from .reference import InverseKinematics
 from .regressor import Regressor
 from .robot import Robot, load_robot
+from .safeguards import Safeguards
 from .simulation import Plant
 
 SCHEMA_VERSION = 1
@@ -169,6 +171,16 @@ def scene_cases(robot: Robot) -> dict[str, Callable[[], object]]:
         for phase in (Phase.FREE, Phase.CONTACT, Phase.FIXED)
     }
     naive = NaiveController(regressor, gains)
+    base_regressor = Regressor(robot, base=True)
+    base_free = AdaptiveInteractionController(base_regressor, gains=gains, phase=Phase.FREE)
+    consistent = AdaptiveInteractionController(
+        regressor, gains=gains, phase=Phase.FREE, parametrization="log-cholesky"
+    )
+    guarded = AdaptiveInteractionController(
+        regressor, gains=gains, phase=Phase.FREE, safeguards=Safeguards.recommended(regressor)
+    )
+    observer = MomentumObserver(robot)
+    observer.reset(q, dq)
     frame = robot.tip_frame_id
     contact = ContactPlane((0, 0, -1), (0, 0, -10.0), 1000.0)
     plant = Plant(robot, contact)
@@ -191,6 +203,10 @@ def scene_cases(robot: Robot) -> dict[str, Callable[[], object]]:
             q, dq, q_d, dq_d, ddq_d, dt
         ),
         "step fixed": lambda: controllers[Phase.FIXED].step(q, dq, q_d, dq_d, ddq_d, dt),
+        "step free, base parameters": lambda: base_free.step(q, dq, q_d, dq_d, ddq_d, dt),
+        "step free, log-Cholesky": lambda: consistent.step(q, dq, q_d, dq_d, ddq_d, dt),
+        "step free, safeguards": lambda: guarded.step(q, dq, q_d, dq_d, ddq_d, dt),
+        "momentum observer update": lambda: observer.update(q, dq, tau, dt),
         "naive step free (baseline)": lambda: naive.step(q, dq, q_d, dq_d, ddq_d, dt),
         "force loop update": lambda: loop.update(h_hat, h_rate, dt),
         "plant step (RK4)": lambda: _plant_step(plant, q, dq, tau, dt),
