@@ -317,7 +317,7 @@ class AdaptiveInteractionController:
     def _set_consistent_gain(self) -> None:
         """``K_θ = J₀ᵀ K_π J₀ + μ I``: the log-Cholesky law's gain (see the class doc).
 
-        ``μ = 1e-4 λ_max(J₀ᵀ K_π J₀)`` bounds the adaptation rate of coordinates that barely
+        ``μ = 1e-3 λ_max(J₀ᵀ K_π J₀)`` bounds the adaptation rate of coordinates that barely
         move ``π`` (a thin link's log-inertia about its axis, where ``J₀``'s column is
         ~0): without it their rate ``∝ 1/‖J₀ e_i‖²`` is enormous and the loop diverges.
         """
@@ -851,8 +851,9 @@ _FLOAT64 = np.dtype(np.float64)
 #: is an enormous step in ``θ`` (``J₀⁻¹`` is huge there); without the bound one such step
 #: overflows ``exp``.
 _LOG_CHOLESKY_TRUST = 0.05
-#: Relative floor ``μ`` of the log-Cholesky gain (see ``_set_consistent_gain``).
-_LOG_CHOLESKY_FLOOR = 1e-4
+#: Relative floor ``μ`` of the log-Cholesky gain (see ``_set_consistent_gain``). 1e-4 let
+#: the xArm7's and Kinova's identification diverge within 0.3 s; 1e-3 and 1e-2 both ran.
+_LOG_CHOLESKY_FLOOR = 1e-3
 
 # Blocks of the mixing map's output (see AdaptiveInteractionController._fill_mix). The
 # first one must stay first: it doubles as the last row of Y_aᵀ.
