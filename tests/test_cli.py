@@ -42,3 +42,55 @@ def test_unwritable_output_folder(tmp_path, capsys):
     blocker.write_text("")
     assert main(["run", "paper", "--out", str(blocker / "sub"), "--no-progress"]) == 2
     assert "--out: cannot create" in capsys.readouterr().err
+
+
+def test_sweep_writes_table_and_json(tmp_path, capsys):
+    assert (
+        main(
+            [
+                "sweep",
+                "paper",
+                "--runs",
+                "2",
+                "--seed",
+                "1",
+                "--workers",
+                "2",
+                "--out",
+                str(tmp_path),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
+    report = json.loads((tmp_path / "sweep-paper-safeguards.json").read_text())
+    assert report["summary"]["runs"] == 2 and len(report["runs"]) == 2
+    assert "| final force error |" in (tmp_path / "sweep-paper-safeguards.md").read_text()
+    assert "0 diverged" in capsys.readouterr().out
+
+
+def _one_error_line(capsys) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert err[0].startswith("adaptive-interaction: error: ")
+    return err[0]
+
+
+def test_user_errors_are_one_line_and_exit_2(tmp_path, capfd):
+    """capfd (file descriptors): the URDF parser writes from C++; none of it may leak."""
+    broken = tmp_path / "broken.urdf"
+    broken.write_text("<robot name='x'><link name=")
+    cases = [
+        (["sweep", "nope", "--runs", "1"], "scenario:"),
+        (["sweep", "paper", "--runs", "0"], "--runs:"),
+        (["sweep", "paper", "--runs", "1", "--seed", "-3"], "--seed:"),
+        (["sweep", "paper", "--runs", "1", "--workers", "0"], "--workers:"),
+        (["run", "--robot", str(broken), "--out", str(tmp_path), "--no-progress"], "urdf:"),
+        (["run", "--robot", str(tmp_path / "missing.urdf"), "--no-progress"], "robot:"),
+        (["run", "paper", "--speed", "0", "--no-progress"], "--speed:"),
+        (["bench", "--repeats", "0"], "--repeats:"),
+    ]
+    for argv, start in cases:
+        assert main(argv) == 2, argv
+        line = _one_error_line(capfd)
+        assert line.split("error: ", 1)[1].startswith(start), (argv, line)
