@@ -222,3 +222,14 @@ def test_sweep_rejects_bad_arguments(tmp_path: object) -> None:
         sweep("paper", runs=1, seed=-1)
     with pytest.raises(InvalidArgument, match="executor"):
         sweep("paper", runs=1, executor="pool")  # type: ignore[arg-type]
+
+
+def test_stress_variants_are_wider_and_reproducible() -> None:
+    nominal = [Variant.draw(i, 0) for i in range(50)]
+    stress = [Variant.draw(i, 0, stress=True) for i in range(50)]
+    assert Variant.draw(7, 0, stress=True) == stress[7]
+    assert max(v.measurement_delay for v in nominal) <= 1
+    assert max(v.measurement_delay for v in stress) == 3
+    assert max(v.adaptation_factor for v in nominal) == 1.0
+    assert max(v.adaptation_factor for v in stress) > 10.0
+    assert max(v.velocity_noise for v in stress) > 5 * max(v.velocity_noise for v in nominal)

@@ -141,6 +141,7 @@ def _sweep(
     workers: int | None,
     out: Path,
     show_progress: bool,
+    stress: bool = False,
 ) -> int:
     from .sweep import sweep
 
@@ -165,11 +166,17 @@ def _sweep(
 
     try:
         result = sweep(
-            scenario, runs, seed, safeguards=safeguards, max_workers=workers, progress=update
+            scenario,
+            runs,
+            seed,
+            safeguards=safeguards,
+            max_workers=workers,
+            progress=update,
+            stress=stress,
         )
     finally:
         bar.close()
-    label = "safeguards" if safeguards else "no-safeguards"
+    label = ("safeguards" if safeguards else "no-safeguards") + ("-stress" if stress else "")
     path = result.save(out / f"sweep-{scenario}-{label}.json")
     table = result.table()
     (out / f"sweep-{scenario}-{label}.md").write_text(table + "\n")
@@ -233,6 +240,9 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     sweep_parser.add_argument("--workers", type=int, help="processes (default: CPU count)")
     sweep_parser.add_argument(
+        "--stress", action="store_true", help="wide perturbation ranges (where the laws break)"
+    )
+    sweep_parser.add_argument(
         "--out", type=Path, default=Path("out"), help="output folder (default: out)"
     )
     sweep_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
@@ -258,6 +268,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 args.workers,
                 args.out,
                 not args.no_progress,
+                args.stress,
             )
         if args.tip_frame is not None and args.robot is None:
             raise InvalidArgument("--tip-frame", "to go with --robot", "no --robot")

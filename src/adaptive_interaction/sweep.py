@@ -59,24 +59,68 @@ class Variant:
     """``payload``: weight of the payload picked up mid-task, as a fraction of the desired
     force (an unannounced payload's weight is, to the estimator, a force at the tip)."""
 
+    adaptation_factor: float = 1.0
+    """Adaptation sped up by this factor (``K_π`` and ``K_h`` divided by it)."""
+
     @classmethod
-    def draw(cls, index: int, seed: int) -> Variant:
-        """The ``index``-th variant of a campaign seeded with ``seed`` (reproducible)."""
-        rng = np.random.default_rng([seed, index])
+    def draw(cls, index: int, seed: int, stress: bool = False) -> Variant:
+        """The ``index``-th variant of a campaign seeded with ``seed`` (reproducible).
+
+        ``stress`` widens every range past what a tuned cell sees (see ``STRESS``), to find
+        where the laws break and what the safeguards change there.
+        """
+        rng = np.random.default_rng([seed, index, 1] if stress else [seed, index])
+        r = STRESS if stress else NOMINAL
         return cls(
             index=index,
             seed=int(rng.integers(0, 2**31 - 1)),
-            encoder_resolution=float(rng.choice([0.0, 1e-5, 1e-4])),
-            position_noise=float(rng.uniform(0.0, 1e-5)),
-            velocity_noise=float(rng.uniform(0.0, 2e-3)),
-            measurement_delay=int(rng.integers(0, 2)),
-            rate_jitter=float(rng.uniform(0.0, 0.2)),
-            stiffness_factor=float(np.exp(rng.uniform(np.log(0.5), np.log(2.0)))),
-            model_error=float(rng.uniform(0.0, 0.01)),
-            gain_factor=float(np.exp(rng.uniform(np.log(0.7), np.log(1.5)))),
-            payload=float(rng.choice([0.0, rng.uniform(0.0, 0.2)])),
+            encoder_resolution=float(rng.choice(r["encoder_resolution"])),
+            position_noise=float(rng.uniform(0.0, r["position_noise"])),
+            velocity_noise=float(rng.uniform(0.0, r["velocity_noise"])),
+            measurement_delay=int(rng.integers(0, r["measurement_delay"] + 1)),
+            rate_jitter=float(rng.uniform(0.0, r["rate_jitter"])),
+            stiffness_factor=_log_uniform(rng, r["stiffness_factor"]),
+            model_error=float(rng.uniform(0.0, r["model_error"])),
+            gain_factor=_log_uniform(rng, r["gain_factor"]),
+            payload=float(rng.choice([0.0, rng.uniform(0.0, r["payload"])])),
             contact_loss=bool(rng.random() < 0.5),
+            adaptation_factor=_log_uniform(rng, r["adaptation_factor"]),
         )
+
+
+def _log_uniform(rng: np.random.Generator, bounds: Any) -> float:
+    low, high = bounds
+    return float(np.exp(rng.uniform(np.log(low), np.log(high))))
+
+
+#: Ranges of a campaign's perturbations (upper bounds, or (low, high) for log-uniform).
+NOMINAL: dict[str, Any] = {
+    "encoder_resolution": [0.0, 1e-5, 1e-4],
+    "position_noise": 1e-5,
+    "velocity_noise": 2e-3,
+    "measurement_delay": 1,
+    "rate_jitter": 0.2,
+    "stiffness_factor": (0.5, 2.0),
+    "model_error": 0.01,
+    "gain_factor": (0.7, 1.5),
+    "payload": 0.2,
+    "adaptation_factor": (1.0, 1.0),
+}
+#: ``--stress``: ten times the noise, up to 3 periods of delay, 40 % jitter, stiffness
+#: × 0.25–4, 3 % model error, gains × 0.5–2, adaptation up to 30 × faster, payloads up to
+#: half the desired force.
+STRESS: dict[str, Any] = {
+    "encoder_resolution": [0.0, 1e-4, 1e-3],
+    "position_noise": 1e-4,
+    "velocity_noise": 2e-2,
+    "measurement_delay": 3,
+    "rate_jitter": 0.4,
+    "stiffness_factor": (0.25, 4.0),
+    "model_error": 0.03,
+    "gain_factor": (0.5, 2.0),
+    "payload": 0.5,
+    "adaptation_factor": (1.0, 30.0),
+}
 
 
 def default_safeguards(scenario: Scenario) -> Safeguards:
@@ -113,6 +157,8 @@ def apply_variant(scenario: Scenario, variant: Variant, safeguards: bool = True)
     gains = scenario.gains
     k_d = np.asarray(gains.k_d, dtype=float) * variant.gain_factor
     lam = np.asarray(gains.lam, dtype=float) * variant.gain_factor
+    k_pi = np.asarray(gains.k_pi, dtype=float) / variant.adaptation_factor
+    k_h = np.asarray(gains.k_h, dtype=float) / variant.adaptation_factor
     task_start = scenario.free_duration
     task = scenario.task_duration
     depth = 3.0 * scenario.desired_force / scenario.contact.stiffness
@@ -133,7 +179,7 @@ def apply_variant(scenario: Scenario, variant: Variant, safeguards: bool = True)
     no_position_noise = scenario.robot.nq != scenario.robot.nv
     changes: dict[str, Any] = {
         "name": f"{scenario.name}#{variant.index}",
-        "gains": type(gains)(k_d=k_d, lam=lam, k_pi=gains.k_pi, k_h=gains.k_h),
+        "gains": type(gains)(k_d=k_d, lam=lam, k_pi=k_pi, k_h=k_h),
         "initial_parameters": initial,
         "encoder_resolution": 0.0 if no_position_noise else variant.encoder_resolution,
         "position_noise": 0.0 if no_position_noise else variant.position_noise,
@@ -153,7 +199,7 @@ def apply_variant(scenario: Scenario, variant: Variant, safeguards: bool = True)
     return perturbed
 
 
-def run_variant(scenario_name: str, variant: Variant, safeguards: bool) -> dict[str, Any]:
+def run_variant(scenario_name: str, variant: Variant, safeguards: bool = True) -> dict[str, Any]:
     """Run one variant of a registered scenario; return its outcome (a JSON-able dict).
 
     A top-level function of names and plain data, so that it can be shipped to a process
@@ -200,6 +246,7 @@ class SweepResult:
     seed: int
     safeguards: bool
     runs: list[dict[str, Any]] = field(default_factory=list)
+    stress: bool = False
 
     @property
     def diverged(self) -> int:
@@ -213,6 +260,7 @@ class SweepResult:
             "scenario": self.scenario,
             "seed": self.seed,
             "safeguards": self.safeguards,
+            "stress": self.stress,
             "runs": len(self.runs),
             "diverged": self.diverged,
         }
@@ -239,8 +287,9 @@ class SweepResult:
         """The summary as a Markdown table."""
         summary = self.summary()
         lines = [
-            f"{self.scenario}, {len(self.runs)} runs, seed {self.seed}, safeguards "
-            f"{'on' if self.safeguards else 'off'}: {self.diverged} diverged",
+            f"{self.scenario}{' (stress ranges)' if self.stress else ''}, {len(self.runs)} "
+            f"runs, seed {self.seed}, safeguards {'on' if self.safeguards else 'off'}: "
+            f"{self.diverged} diverged",
             "",
             "| metric | p50 | p95 | max |",
             "| --- | --- | --- | --- |",
@@ -276,6 +325,7 @@ def sweep(
     executor: Executor | None = None,
     max_workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    stress: bool = False,
 ) -> SweepResult:
     """Run ``runs`` randomised variants of a registered scenario.
 
@@ -288,6 +338,7 @@ def sweep(
             :class:`~concurrent.futures.ProcessPoolExecutor` with ``max_workers``.
         max_workers: Size of the default process pool (default: the CPU count).
         progress: Called as ``progress(done, total)`` as runs finish.
+        stress: Draw from the wide ranges ``STRESS`` instead of ``NOMINAL``.
 
     Returns:
         The :class:`SweepResult`.
@@ -308,7 +359,7 @@ def sweep(
     assert pool is not None
     try:
         futures: dict[Future[dict[str, Any]], int] = {
-            pool.submit(run_variant, scenario, Variant.draw(i, seed), safeguards): i
+            pool.submit(run_variant, scenario, Variant.draw(i, seed, stress), safeguards): i
             for i in range(runs)
         }
         outcomes: list[dict[str, Any] | None] = [None] * runs
@@ -319,4 +370,5 @@ def sweep(
     finally:
         if own:
             pool.shutdown(cancel_futures=True)
-    return SweepResult(scenario, seed, safeguards, [o for o in outcomes if o is not None])
+    finished = [o for o in outcomes if o is not None]
+    return SweepResult(scenario, seed, safeguards, finished, stress)
