@@ -543,8 +543,18 @@ class AdaptiveInteractionController:
             else bounds("torque_limit", guard.torque_limit, nv, math.inf)
         )
         self._initial_estimates = np.concatenate((self._initial_parameters, self._initial_wrench))
-        self._force_rows = [i for i, name in enumerate(self.wrench) if name.startswith("f")]
-        self._moment_rows = [i for i, name in enumerate(self.wrench) if name.startswith("m")]
+        self._dead_zone, self._leakage = guard.dead_zone, guard.leakage
+        self._leak_buffer = np.zeros(p + len(self.wrench_indices))
+        self._abs_tau = np.zeros(nv)
+        self._exceeded = np.zeros(nv, dtype=bool)
+        # The balls of ĥ: (rows, bound), rows as a slice when contiguous (a view, no copy).
+        balls: list[tuple[slice | list[int], float]] = []
+        for prefix, bound in (("f", guard.max_force), ("m", guard.max_moment)):
+            rows = [i for i, name in enumerate(self.wrench) if name.startswith(prefix)]
+            if bound is not None and rows:
+                contiguous = rows == list(range(rows[0], rows[0] + len(rows)))
+                balls.append((slice(rows[0], rows[-1] + 1) if contiguous else rows, bound))
+        self._wrench_balls = balls
         outside = (self._initial_parameters < self._lower) | (
             self._initial_parameters > self._upper
         )
@@ -559,16 +569,20 @@ class AdaptiveInteractionController:
 
         ``current`` is ``π̂_a[start:stop]`` and ``step`` its increment over this step.
         """
-        guard = self.safeguards
-        if guard.dead_zone > 0.0 and float(np.linalg.norm(self._sigma)) < guard.dead_zone:
-            step[:] = 0.0
-        elif guard.leakage > 0.0:
-            initial = self._initial_estimates[start:stop]
-            step -= (guard.leakage * self._last_dt) * (current - initial)
+        if self._dead_zone > 0.0:
+            sigma = self._sigma
+            if math.sqrt(float(np.dot(sigma, sigma))) < self._dead_zone:
+                step[:] = 0.0
+                return
+        if self._leakage > 0.0:
+            buffer = self._leak_buffer[: stop - start]
+            np.subtract(current, self._initial_estimates[start:stop], out=buffer)
+            buffer *= self._leakage * self._last_dt
+            step -= buffer
 
     def _project(self, estimate: FloatArray, start: int, stop: int) -> None:
         """Project ``π̂_a[start:stop]`` (given as ``estimate``) onto the bounds, in place."""
-        guard, p = self.safeguards, self.n_params
+        p = self.n_params
         if self._box and start < p:
             end = min(stop, p) - start
             np.clip(
@@ -579,19 +593,20 @@ class AdaptiveInteractionController:
             )
         if stop > p:
             wrench = estimate[p - start :]
-            for rows, bound in (
-                (self._force_rows, guard.max_force),
-                (self._moment_rows, guard.max_moment),
-            ):
-                if bound is not None and rows:
-                    norm = float(np.linalg.norm(wrench[rows]))
-                    if norm > bound:
-                        wrench[rows] *= bound / norm
+            for rows, bound in self._wrench_balls:
+                part = wrench[rows]
+                norm = math.sqrt(float(np.dot(part, part)))
+                if norm > bound:
+                    wrench[rows] = part * (bound / norm)
 
     def _exceeds_limit(self, tau: FloatArray) -> bool:
         """Whether ``tau`` exceeds the torque limit (sets :attr:`saturated`)."""
         limit = self._torque_limit
-        self.saturated = limit is not None and not bool(np.all(np.abs(tau) <= limit))
+        if limit is None:
+            self.saturated = False
+        else:
+            np.abs(tau, out=self._abs_tau)
+            self.saturated = bool(np.any(np.greater(self._abs_tau, limit, out=self._exceeded)))
         return self.saturated
 
     def reset(self) -> None:
