@@ -11,6 +11,7 @@ Used by ``adaptive-interaction bench`` and ``benchmarks/bench_step.py``.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import platform
 import time
@@ -176,8 +177,13 @@ def scene_cases(robot: Robot) -> dict[str, Callable[[], object]]:
     consistent = AdaptiveInteractionController(
         regressor, gains=gains, phase=Phase.FREE, parametrization="log-cholesky"
     )
+    # Every safeguard on (box, force ball, leakage, torque limits), limits set so that this
+    # state does not saturate (a saturated step also recomputes the torque).
+    guard = dataclasses.replace(
+        Safeguards.recommended(regressor, leakage=1e-3, torque_limits=False), torque_limit=1e4
+    )
     guarded = AdaptiveInteractionController(
-        regressor, gains=gains, phase=Phase.FREE, safeguards=Safeguards.recommended(regressor)
+        regressor, gains=gains, phase=Phase.FREE, safeguards=guard
     )
     observer = MomentumObserver(robot)
     observer.reset(q, dq)

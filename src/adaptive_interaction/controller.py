@@ -585,12 +585,9 @@ class AdaptiveInteractionController:
         p = self.n_params
         if self._box and start < p:
             end = min(stop, p) - start
-            np.clip(
-                estimate[:end],
-                self._lower[start : start + end],
-                self._upper[start : start + end],
-                out=estimate[:end],
-            )
+            box = estimate[:end]  # two ufuncs: np.clip's Python wrapper costs 3 µs more
+            np.maximum(box, self._lower[start : start + end], out=box)
+            np.minimum(box, self._upper[start : start + end], out=box)
         if stop > p:
             wrench = estimate[p - start :]
             for rows, bound in self._wrench_balls:
