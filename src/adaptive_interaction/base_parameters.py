@@ -299,7 +299,7 @@ def _frozen(array: np.ndarray) -> Any:
 
 
 def random_configuration(model: pin.Model, rng: np.random.Generator) -> FloatArray:
-    """A configuration uniform within the joint limits where they are finite, else within
+    """A configuration uniform within the joint limits where they are set, else within
     ``[−π, π]``; joints whose configuration is not their tangent (continuous joints stored
     as ``cos, sin``, spherical, free-flyer) move by a uniform ``[−π, π]`` tangent vector from
     neutral (``pin.integrate``). Seeded by ``rng`` only (``pin.randomConfiguration`` draws
@@ -309,8 +309,10 @@ def random_configuration(model: pin.Model, rng: np.random.Generator) -> FloatArr
     for joint in model.joints[1:]:
         if joint.nq == joint.nv:
             rows = slice(joint.idx_q, joint.idx_q + joint.nq)
-            low = np.where(np.isfinite(lower[rows]), lower[rows], -np.pi)
-            high = np.where(np.isfinite(upper[rows]), upper[rows], np.pi)
+            # Pinocchio marks "no limit" by ±inf or by ±max float (a model built in code).
+            limited = (np.abs(lower[rows]) < 1e6) & (np.abs(upper[rows]) < 1e6)
+            low = np.where(limited, lower[rows], -np.pi)
+            high = np.where(limited, upper[rows], np.pi)
             q[rows] = rng.uniform(low, high)
     return q
 
