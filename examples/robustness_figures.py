@@ -62,19 +62,30 @@ def contact_loss(out: Path) -> Path:
 
 
 def sweeps(out: Path, folder: Path) -> Path:
-    figure, axes = plt.subplots(1, 2, figsize=(9, 3.2), sharey=True)
-    for axis, scenario in zip(axes, ("paper", "panda-table"), strict=True):
-        for label, colour in (("safeguards", "C0"), ("no-safeguards", "C3")):
-            path = folder / f"sweep-{scenario}-{label}.json"
-            if not path.exists():
-                continue
-            runs = json.loads(path.read_text())["runs"]
-            errors = [100 * r["final_force_error"] for r in runs if not r["diverged"]]
-            axis.hist(errors, bins=30, range=(0, 60), alpha=0.5, color=colour, label=label)
-        axis.set_title(f"{scenario}: final force error")
-        axis.set_xlabel("% of h_d")
-        axis.legend(fontsize=8)
-    axes[0].set_ylabel("runs")
+    figure, axes = plt.subplots(2, 2, figsize=(9, 5.6))
+    for row, (suffix, top) in enumerate((("", 60.0), ("-stress", 500.0))):
+        for axis, scenario in zip(axes[row], ("paper", "panda-table"), strict=True):
+            for label, colour in (("safeguards", "C0"), ("no-safeguards", "C3")):
+                path = folder / f"sweep-{scenario}-{label}{suffix}.json"
+                if not path.exists():
+                    continue
+                runs = json.loads(path.read_text())["runs"]
+                errors = [100 * r["final_force_error"] for r in runs if not r["diverged"]]
+                errors = np.clip(errors, 0, top)  # the last bin holds everything beyond
+                diverged = sum(r["diverged"] for r in runs)
+                axis.hist(
+                    errors,
+                    bins=30,
+                    range=(0, top),
+                    alpha=0.5,
+                    color=colour,
+                    label=f"{label} ({diverged} diverged)",
+                )
+            ranges = "stress ranges" if suffix else "nominal ranges"
+            axis.set_title(f"{scenario}, {ranges}", fontsize=10)
+            axis.set_xlabel("final force error [% of h_d]")
+            axis.legend(fontsize=8)
+        axes[row][0].set_ylabel("runs")
     figure.tight_layout()
     path = out / "sweeps.png"
     figure.savefig(path, dpi=110)
