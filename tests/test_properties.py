@@ -161,3 +161,28 @@ def test_unknown_robot_names_raise_robot_not_found(name: str) -> None:
         return
     with pytest.raises(ai.errors.RobotNotFound):
         ai.load_robot(name)
+
+
+@settings(max_examples=40, deadline=None)
+@given(data=st.data())
+def test_observer_and_detector_of_finite_inputs_are_finite(data: st.DataObject) -> None:
+    """The momentum observer and the contact detector turn any finite input of the right
+    shape into a finite estimate / a boolean; wrong shapes raise named library errors."""
+    robot = ai.load_robot("paper_2dof")
+    observer = ai.MomentumObserver(robot, gain=50.0)
+    q0 = data.draw(_finite(2, 3.0))
+    observer.reset(q0, np.zeros(2))
+    for _ in range(3):
+        h = observer.update(
+            data.draw(_finite(2, 3.0)),
+            data.draw(_finite(2, 10.0)),
+            data.draw(_finite(2, 100.0)),
+            1e-3,
+        )
+        assert np.all(np.isfinite(h))
+    detector = ai.ContactDetector([0, 0, -1], ai.ContactDetection(on_force=0.5, off_force=0.2))
+    assert detector.update(data.draw(_finite(6, 1e6)), 1e-3) in (True, False)
+    with pytest.raises(InvalidArgument, match="h_hat"):
+        detector.update(np.zeros(5), 1e-3)
+    with pytest.raises(InvalidArgument, match="tau"):
+        observer.update(q0, np.zeros(2), np.zeros(3), 1e-3)

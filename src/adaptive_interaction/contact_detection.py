@@ -139,6 +139,8 @@ class ContactDetector:
         subtracted here); return the state."""
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
+        if not (isinstance(h_hat, np.ndarray) and h_hat.shape == (6,)):
+            h_hat = vector("h_hat", h_hat, 6)
         n, b = self.normal, self.bias
         force = float(
             n[0] * (h_hat[0] - b[0]) + n[1] * (h_hat[1] - b[1]) + n[2] * (h_hat[2] - b[2])

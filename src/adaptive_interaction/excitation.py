@@ -105,6 +105,17 @@ class ExcitationMonitor:
         """
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
+        n_params, n_wrench = self._information.shape[0], self._wrench_information.shape[0]
+        for name, value, rows in (
+            ("regressor_transposed", regressor_transposed, n_params),
+            ("wrench_jacobian", wrench_jacobian, n_wrench),
+        ):
+            if value is None and name == "regressor_transposed":
+                continue
+            if not (isinstance(value, np.ndarray) and value.ndim == 2 and value.shape[0] == rows):
+                raise InvalidArgument(
+                    name, f"a 2-D array with {rows} rows", getattr(value, "shape", repr(value))
+                )
         decay = math.exp(-dt / self.window)
         self._information *= decay
         if regressor_transposed is not None:

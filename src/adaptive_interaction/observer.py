@@ -285,7 +285,10 @@ class MomentumObserver:
         JS = J[self._index_list]
         try:
             solution = np.linalg.solve(JS @ JS.T, JS @ self._tmp)
+            singular = not math.isfinite(float(solution @ solution))
         except np.linalg.LinAlgError:
+            singular = True
+        if singular:  # at a singularity (18): the minimum-norm least-squares estimate
             solution = np.linalg.lstsq(JS.T, self._tmp, rcond=None)[0]
         self._h_hat[self._index_list] = solution  # (O2)
         return self._h_hat
