@@ -285,7 +285,7 @@ class MomentumObserver:
         JS = J[self._index_list]
         try:
             solution = np.linalg.solve(JS @ JS.T, JS @ self._tmp)
-            singular = not math.isfinite(float(solution @ solution))
+            singular = not bool(np.all(np.isfinite(solution)))
         except np.linalg.LinAlgError:
             singular = True
         if singular:  # at a singularity (18): the minimum-norm least-squares estimate
