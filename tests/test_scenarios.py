@@ -107,7 +107,9 @@ def test_phases_follow_the_scenario_with_a_user_controller(identification_runs):
     )
     controller = ai.simulation.build_controller(scenario)
     controller.phase = "contact"
-    log = ai.simulate(scenario, controller=controller)
+    # A 0.5 s motion cannot excite all 11 identifiable combinations: the monitor says so.
+    with pytest.warns(ai.InsufficientExcitation, match="identifiable combinations"):
+        log = ai.simulate(scenario, controller=controller)
     assert log.phase[0] == "identify"
     assert "fixed" in set(log.phase)  # the approach phase is applied
     assert log.phase[-1] == "contact"

@@ -82,6 +82,7 @@ class ExcitationMonitor:
         self._work = np.zeros((n_params, n_params))
         self._wrench_work = np.zeros((n_wrench, n_wrench))
         self._steps = 0
+        self._decay, self._decay_dt = 1.0, 0.0
         self.regressor: Excitation | None = None
         self.wrench: Excitation | None = None
 
@@ -105,18 +106,19 @@ class ExcitationMonitor:
         """
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
-        n_params, n_wrench = self._information.shape[0], self._wrench_information.shape[0]
         for name, value, rows in (
-            ("regressor_transposed", regressor_transposed, n_params),
-            ("wrench_jacobian", wrench_jacobian, n_wrench),
+            ("regressor_transposed", regressor_transposed, self._information.shape[0]),
+            ("wrench_jacobian", wrench_jacobian, self._wrench_information.shape[0]),
         ):
-            if value is None and name == "regressor_transposed":
-                continue
-            if not (isinstance(value, np.ndarray) and value.ndim == 2 and value.shape[0] == rows):
+            if (value is not None or name == "wrench_jacobian") and not (
+                isinstance(value, np.ndarray) and value.ndim == 2 and value.shape[0] == rows
+            ):
                 raise InvalidArgument(
                     name, f"a 2-D array with {rows} rows", getattr(value, "shape", repr(value))
                 )
-        decay = math.exp(-dt / self.window)
+        if dt != self._decay_dt:
+            self._decay, self._decay_dt = math.exp(-dt / self.window), dt
+        decay = self._decay
         self._information *= decay
         if regressor_transposed is not None:
             np.dot(regressor_transposed, regressor_transposed.T, out=self._work)

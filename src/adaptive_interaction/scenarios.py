@@ -122,6 +122,10 @@ PAPER_EXCITATION: dict[str, Any] = {
     "seed": 1,
 }
 
+#: Window of the excitation monitor of the two-phase scenarios [s]: a few periods of the
+#: exciting motion's slowest sine (1 rad/s), so a stretch that stops exciting shows.
+EXCITATION_WINDOW = 10.0
+
 #: Adaptation speed of ``paper-adaptive``: ``K_π = M / rate`` with ``M`` the information
 #: matrix of the exciting motion (:func:`~adaptive_interaction.controller.adaptation_gain`),
 #: so every excited direction converges at about ``rate / K_D = 1.5 /s``.
@@ -145,6 +149,7 @@ def _paper_identification(free_phase: Phase, name: str) -> Scenario:
         settle_duration=1.0,
         free_phase=free_phase,
         gains=Gains(k_d=10.0, lam=10.0, k_pi=k_pi, k_h=5e-4),
+        excitation_window=EXCITATION_WINDOW,
     )
 
 
@@ -413,6 +418,7 @@ def table_identification_scenario(
         approach_duration=3.0,
         settle_duration=1.0,
         free_phase=Phase.IDENTIFY,
+        excitation_window=EXCITATION_WINDOW,
         gains=Gains(
             k_d=base.gains.k_d,
             lam=base.gains.lam,

@@ -750,6 +750,9 @@ def simulate(
             ctrl.n_params + len(ctrl.wrench_indices),
             len(ctrl.wrench_indices),
             scenario.excitation_window,
+            # An eigenvalue report costs ~(p + r)³: one every p + r steps keeps it at a few
+            # µs per step on a 7-DOF arm (80 parameters).
+            every=max(20, ctrl.n_params + len(ctrl.wrench_indices)),
         )
     )
     approaching = taring_done = False
