@@ -76,3 +76,12 @@ def test_excitation_figure_is_written(tmp_path) -> None:  # type: ignore[no-unty
     scenario = ai.scenarios.get("paper").replace(task_duration=0.3, excitation_window=0.2)
     paths = save_figures(ai.simulate(scenario), scenario, tmp_path)
     assert (tmp_path / "excitation.png") in paths and (tmp_path / "excitation.png").stat().st_size
+
+
+def test_non_finite_input_is_reported_not_absorbed() -> None:
+    """A NaN in the regressor would poison the window for good: the report raises."""
+    monitor = ExcitationMonitor(2, 1, window=1.0, every=1)
+    with pytest.raises(ai.NonFiniteValue, match="information"):
+        monitor.update(np.array([[np.nan, 0.0], [1.0, 0.0]]), np.ones((1, 2)), 1e-3)
+    with pytest.raises(InvalidArgument, match="information"):
+        Excitation.of(np.ones(3))

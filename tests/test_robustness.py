@@ -233,3 +233,27 @@ def test_stress_variants_are_wider_and_reproducible() -> None:
     assert max(v.adaptation_factor for v in nominal) == 1.0
     assert max(v.adaptation_factor for v in stress) > 10.0
     assert max(v.velocity_noise for v in stress) > 5 * max(v.velocity_noise for v in nominal)
+
+
+def test_more_bad_arguments_are_named() -> None:
+    paper = ai.scenarios.get("paper")
+    with pytest.raises(InvalidArgument, match="max_workers"):
+        sweep("paper", runs=1, max_workers=1.5)  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgument, match="stress"):
+        sweep("paper", runs=1, stress="yes")  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgument, match="index"):
+        Variant.draw(-1, 0)
+    with pytest.raises(InvalidArgument, match="scenario"):
+        apply_variant("paper", Variant.draw(0, 0))  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgument, match="seed"):
+        paper.replace(seed=-1)
+    with pytest.raises(InvalidArgument, match="parametrization"):
+        paper.replace(parametrization="cholesky")
+    with pytest.raises(InvalidArgument, match="observer_gain"):
+        paper.replace(observer_gain=5000.0)  # K_O dt = 5 at 1 kHz
+    with pytest.raises(InvalidArgument, match="overrides"):
+        ContactDetection.for_force(0.8, dwell=0.1)
+    detector = ContactDetector(NORMAL, ContactDetection(on_force=0.5, off_force=0.2))
+    with pytest.raises(InvalidArgument, match="h_hat"):
+        detector.tared(np.zeros(3))
+    assert Faults(measurement_delay=np.int64(2)).measurement_delay == 2

@@ -25,6 +25,7 @@ payload or a gravity error only as long as the configuration changes little.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -92,8 +93,16 @@ class ContactDetection:
             "off_force": 0.2 * desired_force,
             "dwell_time": 0.05,
         }
+        known = {f.name for f in dataclasses.fields(cls)}
+        for key in overrides:
+            if key not in known:
+                raise InvalidArgument("overrides", f"settings among {sorted(known)}", repr(key))
         settings.update(overrides)
         return cls(**settings)  # type: ignore[arg-type]
+
+
+def _is_wrench(value: object) -> bool:
+    return isinstance(value, np.ndarray) and value.shape == (6,) and value.dtype == np.float64
 
 
 class ContactDetector:
@@ -132,6 +141,10 @@ class ContactDetector:
 
     def tared(self, h_hat: FloatArray) -> FloatArray:
         """``ĥ − b`` (6,), in an internal buffer."""
+        if not (
+            isinstance(h_hat, np.ndarray) and h_hat.shape == (6,) and h_hat.dtype == np.float64
+        ):
+            h_hat = vector("h_hat", h_hat, 6)
         return np.subtract(h_hat, self.bias, out=self._tared)
 
     def update(self, h_hat: FloatArray, dt: float) -> bool:
@@ -139,7 +152,9 @@ class ContactDetector:
         subtracted here); return the state."""
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
-        if not (isinstance(h_hat, np.ndarray) and h_hat.shape == (6,)):
+        if not (
+            isinstance(h_hat, np.ndarray) and h_hat.shape == (6,) and h_hat.dtype == np.float64
+        ):
             h_hat = vector("h_hat", h_hat, 6)
         n, b = self.normal, self.bias
         force = float(

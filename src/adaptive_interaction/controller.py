@@ -135,18 +135,23 @@ class AdaptiveInteractionController:
             ``π̂̇ = K_π⁻¹ Yᵀ σ``) or ``"log-cholesky"``, physically consistent: each body's
             10 parameters are adapted in log-Cholesky coordinates ``θ`` (Rucker & Wensing
             2022; friction and rotor inertia as ``log``), ``θ̇ = K_θ⁻¹ (∂π/∂θ)ᵀ Yᵀ σ``
-            with ``K_θ = J₀ᵀ K_π J₀`` (``J₀ = ∂π/∂θ`` at ``π̂(0)``, so both laws start with
-            the same rates), and ``π̂ = π(θ)`` is a physical rigid body at every step. The
+            with ``K_θ = J₀ᵀ K_π J₀ + μ I`` (``J₀ = ∂π/∂θ`` at ``π̂(0)``, so both laws start
+            with similar rates; the floor ``μ`` bounds the rate of coordinates that barely
+            move ``π``), a trust region of 0.05 per coordinate and step, and the estimate
+            held on an ``exp`` overflow; ``π̂ = π(θ)`` is a physical rigid body at every step. The
             Lyapunov argument (9)–(10) is not claimed for this law (``V``'s parameter term
             is not quadratic in ``θ``); the parameter box of ``safeguards`` is not applied
-            (the map is the constraint). Needs the full (not base) regressor.
+            (the map is the constraint), though ``initial_parameters`` must lie in it. Needs
+            the full (not base) regressor.
 
     Switching phase is bumpless: the torque (7) has the same form in every phase and the
     estimates carry over, so only the adaptation changes. Changing ``K_D`` or ``Λ``
     changes the torque itself; :meth:`set_gains` can blend them over a transition time.
 
-    The library's own code allocates nothing per step (only Pinocchio's bindings return
-    fresh arrays); the torque is returned in an internal buffer that the next step
+    With the Euclidean parametrization (the default, with or without safeguards) the
+    library's own code allocates nothing per step (only Pinocchio's bindings return
+    fresh arrays; the log-Cholesky map allocates small temporaries, about 25 kB per step on
+    the Panda); the torque is returned in an internal buffer that the next step
     overwrites (copy it to keep it).
 
     Implementation: the step keeps the transposed augmented regressor of (4),
@@ -238,6 +243,8 @@ class AdaptiveInteractionController:
             self._lc_pullback = np.zeros(p)
             self._lc_step = np.zeros(p)
             self._lc_parameters = np.zeros(p)
+            self._lc_abs = np.zeros(p)
+            self._lc_finite = np.zeros(p, dtype=bool)
             self._lc_advanced = False
             self._set_consistent_gain()
 
@@ -804,12 +811,12 @@ class AdaptiveInteractionController:
                 step[:] = 0.0
             elif guard.leakage > 0.0:
                 step -= (guard.leakage * self._last_dt) * (self._lc_theta - self._lc_initial)
-        largest = float(np.max(np.abs(step)))
+        largest = float(np.abs(step, out=self._lc_abs).max())
         if largest > _LOG_CHOLESKY_TRUST:  # a trust region on the log coordinates
             step *= _LOG_CHOLESKY_TRUST / largest
         np.add(self._lc_theta, step, out=self._lc_theta_next)
         self._consistent.write_parameters(self._lc_theta_next, self._lc_parameters)
-        if not np.all(np.isfinite(self._lc_parameters)):  # exp overflow: hold the estimate
+        if not np.isfinite(self._lc_parameters, out=self._lc_finite).all():  # exp overflow
             self._lc_parameters[:] = self._theta_a[:p]
             self._lc_theta_next[:] = self._lc_theta
         np.subtract(self._lc_parameters, self._theta_a[:p], out=self._d_theta_a[:p])

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validation import FloatArray, positive_scalar
-from .errors import InvalidArgument
+from .errors import InvalidArgument, NonFiniteValue
 
 #: Eigenvalues below this fraction of the largest count as zero.
 RANK_TOLERANCE = 1e-9
@@ -45,6 +45,11 @@ class Excitation:
     @classmethod
     def of(cls, information: FloatArray) -> Excitation:
         """The report of an information matrix (symmetric positive semi-definite)."""
+        information = np.asarray(information, dtype=float)
+        if information.ndim != 2 or information.shape[0] != information.shape[1]:
+            raise InvalidArgument("information", "a square matrix", f"shape {information.shape}")
+        if not np.all(np.isfinite(information)):
+            raise NonFiniteValue("information", "finite values", "NaN or inf")
         diagonal = np.diag(information)
         excited = diagonal > RANK_TOLERANCE * max(float(np.max(diagonal, initial=0.0)), 1e-300)
         if not np.any(excited):
@@ -111,7 +116,10 @@ class ExcitationMonitor:
             ("wrench_jacobian", wrench_jacobian, self._wrench_information.shape[0]),
         ):
             if (value is not None or name == "wrench_jacobian") and not (
-                isinstance(value, np.ndarray) and value.ndim == 2 and value.shape[0] == rows
+                isinstance(value, np.ndarray)
+                and value.ndim == 2
+                and value.shape[0] == rows
+                and value.dtype == np.float64
             ):
                 raise InvalidArgument(
                     name, f"a 2-D array with {rows} rows", getattr(value, "shape", repr(value))
@@ -130,6 +138,8 @@ class ExcitationMonitor:
         self._wrench_information += self._wrench_work
         self._steps += 1
         if self._steps % self.every == 1 or self.every == 1:
+            # A NaN/inf input poisons the window: reported here (Excitation.of raises), at
+            # most ``every`` steps after it came.
             self.regressor = Excitation.of(self._information)
             self.wrench = Excitation.of(self._wrench_information)
 

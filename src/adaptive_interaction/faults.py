@@ -20,6 +20,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from ._validation import positive_scalar
 from .errors import InvalidArgument
 
@@ -76,8 +78,9 @@ class Faults:
 
     def __post_init__(self) -> None:
         delay = self.measurement_delay
-        if isinstance(delay, bool) or not isinstance(delay, int) or delay < 0:
+        if isinstance(delay, bool) or not isinstance(delay, (int, np.integer)) or delay < 0:
             raise InvalidArgument("faults.measurement_delay", "an integer >= 0", repr(delay))
+        object.__setattr__(self, "measurement_delay", int(delay))
         jitter = positive_scalar("faults.rate_jitter", self.rate_jitter, allow_zero=True)
         if jitter > 0.5:
             raise InvalidArgument("faults.rate_jitter", "a fraction in [0, 0.5]", jitter)

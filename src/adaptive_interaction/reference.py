@@ -269,8 +269,8 @@ class ExcitingTrajectory:
         q0 = vector("posture", posture, model.nq if model is not None else np.size(posture))
         if q0.ndim != 1 or q0.size == 0:
             raise InvalidArgument("posture", "a non-empty configuration vector", q0)
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-            raise InvalidArgument("seed", "an integer", repr(seed))
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise InvalidArgument("seed", "an integer >= 0", repr(seed))
         positive_scalar("duration", duration)
         positive_scalar("amplitude", amplitude)
         positive_scalar("base_frequency", base_frequency)

@@ -126,8 +126,9 @@ class Safeguards:
         """Safeguards sized from the robot's URDF.
 
         The parameter box: each link's mass in ``[m/factor, factor m + payload]`` (masses stay
-        positive); its first moments within ``±(factor m + payload) · ℓ`` and its inertias
-        within ``±(factor m + payload) · ℓ²``, with ``ℓ`` the distance from the base to the
+        positive); its first moments within ``±(factor m + payload) · ℓ``, its products of
+        inertia within ``±(factor m + payload) · ℓ²`` and its moments of inertia within
+        ``[0, (factor m + payload) · ℓ²]``, with ``ℓ`` the distance from the base to the
         farthest joint plus 0.2 m (a payload cannot sit farther than the arm reaches); the
         friction and rotor-inertia entries in ``[0, factor · value]`` (or ``[0, 1]`` where
         the URDF gives 0). The torque limit is the URDF's ``effort`` (joints without one,
@@ -157,6 +158,8 @@ class Safeguards:
         if factor <= 1.0:
             raise InvalidArgument("factor", "a number > 1", factor)
         payload = positive_scalar("payload", payload, allow_zero=True)
+        if not isinstance(torque_limits, bool):
+            raise InvalidArgument("torque_limits", "True or False", repr(torque_limits))
         model = regressor.model
         data = model.createData()
         pin.forwardKinematics(model, data, pin.neutral(model))

@@ -26,12 +26,12 @@ from ._validation import FloatArray, positive_scalar, vector
 from .clik import ClosedLoopIK
 from .contact import ContactPlane
 from .contact_detection import ContactDetection, ContactDetector
-from .controller import AdaptiveInteractionController, Gains, Phase
+from .controller import PARAMETRIZATIONS, AdaptiveInteractionController, Gains, Phase
 from .errors import InsufficientExcitation, InvalidArgument, NotObservable, SimulationDiverged
 from .excitation import ExcitationMonitor
 from .faults import Faults
 from .force_loop import ForceLoop
-from .observer import MomentumObserver
+from .observer import MAX_GAIN_STEP, MomentumObserver
 from .reference import InverseKinematics, JointTrajectory, LinearPath, RestToRestTour
 from .regressor import Regressor
 from .robot import Robot
@@ -343,10 +343,26 @@ class Scenario:
                 "no position noise on arms with continuous joints",
                 self.robot.name,
             )
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)):
-            raise InvalidArgument("seed", "an integer", repr(self.seed))
+        if (
+            isinstance(self.seed, bool)
+            or not isinstance(self.seed, (int, np.integer))
+            or self.seed < 0
+        ):
+            raise InvalidArgument("seed", "an integer >= 0", repr(self.seed))
         if self.observer_gain is not None:
             positive_scalar("observer_gain", self.observer_gain)
+            if self.observer_gain / positive_scalar("control_rate", self.control_rate) > (
+                MAX_GAIN_STEP
+            ):
+                raise InvalidArgument(
+                    "observer_gain",
+                    f"K_O · dt <= {MAX_GAIN_STEP:g} at {self.control_rate:g} Hz",
+                    self.observer_gain,
+                )
+        if self.parametrization not in PARAMETRIZATIONS:
+            raise InvalidArgument(
+                "parametrization", f"one of {PARAMETRIZATIONS}", repr(self.parametrization)
+            )
         if self.excitation_window is not None:
             positive_scalar("excitation_window", self.excitation_window)
         if not 0.0 < positive_scalar("min_excitation", self.min_excitation) <= 1.0:

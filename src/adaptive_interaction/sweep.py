@@ -26,7 +26,6 @@ from typing import Any
 import numpy as np
 
 from . import scenarios
-from ._validation import positive_scalar
 from .contact_detection import ContactDetection
 from .errors import AdaptiveInteractionError, InvalidArgument
 from .faults import Faults, PayloadChange, SurfaceStep
@@ -55,9 +54,9 @@ class Variant:
     model_error: float
     gain_factor: float
     payload: float
+    """Weight of the payload picked up mid-task, as a fraction of the desired force (an
+    unannounced payload's weight is, to the estimator, a force at the tip)."""
     contact_loss: bool
-    """``payload``: weight of the payload picked up mid-task, as a fraction of the desired
-    force (an unannounced payload's weight is, to the estimator, a force at the tip)."""
 
     adaptation_factor: float = 1.0
     """Adaptation sped up by this factor (``K_π`` and ``K_h`` divided by it)."""
@@ -69,6 +68,9 @@ class Variant:
         ``stress`` widens every range past what a tuned cell sees (see ``STRESS``), to find
         where the laws break and what the safeguards change there.
         """
+        for name, value in (("index", index), ("seed", seed)):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+                raise InvalidArgument(name, "an integer >= 0", repr(value))
         rng = np.random.default_rng([seed, index, 1] if stress else [seed, index])
         r = STRESS if stress else NOMINAL
         return cls(
@@ -142,6 +144,8 @@ def default_safeguards(scenario: Scenario) -> Safeguards:
 
 def apply_variant(scenario: Scenario, variant: Variant, safeguards: bool = True) -> Scenario:
     """The scenario perturbed by ``variant``, with or without :func:`default_safeguards`."""
+    if not isinstance(scenario, Scenario):
+        raise InvalidArgument("scenario", "a Scenario", type(scenario).__name__)
     if not isinstance(variant, Variant):
         raise InvalidArgument("variant", "a Variant", type(variant).__name__)
     rng = np.random.default_rng(variant.seed)
@@ -352,8 +356,15 @@ def sweep(
         raise InvalidArgument("seed", "an integer >= 0", repr(seed))
     if executor is not None and not isinstance(executor, Executor):
         raise InvalidArgument("executor", "a concurrent.futures.Executor", type(executor).__name__)
-    if max_workers is not None:
-        positive_scalar("max_workers", max_workers)
+    if max_workers is not None and (
+        isinstance(max_workers, bool) or not isinstance(max_workers, int) or max_workers < 1
+    ):
+        raise InvalidArgument("max_workers", "an integer >= 1", repr(max_workers))
+    for name, flag in (("safeguards", safeguards), ("stress", stress)):
+        if not isinstance(flag, bool):
+            raise InvalidArgument(name, "True or False", repr(flag))
+    if progress is not None and not callable(progress):
+        raise InvalidArgument("progress", "a callable progress(done, total)", repr(progress))
     own = executor is None
     pool = ProcessPoolExecutor(max_workers=max_workers) if own else executor
     assert pool is not None
