@@ -10,18 +10,22 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.errors import InvalidArgument
 from adaptive_interaction.metrics import contact_metrics
-from adaptive_interaction.physical import nonnegative_indices, physical_margin
+from adaptive_interaction.physical import _pseudo_inertias, nonnegative_indices, physical_margin
 
 
 def _invalid_rows(scenario: ai.simulation.Scenario, log: ai.simulation.Log) -> int:
     """Logged steps whose ``π̂`` is not a physical set of rigid bodies (a pseudo-inertia not
-    positive definite) or has a negative friction / rotor inertia."""
+    positive definite) or has a negative friction / rotor inertia; every logged step, the
+    pseudo-inertias' eigenvalues in one batch."""
     regressor = ai.Regressor(scenario.robot)
     joint = nonnegative_indices(regressor)
-    bad = 0
-    for theta in log.theta_hat:
-        bad += int(np.min(physical_margin(regressor, theta)) <= 0 or np.any(theta[joint] < 0))
-    return bad
+    theta = log.theta_hat
+    blocks = theta[:, : regressor.n_inertial].reshape(-1, 10)
+    smallest = np.linalg.eigvalsh(_pseudo_inertias(blocks))[:, 0].reshape(len(theta), -1)
+    # The batch agrees with the per-body function on the first row.
+    np.testing.assert_allclose(smallest[0], physical_margin(regressor, theta[0]), rtol=1e-9)
+    invalid = (smallest.min(axis=1) <= 0) | np.any(theta[:, joint] < 0, axis=1)
+    return int(np.sum(invalid))
 
 
 def _short(scenario: ai.simulation.Scenario, duration: float) -> ai.simulation.Scenario:
@@ -46,7 +50,7 @@ def test_log_cholesky_identifies_the_payload_as_well() -> None:
     and the final force estimate within the scenario's 2 % target, like the Euclidean law."""
     scenario = ai.scenarios.get("paper-adaptive").replace(parametrization="log-cholesky")
     log = ai.simulate(scenario)
-    assert _invalid_rows(scenario, log.slice(np.arange(len(log.t)) % 50 == 0)) == 0
+    assert _invalid_rows(scenario, log) == 0
     metrics = contact_metrics(log, scenario)
     assert metrics["final_estimate_error"] < 0.02
     assert metrics["final_force_error"] < 0.02

@@ -123,8 +123,12 @@ def test_exciting_trajectory_stays_inside_the_joint_limits(name: str) -> None:
         assert np.all(samples[:, limited] >= lower[limited] + margin - 1e-12)
         assert np.all(samples[:, limited] <= upper[limited] - margin + 1e-12)
         assert np.all(np.ptp(samples, axis=0) > 0.05)
-    else:
-        assert np.all(np.isfinite(samples))
+    else:  # continuous joints (cos, sin) are unlimited; the one-coordinate ones are checked
+        single = [model.joints[j].idx_q for j in range(1, model.njoints) if model.joints[j].nq == 1]
+        rows = [i for i in single if limited[i]]
+        assert rows  # Kinova: three limited revolute joints
+        assert np.all(samples[:, rows] >= lower[rows] + margin - 1e-12)
+        assert np.all(samples[:, rows] <= upper[rows] - margin + 1e-12)
 
 
 def test_exciting_trajectory_rejects_a_posture_at_a_limit() -> None:

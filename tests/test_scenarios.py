@@ -89,6 +89,13 @@ def test_simulation_is_deterministic(paper_run):
     np.testing.assert_array_equal(a.tau, log.tau[: len(a.t)])
 
 
+def test_paper_identification_excites_all_eleven_combinations(identification_runs):
+    """9 base parameters + 2 wrench components, all excited by the end of the motion."""
+    scenario, log, _ = identification_runs["paper-adaptive"]
+    end = round(scenario.free_motion.duration / scenario.dt) - 1
+    assert log.excitation[end, 0] == 11
+
+
 def test_free_phase_never_touches_the_surface(identification_runs):
     for scenario, log, metrics in identification_runs.values():
         if scenario.free_motion is not None:

@@ -136,6 +136,15 @@ def test_two_phase_variant_identifies_the_payload(identification_run):
     assert m["final_estimation_error"] < 0.03
 
 
+def test_two_phase_motion_excites_every_identifiable_combination(identification_run):
+    """The excitation monitor at the end of the exciting motion: as many combinations as
+    the base dimension plus the three force components (Panda: 50 + 3)."""
+    scenario, log, _ = identification_run
+    end = round(scenario.free_motion.duration / scenario.dt) - 1
+    identifiable = ai.BaseParameters.of(ai.Regressor(scenario.robot)).n_base + 3
+    assert log.excitation[end, 0] == identifiable
+
+
 def test_full_wrench_estimation_on_a_redundant_arm():
     """All six components (S J is 6×7, full rank on the Panda): the forces as before, and
     the moments at the tip, which are truly zero for a point contact, vanish."""
