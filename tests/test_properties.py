@@ -37,6 +37,17 @@ def regressor(request: pytest.FixtureRequest) -> ai.Regressor:
     return ai.Regressor(ai.load_robot(request.param))
 
 
+_BASE: dict[str, ai.Regressor] = {}
+
+
+def _base(regressor: ai.Regressor) -> ai.Regressor:
+    """The base-parameter regressor of the same robot (built once: one QR)."""
+    name = regressor.robot.name
+    if name not in _BASE:
+        _BASE[name] = ai.Regressor(regressor.robot, base=True)
+    return _BASE[name]
+
+
 @st.composite
 def _inputs(draw: st.DrawFn, nv: int) -> tuple[np.ndarray, ...]:
     return (
@@ -54,10 +65,14 @@ def test_finite_inputs_give_finite_torques(regressor: ai.Regressor, data: st.Dat
     nv = regressor.model.nv
     phase = data.draw(st.sampled_from(["free", "contact", "fixed", "identify"]))
     guarded = data.draw(st.booleans())
+    option = data.draw(st.sampled_from(["euclidean", "log-cholesky", "base"]))
+    if option == "base":
+        guarded = False  # the parameter box is per body; base parameters mix bodies
     ctrl = ai.AdaptiveInteractionController(
-        regressor,
+        _base(regressor) if option == "base" else regressor,
         phase=phase,
         safeguards=Safeguards.recommended(regressor) if guarded else None,
+        parametrization="log-cholesky" if option == "log-cholesky" else "euclidean",
     )
     for _ in range(3):
         inputs = data.draw(_inputs(nv))
