@@ -17,3 +17,18 @@ def test_api_example_runs(tmp_path, monkeypatch):
     assert (tmp_path / "run.npz").is_file()
     tau = namespace["tau"]
     assert getattr(tau, "shape", None) == (2,)
+
+
+def test_options_example_runs(tmp_path, monkeypatch):
+    """The options block, run after the API block (its `__main__` campaign is skipped:
+    the namespace's ``__name__`` is not ``"__main__"``)."""
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+    example = next(block for block in blocks if "ai.load_robot" in block)
+    options = next(block for block in blocks if "parametrization=" in block)
+    monkeypatch.chdir(tmp_path)
+    namespace: dict[str, object] = {"__name__": "readme"}
+    exec(compile(example, "README.md", "exec"), namespace)
+    exec(compile(options, "README.md", "exec"), namespace)
+    ctrl = namespace["ctrl"]
+    assert getattr(ctrl, "parametrization", None) == "log-cholesky"
+    assert "result" not in namespace

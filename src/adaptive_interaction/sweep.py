@@ -339,7 +339,9 @@ def sweep(
         seed: Campaign seed (variant ``i`` is drawn from ``(seed, i)``).
         safeguards: Run with :func:`default_safeguards` (else the paper's laws as printed).
         executor: Where to run, any :class:`concurrent.futures.Executor`; default a
-            :class:`~concurrent.futures.ProcessPoolExecutor` with ``max_workers``.
+            :class:`~concurrent.futures.ProcessPoolExecutor` with ``max_workers`` (where
+            processes are spawned, macOS, Windows, call ``sweep`` under
+            ``if __name__ == "__main__":``: the workers re-import the main module).
         max_workers: Size of the default process pool (default: the CPU count).
         progress: Called as ``progress(done, total)`` as runs finish.
         stress: Draw from the wide ranges ``STRESS`` instead of ``NOMINAL``.
