@@ -69,6 +69,21 @@ def positive_diagonal(name: str, value: ArrayLike, size: int) -> FloatArray:
     return array
 
 
+def output_buffer(name: str, out: Any, shape: tuple[int, ...]) -> FloatArray:
+    """Return ``out`` if it can receive a result of ``shape`` in place (C-contiguous
+    float64 of exactly that shape), else raise naming ``name``."""
+    if (
+        not isinstance(out, np.ndarray)
+        or out.shape != shape
+        or out.dtype != np.float64
+        or not out.flags.c_contiguous
+    ):
+        raise InvalidArgument(
+            name, f"a C-contiguous float64 array of shape {shape}", _describe(out)
+        )
+    return out
+
+
 def unit_vector(name: str, value: ArrayLike) -> FloatArray:
     """Return a 3-vector normalised to unit length (it must not be zero)."""
     array = vector(name, value, 3)

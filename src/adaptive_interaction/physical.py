@@ -45,7 +45,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray, _describe, positive_scalar, vector
+from ._validation import FloatArray, _describe, output_buffer, positive_scalar, vector
 from .errors import InvalidArgument, NonFiniteValue
 from .regressor import Regressor
 
@@ -385,18 +385,7 @@ class LogCholeskyMap:
         return np.ascontiguousarray(vector(name, value, self.n_params))
 
     def _out(self, out: FloatArray | None, shape: tuple[int, ...]) -> FloatArray:
-        if out is None:
-            return np.empty(shape)
-        if (
-            not isinstance(out, np.ndarray)
-            or out.shape != shape
-            or out.dtype != np.float64
-            or not out.flags.c_contiguous
-        ):
-            raise InvalidArgument(
-                "out", f"a C-contiguous float64 array of shape {shape}", _describe(out)
-            )
-        return out
+        return np.empty(shape) if out is None else output_buffer("out", out, shape)
 
     # ------------------------------------------------------------------ π → θ
     def to_coordinates(self, parameters: ArrayLike, out: FloatArray | None = None) -> FloatArray:

@@ -37,7 +37,7 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 
-from ._validation import FloatArray, positive_scalar, vector
+from ._validation import FloatArray, output_buffer, positive_scalar, vector
 from .base_parameters import BaseParameters
 from .errors import InvalidArgument
 from .robot import WRENCH_COMPONENTS, Robot
@@ -352,17 +352,7 @@ class Regressor:
         if out is None:
             out = np.zeros((self._nv, self.n_params))
         else:
-            shape = (self._nv, self.n_params)
-            if (
-                not isinstance(out, np.ndarray)
-                or out.shape != shape
-                or out.dtype != np.float64
-                or not out.flags.c_contiguous
-            ):
-                raise InvalidArgument(
-                    "out", f"a C-contiguous float64 array of shape {shape}", repr(type(out))
-                )
-            out[...] = 0.0
+            output_buffer("out", out, (self._nv, self.n_params))[...] = 0.0
         self.evaluate(q, dq, dq_r, ddq_r, out)
         return out
 
