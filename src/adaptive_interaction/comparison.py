@@ -27,7 +27,6 @@ from .simulation import Log, Scenario, simulate
 #: Gain ``K_O`` of the observer in the comparison [1/s]: a 20 ms time constant, about the
 #: adaptive estimate's own response time in the paper scenario.
 OBSERVER_GAIN = 50.0
-GRAVITY = 9.81
 
 
 def conditions(scenario: Scenario, observer_gain: float = OBSERVER_GAIN) -> dict[str, Scenario]:
@@ -36,7 +35,7 @@ def conditions(scenario: Scenario, observer_gain: float = OBSERVER_GAIN) -> dict
         raise InvalidArgument("scenario", "a Scenario", type(scenario).__name__)
     observer_gain = positive_scalar("observer_gain", observer_gain)
     base = scenario.replace(observer_gain=observer_gain)
-    payload = 0.25 * scenario.desired_force / GRAVITY
+    payload = 0.25 * scenario.desired_force / scenario.plant.gravity_magnitude
     noise = {"encoder_resolution": 1e-5, "velocity_noise": 1e-3, "seed": 1}
     if scenario.robot.nq != scenario.robot.nv:
         noise["encoder_resolution"] = 0.0

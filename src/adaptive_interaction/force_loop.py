@@ -40,8 +40,12 @@ class ForceLoop:
 
     def reset(self, shift: float = 0.0) -> None:
         """Set the shift (default zero) at rest."""
-        if not (isinstance(shift, float) and abs(shift) <= self.max_shift) and shift != 0.0:
-            raise InvalidArgument("shift", f"a float within ±{self.max_shift} m", repr(shift))
+        if (
+            isinstance(shift, bool)
+            or not isinstance(shift, (int, float))
+            or not (abs(shift) <= self.max_shift)
+        ):
+            raise InvalidArgument("shift", f"a number within ±{self.max_shift} m", repr(shift))
         self.shift = float(shift)
         self.shift_rate = 0.0
         self.shift_acceleration = 0.0

@@ -119,6 +119,11 @@ class Robot:
         return int(self.model.nv)
 
     @property
+    def gravity_magnitude(self) -> float:
+        """``‖g‖`` of the model [m/s²] (the weight of a mass ``m`` is ``m ‖g‖``)."""
+        return float(np.linalg.norm(self.model.gravity.linear))
+
+    @property
     def frame_names(self) -> tuple[str, ...]:
         """Names of all frames of the model."""
         return tuple(frame.name for frame in self.model.frames)

@@ -753,6 +753,7 @@ def simulate(
     )
     detection = scenario.contact_detection
     detector = None if detection is None else ContactDetector(normal, detection)
+    settings = detector.settings if detector is not None else None
     observer = (
         None
         if scenario.observer_gain is None
@@ -805,23 +806,23 @@ def simulate(
                 if isinstance(ik, ClosedLoopIK):
                     ik.reset(q_task)
             tau_k = t - task_start
-            if detector is None:
+            if detector is None or settings is None:
                 shift = loop.update(ctrl.h_hat, ctrl.h_hat_rate, step_dt) if k > free_steps else 0.0
-            elif k == free_steps or detection is None or tau_k < detection.tare_time:
+            elif k == free_steps or tau_k < settings.tare_time:
                 shift = loop.shift  # tare: hold still while ĥ settles on the model's bias
                 tau_k = 0.0
             else:
                 if not taring_done:
                     detector.tare(ctrl.h_hat)
                     taring_done = True
-                tau_k -= detection.tare_time
+                tau_k -= settings.tare_time
                 was_in_contact = detector.in_contact
                 if detector.update(ctrl.h_hat, step_dt) != was_in_contact:
-                    ctrl.phase = task_phase if detector.in_contact else detection.free_phase
+                    ctrl.phase = task_phase if detector.in_contact else settings.free_phase
                 shift = (
                     loop.update(detector.tared(ctrl.h_hat), ctrl.h_hat_rate, step_dt)
                     if detector.in_contact
-                    else loop.approach(detection.approach_speed, step_dt)
+                    else loop.approach(settings.approach_speed, step_dt)
                 )
             position, velocity, acceleration = scenario.path.sample(tau_k)
             x_d = position + shift * normal

@@ -36,7 +36,6 @@ from .simulation import Scenario, simulate
 
 #: A run whose joint speed exceeds this diverged (unbounded state) [rad/s].
 SPEED_BOUND = 50.0
-GRAVITY = 9.81
 
 
 @dataclass(frozen=True)
@@ -174,7 +173,8 @@ def apply_variant(scenario: Scenario, variant: Variant, safeguards: bool = True)
         if variant.contact_loss
         else None,
         payload_change=PayloadChange(
-            task_start + 0.3 * task, variant.payload * scenario.desired_force / GRAVITY
+            task_start + 0.3 * task,
+            variant.payload * scenario.desired_force / scenario.plant.gravity_magnitude,
         )
         if variant.payload > 0.0
         else None,
