@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent / "golden"))
-from record import SCENARIOS, end_state  # noqa: E402
+from record import SCENARIOS, end_state
 
 GOLDEN = np.load(Path(__file__).parent / "golden" / "end_states.npz")
 
