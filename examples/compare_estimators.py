@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 import adaptive_interaction as ai
-from adaptive_interaction.comparison import (
+from adaptive_interaction.analysis.comparison import (
     compare_estimators,
     comparison_table,
     save_comparison_figure,

@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 
 import adaptive_interaction as ai
-from adaptive_interaction.metrics import contact_metrics, identification_metrics
-from adaptive_interaction.physical import nonnegative_indices, physical_margin
+from adaptive_interaction.analysis.metrics import contact_metrics, identification_metrics
+from adaptive_interaction.dynamics.physical import nonnegative_indices, physical_margin
 
 SCENARIOS = ("paper-adaptive", "xarm7-table-adaptive", "kinova-table-adaptive")
 

@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import adaptive_interaction as ai
-from adaptive_interaction.metrics import normal_component
+from adaptive_interaction.analysis.metrics import normal_component
 
 
 def contact_loss(out: Path) -> Path:

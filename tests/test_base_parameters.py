@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.base_parameters import BaseParameters, random_configuration
+from adaptive_interaction.dynamics.base_parameters import BaseParameters, random_configuration
 
 from .conftest import ROBOT_NAMES, random_state
 
@@ -186,7 +186,7 @@ def test_controller_adapts_base_parameters_by_law_8(robots, regressors, name):
     J = pin.computeFrameJacobian(
         robot.model, robot.model.createData(), q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
     )
-    rows = list(ai.regressor.wrench_indices(ctrl.wrench))
+    rows = list(ai.dynamics.regressor.wrench_indices(ctrl.wrench))
     beta = base.true_parameters() + dt * Y_b.T @ sigma / k_pi
     h = dt * J[rows] @ sigma / k_h
     expected = Y_b @ beta + J[rows].T @ h + k_d * sigma

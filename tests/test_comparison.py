@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.comparison import comparison_table, conditions
+from adaptive_interaction.analysis.comparison import comparison_table, conditions
+from adaptive_interaction.analysis.metrics import estimator_metrics
 from adaptive_interaction.errors import InvalidArgument
-from adaptive_interaction.metrics import estimator_metrics
 
 
 @pytest.fixture(scope="module")

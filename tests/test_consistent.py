@@ -8,9 +8,13 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
+from adaptive_interaction.analysis.metrics import contact_metrics
+from adaptive_interaction.dynamics.physical import (
+    _pseudo_inertias,
+    nonnegative_indices,
+    physical_margin,
+)
 from adaptive_interaction.errors import InvalidArgument
-from adaptive_interaction.metrics import contact_metrics
-from adaptive_interaction.physical import _pseudo_inertias, nonnegative_indices, physical_margin
 
 
 def _invalid_rows(scenario: ai.simulation.Scenario, log: ai.simulation.Log) -> int:

@@ -11,7 +11,7 @@ import pytest
 
 import adaptive_interaction as ai
 from adaptive_interaction.errors import InsufficientExcitation, InvalidArgument
-from adaptive_interaction.excitation import Excitation, ExcitationMonitor
+from adaptive_interaction.estimation.excitation import Excitation, ExcitationMonitor
 
 
 def test_window_integral_of_a_constant_regressor() -> None:
@@ -71,7 +71,7 @@ def test_bad_monitor_arguments() -> None:
 
 
 def test_excitation_figure_is_written(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from adaptive_interaction.plots import save_figures
+    from adaptive_interaction.analysis.plots import save_figures
 
     scenario = ai.scenarios.get("paper").replace(task_duration=0.3, excitation_window=0.2)
     paths = save_figures(ai.simulate(scenario), scenario, tmp_path)

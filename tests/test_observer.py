@@ -9,8 +9,8 @@ import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.observer import MomentumObserver
-from adaptive_interaction.simulation import Plant, build_tracker
+from adaptive_interaction.estimation.observer import MomentumObserver
+from adaptive_interaction.simulation.run import Plant, build_tracker
 
 DT = 1e-3
 GAIN = 50.0

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 import adaptive_interaction as ai
-from adaptive_interaction.physical import (
+from adaptive_interaction.dynamics.physical import (
     LogCholeskyMap,
     NonPhysicalParameters,
     is_physical,

@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import adaptive_interaction as ai
+from adaptive_interaction.control.safeguards import Safeguards
 from adaptive_interaction.errors import AdaptiveInteractionError, InvalidArgument
-from adaptive_interaction.safeguards import Safeguards
 
 PROFILE = settings(
     max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.regressor import wrench_indices
+from adaptive_interaction.dynamics.regressor import wrench_indices
 
 from .conftest import ROBOT_NAMES, random_state
 

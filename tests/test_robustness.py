@@ -8,11 +8,17 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.contact_detection import ContactDetection, ContactDetector
+from adaptive_interaction.analysis.sweep import (
+    SweepResult,
+    Variant,
+    apply_variant,
+    run_variant,
+    sweep,
+)
+from adaptive_interaction.control.contact_detection import ContactDetection, ContactDetector
 from adaptive_interaction.errors import InvalidArgument, ScenarioNotFound
-from adaptive_interaction.faults import Faults, PayloadChange, SurfaceStep
-from adaptive_interaction.simulation import Plant
-from adaptive_interaction.sweep import SweepResult, Variant, apply_variant, run_variant, sweep
+from adaptive_interaction.simulation.faults import Faults, PayloadChange, SurfaceStep
+from adaptive_interaction.simulation.run import Plant
 
 NORMAL = np.array([0.0, 0.0, -1.0])
 

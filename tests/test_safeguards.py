@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
+from adaptive_interaction.control.safeguards import Safeguards
 from adaptive_interaction.errors import InvalidArgument
-from adaptive_interaction.safeguards import Safeguards
 
 DT = 1e-3
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.metrics import all_metrics
+from adaptive_interaction.analysis.metrics import all_metrics
 
 
 @pytest.fixture(scope="module")

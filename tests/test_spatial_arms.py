@@ -14,9 +14,9 @@ import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
+from adaptive_interaction.analysis.metrics import all_metrics
 from adaptive_interaction.cli import main
-from adaptive_interaction.clik import ClosedLoopIK
-from adaptive_interaction.metrics import all_metrics
+from adaptive_interaction.reference.clik import ClosedLoopIK
 
 TABLE_SCENARIOS = ["panda-table", "ur5-table", "kinova-table", "xarm7-table"]
 

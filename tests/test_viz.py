@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction import viz
+from adaptive_interaction.analysis import viz
 from adaptive_interaction.cli import main
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")

@@ -7,16 +7,25 @@ of contact force", eqs. 1–19).
 """
 
 from . import scenarios
-from .base_parameters import BaseParameters
-from .contact import ContactPlane
-from .contact_detection import ContactDetection, ContactDetector
-from .controller import (
+from .analysis.sweep import SweepResult, Variant, sweep
+from .control.contact_detection import ContactDetection, ContactDetector
+from .control.controller import (
     PARAMETRIZATIONS,
     AdaptiveInteractionController,
     Gains,
     Phase,
     adaptation_gain,
 )
+from .control.force_loop import ForceLoop
+from .control.safeguards import Safeguards
+from .dynamics.base_parameters import BaseParameters
+from .dynamics.physical import (
+    LogCholeskyMap,
+    NonPhysicalParameters,
+    physical_margin,
+    physical_violations,
+)
+from .dynamics.regressor import Regressor
 from .errors import (
     AdaptiveInteractionError,
     FrameNotFound,
@@ -31,17 +40,13 @@ from .errors import (
     SimulationDiverged,
     UnreachableTarget,
 )
-from .excitation import Excitation, ExcitationMonitor
-from .faults import Faults, PayloadChange, SurfaceStep
-from .force_loop import ForceLoop
-from .observer import MomentumObserver
-from .physical import LogCholeskyMap, NonPhysicalParameters, physical_margin, physical_violations
-from .reference import ExcitingTrajectory, InverseKinematics, LinearPath
-from .regressor import Regressor
+from .estimation.excitation import Excitation, ExcitationMonitor
+from .estimation.observer import MomentumObserver
+from .reference.paths import ExcitingTrajectory, InverseKinematics, LinearPath
 from .robot import WRENCH_COMPONENTS, Robot, load_robot, robot_names
-from .safeguards import Safeguards
-from .simulation import Log, Plant, Scenario, simulate
-from .sweep import SweepResult, Variant, sweep
+from .simulation.faults import Faults, PayloadChange, SurfaceStep
+from .simulation.run import Log, Plant, Scenario, simulate
+from .simulation.surfaces import ContactPlane
 
 __version__ = "0.1.0"
 

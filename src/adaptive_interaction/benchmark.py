@@ -23,17 +23,17 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .clik import ClosedLoopIK
-from .contact import ContactPlane
-from .controller import AdaptiveInteractionController, Gains, Phase
+from .control.controller import AdaptiveInteractionController, Gains, Phase
+from .control.force_loop import ForceLoop
+from .control.safeguards import Safeguards
+from .dynamics.regressor import Regressor
 from .errors import InvalidArgument, UnreachableTarget
-from .force_loop import ForceLoop
-from .observer import MomentumObserver
-from .reference import InverseKinematics
-from .regressor import Regressor
+from .estimation.observer import MomentumObserver
+from .reference.clik import ClosedLoopIK
+from .reference.paths import InverseKinematics
 from .robot import Robot, load_robot
-from .safeguards import Safeguards
-from .simulation import Plant
+from .simulation.run import Plant
+from .simulation.surfaces import ContactPlane
 
 SCHEMA_VERSION = 1
 
@@ -274,7 +274,7 @@ def scene_robot(name: str) -> Robot:
 def scenario_real_time_factor(name: str = "paper") -> dict[str, float]:
     """Simulated time over wall time of a whole registered scenario."""
     from . import scenarios
-    from .simulation import simulate
+    from .simulation.run import simulate
 
     scenario = scenarios.get(name)
     start = time.perf_counter()

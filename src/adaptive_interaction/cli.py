@@ -16,10 +16,10 @@ from typing import Any
 from tqdm import tqdm
 
 from . import scenarios
+from .analysis.metrics import all_metrics
 from .errors import AdaptiveInteractionError, InvalidArgument
-from .metrics import all_metrics
 from .robot import load_robot
-from .simulation import Log, Scenario, simulate
+from .simulation.run import Log, Scenario, simulate
 
 
 def _progress_bar(label: str, enabled: bool) -> tuple[Any, Any]:
@@ -68,7 +68,7 @@ def run(
 ) -> dict[str, Any]:
     """Run a scenario and its comparison variants; write figures, metrics and logs."""
     # Imported here: matplotlib is only needed by this command.
-    from .plots import save_comparison, save_figures
+    from .analysis.plots import save_comparison, save_figures
 
     if isinstance(scenario, str):
         scenario = scenarios.get(scenario)
@@ -77,7 +77,7 @@ def run(
     except OSError as error:
         raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
     if viz:
-        from .viz import SceneView, live_monitor
+        from .analysis.viz import SceneView, live_monitor
 
         view = SceneView(scenario.robot, scenario)
         print(f"meshcat viewer: {view.url}  (streaming at {speed:g}× real time)", flush=True)
@@ -89,7 +89,7 @@ def run(
         log = _simulate(scenario, show_progress)
     metrics = all_metrics(log, scenario)
     if record:
-        from .viz import record as record_replay
+        from .analysis.viz import record as record_replay
 
         print(f"wrote {record_replay(log, scenario, out / 'replay.html')}")
     log.save(out / "log.npz")
@@ -143,7 +143,7 @@ def _sweep(
     show_progress: bool,
     stress: bool = False,
 ) -> int:
-    from .sweep import sweep
+    from .analysis.sweep import sweep
 
     if runs < 1:
         raise InvalidArgument("--runs", "an integer >= 1", runs)

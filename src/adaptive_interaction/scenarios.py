@@ -30,14 +30,14 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .clik import TOOL_DOWN, ClosedLoopIK
-from .contact import ContactPlane
-from .controller import Gains, Phase, adaptation_gain
+from .control.controller import Gains, Phase, adaptation_gain
+from .dynamics.regressor import Regressor
 from .errors import ScenarioNotFound, UnreachableTarget
-from .reference import ExcitingTrajectory, LinearPath
-from .regressor import Regressor
+from .reference.clik import TOOL_DOWN, ClosedLoopIK
+from .reference.paths import ExcitingTrajectory, LinearPath
 from .robot import Robot, load_robot
-from .simulation import Scenario
+from .simulation.run import Scenario
+from .simulation.surfaces import ContactPlane
 
 ScenarioFactory = Callable[[], Scenario]
 
@@ -127,7 +127,7 @@ PAPER_EXCITATION: dict[str, Any] = {
 EXCITATION_WINDOW = 10.0
 
 #: Adaptation speed of ``paper-adaptive``: ``K_π = M / rate`` with ``M`` the information
-#: matrix of the exciting motion (:func:`~adaptive_interaction.controller.adaptation_gain`),
+#: matrix of the exciting motion (:func:`~adaptive_interaction.control.controller.adaptation_gain`),
 #: so every excited direction converges at about ``rate / K_D = 1.5 /s``.
 PAPER_ADAPTATION_RATE = 15.0
 
@@ -264,7 +264,7 @@ def table_scenario(
 ) -> Scenario:
     """A table-contact task for any spatial arm: approach, press, slide, hold.
 
-    The tool points straight down (:data:`~adaptive_interaction.clik.TOOL_DOWN`) and starts
+    The tool points straight down (:data:`~.clik.TOOL_DOWN`) and starts
     ``TABLE_GAP`` above a horizontal surface placed reachably in front of the arm; the
     force loop presses to ``desired_force`` and the tool slides ``TABLE_STROKE`` sideways
     (perpendicular to the reach direction). The start is the first candidate (nearest to

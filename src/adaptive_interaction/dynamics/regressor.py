@@ -26,7 +26,7 @@ Parameter layout (``n_params`` columns, each named):
   ``diag(tanh(q̇ / v_c))``, a smooth sign).
 
 With ``base=True`` the regressor works in base (identifiable) coordinates ``β = E π``
-(:mod:`~adaptive_interaction.base_parameters`): its columns are the base columns ``Y_b``
+(:mod:`~adaptive_interaction.dynamics.base_parameters`): its columns are the base columns ``Y_b``
 of the full regressor, with ``Y_b β = Y π``.
 """
 
@@ -37,10 +37,10 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 
-from ._validation import FloatArray, output_buffer, positive_scalar, vector
+from .._validation import FloatArray, output_buffer, positive_scalar, vector
+from ..errors import InvalidArgument
+from ..robot import WRENCH_COMPONENTS, Robot
 from .base_parameters import BaseParameters
-from .errors import InvalidArgument
-from .robot import WRENCH_COMPONENTS, Robot
 
 #: Names of the ten inertial parameters of one body, in Pinocchio's order.
 BODY_PARAMETER_NAMES: tuple[str, ...] = (

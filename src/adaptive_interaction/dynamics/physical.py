@@ -45,8 +45,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray, _describe, output_buffer, positive_scalar, vector
-from .errors import InvalidArgument, NonFiniteValue
+from .._validation import FloatArray, _describe, output_buffer, positive_scalar, vector
+from ..errors import InvalidArgument, NonFiniteValue
 from .regressor import Regressor
 
 __all__ = [

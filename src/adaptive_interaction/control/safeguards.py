@@ -34,9 +34,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray, positive_scalar
-from .errors import InvalidArgument
-from .regressor import Regressor
+from .._validation import FloatArray, positive_scalar
+from ..dynamics.regressor import Regressor
+from ..errors import InvalidArgument
 
 
 @dataclass(frozen=True)

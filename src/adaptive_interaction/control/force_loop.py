@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 
-from ._validation import FloatArray, positive_scalar, unit_vector
-from .errors import InvalidArgument, NonFiniteValue
+from .._validation import FloatArray, positive_scalar, unit_vector
+from ..errors import InvalidArgument, NonFiniteValue
 
 
 class ForceLoop:

@@ -16,7 +16,7 @@ and reports, every ``every`` steps, for each:
 all of the matrix normalised by its diagonal (``M_ij / √(M_ii M_jj)``), so that the
 numbers do not depend on the units of the parameters. A full-parameter regressor always has
 a rank below ``p`` (most inertial parameters are not identifiable, see
-:mod:`~adaptive_interaction.base_parameters`): the rank then says how many combinations are
+:mod:`~adaptive_interaction.dynamics.base_parameters`): the rank then says how many combinations are
 excited, and ``Regressor(robot, base=True)`` makes full rank reachable.
 """
 
@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import FloatArray, positive_scalar
-from .errors import InvalidArgument, NonFiniteValue
+from .._validation import FloatArray, positive_scalar
+from ..errors import InvalidArgument, NonFiniteValue
 
 #: Eigenvalues below this fraction of the largest count as zero.
 RANK_TOLERANCE = 1e-9

@@ -30,8 +30,8 @@ import pinocchio as pin
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import FloatArray, vector
-from .errors import InvalidArgument
+from .._validation import FloatArray, vector
+from ..errors import InvalidArgument
 
 if TYPE_CHECKING:
     from .regressor import Regressor

@@ -12,8 +12,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..simulation.run import Log, Scenario
 from .metrics import joint_errors, normal_component
-from .simulation import Log, Scenario
 
 
 def _task_time(log: Log, scenario: Scenario) -> np.ndarray:

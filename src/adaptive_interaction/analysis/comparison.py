@@ -1,7 +1,7 @@
 """The adaptive estimate of the contact force against the generalized-momentum observer.
 
 Both run on the same simulated run, on the same (controller's) Pinocchio model and the
-same measurements; the observer only estimates (:class:`~adaptive_interaction.observer.
+same measurements; the observer only estimates (:class:`~adaptive_interaction.estimation.observer.
 MomentumObserver`), the adaptive controller estimates and controls. The conditions:
 
 * ``exact model``: the scenario as it is;
@@ -18,11 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import positive_scalar
-from .errors import InvalidArgument
-from .faults import Faults
+from .._validation import positive_scalar
+from ..errors import InvalidArgument
+from ..simulation.faults import Faults
+from ..simulation.run import Log, Scenario, simulate
 from .metrics import estimator_metrics, normal_component
-from .simulation import Log, Scenario, simulate
 
 #: Gain ``K_O`` of the observer in the comparison [1/s]: a 20 ms time constant, about the
 #: adaptive estimate's own response time in the paper scenario.
@@ -53,7 +53,7 @@ def compare_estimators(
     """Run every condition; return ``{condition: {estimator: metrics}}`` and the logs.
 
     The estimators are ``"adaptive"`` (``ĥ`` of law (15)) and ``"momentum observer"``;
-    the metrics are :func:`~adaptive_interaction.metrics.estimator_metrics`.
+    the metrics are :func:`~adaptive_interaction.analysis.metrics.estimator_metrics`.
     """
     results: dict[str, dict[str, dict[str, float]]] = {}
     logs: dict[str, Log] = {}

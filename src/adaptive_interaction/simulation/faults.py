@@ -1,7 +1,7 @@
 """Fault injection for the simulator: what a real cell does to an idealised controller.
 
 A :class:`Faults` (the scenario's ``faults``) adds to the simulation, on top of the sensor
-model (encoder quantisation and Gaussian noise, :class:`~adaptive_interaction.simulation.
+model (encoder quantisation and Gaussian noise, :class:`~adaptive_interaction.simulation.run.
 Scenario`):
 
 * ``measurement_delay``: the controller sees the state of ``k`` control periods ago;
@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import positive_scalar
-from .errors import InvalidArgument
+from .._validation import positive_scalar
+from ..errors import InvalidArgument
 
 
 @dataclass(frozen=True)

@@ -25,14 +25,14 @@ from typing import Any
 
 import numpy as np
 
-from . import scenarios
-from .contact_detection import ContactDetection
-from .errors import AdaptiveInteractionError, InvalidArgument
-from .faults import Faults, PayloadChange, SurfaceStep
+from .. import scenarios
+from ..control.contact_detection import ContactDetection
+from ..control.safeguards import Safeguards
+from ..dynamics.regressor import Regressor
+from ..errors import AdaptiveInteractionError, InvalidArgument
+from ..simulation.faults import Faults, PayloadChange, SurfaceStep
+from ..simulation.run import Scenario, simulate
 from .metrics import contact_metrics
-from .regressor import Regressor
-from .safeguards import Safeguards
-from .simulation import Scenario, simulate
 
 #: A run whose joint speed exceeds this diverged (unbounded state) [rad/s].
 SPEED_BOUND = 50.0

@@ -34,9 +34,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray, positive_diagonal, positive_scalar, vector
-from .errors import InvalidArgument, NonFiniteTorque, NonFiniteValue, NotObservable
-from .regressor import Regressor, excited_columns, wrench_indices
+from .._validation import FloatArray, positive_diagonal, positive_scalar, vector
+from ..dynamics.regressor import Regressor, excited_columns, wrench_indices
+from ..errors import InvalidArgument, NonFiniteTorque, NonFiniteValue, NotObservable
 from .safeguards import Safeguards
 
 PARAMETRIZATIONS = ("euclidean", "log-cholesky")
@@ -120,7 +120,7 @@ class AdaptiveInteractionController:
     """Slotine–Li adaptive controller with contact-wrench estimation (eqs. 7, 8, 14, 15).
 
     Args:
-        regressor: The robot's :class:`~adaptive_interaction.regressor.Regressor`.
+        regressor: The robot's :class:`~adaptive_interaction.dynamics.regressor.Regressor`.
         wrench: Estimated wrench components, names from ``"fx" "fy" "fz" "mx" "my" "mz"``
             (world-aligned, at the tip frame). Default: the robot's (forces, or ``fx, fz``
             for the planar paper arm).
@@ -129,7 +129,7 @@ class AdaptiveInteractionController:
         initial_wrench: ``ĥ(0)``, the full 6-vector [N, N m]; default zero. Components that
             are not estimated are ignored.
         phase: Initial phase, ``"free"``, ``"contact"``, ``"fixed"`` or ``"identify"``.
-        safeguards: :class:`~adaptive_interaction.safeguards.Safeguards` (projection, dead
+        safeguards: :class:`~adaptive_interaction.control.safeguards.Safeguards` (projection, dead
             zone, leakage, torque saturation); default none, the paper's laws as printed.
         parametrization: How law (8) moves ``π̂``: ``"euclidean"`` (the paper's
             ``π̂̇ = K_π⁻¹ Yᵀ σ``) or ``"log-cholesky"``, physically consistent: each body's
@@ -233,7 +233,7 @@ class AdaptiveInteractionController:
                     "are per body)",
                     repr(parametrization),
                 )
-            from .physical import LogCholeskyMap
+            from ..dynamics.physical import LogCholeskyMap
 
             self._consistent = LogCholeskyMap(regressor)
             self._box = False
@@ -449,7 +449,7 @@ class AdaptiveInteractionController:
     def last_regressor_transposed(self) -> FloatArray | None:
         """``Y_aᵀ = [Yᵀ; S J]`` of the last step, shape (n_params + r, nv), or ``None`` if
         the last step did not evaluate the regressor (contact and fixed phases). A view of
-        an internal buffer (for monitors: :class:`~adaptive_interaction.excitation.
+        an internal buffer (for monitors: :class:`~adaptive_interaction.estimation.excitation.
         ExcitationMonitor`)."""
         return self._Y_aT[:-1] if self._last_used_regressor else None
 

@@ -1,6 +1,6 @@
 """Generalized-momentum observer (De Luca): a sensorless wrench estimator.
 
-A baseline beside :class:`~adaptive_interaction.controller.AdaptiveInteractionController`:
+A baseline beside :class:`~adaptive_interaction.control.controller.AdaptiveInteractionController`:
 it needs the robot's model (no adaptation) and the applied torque, and estimates the
 contact wrench from the joint measurements alone.
 
@@ -28,7 +28,7 @@ estimated components.
 origin, world-aligned axes (``pin.LOCAL_WORLD_ALIGNED``), ordered ``[f; m]`` [N, N m], as
 everywhere in the library. ``F = diag(model.damping)`` [N m s/rad] and
 ``F_c = diag(model.friction)`` [N m] with ``s(q̇) = tanh(q̇ / v_c)`` are the plant's friction
-(:class:`~adaptive_interaction.simulation.Plant`); ``B`` includes ``model.armature``.
+(:class:`~adaptive_interaction.simulation.run.Plant`); ``B`` includes ``model.armature``.
 
 Discretisation: the integral of (O1) is taken with the trapezoidal rule, the torque being
 held over each step (zero-order hold, as the control loop applies it, so ``∫ u`` is exact),
@@ -51,10 +51,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray, positive_diagonal, positive_scalar, vector
-from .errors import AdaptiveInteractionError, InvalidArgument
-from .regressor import wrench_indices
-from .robot import Robot
+from .._validation import FloatArray, positive_diagonal, positive_scalar, vector
+from ..dynamics.regressor import wrench_indices
+from ..errors import AdaptiveInteractionError, InvalidArgument
+from ..robot import Robot
 
 #: Largest ``K_O dt`` accepted: beyond it the discrete filter's pole is negative.
 MAX_GAIN_STEP = 2.0
@@ -78,7 +78,7 @@ class MomentumObserver:
             at rest the bias is the unmodelled gravity load, seen as a wrench.
         coulomb_velocity: Velocity scale ``v_c`` of the smooth Coulomb sign
             ``tanh(q̇ / v_c)`` [rad/s], > 0; match the plant's (default 0.01, as
-            :class:`~adaptive_interaction.simulation.Plant`).
+            :class:`~adaptive_interaction.simulation.run.Plant`).
 
     Use: :meth:`reset` at the initial state, then :meth:`update` once per control period,
     after the torque has been applied for that period::

@@ -22,20 +22,20 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ._validation import FloatArray, positive_scalar, vector
-from .clik import ClosedLoopIK
-from .contact import ContactPlane
-from .contact_detection import ContactDetection, ContactDetector
-from .controller import PARAMETRIZATIONS, AdaptiveInteractionController, Gains, Phase
-from .errors import InsufficientExcitation, InvalidArgument, NotObservable, SimulationDiverged
-from .excitation import ExcitationMonitor
+from .._validation import FloatArray, positive_scalar, vector
+from ..control.contact_detection import ContactDetection, ContactDetector
+from ..control.controller import PARAMETRIZATIONS, AdaptiveInteractionController, Gains, Phase
+from ..control.force_loop import ForceLoop
+from ..control.safeguards import Safeguards
+from ..dynamics.regressor import Regressor
+from ..errors import InsufficientExcitation, InvalidArgument, NotObservable, SimulationDiverged
+from ..estimation.excitation import ExcitationMonitor
+from ..estimation.observer import MAX_GAIN_STEP, MomentumObserver
+from ..reference.clik import ClosedLoopIK
+from ..reference.paths import InverseKinematics, JointTrajectory, LinearPath, RestToRestTour
+from ..robot import Robot
 from .faults import Faults
-from .force_loop import ForceLoop
-from .observer import MAX_GAIN_STEP, MomentumObserver
-from .reference import InverseKinematics, JointTrajectory, LinearPath, RestToRestTour
-from .regressor import Regressor
-from .robot import Robot
-from .safeguards import Safeguards
+from .surfaces import ContactPlane
 
 ProgressCallback = Callable[[int, int], None]
 #: Called every control step as ``monitor(t, q, h, h_hat, phase)`` (e.g. a live viewer).
@@ -234,7 +234,7 @@ class Scenario:
         initial_guess: IK starting guess for the first path point (selects the branch).
         ik_axes: Task axes of the exact position IK (default the robot's force axes).
         tool_orientation: Held tool orientation (3×3, world) for spatial arms: the
-            reference then comes from closed-loop IK (:class:`~adaptive_interaction.clik.
+            reference then comes from closed-loop IK (:class:`~adaptive_interaction.reference.clik.
             ClosedLoopIK`) with the tool position tracked and this orientation held. ``None``
             (planar arms): exact position IK on ``ik_axes``.
         window: Length of the final window over which metrics are taken [s].
@@ -243,17 +243,17 @@ class Scenario:
         velocity_noise: Standard deviation of Gaussian noise on the measured ``q̇`` [rad/s].
         seed: Seed of the measurement noise and of the faults (runs are reproducible).
         safeguards: Estimator safeguards of the controller (default none).
-        faults: Faults injected into the run (:class:`~adaptive_interaction.faults.Faults`).
+        faults: Faults injected into the run (:class:`~.faults.Faults`).
         contact_detection: Automatic phase switching from ``ĥ``
-            (:class:`~adaptive_interaction.contact_detection.ContactDetection`): the task
+            (:class:`~.contact_detection.ContactDetection`): the task
             starts ``start_clearance`` above the surface in ``free_phase``, approaches,
             switches to ``task_phase`` on touch and back on loss of contact. ``None``: the
             task starts on the surface in ``task_phase``, as in the paper.
         observer_gain: Run a generalized-momentum observer
-            (:class:`~adaptive_interaction.observer.MomentumObserver`, gain ``K_O`` [1/s])
+            (:class:`~.observer.MomentumObserver`, gain ``K_O`` [1/s])
             beside the controller, on the controller's model and measurements; it only
             estimates (logged as ``h_observer``). ``None``: no observer.
-        excitation_window: Run an :class:`~adaptive_interaction.excitation.
+        excitation_window: Run an :class:`~adaptive_interaction.estimation.excitation.
             ExcitationMonitor` with this window [s] (logged as ``excitation`` and
             ``wrench_excitation``); ``None``: no monitor. With a free phase, a warning
             (:class:`~adaptive_interaction.errors.InsufficientExcitation`) is issued as the
@@ -263,7 +263,7 @@ class Scenario:
         min_excitation: The threshold of that warning (normalised eigenvalue, in (0, 1]).
         parametrization: The controller's law for ``π̂``: ``"euclidean"`` (the paper's) or
             ``"log-cholesky"`` (physically consistent; see
-            :class:`~adaptive_interaction.controller.AdaptiveInteractionController`).
+            :class:`~adaptive_interaction.control.controller.AdaptiveInteractionController`).
     """
 
     name: str
@@ -614,7 +614,7 @@ def _warn_if_weak(
 ) -> None:
     """Warn if the free phase excited fewer combinations than are identifiable (the base
     dimension plus the wrench components) or the weakest of them below ``min_excitation``."""
-    from .base_parameters import BaseParameters
+    from ..dynamics.base_parameters import BaseParameters
 
     report = monitor.regressor
     if report is None:
@@ -667,7 +667,7 @@ def simulate(
         controller: A controller to use instead of :func:`build_controller`'s (e.g. one
             with custom initial estimates); it is reset first.
         monitor: Called every control step with ``(t, q, h, ĥ, phase)``; see
-            :func:`adaptive_interaction.viz.live_monitor`.
+            :func:`adaptive_interaction.analysis.viz.live_monitor`.
 
     Returns:
         The :class:`Log` of the run (one row per control step).

@@ -22,9 +22,9 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from ._validation import FloatArray, positive_scalar, vector
-from .errors import InvalidArgument, UnreachableTarget
-from .robot import Robot
+from .._validation import FloatArray, positive_scalar, vector
+from ..errors import InvalidArgument, UnreachableTarget
+from ..robot import Robot
 
 #: Tool orientation with its z axis pointing straight down (world −z): a rotation by π
 #: about the world x axis. The usual pose for pressing on a table.

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray, positive_scalar, unit_vector, vector
-from .errors import InvalidArgument, NonFiniteValue
+from .._validation import FloatArray, positive_scalar, unit_vector, vector
+from ..errors import InvalidArgument, NonFiniteValue
 
 
 @dataclass(frozen=True)

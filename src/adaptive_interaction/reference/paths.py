@@ -18,9 +18,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray, positive_scalar, vector
-from .errors import InvalidArgument, UnreachableTarget
-from .robot import Robot
+from .._validation import FloatArray, positive_scalar, vector
+from ..errors import InvalidArgument, UnreachableTarget
+from ..robot import Robot
 
 
 def quintic_timing(tau: float) -> tuple[float, float, float]:
