@@ -8,14 +8,14 @@ of contact force", eqs. 1–19).
 
 from . import scenarios
 from .analysis.sweep import SweepResult, Variant, sweep
-from .control.contact_detection import ContactDetection, ContactDetector
-from .control.controller import (
+from .control import (
     PARAMETRIZATIONS,
     AdaptiveInteractionController,
     Gains,
     Phase,
     adaptation_gain,
 )
+from .control.contact_detection import ContactDetection, ContactDetector
 from .control.force_loop import ForceLoop
 from .control.safeguards import Safeguards
 from .dynamics.base_parameters import BaseParameters

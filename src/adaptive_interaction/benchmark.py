@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .control.controller import AdaptiveInteractionController, Gains, Phase
+from .control import AdaptiveInteractionController, Gains, Phase
 from .control.force_loop import ForceLoop
 from .control.safeguards import Safeguards
 from .dynamics.regressor import Regressor

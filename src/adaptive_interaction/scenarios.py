@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .control.controller import Gains, Phase, adaptation_gain
+from .control import Gains, Phase, adaptation_gain
 from .dynamics.regressor import Regressor
 from .errors import ScenarioNotFound, UnreachableTarget
 from .reference.clik import TOOL_DOWN, ClosedLoopIK
@@ -127,7 +127,7 @@ PAPER_EXCITATION: dict[str, Any] = {
 EXCITATION_WINDOW = 10.0
 
 #: Adaptation speed of ``paper-adaptive``: ``K_π = M / rate`` with ``M`` the information
-#: matrix of the exciting motion (:func:`~adaptive_interaction.control.controller.adaptation_gain`),
+#: matrix of the exciting motion (:func:`~adaptive_interaction.control.gains.adaptation_gain`),
 #: so every excited direction converges at about ``rate / K_D = 1.5 /s``.
 PAPER_ADAPTATION_RATE = 15.0
 

@@ -1,0 +1,32 @@
+"""The controller: law (7) with the estimation laws (8), (14)–(15), and the outer loop (19).
+
+Parts:
+    phase: :class:`Phase`, which estimation law runs.
+    gains: :class:`Gains` (Table 3), :func:`adaptation_gain`, the gain blend.
+    mixing: the one product that builds every error vector of a step.
+    laws: the parameter laws of (8), Euclidean and log-Cholesky.
+    safeguards: :class:`Safeguards` (settings) and their in-place behaviour.
+    frozen_dynamics: ``Y π̂`` by RNEA when ``π̂`` is frozen (eq. 14).
+    controller: :class:`AdaptiveInteractionController`, the step that wires them.
+    force_loop: :class:`ForceLoop`, eq. (19).
+    contact_detection: :class:`ContactDetection`, :class:`ContactDetector`.
+"""
+
+from .contact_detection import ContactDetection, ContactDetector
+from .controller import PARAMETRIZATIONS, AdaptiveInteractionController
+from .force_loop import ForceLoop
+from .gains import Gains, adaptation_gain
+from .phase import Phase
+from .safeguards import Safeguards
+
+__all__ = [
+    "PARAMETRIZATIONS",
+    "AdaptiveInteractionController",
+    "ContactDetection",
+    "ContactDetector",
+    "ForceLoop",
+    "Gains",
+    "Phase",
+    "Safeguards",
+    "adaptation_gain",
+]

@@ -33,7 +33,7 @@ import numpy as np
 
 from .._validation import FloatArray, positive_scalar, unit_vector, vector
 from ..errors import InvalidArgument, NonFiniteValue
-from .controller import Phase
+from .phase import Phase
 
 
 @dataclass(frozen=True)

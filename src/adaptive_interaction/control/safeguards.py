@@ -28,6 +28,7 @@ behaviour is kept unless they are asked for.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -197,3 +198,134 @@ class Safeguards:
             leakage=leakage,
             torque_limit=limit,
         )
+
+
+class EstimateGuard:
+    """What :class:`Safeguards` do to one controller's estimates, in place (no allocation).
+
+    Args:
+        settings: The :class:`Safeguards`.
+        parameter_names: Names of ``π̂``'s entries, length p (for messages).
+        wrench: Names of the estimated wrench components, length r.
+        nv: Number of joints (the torque's size).
+        initial_estimates: ``[π̂(0); ĥ(0)]``, shape (p + r,): the leakage's reference.
+
+    Raises:
+        InvalidArgument: A bound of the wrong shape, or ``π̂(0)`` outside the box.
+    """
+
+    def __init__(
+        self,
+        settings: Safeguards,
+        parameter_names: tuple[str, ...],
+        wrench: tuple[str, ...],
+        nv: int,
+        initial_estimates: FloatArray,
+    ) -> None:
+        p = len(parameter_names)
+        self.settings = settings
+        self.n_params = p
+        self.lower = _bounds("parameter_lower", settings.parameter_lower, p, -math.inf)
+        self.upper = _bounds("parameter_upper", settings.parameter_upper, p, math.inf)
+        self.box = settings.parameter_lower is not None or settings.parameter_upper is not None
+        self.torque_limit = (
+            None
+            if settings.torque_limit is None
+            else _bounds("torque_limit", settings.torque_limit, nv, math.inf)
+        )
+        self.initial_estimates = initial_estimates
+        self._leak_buffer = np.zeros(len(initial_estimates))
+        self._abs_tau = np.zeros(nv)
+        self._exceeded = np.zeros(nv, dtype=bool)
+        self.wrench_balls = _wrench_balls(wrench, settings)
+        self.saturated = False
+        initial = initial_estimates[:p]
+        outside = (initial < self.lower) | (initial > self.upper)
+        if np.any(outside):
+            names = [parameter_names[i] for i in np.flatnonzero(outside)]
+            raise InvalidArgument(
+                "initial_parameters", "values within the safeguards' bounds", f"{names} outside"
+            )
+
+    def restrain(
+        self,
+        current: FloatArray,
+        step: FloatArray,
+        reference: FloatArray,
+        sigma: FloatArray,
+        dt: float,
+    ) -> None:
+        """Dead zone and leakage on an estimate increment ``step``, in place.
+
+        ``step ← 0`` while ``‖σ‖ < dead_zone``; else ``step −= ρ dt (current − reference)``
+        (σ-modification toward ``reference``, the initial estimate).
+        """
+        settings = self.settings
+        if settings.dead_zone > 0.0 and math.sqrt(float(np.dot(sigma, sigma))) < (
+            settings.dead_zone
+        ):
+            step[:] = 0.0
+            return
+        if settings.leakage > 0.0:
+            buffer = self._leak_buffer[: len(step)]
+            np.subtract(current, reference, out=buffer)
+            buffer *= settings.leakage * dt
+            step -= buffer
+
+    def project(self, estimate: FloatArray, start: int, stop: int) -> None:
+        """Project ``π̂_a[start:stop]`` (given as ``estimate``) onto the bounds, in place:
+        ``π̂`` onto the box, ``ĥ``'s force and moment parts onto their balls."""
+        p = self.n_params
+        if self.box and start < p:
+            end = min(stop, p) - start
+            box = estimate[:end]  # two ufuncs: np.clip's Python wrapper costs 3 µs more
+            np.maximum(box, self.lower[start : start + end], out=box)
+            np.minimum(box, self.upper[start : start + end], out=box)
+        if stop > p:
+            wrench = estimate[p - start :]
+            for rows, bound in self.wrench_balls:
+                part = wrench[rows]
+                norm = math.sqrt(float(np.dot(part, part)))
+                if norm > bound:
+                    wrench[rows] = part * (bound / norm)
+
+    def exceeds_limit(self, tau: FloatArray) -> bool:
+        """Whether ``tau`` (nv,) [N m] exceeds the torque limit (sets :attr:`saturated`)."""
+        limit = self.torque_limit
+        if limit is None:
+            self.saturated = False
+        else:
+            np.abs(tau, out=self._abs_tau)
+            self.saturated = bool(np.any(np.greater(self._abs_tau, limit, out=self._exceeded)))
+        return self.saturated
+
+    def saturate(self, tau: FloatArray) -> None:
+        """Clip ``tau`` to ``±torque_limit`` in place."""
+        assert self.torque_limit is not None
+        np.clip(tau, -self.torque_limit, self.torque_limit, out=tau)
+
+
+def _bounds(name: str, value: ArrayLike | None, size: int, fill: float) -> FloatArray:
+    if value is None:
+        return np.full(size, fill)
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        return np.full(size, float(array))
+    if array.shape != (size,):
+        raise InvalidArgument(
+            f"safeguards.{name}", f"a scalar or shape ({size},)", f"shape {array.shape}"
+        )
+    return array.copy()
+
+
+def _wrench_balls(
+    wrench: tuple[str, ...], settings: Safeguards
+) -> list[tuple[slice | list[int], float]]:
+    """The balls of ``ĥ``: (rows, bound), rows as a slice when contiguous (a view)."""
+    balls: list[tuple[slice | list[int], float]] = []
+    for prefix, bound in (("f", settings.max_force), ("m", settings.max_moment)):
+        rows = [i for i, name in enumerate(wrench) if name.startswith(prefix)]
+        if bound is not None and rows:
+            contiguous = rows == list(range(rows[0], rows[0] + len(rows)))
+            balls.append((slice(rows[0], rows[-1] + 1) if contiguous else rows, bound))
+    return balls

@@ -39,8 +39,9 @@ import pinocchio as pin
 
 from .._validation import FloatArray, output_buffer, positive_scalar, vector
 from ..errors import InvalidArgument
-from ..robot import WRENCH_COMPONENTS, Robot
+from ..robot import Robot
 from .base_parameters import BaseParameters
+from .wrench import wrench_indices
 
 #: Names of the ten inertial parameters of one body, in Pinocchio's order.
 BODY_PARAMETER_NAMES: tuple[str, ...] = (
@@ -79,27 +80,6 @@ def dof_names(model: pin.Model) -> tuple[str, ...]:
         base = str(model.names[j])
         names.extend([base] if nv == 1 else [f"{base}[{k}]" for k in range(nv)])
     return tuple(names)
-
-
-def wrench_indices(components: tuple[str, ...] | list[str]) -> tuple[int, ...]:
-    """Indices in ``[fx, fy, fz, mx, my, mz]`` of the named wrench components (order kept).
-
-    Raises:
-        InvalidArgument: A name is unknown, repeated, or the selection is empty.
-    """
-    if not isinstance(components, (tuple, list)) or len(components) == 0:
-        raise InvalidArgument(
-            "wrench", f"a non-empty sequence of names from {WRENCH_COMPONENTS}", repr(components)
-        )
-    indices: list[int] = []
-    for name in components:
-        if name not in WRENCH_COMPONENTS:
-            raise InvalidArgument("wrench", f"component names from {WRENCH_COMPONENTS}", repr(name))
-        index = WRENCH_COMPONENTS.index(name)
-        if index in indices:
-            raise InvalidArgument("wrench", "each component at most once", repr(components))
-        indices.append(index)
-    return tuple(indices)
 
 
 class Regressor:

@@ -23,8 +23,8 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray, positive_scalar, vector
+from ..control import PARAMETRIZATIONS, AdaptiveInteractionController, Gains, Phase
 from ..control.contact_detection import ContactDetection, ContactDetector
-from ..control.controller import PARAMETRIZATIONS, AdaptiveInteractionController, Gains, Phase
 from ..control.force_loop import ForceLoop
 from ..control.safeguards import Safeguards
 from ..dynamics.regressor import Regressor

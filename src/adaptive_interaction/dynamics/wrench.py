@@ -1,0 +1,70 @@
+"""The selection ``S`` of eqs. (3)–(4): which wrench components are estimated.
+
+Components are named ``"fx" "fy" "fz" "mx" "my" "mz"``: the wrench the robot exerts on the
+environment at the tip frame, world-aligned axes, in the order of Pinocchio's spatial force
+``[f; m]``. ``S`` (r × 6) picks the estimated ones; ``S J`` are the matching rows of the tip
+Jacobian.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validation import FloatArray
+from ..errors import InvalidArgument
+from ..robot import WRENCH_COMPONENTS
+
+
+def wrench_indices(components: tuple[str, ...] | list[str]) -> tuple[int, ...]:
+    """Indices in ``[fx, fy, fz, mx, my, mz]`` of the named wrench components (order kept).
+
+    Raises:
+        InvalidArgument: A name is unknown, repeated, or the selection is empty.
+    """
+    if not isinstance(components, (tuple, list)) or len(components) == 0:
+        raise InvalidArgument(
+            "wrench", f"a non-empty sequence of names from {WRENCH_COMPONENTS}", repr(components)
+        )
+    indices: list[int] = []
+    for name in components:
+        if name not in WRENCH_COMPONENTS:
+            raise InvalidArgument("wrench", f"component names from {WRENCH_COMPONENTS}", repr(name))
+        index = WRENCH_COMPONENTS.index(name)
+        if index in indices:
+            raise InvalidArgument("wrench", "each component at most once", repr(components))
+        indices.append(index)
+    return tuple(indices)
+
+
+class WrenchSelection:
+    """``S``: the estimated wrench components and the rows of ``J`` they pick.
+
+    Args:
+        names: Component names from :data:`~adaptive_interaction.robot.WRENCH_COMPONENTS`
+            (order kept; each at most once).
+    """
+
+    def __init__(self, names: tuple[str, ...] | list[str]) -> None:
+        self.indices = wrench_indices(names)
+        self.names: tuple[str, ...] = tuple(names)
+        self.size = len(self.indices)
+        first = self.indices[0]
+        contiguous = self.indices == tuple(range(first, first + self.size))
+        #: The rows as a slice when contiguous (``S J`` is then a view), else a list.
+        self.rows: slice | list[int] = (
+            slice(first, first + self.size) if contiguous else list(self.indices)
+        )
+        self.index_list = list(self.indices)
+
+    def select(self, jacobian: FloatArray, out: FloatArray) -> FloatArray:
+        """``S J`` for a (6, nv) ``jacobian``: a view when the rows are contiguous, else
+        written into ``out`` (r, nv)."""
+        if isinstance(self.rows, slice):
+            return jacobian[self.rows]
+        return np.take(jacobian, self.indices, axis=0, out=out)
+
+    def expand(self, values: FloatArray) -> FloatArray:
+        """The 6-vector with ``values`` (r,) in the selected components, zero elsewhere."""
+        full = np.zeros(6)
+        full[self.index_list] = values
+        return full
