@@ -20,8 +20,21 @@ world-aligned axes, ``[f; m]`` [N; N m]. Along closed-loop solutions on the exac
 ``V`` of (9) / (16) decreases as ``V̇ = −σᵀ (K_D + F) σ`` (eq. 10).
 
 The parts: :mod:`.mixing` builds every error vector in one product, :mod:`.laws` moves
-``π̂_a``, :mod:`.safeguards` restrains and projects it, :mod:`.frozen_dynamics` is the
-RNEA path; this module wires them into one step and commits its result.
+``π̂_a`` (:mod:`.estimate`), :mod:`.safeguards` restrains and projects it, :mod:`.paths`
+are the regressor and RNEA ways to the torque; this module wires them into one step and
+commits its result. The step keeps the transposed augmented regressor of (4),
+``Y_aᵀ = [Yᵀ; S J; (K_D σ)ᵀ]``, and ``π̂_a = [π̂; ĥ; 1]``, so that (7) is one product
+``u = Y_a π̂_a`` and (8) one product ``Y_aᵀ σ``.
+
+With the Euclidean parametrization the library's own code allocates nothing per step
+(only Pinocchio's bindings return fresh arrays; the log-Cholesky map allocates small
+temporaries, about 25 kB per step on the Panda); the torque is returned in an internal
+buffer that the next step overwrites (copy it to keep it).
+
+The estimation laws are integrated semi-implicitly: ``π̂`` and ``ĥ`` are updated from
+the step's ``σ`` first and the torque uses the updated values. (Explicit Euler, torque
+first, makes the ``σ``–``π̃`` loop of (7)–(8) a forward-Euler oscillator that diverges once
+``dt · ‖Y K_π⁻¹ Yᵀ‖ / ‖B‖`` exceeds ``K_D / B``; this ordering is its symplectic variant.)
 """
 
 from __future__ import annotations
@@ -34,8 +47,8 @@ from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, positive_scalar, vector
 from ..dynamics.regressor import Regressor
-from ..dynamics.wrench import WrenchSelection
-from ..errors import InvalidArgument, NonFiniteTorque, NonFiniteValue, NotObservable
+from ..dynamics.wrench import WrenchSelection, smallest_singular_value
+from ..errors import InvalidArgument, NonFiniteTorque, NonFiniteValue
 from .estimate import AugmentedEstimate
 from .frozen_dynamics import FrozenParameterDynamics
 from .gains import Gains, GainSchedule
@@ -71,18 +84,9 @@ class AdaptiveInteractionController:
             applied, the map is the constraint, though ``initial_parameters`` must lie in
             it; needs the full, not base, regressor).
 
-    Switching phase is bumpless: the torque (7) has the same form in every phase and the
-    estimates carry over, so only the adaptation changes. Changing ``K_D`` or ``Λ``
-    changes the torque itself; :meth:`set_gains` can blend them over a transition time.
-
-    With the Euclidean parametrization the library's own code allocates nothing per step
-    (only Pinocchio's bindings return fresh arrays; the log-Cholesky map allocates small
-    temporaries, about 25 kB per step on the Panda); the torque is returned in an internal
-    buffer that the next step overwrites (copy it to keep it).
-
-    Implementation: the step keeps the transposed augmented regressor of (4),
-    ``Y_aᵀ = [Yᵀ; S J; (K_D σ)ᵀ]``, and ``π̂_a = [π̂; ĥ; 1]``, so that (7) is one product
-    ``u = Y_a π̂_a`` and (8) one product ``Y_aᵀ σ``.
+    Switching phase is bumpless (the torque (7) has the same form in every phase and the
+    estimates carry over); :meth:`set_gains` can blend ``K_D`` and ``Λ``. See the module
+    docstring for allocation and the step's layout.
     """
 
     def __init__(
@@ -96,45 +100,29 @@ class AdaptiveInteractionController:
         safeguards: Safeguards | None = None,
         parametrization: str = "euclidean",
     ) -> None:
-        _check_type("regressor", regressor, Regressor)
         gains = Gains() if gains is None else gains
-        _check_type("gains", gains, Gains)
-        if safeguards is not None:
-            _check_type("safeguards", safeguards, Safeguards)
-        if parametrization not in PARAMETRIZATIONS:
-            raise InvalidArgument(
-                "parametrization", f"one of {PARAMETRIZATIONS}", repr(parametrization)
-            )
+        _check_arguments(regressor, gains, safeguards, parametrization)
         self.regressor, self.robot = regressor, regressor.robot
         model = regressor.model
         self.model: pin.Model = model
         self.data: pin.Data = model.createData()
         nv, p = model.nv, regressor.n_params
         self.nv, self.n_params = nv, p
-        self._select_wrench(tuple(self.robot.wrench if wrench is None else wrench))
+        self._selection = WrenchSelection(self.robot.wrench if wrench is None else wrench)
+        self.wrench, self.wrench_indices = self._selection.names, self._selection.indices
+        self._index_list, self._tip = self._selection.index_list, self.robot.tip_frame_id
         r = len(self.wrench_indices)
         self._input_shapes = ((model.nq,), (nv,), (model.nq,), (nv,), (nv,))
 
         self._schedule = GainSchedule(gains, nv)
         self._law = EuclideanLaw(gains, p, r)
-        self._initial_parameters = (
-            regressor.true_parameters()
-            if initial_parameters is None
-            else vector("initial_parameters", initial_parameters, p).copy()
-        )
-        full_wrench = (
-            np.zeros(6) if initial_wrench is None else vector("initial_wrench", initial_wrench, 6)
-        )
-        self._initial_wrench = full_wrench[self._index_list].copy()
+        self._initial_parameters = _initial_parameters(regressor, initial_parameters)
+        full_wrench = np.zeros(6) if initial_wrench is None else initial_wrench
+        self._initial_wrench = vector("initial_wrench", full_wrench, 6)[self._index_list]
         self._initial_phase = self._phase = Phase.parse(phase)
         self.safeguards = Safeguards() if safeguards is None else safeguards
-        guard = EstimateGuard(
-            self.safeguards,
-            regressor.parameter_names,
-            self.wrench,
-            nv,
-            np.concatenate((self._initial_parameters, self._initial_wrench)),
-        )
+        initial = np.concatenate((self._initial_parameters, self._initial_wrench))
+        guard = EstimateGuard(self.safeguards, regressor.parameter_names, self.wrench, nv, initial)
         self._guard = guard if self.safeguards.active else None
         self.parametrization = parametrization
         self._consistent = (
@@ -144,14 +132,6 @@ class AdaptiveInteractionController:
         )
         self._allocate(p, r)
         self.reset()
-
-    def _select_wrench(self, wrench: tuple[str, ...]) -> None:
-        """``S`` (:class:`~adaptive_interaction.dynamics.wrench.WrenchSelection`)."""
-        self._selection = WrenchSelection(wrench)
-        self.wrench = self._selection.names
-        self.wrench_indices = self._selection.indices
-        self._index_list = self._selection.index_list
-        self._tip = self.robot.tip_frame_id
 
     def _allocate(self, p: int, r: int) -> None:
         """The step's parts and buffers. Rows [0, n_a) of ``rows`` are ``Y_aᵀ``; rows
@@ -208,11 +188,7 @@ class AdaptiveInteractionController:
             NonFiniteValue: An input holds NaN/inf (estimates unchanged).
             NonFiniteTorque: The torque is not finite (estimates unchanged).
 
-        The estimation laws are integrated semi-implicitly: ``π̂`` and ``ĥ`` are updated
-        from this step's ``σ`` first and the torque uses the updated values. (Explicit
-        Euler, torque first, makes the ``σ``–``π̃`` loop of (7)–(8) a forward-Euler
-        oscillator that diverges once ``dt · ‖Y K_π⁻¹ Yᵀ‖ / ‖B‖`` exceeds ``K_D / B``;
-        this ordering is its symplectic variant.)
+        The laws are integrated semi-implicitly (see the module docstring).
         """
         try:
             valid = (
@@ -222,7 +198,7 @@ class AdaptiveInteractionController:
         except AttributeError:
             valid = False
         if not valid:
-            q, dq, q_d, dq_d, ddq_d = self._converted(q, dq, q_d, dq_d, ddq_d)
+            q, dq, q_d, dq_d, ddq_d = _converted(self.model, q, dq, q_d, dq_d, ddq_d)
         phase = self._phase
         regressor_path = phase.adapts_parameters
         self._prepare(dt, regressor_path)
@@ -237,7 +213,7 @@ class AdaptiveInteractionController:
             self._model_path.run(q, dq, JS, phase, self._law, self._guard, self._last_dt)
         tau = self._tau
         if not math.isfinite(float(np.dot(tau, tau))):
-            self._raise_non_finite(q, dq, q_d, dq_d, ddq_d)
+            _raise_non_finite(tau, self._estimate.current, q, dq, q_d, dq_d, ddq_d)
         self._commit(regressor_path, phase)
         return tau
 
@@ -254,7 +230,7 @@ class AdaptiveInteractionController:
             if stale:
                 self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂
             else:
-                self._mixing.set_period(dt, self._wrench_scale())
+                self._mixing.set_period(dt, self._law.wrench_scale(dt))
 
     def _commit(self, regressor_path: bool, phase: Phase) -> None:
         """Make the step's estimates current (only after a finite torque)."""
@@ -270,19 +246,13 @@ class AdaptiveInteractionController:
             self._estimate.hold()
 
     # ------------------------------------------------------------------ gains and models
-    def _wrench_scale(self) -> float:
-        """The factor of the wrench law's increment in the mixing map: ``dt K_h⁻¹`` when
-        ``K_h`` is uniform, else ``dt`` (the per-component ``K_h⁻¹`` is applied after)."""
-        law = self._law
-        return self._last_dt * (law.inverse_wrench_gain[0] if law.wrench_gain_uniform else 1.0)
-
     def _rebuild_mixing(self) -> None:
         self._mixing.rebuild(
             self._schedule.k_d,
             self._schedule.lam,
             self._frozen.viscous_friction,
             self._last_dt,
-            self._wrench_scale(),
+            self._law.wrench_scale(self._last_dt),
         )
 
     def _refresh_inverse_dynamics(self) -> None:
@@ -294,15 +264,9 @@ class AdaptiveInteractionController:
     def set_gains(self, gains: Gains, blend_time: float = 0.0) -> None:
         """Change the gains during a run, keeping the estimates.
 
-        ``K_π`` and ``K_h`` only set adaptation rates and change at once. ``K_D`` and ``Λ``
-        enter the torque (7) directly (``K_D σ``, and ``Λ`` through ``σ``, ``q̇_r``,
-        ``q̈_r``), so a sudden change is a torque step; with ``blend_time > 0`` they move
-        linearly from the old to the new values over that time (bumpless transfer), one
-        rebuild of the mixing map per step while blending.
-
-        Args:
-            gains: The new :class:`~.gains.Gains`.
-            blend_time: Transition time for ``K_D`` and ``Λ`` [s], >= 0.
+        ``K_π`` and ``K_h`` change at once; ``K_D`` and ``Λ`` (which enter the torque (7)
+        directly) move linearly to the new values over ``blend_time`` [s] (>= 0, 0: at
+        once): a bumpless transfer, one rebuild of the mixing map per step while blending.
         """
         _check_type("gains", gains, Gains)
         law = EuclideanLaw(gains, self.n_params, len(self.wrench_indices))
@@ -374,10 +338,8 @@ class AdaptiveInteractionController:
 
     @property
     def last_regressor_transposed(self) -> FloatArray | None:
-        """``Y_aᵀ = [Yᵀ; S J]`` of the last step, shape (n_params + r, nv), or ``None`` if
-        the last step did not evaluate the regressor (contact and fixed phases). A view of
-        an internal buffer (for monitors: :class:`~adaptive_interaction.estimation.
-        excitation.ExcitationMonitor`)."""
+        """``Y_aᵀ = [Yᵀ; S J]`` of the last step, (n_params + r, nv), a view (for monitors),
+        or ``None`` if it did not evaluate the regressor (contact and fixed phases)."""
         return self._Y_aT[:-1] if self._last_used_regressor else None
 
     def wrench_jacobian(self, q: ArrayLike) -> FloatArray:
@@ -388,44 +350,54 @@ class AdaptiveInteractionController:
         return J[self._index_list]
 
     def observability(self, q: ArrayLike) -> float:
-        """Smallest singular value of ``S J(q)``: how well the estimated wrench components
-        are observable at ``q`` (condition (18); zero means some are not) [m or rad]."""
-        return float(np.linalg.svd(self.wrench_jacobian(q), compute_uv=False)[-1])
+        """Smallest singular value of ``S J(q)`` (condition (18); 0: not all observable)."""
+        return smallest_singular_value(self.wrench_jacobian(q))
 
     def check_observability(self, q: ArrayLike, tolerance: float = 1e-6) -> None:
-        """Raise :class:`NotObservable` if ``S J(q)`` loses rank (eq. 18).
-
-        A component whose row of ``S J`` is (nearly) a combination of the others produces
-        no tracking error the law (15) can see: its estimate would drift. The message names
-        the components and the smallest singular value.
-        """
+        """Raise :class:`~adaptive_interaction.errors.NotObservable` if ``S J(q)`` loses
+        rank below ``tolerance`` (eq. 18), naming the components."""
         tolerance = positive_scalar("tolerance", tolerance)
-        smallest = self.observability(q)
-        if smallest < tolerance:
-            raise NotObservable(
-                f"wrench: the components {list(self.wrench)} are not all observable at this "
-                f"configuration (smallest singular value of S J = {smallest:.3g} < "
-                f"{tolerance:g}); estimate fewer components, e.g. forces only"
-            )
+        self._selection.check_observable(self.wrench_jacobian(q), tolerance)
 
-    # ------------------------------------------------------------------ errors
-    def _converted(self, *arrays: ArrayLike) -> tuple[FloatArray, ...]:
-        nq, nv = self.model.nq, self.model.nv
-        sizes = (nq, nv, nq, nv, nv)
-        return tuple(
-            np.ascontiguousarray(vector(n, a, s))
-            for n, a, s in zip(_INPUTS, arrays, sizes, strict=True)
+
+def _converted(model: pin.Model, *arrays: ArrayLike) -> tuple[FloatArray, ...]:
+    """The step's inputs as contiguous float vectors of the right sizes (or a typed error)."""
+    sizes = (model.nq, model.nv, model.nq, model.nv, model.nv)
+    return tuple(
+        np.ascontiguousarray(vector(n, a, s))
+        for n, a, s in zip(_INPUTS, arrays, sizes, strict=True)
+    )
+
+
+def _raise_non_finite(tau: FloatArray, estimate: FloatArray, *arrays: FloatArray) -> None:
+    """Name the non-finite input, or report a non-finite torque from finite inputs."""
+    for name, array in zip(_INPUTS, arrays, strict=True):
+        if not np.all(np.isfinite(array)):
+            raise NonFiniteValue(name, "finite values", f"{array}")
+    raise NonFiniteTorque(
+        f"tau: the control law gave a non-finite torque {tau} from finite inputs "
+        f"(estimates finite: {bool(np.all(np.isfinite(estimate)))}); estimates unchanged"
+    )
+
+
+def _check_arguments(
+    regressor: object, gains: object, safeguards: object, parametrization: object
+) -> None:
+    _check_type("regressor", regressor, Regressor)
+    _check_type("gains", gains, Gains)
+    if safeguards is not None:
+        _check_type("safeguards", safeguards, Safeguards)
+    if parametrization not in PARAMETRIZATIONS:
+        raise InvalidArgument(
+            "parametrization", f"one of {PARAMETRIZATIONS}", repr(parametrization)
         )
 
-    def _raise_non_finite(self, *arrays: FloatArray) -> None:
-        for name, array in zip(_INPUTS, arrays, strict=True):
-            if not np.all(np.isfinite(array)):
-                raise NonFiniteValue(name, "finite values", f"{array}")
-        theta_finite = bool(np.all(np.isfinite(self._estimate.current)))
-        raise NonFiniteTorque(
-            f"tau: the control law gave a non-finite torque {self._tau} from finite inputs "
-            f"(estimates finite: {theta_finite}); estimates unchanged"
-        )
+
+def _initial_parameters(regressor: Regressor, value: ArrayLike | None) -> FloatArray:
+    """``π̂(0)``: ``value`` (a copy), or the URDF's parameters."""
+    if value is None:
+        return regressor.true_parameters()
+    return vector("initial_parameters", value, regressor.n_params).copy()
 
 
 def _check_type(name: str, value: object, kind: type) -> None:

@@ -74,6 +74,11 @@ class EuclideanLaw:
         self._scale_free = np.diag(self._gain_free).copy() if diagonal else None
         self._scale_identify = np.diag(self._gain_identify).copy() if diagonal else None
 
+    def wrench_scale(self, dt: float) -> float:
+        """The factor of law (15)'s increment in the mixing map: ``dt K_h⁻¹`` when ``K_h``
+        is uniform, else ``dt`` (the per-component ``K_h⁻¹`` is applied after)."""
+        return dt * (self.inverse_wrench_gain[0] if self.wrench_gain_uniform else 1.0)
+
     def advance(self, phase: Phase, gradient: FloatArray, out: FloatArray) -> None:
         """Write ``Δπ̂_a = K_πa⁻¹ gradient`` for ``phase`` (free or identify) into ``out``."""
         free = phase is Phase.FREE

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._validation import FloatArray
-from ..errors import InvalidArgument
+from ..errors import InvalidArgument, NotObservable
 from ..robot import WRENCH_COMPONENTS
 
 
@@ -68,3 +68,23 @@ class WrenchSelection:
         full = np.zeros(6)
         full[self.index_list] = values
         return full
+
+    def check_observable(self, wrench_jacobian: FloatArray, tolerance: float) -> None:
+        """Raise :class:`NotObservable` if ``S J`` (r, nv) loses rank (eq. 18).
+
+        A component whose row of ``S J`` is (nearly) a combination of the others produces
+        no tracking error the law (15) can see: its estimate would drift. The message names
+        the components and the smallest singular value.
+        """
+        smallest = smallest_singular_value(wrench_jacobian)
+        if smallest < tolerance:
+            raise NotObservable(
+                f"wrench: the components {list(self.names)} are not all observable at this "
+                f"configuration (smallest singular value of S J = {smallest:.3g} < "
+                f"{tolerance:g}); estimate fewer components, e.g. forces only"
+            )
+
+
+def smallest_singular_value(matrix: FloatArray) -> float:
+    """The smallest singular value of ``matrix`` (e.g. ``S J``: condition (18))."""
+    return float(np.linalg.svd(matrix, compute_uv=False)[-1])
