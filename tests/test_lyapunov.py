@@ -19,7 +19,7 @@ DURATION = 1.5
 RELATIVE_TOLERANCE = 0.01
 
 
-class ConstantWrenchPlant(ai.Plant):
+class ConstantWrenchPlant(ai.PinocchioPlant):
     """The plant (1) with a constant wrench ``h`` exerted at the tip (a test double)."""
 
     def __init__(self, robot: ai.Robot, wrench: np.ndarray) -> None:
@@ -80,7 +80,12 @@ def test_free_motion_law_8_decreases_v(paper_robot):
         phase="free",
     )
     values, predicted = lyapunov_run(
-        paper_robot, ctrl, ai.Plant(paper_robot, None), truth, np.zeros(6), (1.0, 5e-4, 10.0)
+        paper_robot,
+        ctrl,
+        ai.PinocchioPlant(paper_robot, None),
+        truth,
+        np.zeros(6),
+        (1.0, 5e-4, 10.0),
     )
     steps = np.diff(values)
     assert np.all(steps <= 0.0), f"V increased by {steps.max():.3g}"

@@ -10,7 +10,8 @@ import pytest
 
 import adaptive_interaction as ai
 from adaptive_interaction.estimation.observer import MomentumObserver
-from adaptive_interaction.simulation.run import Plant, build_tracker
+from adaptive_interaction.simulation import PinocchioPlant as Plant
+from adaptive_interaction.simulation import build_tracker
 
 DT = 1e-3
 GAIN = 50.0
@@ -155,7 +156,7 @@ def press_into_paper_surface(
         tau = pin.computeGeneralizedGravity(model, data, q) + J.T @ force
         plant.step(tau, DT)
         h_hat = observer.update(plant.q, plant.dq, tau, DT)
-    plant.contact_wrench(plant.q, h)
+    plant.contact_wrench(h)
     return h, h_hat.copy(), float(np.max(np.abs(plant.dq)))
 
 

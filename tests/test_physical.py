@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 import adaptive_interaction as ai
+from adaptive_interaction.dynamics.log_cholesky import LogCholeskyMap
 from adaptive_interaction.dynamics.physical import (
-    LogCholeskyMap,
     NonPhysicalParameters,
     is_physical,
     nonnegative_indices,

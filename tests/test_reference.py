@@ -110,7 +110,7 @@ def test_contact_plane_is_unilateral():
 def test_exciting_trajectory_stays_inside_the_joint_limits(name: str) -> None:
     """The bound ``|w Σ a sin| ≤ Σ a`` holds at every time, so dense samples never come
     within the margin of a limit; and the motion excites (each joint moves)."""
-    from adaptive_interaction.reference.paths import exciting_trajectory
+    from adaptive_interaction.reference import exciting_trajectory
 
     robot = ai.load_robot(name)
     margin = 0.1
@@ -132,7 +132,7 @@ def test_exciting_trajectory_stays_inside_the_joint_limits(name: str) -> None:
 
 
 def test_exciting_trajectory_rejects_a_posture_at_a_limit() -> None:
-    from adaptive_interaction.reference.paths import exciting_trajectory
+    from adaptive_interaction.reference import exciting_trajectory
 
     robot = ai.load_robot("panda")
     posture = np.array(robot.model.upperPositionLimit)

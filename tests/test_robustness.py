@@ -17,8 +17,8 @@ from adaptive_interaction.analysis.sweep import (
 )
 from adaptive_interaction.control.contact_detection import ContactDetection, ContactDetector
 from adaptive_interaction.errors import InvalidArgument, ScenarioNotFound
+from adaptive_interaction.simulation import PinocchioPlant as Plant
 from adaptive_interaction.simulation.faults import Faults, PayloadChange, SurfaceStep
-from adaptive_interaction.simulation.run import Plant
 
 NORMAL = np.array([0.0, 0.0, -1.0])
 

@@ -16,7 +16,7 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.analysis.metrics import all_metrics
 from adaptive_interaction.cli import main
-from adaptive_interaction.reference.clik import ClosedLoopIK
+from adaptive_interaction.reference import ClosedLoopIK
 
 TABLE_SCENARIOS = ["panda-table", "ur5-table", "kinova-table", "xarm7-table"]
 

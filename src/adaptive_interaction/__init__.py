@@ -11,21 +11,22 @@ from .analysis.sweep import SweepResult, Variant, sweep
 from .control import (
     PARAMETRIZATIONS,
     AdaptiveInteractionController,
+    ContactDetection,
+    ContactDetector,
+    ForceLoop,
     Gains,
     Phase,
+    Safeguards,
     adaptation_gain,
 )
-from .control.contact_detection import ContactDetection, ContactDetector
-from .control.force_loop import ForceLoop
-from .control.safeguards import Safeguards
-from .dynamics.base_parameters import BaseParameters
-from .dynamics.physical import (
+from .dynamics import (
+    BaseParameters,
     LogCholeskyMap,
     NonPhysicalParameters,
+    Regressor,
     physical_margin,
     physical_violations,
 )
-from .dynamics.regressor import Regressor
 from .errors import (
     AdaptiveInteractionError,
     FrameNotFound,
@@ -40,13 +41,20 @@ from .errors import (
     SimulationDiverged,
     UnreachableTarget,
 )
-from .estimation.excitation import Excitation, ExcitationMonitor
-from .estimation.observer import MomentumObserver
-from .reference.paths import ExcitingTrajectory, InverseKinematics, LinearPath
+from .estimation import Excitation, ExcitationMonitor, MomentumObserver
+from .reference import ClosedLoopIK, ExcitingTrajectory, InverseKinematics, LinearPath, Tracker
 from .robot import WRENCH_COMPONENTS, Robot, load_robot, robot_names
-from .simulation.faults import Faults, PayloadChange, SurfaceStep
-from .simulation.run import Log, Plant, Scenario, simulate
-from .simulation.surfaces import ContactPlane
+from .simulation import (
+    ContactPlane,
+    Faults,
+    Log,
+    PayloadChange,
+    PinocchioPlant,
+    Plant,
+    Scenario,
+    SurfaceStep,
+    simulate,
+)
 
 __version__ = "0.1.0"
 
@@ -56,6 +64,7 @@ __all__ = [
     "AdaptiveInteractionController",
     "AdaptiveInteractionError",
     "BaseParameters",
+    "ClosedLoopIK",
     "ContactDetection",
     "ContactDetector",
     "ContactPlane",
@@ -80,6 +89,7 @@ __all__ = [
     "NotObservable",
     "PayloadChange",
     "Phase",
+    "PinocchioPlant",
     "Plant",
     "Regressor",
     "Robot",
@@ -90,6 +100,7 @@ __all__ = [
     "SimulationDiverged",
     "SurfaceStep",
     "SweepResult",
+    "Tracker",
     "UnreachableTarget",
     "Variant",
     "__version__",

@@ -91,3 +91,16 @@ def unit_vector(name: str, value: ArrayLike) -> FloatArray:
     if norm < 1e-12:
         raise InvalidArgument(name, "a non-zero 3-vector", f"{array}")
     return array / norm
+
+
+def integer(name: str, value: Any, *, minimum: int = 0) -> int:
+    """``value`` as an ``int`` >= ``minimum``; ``bool`` is refused (``True`` is not a count).
+
+    Raises:
+        InvalidArgument: Not an integer (NumPy integers are accepted), or below ``minimum``.
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise InvalidArgument(name, f"an integer >= {minimum}", repr(value))
+    if value < minimum:
+        raise InvalidArgument(name, f"an integer >= {minimum}", repr(value))
+    return int(value)

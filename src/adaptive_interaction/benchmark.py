@@ -29,10 +29,9 @@ from .control.safeguards import Safeguards
 from .dynamics.regressor import Regressor
 from .errors import InvalidArgument, UnreachableTarget
 from .estimation.observer import MomentumObserver
-from .reference.clik import ClosedLoopIK
-from .reference.paths import InverseKinematics
+from .reference import ClosedLoopIK, InverseKinematics
 from .robot import Robot, load_robot
-from .simulation.run import Plant
+from .simulation import PinocchioPlant as Plant
 from .simulation.surfaces import ContactPlane
 
 SCHEMA_VERSION = 1
@@ -274,7 +273,7 @@ def scene_robot(name: str) -> Robot:
 def scenario_real_time_factor(name: str = "paper") -> dict[str, float]:
     """Simulated time over wall time of a whole registered scenario."""
     from . import scenarios
-    from .simulation.run import simulate
+    from .simulation import simulate
 
     scenario = scenarios.get(name)
     start = time.perf_counter()

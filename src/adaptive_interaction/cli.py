@@ -19,7 +19,7 @@ from . import scenarios
 from .analysis.metrics import all_metrics
 from .errors import AdaptiveInteractionError, InvalidArgument
 from .robot import load_robot
-from .simulation.run import Log, Scenario, simulate
+from .simulation import Log, Scenario, simulate
 
 
 def _progress_bar(label: str, enabled: bool) -> tuple[Any, Any]:

@@ -33,10 +33,9 @@ import pinocchio as pin
 from .control import Gains, Phase, adaptation_gain
 from .dynamics.regressor import Regressor
 from .errors import ScenarioNotFound, UnreachableTarget
-from .reference.clik import TOOL_DOWN, ClosedLoopIK
-from .reference.paths import ExcitingTrajectory, LinearPath
+from .reference import TOOL_DOWN, ClosedLoopIK, ExcitingTrajectory, LinearPath
 from .robot import Robot, load_robot
-from .simulation.run import Scenario
+from .simulation import Scenario
 from .simulation.surfaces import ContactPlane
 
 ScenarioFactory = Callable[[], Scenario]

@@ -20,8 +20,8 @@ import numpy as np
 
 from .._validation import positive_scalar
 from ..errors import InvalidArgument
+from ..simulation import Log, Scenario, simulate
 from ..simulation.faults import Faults
-from ..simulation.run import Log, Scenario, simulate
 from .metrics import estimator_metrics, normal_component
 
 #: Gain ``K_O`` of the observer in the comparison [1/s]: a 20 ms time constant, about the

@@ -1,6 +1,6 @@
 """Numbers that say whether a run did what the paper promises (Figs. 2–5).
 
-All are taken from a :class:`~adaptive_interaction.simulation.run.Log`; "final" means over the
+All are taken from a :class:`~adaptive_interaction.simulation.Log`; "final" means over the
 last ``window`` seconds of the run, "task" over the contact task (after any free phase).
 """
 
@@ -14,8 +14,8 @@ import pinocchio as pin
 from .._validation import FloatArray
 from ..dynamics.regressor import Regressor, excited_columns
 from ..errors import InvalidArgument
-from ..reference.paths import ExcitingTrajectory
-from ..simulation.run import Log, Scenario
+from ..reference import ExcitingTrajectory
+from ..simulation import Log, Scenario
 
 
 def normal_component(wrench: FloatArray, normal: FloatArray) -> FloatArray:

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..simulation.run import Log, Scenario
+from ..simulation import Log, Scenario
 from .metrics import joint_errors, normal_component
 
 

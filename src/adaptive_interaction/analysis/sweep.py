@@ -30,8 +30,8 @@ from ..control.contact_detection import ContactDetection
 from ..control.safeguards import Safeguards
 from ..dynamics.regressor import Regressor
 from ..errors import AdaptiveInteractionError, InvalidArgument
+from ..simulation import Scenario, simulate
 from ..simulation.faults import Faults, PayloadChange, SurfaceStep
-from ..simulation.run import Scenario, simulate
 from .metrics import contact_metrics
 
 #: A run whose joint speed exceeds this diverged (unbounded state) [rad/s].

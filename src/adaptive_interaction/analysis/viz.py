@@ -25,7 +25,7 @@ import pinocchio as pin
 from .._validation import FloatArray, positive_scalar
 from ..errors import AdaptiveInteractionError
 from ..robot import Robot, load_robot, robot_names
-from ..simulation.run import Log, Scenario
+from ..simulation import Log, Scenario
 
 #: Colour of the tip marker per controller phase (RGB hex).
 PHASE_COLORS = {"free": 0x00CCCC, "contact": 0xAA44FF, "identify": 0x22AA44, "fixed": 0x888888}
@@ -370,7 +370,7 @@ def record(log: Log, scenario: Scenario, path: str | Path, fps: float = 30.0) ->
 
 
 def live_monitor(view: SceneView, speed: float = 1.0) -> Any:
-    """A :func:`~adaptive_interaction.simulation.run.simulate` monitor that streams the run to
+    """A :func:`~adaptive_interaction.simulation.simulate` monitor that streams the run to
     ``view``, paced to ``speed`` times real time."""
     speed = positive_scalar("speed", speed)
     start = [time.perf_counter()]

@@ -6,7 +6,7 @@ contact is declared once ``n·ĥ > on_force`` has held for ``dwell_time``, and l
 ``n·ĥ < off_force`` has held for ``dwell_time`` (``off_force < on_force``: a force between
 the two never toggles the state, so noise on ``ĥ`` cannot make the phase chatter).
 
-In a scenario (:attr:`~adaptive_interaction.simulation.run.Scenario.contact_detection`), out
+In a scenario (:attr:`~adaptive_interaction.simulation.Scenario.contact_detection`), out
 of contact the reference approaches the surface along ``n`` at ``approach_speed`` (a
 guarded move) and the controller runs ``free_phase``; on contact the phase becomes the
 task's and the force loop (19) takes over from the shift reached (bumpless); on loss of

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._validation import FloatArray, positive_diagonal
-from ..dynamics.physical import LogCholeskyMap
+from ..dynamics.log_cholesky import LogCholeskyMap
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument
 from .gains import Gains

@@ -1,0 +1,57 @@
+"""Rigid-body dynamics in regressor form (eq. 2) and the parameter vector ``π`` it multiplies.
+
+Parts (one concept per module):
+
+* :mod:`.layout` — the columns of ``π``: ten inertial parameters per body, friction, armature.
+* :mod:`.regressor` — the Slotine–Li regressor ``Y(q, q̇, q̇_r, q̈_r)`` of eq. (2), ``Y π``.
+* :mod:`.base_parameters` — the identifiable combinations ``β = E π`` (Gautier's QR method).
+* :mod:`.base_columns` — the base columns ``Y_b`` (``Y_b β = Y π``), written allocation-free.
+* :mod:`.information` — excitation along a trajectory: column energy, ``mean Yᵀ W Y`` (eq. 12).
+* :mod:`.wrench` — the selection ``S`` of the estimated wrench components (eqs. 3–4).
+* :mod:`.physical` — physical consistency: pseudo-inertias, margins, violations.
+* :mod:`.log_cholesky` — the smooth map ``θ ↦ π(θ)`` onto the physical parameters.
+* :mod:`.log_cholesky_bodies` — that map's batched per-body arithmetic.
+"""
+
+from .base_columns import BaseColumns
+from .base_parameters import BaseParameters, FullRegressor, random_configuration
+from .information import column_energy, excited_columns, information_matrix
+from .layout import BODY_PARAMETER_NAMES, ParameterLayout, body_names, dof_names
+from .log_cholesky import LogCholeskyMap, NonnegativeMap
+from .physical import (
+    NONNEGATIVE_SUFFIXES,
+    NonPhysicalParameters,
+    is_physical,
+    nonnegative_indices,
+    physical_margin,
+    physical_violations,
+    pseudo_inertia,
+)
+from .regressor import Regressor
+from .wrench import WrenchSelection, wrench_indices
+
+__all__ = [
+    "BODY_PARAMETER_NAMES",
+    "NONNEGATIVE_SUFFIXES",
+    "BaseColumns",
+    "BaseParameters",
+    "FullRegressor",
+    "LogCholeskyMap",
+    "NonPhysicalParameters",
+    "NonnegativeMap",
+    "ParameterLayout",
+    "Regressor",
+    "WrenchSelection",
+    "body_names",
+    "column_energy",
+    "dof_names",
+    "excited_columns",
+    "information_matrix",
+    "is_physical",
+    "nonnegative_indices",
+    "physical_margin",
+    "physical_violations",
+    "pseudo_inertia",
+    "random_configuration",
+    "wrench_indices",
+]

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 import pinocchio as pin
@@ -32,9 +32,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import FloatArray, vector
 from ..errors import InvalidArgument
-
-if TYPE_CHECKING:
-    from .regressor import Regressor
 
 IndexArray = NDArray[np.intp]
 
@@ -45,6 +42,22 @@ DEFAULT_TOLERANCE = 1e-8
 #: coefficient is below this: ``π_d`` then moves the torque by less than a millionth of
 #: what the same relative change of ``π_b`` does (rounding, or a URDF's 1e-6 offsets).
 NAME_THRESHOLD = 1e-6
+
+
+@runtime_checkable
+class FullRegressor(Protocol):
+    """What :meth:`BaseParameters.of` needs of a regressor (e.g. a
+    :class:`~adaptive_interaction.dynamics.regressor.Regressor`): its model, the names of
+    its full parameter vector ``π`` and the full regressor ``Y`` (nv, n_full_params)."""
+
+    model: pin.Model
+    n_full_params: int
+    full_parameter_names: tuple[str, ...]
+
+    def evaluate_full(
+        self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray, out: FloatArray
+    ) -> None:
+        """Write the full ``Y(q, q̇, q̇_r, q̈_r)`` (eq. 2) into ``out``, zero-initialised."""
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -104,7 +117,7 @@ class BaseParameters:
     @classmethod
     def of(
         cls,
-        regressor: Regressor,
+        regressor: FullRegressor,
         *,
         samples: int = 200,
         tolerance: float = DEFAULT_TOLERANCE,
@@ -143,7 +156,8 @@ class BaseParameters:
         depends only on the regressor and ``(samples, tolerance, seed)``.
 
         Args:
-            regressor: The regressor (its full columns are used, even with ``base=True``).
+            regressor: The regressor, a :class:`FullRegressor` (its full columns are used,
+                even with ``base=True``).
             samples: Number of random states, at least ``2 n_full / nv`` (twice as many
                 rows as parameters).
             tolerance: Relative rank tolerance, in (0, 1).
@@ -152,9 +166,7 @@ class BaseParameters:
         Raises:
             InvalidArgument: A wrong argument, or a regressor with no non-zero column.
         """
-        from .regressor import Regressor
-
-        if not isinstance(regressor, Regressor):
+        if not isinstance(regressor, FullRegressor):
             raise InvalidArgument(
                 "regressor", "an adaptive_interaction.Regressor", type(regressor).__name__
             )
@@ -317,7 +329,9 @@ def random_configuration(model: pin.Model, rng: np.random.Generator) -> FloatArr
     return q
 
 
-def _stacked_regressor(regressor: Regressor, samples: int, rng: np.random.Generator) -> FloatArray:
+def _stacked_regressor(
+    regressor: FullRegressor, samples: int, rng: np.random.Generator
+) -> FloatArray:
     model = regressor.model
     nv = model.nv
     W = np.zeros((samples, nv, regressor.n_full_params))

@@ -17,13 +17,9 @@ bilinear form, polarisation yields the mixed term from two calls::
 into the calls (gravity scaled in two model copies, velocities halved), so the two
 matrices only need one subtraction.
 
-Parameter layout (``n_params`` columns, each named):
-
-* per moving body, Pinocchio's dynamic parameters of the body about its joint frame:
-  ``[m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`` (``Inertia.toDynamicParameters``);
-* optionally per degree of freedom, viscous friction ``fv`` (column ``diag(q̇_r)``), rotor
-  inertia / armature ``Ia`` (column ``diag(q̈_r)``) and Coulomb friction ``fc`` (column
-  ``diag(tanh(q̇ / v_c))``, a smooth sign).
+Parameter layout (``n_params`` columns, each named): ten per moving body, then optional
+per-DOF viscous friction, armature and Coulomb blocks
+(:mod:`~adaptive_interaction.dynamics.layout`).
 
 With ``base=True`` the regressor works in base (identifiable) coordinates ``β = E π``
 (:mod:`~adaptive_interaction.dynamics.base_parameters`): its columns are the base columns ``Y_b``
@@ -37,49 +33,24 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 
-from .._validation import FloatArray, output_buffer, positive_scalar, vector
+from .._validation import FloatArray, output_buffer, vector
 from ..errors import InvalidArgument
 from ..robot import Robot
+from . import information
+from .base_columns import BaseColumns, checked_base
 from .base_parameters import BaseParameters
+from .information import excited_columns
+from .layout import BODY_PARAMETER_NAMES, ParameterLayout, body_names, dof_names
 from .wrench import wrench_indices
 
-#: Names of the ten inertial parameters of one body, in Pinocchio's order.
-BODY_PARAMETER_NAMES: tuple[str, ...] = (
-    "m",
-    "mcx",
-    "mcy",
-    "mcz",
-    "Ixx",
-    "Ixy",
-    "Iyy",
-    "Ixz",
-    "Iyz",
-    "Izz",
-)
-
-
-def body_names(model: pin.Model) -> tuple[str, ...]:
-    """Name of the body moved by each joint (the first BODY frame attached to it)."""
-    names = [str(model.names[j]) for j in range(1, model.njoints)]
-    for frame in model.frames:
-        joint = int(frame.parentJoint)
-        if (
-            frame.type == pin.FrameType.BODY
-            and joint > 0
-            and names[joint - 1] == model.names[joint]
-        ):
-            names[joint - 1] = frame.name
-    return tuple(names)
-
-
-def dof_names(model: pin.Model) -> tuple[str, ...]:
-    """Name of each degree of freedom (joint name, with an index for multi-DOF joints)."""
-    names: list[str] = []
-    for j in range(1, model.njoints):
-        nv = model.joints[j].nv
-        base = str(model.names[j])
-        names.extend([base] if nv == 1 else [f"{base}[{k}]" for k in range(nv)])
-    return tuple(names)
+__all__ = [
+    "BODY_PARAMETER_NAMES",
+    "Regressor",
+    "body_names",
+    "dof_names",
+    "excited_columns",
+    "wrench_indices",
+]
 
 
 class Regressor:
@@ -130,110 +101,45 @@ class Regressor:
         model = robot.model
         self.model: pin.Model = model
         self.data: pin.Data = model.createData()
-        nv, n_bodies = model.nv, model.njoints - 1
-        for name, flag in (
-            ("viscous_friction", viscous_friction),
-            ("armature", armature),
-            ("coulomb_friction", coulomb_friction),
-        ):
-            if flag is not None and not isinstance(flag, bool):
-                raise InvalidArgument(name, "True, False or None (from the model)", repr(flag))
-        self.viscous_friction = bool(
-            np.any(model.damping != 0) if viscous_friction is None else viscous_friction
+        layout = self._layout = ParameterLayout(
+            model,
+            viscous_friction=viscous_friction,
+            armature=armature,
+            coulomb_friction=coulomb_friction,
+            coulomb_velocity=coulomb_velocity,
         )
-        self.armature = bool(np.any(model.armature != 0) if armature is None else armature)
-        self.coulomb_friction = bool(
-            np.any(model.friction != 0) if coulomb_friction is None else coulomb_friction
-        )
-        self.coulomb_velocity = positive_scalar("coulomb_velocity", coulomb_velocity)
-
-        names = [f"{body}.{p}" for body in body_names(model) for p in BODY_PARAMETER_NAMES]
-        self.n_inertial = 10 * n_bodies
-        offset = self.n_inertial
-        self._viscous_offset = self._armature_offset = self._coulomb_offset = -1
-        for enabled, suffix, attr in (
-            (self.viscous_friction, "fv", "_viscous_offset"),
-            (self.armature, "Ia", "_armature_offset"),
-            (self.coulomb_friction, "fc", "_coulomb_offset"),
-        ):
-            if enabled:
-                setattr(self, attr, offset)
-                names.extend(f"{dof}.{suffix}" for dof in dof_names(model))
-                offset += nv
-        self.full_parameter_names: tuple[str, ...] = tuple(names)
-        self.n_full_params: int = offset
+        self.viscous_friction = layout.viscous_friction
+        self.armature = layout.armature
+        self.coulomb_friction = layout.coulomb_friction
+        self.coulomb_velocity = layout.coulomb_velocity
+        self.n_inertial = layout.n_inertial
+        self.full_parameter_names: tuple[str, ...] = layout.names
+        self.n_full_params: int = layout.n_params
         self.parameter_names: tuple[str, ...] = self.full_parameter_names
-        self.n_params: int = offset
-        self._nv = nv
+        self.n_params: int = layout.n_params
+        self._nv = model.nv
         self._nq = model.nq
         # Work buffers (the call allocates nothing but Pinocchio's two returned matrices).
-        self._v_plus = np.zeros(nv)
-        self._v_minus = np.zeros(nv)
-        self._zero = np.zeros(nv)
-        self._inertial_only = self.n_full_params == self.n_inertial
+        self._v_plus = np.zeros(self._nv)
+        self._v_minus = np.zeros(self._nv)
+        self._zero = np.zeros(self._nv)
         # Two copies of the model with gravity scaled by 5/4 and 1/4 (polarisation weights).
         self._model_sum, self._data_sum = _scaled_gravity(model, 1.25)
         self._model_difference, self._data_difference = _scaled_gravity(model, 0.25)
         self.base: BaseParameters | None = None
-        self._base_indices: np.ndarray | None = None
+        self._base_columns: BaseColumns | None = None
         if base is not False:
             self._use_base(base)
 
     def _use_base(self, base: bool | BaseParameters) -> None:
         """Switch to base coordinates (called once, by the constructor)."""
-        if base is True:
-            base = BaseParameters.of(self)
-        elif not isinstance(base, BaseParameters):
-            raise InvalidArgument("base", "True, False or a BaseParameters", repr(base))
-        elif base.full_names != self.full_parameter_names:
-            raise InvalidArgument(
-                "base",
-                f"BaseParameters of a regressor with the columns {self.full_parameter_names}",
-                f"one with the columns {base.full_names}",
-            )
+        base = checked_base(base, self)
         # Dependent columns of a lifted π keep the URDF's values (apply_parameters).
         self._reference = self._full_parameters_of(self.model)
         self.base = base
-        self._base_indices = np.asarray(base.indices, dtype=np.intp)
         self.n_params = base.n_base
         self.parameter_names = base.names
-        # Y: the full regressor is written into `_full` (whose off-diagonal friction entries
-        # stay zero), then its base columns are gathered out of it. Yᵀ (the control step's
-        # path): the inertial base rows are gathered straight from Pinocchio's matrix and
-        # the diagonal entries of the friction base rows written in place, as without base.
-        nv = self._nv
-        self._full = np.zeros((nv, self.n_full_params))
-        indices = self._base_indices
-        base_inertial = indices[indices < self.n_inertial]
-        self._n_base_inertial = int(base_inertial.size)
-        # Flat indices into Pinocchio's C-ordered (nv, n_inertial) block of the entries of
-        # Y_bᵀ's inertial rows: one `take` transposes and selects.
-        self._inertial_gather = np.ascontiguousarray(
-            np.arange(nv, dtype=np.intp)[None, :] * self.n_inertial + base_inertial[:, None]
-        )
-        row_of = {int(column): row for row, column in enumerate(indices)}
-        # Per friction block with base columns: (source: 0 q̇_r, 1 q̈_r, 2 Coulomb sign; the
-        # first flat index of the block when all of it is base, else the flat indices,
-        # DOFs and a buffer of its base entries).
-        self._friction_plan: list[tuple[int, int, np.ndarray, np.ndarray, np.ndarray]] = []
-        empty = np.zeros(0, dtype=np.intp)
-        for source, (enabled, offset) in enumerate(
-            (
-                (self.viscous_friction, self._viscous_offset),
-                (self.armature, self._armature_offset),
-                (self.coulomb_friction, self._coulomb_offset),
-            )
-        ):
-            entries = [
-                (row_of[offset + i], i) for i in range(nv) if enabled and offset + i in row_of
-            ]
-            if len(entries) == nv:
-                self._friction_plan.append((source, entries[0][0] * nv, empty, empty, empty))
-            elif entries:
-                positions = np.array([row * nv + i for row, i in entries], dtype=np.intp)
-                dofs = np.array([i for _, i in entries], dtype=np.intp)
-                self._friction_plan.append((source, -1, positions, dofs, np.zeros(dofs.size)))
-        self._friction_values = np.zeros(nv)
+        self._base_columns = BaseColumns(base, self._layout)
 
     # ------------------------------------------------------------------ parameters
     def true_parameters(self) -> FloatArray:
@@ -257,14 +163,7 @@ class Regressor:
 
     def _full_parameters_of(self, model: pin.Model) -> FloatArray:
         self._check_model(model)
-        parts = [model.inertias[j].toDynamicParameters() for j in range(1, model.njoints)]
-        if self.viscous_friction:
-            parts.append(np.asarray(model.damping, dtype=float))
-        if self.armature:
-            parts.append(np.asarray(model.armature, dtype=float))
-        if self.coulomb_friction:
-            parts.append(np.asarray(model.friction, dtype=float))
-        return np.concatenate(parts)
+        return self._layout.read(model)
 
     def apply_parameters(self, parameters: FloatArray, model: pin.Model) -> None:
         """Write ``π`` into ``model`` (inertias, damping, armature, friction), in place.
@@ -280,32 +179,11 @@ class Regressor:
         if self.base is not None:
             theta = self.base.lift(theta, self._reference)
         self._check_model(model)
-        for j in range(1, model.njoints):
-            block = theta[10 * (j - 1) : 10 * j]
-            model.inertias[j] = pin.Inertia.FromDynamicParameters(block)
-        nv = self._nv
-        zeros = np.zeros(nv)
-        model.damping = (
-            theta[self._viscous_offset : self._viscous_offset + nv].copy()
-            if self.viscous_friction
-            else zeros
-        )
-        model.armature = (
-            theta[self._armature_offset : self._armature_offset + nv].copy()
-            if self.armature
-            else zeros
-        )
-        model.friction = (
-            theta[self._coulomb_offset : self._coulomb_offset + nv].copy()
-            if self.coulomb_friction
-            else zeros
-        )
+        self._layout.write(theta, model)
 
     def coulomb_sign(self, dq: FloatArray, out: FloatArray | None = None) -> FloatArray:
         """Smooth sign ``tanh(q̇ / v_c)`` used by the Coulomb columns, shape (nv,)."""
-        out = np.empty(self._nv) if out is None else out
-        np.multiply(dq, 1.0 / self.coulomb_velocity, out=out)
-        return np.tanh(out, out=out)
+        return self._layout.coulomb_sign(dq, out)
 
     # ------------------------------------------------------------------ evaluation
     def __call__(
@@ -373,17 +251,10 @@ class Regressor:
         ``5/4 · c(v/√5·…)`` and ``1/4 · c(v)`` equal ``c(v/2)`` by homogeneity.
         """
         y = self._inertial_block(q, ddq_r, half_sum, half_difference)
-        if self._base_indices is None:
-            self._write(y, dq, dq_r, ddq_r, out, transposed)
-            return
-        # Base columns by gathers into `out` (see _use_base). The ndarray method `take`
-        # costs a fraction of the `np.take` wrapper; mode="clip" keeps it from buffering
-        # `out` (the indices are valid).
-        if transposed:
-            self._write_base_transposed(y, dq, dq_r, ddq_r, out)
-        else:
-            self._write(y, dq, dq_r, ddq_r, self._full, False)
-            self._full.take(self._base_indices, axis=1, out=out, mode="clip")
+        if self._base_columns is None:
+            self._layout.write_columns(y, dq, dq_r, ddq_r, out, transposed)
+        else:  # base columns by gathers into `out` (BaseColumns)
+            self._base_columns.write(y, dq, dq_r, ddq_r, out, transposed)
 
     def evaluate_full(
         self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray, out: FloatArray
@@ -397,7 +268,7 @@ class Regressor:
         np.subtract(dq, dq_r, out=half_difference)
         half_difference *= 0.5
         y = self._inertial_block(q, ddq_r, half_sum, half_difference)
-        self._write(y, dq, dq_r, ddq_r, out, False)
+        self._layout.write_columns(y, dq, dq_r, ddq_r, out, False)
 
     def _inertial_block(
         self, q: FloatArray, ddq_r: FloatArray, half_sum: FloatArray, half_difference: FloatArray
@@ -410,74 +281,6 @@ class Regressor:
             self._model_difference, self._data_difference, q, half_difference, self._zero
         )
         return y
-
-    def _write(
-        self,
-        y_inertial: FloatArray,
-        dq: FloatArray,
-        dq_r: FloatArray,
-        ddq_r: FloatArray,
-        out: FloatArray,
-        transposed: bool,
-    ) -> None:
-        nv, n = self._nv, self.n_inertial
-        if transposed:
-            out[:n] = y_inertial.T
-        else:
-            out[:, :n] = y_inertial
-        if self._inertial_only:
-            return
-        # Diagonal blocks: element (i, offset + i) of Y, i.e. a strided view of the flat
-        # buffer (stride p + 1 in Y, nv + 1 in Yᵀ).
-        flat = out.reshape(-1)
-        stride = nv + 1 if transposed else self.n_full_params + 1
-        factor = nv if transposed else 1
-        for enabled, offset, values in (
-            (self.viscous_friction, self._viscous_offset, dq_r),
-            (self.armature, self._armature_offset, ddq_r),
-        ):
-            if enabled:
-                start = offset * factor
-                flat[start : start + nv * stride : stride] = values
-        if self.coulomb_friction:
-            start = self._coulomb_offset * factor
-            self.coulomb_sign(dq, out=flat[start : start + nv * stride : stride])
-
-    def _write_base_transposed(
-        self,
-        y_inertial: FloatArray,
-        dq: FloatArray,
-        dq_r: FloatArray,
-        ddq_r: FloatArray,
-        out: FloatArray,
-    ) -> None:
-        """``Y_bᵀ`` into ``out`` (n_base, nv): a gather of the inertial rows, no full ``Yᵀ``
-        copy; the friction rows' diagonal entries in place (their other entries stay zero,
-        as in :meth:`evaluate`'s contract)."""
-        y_inertial.take(self._inertial_gather, out=out[: self._n_base_inertial], mode="clip")
-        if not self._friction_plan:
-            return
-        nv = self._nv
-        flat = out.reshape(-1)
-        stride = nv + 1
-        for source, start, positions, dofs, buffer in self._friction_plan:
-            if start >= 0:
-                block = flat[start : start + nv * stride : stride]
-                if source == 0:
-                    block[...] = dq_r
-                elif source == 1:
-                    block[...] = ddq_r
-                else:
-                    self.coulomb_sign(dq, out=block)
-            else:
-                values = (
-                    dq_r
-                    if source == 0
-                    else ddq_r
-                    if source == 1
-                    else self.coulomb_sign(dq, out=self._friction_values)
-                )
-                flat[positions] = values.take(dofs, out=buffer, mode="clip")
 
     def augmented(
         self,
@@ -503,48 +306,18 @@ class Regressor:
     def column_energy(
         self, samples: Iterable[tuple[FloatArray, FloatArray, FloatArray]]
     ) -> FloatArray:
-        """Mean square of each regressor column along ``(q, q̇, q̈)`` samples, shape (n_params,).
-
-        Evaluated with ``q̇_r = q̇`` and ``q̈_r = q̈`` (perfect tracking). Dividing it by a rate
-        gives a diagonal ``K_π`` that equalises the adaptation speed of all parameters
-        (a diagonal Gauss–Newton preconditioner of law (8)).
-        """
-        total = np.zeros(self.n_params)
-        count = 0
-        Y = np.zeros((self._nv, self.n_params))
-        for q, dq, ddq in samples:
-            q, dq, _, ddq = self._checked(q, dq, dq, ddq)
-            self.evaluate(q, dq, dq, ddq, Y)
-            total += np.einsum("ij,ij->j", Y, Y)
-            count += 1
-        if count == 0:
-            raise InvalidArgument("samples", "at least one (q, dq, ddq) sample", "none")
-        return total / count
+        """Mean square of each column along ``(q, q̇, q̈)`` samples, shape (n_params,)
+        (:func:`~adaptive_interaction.dynamics.information.column_energy`)."""
+        return information.column_energy(self, samples)
 
     def information_matrix(
         self,
         samples: Iterable[tuple[FloatArray, FloatArray, FloatArray]],
         weights: FloatArray | None = None,
     ) -> FloatArray:
-        """Mean ``Yᵀ W Y`` along ``(q, q̇, q̈)`` samples, shape (n_params, n_params) (eq. 12).
-
-        Evaluated with ``q̇_r = q̇``, ``q̈_r = q̈`` (perfect tracking of the samples).
-        ``weights`` is the diagonal of ``W`` (nv,), default ones. With ``W = (K_D + F)⁻¹``
-        it is the matrix that sets the speed of law (8) per direction, since the tracking
-        error settles at ``σ ≈ −(K_D + F)⁻¹ Y π̃``.
-        """
-        w = np.ones(self._nv) if weights is None else vector("weights", weights, self._nv)
-        total = np.zeros((self.n_params, self.n_params))
-        count = 0
-        Y = np.zeros((self._nv, self.n_params))
-        for q, dq, ddq in samples:
-            q, dq, _, ddq = self._checked(q, dq, dq, ddq)
-            self.evaluate(q, dq, dq, ddq, Y)
-            total += Y.T @ (w[:, None] * Y)
-            count += 1
-        if count == 0:
-            raise InvalidArgument("samples", "at least one (q, dq, ddq) sample", "none")
-        return total / count
+        """Mean ``Yᵀ W Y`` along ``(q, q̇, q̈)`` samples, shape (n_params, n_params) (eq. 12;
+        :func:`~adaptive_interaction.dynamics.information.information_matrix`)."""
+        return information.information_matrix(self, samples, weights)
 
     def _checked(
         self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray
@@ -563,15 +336,3 @@ def _scaled_gravity(model: pin.Model, factor: float) -> tuple[pin.Model, pin.Dat
     gravity.linear = factor * np.asarray(model.gravity.linear)
     scaled.gravity = gravity
     return scaled, scaled.createData()
-
-
-def excited_columns(information: FloatArray) -> tuple[FloatArray, np.ndarray]:
-    """Column scales ``√M_ii`` of an information matrix and the mask of excited columns.
-
-    A column counts as excited when its mean square exceeds 1e-12 of the largest; the
-    scale of an unexcited column is set to the largest one (so dividing by it is safe).
-    """
-    diagonal = np.diag(information)
-    largest = float(diagonal.max()) if diagonal.size else 0.0
-    excited = diagonal > 1e-12 * max(largest, 1e-300)
-    return np.sqrt(np.where(excited, diagonal, largest or 1.0)), excited

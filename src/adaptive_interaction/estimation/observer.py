@@ -28,7 +28,7 @@ estimated components.
 origin, world-aligned axes (``pin.LOCAL_WORLD_ALIGNED``), ordered ``[f; m]`` [N, N m], as
 everywhere in the library. ``F = diag(model.damping)`` [N m s/rad] and
 ``F_c = diag(model.friction)`` [N m] with ``s(q̇) = tanh(q̇ / v_c)`` are the plant's friction
-(:class:`~adaptive_interaction.simulation.run.Plant`); ``B`` includes ``model.armature``.
+(:class:`~adaptive_interaction.simulation.PinocchioPlant`); ``B`` includes ``model.armature``.
 
 Discretisation: the integral of (O1) is taken with the trapezoidal rule, the torque being
 held over each step (zero-order hold, as the control loop applies it, so ``∫ u`` is exact),
@@ -78,7 +78,7 @@ class MomentumObserver:
             at rest the bias is the unmodelled gravity load, seen as a wrench.
         coulomb_velocity: Velocity scale ``v_c`` of the smooth Coulomb sign
             ``tanh(q̇ / v_c)`` [rad/s], > 0; match the plant's (default 0.01, as
-            :class:`~adaptive_interaction.simulation.run.Plant`).
+            :class:`~adaptive_interaction.simulation.PinocchioPlant`).
 
     Use: :meth:`reset` at the initial state, then :meth:`update` once per control period,
     after the torque has been applied for that period::

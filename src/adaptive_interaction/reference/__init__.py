@@ -1,0 +1,29 @@
+"""References: joint trajectories, Cartesian paths and the trackers that join them.
+
+Parts:
+    paths: :class:`LinearPath` (the contact path), rest-to-rest joint moves.
+    exciting: :class:`ExcitingTrajectory` and :func:`exciting_trajectory` (eq. 12).
+    tracker: the :class:`Tracker` protocol (``reset(q)``, ``track(x, v, a, dt, t)``).
+    ik: :class:`InverseKinematics`, exact position IK (square tasks).
+    clik: :class:`ClosedLoopIK`, closed-loop IK with a held tool orientation.
+"""
+
+from .clik import TOOL_DOWN, ClosedLoopIK
+from .exciting import ExcitingTrajectory, exciting_trajectory
+from .ik import InverseKinematics
+from .paths import JointMove, JointTrajectory, LinearPath, RestToRestTour, TrajectorySequence
+from .tracker import Tracker
+
+__all__ = [
+    "TOOL_DOWN",
+    "ClosedLoopIK",
+    "ExcitingTrajectory",
+    "InverseKinematics",
+    "JointMove",
+    "JointTrajectory",
+    "LinearPath",
+    "RestToRestTour",
+    "Tracker",
+    "TrajectorySequence",
+    "exciting_trajectory",
+]

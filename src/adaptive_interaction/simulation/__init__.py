@@ -1,23 +1,43 @@
 """Closed-loop simulation: the plant, the surfaces, sensing and faults, the scenario, the log.
 
 Parts:
-    run: the Pinocchio plant, :class:`Scenario`, :class:`Log` and :func:`simulate`.
+    plant: the :class:`Plant` protocol and :class:`PinocchioPlant`, the built-in plant.
     surfaces: :class:`ContactPlane`, the environment of eqs. (5)–(6).
-    faults: :class:`Faults` injected into a run.
+    sensing: :class:`Sensor`, quantised and noisy measurement.
+    faults: :class:`Faults` (settings) and :class:`Disturbances` (their action on a run).
+    scenario: :class:`Scenario`, one experiment.
+    log: :class:`Log` (one schema) and its :class:`Recorder`.
+    schedule: :class:`PhaseSchedule`, identify → approach → contact task.
+    monitors: the observer and the excitation monitor beside the controller.
+    run: :func:`simulate` and the builders of its parts.
 """
 
-from .faults import Faults, PayloadChange, SurfaceStep
-from .run import Log, Plant, Scenario, build_controller, simulate
+from .faults import Disturbances, Faults, PayloadChange, SurfaceStep
+from .log import Log, Recorder
+from .plant import INTEGRATORS, PinocchioPlant, Plant
+from .run import build_controller, build_plant, build_tracker, simulate, task_start_configuration
+from .scenario import Scenario
+from .schedule import PhaseSchedule
+from .sensing import Sensor
 from .surfaces import ContactPlane
 
 __all__ = [
+    "INTEGRATORS",
     "ContactPlane",
+    "Disturbances",
     "Faults",
     "Log",
     "PayloadChange",
+    "PhaseSchedule",
+    "PinocchioPlant",
     "Plant",
+    "Recorder",
     "Scenario",
+    "Sensor",
     "SurfaceStep",
     "build_controller",
+    "build_plant",
+    "build_tracker",
     "simulate",
+    "task_start_configuration",
 ]

@@ -18,12 +18,15 @@ Times are absolute simulation times [s].
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from .._validation import positive_scalar
+from .._validation import FloatArray, integer, positive_scalar
 from ..errors import InvalidArgument
+from .surfaces import ContactPlane
 
 
 @dataclass(frozen=True)
@@ -77,10 +80,8 @@ class Faults:
     torque_saturation: bool = False
 
     def __post_init__(self) -> None:
-        delay = self.measurement_delay
-        if isinstance(delay, bool) or not isinstance(delay, (int, np.integer)) or delay < 0:
-            raise InvalidArgument("faults.measurement_delay", "an integer >= 0", repr(delay))
-        object.__setattr__(self, "measurement_delay", int(delay))
+        delay = integer("faults.measurement_delay", self.measurement_delay, minimum=0)
+        object.__setattr__(self, "measurement_delay", delay)
         jitter = positive_scalar("faults.rate_jitter", self.rate_jitter, allow_zero=True)
         if jitter > 0.5:
             raise InvalidArgument("faults.rate_jitter", "a fraction in [0, 0.5]", jitter)
@@ -98,3 +99,64 @@ class Faults:
     def active(self) -> bool:
         """Whether any fault is injected."""
         return self != Faults()
+
+
+class Disturbances:
+    """The faults that act on the loop, as it runs: delay, jitter, surface, payload.
+
+    Args:
+        faults: The :class:`Faults`.
+        seed: The run's seed (the jitter draws from its own stream, ``[seed, 1]``).
+        plant: The plant at the start. A surface step needs a plant with a ``contact``
+            attribute (the built-in plant); a payload change one with ``with_payload``.
+    """
+
+    def __init__(self, faults: Faults, seed: int, plant: Any) -> None:
+        self.faults = faults
+        self.rng = np.random.default_rng([seed, 1])
+        self.history: deque[tuple[FloatArray, FloatArray]] = deque(
+            maxlen=faults.measurement_delay + 1
+        )
+        for needed, attribute in (
+            (faults.surface_step, "contact"),
+            (faults.payload_change, "with_payload"),
+        ):
+            if needed is not None and not hasattr(plant, attribute):
+                raise InvalidArgument(
+                    "faults",
+                    f"no fault that needs a plant with {attribute!r}",
+                    type(plant).__name__,
+                )
+        self.nominal_contact: ContactPlane | None = getattr(plant, "contact", None)
+        step = faults.surface_step
+        self.retracted_contact = None
+        if step is not None and self.nominal_contact is not None:
+            contact = self.nominal_contact
+            self.retracted_contact = ContactPlane(
+                contact.normal, contact.point + step.depth * contact.normal, contact.stiffness
+            )
+        self.loaded = False
+
+    def period(self, dt: float) -> float:
+        """This control period [s]."""
+        jitter = self.faults.rate_jitter
+        return dt if jitter == 0.0 else dt * (1.0 + jitter * float(self.rng.uniform(-1, 1)))
+
+    def plant_at(self, t: float, plant: Any) -> Any:
+        """The plant at time ``t`` [s]: the surface position and the payload."""
+        faults = self.faults
+        if faults.surface_step is not None:
+            retracted = faults.surface_step.active(t)
+            plant.contact = self.retracted_contact if retracted else self.nominal_contact
+        change = faults.payload_change
+        if change is not None and not self.loaded and t >= change.time:
+            self.loaded = True
+            return plant.with_payload(change.mass)
+        return plant
+
+    def delayed(self, q: FloatArray, dq: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The measurement ``measurement_delay`` periods old (the oldest kept at start)."""
+        if self.faults.measurement_delay == 0:
+            return q, dq
+        self.history.append((q.copy(), dq.copy()))
+        return self.history[0]

@@ -6,7 +6,7 @@ friction / rotor inertia), the smallest pseudo-inertia eigenvalue reached, the t
 prediction gain of the identification and the final force errors. Writes
 ``consistent_adaptation.json`` and prints a Markdown table.
 
-    python examples/consistent_adaptation.py [OUT_DIR] [SCENARIO ...]
+    python docs/scripts/consistent_adaptation.py [OUT_DIR] [SCENARIO ...]
 """
 
 from __future__ import annotations
@@ -23,6 +23,8 @@ from adaptive_interaction.analysis.metrics import contact_metrics, identificatio
 from adaptive_interaction.dynamics.physical import nonnegative_indices, physical_margin
 
 SCENARIOS = ("paper-adaptive", "xarm7-table-adaptive", "kinova-table-adaptive")
+
+DOCS = Path(__file__).resolve().parents[1]  # docs/, whatever the working directory
 
 
 def evaluate(name: str, parametrization: str) -> dict[str, float]:
@@ -68,5 +70,5 @@ def main(out: Path, names: tuple[str, ...]) -> None:
 
 if __name__ == "__main__":
     arguments = sys.argv[1:]
-    folder = Path(arguments[0]) if arguments else Path("docs")
+    folder = Path(arguments[0]) if arguments else DOCS
     main(folder, tuple(arguments[1:]) or SCENARIOS)

@@ -2,9 +2,10 @@
 
 Runs the paper scenario under four conditions (exact model, unknown payload, sensor
 noise, noise + delay) with the observer at two gains, and writes the Markdown tables,
-a JSON file and the figure to ``docs/`` (or the folder given as the first argument).
+a JSON file and the figure to ``docs/figures/`` (or the folder given as the first
+argument).
 
-    python examples/compare_estimators.py [OUT_DIR]
+    python docs/scripts/compare_estimators.py [OUT_DIR]
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ from adaptive_interaction.analysis.comparison import (
     save_comparison_figure,
     summary,
 )
+
+DOCS = Path(__file__).resolve().parents[1]  # docs/, whatever the working directory
 
 
 def main(out: Path) -> None:
@@ -37,4 +40,4 @@ def main(out: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("docs/figures"))
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else DOCS / "figures")

@@ -1,6 +1,6 @@
 """Figures of the robustness work: loss and return of contact, and the sweep campaigns.
 
-    python examples/robustness_figures.py [OUT_DIR] [SWEEP_DIR]
+    python docs/scripts/robustness_figures.py [OUT_DIR] [SWEEP_DIR]
 
 Writes ``contact_loss.png`` (the paper scenario with contact detection; the surface
 retreats 3 mm for 0.5 s) and ``sweeps.png`` (final force error distributions from the
@@ -21,6 +21,8 @@ import numpy as np
 
 import adaptive_interaction as ai
 from adaptive_interaction.analysis.metrics import normal_component
+
+DOCS = Path(__file__).resolve().parents[1]  # docs/, whatever the working directory
 
 
 def contact_loss(out: Path) -> Path:
@@ -94,8 +96,8 @@ def sweeps(out: Path, folder: Path) -> Path:
 
 
 if __name__ == "__main__":
-    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("docs/figures")
-    folder = Path(sys.argv[2]) if len(sys.argv) > 2 else Path("docs/sweeps")
+    out = Path(sys.argv[1]) if len(sys.argv) > 1 else DOCS / "figures"
+    folder = Path(sys.argv[2]) if len(sys.argv) > 2 else DOCS / "sweeps"
     out.mkdir(parents=True, exist_ok=True)
     print(contact_loss(out))
     print(sweeps(out, folder))

@@ -1,0 +1,212 @@
+"""The layout of the parameter vector ``π`` of the regressor (eq. 2): which column is what.
+
+``π`` (``n_params`` entries, each named) holds:
+
+* per moving body, Pinocchio's dynamic parameters of the body about its joint frame:
+  ``[m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`` (``Inertia.toDynamicParameters``;
+  [kg], [kg m], [kg m²]);
+* optionally per degree of freedom, viscous friction ``fv`` [N m s/rad] (column
+  ``diag(q̇_r)``), rotor inertia / armature ``Ia`` [kg m²] (column ``diag(q̈_r)``) and
+  Coulomb friction ``fc`` [N m] (column ``diag(tanh(q̇ / v_c))``, a smooth sign).
+
+:class:`ParameterLayout` names the columns, reads ``π`` from a Pinocchio model, writes it
+back, and writes the diagonal friction / armature columns of ``Y`` (or ``Yᵀ``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .._validation import FloatArray, positive_scalar
+from ..errors import InvalidArgument
+
+#: Names of the ten inertial parameters of one body, in Pinocchio's order.
+BODY_PARAMETER_NAMES: tuple[str, ...] = (
+    "m",
+    "mcx",
+    "mcy",
+    "mcz",
+    "Ixx",
+    "Ixy",
+    "Iyy",
+    "Ixz",
+    "Iyz",
+    "Izz",
+)
+
+
+def body_names(model: pin.Model) -> tuple[str, ...]:
+    """Name of the body moved by each joint (the first BODY frame attached to it)."""
+    names = [str(model.names[j]) for j in range(1, model.njoints)]
+    for frame in model.frames:
+        joint = int(frame.parentJoint)
+        if (
+            frame.type == pin.FrameType.BODY
+            and joint > 0
+            and names[joint - 1] == model.names[joint]
+        ):
+            names[joint - 1] = frame.name
+    return tuple(names)
+
+
+def dof_names(model: pin.Model) -> tuple[str, ...]:
+    """Name of each degree of freedom (joint name, with an index for multi-DOF joints)."""
+    names: list[str] = []
+    for j in range(1, model.njoints):
+        nv = model.joints[j].nv
+        base = str(model.names[j])
+        names.extend([base] if nv == 1 else [f"{base}[{k}]" for k in range(nv)])
+    return tuple(names)
+
+
+class ParameterLayout:
+    """The columns of the full parameter vector ``π`` of a model.
+
+    Args:
+        model: The robot's Pinocchio model.
+        viscous_friction: Add a viscous-friction block (``None``: when ``model.damping``
+            has a non-zero entry).
+        armature: Add a rotor-inertia block (``None``: when ``model.armature`` does).
+        coulomb_friction: Add a smooth Coulomb block (``None``: when ``model.friction``
+            does).
+        coulomb_velocity: Velocity scale ``v_c`` of the smooth sign [rad/s], > 0.
+
+    Attributes:
+        viscous_friction, armature, coulomb_friction: Which per-DOF blocks are present.
+        coulomb_velocity: ``v_c`` [rad/s].
+        nv: Number of degrees of freedom.
+        n_inertial: Number of inertial parameters, ``10 n_bodies``.
+        viscous_offset, armature_offset, coulomb_offset: First column of each block in
+            ``π`` (``-1`` when absent).
+        names: Name of each parameter, e.g. ``"link2.m"``, ``"joint1.fv"``.
+        n_params: Number of parameters ``p = len(names)``.
+        blocks: ``(enabled, offset)`` of the viscous, armature and Coulomb blocks.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        *,
+        viscous_friction: bool | None,
+        armature: bool | None,
+        coulomb_friction: bool | None,
+        coulomb_velocity: float,
+    ) -> None:
+        for name, flag in (
+            ("viscous_friction", viscous_friction),
+            ("armature", armature),
+            ("coulomb_friction", coulomb_friction),
+        ):
+            if flag is not None and not isinstance(flag, bool):
+                raise InvalidArgument(name, "True, False or None (from the model)", repr(flag))
+        self.viscous_friction = bool(
+            np.any(model.damping != 0) if viscous_friction is None else viscous_friction
+        )
+        self.armature = bool(np.any(model.armature != 0) if armature is None else armature)
+        self.coulomb_friction = bool(
+            np.any(model.friction != 0) if coulomb_friction is None else coulomb_friction
+        )
+        self.coulomb_velocity = positive_scalar("coulomb_velocity", coulomb_velocity)
+        nv = self.nv = model.nv
+        names = [f"{body}.{p}" for body in body_names(model) for p in BODY_PARAMETER_NAMES]
+        self.n_inertial = 10 * (model.njoints - 1)
+        offset = self.n_inertial
+        self.viscous_offset = self.armature_offset = self.coulomb_offset = -1
+        for enabled, suffix, attr in (
+            (self.viscous_friction, "fv", "viscous_offset"),
+            (self.armature, "Ia", "armature_offset"),
+            (self.coulomb_friction, "fc", "coulomb_offset"),
+        ):
+            if enabled:
+                setattr(self, attr, offset)
+                names.extend(f"{dof}.{suffix}" for dof in dof_names(model))
+                offset += nv
+        self.names: tuple[str, ...] = tuple(names)
+        self.n_params: int = offset
+        self.blocks: tuple[tuple[bool, int], ...] = (
+            (self.viscous_friction, self.viscous_offset),
+            (self.armature, self.armature_offset),
+            (self.coulomb_friction, self.coulomb_offset),
+        )
+        self._inertial_only = self.n_params == self.n_inertial
+
+    def coulomb_sign(self, dq: FloatArray, out: FloatArray | None = None) -> FloatArray:
+        """Smooth sign ``tanh(q̇ / v_c)`` of the Coulomb columns, shape (nv,) (dimensionless)."""
+        out = np.empty(self.nv) if out is None else out
+        np.multiply(dq, 1.0 / self.coulomb_velocity, out=out)
+        return np.tanh(out, out=out)
+
+    # ------------------------------------------------------------------ π ↔ model
+    def read(self, model: pin.Model) -> FloatArray:
+        """``π`` of a model with this structure (inertias, damping, armature, friction)."""
+        parts = [model.inertias[j].toDynamicParameters() for j in range(1, model.njoints)]
+        if self.viscous_friction:
+            parts.append(np.asarray(model.damping, dtype=float))
+        if self.armature:
+            parts.append(np.asarray(model.armature, dtype=float))
+        if self.coulomb_friction:
+            parts.append(np.asarray(model.friction, dtype=float))
+        return np.concatenate(parts)
+
+    def write(self, theta: FloatArray, model: pin.Model) -> None:
+        """Write ``π = theta`` (n_params,) into ``model``, in place; absent blocks are zeroed."""
+        for j in range(1, model.njoints):
+            block = theta[10 * (j - 1) : 10 * j]
+            model.inertias[j] = pin.Inertia.FromDynamicParameters(block)
+        nv = self.nv
+        zeros = np.zeros(nv)
+        model.damping = (
+            theta[self.viscous_offset : self.viscous_offset + nv].copy()
+            if self.viscous_friction
+            else zeros
+        )
+        model.armature = (
+            theta[self.armature_offset : self.armature_offset + nv].copy()
+            if self.armature
+            else zeros
+        )
+        model.friction = (
+            theta[self.coulomb_offset : self.coulomb_offset + nv].copy()
+            if self.coulomb_friction
+            else zeros
+        )
+
+    # ------------------------------------------------------------------ columns of Y
+    def write_columns(
+        self,
+        y_inertial: FloatArray,
+        dq: FloatArray,
+        dq_r: FloatArray,
+        ddq_r: FloatArray,
+        out: FloatArray,
+        transposed: bool,
+    ) -> None:
+        """Write the full ``Y`` (nv, n_params), or ``Yᵀ`` with ``transposed``, into ``out``.
+
+        ``y_inertial`` (nv, n_inertial) are the body columns; the friction and armature
+        blocks are diagonal (``diag(q̇_r)``, ``diag(q̈_r)``, ``diag(tanh(q̇ / v_c))``) and
+        only their diagonal is written: ``out`` must hold zeros elsewhere in those blocks.
+        """
+        nv, n = self.nv, self.n_inertial
+        if transposed:
+            out[:n] = y_inertial.T
+        else:
+            out[:, :n] = y_inertial
+        if self._inertial_only:
+            return
+        # Diagonal blocks: element (i, offset + i) of Y, i.e. a strided view of the flat
+        # buffer (stride p + 1 in Y, nv + 1 in Yᵀ).
+        flat = out.reshape(-1)
+        stride = nv + 1 if transposed else self.n_params + 1
+        factor = nv if transposed else 1
+        for enabled, offset, values in (
+            (self.viscous_friction, self.viscous_offset, dq_r),
+            (self.armature, self.armature_offset, ddq_r),
+        ):
+            if enabled:
+                start = offset * factor
+                flat[start : start + nv * stride : stride] = values
+        if self.coulomb_friction:
+            start = self.coulomb_offset * factor
+            self.coulomb_sign(dq, out=flat[start : start + nv * stride : stride])

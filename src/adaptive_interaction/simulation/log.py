@@ -1,0 +1,140 @@
+"""The record of a run: :class:`Log` (one row per control step) and its :class:`Recorder`.
+
+The schema is written once, as :class:`Log`'s fields; :data:`COLUMNS` gives each array's row
+width (in terms of the run's sizes), dtype and fill value, and the :class:`Recorder`
+preallocates every array from it and writes rows in place.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+from .._validation import FloatArray
+from ..control import Phase
+from ..errors import InvalidArgument
+
+
+@dataclass(frozen=True, eq=False)
+class Log:
+    """What a run recorded, one row per control step.
+
+    Attributes:
+        t: Time [s], (N,).
+        q, dq: Measured joint position [rad] (N, nq) and velocity [rad/s] (N, nv).
+        q_d, dq_d, ddq_d: Joint reference (N, nq), (N, nv), (N, nv).
+        tau: Applied torque [N m] (N, nv).
+        x, x_d: Tip position and its reference in the world [m] (N, 3).
+        h, h_hat: True wrench on the environment at the step's state, and the estimate after
+            the step's update, world-aligned [N, N m] (N, 6).
+        phase: Controller phase per step, strings (N,).
+        theta_hat: Parameter estimate ``π̂`` before the step (N, n_params).
+        shift: Force-loop shift ``δx_n`` [m] (N,).
+        in_contact: Whether the controller considers itself in contact (N,): the
+            detector's state with contact detection, else whether the contact task runs.
+        h_observer: The momentum observer's wrench estimate at the step's state (N, 6)
+            (NaN without an observer).
+        excitation: Windowed excitation of (12) after the step (N, 3): rank, smallest
+            normalised eigenvalue, condition number (NaN without a monitor).
+        wrench_excitation: The same for (18) (N, 3).
+        metadata: Scenario name, parameter and wrench names, contact, desired force.
+    """
+
+    t: FloatArray
+    q: FloatArray
+    dq: FloatArray
+    q_d: FloatArray
+    dq_d: FloatArray
+    ddq_d: FloatArray
+    tau: FloatArray
+    x: FloatArray
+    x_d: FloatArray
+    h: FloatArray
+    h_hat: FloatArray
+    phase: np.ndarray
+    theta_hat: FloatArray
+    shift: FloatArray
+    in_contact: np.ndarray
+    h_observer: FloatArray
+    excitation: FloatArray
+    wrench_excitation: FloatArray
+    metadata: dict[str, object] = field(default_factory=dict)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the log to a compressed ``.npz`` file; return its path."""
+        path = Path(path)
+        arrays = {name: getattr(self, name) for name in LOG_ARRAYS}
+        np.savez_compressed(path, metadata=json.dumps(self.metadata), **arrays)
+        return path if path.suffix == ".npz" else path.with_suffix(path.suffix + ".npz")
+
+    @classmethod
+    def load(cls, path: str | Path) -> Log:
+        """Read a log written by :meth:`save`."""
+        try:
+            with np.load(Path(path), allow_pickle=False) as data:
+                arrays = {name: np.array(data[name]) for name in LOG_ARRAYS}
+                metadata = json.loads(str(data["metadata"]))
+        except (OSError, KeyError, ValueError) as error:
+            raise InvalidArgument(
+                "path", "a log written by Log.save", f"{path}: {error}"
+            ) from error
+        return cls(**arrays, metadata=metadata)
+
+    def slice(self, mask: np.ndarray) -> Log:
+        """The rows selected by a boolean ``mask`` (N,)."""
+        arrays = {name: getattr(self, name)[mask] for name in LOG_ARRAYS}
+        return Log(**arrays, metadata=self.metadata)
+
+
+#: The array fields of :class:`Log`, in order (everything but ``metadata``).
+LOG_ARRAYS: tuple[str, ...] = tuple(f.name for f in fields(Log) if f.name != "metadata")
+
+#: Per array: row width (an int, or ``"nq"``, ``"nv"``, ``"n_params"``; ``None`` for a
+#: scalar per row), dtype and fill value.
+COLUMNS: dict[str, tuple[int | str | None, object, object]] = {
+    "t": (None, float, 0.0),
+    "q": ("nq", float, 0.0),
+    "dq": ("nv", float, 0.0),
+    "q_d": ("nq", float, 0.0),
+    "dq_d": ("nv", float, 0.0),
+    "ddq_d": ("nv", float, 0.0),
+    "tau": ("nv", float, 0.0),
+    "x": (3, float, 0.0),
+    "x_d": (3, float, 0.0),
+    "h": (6, float, 0.0),
+    "h_hat": (6, float, 0.0),
+    "phase": (None, f"<U{max(len(p.value) for p in Phase)}", ""),
+    "theta_hat": ("n_params", float, 0.0),
+    "shift": (None, float, 0.0),
+    "in_contact": (None, bool, False),
+    "h_observer": (6, float, np.nan),
+    "excitation": (3, float, np.nan),
+    "wrench_excitation": (3, float, np.nan),
+}
+if tuple(COLUMNS) != LOG_ARRAYS:  # pragma: no cover - a schema edit in one place only
+    raise AssertionError(f"COLUMNS {tuple(COLUMNS)} != Log's arrays {LOG_ARRAYS}")
+
+
+class Recorder:
+    """Preallocated arrays for ``steps`` rows of a :class:`Log`; :meth:`finish` wraps them.
+
+    Args:
+        steps: Number of control steps (rows).
+        sizes: The widths named in :data:`COLUMNS` (``nq``, ``nv``, ``n_params``).
+    """
+
+    def __init__(self, steps: int, sizes: dict[str, int]) -> None:
+        self.arrays: dict[str, np.ndarray] = {}
+        for name, (width, dtype, fill) in COLUMNS.items():
+            shape = (steps,) if width is None else (steps, sizes.get(str(width), width))
+            self.arrays[name] = np.full(shape, fill, dtype=dtype)  # type: ignore[call-overload]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.arrays[name]
+
+    def finish(self, metadata: dict[str, object]) -> Log:
+        """The :class:`Log` of the recorded rows."""
+        return Log(**self.arrays, metadata=metadata)

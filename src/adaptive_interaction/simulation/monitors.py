@@ -1,0 +1,98 @@
+"""Estimators that run beside the controller in a simulation and only observe.
+
+* the generalized-momentum observer (``scenario.observer_gain``), logged as ``h_observer``;
+* the excitation monitor of (12) and (18) (``scenario.excitation_window``), logged as
+  ``excitation`` and ``wrench_excitation``, with a warning
+  (:class:`~adaptive_interaction.errors.InsufficientExcitation`) as the exciting motion
+  ends if it excited fewer combinations than are identifiable.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from .._validation import FloatArray
+from ..control import AdaptiveInteractionController
+from ..dynamics.base_parameters import BaseParameters
+from ..errors import InsufficientExcitation
+from ..estimation import ExcitationMonitor, MomentumObserver
+from .log import Recorder
+from .scenario import Scenario
+
+
+class Monitors:
+    """The scenario's observer and excitation monitor, writing into the recorder's rows.
+
+    Args:
+        scenario: The experiment.
+        ctrl: The controller they watch (its model, wrench and regressor).
+        recorder: Where the rows go.
+    """
+
+    def __init__(
+        self, scenario: Scenario, ctrl: AdaptiveInteractionController, recorder: Recorder
+    ) -> None:
+        self.scenario, self.ctrl, self.recorder = scenario, ctrl, recorder
+        self.observer = (
+            None
+            if scenario.observer_gain is None
+            else MomentumObserver(scenario.robot, scenario.observer_gain, wrench=ctrl.wrench)
+        )
+        size = ctrl.n_params + len(ctrl.wrench_indices)
+        self.excitation = (
+            None
+            if scenario.excitation_window is None
+            # An eigenvalue report costs ~(p + r)³: one every p + r steps keeps it at a few
+            # µs per step on a 7-DOF arm (80 parameters).
+            else ExcitationMonitor(
+                size, len(ctrl.wrench_indices), scenario.excitation_window, every=max(20, size)
+            )
+        )
+        self._previous_tau = np.zeros(ctrl.nv)
+        self._previous_dt = scenario.dt
+
+    def record(self, k: int, q: FloatArray, dq: FloatArray, tau: FloatArray, dt: float) -> None:
+        """Update on step ``k``'s measurement ``(q, q̇)`` and torque ``tau`` over ``dt``."""
+        observer, excitation, rows = self.observer, self.excitation, self.recorder
+        if observer is not None:
+            if k == 0:
+                observer.reset(q, dq)
+            else:
+                observer.update(q, dq, self._previous_tau, self._previous_dt)
+            rows["h_observer"][k] = observer.h_hat
+            self._previous_tau[:], self._previous_dt = tau, dt
+        if excitation is not None:
+            ctrl = self.ctrl
+            excitation.update(ctrl.last_regressor_transposed, ctrl.wrench_jacobian(q), dt)
+            for key, report in (
+                ("excitation", excitation.regressor),
+                ("wrench_excitation", excitation.wrench),
+            ):
+                assert report is not None
+                rows[key][k] = (report.rank, report.smallest, report.condition)
+
+    def identification_ended(self) -> None:
+        """Warn if the free phase excited fewer combinations than are identifiable (the base
+        dimension plus the wrench components) or the weakest below ``min_excitation``."""
+        report = None if self.excitation is None else self.excitation.regressor
+        if report is None:
+            return
+        scenario, regressor = self.scenario, self.ctrl.regressor
+        identifiable = (
+            regressor.n_params
+            if regressor.base is not None
+            else BaseParameters.of(regressor).n_base
+        ) + len(self.ctrl.wrench_indices)
+        if report.rank < identifiable or report.smallest < scenario.min_excitation:
+            warnings.warn(
+                InsufficientExcitation(
+                    f"{scenario.name}: the free phase ends with weak excitation (eq. 12): "
+                    f"{report.rank} of {identifiable} identifiable combinations excited, "
+                    f"smallest normalised eigenvalue {report.smallest:.3g} (threshold "
+                    f"{scenario.min_excitation:g}); the identified parameters may not have "
+                    "converged: lengthen or enrich the motion"
+                ),
+                stacklevel=5,
+            )

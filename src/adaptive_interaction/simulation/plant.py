@@ -1,0 +1,227 @@
+"""The plant: what a simulation closes the loop around.
+
+:class:`Plant` is the protocol every plant implements (``reset``, ``step(tau, dt)``, the
+state ``q``, ``dq``, the tip position and the true contact wrench). :class:`PinocchioPlant`
+is the built-in one: it integrates ``B q̈ + C q̇ + F q̇ + F_c s(q̇) + g = u − Jᵀ h`` (eq. 1)
+with Pinocchio's articulated-body algorithm (``aba``, which includes the rotor inertia
+``model.armature``); viscous and Coulomb friction (``model.damping``, ``model.friction``;
+no Pinocchio algorithm applies them) and the contact wrench are added to the torque. The
+torque is held constant over a control period (zero-order hold) while the plant takes
+``substeps`` classical Runge–Kutta 4 steps. Everything is deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+import pinocchio as pin
+
+from .._validation import FloatArray, integer, positive_scalar, vector
+from ..errors import InvalidArgument
+from ..robot import Robot
+from .surfaces import ContactPlane
+
+INTEGRATORS = ("rk4", "implicit-euler")
+
+
+@runtime_checkable
+class Plant(Protocol):
+    """A simulated arm: state, a torque step, the tip and the true contact wrench.
+
+    Attributes:
+        q: Configuration (nq,) [rad], Pinocchio's convention and joint order.
+        dq: Velocity (nv,) [rad/s].
+    """
+
+    q: FloatArray
+    dq: FloatArray
+
+    def reset(self, q: FloatArray, dq: FloatArray | None = None) -> None:
+        """Set the state ``(q, q̇)`` (``q̇ = 0`` by default)."""
+        ...
+
+    def step(self, tau: FloatArray, dt: float) -> None:
+        """Advance by ``dt`` [s] with the joint torque ``tau`` (nv,) [N m] held."""
+        ...
+
+    def tip_position(self) -> FloatArray:
+        """The tip frame's origin in the world (3,) [m], at the current state."""
+        ...
+
+    def contact_wrench(self, out: FloatArray | None = None) -> FloatArray:
+        """The wrench (6,) the robot exerts on the environment at the tip, world-aligned
+        ``[f; m]`` [N, N m], at the current state."""
+        ...
+
+
+class PinocchioPlant:
+    """The built-in plant: Pinocchio's rigid-body dynamics, joint friction, the contact plane.
+
+    Args:
+        robot: The true robot (its model is the plant; may differ from the controller's).
+        contact: The environment, or ``None`` for free space.
+        coulomb_velocity: Velocity scale of the smooth Coulomb sign ``tanh(q̇ / v_c)`` [rad/s].
+        integrator: ``"rk4"`` (classical Runge–Kutta, default) or ``"implicit-euler"``
+            (semi-implicit Euler with the viscous friction implicit: stable whatever the
+            ratio of friction to inertia).
+        torque_saturation: Clip the applied torque at the model's effort limits (joints
+            whose limit is 0 or inf are not clipped).
+        substeps: Integrator steps per :meth:`step` (the control period), >= 1.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        contact: ContactPlane | None,
+        coulomb_velocity: float = 0.01,
+        integrator: str = "rk4",
+        torque_saturation: bool = False,
+        substeps: int = 1,
+    ) -> None:
+        self.substeps = _substeps(substeps)
+        if integrator not in INTEGRATORS:
+            raise InvalidArgument("integrator", f"one of {INTEGRATORS}", repr(integrator))
+        self.integrator = integrator
+        self._implicit_model: pin.Model | None = None
+        self._implicit_data: pin.Data | None = None
+        self.robot = robot
+        self.model: pin.Model = robot.model
+        self.data: pin.Data = robot.model.createData()
+        self.contact = contact
+        self.coulomb_velocity = positive_scalar("coulomb_velocity", coulomb_velocity)
+        self._frame = robot.tip_frame_id
+        self._has_coulomb = bool(np.any(self.model.friction != 0))
+        self._vector_q = robot.nq == robot.nv
+        self._wrench = np.zeros(6)
+        effort = np.asarray(self.model.effortLimit, dtype=float)
+        self.torque_limit: FloatArray | None = (
+            np.where((effort > 0) & np.isfinite(effort), effort, np.inf)
+            if torque_saturation
+            else None
+        )
+        self.q = pin.neutral(self.model)
+        self.dq = np.zeros(self.model.nv)
+
+    def reset(self, q: FloatArray, dq: FloatArray | None = None) -> None:
+        """Set the state ``(q, q̇)``."""
+        self.q = vector("q", q, self.model.nq).copy()
+        self.dq = np.zeros(self.model.nv) if dq is None else vector("dq", dq, self.model.nv).copy()
+
+    def tip_position(self, q: FloatArray | None = None) -> FloatArray:
+        """Tip position [m] (3,) at ``q`` (default: the current state), a copy."""
+        q = self.q if q is None else q
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, self._frame).translation.copy()
+
+    def contact_wrench(
+        self, out: FloatArray | None = None, q: FloatArray | None = None
+    ) -> FloatArray:
+        """True wrench ``h`` (6,) the robot exerts on the environment [N, N m], at ``q``
+        (default: the current state); written into ``out`` if given."""
+        out = np.zeros(6) if out is None else out
+        if self.contact is None:
+            out[:] = 0.0
+            return out
+        q = self.q if q is None else q
+        pin.forwardKinematics(self.model, self.data, q)
+        x = pin.updateFramePlacement(self.model, self.data, self._frame).translation
+        return self.contact.wrench(x, out)
+
+    def with_payload(self, mass: float) -> PinocchioPlant:
+        """The same plant, in the same state, with a point payload of ``mass`` [kg] at the
+        tip (:meth:`~adaptive_interaction.robot.Robot.with_payload`)."""
+        loaded = PinocchioPlant(
+            self.robot.with_payload(mass),
+            self.contact,
+            self.coulomb_velocity,
+            self.integrator,
+            self.torque_limit is not None,
+            self.substeps,
+        )
+        loaded.reset(self.q, self.dq)
+        return loaded
+
+    def acceleration(self, q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+        """``q̈`` from (1) for torque ``tau`` [N m] at state ``(q, q̇)``."""
+        return pin.aba(self.model, self.data, q, dq, self._generalized_force(q, dq, tau))
+
+    def _generalized_force(self, q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
+        """``u − F q̇ − F_c s(q̇) − Jᵀ h``: everything but the rigid-body terms [N m]."""
+        model, data = self.model, self.data
+        total = tau - model.damping * dq
+        if self._has_coulomb:
+            total -= model.friction * np.tanh(dq / self.coulomb_velocity)
+        if self.contact is not None:
+            pin.forwardKinematics(model, data, q)
+            x = pin.updateFramePlacement(model, data, self._frame).translation
+            if self.contact.penetration(x) > 0.0:
+                h = self.contact.wrench(x, self._wrench)
+                J = pin.computeFrameJacobian(model, data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
+                total -= h @ J
+        return total
+
+    def _advance(self, q: FloatArray, dq: FloatArray, dt: float) -> FloatArray:
+        if self._vector_q:
+            return q + dq * dt
+        return pin.integrate(self.model, q, dq * dt)
+
+    def step(self, tau: FloatArray, dt: float, substeps: int | None = None) -> None:
+        """Advance the state by ``dt`` [s] with the torque ``tau`` [N m] (nv,) held, in
+        ``substeps`` (default :attr:`substeps`) steps of the plant's integrator."""
+        if not (isinstance(tau, np.ndarray) and tau.shape == (self.model.nv,)):
+            tau = vector("tau", tau, self.model.nv)
+        if self.torque_limit is not None:
+            tau = np.clip(tau, -self.torque_limit, self.torque_limit)
+        if not (isinstance(dt, float) and 0.0 < dt < math.inf):
+            dt = positive_scalar("dt", dt)
+        substeps = self.substeps if substeps is None else _substeps(substeps)
+        h = dt / substeps
+        if self.integrator == "implicit-euler":
+            self._implicit_euler(tau, h, substeps)
+            return
+        q, dq = self.q, self.dq
+        for _ in range(substeps):
+            a1 = self.acceleration(q, dq, tau)
+            v2 = dq + 0.5 * h * a1
+            q2 = self._advance(q, dq, 0.5 * h)
+            a2 = self.acceleration(q2, v2, tau)
+            v3 = dq + 0.5 * h * a2
+            q3 = self._advance(q, v2, 0.5 * h)
+            a3 = self.acceleration(q3, v3, tau)
+            v4 = dq + h * a3
+            q4 = self._advance(q, v3, h)
+            a4 = self.acceleration(q4, v4, tau)
+            q = self._advance(q, (dq + 2.0 * v2 + 2.0 * v3 + v4) / 6.0, h)
+            dq = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        self.q, self.dq = q, dq
+
+    def _implicit_euler(self, tau: FloatArray, h: float, substeps: int) -> None:
+        """Semi-implicit Euler, linearly implicit in the joint friction.
+
+        With ``D = F + F_c s'(q̇)`` the friction's slope, ``(B + h D)(q̇⁺ − q̇) = h (u − F q̇
+        − F_c s(q̇) − ...)``: ``aba`` on a model whose armature is raised by ``h D`` computes
+        exactly that, so joints whose friction is large against their inertia (``D / B ≫
+        1/h``: light wrists with URDF damping and Coulomb friction) stay stable.
+        """
+        if self._implicit_model is None:
+            self._implicit_model = self.model.copy()
+            self._implicit_data = self._implicit_model.createData()
+        model, data = self._implicit_model, self._implicit_data
+        base = self.model
+        q, dq = self.q, self.dq
+        for _ in range(substeps):
+            slope = base.damping
+            if self._has_coulomb:
+                scaled = dq / self.coulomb_velocity
+                slope = slope + base.friction / self.coulomb_velocity / np.cosh(scaled) ** 2
+            model.armature = base.armature + h * slope
+            total = self._generalized_force(q, dq, tau)
+            dq = dq + h * pin.aba(model, data, q, dq, total)
+            q = self._advance(q, dq, h)
+        self.q, self.dq = q, dq
+
+
+def _substeps(value: object) -> int:
+    return integer("substeps", value, minimum=1)

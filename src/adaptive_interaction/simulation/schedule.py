@@ -1,0 +1,206 @@
+"""The phase schedule of a run: identify → approach → settle, then the contact task.
+
+The optional free-motion stage (:class:`FreeMotionStage`) runs the exciting trajectory with
+law ``free_phase`` and a rest-to-rest approach to the task start in ``approach_phase``. The
+contact task (:class:`ContactTaskStage`) then follows the Cartesian path shifted along the
+normal by the force loop (19). Without contact detection it starts on the surface in
+``task_phase``, as in the paper; with it, it starts off the surface, holds still while ``ĥ``
+settles (the tare), approaches, and switches to ``task_phase`` on touch and back on loss of
+contact. :class:`PhaseSchedule` joins the two and gives each control step its reference.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .._validation import FloatArray
+from ..control import AdaptiveInteractionController, ContactDetector, ForceLoop, Phase
+from ..reference import RestToRestTour, Tracker
+from .scenario import Scenario
+
+#: One step's reference: ``(q_d, q̇_d, q̈_d, x_d, δx_n)`` [rad, rad/s, rad/s², m, m].
+StepReference = tuple[FloatArray, FloatArray, FloatArray, FloatArray, float]
+
+
+class FreeMotionStage:
+    """The exciting motion, then a joint move through a pre-contact pose to the task start.
+
+    The move passes ``approach_clearance`` off the surface above the first path point so
+    that the joint-space interpolation cannot cut through the surface.
+
+    Args:
+        scenario: The experiment (its ``free_motion`` is not ``None``).
+        tracker: The task's inverse kinematics (for the pre-contact pose).
+        q_task: The configuration at the start of the contact path (nq,).
+        on_identified: Called once, as the exciting motion ends.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        tracker: Tracker,
+        q_task: FloatArray,
+        on_identified: Callable[[], None],
+    ) -> None:
+        free = scenario.free_motion
+        assert free is not None
+        self.free, self.tracker, self.on_identified = free, tracker, on_identified
+        pre_contact = tracker.solve(
+            q_task, scenario.path.start - scenario.approach_clearance * scenario.contact.normal
+        )
+        self.approach = RestToRestTour(
+            np.array([free.final_posture, pre_contact, q_task]),
+            move_duration=0.5 * scenario.approach_duration,
+            dwell=0.0,
+            model=None if scenario.robot.nq == scenario.robot.nv else scenario.robot.model,
+        )
+        self.approach_phase = (
+            scenario.free_phase if scenario.approach_phase is None else scenario.approach_phase
+        )
+        self.approaching = False
+
+    @property
+    def initial_configuration(self) -> FloatArray:
+        """Where the run starts (nq,)."""
+        return self.free.posture.copy()
+
+    def reference(self, t: float, ctrl: AdaptiveInteractionController) -> StepReference:
+        """The reference at time ``t`` [s]; switches the controller to the approach law."""
+        if t < self.free.duration:
+            q_d, dq_d, ddq_d = self.free.sample(t)
+        else:
+            if not self.approaching:
+                ctrl.phase = self.approach_phase
+                self.approaching = True
+                self.on_identified()
+            q_d, dq_d, ddq_d = self.approach.sample(t - self.free.duration)
+        return q_d, dq_d, ddq_d, self.tracker.tip_position(q_d), 0.0
+
+
+class ContactTaskStage:
+    """The contact task: the path, the force loop (19) and, optionally, contact detection.
+
+    Args:
+        scenario: The experiment.
+        tracker: The inverse kinematics that turns the tip reference into joints.
+        q_task: The configuration at the start of the path (nq,).
+    """
+
+    def __init__(self, scenario: Scenario, tracker: Tracker, q_task: FloatArray) -> None:
+        self.scenario, self.tracker, self.q_task = scenario, tracker, q_task
+        self.normal = scenario.contact.normal
+        self.loop = ForceLoop(
+            self.normal, scenario.desired_force, scenario.force_gain, scenario.max_shift
+        )
+        detection = scenario.contact_detection
+        self.detection = detection
+        self.detector = None if detection is None else ContactDetector(self.normal, detection)
+        self.started = self.tared = False
+        self.start_time = 0.0
+
+    def start(self, t: float, ctrl: AdaptiveInteractionController) -> None:
+        """Begin the task at time ``t`` [s]."""
+        detection = self.detection
+        self.start_time = t
+        ctrl.phase = self.scenario.task_phase if detection is None else detection.free_phase
+        self.loop.reset(0.0 if detection is None else -detection.start_clearance)
+        if self.detector is not None:
+            self.detector.reset()
+        self.tracker.reset(self.q_task)
+        self.started = False
+
+    @property
+    def in_contact(self) -> bool:
+        """Whether the controller considers itself in contact."""
+        return True if self.detector is None else self.detector.in_contact
+
+    def reference(self, t: float, dt: float, ctrl: AdaptiveInteractionController) -> StepReference:
+        """The reference at time ``t`` [s] for a period ``dt`` [s]."""
+        task_time, shift = self._shift(t - self.start_time, dt, ctrl)
+        self.started = True
+        loop, normal = self.loop, self.normal
+        position, velocity, acceleration = self.scenario.path.sample(task_time)
+        x_d = position + shift * normal
+        velocity = velocity + loop.shift_rate * normal
+        acceleration = acceleration + loop.shift_acceleration * normal
+        q_d, dq_d, ddq_d = self.tracker.track(x_d, velocity, acceleration, dt, t)
+        return q_d, dq_d, ddq_d, x_d, shift
+
+    def _shift(
+        self, task_time: float, dt: float, ctrl: AdaptiveInteractionController
+    ) -> tuple[float, float]:
+        """The path time and the force loop's shift ``δx_n`` (eq. 19), with the tare, the
+        guarded approach and the phase switches of contact detection."""
+        loop, detector = self.loop, self.detector
+        if detector is None:
+            shift = loop.update(ctrl.h_hat, ctrl.h_hat_rate, dt) if self.started else 0.0
+            return task_time, shift
+        settings = detector.settings
+        if not self.started or task_time < settings.tare_time:
+            return 0.0, loop.shift  # tare: hold still while ĥ settles on the model's bias
+        if not self.tared:
+            detector.tare(ctrl.h_hat)
+            self.tared = True
+        was_in_contact = detector.in_contact
+        if detector.update(ctrl.h_hat, dt) != was_in_contact:
+            ctrl.phase = self.scenario.task_phase if detector.in_contact else settings.free_phase
+        if detector.in_contact:
+            shift = loop.update(detector.tared(ctrl.h_hat), ctrl.h_hat_rate, dt)
+        else:
+            shift = loop.approach(settings.approach_speed, dt)
+        return task_time - settings.tare_time, shift
+
+
+class PhaseSchedule:
+    """The stages of a run in order, and each control step's reference.
+
+    Args:
+        scenario: The experiment.
+        tracker: The task's inverse kinematics.
+        q_task: The configuration at the start of the contact path (nq,).
+        on_identified: Called once, as the exciting motion ends.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        tracker: Tracker,
+        q_task: FloatArray,
+        on_identified: Callable[[], None],
+    ) -> None:
+        self.free = (
+            None
+            if scenario.free_motion is None
+            else FreeMotionStage(scenario, tracker, q_task, on_identified)
+        )
+        self.task = ContactTaskStage(scenario, tracker, q_task)
+        self.free_steps = round(scenario.free_duration / scenario.dt)
+        self.initial_configuration = (
+            q_task.copy() if self.free is None else self.free.initial_configuration
+        )
+
+    def reference(
+        self, k: int, t: float, dt: float, ctrl: AdaptiveInteractionController
+    ) -> StepReference:
+        """The reference of control step ``k`` at time ``t`` [s], period ``dt`` [s]."""
+        if k < self.free_steps and self.free is not None:
+            return self.free.reference(t, ctrl)
+        if k == self.free_steps:
+            self.task.start(t, ctrl)
+        return self.task.reference(t, dt, ctrl)
+
+    def in_contact(self, k: int) -> bool:
+        """Whether step ``k`` counts as in contact (the detector's state with detection,
+        else whether the contact task runs)."""
+        return k >= self.free_steps and self.task.in_contact
+
+
+def initial_phase(scenario: Scenario) -> Phase:
+    """The controller's phase at the start of a run."""
+    if scenario.free_motion is not None:
+        return scenario.free_phase
+    if scenario.contact_detection is not None:
+        return scenario.contact_detection.free_phase
+    return scenario.task_phase

@@ -1,0 +1,87 @@
+"""The README and docs/*.md hang together: links resolve, every chapter is reachable from
+the README, the commands they show name real files and scenarios, and the README's test
+command is the one CI runs."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+import adaptive_interaction as ai
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+CHAPTERS = sorted((ROOT / "docs").glob("*.md"))
+DOC_FILES = (README, *CHAPTERS)
+IDS = [str(p.relative_to(ROOT)) for p in DOC_FILES]
+
+LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
+FENCE = re.compile(r"^```.*?^```", flags=re.S | re.M)
+
+
+def prose(path: Path) -> str:
+    """The file without its fenced code blocks."""
+    return FENCE.sub("", path.read_text())
+
+
+def slug(heading: str) -> str:
+    """GitHub's anchor for a heading: lower case, punctuation dropped, spaces to hyphens."""
+    text = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return text.replace(" ", "-")
+
+
+def anchors(path: Path) -> set[str]:
+    return {slug(m[1]) for m in re.finditer(r"^#+ (.*)$", prose(path), flags=re.M)}
+
+
+@pytest.mark.parametrize("path", DOC_FILES, ids=IDS)
+def test_relative_links_resolve(path: Path):
+    broken = []
+    for target in LINK.findall(prose(path)):
+        if re.match(r"[a-z]+:", target):  # http(s), mailto: not checked offline
+            continue
+        file, _, anchor = target.partition("#")
+        resolved = (path.parent / file).resolve() if file else path
+        checks_anchor = bool(anchor) and resolved.suffix == ".md"
+        if not resolved.exists() or (checks_anchor and anchor not in anchors(resolved)):
+            broken.append(target)
+    assert not broken, f"{path.name}: broken links {broken}"
+
+
+def test_every_chapter_is_linked_from_the_readme():
+    linked = {(ROOT / t.partition("#")[0]).resolve() for t in LINK.findall(prose(README))}
+    missing = [p.name for p in CHAPTERS if p.resolve() not in linked]
+    assert not missing, f"chapters not linked from README.md: {missing}"
+
+
+def test_readme_stays_a_readme():
+    assert len(README.read_text().splitlines()) < 250
+
+
+@pytest.mark.parametrize("path", DOC_FILES, ids=IDS)
+def test_shown_scripts_exist(path: Path):
+    shown = re.findall(
+        r"python3? ((?:examples|docs/scripts|benchmarks)/[\w/]+\.py)", path.read_text()
+    )
+    missing = [script for script in shown if not (ROOT / script).is_file()]
+    assert not missing, f"{path.name} shows scripts that do not exist: {missing}"
+
+
+@pytest.mark.parametrize("path", DOC_FILES, ids=IDS)
+def test_shown_scenarios_exist(path: Path):
+    shown = re.findall(r"adaptive-interaction (?:run|sweep) ([a-z0-9][a-z0-9-]*)", path.read_text())
+    unknown = sorted(set(shown) - set(ai.scenarios.names()))
+    assert not unknown, f"{path.name} runs unregistered scenarios: {unknown}"
+
+
+def test_readme_test_command_is_what_ci_runs():
+    """The quick start's second command installs the test extra and runs pytest, as CI does."""
+    commands = re.findall(r"^```bash\n(.*?)```", README.read_text(), flags=re.S | re.M)
+    test_command = next(c for c in commands if '".[test]"' in c)
+    assert 'pip install ".[test]"' in test_command
+    assert "python -m pytest" in test_command
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert 'pip install --quiet ".[test]"' in ci
+    assert re.search(r"^python -m pytest\b", ci, flags=re.M)
