@@ -6,7 +6,7 @@ Examples:
     python benchmarks/bench_step.py --save after.json --compare before.json
 
 Timings are medians / p95 / p99 of per-call times over batches (see
-``adaptive_interaction.benchmark``); ratios are to one ``computeJointTorqueRegressor`` call
+``benchmarks/harness.py``); ratios are to one ``computeJointTorqueRegressor`` call
 on the same robot and state, measured in the same process.
 """
 
@@ -16,7 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from adaptive_interaction import benchmark
+import harness as benchmark  # this folder is on sys.path when the script runs
 
 
 def plot_growth(report: dict, path: Path) -> None:
@@ -76,6 +76,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--compare", type=Path, help="a previous JSON report to compare with")
     parser.add_argument("--plot", type=Path, help="write the cost-vs-joints figure (PNG)")
     args = parser.parse_args(argv)
+    for name in ("repeats", "batch"):
+        if getattr(args, name) < 1:  # one line and exit 2, as the command line's user errors
+            print(
+                f"bench_step.py: error: --{name}: expected an integer >= 1, got "
+                f"{getattr(args, name)}",
+                file=sys.stderr,
+            )
+            return 2
     scenes = list(args.scenes)
     if args.chains:
         scenes += [f"chain{n}" for n in benchmark.CHAIN_SIZES]

@@ -10,10 +10,11 @@ from pathlib import Path
 import numpy as np
 
 import adaptive_interaction as ai
-from adaptive_interaction import benchmark
 from adaptive_interaction.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import harness as benchmark  # noqa: E402  (the harness is not part of the package)
 
 
 def check_schema(report: dict) -> None:
@@ -63,15 +64,30 @@ def test_bench_script_writes_a_valid_report_and_compares(tmp_path):
     assert "change" in result.stdout and plot.stat().st_size > 5_000
 
 
-def test_cli_bench(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(benchmark, "STANDARD_SCENES", ("paper_2dof",))
+def test_cli_bench_runs_the_checkout_harness(tmp_path, capfd, monkeypatch):
+    """``adaptive-interaction bench`` forwards to benchmarks/bench_step.py of the checkout
+    it is run from, and refuses clearly outside one."""
+    monkeypatch.chdir(ROOT)
     out = tmp_path / "bench.json"
-    assert main(["bench", "--repeats", "2", "--save", str(out)]) == 0
+    command = ["bench", "--scenes", "paper_2dof", "--repeats", "2", "--batch", "2"]
+    assert main([*command, "--save", str(out)]) == 0
     report = json.loads(out.read_text())
     check_schema(report)
     assert report["scenario"]["paper"]["real_time_factor"] > 0
-    assert "× regressor" in capsys.readouterr().out
+    assert "× regressor" in capfd.readouterr().out
     assert main(["bench", "--repeats", "0"]) == 2
+    error = capfd.readouterr().err.strip().splitlines()
+    assert len(error) == 1 and "--repeats: expected an integer >= 1, got 0" in error[0]
+
+
+def test_cli_bench_outside_a_checkout_is_a_user_error(tmp_path, capfd, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    import adaptive_interaction.cli as cli
+
+    monkeypatch.setattr(cli, "__file__", str(tmp_path / "cli.py"))
+    assert main(["bench"]) == 2
+    error = capfd.readouterr().err
+    assert error.count("\n") == 1 and "benchmarks/bench_step.py" in error
 
 
 def test_naive_baseline_computes_the_same_torque(robots):

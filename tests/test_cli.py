@@ -88,7 +88,6 @@ def test_user_errors_are_one_line_and_exit_2(tmp_path, capfd):
         (["run", "--robot", str(broken), "--out", str(tmp_path), "--no-progress"], "urdf:"),
         (["run", "--robot", str(tmp_path / "missing.urdf"), "--no-progress"], "robot:"),
         (["run", "paper", "--speed", "0", "--no-progress"], "--speed:"),
-        (["bench", "--repeats", "0"], "--repeats:"),
     ]
     for argv, start in cases:
         assert main(argv) == 2, argv

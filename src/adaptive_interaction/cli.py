@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import subprocess
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -117,20 +118,30 @@ def run(
     return metrics
 
 
-def _bench(repeats: int, save: Path | None, compare: Path | None) -> int:
-    from . import benchmark
+def _bench(arguments: Sequence[str]) -> int:
+    """Run the source checkout's ``benchmarks/bench_step.py`` with ``arguments``.
 
-    if repeats < 1:
-        raise AdaptiveInteractionError(f"--repeats: expected a number >= 1, got {repeats}")
-    previous = benchmark.load(compare) if compare is not None else None
-    report = benchmark.run(benchmark.STANDARD_SCENES, repeats=repeats)
-    print(benchmark.format_table(report))
-    if save is not None:
-        benchmark.save(report, save)
-    if previous is not None:
-        print()
-        print(benchmark.compare(previous, report))
-    return 0
+    The benchmark harness is not part of the installed package (it would pull timing and
+    baseline code into the library); it lives beside the tests in the repository.
+    """
+    script = _benchmark_script()
+    if script is None:
+        raise AdaptiveInteractionError(
+            "bench: the benchmarks live in the source checkout (benchmarks/bench_step.py); "
+            "run this command from the repository, or python benchmarks/bench_step.py"
+        )
+    return subprocess.call([sys.executable, str(script), *arguments])
+
+
+def _benchmark_script() -> Path | None:
+    """``benchmarks/bench_step.py`` in the working directory or above it, or beside an
+    editable install."""
+    candidates = [Path.cwd(), *Path.cwd().parents, Path(__file__).resolve().parents[2]]
+    for folder in candidates:
+        script = folder / "benchmarks" / "bench_step.py"
+        if script.is_file():
+            return script
+    return None
 
 
 def _sweep(
@@ -223,12 +234,12 @@ def _build_parser() -> argparse.ArgumentParser:
         help="write replay.html: an offline meshcat replay of the run",
     )
     commands.add_parser("scenarios", help="list the registered scenarios")
-    bench_parser = commands.add_parser(
-        "bench", help="time the control step against Pinocchio's primitives (under a minute)"
+    commands.add_parser(
+        "bench",
+        help="time the control step against Pinocchio's primitives (source checkout; "
+        "the arguments go to benchmarks/bench_step.py, see its --help)",
+        add_help=False,
     )
-    bench_parser.add_argument("--repeats", type=int, default=200, help="batches per case")
-    bench_parser.add_argument("--save", type=Path, help="write the report as JSON")
-    bench_parser.add_argument("--compare", type=Path, help="a previous JSON report")
     sweep_parser = commands.add_parser(
         "sweep", help="robustness campaign: N randomised variants (faults, model errors, gains)"
     )
@@ -251,14 +262,18 @@ def _build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``adaptive-interaction`` command."""
-    args = _build_parser().parse_args(argv)
+    arguments = list(sys.argv[1:] if argv is None else argv)
+    if arguments[:1] == ["bench"]:
+        try:
+            return _bench(arguments[1:])
+        except AdaptiveInteractionError as error:
+            return _user_error(error)
+    args = _build_parser().parse_args(arguments)
     try:
         if args.command == "scenarios":
             for name, description in scenarios.describe().items():
                 print(f"{name:28s} {description}")
             return 0
-        if args.command == "bench":
-            return _bench(args.repeats, args.save, args.compare)
         if args.command == "sweep":
             return _sweep(
                 args.scenario,
@@ -289,8 +304,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         return 0
     except AdaptiveInteractionError as error:
-        print(f"adaptive-interaction: error: {error}", file=sys.stderr)
-        return 2
+        return _user_error(error)
+
+
+def _user_error(error: AdaptiveInteractionError) -> int:
+    """One line on stderr, exit status 2."""
+    print(f"adaptive-interaction: error: {error}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -22,17 +22,20 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from naive import NaiveController
 
-from .control import AdaptiveInteractionController, Gains, Phase
-from .control.force_loop import ForceLoop
-from .control.safeguards import Safeguards
-from .dynamics.regressor import Regressor
-from .errors import InvalidArgument, UnreachableTarget
-from .estimation.observer import MomentumObserver
-from .reference import ClosedLoopIK, InverseKinematics
-from .robot import Robot, load_robot
-from .simulation import PinocchioPlant as Plant
-from .simulation.surfaces import ContactPlane
+from adaptive_interaction import scenarios
+from adaptive_interaction.control import AdaptiveInteractionController, Gains, Phase
+from adaptive_interaction.control.force_loop import ForceLoop
+from adaptive_interaction.control.safeguards import Safeguards
+from adaptive_interaction.dynamics.regressor import Regressor
+from adaptive_interaction.errors import InvalidArgument, UnreachableTarget
+from adaptive_interaction.estimation.observer import MomentumObserver
+from adaptive_interaction.reference import ClosedLoopIK, InverseKinematics
+from adaptive_interaction.robot import Robot, load_robot
+from adaptive_interaction.simulation import PinocchioPlant as Plant
+from adaptive_interaction.simulation import simulate
+from adaptive_interaction.simulation.surfaces import ContactPlane
 
 SCHEMA_VERSION = 1
 
@@ -96,62 +99,6 @@ def _state(robot: Robot, seed: int = 0) -> tuple[np.ndarray, ...]:
     dq, dq_d, ddq_d = rng.normal(scale=0.3, size=(3, robot.nv))
     q_d = pin.integrate(robot.model, q, rng.normal(scale=0.01, size=robot.nv))
     return q, dq, q_d, dq_d, ddq_d
-
-
-class NaiveController:
-    """The step a user would transcribe by hand from the paper, kept as a speed baseline.
-
-    Three regressor calls (gravity and inertia, then the Coriolis term by polarisation),
-    the augmented regressor by ``np.hstack``, NumPy temporaries everywhere. It computes
-    the same torque as :class:`AdaptiveInteractionController` in the free phase.
-    """
-
-    def __init__(self, regressor: Regressor, gains: Gains) -> None:
-        robot = regressor.robot
-        self.model, self.data = robot.model, robot.model.createData()
-        self.tip = robot.tip_frame_id
-        self.rows = [0, 1, 2] if "fy" in robot.wrench else [0, 2]
-        self.k_d = np.asarray(gains.k_d, dtype=float)
-        self.lam = np.asarray(gains.lam, dtype=float)
-        self.regressor = regressor
-        self.theta = np.concatenate([regressor.true_parameters(), np.zeros(len(self.rows))])
-        self.k = np.concatenate(
-            [
-                np.broadcast_to(gains.k_pi, regressor.n_params),
-                np.broadcast_to(gains.k_h, len(self.rows)),
-            ]
-        )
-
-    def step(
-        self,
-        q: np.ndarray,
-        dq: np.ndarray,
-        q_d: np.ndarray,
-        dq_d: np.ndarray,
-        ddq_d: np.ndarray,
-        dt: float,
-    ) -> np.ndarray:
-        m, d = self.model, self.data
-        e = pin.difference(m, q, q_d)
-        de = dq_d - dq
-        sigma = de + self.lam * e
-        dq_r = dq_d + self.lam * e
-        ddq_r = ddq_d + self.lam * de
-        zero = np.zeros(m.nv)
-        Y = pin.computeJointTorqueRegressor(m, d, q, zero, ddq_r).copy()
-        Y += 0.25 * pin.computeJointTorqueRegressor(m, d, q, dq + dq_r, zero)
-        Y -= 0.25 * pin.computeJointTorqueRegressor(m, d, q, dq - dq_r, zero)
-        extra = []
-        if self.regressor.viscous_friction:
-            extra.append(np.diag(dq_r))
-        if self.regressor.armature:
-            extra.append(np.diag(ddq_r))
-        if self.regressor.coulomb_friction:
-            extra.append(np.diag(np.tanh(dq / self.regressor.coulomb_velocity)))
-        J = pin.computeFrameJacobian(m, d, q, self.tip, pin.LOCAL_WORLD_ALIGNED)
-        Y_a = np.hstack([Y, *extra, J[self.rows].T])
-        self.theta = self.theta + dt * (Y_a.T @ sigma) / self.k
-        return Y_a @ self.theta + self.k_d * sigma
 
 
 def _plant_step(plant: Plant, q: np.ndarray, dq: np.ndarray, tau: np.ndarray, dt: float) -> None:
@@ -272,9 +219,6 @@ def scene_robot(name: str) -> Robot:
 
 def scenario_real_time_factor(name: str = "paper") -> dict[str, float]:
     """Simulated time over wall time of a whole registered scenario."""
-    from . import scenarios
-    from .simulation import simulate
-
     scenario = scenarios.get(name)
     start = time.perf_counter()
     simulate(scenario)
