@@ -90,7 +90,7 @@ def _paper_path() -> LinearPath:
 def paper() -> Scenario:
     """The paper's simulation (Section 4, Figs. 2–5)."""
     robot = load_robot("paper_2dof")
-    return Scenario(
+    return Scenario.of(
         name="paper",
         description=_REGISTRY["paper"][1],
         robot=robot,
@@ -301,7 +301,7 @@ def table_scenario(
     surface = ContactPlane(
         normal=(0.0, 0.0, -1.0), point=(0.0, 0.0, begin[2] - TABLE_GAP), stiffness=stiffness
     )
-    return Scenario(
+    return Scenario.of(
         name=name or f"{robot.name}-table",
         description=f"{robot.name}: press {desired_force:g} N on a table and slide",
         robot=robot,

@@ -6,6 +6,8 @@ Parts:
     sensing: :class:`Sensor`, quantised and noisy measurement.
     faults: :class:`Faults` (settings) and :class:`Disturbances` (their action on a run).
     scenario: :class:`Scenario`, one experiment.
+    scenario_parts: its named parts, :class:`ContactTask`, :class:`Identification`,
+        :class:`Estimation`, :class:`Sensing`, :class:`Physics`.
     log: :class:`Log` (one schema) and its :class:`Recorder`.
     schedule: :class:`PhaseSchedule`, identify → approach → contact task.
     monitors: the observer and the excitation monitor beside the controller.
@@ -17,6 +19,7 @@ from .log import Log, Recorder
 from .plant import INTEGRATORS, PinocchioPlant, Plant
 from .run import build_controller, build_plant, build_tracker, simulate, task_start_configuration
 from .scenario import Scenario
+from .scenario_parts import ContactTask, Estimation, Identification, Physics, Sensing
 from .schedule import PhaseSchedule
 from .sensing import Sensor
 from .surfaces import ContactPlane
@@ -24,15 +27,20 @@ from .surfaces import ContactPlane
 __all__ = [
     "INTEGRATORS",
     "ContactPlane",
+    "ContactTask",
     "Disturbances",
+    "Estimation",
     "Faults",
+    "Identification",
     "Log",
     "PayloadChange",
     "PhaseSchedule",
+    "Physics",
     "PinocchioPlant",
     "Plant",
     "Recorder",
     "Scenario",
+    "Sensing",
     "Sensor",
     "SurfaceStep",
     "build_controller",

@@ -1,0 +1,195 @@
+"""The named parts of a :class:`~.scenario.Scenario`, each validated where it is defined.
+
+* :class:`ContactTask`: the surface, the path, the force set point and the loop (19);
+* :class:`Identification`: the optional free-motion phase before the task;
+* :class:`Estimation`: what the controller estimates and how (and the estimators beside it);
+* :class:`Sensing`: the measurement (quantisation, noise);
+* :class:`Physics`: the simulated plant and the control rate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .._validation import FloatArray, integer, positive_scalar
+from ..control import PARAMETRIZATIONS, Phase, Safeguards
+from ..errors import InvalidArgument
+from ..reference import JointTrajectory, LinearPath
+from ..robot import Robot
+from .plant import INTEGRATORS
+from .surfaces import ContactPlane
+
+
+def _check_type(name: str, value: object, kind: type | tuple[type, ...]) -> None:
+    if not isinstance(value, kind):
+        expected = kind[0] if isinstance(kind, tuple) else kind
+        raise InvalidArgument(name, f"a {expected.__name__}", type(value).__name__)
+
+
+@dataclass(frozen=True)
+class ContactTask:
+    """The contact task: the tip follows ``path`` shifted along the normal by (19).
+
+    Attributes:
+        contact: The contact plane (eqs. 5–6).
+        desired_force: ``h_d`` [N], >= 0.
+        path: Nominal tip path (times relative to the task start).
+        task_duration: Duration of the contact task [s].
+        force_gain: ``k_f`` of (19) [m/(N s)].
+        max_shift: Anti-windup bound on the force-loop shift [m].
+        task_phase: Law during the contact task.
+        initial_guess: IK starting guess for the first path point (selects the branch).
+        ik_axes: Task axes of the exact position IK (default the robot's force axes).
+        tool_orientation: Held tool orientation (3×3, world) for spatial arms: the
+            reference then comes from closed-loop IK
+            (:class:`~adaptive_interaction.reference.ClosedLoopIK`) with the tool position
+            tracked and this orientation held. ``None`` (planar arms): exact position IK.
+        window: Length of the final window over which metrics are taken [s].
+    """
+
+    contact: ContactPlane
+    desired_force: float
+    path: LinearPath
+    task_duration: float
+    force_gain: float
+    max_shift: float = 0.02
+    task_phase: Phase = Phase.CONTACT
+    initial_guess: FloatArray | None = None
+    ik_axes: tuple[int, ...] | None = None
+    tool_orientation: FloatArray | None = None
+    window: float = 1.0
+
+    def __post_init__(self) -> None:
+        _check_type("contact", self.contact, ContactPlane)
+        _check_type("path", self.path, LinearPath)
+        object.__setattr__(self, "task_phase", Phase.parse(self.task_phase, "task_phase"))
+        positive_scalar("desired_force", self.desired_force, allow_zero=True)
+        for name in ("task_duration", "force_gain", "max_shift", "window"):
+            positive_scalar(name, getattr(self, name))
+
+
+@dataclass(frozen=True)
+class Identification:
+    """The optional free-motion phase: an exciting trajectory, then the approach.
+
+    Attributes:
+        free_motion: Exciting trajectory of the identification phase, or ``None`` (no
+            free phase). It must keep the tip off the surface; a rest-to-rest joint move of
+            ``approach_duration`` then brings the arm to the start of the contact path.
+        approach_duration: Duration of that move [s].
+        approach_clearance: The move passes through the pose ``approach_clearance`` [m]
+            above the first path point (along ``−n``).
+        settle_duration: Rest at the start of the contact path, still in free space and in
+            ``free_phase``, before the task begins [s]: the estimates settle on the gravity
+            load of the configuration where contact starts.
+        free_phase: Law during the free-motion phase.
+        approach_phase: Law during the approach move and the settling rest (default
+            ``free_phase``). A slow, non-exciting move lets law (8) drift along poorly
+            excited directions; ``Phase.FIXED`` freezes what the exciting motion found.
+    """
+
+    free_motion: JointTrajectory | None = None
+    approach_duration: float = 2.0
+    approach_clearance: float = 0.05
+    settle_duration: float = 0.0
+    free_phase: Phase = Phase.FREE
+    approach_phase: Phase | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "free_phase", Phase.parse(self.free_phase, "free_phase"))
+        if self.approach_phase is not None:
+            phase = Phase.parse(self.approach_phase, "approach_phase")
+            object.__setattr__(self, "approach_phase", phase)
+        positive_scalar("approach_duration", self.approach_duration)
+        positive_scalar("settle_duration", self.settle_duration, allow_zero=True)
+        positive_scalar("approach_clearance", self.approach_clearance, allow_zero=True)
+
+    @property
+    def duration(self) -> float:
+        """Duration of the free-motion phase [s] (0 without one)."""
+        if self.free_motion is None:
+            return 0.0
+        return self.free_motion.duration + self.approach_duration + self.settle_duration
+
+
+@dataclass(frozen=True)
+class Estimation:
+    """What the controller estimates and how, and the estimators that run beside it.
+
+    Attributes:
+        wrench: Estimated components; default the robot's.
+        initial_parameters: ``π̂(0)``; default the URDF's parameters of the robot.
+        parametrization: The controller's law for ``π̂``: ``"euclidean"`` (the paper's) or
+            ``"log-cholesky"`` (physically consistent).
+        safeguards: Estimator safeguards of the controller (default none).
+        observer_gain: Run a generalized-momentum observer (gain ``K_O`` [1/s]) beside the
+            controller, logged as ``h_observer``; ``None``: no observer.
+        excitation_window: Run an excitation monitor with this window [s] (logged as
+            ``excitation`` and ``wrench_excitation``, with a warning as the exciting motion
+            ends if it excited too little); ``None``: no monitor.
+        min_excitation: The threshold of that warning (normalised eigenvalue, in (0, 1]).
+    """
+
+    wrench: tuple[str, ...] | None = None
+    initial_parameters: FloatArray | None = None
+    parametrization: str = "euclidean"
+    safeguards: Safeguards | None = None
+    observer_gain: float | None = None
+    excitation_window: float | None = None
+    min_excitation: float = 1e-8
+
+    def __post_init__(self) -> None:
+        _check_type("safeguards", self.safeguards, (Safeguards, type(None)))
+        if self.parametrization not in PARAMETRIZATIONS:
+            raise InvalidArgument(
+                "parametrization", f"one of {PARAMETRIZATIONS}", repr(self.parametrization)
+            )
+        for name in ("observer_gain", "excitation_window"):
+            if getattr(self, name) is not None:
+                positive_scalar(name, getattr(self, name))
+        if not 0.0 < positive_scalar("min_excitation", self.min_excitation) <= 1.0:
+            raise InvalidArgument("min_excitation", "a number in (0, 1]", self.min_excitation)
+
+
+@dataclass(frozen=True)
+class Sensing:
+    """The measurement the controller gets (seeded by the scenario's ``seed``).
+
+    Attributes:
+        encoder_resolution: Quantisation step of the measured ``q`` [rad] (0: none).
+        position_noise: Standard deviation of Gaussian noise on the measured ``q`` [rad].
+        velocity_noise: Standard deviation of Gaussian noise on the measured ``q̇`` [rad/s].
+    """
+
+    encoder_resolution: float = 0.0
+    position_noise: float = 0.0
+    velocity_noise: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("encoder_resolution", "position_noise", "velocity_noise"):
+            positive_scalar(name, getattr(self, name), allow_zero=True)
+
+
+@dataclass(frozen=True)
+class Physics:
+    """The simulated plant and the control rate.
+
+    Attributes:
+        plant_robot: The true robot simulated as the plant; default the scenario's robot.
+        control_rate: Control frequency [Hz].
+        physics_substeps: Plant integration steps per control period.
+        integrator: Plant integrator, ``"rk4"`` or ``"implicit-euler"`` (see
+            :class:`~.plant.PinocchioPlant`).
+    """
+
+    plant_robot: Robot | None = None
+    control_rate: float = 1000.0
+    physics_substeps: int = 1
+    integrator: str = "rk4"
+
+    def __post_init__(self) -> None:
+        _check_type("plant_robot", self.plant_robot, (Robot, type(None)))
+        positive_scalar("control_rate", self.control_rate)
+        integer("physics_substeps", self.physics_substeps, minimum=1)
+        if self.integrator not in INTEGRATORS:
+            raise InvalidArgument("integrator", f"one of {INTEGRATORS}", repr(self.integrator))
