@@ -97,6 +97,9 @@ class Robot:
         urdf_path: The URDF the model came from (``None`` for a model built in code).
         visual_model: Visual geometry (``None`` when not loaded).
         reference_posture: A configuration from the SRDF (or the neutral one), shape (nq,).
+        locked_joints: The joints fixed at load time and the configuration values they
+            are fixed at (``{name: (q_1, ...)}``, [rad] or [m]); the URDF's model with
+            these values is this robot's model.
     """
 
     name: str
@@ -107,6 +110,7 @@ class Robot:
     urdf_path: Path | None = None
     visual_model: pin.GeometryModel | None = field(default=None, repr=False)
     reference_posture: FloatArray = field(default_factory=lambda: np.zeros(0), repr=False)
+    locked_joints: dict[str, tuple[float, ...]] = field(default_factory=dict)
 
     @property
     def nq(self) -> int:
@@ -295,8 +299,9 @@ def load_robot(
             if key in model.referenceConfigurations:
                 posture = np.array(model.referenceConfigurations[key])
                 break
+    locked_values: dict[str, tuple[float, ...]] = {}
     if locked:
-        model, visual, posture = _lock_joints(model, visual, posture, locked)
+        model, visual, posture, locked_values = _lock_joints(model, visual, posture, locked)
     tip = tip_frame if tip_frame is not None else (spec.tip_frame if spec else None)
     if tip is None:
         tip = model.frames[model.nframes - 1].name
@@ -315,6 +320,7 @@ def load_robot(
         urdf_path=urdf,
         visual_model=visual,
         reference_posture=np.asarray(posture, dtype=float),
+        locked_joints=locked_values,
     )
 
 
@@ -352,17 +358,21 @@ def _lock_joints(
     visual: pin.GeometryModel | None,
     posture: FloatArray,
     locked: tuple[str, ...],
-) -> tuple[pin.Model, pin.GeometryModel | None, FloatArray]:
+) -> tuple[pin.Model, pin.GeometryModel | None, FloatArray, dict[str, tuple[float, ...]]]:
+    """The model with ``locked`` joints fixed at ``posture``; the reduced posture and the
+    locked joints' values."""
     missing = [name for name in locked if not model.existJointName(name)]
     if missing:
         raise InvalidArgument("locked_joints", f"joints of the model {list(model.names)}", missing)
     ids = [model.getJointId(name) for name in locked]
     keep = np.ones(model.nq, dtype=bool)
-    for joint_id in ids:
+    values: dict[str, tuple[float, ...]] = {}
+    for name, joint_id in zip(locked, ids, strict=True):
         joint = model.joints[joint_id]
         keep[joint.idx_q : joint.idx_q + joint.nq] = False
+        values[name] = tuple(float(v) for v in posture[joint.idx_q : joint.idx_q + joint.nq])
     if visual is None:
         reduced = pin.buildReducedModel(model, ids, posture)
-        return reduced, None, posture[keep]
+        return reduced, None, posture[keep], values
     reduced, reduced_visual = pin.buildReducedModel(model, visual, ids, posture)
-    return reduced, reduced_visual, posture[keep]
+    return reduced, reduced_visual, posture[keep], values
