@@ -57,7 +57,7 @@ class NaiveController:
         if self.regressor.armature:
             extra.append(np.diag(ddq_r))
         if self.regressor.coulomb_friction:
-            extra.append(np.diag(np.tanh(dq / self.regressor.coulomb_velocity)))
+            extra.append(np.diag(np.tanh(dq_r / self.regressor.coulomb_velocity)))
         J = pin.computeFrameJacobian(m, d, q, self.tip, pin.LOCAL_WORLD_ALIGNED)
         Y_a = np.hstack([Y, *extra, J[self.rows].T])
         self.theta = self.theta + dt * (Y_a.T @ sigma) / self.k

@@ -124,7 +124,7 @@ def test_apply_parameters_makes_rnea_equal_to_base_regressor(robots, regressors,
     for _ in range(5):
         q, dq, _, ddq = random_state(robot, rng)
         tau = pin.rnea(model, data, q, dq, ddq) + model.damping * dq
-        tau += model.friction * np.tanh(dq / base.coulomb_velocity)
+        tau += model.friction * np.tanh(dq / base.coulomb_velocity)  # q̇_r = q̇ here
         assert relative_error(tau, base(q, dq, dq, ddq) @ beta) < RTOL
 
 

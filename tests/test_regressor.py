@@ -19,7 +19,7 @@ RTOL = 1e-10
 
 
 def reference_torque(robot, q, dq, dq_r, ddq_r, coulomb_velocity=0.01):
-    """B q̈_r + C(q, q̇) q̇_r + g + F q̇_r + F_c tanh(q̇/v) from Pinocchio's dense terms."""
+    """B q̈_r + C(q, q̇) q̇_r + g + F q̇_r + F_c tanh(q̇_r/v) from Pinocchio's dense terms."""
     model = robot.model
     data = model.createData()
     B = pin.crba(model, data, q)
@@ -31,7 +31,7 @@ def reference_torque(robot, q, dq, dq_r, ddq_r, coulomb_velocity=0.01):
         + C @ dq_r
         + g
         + model.damping * dq_r
-        + model.friction * np.tanh(dq / coulomb_velocity)
+        + model.friction * np.tanh(dq_r / coulomb_velocity)
     )
 
 
@@ -57,7 +57,7 @@ def test_equals_rnea_when_reference_is_the_motion(robots, name):
     rng = np.random.default_rng(3)
     q, dq, _, ddq = random_state(robot, rng)
     expected = pin.rnea(model, data, q, dq, ddq) + model.damping * dq
-    expected += model.friction * np.tanh(dq / regressor.coulomb_velocity)
+    expected += model.friction * np.tanh(dq / regressor.coulomb_velocity)  # q̇_r = q̇ here
     Y = regressor(q, dq, dq, ddq)
     scale = max(1.0, float(np.max(np.abs(expected))))
     np.testing.assert_allclose(Y @ regressor.true_parameters(), expected, atol=RTOL * scale)
@@ -92,7 +92,7 @@ def test_apply_parameters_makes_rnea_equal_to_regressor(robots):
     regressor.apply_parameters(theta, model)
     q, dq, _, ddq = random_state(robot, rng)
     tau = pin.rnea(model, model.createData(), q, dq, ddq) + model.damping * dq
-    tau += model.friction * np.tanh(dq / regressor.coulomb_velocity)
+    tau += model.friction * np.tanh(dq / regressor.coulomb_velocity)  # q̇_r = q̇ here
     np.testing.assert_allclose(regressor(q, dq, dq, ddq) @ theta, tau, atol=1e-9)
 
 

@@ -130,10 +130,16 @@ def test_two_phase_variant_identifies_the_payload(identification_run):
     assert m["free_phase_contact_force"] == 0.0
     assert m["joint_limit_violation"] == 0.0
     # Held-out torques at least 5× better than the URDF model's (measured: Panda 64×,
-    # UR5 28×, Kinova 9×, xArm7 30×), and the final force estimate within 3 % of the true
-    # force (measured 0.4 %, 0.7 %, 1.9 %, 2.8 %).
+    # UR5 28×, Kinova 9×, xArm7 28×), and the final force estimate within 3 % of the true
+    # force (measured 0.4 %, 0.7 %, 1.9 %). The xArm7 is the one arm with Coulomb friction:
+    # its compensation acts on q̇_r (dissipative, safe against dry friction; see
+    # dynamics/layout.py), which at rest applies F̂_c tanh(Λ q̃ / v_c) ≈ 0.01 F_c per joint
+    # where this smooth plant's friction is ~0: ~0.1 N at the tip, measured 4.6 % of h_d
+    # (2.8 % with the old, measured-velocity law), far inside the stiction ambiguity
+    # h_bound (96 % of h_d) that no sensorless estimate can resolve at rest.
     assert m["torque_error_reduction"] > 5.0
-    assert m["final_estimation_error"] < 0.03
+    limit = 0.05 if scenario.robot.name == "xarm7" else 0.03
+    assert m["final_estimation_error"] < limit
 
 
 def test_two_phase_motion_excites_every_identifiable_combination(identification_run):

@@ -21,6 +21,7 @@ from .analysis.metrics import all_metrics
 from .errors import AdaptiveInteractionError, InvalidArgument
 from .robot import load_robot
 from .simulation import Log, Scenario, simulate
+from .simulation.scenario_parts import PLANTS
 
 
 def _progress_bar(label: str, enabled: bool) -> tuple[Any, Any]:
@@ -66,13 +67,20 @@ def run(
     viz: bool = False,
     speed: float = 1.0,
     record: bool = False,
+    plant: str | None = None,
 ) -> dict[str, Any]:
-    """Run a scenario and its comparison variants; write figures, metrics and logs."""
+    """Run a scenario and its comparison variants; write figures, metrics and logs.
+
+    ``plant`` (``"pinocchio"`` or ``"mujoco"``) overrides the scenario's engine, for the
+    variants too; ``metrics.json`` records the engine as ``"plant"``.
+    """
     # Imported here: matplotlib is only needed by this command.
     from .analysis.plots import save_comparison, save_figures
 
     if isinstance(scenario, str):
         scenario = scenarios.get(scenario)
+    if plant is not None:
+        scenario = scenario.replace(plant=plant)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
@@ -88,7 +96,7 @@ def run(
             view.close()
     else:
         log = _simulate(scenario, show_progress)
-    metrics = all_metrics(log, scenario)
+    metrics = {"plant": scenario.plant, **all_metrics(log, scenario)}
     if record:
         from .analysis.viz import record as record_replay
 
@@ -96,13 +104,18 @@ def run(
     log.save(out / "log.npz")
     figures = save_figures(log, scenario, out)
     variants = scenarios.variants(scenario)
+    if plant is not None:
+        variants = {label: v.replace(plant=plant) for label, v in variants.items()}
     if variants:
         runs = {"this run": (log, scenario)}
         metrics["variants"] = {}
         for label, variant in variants.items():
             variant_log = _simulate(variant, show_progress)
             runs[label] = (variant_log, variant)
-            metrics["variants"][label] = all_metrics(variant_log, variant)
+            metrics["variants"][label] = {
+                "plant": variant.plant,
+                **all_metrics(variant_log, variant),
+            }
         figures.append(save_comparison(runs, out / "comparison_normal_force.png"))
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     print(f"{scenario.name}: {scenario.description}")
@@ -153,6 +166,7 @@ def _sweep(
     out: Path,
     show_progress: bool,
     stress: bool = False,
+    plant: str = "pinocchio",
 ) -> int:
     from .analysis.sweep import sweep
 
@@ -184,10 +198,12 @@ def _sweep(
             max_workers=workers,
             progress=update,
             stress=stress,
+            plant=plant,
         )
     finally:
         bar.close()
     label = ("safeguards" if safeguards else "no-safeguards") + ("-stress" if stress else "")
+    label += "" if plant == "pinocchio" else f"-{plant}"
     path = result.save(out / f"sweep-{scenario}-{label}.json")
     table = result.table()
     (out / f"sweep-{scenario}-{label}.md").write_text(table + "\n")
@@ -220,6 +236,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "the default table task on it instead of SCENARIO",
     )
     run_parser.add_argument("--tip-frame", help="tool frame of --robot (default: its last frame)")
+    _add_plant_option(run_parser, None)
     run_parser.add_argument(
         "--viz",
         action="store_true",
@@ -257,7 +274,18 @@ def _build_parser() -> argparse.ArgumentParser:
         "--out", type=Path, default=Path("out"), help="output folder (default: out)"
     )
     sweep_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    _add_plant_option(sweep_parser, "pinocchio")
     return parser
+
+
+def _add_plant_option(parser: argparse.ArgumentParser, default: str | None) -> None:
+    parser.add_argument(
+        "--plant",
+        choices=PLANTS,
+        default=default,
+        help="simulation engine: pinocchio (built-in) or mujoco (the [mujoco] extra); "
+        + ("default: the scenario's" if default is None else f"default: {default}"),
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -284,6 +312,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 args.out,
                 not args.no_progress,
                 args.stress,
+                args.plant,
             )
         if args.tip_frame is not None and args.robot is None:
             raise InvalidArgument("--tip-frame", "to go with --robot", "no --robot")
@@ -301,6 +330,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             viz=args.viz,
             speed=args.speed,
             record=args.record,
+            plant=args.plant,
         )
         return 0
     except AdaptiveInteractionError as error:

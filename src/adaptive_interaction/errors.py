@@ -91,6 +91,11 @@ class ModelError(AdaptiveInteractionError, ValueError):
     """A URDF/SRDF file could not be read or describes an unusable model."""
 
 
+class PlantMismatch(ModelError):
+    """A simulated plant's model of the arm differs from the Pinocchio model it copies
+    (e.g. MuJoCo's mass matrix or bias forces); the message names the worst entry."""
+
+
 class UnreachableTarget(AdaptiveInteractionError, ValueError):
     """Inverse kinematics did not reach a Cartesian target.
 

@@ -205,7 +205,16 @@ def variants(scenario: Scenario) -> dict[str, Scenario]:
 #: sliding stroke [m].
 TABLE_FORCE = 5.0
 TABLE_STIFFNESS = 5000.0
-TABLE_FORCE_TIME_CONSTANT = 0.25
+#: Force loop of the table tasks, rate-damped (:class:`~.control.ForceLoop`):
+#: ``k_f = TABLE_FORCE_BANDWIDTH · TABLE_FORCE_RATE / k`` and ``k_v = TABLE_FORCE_RATE / k``
+#: at the nominal stiffness ``k``. The pole ``k' k_f / (1 + k' k_v)`` on a surface of
+#: stiffness ``k'`` is then 6 /s at ``k' = k`` (time constant 0.17 s), 1.1 /s at 0.1 k and
+#: never above ``TABLE_FORCE_BANDWIDTH`` = 12 /s however stiff the surface: measured on the
+#: Panda, UR5, Kinova and xArm7 tables from 0.1× to 20× the nominal stiffness, the hold
+#: error stays below 0.05 % (xArm7 at 0.1×: 1.2 %, its stiction). ``k_v k = 2`` or more
+#: made the 20× surface oscillate (the rate feedback acts through the estimator, law 15).
+TABLE_FORCE_BANDWIDTH = 12.0
+TABLE_FORCE_RATE = 1.0
 TABLE_GAP = 0.003
 TABLE_STROKE = 0.15
 #: Gains of the large-arm tasks. K_D is set per joint to ``TABLE_DAMPING_RATE · B_jj`` at
@@ -310,13 +319,14 @@ def table_scenario(
         desired_force=desired_force,
         path=LinearPath(begin, end, duration=3.0, delay=1.5),
         task_duration=7.5,
-        force_gain=1.0 / (TABLE_FORCE_TIME_CONSTANT * stiffness),
+        force_gain=TABLE_FORCE_BANDWIDTH * TABLE_FORCE_RATE / stiffness,
         max_shift=0.02,
         task_phase=Phase.CONTACT,
         initial_guess=q_start,
         tool_orientation=orientation,
         integrator="implicit-euler",
         physics_substeps=4,
+        force_rate_gain=TABLE_FORCE_RATE / stiffness,
     )
 
 

@@ -35,13 +35,13 @@ def conditions(scenario: Scenario, observer_gain: float = OBSERVER_GAIN) -> dict
         raise InvalidArgument("scenario", "a Scenario", type(scenario).__name__)
     observer_gain = positive_scalar("observer_gain", observer_gain)
     base = scenario.replace(observer_gain=observer_gain)
-    payload = 0.25 * scenario.desired_force / scenario.plant.gravity_magnitude
+    payload = 0.25 * scenario.desired_force / scenario.plant_model.gravity_magnitude
     noise = {"encoder_resolution": 1e-5, "velocity_noise": 1e-3, "seed": 1}
     if scenario.robot.nq != scenario.robot.nv:
         noise["encoder_resolution"] = 0.0
     return {
         "exact model": base,
-        "unknown payload": base.replace(plant_robot=scenario.plant.with_payload(payload)),
+        "unknown payload": base.replace(plant_robot=scenario.plant_model.with_payload(payload)),
         "sensor noise": base.replace(**noise),
         "noise + delay": base.replace(**noise, faults=Faults(measurement_delay=1)),
     }

@@ -38,6 +38,7 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         ``|n·ĥ − h_d|`` over the window, relative to ``h_d``;
         ``final_estimation_error``: max ``|n·ĥ − n·h|`` relative to ``h_d``;
         ``final_tangential_estimate``: max tangential ``‖ĥ‖``;
+        ``final_stiction_bound``: mean normal ``h_bound`` (what joint stiction can hide) [N];
         ``final_joint_error``: max ``|q_d − q|``; ``task_joint_error``: the same over the task;
         ``final_penetration`` (mean) and ``penetration_error`` relative to ``h_d / k``;
         ``task_tangential_path_error``: max tangential distance of the tip from its reference;
@@ -64,6 +65,7 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         "final_estimate_error": float(np.max(np.abs(h_hat_n[final] - desired)) / scale),
         "final_estimation_error": float(np.max(np.abs(h_hat_n[final] - h_n[final])) / scale),
         "final_tangential_estimate": float(np.max(tangential_norm(log.h_hat[final], normal))),
+        "final_stiction_bound": float(np.mean(np.abs(log.h_bound[final, :3]) @ np.abs(normal))),
         "final_joint_error": float(np.max(joint_error[final])),
         "task_joint_error": float(np.max(joint_error[task])),
         "final_penetration": float(penetration[final].mean()),
@@ -96,7 +98,7 @@ def joint_errors(log: Log, scenario: Scenario) -> FloatArray:
 
 def joint_limit_violation(log: Log, scenario: Scenario) -> float:
     """Largest excursion of a single-coordinate joint beyond its URDF limits [rad or m]."""
-    model = scenario.plant.model
+    model = scenario.plant_model.model
     worst = 0.0
     for j in range(1, model.njoints):
         joint = model.joints[j]
@@ -158,7 +160,7 @@ def identification_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     if scenario.free_motion is None:
         return {}
     regressor = Regressor(scenario.robot)
-    truth = regressor.parameters_of(scenario.plant.model)
+    truth = regressor.parameters_of(scenario.plant_model.model)
     end = round(scenario.free_duration / scenario.dt) - 1
     # Same region as the identification motion (half its amplitude), other frequencies
     # and phases: a fair test of what was identified, without extrapolation.

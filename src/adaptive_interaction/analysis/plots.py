@@ -34,12 +34,17 @@ def _tangent(scenario: Scenario) -> np.ndarray:
 
 
 def normal_force_figure(log: Log, scenario: Scenario) -> Figure:
-    """Fig. 2: normal contact force, true and estimated, with the set point."""
+    """Fig. 2: normal contact force, true and estimated (with its stiction band where the
+    arm has Coulomb friction), and the set point."""
     n = scenario.contact.normal
     t = _task_time(log, scenario)
     fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
     ax.plot(t, normal_component(log.h, n), label="true $n^T h$", lw=2)
-    ax.plot(t, normal_component(log.h_hat, n), "--", label=r"estimated $n^T \hat h$", lw=1.6)
+    estimate = normal_component(log.h_hat, n)
+    ax.plot(t, estimate, "--", label=r"estimated $n^T \hat h$", lw=1.6)
+    band = np.abs(log.h_bound[:, :3]) @ np.abs(n)
+    if np.any(band > 0):
+        ax.fill_between(t, estimate - band, estimate + band, alpha=0.15, label="stiction ambiguity")
     ax.axhline(scenario.desired_force, color="k", lw=0.8, ls=":", label="desired $h_d$")
     ax.set(
         xlabel="time from task start [s]",

@@ -32,6 +32,7 @@ from ..dynamics.regressor import Regressor
 from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..simulation import Scenario, simulate
 from ..simulation.faults import Faults, PayloadChange, SurfaceStep
+from ..simulation.scenario_parts import PLANTS
 from .metrics import contact_metrics
 
 #: A run whose joint speed exceeds this diverged (unbounded state) [rad/s].
@@ -141,8 +142,11 @@ def default_safeguards(scenario: Scenario) -> Safeguards:
     )
 
 
-def apply_variant(scenario: Scenario, variant: Variant, safeguards: bool = True) -> Scenario:
-    """The scenario perturbed by ``variant``, with or without :func:`default_safeguards`."""
+def apply_variant(
+    scenario: Scenario, variant: Variant, safeguards: bool = True, plant: str | None = None
+) -> Scenario:
+    """The scenario perturbed by ``variant``, with or without :func:`default_safeguards`,
+    on the engine ``plant`` (``"pinocchio"``, ``"mujoco"``; default the scenario's)."""
     if not isinstance(scenario, Scenario):
         raise InvalidArgument("scenario", "a Scenario", type(scenario).__name__)
     if not isinstance(variant, Variant):
@@ -174,7 +178,7 @@ def apply_variant(scenario: Scenario, variant: Variant, safeguards: bool = True)
         else None,
         payload_change=PayloadChange(
             task_start + 0.3 * task,
-            variant.payload * scenario.desired_force / scenario.plant.gravity_magnitude,
+            variant.payload * scenario.desired_force / scenario.plant_model.gravity_magnitude,
         )
         if variant.payload > 0.0
         else None,
@@ -192,6 +196,7 @@ def apply_variant(scenario: Scenario, variant: Variant, safeguards: bool = True)
         "faults": faults,
         "contact_detection": ContactDetection.for_force(scenario.desired_force),
         "safeguards": None,
+        "plant": scenario.plant if plant is None else plant,
     }
     perturbed = scenario.replace(**changes)
     if safeguards:
@@ -203,13 +208,16 @@ def apply_variant(scenario: Scenario, variant: Variant, safeguards: bool = True)
     return perturbed
 
 
-def run_variant(scenario_name: str, variant: Variant, safeguards: bool = True) -> dict[str, Any]:
-    """Run one variant of a registered scenario; return its outcome (a JSON-able dict).
+def run_variant(
+    scenario_name: str, variant: Variant, safeguards: bool = True, plant: str | None = None
+) -> dict[str, Any]:
+    """Run one variant of a registered scenario on the engine ``plant`` (default the
+    scenario's); return its outcome (a JSON-able dict).
 
     A top-level function of names and plain data, so that it can be shipped to a process
     pool or a cluster worker (which rebuilds the scenario from the registry).
     """
-    scenario = apply_variant(scenarios.get(scenario_name), variant, safeguards)
+    scenario = apply_variant(scenarios.get(scenario_name), variant, safeguards, plant)
     outcome: dict[str, Any] = {"variant": asdict(variant), "diverged": False, "reason": ""}
     try:
         log = simulate(scenario)
@@ -251,6 +259,7 @@ class SweepResult:
     safeguards: bool
     runs: list[dict[str, Any]] = field(default_factory=list)
     stress: bool = False
+    plant: str = "pinocchio"
 
     @property
     def diverged(self) -> int:
@@ -265,6 +274,7 @@ class SweepResult:
             "seed": self.seed,
             "safeguards": self.safeguards,
             "stress": self.stress,
+            "plant": self.plant,
             "runs": len(self.runs),
             "diverged": self.diverged,
         }
@@ -291,7 +301,8 @@ class SweepResult:
         """The summary as a Markdown table."""
         summary = self.summary()
         lines = [
-            f"{self.scenario}{' (stress ranges)' if self.stress else ''}, {len(self.runs)} "
+            f"{self.scenario}{' (stress ranges)' if self.stress else ''} on {self.plant}, "
+            f"{len(self.runs)} "
             f"runs, seed {self.seed}, safeguards {'on' if self.safeguards else 'off'}: "
             f"{self.diverged} diverged",
             "",
@@ -330,6 +341,7 @@ def sweep(
     max_workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     stress: bool = False,
+    plant: str = "pinocchio",
 ) -> SweepResult:
     """Run ``runs`` randomised variants of a registered scenario.
 
@@ -345,6 +357,7 @@ def sweep(
         max_workers: Size of the default process pool (default: the CPU count).
         progress: Called as ``progress(done, total)`` as runs finish.
         stress: Draw from the wide ranges ``STRESS`` instead of ``NOMINAL``.
+        plant: The engine every run simulates: ``"pinocchio"`` or ``"mujoco"``.
 
     Returns:
         The :class:`SweepResult`.
@@ -365,6 +378,8 @@ def sweep(
     for name, flag in (("safeguards", safeguards), ("stress", stress)):
         if not isinstance(flag, bool):
             raise InvalidArgument(name, "True or False", repr(flag))
+    if plant not in PLANTS:
+        raise InvalidArgument("plant", f"one of {PLANTS}", repr(plant))
     if progress is not None and not callable(progress):
         raise InvalidArgument("progress", "a callable progress(done, total)", repr(progress))
     own = executor is None
@@ -372,7 +387,7 @@ def sweep(
     assert pool is not None
     try:
         futures: dict[Future[dict[str, Any]], int] = {
-            pool.submit(run_variant, scenario, Variant.draw(i, seed, stress), safeguards): i
+            pool.submit(run_variant, scenario, Variant.draw(i, seed, stress), safeguards, plant): i
             for i in range(runs)
         }
         outcomes: list[dict[str, Any] | None] = [None] * runs
@@ -384,4 +399,4 @@ def sweep(
         if own:
             pool.shutdown(cancel_futures=True)
     finished = [o for o in outcomes if o is not None]
-    return SweepResult(scenario, seed, safeguards, finished, stress)
+    return SweepResult(scenario, seed, safeguards, finished, stress, plant)

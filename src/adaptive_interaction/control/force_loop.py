@@ -1,9 +1,18 @@
 """The outer force loop (eq. 19): integral regulation of the *estimated* normal force.
 
 ``δx_n(t) = k_f ∫ (h_d − n·ĥ) dt`` shifts the Cartesian reference along the contact normal
-``n``; tangential motion is untouched. The shift is bounded (``|δx_n| ≤ max_shift``) with
-conditional integration as anti-windup: at the bound the integrator stops while the error
-pushes further out.
+``n``; tangential motion is untouched.
+
+Against a surface of (effective) stiffness ``k`` the loop closes, quasi-statically
+(``f = k (δx_n − c)``), with the pole ``k k_f``: a gain tuned to one stiffness is sluggish on
+a softer surface and oscillates on a stiffer one (20× stiffer: a pole 20× faster than the
+estimator and the arm can follow). An optional damping on the estimated force rate,
+``δẋ_n = k_f (h_d − n·ĥ) − k_v n·ĥ̇``, gives ``ḟ (1 + k k_v) = k k_f (h_d − f)``: the pole
+``k k_f / (1 + k k_v)`` grows with ``k`` on soft surfaces and saturates at ``k_f / k_v`` on
+stiff ones, so no surface, however stiff, makes the loop faster than ``k_f / k_v``
+(:data:`~adaptive_interaction.scenarios.TABLE_FORCE_BANDWIDTH`). ``k_v = 0`` is the paper's
+eq. (19). The shift is bounded (``|δx_n| ≤ max_shift``) with conditional integration as
+anti-windup: at the bound the integrator stops while the error pushes further out.
 """
 
 from __future__ import annotations
@@ -22,6 +31,8 @@ class ForceLoop:
         desired_force: ``h_d``, desired normal force [N], >= 0.
         gain: ``k_f`` [m/(N s)], > 0: shift rate per newton of force error.
         max_shift: Bound on ``|δx_n|`` [m], > 0 (anti-windup).
+        rate_gain: ``k_v`` [m/N], >= 0: damping on the estimated force rate (module
+            docstring); 0: the paper's eq. (19).
 
     Attributes:
         shift: ``δx_n`` [m].
@@ -30,8 +41,14 @@ class ForceLoop:
     """
 
     def __init__(
-        self, normal: FloatArray, desired_force: float, gain: float, max_shift: float
+        self,
+        normal: FloatArray,
+        desired_force: float,
+        gain: float,
+        max_shift: float,
+        rate_gain: float = 0.0,
     ) -> None:
+        self.rate_gain = positive_scalar("rate_gain", rate_gain, allow_zero=True)
         self.normal = unit_vector("normal", normal)
         self.desired_force = positive_scalar("desired_force", desired_force, allow_zero=True)
         self.gain = positive_scalar("gain", gain)
@@ -57,7 +74,12 @@ class ForceLoop:
         n = self.normal
         return float(n[0] * wrench[0] + n[1] * wrench[1] + n[2] * wrench[2])
 
-    def update(self, h_hat: FloatArray, h_hat_rate: FloatArray, dt: float) -> float:
+    def update(
+        self,
+        h_hat: FloatArray,
+        h_hat_rate: FloatArray,
+        dt: float,
+    ) -> float:
         """Advance the integrator by ``dt`` with the current estimate; return the shift [m].
 
         Args:
@@ -70,7 +92,7 @@ class ForceLoop:
         force, force_rate = self.normal_force(h_hat), self.normal_force(h_hat_rate)
         if not (math.isfinite(force) and math.isfinite(force_rate)):
             raise NonFiniteValue("h_hat", "finite wrenches", f"{h_hat}, rate {h_hat_rate}")
-        rate = self.gain * (self.desired_force - force)
+        rate = self.gain * (self.desired_force - force) - self.rate_gain * force_rate
         acceleration = -self.gain * force_rate
         shift = self.shift + rate * dt
         if shift > self.max_shift or shift < -self.max_shift:

@@ -4,7 +4,7 @@ In the contact and fixed phases ``π̂`` does not move (eqs. 14–15), so the to
 term is an inverse-dynamics evaluation. With the regressor's polarisation (eq. 2)::
 
     Y(q, q̇, q̇_r, q̈_r) π̂ = rnea_{5/4 g}(q, (q̇+q̇_r)/2, q̈_r) − rnea_{1/4 g}(q, (q̇−q̇_r)/2, 0)
-                          + F̂ q̇_r + F̂_c s(q̇)
+                          + F̂ q̇_r + F̂_c s(q̇_r)
 
 two RNEA passes on models whose inertias are ``π̂`` and whose gravity is scaled by the
 polarisation weights; ``F̂ q̇_r`` (and ``K_D σ``) come from the mixing map.
@@ -55,14 +55,15 @@ class FrozenParameterDynamics:
     def evaluate(
         self,
         q: FloatArray,
-        dq: FloatArray,
+        dq_r: FloatArray,
         half_sum: FloatArray,
         half_difference: FloatArray,
         ddq_r: FloatArray,
         damping: FloatArray,
         out: FloatArray,
     ) -> None:
-        """Write ``Y π̂ + damping`` into ``out`` (nv,) [N m]; ``damping = K_D σ + F̂ q̇_r``."""
+        """Write ``Y π̂ + damping`` into ``out`` (nv,) [N m]; ``damping = K_D σ + F̂ q̇_r``,
+        ``dq_r = q̇_r`` for the Coulomb term (:mod:`~adaptive_interaction.dynamics.layout`)."""
         np.subtract(
             pin.rnea(self._sum, self._sum_data, q, half_sum, ddq_r),
             pin.rnea(self._difference, self._difference_data, q, half_difference, self._zero),
@@ -70,6 +71,6 @@ class FrozenParameterDynamics:
         )
         out += damping
         if self.regressor.coulomb_friction:
-            self.regressor.coulomb_sign(dq, out=self._coulomb)
+            self.regressor.coulomb_sign(dq_r, out=self._coulomb)
             self._coulomb *= self._sum.friction
             out += self._coulomb

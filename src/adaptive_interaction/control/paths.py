@@ -153,7 +153,13 @@ class InverseDynamicsPath:
                 h = np.add(h, d_h, out=estimate.wrench_proposed)
         tau = self.tau
         self.frozen.evaluate(
-            q, dq, mixing.half_sum, mixing.half_difference, mixing.ddq_r, mixing.damping_id, tau
+            q,
+            mixing.dq_r,
+            mixing.half_sum,
+            mixing.half_difference,
+            mixing.ddq_r,
+            mixing.damping_id,
+            tau,
         )
         np.dot(h, JS, out=product)
         tau += product

@@ -136,13 +136,13 @@ class BaseColumns:
                 elif source == 1:
                     block[...] = ddq_r
                 else:
-                    coulomb_sign(dq, out=block)
+                    coulomb_sign(dq_r, out=block)
             else:
                 values = (
                     dq_r
                     if source == 0
                     else ddq_r
                     if source == 1
-                    else coulomb_sign(dq, out=self._friction_values)
+                    else coulomb_sign(dq_r, out=self._friction_values)
                 )
                 flat[positions] = values.take(dofs, out=buffer, mode="clip")

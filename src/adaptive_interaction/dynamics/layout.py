@@ -7,7 +7,20 @@
   [kg], [kg m], [kg m²]);
 * optionally per degree of freedom, viscous friction ``fv`` [N m s/rad] (column
   ``diag(q̇_r)``), rotor inertia / armature ``Ia`` [kg m²] (column ``diag(q̈_r)``) and
-  Coulomb friction ``fc`` [N m] (column ``diag(tanh(q̇ / v_c))``, a smooth sign).
+  Coulomb friction ``fc`` [N m] (column ``diag(tanh(q̇_r / v_c))``, a smooth sign of the
+  *reference* velocity).
+
+Why the Coulomb column takes ``q̇_r`` and not the measured ``q̇``: compensating with the
+measured velocity, ``F̂_c s(q̇)``, is a positive velocity feedback of slope ``F_c / v_c`` near
+rest (100 N m s/rad for the xArm7's wrist: 10 N m over 0.01 rad/s) that cancels only a plant
+with the identical smooth law; against real dry friction (stiction) it drives a limit cycle.
+On ``q̇_r`` the term is feedforward plus a *dissipative* error: the plant's friction
+``F_c s(q̇)`` leaves ``σᵀ F_c (s(q̇_r) − s(q̇))`` in ``V̇`` of (10), and since ``s`` is
+increasing and ``σ = q̇_r − q̇`` this is ``≥ 0`` and enters ``V̇`` with a minus sign:
+``V̇ = −σᵀ (K_D + F) σ − (q̇_r − q̇)ᵀ F_c (s(q̇_r) − s(q̇)) ≤ −σᵀ (K_D + F) σ`` (as the viscous
+``F q̇_r`` gives ``−σᵀ F σ``). Against a set-valued dry friction ``f ∈ F_c Sgn(q̇)`` the
+mismatch between ``tanh`` and ``Sgn`` is at most ``F_c (1 − tanh(|q̇_r| / v_c))`` per joint, a
+bounded disturbance that the same ``V`` bounds (ultimate boundedness).
 
 :class:`ParameterLayout` names the columns, reads ``π`` from a Pinocchio model, writes it
 back, and writes the diagonal friction / armature columns of ``Y`` (or ``Yᵀ``).
@@ -131,10 +144,11 @@ class ParameterLayout:
         )
         self._inertial_only = self.n_params == self.n_inertial
 
-    def coulomb_sign(self, dq: FloatArray, out: FloatArray | None = None) -> FloatArray:
-        """Smooth sign ``tanh(q̇ / v_c)`` of the Coulomb columns, shape (nv,) (dimensionless)."""
+    def coulomb_sign(self, velocity: FloatArray, out: FloatArray | None = None) -> FloatArray:
+        """Smooth sign ``tanh(v / v_c)`` (nv,) of a velocity [rad/s] (the Coulomb columns
+        take ``v = q̇_r``, see the module docstring)."""
         out = np.empty(self.nv) if out is None else out
-        np.multiply(dq, 1.0 / self.coulomb_velocity, out=out)
+        np.multiply(velocity, 1.0 / self.coulomb_velocity, out=out)
         return np.tanh(out, out=out)
 
     # ------------------------------------------------------------------ π ↔ model
@@ -209,4 +223,4 @@ class ParameterLayout:
                 flat[start : start + nv * stride : stride] = values
         if self.coulomb_friction:
             start = self.coulomb_offset * factor
-            self.coulomb_sign(dq, out=flat[start : start + nv * stride : stride])
+            self.coulomb_sign(dq_r, out=flat[start : start + nv * stride : stride])

@@ -62,7 +62,8 @@ class Regressor:
             when the model has non-zero ``damping``.
         armature: Add a rotor-inertia column per DOF (``I_a q̈_r``). Default: on when the
             model has non-zero ``armature``.
-        coulomb_friction: Add a smooth Coulomb column per DOF (``F_c tanh(q̇ / v_c)``).
+        coulomb_friction: Add a smooth Coulomb column per DOF (``F_c tanh(q̇_r / v_c)``, on
+            the reference velocity: see :mod:`.layout`).
             Default: on when the model has non-zero ``friction``.
         coulomb_velocity: Velocity scale ``v_c`` of the smooth sign [rad/s], > 0.
         base: Work in base parameters ``β = E π``: ``True`` computes them with
@@ -181,9 +182,9 @@ class Regressor:
         self._check_model(model)
         self._layout.write(theta, model)
 
-    def coulomb_sign(self, dq: FloatArray, out: FloatArray | None = None) -> FloatArray:
-        """Smooth sign ``tanh(q̇ / v_c)`` used by the Coulomb columns, shape (nv,)."""
-        return self._layout.coulomb_sign(dq, out)
+    def coulomb_sign(self, velocity: FloatArray, out: FloatArray | None = None) -> FloatArray:
+        """Smooth sign ``tanh(v / v_c)`` (nv,) of a velocity ``v`` (Coulomb columns: ``q̇_r``)."""
+        return self._layout.coulomb_sign(velocity, out)
 
     # ------------------------------------------------------------------ evaluation
     def __call__(

@@ -35,6 +35,10 @@ class Log:
         shift: Force-loop shift ``δx_n`` [m] (N,).
         in_contact: Whether the controller considers itself in contact (N,): the
             detector's state with contact detection, else whether the contact task runs.
+        h_bound: The estimate's stiction ambiguity per component after the step, world-aligned
+            [N, N m] (N, 6): ``|ĥ − h|`` cannot be resolved below it by any sensorless
+            estimate (:func:`~adaptive_interaction.estimation.stiction_bound`); zero in the
+            components that are not estimated and on arms without Coulomb friction.
         h_observer: The momentum observer's wrench estimate at the step's state (N, 6)
             (NaN without an observer).
         excitation: Windowed excitation of (12) after the step (N, 3): rank, smallest
@@ -58,6 +62,7 @@ class Log:
     theta_hat: FloatArray
     shift: FloatArray
     in_contact: np.ndarray
+    h_bound: FloatArray
     h_observer: FloatArray
     excitation: FloatArray
     wrench_excitation: FloatArray
@@ -110,6 +115,7 @@ COLUMNS: dict[str, tuple[int | str | None, object, object]] = {
     "theta_hat": ("n_params", float, 0.0),
     "shift": (None, float, 0.0),
     "in_contact": (None, bool, False),
+    "h_bound": (6, float, 0.0),
     "h_observer": (6, float, np.nan),
     "excitation": (3, float, np.nan),
     "wrench_excitation": (3, float, np.nan),

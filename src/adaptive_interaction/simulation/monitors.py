@@ -1,6 +1,8 @@
 """Estimators that run beside the controller in a simulation and only observe.
 
 * the generalized-momentum observer (``scenario.observer_gain``), logged as ``h_observer``;
+* the stiction ambiguity of the wrench estimate (:func:`~adaptive_interaction.estimation.
+  stiction_bound`), logged as ``h_bound`` on arms whose model has Coulomb friction;
 * the excitation monitor of (12) and (18) (``scenario.excitation_window``), logged as
   ``excitation`` and ``wrench_excitation``, with a warning
   (:class:`~adaptive_interaction.errors.InsufficientExcitation`) as the exciting motion
@@ -17,7 +19,7 @@ from .._validation import FloatArray
 from ..control import AdaptiveInteractionController
 from ..dynamics.base_parameters import BaseParameters
 from ..errors import InsufficientExcitation
-from ..estimation import ExcitationMonitor, MomentumObserver
+from ..estimation import ExcitationMonitor, MomentumObserver, stiction_bound
 from .log import Recorder
 from .scenario import Scenario
 
@@ -50,12 +52,22 @@ class Monitors:
                 size, len(ctrl.wrench_indices), scenario.excitation_window, every=max(20, size)
             )
         )
+        regressor = ctrl.regressor
+        self._coulomb = (
+            [i for i, name in enumerate(regressor.parameter_names) if name.endswith(".fc")]
+            if regressor.coulomb_friction and regressor.base is None
+            else None
+        )
+        self._friction = np.asarray(ctrl.model.friction, dtype=float)
+        self._stiction = bool(np.any(self._friction > 0))
         self._previous_tau = np.zeros(ctrl.nv)
         self._previous_dt = scenario.dt
 
     def record(self, k: int, q: FloatArray, dq: FloatArray, tau: FloatArray, dt: float) -> None:
         """Update on step ``k``'s measurement ``(q, q̇)`` and torque ``tau`` over ``dt``."""
         observer, excitation, rows = self.observer, self.excitation, self.recorder
+        if self._stiction:
+            self._record_stiction(k, q, dq)
         if observer is not None:
             if k == 0:
                 observer.reset(q, dq)
@@ -72,6 +84,20 @@ class Monitors:
             ):
                 assert report is not None
                 rows[key][k] = (report.rank, report.smallest, report.condition)
+
+    def _record_stiction(self, k: int, q: FloatArray, dq: FloatArray) -> None:
+        """``h_bound`` of step ``k``, from the controller's current ``F̂_c`` (the URDF's
+        when the regressor has no Coulomb columns)."""
+        ctrl = self.ctrl
+        friction = (
+            self._friction
+            if self._coulomb is None
+            else np.maximum(ctrl.theta_hat[self._coulomb], 0.0)
+        )
+        bound = stiction_bound(
+            ctrl.wrench_jacobian(q), friction, dq, ctrl.regressor.coulomb_velocity
+        )
+        self.recorder["h_bound"][k, list(ctrl.wrench_indices)] = bound
 
     def identification_ended(self) -> None:
         """Warn if the free phase excited fewer combinations than are identifiable (the base

@@ -22,7 +22,7 @@ from ..reference import ClosedLoopIK, InverseKinematics, Tracker
 from .faults import Disturbances
 from .log import Log, Recorder
 from .monitors import Monitors
-from .plant import PinocchioPlant
+from .plant import PinocchioPlant, Plant
 from .scenario import Scenario
 from .schedule import PhaseSchedule, initial_phase
 from .sensing import Sensor
@@ -53,20 +53,52 @@ def build_tracker(scenario: Scenario) -> Tracker:
     return ClosedLoopIK(scenario.robot, scenario.tool_orientation, posture=scenario.initial_guess)
 
 
-def build_plant(scenario: Scenario) -> PinocchioPlant:
-    """The plant a scenario simulates: the true robot, the true surface (the fault's
-    stiffness factor applied) and the plant's integrator."""
+def build_plant(scenario: Scenario) -> Plant:
+    """The plant a scenario simulates: the true robot (``scenario.plant_model``), the true
+    surface (the fault's stiffness factor applied), the plant's integrator and substeps,
+    on the scenario's engine (``scenario.plant``: ``"pinocchio"`` or ``"mujoco"``).
+
+    Raises:
+        InvalidArgument: ``plant="mujoco"`` without the ``mujoco`` package installed.
+    """
     faults, contact = scenario.faults, scenario.contact
     if faults.stiffness_factor != 1.0:
         contact = ContactPlane(
             contact.normal, contact.point, contact.stiffness * faults.stiffness_factor
         )
+    if scenario.plant == "mujoco":
+        return _mujoco_plant(scenario, contact)
     return PinocchioPlant(
-        scenario.plant,
+        scenario.plant_model,
         contact,
         integrator=scenario.integrator,
         torque_saturation=faults.torque_saturation,
         substeps=scenario.physics_substeps,
+    )
+
+
+def _mujoco_plant(scenario: Scenario, contact: ContactPlane) -> Plant:
+    # A lazy import, on purpose: MuJoCo is an optional extra, and only this engine needs it.
+    try:
+        from .mujoco import MujocoPlant
+    except ModuleNotFoundError as error:
+        if error.name != "mujoco":
+            raise
+        raise InvalidArgument(
+            "plant",
+            "an installed engine: for plant='mujoco' install the [mujoco] extra: "
+            "pip install 'adaptive-interaction[mujoco]'",
+            "mujoco (not installed)",
+        ) from error
+    return MujocoPlant(
+        scenario.plant_model,
+        contact,
+        integrator=scenario.integrator,
+        substeps=scenario.physics_substeps,
+        torque_saturation=scenario.faults.torque_saturation,
+        # A true robot given apart from the controller's (e.g. with a payload) has
+        # inertias the URDF lacks: write them into MuJoCo's bodies (and check them).
+        inertias="urdf" if scenario.plant_robot is None else "model",
     )
 
 
@@ -140,7 +172,7 @@ class _Run:
         ctrl: AdaptiveInteractionController,
         tracker: Tracker,
         q_task: FloatArray,
-        plant: PinocchioPlant,
+        plant: Plant,
     ) -> None:
         self.scenario, self.ctrl = scenario, ctrl
         self.steps = round(scenario.duration / scenario.dt)
@@ -166,9 +198,9 @@ class _Run:
         dt = self.disturbances.period(self.scenario.dt)
         plant = self.plant = self.disturbances.plant_at(t, self.plant)
         q, dq = plant.q, plant.dq
-        q_d, dq_d, ddq_d, x_d, shift = self.schedule.reference(k, t, dt, ctrl)
-        rows["theta_hat"][k] = ctrl.theta_hat
         q_measured, dq_measured = self.disturbances.delayed(*self.sensor.measure(q, dq))
+        q_d, dq_d, ddq_d, x_d, shift = self.schedule.reference(k, t, dt, ctrl, q_measured)
+        rows["theta_hat"][k] = ctrl.theta_hat
         tau = ctrl.step(q_measured, dq_measured, q_d, dq_d, ddq_d, dt)
         self.monitors.record(k, q_measured, dq_measured, tau, dt)
         h = plant.contact_wrench(self.h)
@@ -208,6 +240,7 @@ def _metadata(
     return {
         "scenario": scenario.name,
         "robot": scenario.robot.name,
+        "plant": scenario.plant,
         "parameter_names": list(ctrl.regressor.parameter_names),
         "wrench": list(ctrl.wrench),
         "contact_normal": scenario.contact.normal.tolist(),

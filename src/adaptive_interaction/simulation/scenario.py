@@ -153,8 +153,9 @@ class Scenario:
         return 1.0 / self.control_rate
 
     @property
-    def plant(self) -> Robot:
-        """The robot simulated as the plant."""
+    def plant_model(self) -> Robot:
+        """The true robot simulated as the plant (``plant_robot``, default ``robot``);
+        ``plant`` names the engine that simulates it."""
         return self.robot if self.plant_robot is None else self.plant_robot
 
 

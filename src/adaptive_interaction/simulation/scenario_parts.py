@@ -19,6 +19,9 @@ from ..robot import Robot
 from .plant import INTEGRATORS
 from .surfaces import ContactPlane
 
+#: The plant engines a scenario can run on.
+PLANTS = ("pinocchio", "mujoco")
+
 
 def _check_type(name: str, value: object, kind: type | tuple[type, ...]) -> None:
     if not isinstance(value, kind):
@@ -45,6 +48,9 @@ class ContactTask:
             (:class:`~adaptive_interaction.reference.ClosedLoopIK`) with the tool position
             tracked and this orientation held. ``None`` (planar arms): exact position IK.
         window: Length of the final window over which metrics are taken [s].
+        force_rate_gain: ``k_v`` [m/N], damping of the force loop on the estimated force
+            rate (:class:`~adaptive_interaction.control.ForceLoop`): bounds the loop's
+            pole at ``force_gain / force_rate_gain`` on any surface. 0: the paper's (19).
     """
 
     contact: ContactPlane
@@ -58,12 +64,14 @@ class ContactTask:
     ik_axes: tuple[int, ...] | None = None
     tool_orientation: FloatArray | None = None
     window: float = 1.0
+    force_rate_gain: float = 0.0
 
     def __post_init__(self) -> None:
         _check_type("contact", self.contact, ContactPlane)
         _check_type("path", self.path, LinearPath)
         object.__setattr__(self, "task_phase", Phase.parse(self.task_phase, "task_phase"))
         positive_scalar("desired_force", self.desired_force, allow_zero=True)
+        positive_scalar("force_rate_gain", self.force_rate_gain, allow_zero=True)
         for name in ("task_duration", "force_gain", "max_shift", "window"):
             positive_scalar(name, getattr(self, name))
 
@@ -179,13 +187,18 @@ class Physics:
         control_rate: Control frequency [Hz].
         physics_substeps: Plant integration steps per control period.
         integrator: Plant integrator, ``"rk4"`` or ``"implicit-euler"`` (see
-            :class:`~.plant.PinocchioPlant`).
+            :class:`~.plant.PinocchioPlant`; on MuJoCo, its RK4 and ``implicitfast``).
+        plant: The engine: ``"pinocchio"`` (the built-in :class:`~.plant.PinocchioPlant`)
+            or ``"mujoco"`` (:class:`~.mujoco.MujocoPlant`, the optional extra
+            ``[mujoco]``: the same URDF compiled by MuJoCo, its soft contact and its dry
+            joint friction).
     """
 
     plant_robot: Robot | None = None
     control_rate: float = 1000.0
     physics_substeps: int = 1
     integrator: str = "rk4"
+    plant: str = "pinocchio"
 
     def __post_init__(self) -> None:
         _check_type("plant_robot", self.plant_robot, (Robot, type(None)))
@@ -193,3 +206,5 @@ class Physics:
         integer("physics_substeps", self.physics_substeps, minimum=1)
         if self.integrator not in INTEGRATORS:
             raise InvalidArgument("integrator", f"one of {INTEGRATORS}", repr(self.integrator))
+        if self.plant not in PLANTS:
+            raise InvalidArgument("plant", f"one of {PLANTS}", repr(self.plant))

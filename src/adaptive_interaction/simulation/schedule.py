@@ -92,7 +92,11 @@ class ContactTaskStage:
         self.scenario, self.tracker, self.q_task = scenario, tracker, q_task
         self.normal = scenario.contact.normal
         self.loop = ForceLoop(
-            self.normal, scenario.desired_force, scenario.force_gain, scenario.max_shift
+            self.normal,
+            scenario.desired_force,
+            scenario.force_gain,
+            scenario.max_shift,
+            scenario.force_rate_gain,
         )
         detection = scenario.contact_detection
         self.detection = detection
@@ -116,8 +120,11 @@ class ContactTaskStage:
         """Whether the controller considers itself in contact."""
         return True if self.detector is None else self.detector.in_contact
 
-    def reference(self, t: float, dt: float, ctrl: AdaptiveInteractionController) -> StepReference:
-        """The reference at time ``t`` [s] for a period ``dt`` [s]."""
+    def reference(
+        self, t: float, dt: float, ctrl: AdaptiveInteractionController, q: FloatArray
+    ) -> StepReference:
+        """The reference at time ``t`` [s] for a period ``dt`` [s] (``q``: the measured
+        configuration, for trackers that use it)."""
         task_time, shift = self._shift(t - self.start_time, dt, ctrl)
         self.started = True
         loop, normal = self.loop, self.normal
@@ -129,7 +136,10 @@ class ContactTaskStage:
         return q_d, dq_d, ddq_d, x_d, shift
 
     def _shift(
-        self, task_time: float, dt: float, ctrl: AdaptiveInteractionController
+        self,
+        task_time: float,
+        dt: float,
+        ctrl: AdaptiveInteractionController,
     ) -> tuple[float, float]:
         """The path time and the force loop's shift ``δx_n`` (eq. 19), with the tare, the
         guarded approach and the phase switches of contact detection."""
@@ -182,14 +192,15 @@ class PhaseSchedule:
         )
 
     def reference(
-        self, k: int, t: float, dt: float, ctrl: AdaptiveInteractionController
+        self, k: int, t: float, dt: float, ctrl: AdaptiveInteractionController, q: FloatArray
     ) -> StepReference:
-        """The reference of control step ``k`` at time ``t`` [s], period ``dt`` [s]."""
+        """The reference of control step ``k`` at time ``t`` [s], period ``dt`` [s], given
+        the measured configuration ``q`` (nq,)."""
         if k < self.free_steps and self.free is not None:
             return self.free.reference(t, ctrl)
         if k == self.free_steps:
             self.task.start(t, ctrl)
-        return self.task.reference(t, dt, ctrl)
+        return self.task.reference(t, dt, ctrl, q)
 
     def in_contact(self, k: int) -> bool:
         """Whether step ``k`` counts as in contact (the detector's state with detection,

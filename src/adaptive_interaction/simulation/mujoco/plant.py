@@ -1,0 +1,254 @@
+""":class:`MujocoPlant`: the arm and its surface simulated by MuJoCo, behind the
+:class:`~adaptive_interaction.simulation.plant.Plant` protocol.
+
+An independent engine for the library's claims: MuJoCo compiles the same URDF with its
+own parser (:mod:`.model`), its own articulated dynamics (checked equal to Pinocchio's at
+build time, :mod:`.check`), its own soft contact (:mod:`.contact`) and its own dry joint
+friction (``frictionloss``). States are exchanged in Pinocchio's joint order and
+convention (continuous joints as ``(cos θ, sin θ)``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from ..._validation import FloatArray, integer, positive_scalar, vector
+from ...errors import InvalidArgument, PlantMismatch
+from ...robot import Robot
+from ..surfaces import ContactPlane
+from .check import check_dynamics
+from .contact import ContactSettings, WrenchReader, add_surface, place_surface
+from .model import TIP_SITE, build_spec, copy_inertias
+
+_ONE_DOF = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+INERTIAS = ("urdf", "model")
+
+
+class MujocoPlant:
+    """The arm and its contact plane simulated by MuJoCo.
+
+    Args:
+        robot: The true robot. MuJoCo rebuilds it from ``robot.urdf_path`` with its locked
+            joints, and the Pinocchio model gives damping, armature, Coulomb friction and
+            the tip frame; it is also the reference of the build-time check.
+        contact: The surface (normal into it, a point of it, stiffness [N/m]), or
+            ``None`` for free space.
+        surface_friction: Coulomb coefficient ``μ`` of tool on surface (0: frictionless).
+        integrator: ``"rk4"`` (MuJoCo's RK4, default) or ``"implicit-euler"`` (MuJoCo's
+            ``implicitfast``: damping implicit, stable with heavy damping on light wrists);
+            also ``"implicitfast"``, ``"implicit"``, ``"euler"``.
+        substeps: MuJoCo steps per :meth:`step` (the control period), >= 1.
+        torque_saturation: Clip the torque at the model's effort limits (as
+            :class:`~..plant.PinocchioPlant`).
+        tool_radius: Radius of the tool sphere at the tip [m].
+        contact_settings: MuJoCo's contact parameters (:class:`.ContactSettings`).
+        inertias: ``"urdf"`` (default: MuJoCo's own reading of the URDF) or ``"model"``
+            (the Pinocchio model's inertias written into MuJoCo's bodies: for a true
+            robot whose inertias are not the URDF's, e.g. with a payload).
+        check_rtol: Tolerance of the build-time check, relative to the largest entry.
+        check_count: Number of states of the check.
+
+    Raises:
+        PlantMismatch: MuJoCo's mass matrix, bias forces or tip position differ from
+            Pinocchio's (naming the worst entry), or the joints do not correspond.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        contact: ContactPlane | None,
+        *,
+        surface_friction: float = 0.0,
+        integrator: str = "rk4",
+        substeps: int = 1,
+        torque_saturation: bool = False,
+        tool_radius: float = 0.005,
+        contact_settings: ContactSettings | None = None,
+        inertias: str = "urdf",
+        check_rtol: float = 1e-9,
+        check_count: int = 4,
+    ) -> None:
+        if inertias not in INERTIAS:
+            raise InvalidArgument("inertias", f"one of {INERTIAS}", repr(inertias))
+        self.robot = robot
+        self.options: dict[str, Any] = {
+            "surface_friction": positive_scalar(
+                "surface_friction", surface_friction, allow_zero=True
+            ),
+            "integrator": integrator,
+            "substeps": integer("substeps", substeps, minimum=1),
+            "torque_saturation": bool(torque_saturation),
+            "tool_radius": positive_scalar("tool_radius", tool_radius),
+            "contact_settings": contact_settings or ContactSettings(),
+            "inertias": inertias,
+        }
+        self.substeps = int(substeps)
+        self.settings: ContactSettings = self.options["contact_settings"]
+        self.tool_radius = float(tool_radius)
+        spec = build_spec(robot, timestep=1e-3, integrator=integrator, tool_radius=tool_radius)
+        self._has_surface = contact is not None
+        if contact is not None:
+            add_surface(spec, float(surface_friction), self.settings)
+        self.model: mujoco.MjModel = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        if inertias == "model":
+            copy_inertias(self.model, robot.model)
+            mujoco.mj_setConst(self.model, self.data)
+        self._contact: ContactPlane | None = None
+        self.contact = contact
+        self._index_joints()
+        self._tip_site = self.model.site(TIP_SITE).id
+        self._wrench = WrenchReader(self.model, self._tip_site)
+        effort = np.asarray(robot.model.effortLimit, dtype=float)
+        self.torque_limit: FloatArray | None = (
+            np.where((effort > 0) & np.isfinite(effort), effort, np.inf)
+            if torque_saturation
+            else None
+        )
+        self.check_report = check_dynamics(
+            robot,
+            self.model,
+            self.data,
+            self._set_state,
+            self._dof,
+            self._tip_site,
+            rtol=check_rtol,
+            count=check_count,
+        )
+        self.reset(None)
+
+    # --------------------------------------------------------------- joint correspondence
+    def _index_joints(self) -> None:
+        """Map Pinocchio's ``q``/``v`` indices to MuJoCo's ``qpos``/``qvel`` by joint name."""
+        model, m = self.robot.model, self.model
+        self._dof = np.zeros(model.nv, dtype=int)
+        qidx, qadr, self._continuous = [], [], []
+        for j in range(1, model.njoints):
+            joint, mj = model.joints[j], m.joint(model.names[j])
+            if joint.nv != 1 or int(mj.type[0]) not in _ONE_DOF:
+                raise PlantMismatch(f"joint {model.names[j]}: only 1-DoF joints are supported")
+            self._dof[joint.idx_v] = int(mj.dofadr[0])
+            if joint.nq == 1:
+                qidx.append(joint.idx_q)
+                qadr.append(int(mj.qposadr[0]))
+            else:  # continuous revolute: (cos, sin)
+                self._continuous.append((joint.idx_q, int(mj.qposadr[0])))
+        self._qidx, self._qadr = np.array(qidx, dtype=int), np.array(qadr, dtype=int)
+
+    def _set_state(self, q: FloatArray, dq: FloatArray) -> None:
+        d = self.data
+        d.qpos[self._qadr] = q[self._qidx]
+        for idx, adr in self._continuous:
+            d.qpos[adr] = math.atan2(q[idx + 1], q[idx])
+        d.qvel[self._dof] = dq
+
+    # ------------------------------------------------------------------------ the state
+    @property
+    def q(self) -> FloatArray:
+        """Configuration (nq,) in Pinocchio's order and convention [rad, m] (a copy)."""
+        q = np.empty(self.robot.model.nq)
+        q[self._qidx] = self.data.qpos[self._qadr]
+        for idx, adr in self._continuous:
+            angle = float(self.data.qpos[adr])
+            q[idx], q[idx + 1] = math.cos(angle), math.sin(angle)
+        return q
+
+    @q.setter
+    def q(self, value: FloatArray) -> None:
+        self.reset(value, self.dq)
+
+    @property
+    def dq(self) -> FloatArray:
+        """Velocity (nv,) in Pinocchio's order [rad/s, m/s] (a copy)."""
+        return np.array(self.data.qvel[self._dof])
+
+    @dq.setter
+    def dq(self, value: FloatArray) -> None:
+        self.reset(self.q, value)
+
+    @property
+    def contact(self) -> ContactPlane | None:
+        """The surface; setting it moves MuJoCo's plane and sets its stiffness (a surface
+        step), ``None`` turns the contact off."""
+        return self._contact
+
+    @contact.setter
+    def contact(self, value: ContactPlane | None) -> None:
+        if value is not None and not self._has_surface:
+            raise InvalidArgument("contact", "None: this plant was built without a surface", value)
+        disable = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        if value is None:
+            self.model.opt.disableflags |= disable
+        else:
+            self.model.opt.disableflags &= ~disable
+            place_surface(self.model, value, self.settings, self.tool_radius)
+        self._contact = value
+        mujoco.mj_forward(self.model, self.data)
+
+    # ------------------------------------------------------------------------- protocol
+    def reset(self, q: FloatArray | None, dq: FloatArray | None = None) -> None:
+        """Set the state ``(q, q̇)`` (Pinocchio order; default neutral, at rest)."""
+        model = self.robot.model
+        q = self._neutral() if q is None else vector("q", q, model.nq)
+        dq = np.zeros(model.nv) if dq is None else vector("dq", dq, model.nv)
+        mujoco.mj_resetData(self.model, self.data)
+        self._set_state(q, dq)
+        mujoco.mj_forward(self.model, self.data)
+
+    def _neutral(self) -> FloatArray:
+        q = np.zeros(self.robot.model.nq)
+        for idx, _ in self._continuous:
+            q[idx] = 1.0
+        return q
+
+    def step(self, tau: FloatArray, dt: float) -> None:
+        """Advance by ``dt`` [s] with the joint torque ``tau`` (nv,) [N m] held, in
+        :attr:`substeps` MuJoCo steps of ``dt / substeps``.
+
+        The data is left evaluated (``mj_forward``) at the new state, so
+        :meth:`tip_position` and :meth:`contact_wrench` are current; the first substep only
+        re-runs the acceleration stage for the new torque (bitwise the same as ``mj_step``).
+        """
+        m, d = self.model, self.data
+        if not (isinstance(tau, np.ndarray) and tau.shape == (self.robot.model.nv,)):
+            tau = vector("tau", tau, self.robot.model.nv)
+        if self.torque_limit is not None:
+            tau = np.clip(tau, -self.torque_limit, self.torque_limit)
+        if not (isinstance(dt, float) and 0.0 < dt < math.inf):
+            dt = positive_scalar("dt", dt)
+        m.opt.timestep = dt / self.substeps
+        d.qfrc_applied[self._dof] = tau
+        mujoco.mj_forwardSkip(m, d, mujoco.mjtStage.mjSTAGE_VEL, 1)  # new torque: acc only
+        for i in range(self.substeps):
+            if i:
+                mujoco.mj_forward(m, d)
+            if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
+                mujoco.mj_RungeKutta(m, d, 4)
+            elif m.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER:
+                mujoco.mj_Euler(m, d)
+            else:
+                mujoco.mj_implicit(m, d)
+        mujoco.mj_forward(m, d)
+
+    def tip_position(self) -> FloatArray:
+        """The tip frame's origin in the world (3,) [m], at the current state (a copy)."""
+        return np.array(self.data.site_xpos[self._tip_site])
+
+    def contact_wrench(self, out: FloatArray | None = None) -> FloatArray:
+        """The wrench (6,) the robot exerts on the surface at the tip, world-aligned
+        ``[f; m]`` [N, N m], from MuJoCo's contact forces at the current state
+        (:class:`.WrenchReader`)."""
+        return self._wrench(self.model, self.data, out)
+
+    def with_payload(self, mass: float) -> MujocoPlant:
+        """The same plant, in the same state, with a point payload of ``mass`` [kg] at the
+        tip (:meth:`~adaptive_interaction.robot.Robot.with_payload`), the inertias
+        written from that robot's model and checked."""
+        options = {**self.options, "inertias": "model"}
+        loaded = MujocoPlant(self.robot.with_payload(mass), self.contact, **options)
+        loaded.reset(self.q, self.dq)
+        return loaded

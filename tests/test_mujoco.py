@@ -1,0 +1,202 @@
+"""The MuJoCo plant (issue #13): the same arm, an independent engine.
+
+Tolerances: the build-time check compares two exact evaluations of the same rigid-body
+model (~1e-15 measured, 1e-9 allowed); the contact wrench and MuJoCo's contact joint torque
+are two readings of one constraint force (round-off); the static stiffness is exact by
+construction up to MuJoCo's impedance floor (1 %); the closed-loop numbers are issue #13's.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.errors import InvalidArgument, PlantMismatch
+from adaptive_interaction.simulation.run import (
+    build_plant,
+    build_tracker,
+    task_start_configuration,
+)
+
+mujoco = pytest.importorskip("mujoco")
+
+from adaptive_interaction.simulation.mujoco import MujocoPlant  # noqa: E402
+
+CHECKED_ROBOTS = ("paper_2dof", "panda", "ur5", "xarm7", "kinova")
+#: Scenarios whose URDFs have no dry joint friction: the acceptance of issue #13.
+ACCEPTANCE = ("paper", "panda-table", "ur5-table", "kinova-table")
+
+
+@pytest.fixture(scope="module")
+def scenarios() -> dict[str, ai.Scenario]:
+    return {name: ai.scenarios.get(name) for name in ACCEPTANCE}
+
+
+def start_configuration(scenario: ai.Scenario) -> np.ndarray:
+    return task_start_configuration(scenario, build_tracker(scenario))
+
+
+# ------------------------------------------------------------------------ the model check
+@pytest.mark.parametrize("name", CHECKED_ROBOTS)
+def test_build_time_check_passes(robots: dict[str, ai.Robot], name: str) -> None:
+    plant = MujocoPlant(robots[name], None)
+    assert set(plant.check_report) == {"mass_matrix", "bias", "tip"}
+    assert max(plant.check_report.values()) < 1e-12
+    np.testing.assert_array_equal(plant.q.shape, (robots[name].nq,))
+
+
+def test_check_names_the_worst_entry(robots: dict[str, ai.Robot]) -> None:
+    loaded = robots["panda"].with_payload(0.5)  # its inertia is not in the URDF
+    with pytest.raises(PlantMismatch, match=r"panda\+payload.*mass_matrix\[\d, \d\]: MuJoCo"):
+        MujocoPlant(loaded, None)
+    assert issubclass(PlantMismatch, ai.errors.ModelError)
+
+
+def test_payload_inertias_are_written_and_checked(robots: dict[str, ai.Robot]) -> None:
+    robot = robots["panda"]
+    plant = MujocoPlant(robot, None)
+    plant.reset(robot.reference_posture, np.full(robot.nv, 0.1))
+    loaded = plant.with_payload(0.5)
+    assert max(loaded.check_report.values()) < 1e-12
+    np.testing.assert_array_equal(loaded.q, plant.q)
+    np.testing.assert_array_equal(loaded.dq, plant.dq)
+
+
+def test_continuous_joints_round_trip(robots: dict[str, ai.Robot]) -> None:
+    robot = robots["kinova"]  # continuous joints: q is (cos, sin)
+    plant = MujocoPlant(robot, None)
+    q = pin.randomConfiguration(robot.model, -np.ones(robot.nq), np.ones(robot.nq))
+    plant.reset(q)
+    np.testing.assert_allclose(plant.q, q, atol=1e-14)
+
+
+# --------------------------------------------------------------------------- the contact
+def _push(plant: MujocoPlant, robot: ai.Robot, q0: np.ndarray, force: np.ndarray) -> None:
+    """Hold the tip against the surface with the Cartesian force ``force`` [N] on top of
+    gravity compensation and a joint damping (10 /s), for 4 s."""
+    model, data = robot.model, robot.model.createData()
+    plant.reset(q0)
+    damping = 10.0 * np.diag(pin.crba(model, data, q0))
+    for _ in range(4000):
+        q, dq = plant.q, plant.dq
+        g = pin.computeGeneralizedGravity(model, data, q)
+        J = pin.computeFrameJacobian(model, data, q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
+        plant.step(g + J[:3].T @ force - damping * dq, 1e-3)
+
+
+@pytest.mark.parametrize("name", ["paper", "panda-table"])
+def test_static_stiffness_is_the_planes(scenarios: dict[str, ai.Scenario], name: str) -> None:
+    scenario = scenarios[name]
+    contact, robot = scenario.contact, scenario.robot
+    plant = MujocoPlant(robot, contact, integrator="implicit-euler", substeps=4)
+    push = scenario.desired_force
+    _push(plant, robot, start_configuration(scenario), push * contact.normal)
+    h = plant.contact_wrench()
+    penetration = contact.penetration(plant.tip_position())
+    assert penetration > 0
+    np.testing.assert_allclose(h[:3] @ contact.normal, contact.stiffness * penetration, rtol=1e-2)
+    np.testing.assert_allclose(h[:3] @ contact.normal, push, rtol=1e-2)
+
+
+def test_wrench_convention_matches_mujocos_contact_torque(
+    scenarios: dict[str, ai.Scenario],
+) -> None:
+    """``contact_wrench`` is the wrench on the environment: MuJoCo's contact joint torque
+    on the arm is ``−Jᵀ h`` (moment included: friction acts below the tip)."""
+    scenario = scenarios["panda-table"]
+    robot, contact = scenario.robot, scenario.contact
+    plant = MujocoPlant(robot, contact, surface_friction=0.5, integrator="implicit-euler")
+    push = np.array([1.0, 0.5, 0.0]) + 5.0 * contact.normal  # with a tangential load
+    _push(plant, robot, start_configuration(scenario), push)
+    h = plant.contact_wrench()
+    assert h[:3] @ contact.normal > 4.0
+    assert np.linalg.norm(h[:2]) > 0.5 and np.linalg.norm(h[3:]) > 0.0
+    data = robot.model.createData()
+    J = pin.computeFrameJacobian(
+        robot.model, data, plant.q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
+    )
+    # The Panda has no frictionloss: every constraint force is the contact's.
+    contact_torque = plant.data.qfrc_constraint[plant._dof]
+    np.testing.assert_allclose(contact_torque, -J.T @ h, atol=1e-9 * np.abs(J.T @ h).max())
+
+
+def test_surface_can_move_and_lose_contact(scenarios: dict[str, ai.Scenario]) -> None:
+    scenario = scenarios["panda-table"]
+    robot, contact = scenario.robot, scenario.contact
+    plant = MujocoPlant(robot, contact)
+    _push(plant, robot, start_configuration(scenario), 5.0 * contact.normal)
+    assert plant.contact_wrench()[:3] @ contact.normal > 4.0
+    plant.contact = ai.ContactPlane(
+        contact.normal, contact.point + 0.01 * contact.normal, contact.stiffness
+    )
+    np.testing.assert_array_equal(plant.contact_wrench(), np.zeros(6))
+    plant.contact = None
+    np.testing.assert_array_equal(plant.contact_wrench(), np.zeros(6))
+
+
+# ------------------------------------------------------------------------------ options
+def test_scenario_option_validated(scenarios: dict[str, ai.Scenario]) -> None:
+    scenario = scenarios["paper"]
+    assert scenario.plant == "pinocchio"
+    assert scenario.plant_model is scenario.robot
+    assert isinstance(build_plant(scenario.replace(plant="mujoco")), MujocoPlant)
+    with pytest.raises(InvalidArgument, match=r"plant: expected one of \('pinocchio', 'mujoco'\)"):
+        scenario.replace(plant="bullet")
+
+
+def test_missing_mujoco_is_a_clear_error(
+    scenarios: dict[str, ai.Scenario], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    for module in [m for m in sys.modules if m.startswith("adaptive_interaction.simulation.mu")]:
+        monkeypatch.delitem(sys.modules, module)
+    monkeypatch.setitem(sys.modules, "mujoco", None)
+    with pytest.raises(InvalidArgument, match=r"pip install 'adaptive-interaction\[mujoco\]'"):
+        build_plant(scenarios["paper"].replace(plant="mujoco"))
+
+
+def test_the_package_does_not_import_mujoco() -> None:
+    code = "import sys, adaptive_interaction; assert 'mujoco' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+# ---------------------------------------------------------------- issue #13's acceptance
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ACCEPTANCE)
+def test_closed_loop_on_mujoco(scenarios: dict[str, ai.Scenario], name: str) -> None:
+    """Over the last second: ``n·ĥ`` within 1 % of h_d of MuJoCo's ``n·h``, ``n·h`` within
+    2 % of h_d, joint error below 1e-3 rad."""
+    scenario = scenarios[name].replace(plant="mujoco")
+    log = ai.simulate(scenario)
+    assert log.metadata["plant"] == "mujoco"
+    window = log.t >= log.t[-1] - scenario.window
+    n, h_d = scenario.contact.normal, scenario.desired_force
+    force, estimate = log.h[window, :3] @ n, log.h_hat[window, :3] @ n
+    assert np.max(np.abs(estimate - force)) <= 0.01 * h_d
+    assert np.max(np.abs(force - h_d)) <= 0.02 * h_d
+    model = scenario.robot.model
+    pairs = zip(log.q[window], log.q_d[window], strict=True)
+    error = [pin.difference(model, q, q_d) for q, q_d in pairs]
+    assert np.max(np.abs(error)) < 1e-3
+
+
+@pytest.mark.slow
+def test_cli_run_and_sweep_on_mujoco(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+
+    from adaptive_interaction.cli import main
+
+    out = tmp_path / "run"
+    assert main(["run", "paper", "--plant", "mujoco", "--out", str(out), "--no-progress"]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["plant"] == "mujoco"
+    assert abs(metrics["final_normal_force"] - 0.8) <= 0.01 * 0.8
+    arguments = ["sweep", "paper", "--runs", "2", "--workers", "2", "--plant", "mujoco"]
+    assert main([*arguments, "--out", str(tmp_path), "--no-progress"]) == 0
+    summary = json.loads((tmp_path / "sweep-paper-safeguards-mujoco.json").read_text())
+    assert summary["summary"]["plant"] == "mujoco" and summary["summary"]["diverged"] == 0
+    assert "paper on mujoco" in capsys.readouterr().out
