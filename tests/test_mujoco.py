@@ -200,3 +200,18 @@ def test_cli_run_and_sweep_on_mujoco(tmp_path, capsys: pytest.CaptureFixture[str
     summary = json.loads((tmp_path / "sweep-paper-safeguards-mujoco.json").read_text())
     assert summary["summary"]["plant"] == "mujoco" and summary["summary"]["diverged"] == 0
     assert "paper on mujoco" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ai.scenarios.names())
+def test_every_registered_scenario_builds_on_mujoco(name: str) -> None:
+    """Each registered scenario gets a MuJoCo plant that passed its build-time check and
+    starts where the built-in plant starts."""
+    from adaptive_interaction.simulation import build_plant
+
+    scenario = ai.scenarios.get(name)
+    mujoco_plant = build_plant(scenario.replace(plant="mujoco"))
+    builtin = build_plant(scenario)
+    q0 = scenario.robot.reference_posture
+    mujoco_plant.reset(q0)
+    builtin.reset(q0)
+    np.testing.assert_allclose(mujoco_plant.tip_position(), builtin.tip_position(), atol=1e-12)

@@ -39,6 +39,10 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         ``final_estimation_error``: max ``|n·ĥ − n·h|`` relative to ``h_d``;
         ``final_tangential_estimate``: max tangential ``‖ĥ‖``;
         ``final_stiction_bound``: mean normal ``h_bound`` (what joint stiction can hide) [N];
+        ``slide_normal_estimation_error``, ``slide_tangential_estimation_error``: mean
+        ``|n·(ĥ − h)|`` and ``‖(ĥ − h)_t‖`` while the path slides (relative to ``h_d``);
+        ``final_tangential_estimation_error``: max ``‖(ĥ − h)_t‖`` over the final window
+        (with surface friction, ``h_t`` is the friction force);
         ``final_joint_error``: max ``|q_d − q|``; ``task_joint_error``: the same over the task;
         ``final_penetration`` (mean) and ``penetration_error`` relative to ``h_d / k``;
         ``task_tangential_path_error``: max tangential distance of the tip from its reference;
@@ -66,6 +70,7 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         "final_estimation_error": float(np.max(np.abs(h_hat_n[final] - h_n[final])) / scale),
         "final_tangential_estimate": float(np.max(tangential_norm(log.h_hat[final], normal))),
         "final_stiction_bound": float(np.mean(np.abs(log.h_bound[final, :3]) @ np.abs(normal))),
+        **_sliding_metrics(log, scenario, final, scale),
         "final_joint_error": float(np.max(joint_error[final])),
         "task_joint_error": float(np.max(joint_error[task])),
         "final_penetration": float(penetration[final].mean()),
@@ -245,4 +250,25 @@ def all_metrics(log: Log, scenario: Scenario) -> dict[str, Any]:
         "contact_stiffness": scenario.contact.stiffness,
         **contact_metrics(log, scenario),
         **identification_metrics(log, scenario),
+    }
+
+
+def _sliding_metrics(
+    log: Log, scenario: Scenario, final: np.ndarray, scale: float
+) -> dict[str, float]:
+    """The estimate's errors while the path slides and, tangentially, in the hold."""
+    normal, path = scenario.contact.normal, scenario.path
+    task_time = log.t - scenario.free_duration
+    sliding = (task_time > path.delay) & (task_time < path.delay + path.duration)
+    error = log.h_hat[:, :3] - log.h[:, :3]
+    along = error @ normal
+    tangential = np.linalg.norm(error - np.outer(along, normal), axis=1)
+
+    def mean(values: np.ndarray) -> float:
+        return float(np.mean(values[sliding])) / scale if np.any(sliding) else 0.0
+
+    return {
+        "slide_normal_estimation_error": mean(np.abs(along)),
+        "slide_tangential_estimation_error": mean(tangential),
+        "final_tangential_estimation_error": float(np.max(tangential[final])) / scale,
     }

@@ -133,7 +133,11 @@ class Disturbances:
         if step is not None and self.nominal_contact is not None:
             contact = self.nominal_contact
             self.retracted_contact = ContactPlane(
-                contact.normal, contact.point + step.depth * contact.normal, contact.stiffness
+                contact.normal,
+                contact.point + step.depth * contact.normal,
+                contact.stiffness,
+                friction=contact.friction,
+                slip_velocity=contact.slip_velocity,
             )
         self.loaded = False
 

@@ -125,9 +125,15 @@ class PinocchioPlant:
             out[:] = 0.0
             return out
         q = self.q if q is None else q
+        velocity = self._tip_velocity(q, self.dq) if self.contact.friction > 0.0 else None
         pin.forwardKinematics(self.model, self.data, q)
         x = pin.updateFramePlacement(self.model, self.data, self._frame).translation
-        return self.contact.wrench(x, out)
+        return self.contact.wrench(x, out, velocity)
+
+    def _tip_velocity(self, q: FloatArray, dq: FloatArray) -> FloatArray:
+        """Linear velocity of the tip, world-aligned (3,) [m/s] (updates the kinematics)."""
+        J = pin.computeFrameJacobian(self.model, self.data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
+        return J[:3] @ dq
 
     def with_payload(self, mass: float) -> PinocchioPlant:
         """The same plant, in the same state, with a point payload of ``mass`` [kg] at the
@@ -157,8 +163,9 @@ class PinocchioPlant:
             pin.forwardKinematics(model, data, q)
             x = pin.updateFramePlacement(model, data, self._frame).translation
             if self.contact.penetration(x) > 0.0:
-                h = self.contact.wrench(x, self._wrench)
                 J = pin.computeFrameJacobian(model, data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
+                velocity = J[:3] @ dq if self.contact.friction > 0.0 else None
+                h = self.contact.wrench(data.oMf[self._frame].translation, self._wrench, velocity)
                 total -= h @ J
         return total
 

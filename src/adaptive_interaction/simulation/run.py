@@ -62,9 +62,12 @@ def build_plant(scenario: Scenario) -> Plant:
         InvalidArgument: ``plant="mujoco"`` without the ``mujoco`` package installed.
     """
     faults, contact = scenario.faults, scenario.contact
-    if faults.stiffness_factor != 1.0:
+    if faults.stiffness_factor != 1.0 or scenario.surface_friction > 0.0:
         contact = ContactPlane(
-            contact.normal, contact.point, contact.stiffness * faults.stiffness_factor
+            contact.normal,
+            contact.point,
+            contact.stiffness * faults.stiffness_factor,
+            friction=scenario.surface_friction,
         )
     if scenario.plant == "mujoco":
         return _mujoco_plant(scenario, contact)
@@ -93,6 +96,7 @@ def _mujoco_plant(scenario: Scenario, contact: ContactPlane) -> Plant:
     return MujocoPlant(
         scenario.plant_model,
         contact,
+        surface_friction=scenario.surface_friction,
         integrator=scenario.integrator,
         substeps=scenario.physics_substeps,
         torque_saturation=scenario.faults.torque_saturation,

@@ -48,6 +48,9 @@ class ContactTask:
             (:class:`~adaptive_interaction.reference.ClosedLoopIK`) with the tool position
             tracked and this orientation held. ``None`` (planar arms): exact position IK.
         window: Length of the final window over which metrics are taken [s].
+        surface_friction: Coulomb coefficient ``μ`` of the true surface (the plant's; the
+            controller is not told): a regularised law on the built-in plant
+            (:class:`~.surfaces.ContactPlane`), MuJoCo's elliptic cone on MuJoCo's.
         force_rate_gain: ``k_v`` [m/N], damping of the force loop on the estimated force
             rate (:class:`~adaptive_interaction.control.ForceLoop`): bounds the loop's
             pole at ``force_gain / force_rate_gain`` on any surface. 0: the paper's (19).
@@ -64,6 +67,7 @@ class ContactTask:
     ik_axes: tuple[int, ...] | None = None
     tool_orientation: FloatArray | None = None
     window: float = 1.0
+    surface_friction: float = 0.0
     force_rate_gain: float = 0.0
 
     def __post_init__(self) -> None:
@@ -72,6 +76,7 @@ class ContactTask:
         object.__setattr__(self, "task_phase", Phase.parse(self.task_phase, "task_phase"))
         positive_scalar("desired_force", self.desired_force, allow_zero=True)
         positive_scalar("force_rate_gain", self.force_rate_gain, allow_zero=True)
+        positive_scalar("surface_friction", self.surface_friction, allow_zero=True)
         for name in ("task_duration", "force_gain", "max_shift", "window"):
             positive_scalar(name, getattr(self, name))
 

@@ -20,22 +20,37 @@ from ..errors import InvalidArgument, NonFiniteValue
 
 @dataclass(frozen=True)
 class ContactPlane:
-    """A flat elastic surface.
+    """A flat elastic surface, optionally with Coulomb friction.
 
     Attributes:
         normal: Unit normal pointing into the surface, shape (3,), world frame.
         point: A point ``x0`` of the undeformed surface, shape (3,) [m].
         stiffness: Normal stiffness ``k`` [N/m], > 0.
+        friction: Coulomb coefficient ``μ`` >= 0 (0: frictionless, the paper's eq. 6).
+        slip_velocity: Regularisation ``ε`` of the friction law [m/s], > 0: the tangential
+            force is ``μ f_n v_t / √(‖v_t‖² + ε²)`` (a smooth Coulomb law, so the built-in
+            plant stays an ODE; a sticking tip creeps at about ``ε ‖f_t‖ / (μ f_n)``).
     """
 
     normal: FloatArray
     point: FloatArray
     stiffness: float
+    friction: float = 0.0
+    slip_velocity: float = 1e-3
 
-    def __init__(self, normal: ArrayLike, point: ArrayLike, stiffness: float) -> None:
+    def __init__(
+        self,
+        normal: ArrayLike,
+        point: ArrayLike,
+        stiffness: float,
+        friction: float = 0.0,
+        slip_velocity: float = 1e-3,
+    ) -> None:
         object.__setattr__(self, "normal", unit_vector("normal", normal))
         object.__setattr__(self, "point", vector("point", point, 3).copy())
         object.__setattr__(self, "stiffness", positive_scalar("stiffness", stiffness))
+        object.__setattr__(self, "friction", positive_scalar("friction", friction, allow_zero=True))
+        object.__setattr__(self, "slip_velocity", positive_scalar("slip_velocity", slip_velocity))
         self.normal.flags.writeable = False
         self.point.flags.writeable = False
 
@@ -44,8 +59,15 @@ class ContactPlane:
         n, p = self.normal, self.point
         return float(n[0] * (x[0] - p[0]) + n[1] * (x[1] - p[1]) + n[2] * (x[2] - p[2]))
 
-    def wrench(self, x: FloatArray, out: FloatArray | None = None) -> FloatArray:
-        """Wrench ``h`` the robot exerts at the tip ``x`` (eqs. 5–6), shape (6,) [N, N m]."""
+    def wrench(
+        self, x: FloatArray, out: FloatArray | None = None, velocity: FloatArray | None = None
+    ) -> FloatArray:
+        """Wrench ``h`` the robot exerts at the tip ``x`` (eqs. 5–6), shape (6,) [N, N m].
+
+        With friction and the tip ``velocity`` (3,) [m/s], the tangential part is the
+        friction the sliding tip drags the surface with (along the tangential velocity:
+        the surface's reaction on the robot opposes the motion).
+        """
         out = np.zeros(6) if out is None else out
         if len(x) != 3:
             raise InvalidArgument("x", "a 3-vector [m]", f"length {len(x)}")
@@ -53,7 +75,13 @@ class ContactPlane:
         if not math.isfinite(depth):
             raise NonFiniteValue("x", "a finite position", f"{x}")
         if depth > 0.0:
-            np.multiply(self.normal, self.stiffness * depth, out=out[:3])
+            normal_force = self.stiffness * depth
+            np.multiply(self.normal, normal_force, out=out[:3])
+            if self.friction > 0.0 and velocity is not None:
+                n = self.normal
+                tangential = velocity - float(n @ velocity) * n
+                speed = math.sqrt(float(tangential @ tangential) + self.slip_velocity**2)
+                out[:3] += (self.friction * normal_force / speed) * tangential
         else:
             out[:3] = 0.0
         out[3:] = 0.0
