@@ -61,6 +61,8 @@ from .safeguards import EstimateGuard, Safeguards
 PARAMETRIZATIONS = ("euclidean", "log-cholesky")
 _INPUTS = ("q", "dq", "q_d", "dq_d", "ddq_d")
 _FLOAT64 = np.dtype(np.float64)
+#: The phases whose law (8) moves π̂, so the step needs the regressor.
+_REGRESSOR_PHASES = frozenset(p for p in Phase if p.adapts_parameters)
 
 
 class AdaptiveInteractionController:
@@ -111,6 +113,7 @@ class AdaptiveInteractionController:
         self._selection = WrenchSelection(self.robot.wrench if wrench is None else wrench)
         self.wrench, self.wrench_indices = self._selection.names, self._selection.indices
         self._index_list, self._tip = self._selection.index_list, self.robot.tip_frame_id
+        self._wrench_rows = self._selection.rows
         r = len(self.wrench_indices)
         self._input_shapes = ((model.nq,), (nv,), (model.nq,), (nv,), (nv,))
 
@@ -200,11 +203,12 @@ class AdaptiveInteractionController:
         if not valid:
             q, dq, q_d, dq_d, ddq_d = _converted(self.model, q, dq, q_d, dq_d, ddq_d)
         phase = self._phase
-        regressor_path = phase.adapts_parameters
+        regressor_path = phase in _REGRESSOR_PHASES
         self._prepare(dt, regressor_path)
         self._mixing.apply(q, dq, q_d, dq_d, ddq_d)
         J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
-        JS = self._selection.select(J, self._JS)
+        rows = self._wrench_rows  # S J: a view when the rows are contiguous
+        JS = J[rows] if isinstance(rows, slice) else np.take(J, rows, axis=0, out=self._JS)
         if regressor_path:
             self._regressor_path.run(
                 q, dq, JS, phase, self._law, self._consistent, self._guard, self._last_dt

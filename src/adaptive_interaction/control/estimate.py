@@ -32,16 +32,10 @@ class AugmentedEstimate:
         #: The proposed ``ĥ`` of law (15), its increment, and the last committed increment.
         self.wrench_proposed, self.wrench_step = np.zeros(r), np.zeros(r)
         self.wrench_increment = np.zeros(r)
-
-    @property
-    def parameters(self) -> FloatArray:
-        """``π̂``, a view (p,)."""
-        return self.current[: self.n_params]
-
-    @property
-    def wrench(self) -> FloatArray:
-        """``S ĥ``, a view (r,) [N, N m]."""
-        return self.current[self.n_params : -1]
+        #: ``π̂`` (p,) and ``S ĥ`` (r,) [N, N m]: views of :attr:`current` (they follow it
+        #: when a commit swaps the buffers, so the hot path never slices).
+        self.parameters, self.wrench = self.current[:p], self.current[p:-1]
+        self._spare_views = (self.proposed[:p], self.proposed[p:-1])
 
     def reset(self, parameters: FloatArray, wrench: FloatArray) -> None:
         """Set ``π̂`` (p,) and ``S ĥ`` (r,); no increment."""
@@ -54,6 +48,9 @@ class AugmentedEstimate:
     def commit_parameters(self) -> None:
         """Law (8) ran: the proposal becomes ``π̂_a``."""
         self.current, self.proposed = self.proposed, self.current
+        spare = (self.parameters, self.wrench)
+        self.parameters, self.wrench = self._spare_views
+        self._spare_views = spare
         self.wrench_increment[:] = self.step[self.n_params : -1]
 
     def commit_wrench(self) -> None:

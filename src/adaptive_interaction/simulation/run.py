@@ -198,33 +198,23 @@ class _Run:
 
     def step(self, k: int, monitor: StepMonitor | None) -> None:
         """Control step ``k``: reference, measurement, torque, plant, row."""
-        ctrl, rows, t = self.ctrl, self.recorder, self.t
+        ctrl, t = self.ctrl, self.t
         dt = self.disturbances.period(self.scenario.dt)
         plant = self.plant = self.disturbances.plant_at(t, self.plant)
         q, dq = plant.q, plant.dq
         q_measured, dq_measured = self.disturbances.delayed(*self.sensor.measure(q, dq))
         q_d, dq_d, ddq_d, x_d, shift = self.schedule.reference(k, t, dt, ctrl, q_measured)
-        rows["theta_hat"][k] = ctrl.theta_hat
+        self.recorder.arrays["theta_hat"][k] = ctrl.theta_hat
         tau = ctrl.step(q_measured, dq_measured, q_d, dq_d, ddq_d, dt)
         self.monitors.record(k, q_measured, dq_measured, tau, dt)
         h = plant.contact_wrench(self.h)
-        for name, value in (
-            ("t", t),
-            ("q", q),
-            ("dq", dq),
-            ("q_d", q_d),
-            ("dq_d", dq_d),
-            ("ddq_d", ddq_d),
-            ("tau", tau),
-            ("x", plant.tip_position()),
-            ("x_d", x_d),
-            ("h", h),
-            ("h_hat", ctrl.h_hat),
-            ("shift", shift),
-            ("in_contact", self.schedule.in_contact(k)),
-            ("phase", ctrl.phase.value),
-        ):
-            rows[name][k] = value
+        rows = self.recorder.arrays  # the preallocated rows, written in place
+        rows["t"][k], rows["q"][k], rows["dq"][k] = t, q, dq
+        rows["q_d"][k], rows["dq_d"][k], rows["ddq_d"][k] = q_d, dq_d, ddq_d
+        rows["tau"][k], rows["x"][k], rows["x_d"][k] = tau, plant.tip_position(), x_d
+        rows["h"][k], rows["h_hat"][k], rows["shift"][k] = h, ctrl.h_hat, shift
+        rows["in_contact"][k] = self.schedule.in_contact(k)
+        rows["phase"][k] = ctrl.phase.value
         if monitor is not None:
             monitor(t, q, h, rows["h_hat"][k], rows["phase"][k])
         plant.step(tau, dt)
