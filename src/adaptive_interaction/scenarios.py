@@ -43,7 +43,7 @@ ScenarioFactory = Callable[[], Scenario]
 _REGISTRY: dict[str, tuple[ScenarioFactory, str]] = {}
 
 #: Paper Table 3 gains (``K_πa`` of Table 3 is 2×2: the wrench block ``K_h``).
-PAPER_GAINS = Gains(k_d=10.0, lam=10.0, k_pi=1.0, k_h=5e-4)
+PAPER_GAINS = Gains.paper()
 
 
 def register(name: str, description: str) -> Callable[[ScenarioFactory], ScenarioFactory]:

@@ -73,7 +73,8 @@ class AdaptiveInteractionController:
         wrench: Estimated wrench components, names from ``"fx" "fy" "fz" "mx" "my" "mz"``
             (world-aligned, at the tip frame). Default: the robot's (forces, or ``fx, fz``
             for the planar paper arm).
-        gains: :class:`~.gains.Gains`; default Table 3 of the paper.
+        gains: :class:`~.gains.Gains`; default :meth:`~.gains.Gains.for_robot` (the
+            paper's Table 3 is :meth:`~.gains.Gains.paper`).
         initial_parameters: ``π̂(0)``, shape (n_params,); default the URDF's parameters.
         initial_wrench: ``ĥ(0)``, the full 6-vector [N, N m]; default zero. Components that
             are not estimated are ignored.
@@ -102,8 +103,8 @@ class AdaptiveInteractionController:
         safeguards: Safeguards | None = None,
         parametrization: str = "euclidean",
     ) -> None:
-        gains = Gains() if gains is None else gains
         _check_arguments(regressor, gains, safeguards, parametrization)
+        gains = _robot_gains(regressor, wrench) if gains is None else gains
         self.regressor, self.robot = regressor, regressor.robot
         model = regressor.model
         self.model: pin.Model = model
@@ -388,13 +389,19 @@ def _check_arguments(
     regressor: object, gains: object, safeguards: object, parametrization: object
 ) -> None:
     _check_type("regressor", regressor, Regressor)
-    _check_type("gains", gains, Gains)
+    if gains is not None:
+        _check_type("gains", gains, Gains)
     if safeguards is not None:
         _check_type("safeguards", safeguards, Safeguards)
     if parametrization not in PARAMETRIZATIONS:
         raise InvalidArgument(
             "parametrization", f"one of {PARAMETRIZATIONS}", repr(parametrization)
         )
+
+
+def _robot_gains(regressor: Regressor, wrench: tuple[str, ...] | list[str] | None) -> Gains:
+    """The default gains, scaled to the robot (:meth:`~.gains.Gains.for_robot`)."""
+    return Gains.for_robot(regressor.robot, wrench=None if wrench is None else tuple(wrench))
 
 
 def _initial_parameters(regressor: Regressor, value: ArrayLike | None) -> FloatArray:

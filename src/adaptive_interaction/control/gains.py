@@ -5,11 +5,22 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import FloatArray, positive_diagonal, positive_scalar
-from ..dynamics.regressor import excited_columns
+from .._validation import FloatArray, positive_diagonal, positive_scalar, vector
+from ..dynamics.regressor import Regressor, excited_columns
+from ..dynamics.wrench import wrench_indices
 from ..errors import InvalidArgument
+from ..robot import Robot
+
+#: Rates of the gains derived from a robot (:meth:`Gains.for_robot`) [1/s]: damping
+#: ``K_D / B_jj``, the sliding-surface slope ``Λ``, and the natural frequencies of the
+#: parameter and wrench estimation loops (7)–(8), (15).
+DAMPING_RATE = 20.0
+SLOPE = 10.0
+PARAMETER_RATE = 5.0
+WRENCH_RATE = 15.0
 
 
 def _check_gain(name: str, value: ArrayLike, allow_matrix: bool = False) -> None:
@@ -57,6 +68,65 @@ class Gains:
     def __post_init__(self) -> None:
         for name in ("k_d", "lam", "k_pi", "k_h"):
             _check_gain(f"gains.{name}", getattr(self, name), allow_matrix=name == "k_pi")
+
+    @classmethod
+    def paper(cls) -> Gains:
+        """Table 3 of the paper: ``K_D = 10``, ``Λ = 10``, ``K_π = 1``, ``K_h = 5e-4``, tuned
+        for its 2-DOF arm (on a light arm, ``K_D dt / B`` exceeds 2 and the loop diverges)."""
+        return cls(k_d=10.0, lam=10.0, k_pi=1.0, k_h=5e-4)
+
+    @classmethod
+    def for_robot(
+        cls,
+        robot: Robot,
+        q: FloatArray | None = None,
+        control_rate: float = 1000.0,
+        wrench: tuple[str, ...] | None = None,
+    ) -> Gains:
+        """Gains scaled to a robot's inertia at ``q`` (default its reference posture).
+
+        The rule keeps every loop's rate the same on any arm, heavy or light:
+
+        * ``K_D = DAMPING_RATE · diag(B(q))`` [N m s/rad]: ``σ`` decays at 20 /s on every
+          joint, and ``K_D dt / B_jj = 0.02`` at 1 kHz (the discrete loop needs < 2; the
+          paper's ``K_D = 10`` on a 1e-3 kg m² wrist is 10);
+        * ``Λ = SLOPE`` = 10 /s;
+        * ``K_π = σ_max(Y)² / (PARAMETER_RATE² · min_j B_jj)`` (scalar), ``Y`` at ``q`` with
+          ``q̇_r = 1`` rad/s and ``q̈_r = 1`` rad/s² per joint: the ``σ``–``π̃`` loop of (7)–(8)
+          then oscillates at most at 5 /s, below the damping;
+        * ``K_h = λ_max(S J B⁻¹ Jᵀ Sᵀ) / WRENCH_RATE²`` [m/N]: the ``σ``–``h̃`` loop of (15)
+          at most at 15 /s (the paper's 5e-4 gives about 10 /s on its arm).
+
+        Args:
+            robot: The robot.
+            q: Configuration (nq,) where the inertia is taken; default the reference posture.
+            control_rate: Control frequency [Hz], > 0: the rates must stay well below it.
+            wrench: Estimated components; default the robot's.
+
+        Raises:
+            InvalidArgument: ``control_rate`` too low for the rates (below 10 × 20 /s).
+        """
+        control_rate = positive_scalar("control_rate", control_rate)
+        if DAMPING_RATE / control_rate > 0.1:
+            raise InvalidArgument(
+                "control_rate", f"at least {10 * DAMPING_RATE:g} Hz for these rates", control_rate
+            )
+        model, data = robot.model, robot.model.createData()
+        q = robot.reference_posture if q is None else vector("q", q, robot.nq)
+        B = pin.crba(model, data, q)
+        B = np.triu(B) + np.triu(B, 1).T
+        inertia = np.diag(B).copy()
+        regressor = Regressor(robot)
+        ones = np.ones(robot.nv)
+        Y = regressor(q, np.zeros(robot.nv), ones, ones)
+        k_pi = float(np.linalg.norm(Y, 2)) ** 2 / (PARAMETER_RATE**2 * float(inertia.min()))
+        J = pin.computeFrameJacobian(model, data, q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
+        SJ = J[list(wrench_indices(robot.wrench if wrench is None else wrench))]
+        mobility = float(np.linalg.eigvalsh(SJ @ np.linalg.solve(B, SJ.T))[-1])
+        if not mobility > 0.0:  # components the arm cannot feel here (eq. 18): any rows'
+            mobility = float(np.linalg.eigvalsh(J @ np.linalg.solve(B, J.T))[-1])
+        k_h = mobility / WRENCH_RATE**2
+        return cls(k_d=DAMPING_RATE * inertia, lam=SLOPE, k_pi=k_pi, k_h=k_h)
 
 
 class GainBlend:
