@@ -12,13 +12,13 @@ import adaptive_interaction as ai
 from adaptive_interaction.analysis.metrics import contact_metrics
 
 PLANTS = ("pinocchio", "mujoco")
-pytestmark = pytest.mark.slow
 
 
 def _hold(log: ai.Log, scenario: ai.Scenario) -> np.ndarray:
     return log.t > log.t[-1] - scenario.window
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("plant", PLANTS)
 def test_sliding_on_a_frictional_surface(plant):
     """panda-table on μ = 0.3: the tangential estimate is the friction force (the surface's
@@ -35,6 +35,7 @@ def test_sliding_on_a_frictional_surface(plant):
     assert sliding_force.max() > 0.25 * scenario.desired_force  # friction really acted
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("plant", PLANTS)
 @pytest.mark.parametrize("factor", [0.1, 1.0, 20.0])
 def test_the_force_loop_holds_on_unknown_stiffness(plant, factor):
@@ -56,6 +57,7 @@ def xarm7_on_mujoco() -> tuple[ai.Scenario, ai.Log]:
     return scenario, ai.simulate(scenario)
 
 
+@pytest.mark.slow
 def test_dry_joint_friction_is_tracked_and_the_estimate_stays_in_its_bound(xarm7_on_mujoco):
     """xArm7 on MuJoCo's dry joint friction (URDF frictionloss 1 N m per joint): no limit
     cycle (joint error in the hold below 1e-3 rad; measured 9e-5, it was 4.7e-2 with the
@@ -70,6 +72,7 @@ def test_dry_joint_friction_is_tracked_and_the_estimate_stays_in_its_bound(xarm7
     assert np.all(error <= bound + 0.01 * h_d)
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
     reason="issue #13: the mean hold error under dry friction is 6.1 % of h_d (target 3 %); "
@@ -80,3 +83,23 @@ def test_dry_joint_friction_mean_error_within_3_percent(xarm7_on_mujoco):
     hold = _hold(log, scenario)
     error = np.abs((log.h_hat[hold, :3] - log.h[hold, :3]) @ scenario.contact.normal)
     assert error.mean() <= 0.03 * scenario.desired_force
+
+
+@pytest.mark.parametrize("plant", PLANTS)
+def test_a_frictional_contact_plane_keeps_its_friction(plant):
+    """One source of truth for the surface's μ: the scenario's option, else the plane's own,
+    on both plants and under a stiffness fault (it used to be dropped there)."""
+    from adaptive_interaction.simulation import build_plant
+
+    base = ai.scenarios.get("panda-table")
+    c = base.contact
+    plane = ai.ContactPlane(c.normal, c.point, c.stiffness, friction=0.3)
+    for scenario in (
+        base.replace(plant=plant, contact=plane),
+        base.replace(plant=plant, contact=plane, faults=ai.Faults(stiffness_factor=2.0)),
+    ):
+        built = build_plant(scenario)
+        friction = (
+            built.contact.friction if plant == "pinocchio" else built.options["surface_friction"]
+        )
+        assert friction == 0.3

@@ -201,3 +201,14 @@ def test_observer_and_detector_of_finite_inputs_are_finite(data: st.DataObject) 
         detector.update(np.zeros(5), 1e-3)
     with pytest.raises(InvalidArgument, match="tau"):
         observer.update(q0, np.zeros(2), np.zeros(3), 1e-3)
+
+
+def test_complex_and_boolean_inputs_are_refused(paper_robot):
+    """Casting would drop an imaginary part or read True as 1 rad: refused, naming q."""
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot))
+    zero = np.zeros(2)
+    for bad in (np.array([0.1 + 1j, 0.2]), np.array([True, False])):
+        with pytest.raises(ai.InvalidArgument, match="q: expected a real vector"):
+            ctrl.step(bad, zero, zero, zero, zero, 1e-3)
+    with pytest.raises(ai.InvalidArgument, match="got NoneType None"):
+        ctrl.step(None, zero, zero, zero, zero, 1e-3)

@@ -42,17 +42,24 @@ from .errors import (
     SimulationDiverged,
     UnreachableTarget,
 )
-from .estimation import Excitation, ExcitationMonitor, MomentumObserver
+from .estimation import Excitation, ExcitationMonitor, MomentumObserver, stiction_bound
 from .reference import ClosedLoopIK, ExcitingTrajectory, InverseKinematics, LinearPath, Tracker
 from .robot import WRENCH_COMPONENTS, Robot, load_robot, robot_names
 from .simulation import (
+    INTEGRATORS,
+    PLANTS,
     ContactPlane,
+    ContactTask,
+    Estimation,
     Faults,
+    Identification,
     Log,
     PayloadChange,
+    Physics,
     PinocchioPlant,
     Plant,
     Scenario,
+    Sensing,
     SurfaceStep,
     simulate,
 )
@@ -60,7 +67,9 @@ from .simulation import (
 __version__ = "0.1.0"
 
 __all__ = [
+    "INTEGRATORS",
     "PARAMETRIZATIONS",
+    "PLANTS",
     "WRENCH_COMPONENTS",
     "AdaptiveInteractionController",
     "AdaptiveInteractionError",
@@ -69,6 +78,8 @@ __all__ = [
     "ContactDetection",
     "ContactDetector",
     "ContactPlane",
+    "ContactTask",
+    "Estimation",
     "Excitation",
     "ExcitationMonitor",
     "ExcitingTrajectory",
@@ -76,6 +87,7 @@ __all__ = [
     "ForceLoop",
     "FrameNotFound",
     "Gains",
+    "Identification",
     "InsufficientExcitation",
     "InvalidArgument",
     "InverseKinematics",
@@ -90,6 +102,7 @@ __all__ = [
     "NotObservable",
     "PayloadChange",
     "Phase",
+    "Physics",
     "PinocchioPlant",
     "Plant",
     "PlantMismatch",
@@ -99,6 +112,7 @@ __all__ = [
     "Safeguards",
     "Scenario",
     "ScenarioNotFound",
+    "Sensing",
     "SimulationDiverged",
     "SurfaceStep",
     "SweepResult",
@@ -113,5 +127,6 @@ __all__ = [
     "robot_names",
     "scenarios",
     "simulate",
+    "stiction_bound",
     "sweep",
 ]

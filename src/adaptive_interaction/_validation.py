@@ -24,13 +24,17 @@ def _describe(value: Any) -> str:
 
 
 def vector(name: str, value: ArrayLike, size: int) -> FloatArray:
-    """Return ``value`` as a finite float vector of length ``size``."""
+    """Return ``value`` as a finite float vector of length ``size`` (complex and boolean
+    values are refused: casting would drop the imaginary part or read True as 1)."""
+    kind = np.asarray(value).dtype.kind if value is not None else "O"
+    if kind in "cb":
+        raise InvalidArgument(name, f"a real vector of length {size}", _describe(value))
     try:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as error:
         raise InvalidArgument(name, f"a real vector of length {size}", _describe(value)) from error
     if array.shape != (size,):
-        raise InvalidArgument(name, f"a vector of shape ({size},)", _describe(array))
+        raise InvalidArgument(name, f"a vector of shape ({size},)", _describe(value))
     if not np.all(np.isfinite(array)):
         raise NonFiniteValue(name, "finite values", f"{array}")
     return array

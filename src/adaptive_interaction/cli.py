@@ -12,7 +12,7 @@ import subprocess
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from tqdm import tqdm
 
@@ -212,8 +212,15 @@ def _sweep(
     return 0
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    """Usage errors as one line on stderr, exit 2, like the library's own user errors."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"adaptive-interaction: error: {message} (see --help)\n")
+
+
 def _build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _OneLineParser(
         prog="adaptive-interaction",
         description="Sensorless force/position control: adaptive interaction control with "
         "contact-force estimation (Slotine-Li + wrench estimation + outer force loop).",

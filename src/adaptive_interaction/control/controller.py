@@ -215,7 +215,7 @@ class AdaptiveInteractionController:
                 q, dq, JS, phase, self._law, self._consistent, self._guard, self._last_dt
             )
         else:
-            self._model_path.run(q, dq, JS, phase, self._law, self._guard, self._last_dt)
+            self._model_path.run(q, JS, phase, self._law, self._guard, self._last_dt)
         tau = self._tau
         if not math.isfinite(float(np.dot(tau, tau))):
             _raise_non_finite(tau, self._estimate.current, q, dq, q_d, dq_d, ddq_d)
@@ -355,7 +355,7 @@ class AdaptiveInteractionController:
         return J[self._index_list]
 
     def observability(self, q: ArrayLike) -> float:
-        """Smallest singular value of ``S J(q)`` (condition (18); 0: not all observable)."""
+        """Smallest singular value of ``S J(q)`` (pointwise rank behind (18); 0: unobservable)."""
         return smallest_singular_value(self.wrench_jacobian(q))
 
     def check_observability(self, q: ArrayLike, tolerance: float = 1e-6) -> None:

@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import math
 
-from .._validation import FloatArray, positive_scalar, unit_vector
+import numpy as np
+
+from .._validation import FloatArray, positive_scalar, unit_vector, vector
 from ..errors import InvalidArgument, NonFiniteValue
 
 
@@ -37,7 +39,9 @@ class ForceLoop:
     Attributes:
         shift: ``δx_n`` [m].
         shift_rate: ``δẋ_n`` [m/s].
-        shift_acceleration: ``δẍ_n = −k_f n·ĥ̇`` [m/s²] (zero while saturated).
+        shift_acceleration: ``δẍ_n ≈ −k_f n·ĥ̇`` [m/s²] (zero while saturated; the rate
+            damping's ``−k_v n·ĥ̈`` is left out: ``ĥ̈`` is not measured, and the term is
+            only the reference's feed-forward acceleration).
     """
 
     def __init__(
@@ -69,8 +73,8 @@ class ForceLoop:
 
     def normal_force(self, wrench: FloatArray) -> float:
         """Normal component ``n·f`` of a wrench ``[f; m]`` [N]."""
-        if len(wrench) != 6:
-            raise InvalidArgument("wrench", "a 6-vector [f; m]", f"length {len(wrench)}")
+        if not (isinstance(wrench, np.ndarray) and wrench.shape == (6,)):
+            wrench = vector("wrench", wrench, 6)
         n = self.normal
         return float(n[0] * wrench[0] + n[1] * wrench[1] + n[2] * wrench[2])
 

@@ -29,6 +29,8 @@ BLOCKS = (
     "sigma_wrench",
 )
 
+_SIGMA, _SIGMA_DT, _SIGMA_WRENCH = (BLOCKS.index(b) for b in ("sigma", "sigma_dt", "sigma_wrench"))
+
 _VECTOR_JOINTS = {
     "JointModelRX",
     "JointModelRY",
@@ -119,9 +121,9 @@ class ErrorMixing:
         """Rescale the two ``dt``-dependent blocks in place (no allocation: a loop that
         passes a measured, jittery ``dt`` stays fast)."""
         nv, matrix = self.nv, self.matrix
-        sigma = matrix[nv : 2 * nv]
-        np.multiply(sigma, dt, out=matrix[7 * nv : 8 * nv])
-        np.multiply(sigma, wrench_scale, out=matrix[8 * nv : 9 * nv])
+        sigma = matrix[_SIGMA * nv : (_SIGMA + 1) * nv]
+        np.multiply(sigma, dt, out=matrix[_SIGMA_DT * nv : (_SIGMA_DT + 1) * nv])
+        np.multiply(sigma, wrench_scale, out=matrix[_SIGMA_WRENCH * nv : (_SIGMA_WRENCH + 1) * nv])
 
     def apply(
         self,

@@ -126,7 +126,6 @@ class InverseDynamicsPath:
     def run(
         self,
         q: FloatArray,
-        dq: FloatArray,
         JS: FloatArray,
         phase: Phase,
         law: EuclideanLaw,

@@ -233,6 +233,7 @@ class EstimateGuard:
             if settings.torque_limit is None
             else _bounds("torque_limit", settings.torque_limit, nv, math.inf)
         )
+        self._negative_limit = None if self.torque_limit is None else -self.torque_limit
         self.initial_estimates = initial_estimates
         self._leak_buffer = np.zeros(len(initial_estimates))
         self._abs_tau = np.zeros(nv)
@@ -301,8 +302,9 @@ class EstimateGuard:
 
     def saturate(self, tau: FloatArray) -> None:
         """Clip ``tau`` to ``±torque_limit`` in place."""
-        assert self.torque_limit is not None
-        np.clip(tau, -self.torque_limit, self.torque_limit, out=tau)
+        assert self.torque_limit is not None and self._negative_limit is not None
+        np.minimum(tau, self.torque_limit, out=tau)
+        np.maximum(tau, self._negative_limit, out=tau)
 
 
 def _bounds(name: str, value: ArrayLike | None, size: int, fill: float) -> FloatArray:

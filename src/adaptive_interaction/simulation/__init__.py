@@ -19,13 +19,14 @@ from .log import Log, Recorder
 from .plant import INTEGRATORS, PinocchioPlant, Plant
 from .run import build_controller, build_plant, build_tracker, simulate, task_start_configuration
 from .scenario import Scenario
-from .scenario_parts import ContactTask, Estimation, Identification, Physics, Sensing
+from .scenario_parts import PLANTS, ContactTask, Estimation, Identification, Physics, Sensing
 from .schedule import PhaseSchedule
 from .sensing import Sensor
 from .surfaces import ContactPlane
 
 __all__ = [
     "INTEGRATORS",
+    "PLANTS",
     "ContactPlane",
     "ContactTask",
     "Disturbances",

@@ -24,7 +24,8 @@ class Log:
 
     Attributes:
         t: Time [s], (N,).
-        q, dq: Measured joint position [rad] (N, nq) and velocity [rad/s] (N, nv).
+        q, dq: True joint position [rad] (N, nq) and velocity [rad/s] (N, nv): the plant's
+            state (the controller sees it through the sensor model and the faults).
         q_d, dq_d, ddq_d: Joint reference (N, nq), (N, nv), (N, nv).
         tau: Applied torque [N m] (N, nv).
         x, x_d: Tip position and its reference in the world [m] (N, 3).

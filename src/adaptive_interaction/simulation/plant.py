@@ -80,6 +80,10 @@ class PinocchioPlant:
         torque_saturation: bool = False,
         substeps: int = 1,
     ) -> None:
+        if not isinstance(robot, Robot):
+            raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
+        if contact is not None and not isinstance(contact, ContactPlane):
+            raise InvalidArgument("contact", "a ContactPlane or None", type(contact).__name__)
         self.substeps = _substeps(substeps)
         if integrator not in INTEGRATORS:
             raise InvalidArgument("integrator", f"one of {INTEGRATORS}", repr(integrator))

@@ -62,12 +62,15 @@ def build_plant(scenario: Scenario) -> Plant:
         InvalidArgument: ``plant="mujoco"`` without the ``mujoco`` package installed.
     """
     faults, contact = scenario.faults, scenario.contact
-    if faults.stiffness_factor != 1.0 or scenario.surface_friction > 0.0:
+    # The surface's friction: the scenario's option, else the contact plane's own.
+    friction = scenario.surface_friction or contact.friction
+    if faults.stiffness_factor != 1.0 or friction != contact.friction:
         contact = ContactPlane(
             contact.normal,
             contact.point,
             contact.stiffness * faults.stiffness_factor,
-            friction=scenario.surface_friction,
+            friction=friction,
+            slip_velocity=contact.slip_velocity,
         )
     if scenario.plant == "mujoco":
         return _mujoco_plant(scenario, contact)
@@ -96,7 +99,7 @@ def _mujoco_plant(scenario: Scenario, contact: ContactPlane) -> Plant:
     return MujocoPlant(
         scenario.plant_model,
         contact,
-        surface_friction=scenario.surface_friction,
+        surface_friction=contact.friction,
         integrator=scenario.integrator,
         substeps=scenario.physics_substeps,
         torque_saturation=scenario.faults.torque_saturation,
@@ -203,7 +206,7 @@ class _Run:
         plant = self.plant = self.disturbances.plant_at(t, self.plant)
         q, dq = plant.q, plant.dq
         q_measured, dq_measured = self.disturbances.delayed(*self.sensor.measure(q, dq))
-        q_d, dq_d, ddq_d, x_d, shift = self.schedule.reference(k, t, dt, ctrl, q_measured)
+        q_d, dq_d, ddq_d, x_d, shift = self.schedule.reference(k, t, dt, ctrl)
         self.recorder.arrays["theta_hat"][k] = ctrl.theta_hat
         tau = ctrl.step(q_measured, dq_measured, q_d, dq_d, ddq_d, dt)
         self.monitors.record(k, q_measured, dq_measured, tau, dt)

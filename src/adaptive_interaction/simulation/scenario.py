@@ -86,6 +86,15 @@ class Scenario:
             _check_type(name, getattr(self, name), kind)
         _check_type("contact_detection", self.contact_detection, (ContactDetection, type(None)))
         integer("seed", self.seed, minimum=0)
+        for name in ("name", "description"):
+            _check_type(name, getattr(self, name), str)
+        true = self.plant_robot
+        if true is not None and (true.nq, true.nv) != (self.robot.nq, self.robot.nv):
+            raise InvalidArgument(
+                "plant_robot",
+                f"a robot of the controller's size (nq={self.robot.nq}, nv={self.robot.nv})",
+                f"{true.name} (nq={true.nq}, nv={true.nv})",
+            )
         if self.initial_guess is not None:
             guess = vector("initial_guess", self.initial_guess, self.robot.nq)
             object.__setattr__(self, "task", dataclasses.replace(self.task, initial_guess=guess))

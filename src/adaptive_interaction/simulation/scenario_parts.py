@@ -11,8 +11,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from .._validation import FloatArray, integer, positive_scalar
 from ..control import PARAMETRIZATIONS, Phase, Safeguards
+from ..dynamics.wrench import WrenchSelection
 from ..errors import InvalidArgument
 from ..reference import JointTrajectory, LinearPath
 from ..robot import Robot
@@ -73,6 +76,10 @@ class ContactTask:
     def __post_init__(self) -> None:
         _check_type("contact", self.contact, ContactPlane)
         _check_type("path", self.path, LinearPath)
+        if self.tool_orientation is not None:
+            rotation = np.asarray(self.tool_orientation, dtype=float)
+            if rotation.shape != (3, 3) or not np.allclose(rotation @ rotation.T, np.eye(3)):
+                raise InvalidArgument("tool_orientation", "a 3×3 rotation matrix", rotation)
         object.__setattr__(self, "task_phase", Phase.parse(self.task_phase, "task_phase"))
         positive_scalar("desired_force", self.desired_force, allow_zero=True)
         positive_scalar("force_rate_gain", self.force_rate_gain, allow_zero=True)
@@ -153,6 +160,8 @@ class Estimation:
 
     def __post_init__(self) -> None:
         _check_type("safeguards", self.safeguards, (Safeguards, type(None)))
+        if self.wrench is not None:
+            object.__setattr__(self, "wrench", WrenchSelection(self.wrench).names)
         if self.parametrization not in PARAMETRIZATIONS:
             raise InvalidArgument(
                 "parametrization", f"one of {PARAMETRIZATIONS}", repr(self.parametrization)

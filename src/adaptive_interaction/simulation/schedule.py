@@ -120,11 +120,8 @@ class ContactTaskStage:
         """Whether the controller considers itself in contact."""
         return True if self.detector is None else self.detector.in_contact
 
-    def reference(
-        self, t: float, dt: float, ctrl: AdaptiveInteractionController, q: FloatArray
-    ) -> StepReference:
-        """The reference at time ``t`` [s] for a period ``dt`` [s] (``q``: the measured
-        configuration, for trackers that use it)."""
+    def reference(self, t: float, dt: float, ctrl: AdaptiveInteractionController) -> StepReference:
+        """The reference at time ``t`` [s] for a period ``dt`` [s]."""
         task_time, shift = self._shift(t - self.start_time, dt, ctrl)
         self.started = True
         loop, normal = self.loop, self.normal
@@ -192,15 +189,14 @@ class PhaseSchedule:
         )
 
     def reference(
-        self, k: int, t: float, dt: float, ctrl: AdaptiveInteractionController, q: FloatArray
+        self, k: int, t: float, dt: float, ctrl: AdaptiveInteractionController
     ) -> StepReference:
-        """The reference of control step ``k`` at time ``t`` [s], period ``dt`` [s], given
-        the measured configuration ``q`` (nq,)."""
+        """The reference of control step ``k`` at time ``t`` [s], period ``dt`` [s]."""
         if k < self.free_steps and self.free is not None:
             return self.free.reference(t, ctrl)
         if k == self.free_steps:
             self.task.start(t, ctrl)
-        return self.task.reference(t, dt, ctrl, q)
+        return self.task.reference(t, dt, ctrl)
 
     def in_contact(self, k: int) -> bool:
         """Whether step ``k`` counts as in contact (the detector's state with detection,

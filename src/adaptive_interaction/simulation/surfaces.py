@@ -1,4 +1,4 @@
-"""The contact environment: an elastic, frictionless, unilateral plane (eqs. 5–6).
+"""The contact environment: an elastic, unilateral plane (eqs. 5–6), optionally frictional.
 
 While the tip is inside the surface (``n·(x − x0) > 0``), the robot exerts on the
 environment the wrench ``h = [K (x − x0); 0]`` with ``K = k n nᵀ`` (eq. 6); outside it,
