@@ -49,6 +49,7 @@ def test_euclidean_law_leaves_the_physical_set_log_cholesky_does_not() -> None:
     assert _invalid_rows(consistent_scenario, consistent) == 0
 
 
+@pytest.mark.slow
 def test_log_cholesky_identifies_the_payload_as_well() -> None:
     """The whole ``paper-adaptive`` with the consistent law: physical at every logged step,
     and the final force estimate within the scenario's 2 % target, like the Euclidean law."""

@@ -89,6 +89,7 @@ def test_simulation_is_deterministic(paper_run):
     np.testing.assert_array_equal(a.tau, log.tau[: len(a.t)])
 
 
+@pytest.mark.slow
 def test_paper_identification_excites_all_eleven_combinations(identification_runs):
     """9 base parameters + 2 wrench components, all excited by the end of the motion."""
     scenario, log, _ = identification_runs["paper-adaptive"]
@@ -96,6 +97,7 @@ def test_paper_identification_excites_all_eleven_combinations(identification_run
     assert log.excitation[end, 0] == 11
 
 
+@pytest.mark.slow
 def test_free_phase_never_touches_the_surface(identification_runs):
     for scenario, log, metrics in identification_runs.values():
         if scenario.free_motion is not None:
@@ -103,6 +105,7 @@ def test_free_phase_never_touches_the_surface(identification_runs):
             assert set(log.phase) == {scenario.free_phase.value, "contact"}
 
 
+@pytest.mark.slow
 def test_phases_follow_the_scenario_with_a_user_controller(identification_runs):
     """A controller passed to simulate runs the scenario's laws, switching on time."""
     scenario = identification_runs["paper-adaptive"][0].replace(
@@ -122,12 +125,14 @@ def test_phases_follow_the_scenario_with_a_user_controller(identification_runs):
     assert log.phase[-1] == "contact"
 
 
+@pytest.mark.slow
 def test_force_loop_needs_the_normal_component(identification_runs):
     scenario = ai.scenarios.get("paper").replace(wrench=("fx",))
     with pytest.raises(ai.NotObservable, match="do not contain the contact normal"):
         ai.simulate(scenario)
 
 
+@pytest.mark.slow
 def test_identification_improves_the_model(identification_runs):
     _, _, m = identification_runs["paper-adaptive"]
     # Held-out trajectory: the identified model predicts torques several times better
@@ -135,6 +140,7 @@ def test_identification_improves_the_model(identification_runs):
     assert m["torque_error_reduction"] > 10.0
 
 
+@pytest.mark.slow
 def test_identification_reduces_the_force_bias(identification_runs):
     _, _, identified = identification_runs["paper-adaptive"]
     _, _, skipped = identification_runs["paper-skip-identification"]
@@ -144,6 +150,7 @@ def test_identification_reduces_the_force_bias(identification_runs):
     assert identified["final_estimation_error"] < skipped["final_estimation_error"] / 10
 
 
+@pytest.mark.slow
 def test_identified_model_gives_the_right_force_estimate(identification_runs):
     """After identification the contact-phase estimate is within 2 % of the true force
     (measured 1.1 %), and the force regulation of Figs. 2–5 holds again."""
@@ -154,6 +161,7 @@ def test_identified_model_gives_the_right_force_estimate(identification_runs):
     assert m["final_tangential_estimate"] < 0.016
 
 
+@pytest.mark.slow
 def test_law_8_lets_the_wrench_absorb_the_payload(identification_runs):
     """Law (8) as printed adapts ĥ in free motion too: the payload's weight, statically a
     constant force at the tip, goes into ĥ rather than into π̂."""

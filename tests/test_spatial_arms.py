@@ -124,6 +124,7 @@ def identification_run(request):
     return scenario, log, all_metrics(log, scenario)
 
 
+@pytest.mark.slow
 def test_two_phase_variant_identifies_the_payload(identification_run):
     scenario, _, m = identification_run
     assert scenario.free_phase == ai.Phase.IDENTIFY
@@ -142,6 +143,7 @@ def test_two_phase_variant_identifies_the_payload(identification_run):
     assert m["final_estimation_error"] < limit
 
 
+@pytest.mark.slow
 def test_two_phase_motion_excites_every_identifiable_combination(identification_run):
     """The excitation monitor at the end of the exciting motion: as many combinations as
     the base dimension plus the three force components (Panda: 50 + 3)."""
