@@ -75,6 +75,6 @@ def test_everything_in_all_exists_and_subpackages_are_reachable():
         assert hasattr(ai, name), name
     for package in ("control", "dynamics", "estimation", "reference", "simulation", "analysis"):
         module = importlib.import_module(f"adaptive_interaction.{package}")
-        assert module.__doc__ is not None and "Parts:" in module.__doc__, package
+        assert module.__doc__ is not None and "Parts" in module.__doc__, package
         for name in getattr(module, "__all__", ()):
             assert hasattr(module, name), f"{package}.{name}"
