@@ -91,3 +91,23 @@ def test_locked_joints_and_their_values_are_reported(robots):
     assert panda.locked_joints == {"panda_finger_joint1": (0.001,), "panda_finger_joint2": (0.0,)}
     assert panda.nv == 7 and not set(panda.locked_joints) & set(panda.joint_names)
     assert robots["paper_2dof"].locked_joints == {}
+
+
+def test_a_floating_base_is_refused(tmp_path):
+    """A free-flyer base would be 'actuated' by the controller (83 N on the base z): the
+    loader refuses it, naming the joint and what to do."""
+    urdf = tmp_path / "floating.urdf"
+    urdf.write_text(
+        """<robot name="floating">
+  <link name="world"/>
+  <link name="base"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0"
+    ixz="0" iyz="0"/></inertial></link>
+  <link name="arm"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0"
+    ixz="0" iyz="0"/></inertial></link>
+  <joint name="base_free" type="floating"><parent link="world"/><child link="base"/></joint>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"""
+    )
+    with pytest.raises(ai.ModelError, match="floating base \\(joint 'base_free'\\)"):
+        ai.load_robot(urdf)

@@ -283,6 +283,16 @@ def load_robot(
         raise ModelError(f"urdf: cannot build a model from {urdf}: {error}{detail}") from error
     if model.nv == 0:
         raise ModelError(f"urdf: {urdf} has no moving joint")
+    floating = [
+        model.names[j]
+        for j in range(1, model.njoints)
+        if model.joints[j].shortname() in ("JointModelFreeFlyer", "JointModelPlanar")
+    ]
+    if floating:
+        raise ModelError(
+            f"urdf: {urdf} has a floating base (joint {floating[0]!r}); the controller "
+            "actuates every joint, so give the arm a fixed base (a fixed joint to the world)"
+        )
     posture = pin.neutral(model)
     if srdf is not None and (srdf_path is None or not srdf_path.is_file()):
         raise ModelError(f"srdf: no such file {srdf}")
