@@ -25,6 +25,8 @@ from .simulation.scenario_parts import PLANTS
 
 
 def _progress_bar(label: str, enabled: bool) -> tuple[Any, Any]:
+    # No bar into a redirected stream: a log file would get one line per refresh.
+    enabled = enabled and sys.stderr.isatty()
     bar = tqdm(total=0, desc=label, unit="step", disable=not enabled, leave=False, file=sys.stderr)
 
     def update(done: int, total: int) -> None:
@@ -96,11 +98,17 @@ def run(
             view.close()
     else:
         log = _simulate(scenario, show_progress)
-    metrics = {"plant": scenario.plant, **all_metrics(log, scenario)}
-    if record:
-        from .analysis.viz import record as record_replay
-
-        print(f"wrote {record_replay(log, scenario, out / 'replay.html')}")
+    robot = scenario.robot
+    metrics = {
+        "plant": scenario.plant,
+        "arm": {
+            "name": robot.name,
+            "tip_frame": robot.tip_frame,
+            "locked_joints": robot.locked_joints,
+        },
+        **all_metrics(log, scenario),
+    }
+    print(f"{robot.name}: tip frame {robot.tip_frame!r}, locked joints {robot.locked_joints}")
     log.save(out / "log.npz")
     figures = save_figures(log, scenario, out)
     variants = scenarios.variants(scenario)
@@ -128,6 +136,10 @@ def run(
             f"estimate {values['final_normal_estimate']:.4g} N"
         )
     print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
+    if record:  # last: the results are on disk before anything optional can fail
+        from .analysis.viz import record as record_replay
+
+        print(f"wrote {record_replay(log, scenario, out / 'replay.html')}")
     return metrics
 
 
@@ -182,7 +194,11 @@ def _sweep(
     except OSError as error:
         raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
     bar = tqdm(
-        total=runs, desc=f"sweep {scenario}", unit="run", disable=not show_progress, file=sys.stderr
+        total=runs,
+        desc=f"sweep {scenario}",
+        unit="run",
+        disable=not (show_progress and sys.stderr.isatty()),
+        file=sys.stderr,
     )
 
     def update(done: int, total: int) -> None:

@@ -61,6 +61,10 @@ from .safeguards import EstimateGuard, Safeguards
 PARAMETRIZATIONS = ("euclidean", "log-cholesky")
 _INPUTS = ("q", "dq", "q_d", "dq_d", "ddq_d")
 _FLOAT64 = np.dtype(np.float64)
+#: Largest ``Λ dt`` a step accepts: the errors' mixing is a first-order discretisation of
+#: ``σ = q̃̇ + Λ q̃``; at ``Λ dt = 1`` one period spans the whole error decay (``dt = 1 s``
+#: with the paper's gains moved ``π̂`` by 2.2 in one step).
+MAX_SLOPE_STEP = 0.5
 #: The phases whose law (8) moves π̂, so the step needs the regressor.
 _REGRESSOR_PHASES = frozenset(p for p in Phase if p.adapts_parameters)
 
@@ -144,6 +148,7 @@ class AdaptiveInteractionController:
         nv, n_a = self.nv, p + r + 1
         self._estimate = AugmentedEstimate(p, r)
         self._last_dt = 1.0
+        self._period_checked = False
         self._frozen = FrozenParameterDynamics(self.regressor)
         rows = np.zeros((n_a - 1 + len(BLOCKS), nv))
         self._Y_aT = rows[:n_a]
@@ -228,10 +233,9 @@ class AdaptiveInteractionController:
             self._schedule.advance(positive_scalar("dt", dt))
             self._rebuild_mixing()
         stale = self._id_stale and not regressor_path
-        if type(dt) is not float or dt != self._last_dt or stale:
-            if not (isinstance(dt, float) and 0.0 < dt < math.inf):
-                dt = positive_scalar("dt", dt)
-            self._last_dt = dt
+        if type(dt) is not float or dt != self._last_dt or stale or not self._period_checked:
+            dt = self._last_dt = _checked_period(dt, self._schedule.lam)
+            self._period_checked = True
             if stale:
                 self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂
             else:
@@ -283,7 +287,7 @@ class AdaptiveInteractionController:
 
     @property
     def gains(self) -> Gains:
-        """The gains in force (the last :meth:`set_gains`)."""
+        """The gains in force."""
         return self._schedule.gains
 
     def reset(self) -> None:
@@ -397,6 +401,21 @@ def _check_arguments(
         raise InvalidArgument(
             "parametrization", f"one of {PARAMETRIZATIONS}", repr(parametrization)
         )
+
+
+def _checked_period(dt: float, lam: FloatArray) -> float:
+    """``dt`` > 0 [s] and short against the sliding surface: ``Λ dt <= MAX_SLOPE_STEP``."""
+    if not (isinstance(dt, float) and 0.0 < dt < math.inf):
+        dt = positive_scalar("dt", dt)
+    slope = float(np.max(lam))
+    if slope * dt > MAX_SLOPE_STEP:
+        raise InvalidArgument(
+            "dt",
+            f"a control period with Λ dt <= {MAX_SLOPE_STEP:g} (here <= "
+            f"{MAX_SLOPE_STEP / slope:g} s at Λ = {slope:g} /s)",
+            dt,
+        )
+    return dt
 
 
 def _robot_gains(regressor: Regressor, wrench: tuple[str, ...] | list[str] | None) -> Gains:

@@ -24,6 +24,8 @@ WRENCH_RATE = 15.0
 
 
 def _check_gain(name: str, value: ArrayLike, allow_matrix: bool = False) -> None:
+    if np.asarray(value).dtype.kind not in "iuf":  # "10" or True is not a gain
+        raise InvalidArgument(name, "a positive real scalar or array", repr(value))
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as error:

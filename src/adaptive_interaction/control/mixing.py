@@ -14,6 +14,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray
+from ..errors import InvalidArgument
 
 #: Blocks of the output ``w``, in order. The first must stay first: the controller lays
 #: ``w`` out right after ``Y_aᵀ``'s rows so that ``K_D σ`` is ``Y_aᵀ``'s last row.
@@ -139,6 +140,13 @@ class ErrorMixing:
             np.concatenate((q_d, dq_d, q, dq, ddq_d), out=z)
         else:
             nv = self.nv
+            for name, value in (("q", q), ("q_d", q_d)):
+                if not pin.isNormalized(self.model, value, 1e-6):  # cos² + sin² = 1
+                    raise InvalidArgument(
+                        name,
+                        "unit (cos, sin) pairs on continuous joints (pinocchio.normalize)",
+                        value,
+                    )
             z[:nv] = pin.difference(self.model, q, q_d)
             z[nv : 2 * nv] = dq_d
             z[3 * nv : 4 * nv] = dq

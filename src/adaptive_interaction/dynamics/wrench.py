@@ -76,6 +76,13 @@ class WrenchSelection:
         no tracking error the law (15) can see: its estimate would drift. The message names
         the components and the smallest singular value.
         """
+        components, joints = wrench_jacobian.shape
+        if components > joints:
+            raise NotObservable(
+                f"wrench: {components} components {list(self.names)} on an arm with "
+                f"{joints} joints: at most {joints} are observable (eq. 18); estimate fewer, "
+                "e.g. the forces along the task axes"
+            )
         smallest = smallest_singular_value(wrench_jacobian)
         if smallest < tolerance:
             raise NotObservable(

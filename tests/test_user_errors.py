@@ -1,0 +1,64 @@
+"""Smaller gaps of #12: each bad input is refused with the argument named."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.cli import main
+
+
+@pytest.mark.parametrize("value", ["10", True, [True, False]])
+def test_gains_refuse_strings_and_booleans(value):
+    with pytest.raises(ai.InvalidArgument, match="gains.k_d"):
+        ai.Gains(k_d=value)
+
+
+def test_a_period_too_long_for_the_sliding_surface_is_refused(paper_robot):
+    """dt = 1 s with Λ = 10 /s moved π̂ by 2.2 in one step; Λ dt <= 0.5 is required, on the
+    first step too (dt = 1.0 equals the internal initial value)."""
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), gains=ai.Gains.paper())
+    q = np.array([0.3, -1.2])
+    zero = np.zeros(2)
+    for dt in (1.0, 10.0, 0.06):
+        with pytest.raises(ai.InvalidArgument, match="dt: expected a control period"):
+            ctrl.step(q, zero, q, zero, zero, dt)
+    assert np.all(np.isfinite(ctrl.step(q, zero, q, zero, zero, 0.05)))
+
+
+def test_continuous_joints_need_unit_cos_sin_pairs(robots):
+    """q = zeros(nq) on an arm with continuous joints is cos = sin = 0: refused, not 157 N m."""
+    kinova = robots["kinova"]
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(kinova))
+    q = kinova.reference_posture
+    zero = np.zeros(kinova.nv)
+    with pytest.raises(ai.InvalidArgument, match="q: expected unit \\(cos, sin\\) pairs"):
+        ctrl.step(np.zeros(kinova.nq), zero, q, zero, zero, 1e-3)
+    assert np.all(np.isfinite(ctrl.step(q, zero, q, zero, zero, 1e-3)))
+
+
+def test_more_wrench_components_than_joints_are_not_observable(paper_robot):
+    """Six components on a 2-DOF arm: at most two are observable (the run used to converge
+    to a wrong wrench, fx 0.857 instead of 1.0)."""
+    ctrl = ai.AdaptiveInteractionController(
+        ai.Regressor(paper_robot), wrench=("fx", "fy", "fz", "mx", "my", "mz")
+    )
+    with pytest.raises(ai.NotObservable, match="at most 2 are observable"):
+        ctrl.check_observability(np.array([0.3, -1.2]))
+
+
+def test_the_cli_reports_the_tip_and_locked_joints_and_records_last(tmp_path, capsys):
+    """The chosen tip and locked joints are printed and in metrics.json, and the results
+    are written before the optional replay runs."""
+    out = tmp_path / "run"
+    assert main(["run", "panda-table", "--out", str(out), "--no-progress"]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["arm"]["tip_frame"] == "panda_hand_tcp"
+    assert metrics["arm"]["locked_joints"] == {
+        "panda_finger_joint1": [0.001],
+        "panda_finger_joint2": [0.0],
+    }
+    assert "tip frame 'panda_hand_tcp'" in capsys.readouterr().out
