@@ -77,3 +77,34 @@ def test_the_paper_gains_stay_available_and_differ_from_the_default(robots):
 def test_gains_for_a_slow_loop_are_refused(robots):
     with pytest.raises(ai.InvalidArgument, match="control_rate"):
         ai.Gains.for_robot(robots["panda"], control_rate=50.0)
+
+
+def test_a_link_without_mass_works_in_every_phase(tmp_path):
+    """A moving link with no ``<inertial>`` (mass 0) used to give NaN at step 0 in the
+    phases that put π̂ into a Pinocchio model (contact, fixed): its inertia is now built
+    with m = 0 instead of dividing by it."""
+    inertial = (
+        '<inertial><origin xyz="0.2 0 0"/><mass value="{m}"/><inertia ixx="0.01" iyy="0.01" '
+        'izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>'
+    )
+    joint = (
+        '<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+        '<origin xyz="{x} 0 0"/><axis xyz="0 1 0"/>'
+        '<limit lower="-3" upper="3" effort="50" velocity="3"/></joint>'
+    )
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(
+        '<robot name="arm"><link name="world"/>'
+        f'<link name="l1">{inertial.format(m=1.0)}</link><link name="l2"/>'
+        f'<link name="l3">{inertial.format(m=0.5)}</link><link name="tool"/>'
+        + joint.format(name="j1", parent="world", child="l1", x=0.0)
+        + joint.format(name="j2", parent="l1", child="l2", x=0.4)
+        + joint.format(name="j3", parent="l2", child="l3", x=0.2)
+        + '<joint name="tip" type="fixed"><parent link="l3"/><child link="tool"/>'
+        '<origin xyz="0.4 0 0"/></joint></robot>'
+    )
+    robot = ai.load_robot(urdf, tip_frame="tool", wrench=("fx", "fz"))
+    q, zero = np.array([0.3, -0.5, 0.2]), np.zeros(3)
+    for phase in ("free", "identify", "contact", "fixed"):
+        ctrl = ai.AdaptiveInteractionController(ai.Regressor(robot), phase=phase)
+        assert np.all(np.isfinite(ctrl.step(q, zero, q + 0.01, zero, zero, 1e-3))), phase

@@ -117,7 +117,9 @@ class Gains:
         q = robot.reference_posture if q is None else vector("q", q, robot.nq)
         B = pin.crba(model, data, q)
         B = np.triu(B) + np.triu(B, 1).T
-        inertia = np.diag(B).copy()
+        # A joint that moves no mass (B_jj = 0) would get no damping: floor it at 1e-6 of
+        # the largest diagonal entry, so the gains stay valid (the arm is then singular).
+        inertia = np.maximum(np.diag(B), 1e-6 * float(np.max(np.diag(B))))
         regressor = Regressor(robot)
         ones = np.ones(robot.nv)
         Y = regressor(q, np.zeros(robot.nv), ones, ones)

@@ -167,7 +167,7 @@ class ParameterLayout:
         """Write ``π = theta`` (n_params,) into ``model``, in place; absent blocks are zeroed."""
         for j in range(1, model.njoints):
             block = theta[10 * (j - 1) : 10 * j]
-            model.inertias[j] = pin.Inertia.FromDynamicParameters(block)
+            model.inertias[j] = _inertia(block)
         nv = self.nv
         zeros = np.zeros(nv)
         model.damping = (
@@ -224,3 +224,18 @@ class ParameterLayout:
         if self.coulomb_friction:
             start = self.coulomb_offset * factor
             self.coulomb_sign(dq_r, out=flat[start : start + nv * stride : stride])
+
+
+def _inertia(block: FloatArray) -> pin.Inertia:
+    """A body's inertia from its 10 dynamic parameters (Pinocchio's order).
+
+    A massless body (a tool or sensor link with zero mass or no ``<inertial>``) has no
+    centre of mass: ``Inertia.FromDynamicParameters`` divides by ``m`` and returns NaN, so
+    it is built directly with ``m = 0``, the first moments ignored (they are ``m c = 0``)
+    and the rotational inertia about the joint frame kept.
+    """
+    if block[0] != 0.0:
+        return pin.Inertia.FromDynamicParameters(block)
+    xx, xy, yy, xz, yz, zz = block[4:10]
+    rotational = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    return pin.Inertia(0.0, np.zeros(3), rotational)
