@@ -111,3 +111,14 @@ def test_a_floating_base_is_refused(tmp_path):
     )
     with pytest.raises(ai.ModelError, match="floating base \\(joint 'base_free'\\)"):
         ai.load_robot(urdf)
+
+
+def test_mimic_joints_are_locked_with_a_warning():
+    """The Panda by path: its second finger mimics the first; it is locked (with a warning
+    naming it) instead of becoming an independent actuated joint."""
+    urdf = ai.robot.example_robot_data_root() / "example-robot-data/robots"
+    path = urdf / "panda_description/urdf/panda.urdf"
+    with pytest.warns(ai.errors.MimicJointsLocked, match="panda_finger_joint2"):
+        panda = ai.load_robot(path, tip_frame="panda_hand_tcp")
+    assert "panda_finger_joint2" in panda.locked_joints
+    assert "panda_finger_joint2" not in panda.joint_names and panda.nv == 8

@@ -126,3 +126,9 @@ class SimulationDiverged(AdaptiveInteractionError, ArithmeticError):
 class InsufficientExcitation(UserWarning):
     """A warning: the free phase ended with weak persistent excitation (eq. 12), so the
     identified parameters may not have converged."""
+
+
+class MimicJointsLocked(UserWarning):
+    """A warning: the URDF's mimic joints (coupled to another joint, e.g. a gripper's second
+    finger) were locked at their reference value instead of becoming independent actuated
+    joints; name them in ``locked_joints`` to silence it."""

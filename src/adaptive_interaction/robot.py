@@ -15,18 +15,20 @@ import dataclasses
 import os
 import sys
 import tempfile
+import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ._validation import FloatArray, positive_scalar, vector
-from .errors import FrameNotFound, InvalidArgument, ModelError, RobotNotFound
+from .errors import FrameNotFound, InvalidArgument, MimicJointsLocked, ModelError, RobotNotFound
 
 #: Wrench component names, in the order of Pinocchio's spatial force ``[f; m]``.
 WRENCH_COMPONENTS: tuple[str, ...] = ("fx", "fy", "fz", "mx", "my", "mz")
@@ -267,6 +269,7 @@ def load_robot(
     """
     spec, urdf, package_dirs, srdf_path, name = _resolve(name_or_path, srdf)
     locked = tuple(locked_joints) or (spec.locked_joints if spec else ())
+    locked = _with_mimic_joints_locked(urdf, locked)
     try:
         with _native_stderr_captured() as native_messages:
             model = pin.buildModelFromUrdf(str(urdf))
@@ -361,6 +364,36 @@ def _resolve(
     package_dirs = [str(path.parent)] + ([str(share)] if share else [])
     srdf_path = Path(srdf) if srdf is not None else path.with_suffix(".srdf")
     return None, path.resolve(), package_dirs, srdf_path, path.stem
+
+
+def _mimic_joints(urdf: Path) -> tuple[str, ...]:
+    """The URDF's joints with a ``<mimic>`` element (coupled to another joint)."""
+    try:
+        root = ElementTree.parse(urdf).getroot()
+    except (ElementTree.ParseError, OSError):
+        return ()  # Pinocchio's parser reports it
+    return tuple(
+        joint.get("name", "") for joint in root.iter("joint") if joint.find("mimic") is not None
+    )
+
+
+def _with_mimic_joints_locked(urdf: Path, locked: tuple[str, ...]) -> tuple[str, ...]:
+    """``locked`` plus the mimic joints, with a warning for those the caller did not name.
+
+    Pinocchio would model a mimic joint as an independent actuated one (the Panda by path:
+    nv 9, its fingers driven apart); the controller has no use for a coupled joint, so it is
+    fixed at its reference value.
+    """
+    extra = tuple(name for name in _mimic_joints(urdf) if name not in locked)
+    if extra:
+        warnings.warn(
+            MimicJointsLocked(
+                f"urdf: mimic joints {list(extra)} of {urdf.name} are locked at their "
+                "reference value (pass them in locked_joints to say so)"
+            ),
+            stacklevel=3,
+        )
+    return locked + extra
 
 
 def _lock_joints(
