@@ -76,7 +76,8 @@ def test_finite_inputs_give_finite_torques(regressor: ai.Regressor, data: st.Dat
     )
     for _ in range(3):
         inputs = data.draw(_inputs(nv))
-        dt = data.draw(st.floats(1e-5, 0.1))
+        # Every period a step accepts: Λ dt <= 0.5 (Λ = 10 /s in the default gains).
+        dt = data.draw(st.floats(1e-5, 0.05))
         tau = ctrl.step(*inputs, dt)
         assert tau.shape == (nv,) and np.all(np.isfinite(tau))
         assert np.all(np.isfinite(ctrl.theta_hat)) and np.all(np.isfinite(ctrl.h_hat))
