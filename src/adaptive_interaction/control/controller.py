@@ -65,8 +65,6 @@ _FLOAT64 = np.dtype(np.float64)
 #: ``σ = q̃̇ + Λ q̃``; at ``Λ dt = 1`` one period spans the whole error decay (``dt = 1 s``
 #: with the paper's gains moved ``π̂`` by 2.2 in one step).
 MAX_SLOPE_STEP = 0.5
-#: The phases whose law (8) moves π̂, so the step needs the regressor.
-_REGRESSOR_PHASES = frozenset(p for p in Phase if p.adapts_parameters)
 
 
 class AdaptiveInteractionController:
@@ -209,7 +207,7 @@ class AdaptiveInteractionController:
         if not valid:
             q, dq, q_d, dq_d, ddq_d = _converted(self.model, q, dq, q_d, dq_d, ddq_d)
         phase = self._phase
-        regressor_path = phase in _REGRESSOR_PHASES
+        regressor_path = phase is Phase.FREE or phase is Phase.IDENTIFY  # law (8) runs
         self._prepare(dt, regressor_path)
         self._mixing.apply(q, dq, q_d, dq_d, ddq_d)
         J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
