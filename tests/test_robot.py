@@ -122,3 +122,14 @@ def test_mimic_joints_are_locked_with_a_warning():
         panda = ai.load_robot(path, tip_frame="panda_hand_tcp")
     assert "panda_finger_joint2" in panda.locked_joints
     assert "panda_finger_joint2" not in panda.joint_names and panda.nv == 8
+
+
+def test_the_default_tip_is_the_tool_frame_and_trees_need_one_named():
+    """By path, with no tip named: the Kinova's tool frame (it was a finger tip, the last
+    frame of the model), the UR10's tool0; a legged robot is refused, listing its ends."""
+    root = ai.robot.example_robot_data_root() / "example-robot-data/robots"
+    kinova = ai.load_robot(root / "kinova_description/robots/kinova.urdf")
+    assert kinova.tip_frame == "j2s6s200_end_effector"
+    assert ai.load_robot(root / "ur_description/urdf/ur10_robot.urdf").tip_frame == "tool0"
+    with pytest.raises(ai.InvalidArgument, match="tree with 4 moving ends.*FL_FOOT"):
+        ai.load_robot(root / "solo_description/robots/solo12.urdf")
