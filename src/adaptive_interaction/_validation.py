@@ -108,3 +108,12 @@ def integer(name: str, value: Any, *, minimum: int = 0) -> int:
     if value < minimum:
         raise InvalidArgument(name, f"an integer >= {minimum}", repr(value))
     return int(value)
+
+
+def check_type(name: str, value: object, kind: type | tuple[type, ...]) -> None:
+    """Raise :class:`InvalidArgument` unless ``value`` is a ``kind`` (the first, if several)."""
+    if not isinstance(value, kind):
+        expected = kind[0] if isinstance(kind, tuple) else kind
+        raise InvalidArgument(
+            name, f"an adaptive_interaction {expected.__name__}", type(value).__name__
+        )

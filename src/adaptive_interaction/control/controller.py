@@ -45,7 +45,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import FloatArray, positive_scalar, vector
+from .._validation import FloatArray, check_type, positive_scalar, vector
 from ..dynamics.regressor import Regressor
 from ..dynamics.wrench import WrenchSelection, smallest_singular_value
 from ..errors import InvalidArgument, NonFiniteTorque, NonFiniteValue
@@ -275,7 +275,7 @@ class AdaptiveInteractionController:
         directly) move linearly to the new values over ``blend_time`` [s] (>= 0, 0: at
         once): a bumpless transfer, one rebuild of the mixing map per step while blending.
         """
-        _check_type("gains", gains, Gains)
+        check_type("gains", gains, Gains)
         law = EuclideanLaw(gains, self.n_params, len(self.wrench_indices))
         self._schedule.set(gains, blend_time)
         self._law = law
@@ -390,11 +390,11 @@ def _raise_non_finite(tau: FloatArray, estimate: FloatArray, *arrays: FloatArray
 def _check_arguments(
     regressor: object, gains: object, safeguards: object, parametrization: object
 ) -> None:
-    _check_type("regressor", regressor, Regressor)
+    check_type("regressor", regressor, Regressor)
     if gains is not None:
-        _check_type("gains", gains, Gains)
+        check_type("gains", gains, Gains)
     if safeguards is not None:
-        _check_type("safeguards", safeguards, Safeguards)
+        check_type("safeguards", safeguards, Safeguards)
     if parametrization not in PARAMETRIZATIONS:
         raise InvalidArgument(
             "parametrization", f"one of {PARAMETRIZATIONS}", repr(parametrization)
@@ -426,10 +426,3 @@ def _initial_parameters(regressor: Regressor, value: ArrayLike | None) -> FloatA
     if value is None:
         return regressor.true_parameters()
     return vector("initial_parameters", value, regressor.n_params).copy()
-
-
-def _check_type(name: str, value: object, kind: type) -> None:
-    if not isinstance(value, kind):
-        raise InvalidArgument(
-            name, f"an adaptive_interaction.{kind.__name__}", type(value).__name__
-        )

@@ -191,3 +191,4 @@ class LogCholeskyLaw:
         """Make the last :meth:`advance` the current ``θ``."""
         if self._advanced:
             self.theta, self._theta_next = self._theta_next, self.theta
+            self._advanced = False

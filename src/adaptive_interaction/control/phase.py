@@ -22,11 +22,6 @@ class Phase(str, Enum):
     is known. (In law (8) proper the wrench block absorbs a payload's weight, which is
     statically identical to a constant force at the tip; see docs/estimation.md.)"""
 
-    @property
-    def adapts_parameters(self) -> bool:
-        """Whether ``π̂`` moves in this phase (law 8), so the step needs the regressor."""
-        return self is Phase.FREE or self is Phase.IDENTIFY
-
     @classmethod
     def parse(cls, value: Any, argument: str = "phase") -> Phase:
         """Return the phase named by ``value`` (a :class:`Phase` or its string)."""

@@ -13,7 +13,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-from .._validation import integer, vector
+from .._validation import check_type, integer, vector
 from ..control import ContactDetection, Gains
 from ..errors import InvalidArgument
 from ..estimation import MAX_GAIN_STEP
@@ -25,7 +25,6 @@ from .scenario_parts import (
     Identification,
     Physics,
     Sensing,
-    _check_type,
 )
 
 #: The parts of a scenario, by attribute name.
@@ -83,11 +82,11 @@ class Scenario:
 
     def __post_init__(self) -> None:
         for name, kind in (("robot", Robot), ("gains", Gains), ("faults", Faults), *PARTS.items()):
-            _check_type(name, getattr(self, name), kind)
-        _check_type("contact_detection", self.contact_detection, (ContactDetection, type(None)))
+            check_type(name, getattr(self, name), kind)
+        check_type("contact_detection", self.contact_detection, (ContactDetection, type(None)))
         integer("seed", self.seed, minimum=0)
         for name in ("name", "description"):
-            _check_type(name, getattr(self, name), str)
+            check_type(name, getattr(self, name), str)
         true = self.plant_robot
         if true is not None and (true.nq, true.nv) != (self.robot.nq, self.robot.nv):
             raise InvalidArgument(

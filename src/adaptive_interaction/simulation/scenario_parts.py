@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import FloatArray, integer, positive_scalar
+from .._validation import FloatArray, check_type, integer, positive_scalar
 from ..control import PARAMETRIZATIONS, Phase, Safeguards
 from ..dynamics.wrench import WrenchSelection
 from ..errors import InvalidArgument
@@ -24,12 +24,6 @@ from .surfaces import ContactPlane
 
 #: The plant engines a scenario can run on.
 PLANTS = ("pinocchio", "mujoco")
-
-
-def _check_type(name: str, value: object, kind: type | tuple[type, ...]) -> None:
-    if not isinstance(value, kind):
-        expected = kind[0] if isinstance(kind, tuple) else kind
-        raise InvalidArgument(name, f"a {expected.__name__}", type(value).__name__)
 
 
 @dataclass(frozen=True)
@@ -74,8 +68,8 @@ class ContactTask:
     force_rate_gain: float = 0.0
 
     def __post_init__(self) -> None:
-        _check_type("contact", self.contact, ContactPlane)
-        _check_type("path", self.path, LinearPath)
+        check_type("contact", self.contact, ContactPlane)
+        check_type("path", self.path, LinearPath)
         if self.tool_orientation is not None:
             rotation = np.asarray(self.tool_orientation, dtype=float)
             if rotation.shape != (3, 3) or not np.allclose(rotation @ rotation.T, np.eye(3)):
@@ -159,7 +153,7 @@ class Estimation:
     min_excitation: float = 1e-8
 
     def __post_init__(self) -> None:
-        _check_type("safeguards", self.safeguards, (Safeguards, type(None)))
+        check_type("safeguards", self.safeguards, (Safeguards, type(None)))
         if self.wrench is not None:
             object.__setattr__(self, "wrench", WrenchSelection(self.wrench).names)
         if self.parametrization not in PARAMETRIZATIONS:
@@ -215,7 +209,7 @@ class Physics:
     plant: str = "pinocchio"
 
     def __post_init__(self) -> None:
-        _check_type("plant_robot", self.plant_robot, (Robot, type(None)))
+        check_type("plant_robot", self.plant_robot, (Robot, type(None)))
         positive_scalar("control_rate", self.control_rate)
         integer("physics_substeps", self.physics_substeps, minimum=1)
         if self.integrator not in INTEGRATORS:
