@@ -1,0 +1,79 @@
+"""Registered experiments: ``get(name)`` builds one, ``names()`` lists them.
+
+``paper``, ``paper-adaptive`` and their comparisons (:mod:`.paper`): the paper's 2-DOF
+arm. ``<arm>-table`` (:mod:`.table`): press and slide on a table, any spatial arm.
+``<arm>-table-adaptive`` (:mod:`.table_identification`): an unknown payload identified in
+free motion first. Importing this package registers them all, in that order.
+"""
+
+from . import paper, table, table_identification
+from .paper import (
+    EXCITATION_WINDOW,
+    PAPER_ADAPTATION_RATE,
+    PAPER_EXCITATION,
+    PAPER_FREE_POSTURE,
+    PAPER_GAINS,
+    variants,
+)
+from .registry import ScenarioFactory, describe, get, names, register
+from .table import (
+    TABLE_DAMPING_RATE,
+    TABLE_FORCE,
+    TABLE_FORCE_BANDWIDTH,
+    TABLE_FORCE_RATE,
+    TABLE_GAP,
+    TABLE_LAMBDA,
+    TABLE_STIFFNESS,
+    TABLE_STROKE,
+    TABLE_WRENCH_GAIN,
+    TOOL_DOWN_ORIENTATIONS,
+    inertia_scaled_gains,
+    table_scenario,
+)
+from .table_identification import (
+    TABLE_ADAPTATION_RATE,
+    TABLE_CLEARANCE,
+    TABLE_EXCITATION,
+    TABLE_PAYLOAD,
+    TABLE_PAYLOAD_CENTER,
+    TABLE_REGULARIZATION,
+    TABLE_REGULARIZATION_PER_ARM,
+    table_identification_scenario,
+)
+
+__all__ = [
+    "EXCITATION_WINDOW",
+    "PAPER_ADAPTATION_RATE",
+    "PAPER_EXCITATION",
+    "PAPER_FREE_POSTURE",
+    "PAPER_GAINS",
+    "TABLE_ADAPTATION_RATE",
+    "TABLE_CLEARANCE",
+    "TABLE_DAMPING_RATE",
+    "TABLE_EXCITATION",
+    "TABLE_FORCE",
+    "TABLE_FORCE_BANDWIDTH",
+    "TABLE_FORCE_RATE",
+    "TABLE_GAP",
+    "TABLE_LAMBDA",
+    "TABLE_PAYLOAD",
+    "TABLE_PAYLOAD_CENTER",
+    "TABLE_REGULARIZATION",
+    "TABLE_REGULARIZATION_PER_ARM",
+    "TABLE_STIFFNESS",
+    "TABLE_STROKE",
+    "TABLE_WRENCH_GAIN",
+    "TOOL_DOWN_ORIENTATIONS",
+    "ScenarioFactory",
+    "describe",
+    "get",
+    "inertia_scaled_gains",
+    "names",
+    "paper",
+    "register",
+    "table",
+    "table_identification",
+    "table_identification_scenario",
+    "table_scenario",
+    "variants",
+]
