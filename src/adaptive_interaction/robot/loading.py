@@ -1,0 +1,151 @@
+"""Loading a robot: the bundled paper arm, example-robot-data arms by name, or any URDF.
+
+A :class:`Robot` bundles a Pinocchio model (with joint friction and rotor inertia), the tip
+frame where the contact wrench acts, and the wrench components a controller estimates by
+default. Rotor inertia is not a URDF field: it is read from an SRDF next to the URDF
+(``<rotor_params>``, Pinocchio's :func:`pinocchio.loadRotorParameters`), which sets
+``model.armature``. Viscous and Coulomb friction come from the URDF's
+``<dynamics damping=... friction=...>`` (``model.damping``, ``model.friction``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import InvalidArgument, ModelError
+from .locking import lock_joints, with_mimic_joints_locked
+from .model import WRENCH_COMPONENTS, Robot, frame_id
+from .registry import resolve
+from .tip import default_tip
+
+
+@contextlib.contextmanager
+def _native_stderr_captured() -> Iterator[list[str]]:
+    """Capture what native code (urdfdom) writes to the process's stderr.
+
+    The URDF parser prints its diagnostics on file descriptor 2 before Pinocchio raises;
+    they are collected here (and put in the error message) instead of being spilled
+    beside the library's one-line error.
+    """
+    messages: list[str] = []
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError, AttributeError):  # no real fd 2 (e.g. some notebooks)
+        yield messages
+        return
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield messages
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            messages.extend(sink.read().decode(errors="replace").splitlines())
+
+
+def load_robot(
+    name_or_path: str | Path,
+    tip_frame: str | None = None,
+    *,
+    wrench: tuple[str, ...] | None = None,
+    srdf: str | Path | None = None,
+    locked_joints: tuple[str, ...] = (),
+    load_visuals: bool = False,
+) -> Robot:
+    """Load a robot by name or URDF path.
+
+    Args:
+        name_or_path: A bundled name (``"paper_2dof"``), an example-robot-data name
+            (``"panda"``, ``"ur5"``, ``"ur10"``, ``"kinova"``, ``"xarm7"``, ``"z1"``, ...), or
+            the path of a ``.urdf`` file.
+        tip_frame: Contact frame; default the robot's tool frame (for a URDF path: the
+            last frame of the model).
+        wrench: Default wrench components to estimate (e.g. ``("fx", "fy", "fz")``).
+        srdf: SRDF with ``<rotor_params>`` (armature) and reference postures; for a URDF
+            path, default ``<same stem>.srdf`` beside it if that exists.
+        locked_joints: Joints to fix at their reference-posture value (e.g. fingers).
+        load_visuals: Also load the visual geometry (meshes), for the viewer.
+
+    Raises:
+        RobotNotFound: ``name_or_path`` is neither a known name nor an existing file.
+        FrameNotFound: ``tip_frame`` is not a frame of the model.
+        ModelError: The URDF or SRDF cannot be parsed.
+    """
+    spec, urdf, package_dirs, srdf_path, name = resolve(name_or_path, srdf)
+    locked = tuple(locked_joints) or (spec.locked_joints if spec else ())
+    locked = with_mimic_joints_locked(urdf, locked)
+    try:
+        with _native_stderr_captured() as native_messages:
+            model = pin.buildModelFromUrdf(str(urdf))
+        visual = (
+            pin.buildGeomFromUrdf(
+                model, str(urdf), pin.GeometryType.VISUAL, package_dirs=package_dirs
+            )
+            if load_visuals
+            else None
+        )
+    except (RuntimeError, ValueError) as error:
+        detail = next((line.strip() for line in native_messages if line.strip()), "")
+        detail = f" ({detail})" if detail else ""
+        raise ModelError(f"urdf: cannot build a model from {urdf}: {error}{detail}") from error
+    if model.nv == 0:
+        raise ModelError(f"urdf: {urdf} has no moving joint")
+    floating = [
+        model.names[j]
+        for j in range(1, model.njoints)
+        if model.joints[j].shortname() in ("JointModelFreeFlyer", "JointModelPlanar")
+    ]
+    if floating:
+        raise ModelError(
+            f"urdf: {urdf} has a floating base (joint {floating[0]!r}); the controller "
+            "actuates every joint, so give the arm a fixed base (a fixed joint to the world)"
+        )
+    posture = pin.neutral(model)
+    if srdf is not None and (srdf_path is None or not srdf_path.is_file()):
+        raise ModelError(f"srdf: no such file {srdf}")
+    if srdf_path is not None and srdf_path.is_file():
+        text = srdf_path.read_text(errors="replace")
+        try:
+            if "rotor_params" in text:
+                pin.loadRotorParameters(model, str(srdf_path), False)
+            if "group_state" in text:
+                pin.loadReferenceConfigurations(model, str(srdf_path), False)
+        except (RuntimeError, ValueError) as error:
+            raise ModelError(f"srdf: cannot read {srdf_path}: {error}") from error
+        for key in ("neutral", "default", "home", "qpos", "ready"):
+            if key in model.referenceConfigurations:
+                posture = np.array(model.referenceConfigurations[key])
+                break
+    locked_values: dict[str, tuple[float, ...]] = {}
+    if locked:
+        model, visual, posture, locked_values = lock_joints(model, visual, posture, locked)
+    tip = tip_frame if tip_frame is not None else (spec.tip_frame if spec else None)
+    if tip is None:
+        tip = default_tip(model, urdf)
+    wrench_names = tuple(wrench) if wrench is not None else (spec.wrench if spec else None)
+    if wrench_names is None:
+        wrench_names = ("fx", "fy", "fz")
+    for component in wrench_names:
+        if component not in WRENCH_COMPONENTS:
+            raise InvalidArgument("wrench", f"component names from {WRENCH_COMPONENTS}", component)
+    return Robot(
+        name=name,
+        model=model,
+        tip_frame=tip,
+        tip_frame_id=frame_id(model, tip),
+        wrench=wrench_names,
+        urdf_path=urdf,
+        visual_model=visual,
+        reference_posture=np.asarray(posture, dtype=float),
+        locked_joints=locked_values,
+    )
