@@ -14,17 +14,19 @@ import contextlib
 import os
 import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
+from .._validation import FloatArray, vector
 from ..errors import InvalidArgument, ModelError
-from .locking import lock_joints, with_mimic_joints_locked
+from .locking import lock_joints, lock_request, off_chain_joints, with_mimic_joints_locked
 from .model import WRENCH_COMPONENTS, Robot, frame_id
 from .registry import resolve
-from .tip import default_tip
+from .tip import add_tool_point, default_tip
 
 
 @contextlib.contextmanager
@@ -59,7 +61,9 @@ def load_robot(
     *,
     wrench: tuple[str, ...] | None = None,
     srdf: str | Path | None = None,
-    locked_joints: tuple[str, ...] = (),
+    locked_joints: Sequence[str] | Mapping[str, float | None] = (),
+    lock_off_chain: bool = False,
+    tip_offset: ArrayLike | None = None,
     load_visuals: bool = False,
 ) -> Robot:
     """Load a robot by name or URDF path.
@@ -69,21 +73,65 @@ def load_robot(
             (``"panda"``, ``"ur5"``, ``"ur10"``, ``"kinova"``, ``"xarm7"``, ``"z1"``, ...), or
             the path of a ``.urdf`` file.
         tip_frame: Contact frame; default the robot's tool frame (for a URDF path: the
-            last frame of the model).
+            tool frame at the chain's one moving end, :func:`~.tip.default_tip`).
         wrench: Default wrench components to estimate (e.g. ``("fx", "fy", "fz")``).
         srdf: SRDF with ``<rotor_params>`` (armature) and reference postures; for a URDF
             path, default ``<same stem>.srdf`` beside it if that exists.
-        locked_joints: Joints to fix at their reference-posture value (e.g. fingers).
+        locked_joints: Joints to fix: names (at their reference-posture value, e.g.
+            fingers) or ``{name: value}`` ([rad] or [m]; ``None``: the reference value).
+        lock_off_chain: Also fix every joint that does not move the tip frame (one arm of
+            Baxter or PR2 with the rest of the robot still; fingers past the tip).
+        tip_offset: A tool point ``(x, y, z)`` [m] in the tip frame's axes: the contact
+            frame becomes a new frame ``<tip_frame>_tool_point`` there.
         load_visuals: Also load the visual geometry (meshes), for the viewer.
 
     Raises:
         RobotNotFound: ``name_or_path`` is neither a known name nor an existing file.
         FrameNotFound: ``tip_frame`` is not a frame of the model.
-        ModelError: The URDF or SRDF cannot be parsed.
+        ModelError: The URDF or SRDF cannot be parsed, or the robot has a floating base.
+        InvalidArgument: A locked joint that is not in the model or a value out of its
+            limits; a tree with several moving ends and no ``tip_frame``.
     """
     spec, urdf, package_dirs, srdf_path, name = resolve(name_or_path, srdf)
-    locked = tuple(locked_joints) or (spec.locked_joints if spec else ())
+    locked = lock_request(locked_joints) or dict.fromkeys(spec.locked_joints if spec else ())
     locked = with_mimic_joints_locked(urdf, locked)
+    offset = None if tip_offset is None else vector("tip_offset", tip_offset, 3)
+    model, visual = _build(urdf, package_dirs, load_visuals)
+    posture = _reference_posture(model, srdf, srdf_path)
+    tip = tip_frame if tip_frame is not None else (spec.tip_frame if spec else None)
+    if lock_off_chain:
+        chain_tip = frame_id(model, tip if tip is not None else default_tip(model, urdf))
+        locked |= off_chain_joints(model, chain_tip, locked)
+    locked_values: dict[str, tuple[float, ...]] = {}
+    if locked:
+        model, visual, posture, locked_values = lock_joints(model, visual, posture, locked)
+    if tip is None:
+        tip = default_tip(model, urdf)
+    if offset is not None:
+        tip = add_tool_point(model, tip, offset)
+    wrench_names = tuple(wrench) if wrench is not None else (spec.wrench if spec else None)
+    if wrench_names is None:
+        wrench_names = ("fx", "fy", "fz")
+    for component in wrench_names:
+        if component not in WRENCH_COMPONENTS:
+            raise InvalidArgument("wrench", f"component names from {WRENCH_COMPONENTS}", component)
+    return Robot(
+        name=name,
+        model=model,
+        tip_frame=tip,
+        tip_frame_id=frame_id(model, tip),
+        wrench=wrench_names,
+        urdf_path=urdf,
+        visual_model=visual,
+        reference_posture=np.asarray(posture, dtype=float),
+        locked_joints=locked_values,
+    )
+
+
+def _build(
+    urdf: Path, package_dirs: list[str], load_visuals: bool
+) -> tuple[pin.Model, pin.GeometryModel | None]:
+    """The URDF's model (and visual geometry); refuses a floating base."""
     try:
         with _native_stderr_captured() as native_messages:
             model = pin.buildModelFromUrdf(str(urdf))
@@ -110,6 +158,14 @@ def load_robot(
             f"urdf: {urdf} has a floating base (joint {floating[0]!r}); the controller "
             "actuates every joint, so give the arm a fixed base (a fixed joint to the world)"
         )
+    return model, visual
+
+
+def _reference_posture(
+    model: pin.Model, srdf: str | Path | None, srdf_path: Path | None
+) -> FloatArray:
+    """The SRDF's reference posture (its rotor parameters written into ``model``), else
+    the neutral configuration."""
     posture = pin.neutral(model)
     if srdf is not None and (srdf_path is None or not srdf_path.is_file()):
         raise ModelError(f"srdf: no such file {srdf}")
@@ -126,26 +182,4 @@ def load_robot(
             if key in model.referenceConfigurations:
                 posture = np.array(model.referenceConfigurations[key])
                 break
-    locked_values: dict[str, tuple[float, ...]] = {}
-    if locked:
-        model, visual, posture, locked_values = lock_joints(model, visual, posture, locked)
-    tip = tip_frame if tip_frame is not None else (spec.tip_frame if spec else None)
-    if tip is None:
-        tip = default_tip(model, urdf)
-    wrench_names = tuple(wrench) if wrench is not None else (spec.wrench if spec else None)
-    if wrench_names is None:
-        wrench_names = ("fx", "fy", "fz")
-    for component in wrench_names:
-        if component not in WRENCH_COMPONENTS:
-            raise InvalidArgument("wrench", f"component names from {WRENCH_COMPONENTS}", component)
-    return Robot(
-        name=name,
-        model=model,
-        tip_frame=tip,
-        tip_frame_id=frame_id(model, tip),
-        wrench=wrench_names,
-        urdf_path=urdf,
-        visual_model=visual,
-        reference_posture=np.asarray(posture, dtype=float),
-        locked_joints=locked_values,
-    )
+    return np.asarray(posture, dtype=float)

@@ -1,9 +1,16 @@
 """Locked joints: grippers, mimic joints and the rest of a robot around the arm, fixed at a
-configuration value (Pinocchio's ``buildReducedModel``)."""
+configuration value (Pinocchio's ``buildReducedModel``).
+
+A lock request maps a joint name to the value it is fixed at, or to ``None`` for the
+reference posture's value. Values are joint coordinates in the joint's own unit ([rad] for
+revolute joints, [m] for prismatic ones; a continuous joint takes its angle [rad]).
+"""
 
 from __future__ import annotations
 
+import math
 import warnings
+from collections.abc import Mapping
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -13,57 +20,157 @@ import pinocchio as pin
 from .._validation import FloatArray
 from ..errors import InvalidArgument, MimicJointsLocked
 
+#: Joint name → value it is locked at (``None``: the reference posture's value).
+LockRequest = dict[str, float | None]
+
+
+def lock_request(locked_joints: object) -> LockRequest:
+    """``locked_joints`` as a :data:`LockRequest`: a sequence of names (locked at the
+    reference posture) or a mapping ``{name: value}`` (``None`` for the reference value).
+
+    Raises:
+        InvalidArgument: Not names, or a value that is not a finite real number.
+    """
+    if isinstance(locked_joints, str):
+        raise InvalidArgument(
+            "locked_joints", "a sequence of joint names or a {name: value} mapping", "a string"
+        )
+    if isinstance(locked_joints, Mapping):
+        request: LockRequest = {}
+        for name, value in locked_joints.items():
+            if value is not None and (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float, np.floating, np.integer))
+                or not math.isfinite(value)
+            ):
+                raise InvalidArgument(
+                    "locked_joints", f"a finite joint value for {name!r} [rad or m]", repr(value)
+                )
+            request[_joint_name(name)] = None if value is None else float(value)
+        return request
+    try:
+        return {_joint_name(name): None for name in locked_joints}  # type: ignore[attr-defined]
+    except TypeError:
+        raise InvalidArgument(
+            "locked_joints",
+            "a sequence of joint names or a {name: value} mapping",
+            type(locked_joints).__name__,
+        ) from None
+
+
+def _joint_name(name: object) -> str:
+    if not isinstance(name, str):
+        raise InvalidArgument("locked_joints", "joint names (strings)", repr(name))
+    return name
+
 
 def _mimic_joints(urdf: Path) -> tuple[str, ...]:
-    """The URDF's joints with a ``<mimic>`` element (coupled to another joint)."""
+    """The URDF's moving joints with a ``<mimic>`` element (coupled to another joint).
+
+    A fixed joint with a ``<mimic>`` (the TALOS gripper's) is no joint of the model.
+    """
     try:
         root = ElementTree.parse(urdf).getroot()
     except (ElementTree.ParseError, OSError):
         return ()  # Pinocchio's parser reports it
     return tuple(
-        joint.get("name", "") for joint in root.iter("joint") if joint.find("mimic") is not None
+        joint.get("name", "")
+        for joint in root.iter("joint")
+        if joint.find("mimic") is not None and joint.get("type") != "fixed"
     )
 
 
-def with_mimic_joints_locked(urdf: Path, locked: tuple[str, ...]) -> tuple[str, ...]:
+def with_mimic_joints_locked(urdf: Path, locked: LockRequest) -> LockRequest:
     """``locked`` plus the mimic joints, with a warning for those the caller did not name.
 
     Pinocchio would model a mimic joint as an independent actuated one (the Panda by path:
     nv 9, its fingers driven apart); the controller has no use for a coupled joint, so it is
     fixed at its reference value.
     """
-    extra = tuple(name for name in _mimic_joints(urdf) if name not in locked)
+    extra = [name for name in _mimic_joints(urdf) if name not in locked]
     if extra:
         warnings.warn(
             MimicJointsLocked(
-                f"urdf: mimic joints {list(extra)} of {urdf.name} are locked at their "
+                f"urdf: mimic joints {extra} of {urdf.name} are locked at their "
                 "reference value (pass them in locked_joints to say so)"
             ),
             stacklevel=3,
         )
-    return locked + extra
+    return {**locked, **dict.fromkeys(extra)}
+
+
+def off_chain_joints(model: pin.Model, tip_frame_id: int, locked: LockRequest) -> LockRequest:
+    """The joints that do not move the tip frame (the other arm, the head, the fingers past
+    the tip), not already in ``locked``, each locked at its reference value."""
+    chain = set(model.supports[model.frames[tip_frame_id].parentJoint])
+    return {
+        model.names[j]: None
+        for j in range(1, model.njoints)
+        if j not in chain and model.names[j] not in locked
+    }
 
 
 def lock_joints(
     model: pin.Model,
     visual: pin.GeometryModel | None,
     posture: FloatArray,
-    locked: tuple[str, ...],
+    locked: LockRequest,
 ) -> tuple[pin.Model, pin.GeometryModel | None, FloatArray, dict[str, tuple[float, ...]]]:
-    """The model with ``locked`` joints fixed at ``posture``; the reduced posture and the
-    locked joints' values."""
+    """The model with the ``locked`` joints fixed; the reduced posture and the locked
+    joints' configuration values.
+
+    Raises:
+        InvalidArgument: A name that is no joint of the model, or a value outside the
+            joint's limits.
+    """
     missing = [name for name in locked if not model.existJointName(name)]
     if missing:
         raise InvalidArgument("locked_joints", f"joints of the model {list(model.names)}", missing)
+    posture = np.array(posture, dtype=float)
     ids = [model.getJointId(name) for name in locked]
     keep = np.ones(model.nq, dtype=bool)
     values: dict[str, tuple[float, ...]] = {}
-    for name, joint_id in zip(locked, ids, strict=True):
+    for (name, value), joint_id in zip(locked.items(), ids, strict=True):
         joint = model.joints[joint_id]
-        keep[joint.idx_q : joint.idx_q + joint.nq] = False
-        values[name] = tuple(float(v) for v in posture[joint.idx_q : joint.idx_q + joint.nq])
+        rows = slice(joint.idx_q, joint.idx_q + joint.nq)
+        if value is not None:
+            posture[rows] = _coordinates(model, joint_id, name, value)
+        keep[rows] = False
+        values[name] = tuple(float(v) for v in posture[rows])
+    _rename_clashing_joints(model, ids)
     if visual is None:
         reduced = pin.buildReducedModel(model, ids, posture)
         return reduced, None, posture[keep], values
     reduced, reduced_visual = pin.buildReducedModel(model, visual, ids, posture)
     return reduced, reduced_visual, posture[keep], values
+
+
+def _rename_clashing_joints(model: pin.Model, ids: list[int]) -> None:
+    """Rename (in place) each joint to lock that shares its name with a link (the SO-100's
+    joint and link ``gripper``): Pinocchio turns a locked joint into a frame of its name,
+    and two frames of one name make ``buildReducedModel`` fail. The joint's frame becomes
+    ``<name>_locked_joint``; the link keeps its name."""
+    for joint_id in ids:
+        name = model.names[joint_id]
+        if any(f.name == name and f.type != pin.FrameType.JOINT for f in model.frames):
+            for frame in model.frames:  # the bindings return the frames by reference
+                if frame.name == name and frame.type == pin.FrameType.JOINT:
+                    frame.name = f"{name}_locked_joint"
+            model.names[joint_id] = f"{name}_locked_joint"
+
+
+def _coordinates(model: pin.Model, joint_id: int, name: str, value: float) -> FloatArray:
+    """Configuration coordinates of a one-DOF joint at ``value`` (a continuous joint's angle
+    becomes ``(cos, sin)``)."""
+    joint = model.joints[joint_id]
+    if joint.nv != 1:
+        raise InvalidArgument("locked_joints", f"no value for the multi-DOF joint {name!r}", value)
+    if joint.nq == 2:
+        return np.array([math.cos(value), math.sin(value)])
+    lower = float(model.lowerPositionLimit[joint.idx_q])
+    upper = float(model.upperPositionLimit[joint.idx_q])
+    if lower < upper and not (lower <= value <= upper):
+        raise InvalidArgument(
+            "locked_joints", f"{name} within its limits [{lower:.4g}, {upper:.4g}]", value
+        )
+    return np.array([value])

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pinocchio as pin
 
+from .._validation import FloatArray
 from ..errors import InvalidArgument
+from .model import frame_id
 
 #: Names a URDF's tool frame usually has, in order of preference (lower case, substrings).
 TOOL_FRAME_NAMES = ("tcp", "tool0", "tool", "end_effector", "eef", "ee_link", "tip")
@@ -45,3 +48,20 @@ def default_tip(model: pin.Model, urdf: Path) -> str:
         if named:
             return named[0]
     return candidates[-1]
+
+
+def add_tool_point(model: pin.Model, tip_frame: str, offset: FloatArray) -> str:
+    """Add a frame at ``offset`` (3,) [m] from ``tip_frame``, in its axes; return its name.
+
+    A tool point on a link that has no frame there (the double pendulum's link ends at its
+    joint axis: the tip of its second link is 0.2 m along it). The new frame hangs from
+    ``tip_frame`` with the same orientation; it is named ``<tip_frame>_tool_point``.
+    """
+    parent_id = frame_id(model, tip_frame)
+    parent = model.frames[parent_id]
+    name = f"{tip_frame}_tool_point"
+    placement = parent.placement * pin.SE3(np.eye(3), np.asarray(offset, dtype=float))
+    model.addFrame(
+        pin.Frame(name, parent.parentJoint, parent_id, placement, pin.FrameType.OP_FRAME)
+    )
+    return name
