@@ -43,6 +43,14 @@ class ClosedLoopIK:
         singular_value: Below this smallest singular value of ``J`` the pseudo-inverse is
             damped (and the target counts as singular when it falls below a tenth of it).
         joint_margin: Margin kept from the joint limits [rad].
+        held: What of ``R_d`` is held: ``"full"`` (the orientation, 6 task rows),
+            ``"axis"`` (only the direction ``a_d = R_d e_k`` of the tool axis ``k``: the
+            error ``a × a_d`` on the two directions normal to ``a_d``, 5 rows; the spin about
+            it is free: a 5-DOF arm pressing tool-down) or ``"none"`` (the position only,
+            3 rows: 3- and 4-DOF spatial arms). Joints beyond the task rows hold the posture
+            in the null space.
+        tool_axis: ``k`` for ``held="axis"``: the tool frame's axis that ``R_d`` points
+            (0, 1, 2 = x, y, z).
     """
 
     def __init__(
@@ -54,6 +62,8 @@ class ClosedLoopIK:
         posture_gain: float = 25.0,
         singular_value: float = 0.02,
         joint_margin: float = 0.0,
+        held: str = "full",
+        tool_axis: int = 2,
     ) -> None:
         self.robot = robot
         self.model: pin.Model = robot.model
@@ -91,6 +101,8 @@ class ClosedLoopIK:
             if model.joints[j].nq == 1 and model.upperPositionLimit[model.joints[j].idx_q] < 1e9
         ]
         self._zero = np.zeros(model.nv)
+        self.held, self.tool_axis = held, tool_axis
+        self._rows = _task_rows(held, self.orientation, tool_axis)
         self.q = self.posture.copy()
         self.dq = np.zeros(model.nv)
 
@@ -101,12 +113,28 @@ class ClosedLoopIK:
         return self.data.oMf[self._frame].translation.copy()
 
     def pose_error(self, q: FloatArray, position: FloatArray) -> FloatArray:
-        """``[x_d − x(q); log(R_d R(q)ᵀ)]``, shape (6,) [m; rad]."""
+        """``[x_d − x(q); log(R_d R(q)ᵀ)]``, shape (6,) [m; rad] (``held="full"``; with
+        ``"axis"`` the 5 rows ``[x_d − x; B (a × a_d)]``, with ``"none"`` the 3 of position)."""
         pin.framesForwardKinematics(self.model, self.data, q)
-        placement = self.data.oMf[self._frame]
-        return np.concatenate(
-            [position - placement.translation, pin.log3(self.orientation @ placement.rotation.T)]
-        )
+        return self._error(self.data.oMf[self._frame], position)
+
+    def _error(self, placement: pin.SE3, position: FloatArray) -> FloatArray:
+        """The held task's error at the tool ``placement`` (module docstring)."""
+        if self._rows is None:
+            return np.concatenate(
+                [
+                    position - placement.translation,
+                    pin.log3(self.orientation @ placement.rotation.T),
+                ]
+            )
+        axis = placement.rotation[:, self.tool_axis]
+        rotation = np.cross(axis, self.orientation[:, self.tool_axis])
+        return self._rows @ np.concatenate([position - placement.translation, rotation])
+
+    def _jacobian(self, q: FloatArray) -> FloatArray:
+        """The held task's Jacobian (world-aligned tool Jacobian, the held rows)."""
+        J = pin.computeFrameJacobian(self.model, self.data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
+        return J if self._rows is None else self._rows @ J
 
     def _pseudo_inverse(self, J: FloatArray) -> tuple[FloatArray, float]:
         U, singular, Vt = np.linalg.svd(J, full_matrices=False)
@@ -133,9 +161,7 @@ class ClosedLoopIK:
             residual = float(np.max(np.abs(error)))
             if residual < 1e-11:
                 break
-            J = pin.computeFrameJacobian(
-                self.model, self.data, q, self._frame, pin.LOCAL_WORLD_ALIGNED
-            )
+            J = self._jacobian(q)
             J_pinv, _ = self._pseudo_inverse(J)
             null = np.eye(self.model.nv) - J_pinv @ J
             step = J_pinv @ error + 0.1 * null @ pin.difference(self.model, q, self.posture)
@@ -193,20 +219,43 @@ class ClosedLoopIK:
         bias = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
         J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
         twist = J @ dq
-        error = np.concatenate(
-            [position - placement.translation, pin.log3(self.orientation @ placement.rotation.T)]
-        )
+        error = self._error(placement, position)
         error_rate = np.concatenate([velocity - twist[:3], -twist[3:]])
         task = np.concatenate([acceleration, np.zeros(3)]) - bias.vector
+        if self._rows is not None:
+            J, error_rate, task = self._rows @ J, self._rows @ error_rate, self._rows @ task
         task += self.k_p * error + self.k_d * error_rate
         J_pinv, smallest = self._pseudo_inverse(J)
         if smallest < 0.1 * self.singular_value:
             raise UnreachableTarget(time, position, smallest, "kinematic singularity")
         ddq = J_pinv @ task
-        if model.nv > 6:
+        if model.nv > J.shape[0]:
             posture = self.null_k_p * pin.difference(model, q, self.posture) - self.null_k_d * dq
             ddq += posture - J_pinv @ (J @ posture)
         self._check_limits(q, time, position)
         self.dq = dq + ddq * dt
         self.q = pin.integrate(model, q, self.dq * dt)
         return q, dq, ddq
+
+
+#: What :class:`ClosedLoopIK` can hold of the tool orientation.
+HELD = ("full", "axis", "none")
+
+
+def _task_rows(held: str, orientation: FloatArray, tool_axis: int) -> FloatArray | None:
+    """Selection of the held task rows from ``[position; rotation]`` (6,): ``None`` for
+    all six (``"full"``); position and the two directions normal to ``a_d`` (``"axis"``);
+    position only (``"none"``)."""
+    if held not in HELD:
+        raise InvalidArgument("held", f"one of {HELD}", repr(held))
+    if held == "full":
+        return None
+    if held == "none":
+        return np.eye(3, 6)
+    if isinstance(tool_axis, bool) or tool_axis not in (0, 1, 2):
+        raise InvalidArgument("tool_axis", "a tool frame axis 0, 1 or 2", repr(tool_axis))
+    normal_directions = np.linalg.svd(orientation[:, tool_axis][None, :])[2][1:]  # (2, 3)
+    rows = np.zeros((5, 6))
+    rows[:3, :3] = np.eye(3)
+    rows[3:, 3:] = normal_directions
+    return rows

@@ -50,7 +50,13 @@ def build_tracker(scenario: Scenario) -> Tracker:
     """The inverse kinematics a scenario uses (exact position IK, or CLIK with orientation)."""
     if scenario.tool_orientation is None:
         return InverseKinematics(scenario.robot, scenario.ik_axes)
-    return ClosedLoopIK(scenario.robot, scenario.tool_orientation, posture=scenario.initial_guess)
+    return ClosedLoopIK(
+        scenario.robot,
+        scenario.tool_orientation,
+        posture=scenario.initial_guess,
+        held=scenario.held_orientation,
+        tool_axis=scenario.tool_axis,
+    )
 
 
 def build_plant(scenario: Scenario) -> Plant:

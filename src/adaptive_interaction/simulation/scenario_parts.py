@@ -18,6 +18,7 @@ from ..control import PARAMETRIZATIONS, Phase, Safeguards
 from ..dynamics.wrench import WrenchSelection
 from ..errors import InvalidArgument
 from ..reference import JointTrajectory, LinearPath
+from ..reference.clik import HELD
 from ..robot import Robot
 from .plant import INTEGRATORS
 from .surfaces import ContactPlane
@@ -44,6 +45,10 @@ class ContactTask:
             reference then comes from closed-loop IK
             (:class:`~adaptive_interaction.reference.ClosedLoopIK`) with the tool position
             tracked and this orientation held. ``None`` (planar arms): exact position IK.
+        held_orientation: What CLIK holds of ``tool_orientation``: ``"full"``, ``"axis"``
+            (the direction of tool axis ``tool_axis``; 5-DOF arms) or ``"none"`` (3- and
+            4-DOF spatial arms); see :class:`~adaptive_interaction.reference.ClosedLoopIK`.
+        tool_axis: The tool frame's axis (0, 1, 2) that ``held_orientation="axis"`` holds.
         window: Length of the final window over which metrics are taken [s].
         surface_friction: Coulomb coefficient ``μ`` of the true surface (the plant's; the
             controller is not told): a regularised law on the built-in plant
@@ -63,6 +68,8 @@ class ContactTask:
     initial_guess: FloatArray | None = None
     ik_axes: tuple[int, ...] | None = None
     tool_orientation: FloatArray | None = None
+    held_orientation: str = "full"
+    tool_axis: int = 2
     window: float = 1.0
     surface_friction: float = 0.0
     force_rate_gain: float = 0.0
@@ -74,6 +81,10 @@ class ContactTask:
             rotation = np.asarray(self.tool_orientation, dtype=float)
             if rotation.shape != (3, 3) or not np.allclose(rotation @ rotation.T, np.eye(3)):
                 raise InvalidArgument("tool_orientation", "a 3×3 rotation matrix", rotation)
+        if self.held_orientation not in HELD:
+            raise InvalidArgument("held_orientation", f"one of {HELD}", repr(self.held_orientation))
+        if isinstance(self.tool_axis, bool) or self.tool_axis not in (0, 1, 2):
+            raise InvalidArgument("tool_axis", "a tool frame axis 0, 1 or 2", repr(self.tool_axis))
         object.__setattr__(self, "task_phase", Phase.parse(self.task_phase, "task_phase"))
         positive_scalar("desired_force", self.desired_force, allow_zero=True)
         positive_scalar("force_rate_gain", self.force_rate_gain, allow_zero=True)
