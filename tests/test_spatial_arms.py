@@ -95,9 +95,11 @@ def test_user_urdf_from_the_command_line(tmp_path, capsys):
     )
     assert code == 0
     metrics = (out / "metrics.json").read_text()
-    assert '"scenario": "ur10_robot-table"' in metrics
-    assert main(["run", "--robot", "paper_2dof", "--no-progress", "--out", str(out)]) == 2
-    assert "--robot: expected a spatial arm" in capsys.readouterr().err
+    assert '"scenario": "ur10_robot-task"' in metrics
+    # A planar arm gets a task too (#12): exact IK on its plane, the in-plane forces.
+    planar = ["run", "--robot", "paper_2dof", "--duration", "0.2", "--no-progress"]
+    assert main([*planar, "--out", str(tmp_path / "planar")]) == 0
+    assert '"name": "paper_2dof"' in (tmp_path / "planar" / "metrics.json").read_text()
 
 
 def test_friction_from_the_urdf_reaches_plant_and_regressor(robots):

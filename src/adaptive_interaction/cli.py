@@ -50,16 +50,45 @@ def _format(value: object) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
-def user_robot_scenario(robot: str, tip_frame: str | None) -> Scenario:
-    """The default table task for a user's arm (a URDF path or a robot name)."""
-    arm = load_robot(robot, tip_frame=tip_frame)
-    if arm.nv < 6:
-        raise InvalidArgument(
-            "--robot",
-            "a spatial arm with at least 6 joints (the table task holds the tool orientation)",
-            f"{arm.name} with {arm.nv} joints",
-        )
-    return scenarios.table_scenario(arm, name=f"{arm.name}-table")
+def user_robot_scenario(
+    robot: str,
+    tip_frame: str | None,
+    *,
+    lock: Sequence[str] = (),
+    tip_offset: Sequence[float] | None = None,
+    force: float | None = None,
+    stiffness: float | None = None,
+    duration: float | None = None,
+) -> Scenario:
+    """The contact task for a user's arm (a URDF path or a robot name), sized to it
+    (:func:`~adaptive_interaction.scenarios.any_arm.arm_task`). The joints that do not move
+    the tip are locked at their reference value; ``lock`` adds ``JOINT=VALUE`` locks."""
+    arm = load_robot(
+        robot,
+        tip_frame=tip_frame,
+        locked_joints=_lock_values(lock),
+        lock_off_chain=True,
+        tip_offset=tip_offset,
+    )
+    return scenarios.arm_task(
+        arm,
+        name=f"{arm.name}-task",
+        desired_force=scenarios.TABLE_FORCE if force is None else force,
+        stiffness=scenarios.TABLE_STIFFNESS if stiffness is None else stiffness,
+        duration=duration,
+    )
+
+
+def _lock_values(locks: Sequence[str]) -> dict[str, float | None]:
+    """``["JOINT=VALUE", ...]`` (``JOINT`` alone: its reference value) as a lock request."""
+    request: dict[str, float | None] = {}
+    for item in locks:
+        name, _, value = item.partition("=")
+        try:
+            request[name] = float(value) if value else None
+        except ValueError:
+            raise InvalidArgument("--lock", "JOINT=VALUE with a number [rad or m]", item) from None
+    return request
 
 
 def run(
@@ -235,6 +264,37 @@ class _OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"adaptive-interaction: error: {message} (see --help)\n")
 
 
+def _add_robot_options(run_parser: argparse.ArgumentParser) -> None:
+    """``run --robot`` and the options that size its task."""
+    run_parser.add_argument(
+        "--robot",
+        help="your arm: a URDF path (or a robot name); runs "
+        "the default table task on it instead of SCENARIO",
+    )
+    run_parser.add_argument(
+        "--tip-frame", help="tool frame of --robot (default: the tool frame at its moving end)"
+    )
+    run_parser.add_argument(
+        "--tip-offset",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "Z"),
+        help="with --robot: the contact point in the tip frame's axes [m]",
+    )
+    run_parser.add_argument(
+        "--lock",
+        action="append",
+        default=[],
+        metavar="JOINT=VALUE",
+        help="with --robot: fix a joint at VALUE [rad or m] (repeatable)",
+    )
+    run_parser.add_argument("--force", type=float, help="with --robot: set force [N] (5)")
+    run_parser.add_argument(
+        "--stiffness", type=float, help="with --robot: surface stiffness [N/m] (5000)"
+    )
+    run_parser.add_argument("--duration", type=float, help="with --robot: contact task [s] (7.5)")
+
+
 def _build_parser() -> argparse.ArgumentParser:
     parser = _OneLineParser(
         prog="adaptive-interaction",
@@ -246,19 +306,14 @@ def _build_parser() -> argparse.ArgumentParser:
     run_parser.add_argument(
         "scenario",
         nargs="?",
-        default="paper",
+        default=None,
         help="scenario name (default: paper); see 'scenarios'",
     )
     run_parser.add_argument(
         "--out", type=Path, default=None, help="output folder (default: out/<scenario>)"
     )
     run_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    run_parser.add_argument(
-        "--robot",
-        help="your arm: a URDF path (or a robot name); runs "
-        "the default table task on it instead of SCENARIO",
-    )
-    run_parser.add_argument("--tip-frame", help="tool frame of --robot (default: its last frame)")
+    _add_robot_options(run_parser)
     _add_plant_option(run_parser, None)
     run_parser.add_argument(
         "--viz",
@@ -337,11 +392,27 @@ def main(argv: Sequence[str] | None = None) -> int:
                 args.stress,
                 args.plant,
             )
-        if args.tip_frame is not None and args.robot is None:
-            raise InvalidArgument("--tip-frame", "to go with --robot", "no --robot")
-        target: str | Scenario = args.scenario
+        for option in ("tip_frame", "tip_offset", "force", "stiffness", "duration", "lock"):
+            if getattr(args, option) not in (None, []) and args.robot is None:
+                flag = "--" + option.replace("_", "-")
+                raise InvalidArgument(flag, "to go with --robot", "no --robot")
+        if args.robot is not None and args.scenario is not None:
+            raise InvalidArgument(
+                "--robot",
+                "no SCENARIO with it (--robot runs the contact task sized to your arm)",
+                f"--robot {args.robot} and {args.scenario}",
+            )
+        target: str | Scenario = "paper" if args.scenario is None else args.scenario
         if args.robot is not None:
-            target = user_robot_scenario(args.robot, args.tip_frame)
+            target = user_robot_scenario(
+                args.robot,
+                args.tip_frame,
+                lock=args.lock,
+                tip_offset=args.tip_offset,
+                force=args.force,
+                stiffness=args.stiffness,
+                duration=args.duration,
+            )
         name = target if isinstance(target, str) else target.name
         out = args.out if args.out is not None else Path("out") / name
         if not args.speed > 0:

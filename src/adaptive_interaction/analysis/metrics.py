@@ -102,7 +102,8 @@ def joint_errors(log: Log, scenario: Scenario) -> FloatArray:
 
 
 def joint_limit_violation(log: Log, scenario: Scenario) -> float:
-    """Largest excursion of a single-coordinate joint beyond its URDF limits [rad or m]."""
+    """Largest excursion of a single-coordinate joint beyond its URDF limits [rad or m]
+    (a URDF's empty range, ``lower == upper``, is no limit: the double pendulum's joints)."""
     model = scenario.plant_model.model
     worst = 0.0
     for j in range(1, model.njoints):
@@ -111,7 +112,7 @@ def joint_limit_violation(log: Log, scenario: Scenario) -> float:
             continue  # continuous joints (cos, sin) have no position limit
         i = joint.idx_q
         lower, upper = model.lowerPositionLimit[i], model.upperPositionLimit[i]
-        if upper - lower > 1e9:
+        if upper - lower > 1e9 or not upper > lower:
             continue
         worst = max(worst, float(np.max(lower - log.q[:, i])), float(np.max(log.q[:, i] - upper)))
     return max(worst, 0.0)

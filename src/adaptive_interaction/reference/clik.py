@@ -98,7 +98,10 @@ class ClosedLoopIK:
         self._limited = [
             (model.joints[j].idx_q, str(model.names[j]))
             for j in range(1, model.njoints)
-            if model.joints[j].nq == 1 and model.upperPositionLimit[model.joints[j].idx_q] < 1e9
+            if model.joints[j].nq == 1
+            and model.lowerPositionLimit[model.joints[j].idx_q]
+            < model.upperPositionLimit[model.joints[j].idx_q]
+            < 1e9  # a URDF's empty range (0, 0) is no limit
         ]
         self._zero = np.zeros(model.nv)
         self.held, self.tool_axis = held, tool_axis

@@ -6,7 +6,12 @@ arm. ``<arm>-table`` (:mod:`.table`): press and slide on a table, any spatial ar
 free motion first. Importing this package registers them all, in that order.
 """
 
+# Registration order: the paper's scenarios, then the table tasks.
 from . import paper, table, table_identification
+
+# isort: split
+from . import any_arm
+from .any_arm import ArmReach, arm_reach, arm_task
 from .paper import (
     EXCITATION_WINDOW,
     PAPER_ADAPTATION_RATE,
@@ -64,7 +69,11 @@ __all__ = [
     "TABLE_STROKE",
     "TABLE_WRENCH_GAIN",
     "TOOL_DOWN_ORIENTATIONS",
+    "ArmReach",
     "ScenarioFactory",
+    "any_arm",
+    "arm_reach",
+    "arm_task",
     "describe",
     "get",
     "inertia_scaled_gains",

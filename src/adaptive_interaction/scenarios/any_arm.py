@@ -1,0 +1,334 @@
+"""A contact task for any arm from 2 joints up (``run --robot``): press and slide, sized to
+the arm.
+
+:func:`arm_task` looks at what the tip can do (:func:`arm_reach`: how many directions its
+joints move it in, the plane a planar arm moves in, how far it reaches) and builds the task
+from that:
+
+* 6 joints or more, spatial: :func:`~.table.table_scenario` (tool down, full orientation),
+  or, where its fixed sizes do not fit the arm, the same sized to the reach;
+* 5 joints, spatial: the tool axis held down, its spin left free (``held_orientation="axis"``);
+  4 joints: the position only, the spare joint holding the posture; 3 joints: exact
+  position IK;
+* planar (2 or more joints moving the tip in a world coordinate plane): exact IK on the
+  plane's two axes, a horizontal surface when gravity lies in the plane (the paper's arm),
+  a wall when the plane is horizontal; the two in-plane forces estimated.
+
+The surface, the start and the stroke scale with the reach ``R`` (the farthest tip distance
+from the first joint over random configurations inside the limits): starts at 0.35–0.7 R
+from the base, a stroke of ``min(TABLE_STROKE, 0.3 R)``, each start kept only if the whole
+stroke is reachable inside the joint limits with what is held. Gains:
+:meth:`~adaptive_interaction.control.Gains.for_robot` at the start pose (every loop at the
+same rate on any arm).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .._validation import FloatArray, positive_scalar
+from ..control import Gains, Phase
+from ..errors import InvalidArgument, UnreachableTarget
+from ..reference import TOOL_DOWN, ClosedLoopIK, InverseKinematics, LinearPath
+from ..robot import Robot
+from ..simulation import Scenario
+from ..simulation.surfaces import ContactPlane
+from .table import (
+    TABLE_FORCE,
+    TABLE_FORCE_BANDWIDTH,
+    TABLE_FORCE_RATE,
+    TABLE_GAP,
+    TABLE_STIFFNESS,
+    TABLE_STROKE,
+    TOOL_DOWN_ORIENTATIONS,
+    table_scenario,
+)
+
+#: Fractions of the reach tried as the start's distance from the base, nearest-first order.
+REACH_FRACTIONS = (0.55, 0.5, 0.6, 0.45, 0.65, 0.4, 0.7, 0.35)
+#: Start heights tried, relative to the base, as fractions of the reach.
+HEIGHT_FRACTIONS = (-0.3, -0.15, 0.0, -0.45, 0.15, 0.3, -0.6)
+#: Margin kept from the joint limits along the checked stroke [rad or m].
+LIMIT_MARGIN = 0.05
+#: Contact task length after the stroke's start (wait 1.5 s, slide 3 s, hold 3 s) [s].
+TASK_DURATION = 7.5
+
+
+@dataclass(frozen=True)
+class ArmReach:
+    """What an arm's tip can do, from random configurations inside the joint limits.
+
+    Attributes:
+        position_rank: Directions the joints move the tip in (1, 2 or 3).
+        plane_axis: For a planar arm (rank 2), the world axis (0, 1, 2) normal to the plane
+            the tip moves in; ``None`` for a spatial arm.
+        base: The first joint's position in the world [m], shape (3,).
+        reach: The farthest tip distance from ``base`` [m].
+        configurations: The sampled configurations, shape (samples, nq).
+        tips: Their tip positions [m], shape (samples, 3).
+    """
+
+    position_rank: int
+    plane_axis: int | None
+    base: FloatArray
+    reach: float
+    configurations: FloatArray
+    tips: FloatArray
+
+    def nearest(self, point: FloatArray) -> FloatArray:
+        """The sampled configuration whose tip is nearest ``point`` (an IK start)."""
+        return np.asarray(self.configurations[np.argmin(np.sum((self.tips - point) ** 2, 1))])
+
+
+def arm_reach(robot: Robot, samples: int = 300, seed: int = 0) -> ArmReach:
+    """Sample ``samples`` configurations (seeded) and measure the tip's reach and rank.
+
+    Raises:
+        InvalidArgument: A planar arm whose plane is not a world coordinate plane.
+    """
+    model, data = robot.model, robot.model.createData()
+    rng = np.random.default_rng(seed)
+    # A joint without limits (or with a URDF's empty 0..0 range) turns all the way round.
+    limited = (model.upperPositionLimit > model.lowerPositionLimit) & (
+        np.abs(model.upperPositionLimit) < 1e9
+    )
+    lower = np.where(limited, model.lowerPositionLimit, -np.pi)
+    upper = np.where(limited, model.upperPositionLimit, np.pi)
+    configurations, tips, rank = [], [], 0
+    for _ in range(samples):
+        q = _configuration(model, rng.uniform(lower, upper))
+        configurations.append(q)
+        J = pin.computeFrameJacobian(model, data, q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
+        rank = max(rank, int(np.linalg.matrix_rank(J[:3], tol=1e-6)))
+        tips.append(data.oMf[robot.tip_frame_id].translation.copy())
+    base = data.oMi[1].translation.copy()
+    spread = np.array(tips) - base
+    reach = float(np.max(np.linalg.norm(spread, axis=1)))
+    plane_axis = None
+    if rank == 2:
+        normal = np.linalg.svd(spread - spread.mean(axis=0))[2][2]
+        plane_axis = int(np.argmax(np.abs(normal)))
+        if abs(normal[plane_axis]) < 1.0 - 1e-6:
+            raise InvalidArgument(
+                "robot",
+                "a planar arm moving in a world coordinate plane (xy, xz or yz)",
+                f"{robot.name} moving in the plane with normal {np.round(normal, 4).tolist()}",
+            )
+    return ArmReach(rank, plane_axis, base, reach, np.array(configurations), np.array(tips))
+
+
+def _configuration(model: pin.Model, angles: FloatArray) -> FloatArray:
+    """A configuration from one coordinate per DOF (continuous joints: angle → cos, sin)."""
+    q = pin.neutral(model)
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        value = angles[joint.idx_q]
+        if joint.nq == 2 and joint.nv == 1:
+            q[joint.idx_q : joint.idx_q + 2] = np.cos(value), np.sin(value)
+        elif joint.nq == 1:
+            q[joint.idx_q] = value
+    return q
+
+
+def arm_task(
+    robot: Robot,
+    name: str | None = None,
+    desired_force: float = TABLE_FORCE,
+    stiffness: float = TABLE_STIFFNESS,
+    duration: float | None = None,
+) -> Scenario:
+    """The press-and-slide task for ``robot`` (module docstring).
+
+    Args:
+        robot: Any fixed-base arm with its tip frame (2 joints or more).
+        name: Scenario name; default ``<robot>-task``.
+        desired_force: ``h_d`` [N], > 0.
+        stiffness: Surface stiffness [N/m], > 0.
+        duration: Contact task length [s]; default :data:`TASK_DURATION`. The slide takes
+            3 s after a 1.5 s wait, so shorter tasks end during or before it.
+
+    Raises:
+        InvalidArgument: The tip moves in fewer than 2 directions (a tip frame on a joint
+            axis: give a tool point with ``tip_offset``), or a tilted planar arm.
+        UnreachableTarget: No start from which the stroke is reachable.
+    """
+    positive_scalar("desired_force", desired_force)
+    positive_scalar("stiffness", stiffness)
+    task_duration = TASK_DURATION if duration is None else positive_scalar("duration", duration)
+    name = name or f"{robot.name}-task"
+    reach = arm_reach(robot)
+    if reach.position_rank < 2:
+        raise InvalidArgument(
+            "tip_frame",
+            "a tip its joints move in at least 2 directions (a frame on a joint axis does "
+            "not move: give a tool point, tip_offset / --tip-offset X Y Z)",
+            f"{robot.tip_frame!r} of {robot.name}, moved in {reach.position_rank} direction",
+        )
+    if reach.position_rank == 3 and robot.nv >= 6:
+        try:  # the registered arms' task, where its fixed sizes fit the arm
+            scenario = table_scenario(robot, name, desired_force, stiffness)
+            return scenario.replace(task_duration=task_duration)
+        except UnreachableTarget:
+            pass
+    if reach.position_rank == 3:
+        return _spatial_task(robot, reach, name, desired_force, stiffness, task_duration)
+    return _planar_task(robot, reach, name, desired_force, stiffness, task_duration)
+
+
+# A tracker factory and how it is described to the scenario: (make, scenario options).
+_TrackerChoice = tuple[Callable[[], ClosedLoopIK | InverseKinematics], dict[str, object]]
+
+
+def _spatial_choices(robot: Robot) -> Iterator[_TrackerChoice]:
+    """Trackers for a spatial arm: the orientation held as far as its DOF allow, tool-down
+    orientations in order."""
+    if robot.nv == 3:
+        yield (lambda: InverseKinematics(robot, (0, 1, 2))), {"ik_axes": (0, 1, 2)}
+        return
+    held = "full" if robot.nv >= 6 else "axis" if robot.nv == 5 else "none"
+    for orientation in TOOL_DOWN_ORIENTATIONS if held != "none" else (TOOL_DOWN,):
+        tool_axis = int(np.argmin(orientation[2]))  # the tool axis pointing down (world −z)
+        options = {
+            "tool_orientation": orientation,
+            "held_orientation": held,
+            "tool_axis": tool_axis,
+        }
+
+        def make(o: FloatArray = orientation, k: int = tool_axis) -> ClosedLoopIK:
+            return ClosedLoopIK(robot, o, held=held, tool_axis=k)
+
+        yield make, options
+
+
+def _spatial_task(
+    robot: Robot, reach: ArmReach, name: str, force: float, stiffness: float, duration: float
+) -> Scenario:
+    radial = _radial_direction(robot, reach)
+    side = np.cross([0.0, 0.0, 1.0], radial)
+    stroke = min(TABLE_STROKE, 0.3 * reach.reach)
+    starts = [
+        reach.base + reach.reach * (r * radial + np.array([0.0, 0.0, h]))
+        for r in REACH_FRACTIONS
+        for h in HEIGHT_FRACTIONS
+    ]
+    found = _first_reachable(robot, reach, _spatial_choices(robot), starts, 0.5 * stroke * side)
+    options, begin, end, q_start = found
+    normal = np.array([0.0, 0.0, -1.0])
+    wrench = ("fx", "fy", "fz")
+    return _scenario(
+        robot, name, force, stiffness, duration, normal, begin, end, q_start, wrench, options
+    )
+
+
+def _planar_task(
+    robot: Robot, reach: ArmReach, name: str, force: float, stiffness: float, duration: float
+) -> Scenario:
+    assert reach.plane_axis is not None
+    axes = tuple(a for a in (0, 1, 2) if a != reach.plane_axis)
+    # Gravity in the plane: a horizontal surface pressed downwards, the slide horizontal.
+    # A horizontal plane: a wall across the first in-plane axis, the slide along the other.
+    press, slide = (2, axes[0]) if 2 in axes else (axes[0], axes[1])
+    stroke = min(TABLE_STROKE, 0.3 * reach.reach)
+    half_stroke = np.zeros(3)
+    half_stroke[slide] = 0.5 * stroke
+    starts = []
+    for r in REACH_FRACTIONS:
+        for h in HEIGHT_FRACTIONS:
+            for sign in (1.0, -1.0):
+                point = reach.base.copy()
+                if press == 2:
+                    point[slide] += sign * r * reach.reach
+                    point[2] += h * reach.reach
+                else:
+                    point[press] += sign * r * reach.reach
+                    point[slide] += h * reach.reach
+                starts.append(point)
+    choice: _TrackerChoice = ((lambda: InverseKinematics(robot, axes)), {"ik_axes": axes})
+    choices = iter([choice])
+    options, begin, end, q_start = _first_reachable(robot, reach, choices, starts, half_stroke)
+    normal = np.zeros(3)
+    normal[press] = -1.0 if press == 2 else float(np.sign(begin[press] - reach.base[press]))
+    wrench = tuple(("fx", "fy", "fz")[a] for a in axes)
+    return _scenario(
+        robot, name, force, stiffness, duration, normal, begin, end, q_start, wrench, options
+    )
+
+
+def _radial_direction(robot: Robot, reach: ArmReach) -> FloatArray:
+    """The horizontal direction from the base to the tip at the reference posture (x if
+    the tip is above the base)."""
+    tip = ClosedLoopIK(robot).tip_position(robot.reference_posture) - reach.base
+    horizontal = np.array([tip[0], tip[1], 0.0])
+    norm = float(np.linalg.norm(horizontal))
+    return horizontal / norm if norm > 0.1 * reach.reach else np.array([1.0, 0.0, 0.0])
+
+
+def _first_reachable(
+    robot: Robot,
+    reach: ArmReach,
+    choices: Iterator[_TrackerChoice],
+    starts: list[FloatArray],
+    half_stroke: FloatArray,
+) -> tuple[dict[str, object], FloatArray, FloatArray, FloatArray]:
+    """The first (tracker, start) from which the stroke ``start ± half_stroke`` is reached
+    at 7 points inside the joint limits; returns the tracker's options, the stroke's ends
+    and the configuration at its beginning."""
+    last_error: UnreachableTarget | None = None
+    lower, upper = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
+    limited = (upper > lower) & (np.abs(upper) < 1e9)
+    # A margin off the limits: the run's CLIK drifts in the null space from the checked poses.
+    lower, upper = lower + LIMIT_MARGIN, upper - LIMIT_MARGIN
+    for make, options in choices:
+        ik = make()
+        for start in starts:
+            begin, end = start - half_stroke, start + half_stroke
+            try:
+                q = ik.solve(reach.nearest(begin), begin)
+                for s in np.linspace(0.0, 1.0, 7):
+                    q = ik.solve(q, begin + s * (end - begin))
+                    if np.any((q < lower)[limited] | (q > upper)[limited]):
+                        raise UnreachableTarget(0.0, begin + s * (end - begin), 0.0, "limits")
+                return options, begin, end, ik.solve(q, begin)
+            except UnreachableTarget as error:
+                last_error = error
+    assert last_error is not None
+    raise last_error
+
+
+def _scenario(
+    robot: Robot,
+    name: str,
+    force: float,
+    stiffness: float,
+    duration: float,
+    normal: FloatArray,
+    begin: FloatArray,
+    end: FloatArray,
+    q_start: FloatArray,
+    wrench: tuple[str, ...],
+    options: dict[str, object],
+) -> Scenario:
+    surface = ContactPlane(normal, begin + TABLE_GAP * normal, stiffness)
+    return Scenario.of(
+        name=name,
+        description=f"{robot.name}: press {force:g} N on a surface and slide",
+        robot=robot,
+        gains=Gains.for_robot(robot, q_start, wrench=wrench),
+        wrench=wrench,
+        contact=surface,
+        desired_force=force,
+        path=LinearPath(begin, end, duration=3.0, delay=1.5),
+        task_duration=duration,
+        force_gain=TABLE_FORCE_BANDWIDTH * TABLE_FORCE_RATE / stiffness,
+        force_rate_gain=TABLE_FORCE_RATE / stiffness,
+        max_shift=0.02,
+        task_phase=Phase.CONTACT,
+        initial_guess=q_start,
+        integrator="implicit-euler",
+        physics_substeps=4,
+        **options,
+    )

@@ -1,0 +1,219 @@
+"""Your own arm, loaded by path and given a contact task sized to it (#12).
+
+Loading: locks with values, the rest of a robot locked around one arm (Baxter, PR2), a tool
+point where the link has no frame (the double pendulum), the URDFs that used to fail (the
+SO-100's joint and link both named ``gripper``; TALOS's ``<mimic>`` on fixed joints).
+The task: :func:`ai.scenarios.arm_task` on arms of 2 to 8 joints, planar and spatial, the
+orientation held as far as the joints allow.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.analysis.metrics import all_metrics
+from adaptive_interaction.cli import main
+from adaptive_interaction.robot import example_robot_data_root
+from adaptive_interaction.scenarios import arm_reach, arm_task
+
+ROBOTS = example_robot_data_root() / "example-robot-data" / "robots"
+BAXTER = ROBOTS / "baxter_description/urdf/baxter.urdf"
+PR2 = ROBOTS / "pr2_description/urdf/pr2.urdf"
+PENDULUM = ROBOTS / "double_pendulum_description/urdf/double_pendulum.urdf"
+SO100 = ROBOTS / "so_arm_description/urdf/so100.urdf"
+SO101 = ROBOTS / "so_arm_description/urdf/so101.urdf"
+
+
+def _load(path, tip=None, **options) -> ai.Robot:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ai.errors.MimicJointsLocked)
+        return ai.load_robot(path, tip, lock_off_chain=True, **options)
+
+
+# ---------------------------------------------------------------------- loading
+def test_one_arm_of_a_robot_with_the_rest_locked():
+    """Baxter's right arm: the 7 joints that move ``right_gripper``, every other joint
+    (head, left arm, fingers) locked and reported."""
+    baxter = _load(BAXTER, "right_gripper")
+    assert baxter.joint_names == tuple(
+        f"right_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
+    )
+    assert "head_pan" in baxter.locked_joints and "left_s0" in baxter.locked_joints
+    pr2 = _load(PR2, "r_gripper_tool_frame")
+    assert pr2.nv == 8 and pr2.joint_names[0] == "torso_lift_joint"  # a prismatic joint
+
+
+def test_a_joint_locked_at_a_value():
+    ur5 = ai.load_robot("ur5", locked_joints={"wrist_3_joint": 0.3, "wrist_2_joint": None})
+    assert ur5.nv == 4 and ur5.locked_joints["wrist_3_joint"] == (0.3,)
+    with pytest.raises(ai.InvalidArgument, match="wrist_3_joint within its limits"):
+        ai.load_robot("ur5", locked_joints={"wrist_3_joint": 100.0})
+    with pytest.raises(ai.InvalidArgument, match="locked_joints"):
+        ai.load_robot("ur5", locked_joints="wrist_3_joint")
+    with pytest.raises(ai.InvalidArgument, match="locked_joints"):
+        ai.load_robot("ur5", locked_joints={"wrist_3_joint": float("nan")})
+
+
+def test_a_tool_point_is_a_new_frame_at_the_offset():
+    """The double pendulum's ``link2`` frame sits on joint 2's axis; 0.2 m along the link
+    (its z) the tip moves. Checked against the parent frame's placement to 1e-12 (one SE3
+    product)."""
+    pendulum = ai.load_robot(PENDULUM, tip_offset=(0.0, 0.0, 0.2))
+    assert pendulum.tip_frame == "link2_tool_point"
+    model, data = pendulum.model, pendulum.model.createData()
+    q = np.array([0.4, -0.7])
+    pin.framesForwardKinematics(model, data, q)
+    parent = data.oMf[model.getFrameId("link2")]
+    expected = parent.act(np.array([0.0, 0.0, 0.2]))
+    np.testing.assert_allclose(data.oMf[pendulum.tip_frame_id].translation, expected, atol=1e-12)
+    with pytest.raises(ai.InvalidArgument, match="tip_offset"):
+        ai.load_robot(PENDULUM, tip_offset=(0.0, 0.2))
+
+
+def test_urdfs_that_used_to_fail_load():
+    """SO-100: locking its ``gripper`` joint, whose name its gripper link shares, made
+    Pinocchio's buildReducedModel raise "Several frames match"; TALOS's arm has
+    ``<mimic>`` on fixed joints, which were passed as joints to lock."""
+    so100 = _load(SO100, "gripper")
+    assert so100.nv == 5 and so100.locked_joints == {"gripper": (0.0,)}
+    assert so100.tip_frame == "gripper" and "gripper_locked_joint" in so100.frame_names
+    talos = ai.load_robot(ROBOTS / "talos_data/robots/talos_left_arm.urdf")
+    assert talos.nv == 7
+
+
+# ---------------------------------------------------------------------- the arm's reach
+def test_the_reach_tells_planar_from_spatial():
+    paper = arm_reach(ai.load_robot("paper_2dof"))
+    assert (paper.position_rank, paper.plane_axis) == (2, 1)  # moves in x–z
+    np.testing.assert_allclose(paper.reach, 0.6, rtol=0.02)  # L1 + L2 = 0.6 m (sampled)
+    assert arm_reach(_load(SO101, "gripper_frame_link")).position_rank == 3
+    with pytest.raises(ai.InvalidArgument, match="tip-offset"):
+        arm_task(ai.load_robot(PENDULUM))  # link2 sits on the joint axis
+
+
+def test_a_five_dof_arm_holds_the_tool_axis_and_leaves_its_spin_free():
+    """SO-101 (5 joints): the task holds the tool axis down ("axis"), not the orientation a
+    5-DOF arm cannot hold. Along the stroke the CLIK reference keeps the axis within 1e-6
+    rad of straight down (measured 1e-11) and the position within 1e-5 m, 1 % of the task's
+    1 mm penetration (measured 3e-6 m: the lag of its semi-implicit Euler step)."""
+    scenario = arm_task(_load(SO101, "gripper_frame_link"))
+    assert scenario.held_orientation == "axis"
+    tracker = ai.simulation.run.build_tracker(scenario)
+    tracker.reset(scenario.initial_guess)
+    worst_axis = worst_position = 0.0
+    for k in range(4500):
+        t = k * 1e-3
+        x, v, a = scenario.path.sample(t)
+        tracker.track(x, v, a, 1e-3, t)
+        placement = tracker.data.oMf[tracker._frame]
+        axis = scenario.tool_orientation[:, scenario.tool_axis]
+        cross = np.cross(placement.rotation[:, scenario.tool_axis], axis)
+        worst_axis = max(worst_axis, float(np.linalg.norm(cross)))
+        worst_position = max(worst_position, float(np.linalg.norm(placement.translation - x)))
+    assert worst_axis < 1e-6 and worst_position < 1e-5
+
+
+# ---------------------------------------------------------------------- the task, run
+#: Arms whose sized task holds the force and its estimate within 2 % (measured 0.0–0.8 %):
+#: (URDF or name, tip frame, load options).
+HOLDING = {
+    "paper_2dof (planar, x–z)": ("paper_2dof", None, {}),
+    "asr TwoDofs (planar, a wall)": (
+        ROBOTS / "asr_twodof_description/urdf/TwoDofs.urdf",
+        None,
+        {},
+    ),
+    "ur3": ("ur3", None, {}),
+    "z1": ("z1", None, {}),
+    "panda by path": (ROBOTS / "panda_description/urdf/panda.urdf", "panda_hand_tcp", {}),
+    "kinova by path": (
+        ROBOTS / "kinova_description/robots/kinova.urdf",
+        "j2s6s200_end_effector",
+        {},
+    ),
+    "pr2 right arm (8 joints, prismatic torso)": (PR2, "r_gripper_tool_frame", {}),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arm", list(HOLDING))
+def test_the_sized_task_holds_the_force_on_the_arm(arm):
+    """Force and its estimate within 2 % of h_d over the last second (the issue's bound),
+    on the built-in plant with the task's default gains (Gains.for_robot)."""
+    source, tip, options = HOLDING[arm]
+    scenario = arm_task(_load(source, tip, **options))
+    metrics = all_metrics(ai.simulate(scenario), scenario)
+    assert metrics["final_force_error"] < 0.02, metrics
+    assert metrics["final_estimate_error"] < 0.02, metrics
+    assert metrics["joint_limit_violation"] == 0.0
+
+
+#: Light arms where the sized task runs but does not yet hold 2 %: with K_D = 20 B their
+#: controller's Cartesian stiffness (40–150 N/m) is far below the 5000 N/m surface, so the
+#: force builds through the integral action of ĥ rather than the position and the force
+#: loop (19), tuned to the surface stiffness, winds up (measured errors 35–57 %).
+LIGHT = {
+    "finger_edu (3 joints)": (ROBOTS / "finger_edu_description/robots/finger_edu.urdf", None, {}),
+    "double pendulum with a tool point": (PENDULUM, None, {"tip_offset": (0.0, 0.0, 0.2)}),
+    "so101 (5 joints, tool axis held)": (SO101, "gripper_frame_link", {}),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="light arms: the force loop winds up (#12, open)")
+@pytest.mark.parametrize("arm", list(LIGHT))
+def test_light_arms_do_not_yet_hold_the_force(arm):
+    source, tip, options = LIGHT[arm]
+    scenario = arm_task(_load(source, tip, **options))
+    metrics = all_metrics(ai.simulate(scenario), scenario)
+    assert metrics["final_force_error"] < 0.02, metrics
+
+
+# ---------------------------------------------------------------------- the CLI
+def test_run_robot_with_options_writes_the_arm_to_metrics(tmp_path, capsys):
+    out = tmp_path / "pendulum"
+    code = main(
+        [
+            "run",
+            "--robot",
+            str(PENDULUM),
+            "--tip-offset",
+            "0",
+            "0",
+            "0.2",
+            "--force",
+            "2",
+            "--stiffness",
+            "300",
+            "--duration",
+            "0.2",
+            "--out",
+            str(out),
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    metrics = __import__("json").loads((out / "metrics.json").read_text())
+    assert metrics["arm"]["tip_frame"] == "link2_tool_point"
+    assert metrics["desired_force"] == 2.0
+    assert "link2_tool_point" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "argv, flag",
+    [
+        (["run", "paper-adaptive", "--robot", "ur5"], "--robot"),
+        (["run", "--force", "3"], "--force"),
+        (["run", "--lock", "j=1"], "--lock"),
+        (["run", "--robot", "ur5", "--lock", "wrist_3_joint=abc"], "--lock"),
+    ],
+)
+def test_robot_options_are_refused_one_line_exit_2(argv, flag, tmp_path, capsys):
+    assert main([*argv, "--out", str(tmp_path), "--no-progress"]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.count("\n") == 0 and flag in error
