@@ -217,3 +217,27 @@ def test_robot_options_are_refused_one_line_exit_2(argv, flag, tmp_path, capsys)
     assert main([*argv, "--out", str(tmp_path), "--no-progress"]) == 2
     error = capsys.readouterr().err.strip()
     assert error.count("\n") == 0 and flag in error
+
+
+def test_fig4_names_each_joint_in_its_unit_and_zooms_on_the_task():
+    """PR2's torso joint is prismatic: Fig. 4 labels it [m], not [rad]. A two-phase run
+    gets a second panel holding the contact task alone."""
+    from adaptive_interaction.analysis.plots import joint_error_figure
+
+    scenario = arm_task(_load(PR2, "r_gripper_tool_frame"), duration=0.05)
+    figure = joint_error_figure(ai.simulate(scenario), scenario)
+    labels = [line.get_label() for line in figure.axes[0].get_lines()]
+    assert labels[0] == "torso_lift_joint [m]" and labels[1].endswith("[rad]")
+    assert len(figure.axes) == 1
+    free = ai.ExcitingTrajectory.random(
+        np.array(ai.scenarios.PAPER_FREE_POSTURE),
+        duration=0.1,
+        amplitude=0.1,
+        base_frequency=1.0,
+        harmonics=1,
+        seed=1,
+    )
+    two_phase = ai.scenarios.get("paper-adaptive").replace(free_motion=free, task_duration=0.05)
+    figure = joint_error_figure(ai.simulate(two_phase), two_phase)
+    assert len(figure.axes) == 2
+    assert figure.axes[1].get_lines()[0].get_xdata()[0] >= two_phase.free_duration - 1e-9

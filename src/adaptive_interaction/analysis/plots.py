@@ -75,21 +75,45 @@ def tangential_force_figure(log: Log, scenario: Scenario) -> Figure:
     return fig
 
 
+def _joint_units(scenario: Scenario) -> list[str]:
+    """Each velocity coordinate's unit: [m] for a prismatic joint, else [rad]."""
+    model = scenario.robot.model
+    units = ["rad"] * model.nv
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if "Prismatic" in joint.shortname() or joint.shortname().startswith("JointModelP"):
+            units[joint.idx_v : joint.idx_v + joint.nv] = ["m"] * joint.nv
+    return units
+
+
 def joint_error_figure(log: Log, scenario: Scenario) -> Figure:
-    """Fig. 4: joint tracking errors ``q_d − q``."""
-    fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
+    """Fig. 4: joint tracking errors ``q_d − q`` (each joint in its unit: [rad], or [m] for
+    a prismatic joint). A run with a free phase gets a second panel with the contact task
+    alone, which would otherwise be squeezed into the end of a long identification."""
+    two_phase = scenario.free_duration > 0
+    fig, axes = plt.subplots(
+        2 if two_phase else 1, 1, figsize=(7, 6.0 if two_phase else 3.6), layout="constrained"
+    )
+    panels = list(np.atleast_1d(axes))
     error = joint_errors(log, scenario)
-    for j in range(error.shape[1]):
-        ax.plot(log.t, error[:, j], label=f"joint {j + 1}")
-    if scenario.free_duration > 0:
-        ax.axvline(scenario.free_duration, color="k", lw=0.8, ls=":", label="contact task starts")
-    ax.set(
+    units = _joint_units(scenario)
+    names = scenario.robot.joint_names
+    task = log.t >= scenario.free_duration - 0.5 * scenario.dt
+    for panel, rows in zip(panels, [slice(None), task][: len(panels)], strict=True):
+        for j in range(error.shape[1]):
+            label = f"{names[j] if j < len(names) else j + 1} [{units[j]}]"
+            panel.plot(log.t[rows], error[rows, j], label=label)
+        panel.grid(alpha=0.3)
+    unit = "rad" if set(units) == {"rad"} else "rad or m"
+    panels[0].set(
         xlabel="time [s]",
-        ylabel=r"$\tilde q$ [rad]",
+        ylabel=rf"$\tilde q$ [{unit}]",
         title=f"{scenario.name}: joint tracking errors (Fig. 4)",
     )
-    ax.legend(ncol=min(4, error.shape[1] + 1), fontsize="small")
-    ax.grid(alpha=0.3)
+    if two_phase:
+        panels[0].axvline(scenario.free_duration, color="k", lw=0.8, ls=":", label="task starts")
+        panels[1].set(xlabel="time [s]", ylabel=rf"$\tilde q$ [{unit}]", title="contact task")
+    panels[0].legend(ncol=min(4, error.shape[1] + 1), fontsize="small")
     return fig
 
 
