@@ -16,6 +16,9 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.robot import example_robot_data_root
 
+from .arms import ARMS
+from .arms import load as load_arm
+
 ROBOTS = example_robot_data_root() / "example-robot-data" / "robots"
 #: Arms loaded by path, as a user would: (URDF, tip frame, locked joints).
 BY_PATH = {
@@ -61,6 +64,14 @@ def _track(robot: ai.Robot, seconds: float = 2.0, dt: float = 1e-3) -> float:
 def test_the_default_controller_tracks_on_any_arm(robots, name):
     with np.errstate(all="raise"):  # an overflow on the way is a failure, not a warning
         assert _track(_robot(name, robots)) < 5e-3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(ARMS))
+def test_the_default_controller_tracks_on_every_arm_of_the_catalogue(name):
+    """Every arm a user may bring (tests/arms.py), loaded as ``run --robot`` loads it."""
+    with np.errstate(all="raise"):
+        assert _track(load_arm(name)) < 5e-3
 
 
 def test_the_paper_gains_stay_available_and_differ_from_the_default(robots):

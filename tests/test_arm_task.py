@@ -9,6 +9,7 @@ orientation held as far as the joints allow.
 
 from __future__ import annotations
 
+import json
 import warnings
 
 import numpy as np
@@ -16,10 +17,11 @@ import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.analysis.metrics import all_metrics
 from adaptive_interaction.cli import main
 from adaptive_interaction.robot import example_robot_data_root
 from adaptive_interaction.scenarios import arm_reach, arm_task
+
+from .arms import ARMS, cli_options
 
 ROBOTS = example_robot_data_root() / "example-robot-data" / "robots"
 BAXTER = ROBOTS / "baxter_description/urdf/baxter.urdf"
@@ -119,59 +121,19 @@ def test_a_five_dof_arm_holds_the_tool_axis_and_leaves_its_spin_free():
 
 
 # ---------------------------------------------------------------------- the task, run
-#: Arms whose sized task holds the force and its estimate within 2 % (measured 0.0–0.8 %):
-#: (URDF or name, tip frame, load options).
-HOLDING = {
-    "paper_2dof (planar, x–z)": ("paper_2dof", None, {}),
-    "asr TwoDofs (planar, a wall)": (
-        ROBOTS / "asr_twodof_description/urdf/TwoDofs.urdf",
-        None,
-        {},
-    ),
-    "ur3": ("ur3", None, {}),
-    "z1": ("z1", None, {}),
-    "panda by path": (ROBOTS / "panda_description/urdf/panda.urdf", "panda_hand_tcp", {}),
-    "kinova by path": (
-        ROBOTS / "kinova_description/robots/kinova.urdf",
-        "j2s6s200_end_effector",
-        {},
-    ),
-    "pr2 right arm (8 joints, prismatic torso)": (PR2, "r_gripper_tool_frame", {}),
-}
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("arm", list(HOLDING))
-def test_the_sized_task_holds_the_force_on_the_arm(arm):
-    """Force and its estimate within 2 % of h_d over the last second (the issue's bound),
-    on the built-in plant with the task's default gains (Gains.for_robot)."""
-    source, tip, options = HOLDING[arm]
-    scenario = arm_task(_load(source, tip, **options))
-    metrics = all_metrics(ai.simulate(scenario), scenario)
+@pytest.mark.parametrize("arm", list(ARMS))
+def test_run_robot_holds_the_force_on_every_arm(arm, tmp_path):
+    """``run --robot URDF --tip-frame TOOL`` on every arm of the catalogue (2 to 8 joints,
+    planar and spatial, by path as a user would): the contact task sized to the arm holds
+    the force and its estimate within 2 % of h_d over the last second (the issue's bound;
+    measured below 0.05 % on all of them), inside the joint limits."""
+    out = tmp_path / arm
+    assert main(["run", *cli_options(arm), "--out", str(out), "--no-progress"]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["final_force_error"] < 0.02, metrics
     assert metrics["final_estimate_error"] < 0.02, metrics
     assert metrics["joint_limit_violation"] == 0.0
-
-
-#: Light arms where the sized task runs but does not yet hold 2 %: with K_D = 20 B their
-#: controller's Cartesian stiffness (40–150 N/m) is far below the 5000 N/m surface, so the
-#: force builds through the integral action of ĥ rather than the position and the force
-#: loop (19), tuned to the surface stiffness, winds up (measured errors 35–57 %).
-LIGHT = {
-    "finger_edu (3 joints)": (ROBOTS / "finger_edu_description/robots/finger_edu.urdf", None, {}),
-    "double pendulum with a tool point": (PENDULUM, None, {"tip_offset": (0.0, 0.0, 0.2)}),
-    "so101 (5 joints, tool axis held)": (SO101, "gripper_frame_link", {}),
-}
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="light arms: the force loop winds up (#12, open)")
-@pytest.mark.parametrize("arm", list(LIGHT))
-def test_light_arms_do_not_yet_hold_the_force(arm):
-    source, tip, options = LIGHT[arm]
-    scenario = arm_task(_load(source, tip, **options))
-    metrics = all_metrics(ai.simulate(scenario), scenario)
-    assert metrics["final_force_error"] < 0.02, metrics
 
 
 # ---------------------------------------------------------------------- the CLI
@@ -198,7 +160,7 @@ def test_run_robot_with_options_writes_the_arm_to_metrics(tmp_path, capsys):
         ]
     )
     assert code == 0
-    metrics = __import__("json").loads((out / "metrics.json").read_text())
+    metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["arm"]["tip_frame"] == "link2_tool_point"
     assert metrics["desired_force"] == 2.0
     assert "link2_tool_point" in capsys.readouterr().out

@@ -99,7 +99,8 @@ def joint_error_figure(log: Log, scenario: Scenario) -> Figure:
     units = _joint_units(scenario)
     names = scenario.robot.joint_names
     task = log.t >= scenario.free_duration - 0.5 * scenario.dt
-    for panel, rows in zip(panels, [slice(None), task][: len(panels)], strict=True):
+    selections: list[np.ndarray] = [np.ones(log.t.shape, dtype=bool), task]
+    for panel, rows in zip(panels, selections[: len(panels)], strict=True):
         for j in range(error.shape[1]):
             label = f"{names[j] if j < len(names) else j + 1} [{units[j]}]"
             panel.plot(log.t[rows], error[rows, j], label=label)

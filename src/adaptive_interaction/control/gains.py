@@ -21,6 +21,12 @@ DAMPING_RATE = 20.0
 SLOPE = 10.0
 PARAMETER_RATE = 5.0
 WRENCH_RATE = 15.0
+#: With a contact stiffness given (:meth:`Gains.for_robot`): the rate [1/s] at which the
+#: estimate builds the force against that surface, and the damping ratio kept on the
+#: (then faster) ``σ``–``h̃`` loop; ``K_D dt / B_jj`` stays at most ``MAX_DAMPING_STEP``.
+FORCE_BUILD_RATE = 2.0
+ESTIMATE_DAMPING_RATIO = 0.7
+MAX_DAMPING_STEP = 0.5
 
 
 def _check_gain(name: str, value: ArrayLike, allow_matrix: bool = False) -> None:
@@ -84,6 +90,7 @@ class Gains:
         q: FloatArray | None = None,
         control_rate: float = 1000.0,
         wrench: tuple[str, ...] | None = None,
+        contact_stiffness: float | None = None,
     ) -> Gains:
         """Gains scaled to a robot's inertia at ``q`` (default its reference posture).
 
@@ -96,18 +103,32 @@ class Gains:
         * ``K_π = σ_max(Y)² / (PARAMETER_RATE² · min_j B_jj)`` (scalar), ``Y`` at ``q`` with
           ``q̇_r = 1`` rad/s and ``q̈_r = 1`` rad/s² per joint: the ``σ``–``π̃`` loop of (7)–(8)
           then oscillates at most at 5 /s, below the damping;
-        * ``K_h = diag(S J B⁻¹ Jᵀ Sᵀ) / WRENCH_RATE²`` [m/N], per component: the ``σ``–``h̃``
-          loop of (15) runs at about 15 /s in *every* estimated direction (the paper's 5e-4
-          gives about 10 /s on its arm). One scalar from the largest eigenvalue made the
-          weakly coupled directions 5–20× slower: on the asr TwoDofs the estimate of the
-          normal force lagged by a second and the force loop (19) oscillated (28 % error);
-          per component it holds to 0.7 %.
+        * ``K_h = λ_max(S J B⁻¹ Jᵀ Sᵀ) / WRENCH_RATE²`` [m/N]: the ``σ``–``h̃`` loop of (15)
+          at most at 15 /s (the paper's 5e-4 gives about 10 /s on its arm). One scalar, from
+          the largest eigenvalue, on purpose: a per-component ``K_h`` from the diagonal at
+          ``q`` gave a component the arm barely feels at ``q`` (the paper arm's x at its
+          stretched reference pose: 0) a near-zero ``K_h``, which diverged as soon as
+          free motion made that component felt.
+
+        With ``contact_stiffness`` ``k`` [N/m] (the surface a contact task presses on), the
+        force components also get ``K_h ≤ Λ / (k · FORCE_BUILD_RATE)``. Pressed on a
+        surface much stiffer than the arm's position loop (``K_D Λ`` in the Cartesian
+        space: 2–150 N/m on 0.01–0.5 kg arms against 5000 N/m), the tip stops and the
+        force builds through the estimate alone: the position error ``e`` drives
+        ``ĥ̇ = e Λ / K_h``, so the force settles at ``Λ / (k K_h)`` [1/s] — 0.015 /s on the
+        finger_edu with the rule above, and the loop (19) wound up. The bound sets it to
+        2 /s whatever the arm (on the 1e-3 of the table tasks at ``k`` = 5000 N/m). The
+        ``σ``–``h̃`` loop then runs at ``ω = √((S J B⁻¹ Jᵀ Sᵀ)_ii / K_h)``; ``K_D``'s rate
+        is raised to ``2 · 0.7 · ω`` to keep it damped, at most ``MAX_DAMPING_STEP`` per
+        control period (the discrete loop needs ``K_D dt / B_jj < 2``).
 
         Args:
             robot: The robot.
             q: Configuration (nq,) where the inertia is taken; default the reference posture.
             control_rate: Control frequency [Hz], > 0: the rates must stay well below it.
             wrench: Estimated components; default the robot's.
+            contact_stiffness: Stiffness [N/m] of the surface a contact task presses on
+                (see above); ``None``: no contact term.
 
         Raises:
             InvalidArgument: ``control_rate`` too low for the rates (below 10 × 20 /s).
@@ -129,13 +150,24 @@ class Gains:
         Y = regressor(q, np.zeros(robot.nv), ones, ones)
         k_pi = float(np.linalg.norm(Y, 2)) ** 2 / (PARAMETER_RATE**2 * float(inertia.min()))
         J = pin.computeFrameJacobian(model, data, q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
-        SJ = J[list(wrench_indices(robot.wrench if wrench is None else wrench))]
-        mobility = np.diag(SJ @ np.linalg.solve(B, SJ.T)).copy()
-        if not float(mobility.max()) > 0.0:  # components the arm cannot feel here (eq. 18)
-            mobility[:] = float(np.max(np.diag(J @ np.linalg.solve(B, J.T))))
-        # A component the arm barely feels gets the floor, not an infinite rate.
-        k_h = np.maximum(mobility, 1e-6 * float(mobility.max())) / WRENCH_RATE**2
-        return cls(k_d=DAMPING_RATE * inertia, lam=SLOPE, k_pi=k_pi, k_h=k_h)
+        components = robot.wrench if wrench is None else wrench
+        SJ = J[list(wrench_indices(components))]
+        M_h = SJ @ np.linalg.solve(B, SJ.T)
+        largest = float(np.linalg.eigvalsh(M_h)[-1])
+        if not largest > 0.0:  # components the arm cannot feel here (eq. 18): any rows'
+            largest = float(np.linalg.eigvalsh(J @ np.linalg.solve(B, J.T))[-1])
+        k_h: FloatArray | float = largest / WRENCH_RATE**2
+        damping_rate = DAMPING_RATE
+        if contact_stiffness is not None:
+            mobility = np.maximum(np.diag(M_h), 1e-6 * largest)
+            k_h, damping_rate = _contact_gains(
+                mobility,
+                largest / WRENCH_RATE**2,
+                components,
+                positive_scalar("contact_stiffness", contact_stiffness),
+                control_rate,
+            )
+        return cls(k_d=damping_rate * inertia, lam=SLOPE, k_pi=k_pi, k_h=k_h)
 
 
 class GainBlend:
@@ -244,3 +276,22 @@ def adaptation_gain(
     largest = float(np.linalg.eigvalsh(normalised)[-1])
     normalised += regularization * max(largest, 1.0) * np.eye(M.shape[0])
     return np.outer(scale, scale) * normalised / rate
+
+
+def _contact_gains(
+    mobility: FloatArray,
+    k_h: float,
+    components: tuple[str, ...],
+    stiffness: float,
+    control_rate: float,
+) -> tuple[FloatArray, float]:
+    """``K_h`` bounded for a contact of ``stiffness`` [N/m] on the force components, and the
+    damping rate [1/s] that keeps the faster ``σ``–``h̃`` loop damped (:meth:`Gains.for_robot`)."""
+    forces = np.array([name in ("fx", "fy", "fz") for name in components])
+    bound = SLOPE / (stiffness * FORCE_BUILD_RATE)
+    max_rate = MAX_DAMPING_STEP * control_rate
+    # The fastest the σ–h̃ loop may run with K_D's rate capped (ω ≤ max_rate / (2 ζ)).
+    fastest = max_rate / (2.0 * ESTIMATE_DAMPING_RATIO)
+    gains = np.where(forces, np.minimum(k_h, np.maximum(bound, mobility / fastest**2)), k_h)
+    omega = float(np.sqrt(np.max(mobility / gains)))
+    return gains, min(max(DAMPING_RATE, 2.0 * ESTIMATE_DAMPING_RATIO * omega), max_rate)

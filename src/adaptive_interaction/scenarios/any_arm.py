@@ -18,14 +18,16 @@ The surface, the start and the stroke scale with the reach ``R`` (the farthest t
 from the first joint over random configurations inside the limits): starts at 0.35–0.7 R
 from the base, a stroke of ``min(TABLE_STROKE, 0.3 R)``, each start kept only if the whole
 stroke is reachable inside the joint limits with what is held. Gains:
-:meth:`~adaptive_interaction.control.Gains.for_robot` at the start pose (every loop at the
-same rate on any arm).
+:meth:`~adaptive_interaction.control.Gains.for_robot` at the start pose with the surface's
+stiffness (every loop at the same rate on any arm, and the force built at 2 /s however
+much stiffer the surface is than the arm).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import pinocchio as pin
@@ -171,6 +173,15 @@ def arm_task(
     if reach.position_rank == 3 and robot.nv >= 6:
         try:  # the registered arms' task, where its fixed sizes fit the arm
             scenario = table_scenario(robot, name, desired_force, stiffness)
+            assert scenario.initial_guess is not None
+            _stroke_fits(
+                robot,
+                ClosedLoopIK(robot, scenario.tool_orientation),
+                scenario.initial_guess,
+                scenario.path.start,
+                scenario.path.end,
+                _press_depth(desired_force, stiffness) * scenario.contact.normal,
+            )
             return scenario.replace(task_duration=task_duration)
         except UnreachableTarget:
             pass
@@ -183,25 +194,41 @@ def arm_task(
 _TrackerChoice = tuple[Callable[[], ClosedLoopIK | InverseKinematics], dict[str, object]]
 
 
+def _down_orientations() -> list[FloatArray]:
+    """Tool orientations with one tool axis pointing straight down: the table tasks' two
+    (:data:`~.table.TOOL_DOWN_ORIENTATIONS`), then each other axis, either way (a TALOS
+    gripper points along its y)."""
+    orientations = list(TOOL_DOWN_ORIENTATIONS)
+    for k in (2, 0, 1):
+        for sign in (1.0, -1.0):
+            columns = np.zeros((3, 3))
+            columns[:, k] = (0.0, 0.0, -sign)
+            columns[:, (k + 1) % 3] = (1.0, 0.0, 0.0)
+            columns[:, (k + 2) % 3] = np.cross(columns[:, k], columns[:, (k + 1) % 3])
+            if not any(np.allclose(columns, known) for known in orientations):
+                orientations.append(columns)
+    return orientations
+
+
 def _spatial_choices(robot: Robot) -> Iterator[_TrackerChoice]:
     """Trackers for a spatial arm: the orientation held as far as its DOF allow, tool-down
     orientations in order."""
     if robot.nv == 3:
         yield (lambda: InverseKinematics(robot, (0, 1, 2))), {"ik_axes": (0, 1, 2)}
         return
-    held = "full" if robot.nv >= 6 else "axis" if robot.nv == 5 else "none"
-    for orientation in TOOL_DOWN_ORIENTATIONS if held != "none" else (TOOL_DOWN,):
-        tool_axis = int(np.argmin(orientation[2]))  # the tool axis pointing down (world −z)
-        options = {
-            "tool_orientation": orientation,
-            "held_orientation": held,
-            "tool_axis": tool_axis,
-        }
-
-        def make(o: FloatArray = orientation, k: int = tool_axis) -> ClosedLoopIK:
-            return ClosedLoopIK(robot, o, held=held, tool_axis=k)
-
-        yield make, options
+    # Six joints or more: the full orientation, else (an arm whose limits forbid it, the
+    # TALOS arm) the tool axis only, the spare joint in the null space.
+    holds = ("full", "axis") if robot.nv >= 6 else ("axis",) if robot.nv == 5 else ("none",)
+    for held in holds:
+        for orientation in _down_orientations() if held != "none" else [TOOL_DOWN]:
+            tool_axis = int(np.argmin(orientation[2]))  # the tool axis pointing down (−z)
+            options: dict[str, object] = {
+                "tool_orientation": orientation,
+                "held_orientation": held,
+                "tool_axis": tool_axis,
+            }
+            make = partial(ClosedLoopIK, robot, orientation, held=held, tool_axis=tool_axis)
+            yield make, options
 
 
 def _spatial_task(
@@ -215,7 +242,15 @@ def _spatial_task(
         for r in REACH_FRACTIONS
         for h in HEIGHT_FRACTIONS
     ]
-    found = _first_reachable(robot, reach, _spatial_choices(robot), starts, 0.5 * stroke * side)
+    depth = _press_depth(force, stiffness)
+    found = _first_reachable(
+        robot,
+        reach,
+        _spatial_choices(robot),
+        starts,
+        0.5 * stroke * side,
+        lambda begin: np.array([0.0, 0.0, -depth]),
+    )
     options, begin, end, q_start = found
     normal = np.array([0.0, 0.0, -1.0])
     wrench = ("fx", "fy", "fz")
@@ -249,13 +284,27 @@ def _planar_task(
                 starts.append(point)
     choice: _TrackerChoice = ((lambda: InverseKinematics(robot, axes)), {"ik_axes": axes})
     choices = iter([choice])
-    options, begin, end, q_start = _first_reachable(robot, reach, choices, starts, half_stroke)
-    normal = np.zeros(3)
-    normal[press] = -1.0 if press == 2 else float(np.sign(begin[press] - reach.base[press]))
+
+    def normal_at(begin: FloatArray) -> FloatArray:
+        normal = np.zeros(3)
+        normal[press] = -1.0 if press == 2 else float(np.sign(begin[press] - reach.base[press]))
+        return normal
+
+    depth = _press_depth(force, stiffness)
+    options, begin, end, q_start = _first_reachable(
+        robot, reach, choices, starts, half_stroke, lambda begin: depth * normal_at(begin)
+    )
+    normal = normal_at(begin)
     wrench = tuple(("fx", "fy", "fz")[a] for a in axes)
     return _scenario(
         robot, name, force, stiffness, duration, normal, begin, end, q_start, wrench, options
     )
+
+
+def _press_depth(force: float, stiffness: float) -> float:
+    """How far past the start the tip goes when pressing [m]: the gap and three times the
+    set point's penetration (the force loop's transient overshoot)."""
+    return TABLE_GAP + 3.0 * force / stiffness
 
 
 def _radial_direction(robot: Robot, reach: ArmReach) -> FloatArray:
@@ -273,30 +322,52 @@ def _first_reachable(
     choices: Iterator[_TrackerChoice],
     starts: list[FloatArray],
     half_stroke: FloatArray,
+    press: Callable[[FloatArray], FloatArray],
 ) -> tuple[dict[str, object], FloatArray, FloatArray, FloatArray]:
-    """The first (tracker, start) from which the stroke ``start ± half_stroke`` is reached
-    at 7 points inside the joint limits; returns the tracker's options, the stroke's ends
-    and the configuration at its beginning."""
+    """The first (tracker, start) from which the stroke ``start ± half_stroke`` fits
+    (:func:`_stroke_fits`); returns the tracker's options, the stroke's ends and the
+    configuration at its beginning. ``press(begin)`` is the tip's travel into the surface."""
     last_error: UnreachableTarget | None = None
-    lower, upper = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
-    limited = (upper > lower) & (np.abs(upper) < 1e9)
-    # A margin off the limits: the run's CLIK drifts in the null space from the checked poses.
-    lower, upper = lower + LIMIT_MARGIN, upper - LIMIT_MARGIN
     for make, options in choices:
         ik = make()
         for start in starts:
             begin, end = start - half_stroke, start + half_stroke
             try:
-                q = ik.solve(reach.nearest(begin), begin)
-                for s in np.linspace(0.0, 1.0, 7):
-                    q = ik.solve(q, begin + s * (end - begin))
-                    if np.any((q < lower)[limited] | (q > upper)[limited]):
-                        raise UnreachableTarget(0.0, begin + s * (end - begin), 0.0, "limits")
-                return options, begin, end, ik.solve(q, begin)
+                q = _stroke_fits(robot, ik, reach.nearest(begin), begin, end, press(begin))
+                return options, begin, end, q
             except UnreachableTarget as error:
                 last_error = error
     assert last_error is not None
     raise last_error
+
+
+def _stroke_fits(
+    robot: Robot,
+    ik: ClosedLoopIK | InverseKinematics,
+    guess: FloatArray,
+    begin: FloatArray,
+    end: FloatArray,
+    press: FloatArray,
+) -> FloatArray:
+    """The configuration at ``begin`` if the stroke to ``end`` is reached at 7 points, both
+    where it starts (above the surface) and ``press`` deeper (pressing), each at least
+    ``LIMIT_MARGIN`` inside the joint limits.
+
+    Raises:
+        UnreachableTarget: A point is not reached or is too near a limit.
+    """
+    lower, upper = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
+    limited = (upper > lower) & (np.abs(upper) < 1e9)
+    # A margin off the limits: the run's CLIK drifts in the null space from the checked poses.
+    lower, upper = lower + LIMIT_MARGIN, upper - LIMIT_MARGIN
+    q = ik.solve(guess, begin)
+    for depth in (np.zeros(3), press):
+        for s in np.linspace(0.0, 1.0, 7):
+            target = begin + s * (end - begin) + depth
+            q = ik.solve(q, target)
+            if np.any((q < lower)[limited] | (q > upper)[limited]):
+                raise UnreachableTarget(0.0, target, 0.0, "too near a joint limit")
+    return ik.solve(q, begin)
 
 
 def _scenario(
@@ -317,7 +388,7 @@ def _scenario(
         name=name,
         description=f"{robot.name}: press {force:g} N on a surface and slide",
         robot=robot,
-        gains=Gains.for_robot(robot, q_start, wrench=wrench),
+        gains=Gains.for_robot(robot, q_start, wrench=wrench, contact_stiffness=stiffness),
         wrench=wrench,
         contact=surface,
         desired_force=force,
