@@ -17,11 +17,12 @@ import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
+from adaptive_interaction.analysis.metrics import all_metrics
 from adaptive_interaction.cli import main
 from adaptive_interaction.robot import example_robot_data_root
 from adaptive_interaction.scenarios import arm_reach, arm_task
 
-from .arms import ARMS, cli_options
+from .arms import ARMS, cli_options, load
 
 ROBOTS = example_robot_data_root() / "example-robot-data" / "robots"
 BAXTER = ROBOTS / "baxter_description/urdf/baxter.urdf"
@@ -203,3 +204,28 @@ def test_fig4_names_each_joint_in_its_unit_and_zooms_on_the_task():
     figure = joint_error_figure(ai.simulate(two_phase), two_phase)
     assert len(figure.axes) == 2
     assert figure.axes[1].get_lines()[0].get_xdata()[0] >= two_phase.free_duration - 1e-9
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arm", list(ARMS))
+def test_the_sized_task_holds_on_mujoco(arm):
+    """The same tasks on an independent engine (MuJoCo compiling the same URDF; PR2's and
+    the finger_edu's inertias, which MuJoCo's parser refuses, written in from the model and
+    checked). Without joint friction: force and estimate within 2 % of h_d (measured below
+    0.01 %). With the URDF's dry friction (Z1, xArm7, TALOS: MuJoCo's frictionloss), a
+    joint at rest holds any torque within ±F_c, which no sensorless estimate can tell from a
+    contact force (#13): the estimate stays within the stiction bound h_bound + 1 % of h_d
+    at every step of the last second, and the joints hold (below 1e-3 rad)."""
+    robot = load(arm)
+    scenario = arm_task(robot).replace(plant="mujoco")
+    log = ai.simulate(scenario)
+    metrics = all_metrics(log, scenario)
+    if not np.any(robot.model.friction > 0.0):
+        assert metrics["final_force_error"] < 0.02, metrics
+        assert metrics["final_estimate_error"] < 0.02, metrics
+        return
+    final = log.t >= log.t[-1] - scenario.window + 0.5 * scenario.dt
+    n, h_d = scenario.contact.normal, scenario.desired_force
+    error = np.abs((log.h_hat[final, :3] - log.h[final, :3]) @ n)
+    assert np.all(error <= np.abs(log.h_bound[final, :3]) @ np.abs(n) + 0.01 * h_d)
+    assert metrics["final_joint_error"] < 1e-3

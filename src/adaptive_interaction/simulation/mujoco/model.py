@@ -49,11 +49,14 @@ INTEGRATORS: dict[str, mujoco.mjtIntegrator] = {
 }
 
 
-def urdf_for_mujoco(urdf_path: str | Path) -> str:
+def urdf_for_mujoco(urdf_path: str | Path, placeholder_inertias: bool = False) -> str:
     """The URDF as MuJoCo should read it: no visual/collision geometry, no ``world`` link.
 
     Args:
         urdf_path: Path of the URDF file.
+        placeholder_inertias: Replace every rotational inertia by ``1e-6 I`` [kg m²], for a
+            URDF whose inertias MuJoCo's parser refuses (the true ones are written into the
+            compiled model afterwards, :func:`copy_inertias`).
 
     Returns:
         The edited URDF text (for :meth:`mujoco.MjSpec.from_string`).
@@ -65,6 +68,8 @@ def urdf_for_mujoco(urdf_path: str | Path) -> str:
                 link.remove(element)
         if link.get("name") == "world":
             link.set("name", "world_link")
+        for inertia in link.iter("inertia") if placeholder_inertias else ():
+            inertia.attrib.update(ixx="1e-6", iyy="1e-6", izz="1e-6", ixy="0", ixz="0", iyz="0")
     for joint in root.iter("joint"):
         for tag in ("parent", "child"):
             end = joint.find(tag)
@@ -177,6 +182,7 @@ def build_spec(
     integrator: str,
     tool_radius: float,
     urdf_path: str | Path | None = None,
+    placeholder_inertias: bool = False,
 ) -> mujoco.MjSpec:
     """MuJoCo's spec of ``robot``: its URDF with the locked joints welded, the joint
     dynamics of the Pinocchio model and the tool at the tip (no surface yet).
@@ -187,6 +193,7 @@ def build_spec(
         integrator: A key of :data:`INTEGRATORS`.
         tool_radius: Radius of the tool sphere [m].
         urdf_path: The URDF to read; default ``robot.urdf_path``.
+        placeholder_inertias: See :func:`urdf_for_mujoco`.
 
     Raises:
         InvalidArgument: No URDF, or an unknown integrator.
@@ -197,7 +204,7 @@ def build_spec(
         raise InvalidArgument("robot", "a robot loaded from a URDF (MuJoCo reads it)", robot.name)
     if integrator not in INTEGRATORS:
         raise InvalidArgument("integrator", f"one of {tuple(INTEGRATORS)}", repr(integrator))
-    spec = mujoco.MjSpec.from_string(urdf_for_mujoco(urdf))
+    spec = mujoco.MjSpec.from_string(urdf_for_mujoco(urdf, placeholder_inertias))
     spec.compiler.discardvisual = False  # else the tool and surface geoms are deleted
     spec.option.timestep = timestep
     spec.option.integrator = INTEGRATORS[integrator]

@@ -11,13 +11,14 @@ convention (continuous joints as ``(cos θ, sin θ)``).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import mujoco
 import numpy as np
 
 from ..._validation import FloatArray, integer, positive_scalar, vector
-from ...errors import InvalidArgument, PlantMismatch
+from ...errors import InvalidArgument, ModelError, PlantMismatch
 from ...robot import Robot
 from ..surfaces import ContactPlane
 from .check import check_dynamics
@@ -48,7 +49,11 @@ class MujocoPlant:
         contact_settings: MuJoCo's contact parameters (:class:`.ContactSettings`).
         inertias: ``"urdf"`` (default: MuJoCo's own reading of the URDF) or ``"model"``
             (the Pinocchio model's inertias written into MuJoCo's bodies: for a true
-            robot whose inertias are not the URDF's, e.g. with a payload).
+            robot whose inertias are not the URDF's, e.g. with a payload). A URDF whose
+            inertias MuJoCo's compiler refuses (PR2's ``sensor_mount_link`` breaks the
+            triangle inequality; the finger_edu's lower link has a zero principal moment)
+            is read with placeholder inertias and then given the model's, so MuJoCo
+            simulates the URDF's own values, checked like any other.
         check_rtol: Tolerance of the build-time check, relative to the largest entry.
         check_count: Number of states of the check.
 
@@ -89,11 +94,14 @@ class MujocoPlant:
         self.substeps = int(substeps)
         self.settings: ContactSettings = self.options["contact_settings"]
         self.tool_radius = float(tool_radius)
-        spec = build_spec(robot, timestep=1e-3, integrator=integrator, tool_radius=tool_radius)
         self._has_surface = contact is not None
-        if contact is not None:
-            add_surface(spec, float(surface_friction), self.settings)
-        self.model: mujoco.MjModel = spec.compile()
+        self.model, inertias = _compile(
+            lambda placeholders: self._spec(
+                robot, integrator, float(surface_friction), placeholders
+            ),
+            inertias,
+            robot.name,
+        )
         self.data = mujoco.MjData(self.model)
         if inertias == "model":
             copy_inertias(self.model, robot.model)
@@ -122,6 +130,22 @@ class MujocoPlant:
         self.reset(None)
 
     # --------------------------------------------------------------- joint correspondence
+
+    def _spec(
+        self, robot: Robot, integrator: str, friction: float, placeholders: bool
+    ) -> mujoco.MjSpec:
+        """MuJoCo's spec of the arm, its tool and (with a contact) the surface."""
+        spec = build_spec(
+            robot,
+            timestep=1e-3,
+            integrator=integrator,
+            tool_radius=self.tool_radius,
+            placeholder_inertias=placeholders,
+        )
+        if self._has_surface:
+            add_surface(spec, friction, self.settings)
+        return spec
+
     def _index_joints(self) -> None:
         """Map Pinocchio's ``q``/``v`` indices to MuJoCo's ``qpos``/``qvel`` by joint name."""
         model, m = self.robot.model, self.model
@@ -252,3 +276,17 @@ class MujocoPlant:
         loaded = MujocoPlant(self.robot.with_payload(mass), self.contact, **options)
         loaded.reset(self.q, self.dq)
         return loaded
+
+
+def _compile(
+    make_spec: Callable[[bool], mujoco.MjSpec], inertias: str, name: str
+) -> tuple[mujoco.MjModel, str]:
+    """Compile ``make_spec(False)``; where MuJoCo refuses the URDF's inertias, compile
+    ``make_spec(True)`` (placeholder inertias) and have the caller write the Pinocchio
+    model's (``"model"``)."""
+    try:
+        return make_spec(False).compile(), inertias
+    except ValueError as error:
+        if "inertia" not in str(error):
+            raise ModelError(f"robot: MuJoCo cannot compile {name}: {error}") from error
+    return make_spec(True).compile(), "model"
