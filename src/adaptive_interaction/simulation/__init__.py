@@ -2,7 +2,9 @@
 
 Parts:
     plant: the :class:`Plant` protocol and :class:`PinocchioPlant`, the built-in plant.
-    surfaces: :class:`ContactPlane`, the environment of eqs. (5)–(6).
+    surfaces: the :class:`Surface` protocol and :class:`ContactPlane`, the environment of
+        eqs. (5)–(6).
+    curved_surfaces: :class:`ContactSphere`, :class:`ContactCylinder` (a local normal).
     sensing: :class:`Sensor`, quantised and noisy measurement.
     faults: :class:`Faults` (settings) and :class:`Disturbances` (their action on a run).
     scenario: :class:`Scenario`, one experiment.
@@ -14,6 +16,7 @@ Parts:
     run: :func:`simulate` and the builders of its parts.
 """
 
+from .curved_surfaces import ContactCylinder, ContactSphere
 from .faults import Disturbances, Faults, PayloadChange, SurfaceStep
 from .log import Log, Recorder
 from .plant import INTEGRATORS, PinocchioPlant, Plant
@@ -22,12 +25,14 @@ from .scenario import Scenario
 from .scenario_parts import PLANTS, ContactTask, Estimation, Identification, Physics, Sensing
 from .schedule import PhaseSchedule
 from .sensing import Sensor
-from .surfaces import ContactPlane
+from .surfaces import ContactPlane, Surface
 
 __all__ = [
     "INTEGRATORS",
     "PLANTS",
+    "ContactCylinder",
     "ContactPlane",
+    "ContactSphere",
     "ContactTask",
     "Disturbances",
     "Estimation",
@@ -43,6 +48,7 @@ __all__ = [
     "Scenario",
     "Sensing",
     "Sensor",
+    "Surface",
     "SurfaceStep",
     "build_controller",
     "build_plant",

@@ -26,7 +26,7 @@ import numpy as np
 
 from .._validation import FloatArray, integer, positive_scalar
 from ..errors import InvalidArgument
-from .surfaces import ContactPlane
+from .surfaces import Surface
 
 
 @dataclass(frozen=True)
@@ -127,18 +127,12 @@ class Disturbances:
                     f"no fault that needs a plant with {attribute!r}",
                     type(plant).__name__,
                 )
-        self.nominal_contact: ContactPlane | None = getattr(plant, "contact", None)
+        self.nominal_contact: Surface | None = getattr(plant, "contact", None)
         step = faults.surface_step
         self.retracted_contact = None
         if step is not None and self.nominal_contact is not None:
             contact = self.nominal_contact
-            self.retracted_contact = ContactPlane(
-                contact.normal,
-                contact.point + step.depth * contact.normal,
-                contact.stiffness,
-                friction=contact.friction,
-                slip_velocity=contact.slip_velocity,
-            )
+            self.retracted_contact = contact.translated(step.depth * contact.normal)
         self.loaded = False
 
     def period(self, dt: float) -> float:

@@ -21,7 +21,7 @@ import pinocchio as pin
 from .._validation import FloatArray, integer, positive_scalar, vector
 from ..errors import InvalidArgument
 from ..robot import Robot
-from .surfaces import ContactPlane
+from .surfaces import Surface
 
 INTEGRATORS = ("rk4", "implicit-euler")
 
@@ -57,11 +57,12 @@ class Plant(Protocol):
 
 
 class PinocchioPlant:
-    """The built-in plant: Pinocchio's rigid-body dynamics, joint friction, the contact plane.
+    """The built-in plant: Pinocchio's rigid-body dynamics, joint friction, the contact surface.
 
     Args:
         robot: The true robot (its model is the plant; may differ from the controller's).
-        contact: The environment, or ``None`` for free space.
+        contact: The environment (a :class:`~.surfaces.Surface`: a plane, a sphere, a
+            cylinder), or ``None`` for free space.
         coulomb_velocity: Velocity scale of the smooth Coulomb sign ``tanh(q̇ / v_c)`` [rad/s].
         integrator: ``"rk4"`` (classical Runge–Kutta, default) or ``"implicit-euler"``
             (semi-implicit Euler with the viscous friction implicit: stable whatever the
@@ -74,7 +75,7 @@ class PinocchioPlant:
     def __init__(
         self,
         robot: Robot,
-        contact: ContactPlane | None,
+        contact: Surface | None,
         coulomb_velocity: float = 0.01,
         integrator: str = "rk4",
         torque_saturation: bool = False,
@@ -82,8 +83,8 @@ class PinocchioPlant:
     ) -> None:
         if not isinstance(robot, Robot):
             raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
-        if contact is not None and not isinstance(contact, ContactPlane):
-            raise InvalidArgument("contact", "a ContactPlane or None", type(contact).__name__)
+        if contact is not None and not isinstance(contact, Surface):
+            raise InvalidArgument("contact", "a Surface or None", type(contact).__name__)
         self.substeps = _substeps(substeps)
         if integrator not in INTEGRATORS:
             raise InvalidArgument("integrator", f"one of {INTEGRATORS}", repr(integrator))

@@ -9,6 +9,7 @@ the row (:mod:`.log`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 
@@ -26,7 +27,7 @@ from .plant import PinocchioPlant, Plant
 from .scenario import Scenario
 from .schedule import PhaseSchedule, initial_phase
 from .sensing import Sensor
-from .surfaces import ContactPlane
+from .surfaces import Surface
 
 ProgressCallback = Callable[[int, int], None]
 #: Called every control step as ``monitor(t, q, h, h_hat, phase)`` (e.g. a live viewer).
@@ -65,12 +66,8 @@ def build_plant(scenario: Scenario) -> Plant:
     # The surface's friction: the scenario's option, else the contact plane's own.
     friction = scenario.surface_friction or contact.friction
     if faults.stiffness_factor != 1.0 or friction != contact.friction:
-        contact = ContactPlane(
-            contact.normal,
-            contact.point,
-            contact.stiffness * faults.stiffness_factor,
-            friction=friction,
-            slip_velocity=contact.slip_velocity,
+        contact = dataclasses.replace(
+            contact, stiffness=contact.stiffness * faults.stiffness_factor, friction=friction
         )
     if scenario.plant == "mujoco":
         return _mujoco_plant(scenario, contact)
@@ -83,7 +80,7 @@ def build_plant(scenario: Scenario) -> Plant:
     )
 
 
-def _mujoco_plant(scenario: Scenario, contact: ContactPlane) -> Plant:
+def _mujoco_plant(scenario: Scenario, contact: Surface) -> Plant:
     # A lazy import, on purpose: MuJoCo is an optional extra, and only this engine needs it.
     try:
         from .mujoco import MujocoPlant

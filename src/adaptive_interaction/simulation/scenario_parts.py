@@ -20,7 +20,7 @@ from ..errors import InvalidArgument
 from ..reference import JointTrajectory, LinearPath
 from ..robot import Robot
 from .plant import INTEGRATORS
-from .surfaces import ContactPlane
+from .surfaces import Surface
 
 #: The plant engines a scenario can run on.
 PLANTS = ("pinocchio", "mujoco")
@@ -31,7 +31,8 @@ class ContactTask:
     """The contact task: the tip follows ``path`` shifted along the normal by (19).
 
     Attributes:
-        contact: The contact plane (eqs. 5–6).
+        contact: The true contact surface (eqs. 5–6; a :class:`~.surfaces.Surface`: a
+            plane, a sphere, a cylinder).
         desired_force: ``h_d`` [N], >= 0.
         path: Nominal tip path (times relative to the task start).
         task_duration: Duration of the contact task [s].
@@ -53,7 +54,7 @@ class ContactTask:
             pole at ``force_gain / force_rate_gain`` on any surface. 0: the paper's (19).
     """
 
-    contact: ContactPlane
+    contact: Surface
     desired_force: float
     path: LinearPath
     task_duration: float
@@ -68,7 +69,7 @@ class ContactTask:
     force_rate_gain: float = 0.0
 
     def __post_init__(self) -> None:
-        check_type("contact", self.contact, ContactPlane)
+        check_type("contact", self.contact, Surface)
         check_type("path", self.path, LinearPath)
         if self.tool_orientation is not None:
             rotation = np.asarray(self.tool_orientation, dtype=float)

@@ -1,21 +1,70 @@
-"""The contact environment: an elastic, unilateral plane (eqs. 5–6), optionally frictional.
+"""The contact environment: the :class:`Surface` protocol and the elastic plane (eqs. 5–6).
 
 While the tip is inside the surface (``n·(x − x0) > 0``), the robot exerts on the
 environment the wrench ``h = [K (x − x0); 0]`` with ``K = k n nᵀ`` (eq. 6); outside it,
 ``h = 0``. ``n`` is the unit normal pointing *into* the surface and ``x0`` a point of the
 undeformed surface, so the normal force ``n·h = k · penetration`` is positive when pressing.
+
+Curved surfaces (:mod:`.curved_surfaces`: a sphere, a cylinder) generalise (6) locally:
+``h = [k d(x) n(x); 0]`` with ``d(x)`` the depth of ``x`` below the undeformed surface and
+``n(x)`` the unit normal into it at the nearest surface point. Every surface has a
+*nominal* ``normal`` and ``point`` (the plane's own; a curved surface's at its apex), which
+is what a controller told "the normal" gets and what plane-based figures use.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, positive_scalar, unit_vector, vector
 from ..errors import InvalidArgument, NonFiniteValue
+
+
+@runtime_checkable
+class Surface(Protocol):
+    """An elastic, unilateral surface, optionally frictional, that a plant accepts.
+
+    Attributes:
+        normal: Nominal unit normal into the surface (3,) (a plane's; a curved surface's
+            at its apex).
+        point: Nominal surface point (3,) [m] (where ``normal`` holds).
+        stiffness: Normal stiffness ``k`` [N/m].
+        friction: Coulomb coefficient ``μ`` >= 0.
+        slip_velocity: Regularisation of the friction law [m/s].
+    """
+
+    normal: FloatArray
+    point: FloatArray
+    stiffness: float
+    friction: float
+    slip_velocity: float
+
+    def penetration(self, x: FloatArray) -> float:
+        """Signed depth of ``x`` below the undeformed surface [m]: > 0 inside."""
+        ...
+
+    def normal_at(self, x: FloatArray) -> FloatArray:
+        """Unit normal into the surface at the surface point nearest ``x`` (3,)."""
+        ...
+
+    def wrench(
+        self, x: FloatArray, out: FloatArray | None = None, velocity: FloatArray | None = None
+    ) -> FloatArray:
+        """Wrench ``h`` (6,) the robot exerts at the tip ``x`` [N, N m]."""
+        ...
+
+    def equilibrium_depth(self, force: float) -> float:
+        """Penetration at which the normal force equals ``force`` [m]."""
+        ...
+
+    def translated(self, offset: ArrayLike) -> Surface:
+        """The same surface moved by ``offset`` (3,) [m]."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -58,6 +107,20 @@ class ContactPlane:
         """Signed depth ``n·(x − x0)`` of point ``x`` [m]: > 0 inside the surface."""
         n, p = self.normal, self.point
         return float(n[0] * (x[0] - p[0]) + n[1] * (x[1] - p[1]) + n[2] * (x[2] - p[2]))
+
+    def normal_at(self, x: FloatArray) -> FloatArray:
+        """The unit normal into the plane (3,): ``n`` everywhere (read-only)."""
+        return self.normal
+
+    def translated(self, offset: ArrayLike) -> ContactPlane:
+        """The same plane moved by ``offset`` (3,) [m]."""
+        return ContactPlane(
+            self.normal,
+            self.point + vector("offset", offset, 3),
+            self.stiffness,
+            friction=self.friction,
+            slip_velocity=self.slip_velocity,
+        )
 
     def wrench(
         self, x: FloatArray, out: FloatArray | None = None, velocity: FloatArray | None = None

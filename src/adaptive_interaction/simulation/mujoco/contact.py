@@ -4,6 +4,12 @@ Geometry (:func:`add_surface`, :func:`place_surface`): the scenario's
 :class:`~adaptive_interaction.simulation.surfaces.ContactPlane` becomes a MuJoCo plane
 shifted by the tool radius ``r`` into the surface (at ``x0 + r n``, facing ``−n``), so
 MuJoCo's penetration of the tool sphere equals the library's ``n·(x − x0)`` of the tip.
+A :class:`~adaptive_interaction.simulation.curved_surfaces.ContactSphere` of radius ``R``
+becomes a sphere of radius ``R − r`` about its centre, a
+:class:`~adaptive_interaction.simulation.curved_surfaces.ContactCylinder` a capsule of
+radius ``R − r`` about its axis, ``CYLINDER_HALF_LENGTH`` long each way (the tool never
+reaches its caps; sphere–capsule is one of MuJoCo's analytic colliders, sphere–cylinder is
+not): in each, MuJoCo's penetration of the tool sphere is the library's ``R − ρ(x)``.
 One explicit contact pair (tool, plane); every geom has ``contype = conaffinity = 0``, so
 nothing else collides. Frictionless (``μ = 0``): ``condim = 1``; else ``condim = 3`` with an
 elliptic cone.
@@ -38,12 +44,33 @@ import numpy as np
 
 from ..._validation import FloatArray, positive_scalar
 from ...errors import InvalidArgument
-from ..surfaces import ContactPlane
+from ..curved_surfaces import ContactCylinder, ContactSphere
+from ..surfaces import ContactPlane, Surface
 from .model import TOOL_GEOM
 
 SURFACE_GEOM = "ai_surface"
 CONTACT_PAIR = "ai_contact"
 CONES = ("elliptic", "pyramidal")
+#: Half-length of the capsule that renders a cylinder [m] (longer than any arm's reach).
+CYLINDER_HALF_LENGTH = 5.0
+_GEOM_TYPES = {
+    ContactPlane: mujoco.mjtGeom.mjGEOM_PLANE,
+    ContactSphere: mujoco.mjtGeom.mjGEOM_SPHERE,
+    ContactCylinder: mujoco.mjtGeom.mjGEOM_CAPSULE,
+}
+
+
+def geom_type(surface: Surface) -> mujoco.mjtGeom:
+    """MuJoCo's geom type of a surface (module docstring).
+
+    Raises:
+        InvalidArgument: A surface MuJoCo cannot render (not one of the library's).
+    """
+    kind = _GEOM_TYPES.get(type(surface))
+    if kind is None:
+        known = ", ".join(k.__name__ for k in _GEOM_TYPES)
+        raise InvalidArgument("contact", f"one of {known} on MuJoCo", type(surface).__name__)
+    return kind
 
 
 @dataclass(frozen=True)
@@ -90,13 +117,19 @@ def _quat_z_to(direction: FloatArray) -> FloatArray:
     return quat
 
 
-def add_surface(spec: mujoco.MjSpec, friction: float, settings: ContactSettings) -> None:
-    """Add the surface plane and the (tool, plane) pair; place it with :func:`place_surface`.
+def add_surface(
+    spec: mujoco.MjSpec,
+    friction: float,
+    settings: ContactSettings,
+    kind: mujoco.mjtGeom = mujoco.mjtGeom.mjGEOM_PLANE,
+) -> None:
+    """Add the surface geom and the (tool, surface) pair; place it with :func:`place_surface`.
 
     Args:
         spec: The robot's spec (with the tool geom).
         friction: Coulomb coefficient ``μ`` >= 0 of tool on surface.
         settings: The cone and ``impratio``.
+        kind: The geom type (:func:`geom_type`; default a plane).
     """
     spec.option.cone = (
         mujoco.mjtCone.mjCONE_ELLIPTIC
@@ -106,8 +139,8 @@ def add_surface(spec: mujoco.MjSpec, friction: float, settings: ContactSettings)
     spec.option.impratio = settings.impratio
     spec.worldbody.add_geom(
         name=SURFACE_GEOM,
-        type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[0.0, 0.0, 1.0],  # infinite
+        type=kind,
+        size=[0.0, 0.0, 1.0] if kind == mujoco.mjtGeom.mjGEOM_PLANE else [1.0, 1.0, 0.0],
         contype=0,
         conaffinity=0,
     )
@@ -137,23 +170,51 @@ def solver_parameters(
 
 
 def place_surface(
-    m: mujoco.MjModel, contact: ContactPlane, settings: ContactSettings, tool_radius: float
+    m: mujoco.MjModel, contact: Surface, settings: ContactSettings, tool_radius: float
 ) -> None:
-    """Move the compiled model's plane to ``contact`` and set its stiffness (any time).
+    """Move the compiled model's surface geom to ``contact`` and set its stiffness (any
+    time; the geom type is fixed when the plant is built).
 
     Pitfall: the compiler marks a geom placed at its body's origin as ``sameframe`` and
     kinematics then copies the body's pose, ignoring ``geom_pos``; the flag is cleared.
+
+    Raises:
+        InvalidArgument: ``contact`` of another kind than the geom, or a curved surface
+            whose radius is not larger than the tool's.
     """
-    n = np.asarray(contact.normal, dtype=float)
     geom = m.geom(SURFACE_GEOM).id
+    if int(m.geom_type[geom]) != int(geom_type(contact)):
+        raise InvalidArgument("contact", "a surface of the kind the plant was built with", contact)
     m.geom_sameframe[geom] = 0  # mjSAMEFRAME_NONE: use geom_pos and geom_quat
-    m.geom_pos[geom] = np.asarray(contact.point, dtype=float) + tool_radius * n
-    m.geom_quat[geom] = _quat_z_to(-n)  # the plane's normal faces the robot
+    if isinstance(contact, ContactPlane):
+        n = np.asarray(contact.normal, dtype=float)
+        m.geom_pos[geom] = np.asarray(contact.point, dtype=float) + tool_radius * n
+        m.geom_quat[geom] = _quat_z_to(-n)  # the plane's normal faces the robot
+    else:
+        _place_curved(m, geom, contact, tool_radius)
     pair = m.pair(CONTACT_PAIR).id
     solref, solimp, solreffriction = solver_parameters(m, contact.stiffness, settings)
     m.pair_solref[pair] = solref
     m.pair_solimp[pair] = solimp
     m.pair_solreffriction[pair] = solreffriction
+
+
+def _place_curved(m: mujoco.MjModel, geom: int, contact: Surface, tool_radius: float) -> None:
+    """A sphere (capsule) of radius ``R − r`` about the surface's centre (axis)."""
+    assert isinstance(contact, (ContactSphere, ContactCylinder))
+    radius = contact.radius - tool_radius
+    if radius <= 0.0:
+        raise InvalidArgument(
+            "contact", f"a radius larger than the tool's ({tool_radius} m)", contact.radius
+        )
+    m.geom_pos[geom] = contact.center
+    if isinstance(contact, ContactSphere):
+        m.geom_size[geom] = [radius, 0.0, 0.0]
+        m.geom_rbound[geom] = radius
+    else:
+        m.geom_quat[geom] = _quat_z_to(np.asarray(contact.axis, dtype=float))
+        m.geom_size[geom] = [radius, CYLINDER_HALF_LENGTH, 0.0]
+        m.geom_rbound[geom] = radius + CYLINDER_HALF_LENGTH
 
 
 class WrenchReader:

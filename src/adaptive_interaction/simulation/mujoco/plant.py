@@ -19,9 +19,9 @@ import numpy as np
 from ..._validation import FloatArray, integer, positive_scalar, vector
 from ...errors import InvalidArgument, PlantMismatch
 from ...robot import Robot
-from ..surfaces import ContactPlane
+from ..surfaces import Surface
 from .check import check_dynamics
-from .contact import ContactSettings, WrenchReader, add_surface, place_surface
+from .contact import ContactSettings, WrenchReader, add_surface, geom_type, place_surface
 from .model import TIP_SITE, build_spec, copy_inertias
 
 _ONE_DOF = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
@@ -29,14 +29,14 @@ INERTIAS = ("urdf", "model")
 
 
 class MujocoPlant:
-    """The arm and its contact plane simulated by MuJoCo.
+    """The arm and its contact surface simulated by MuJoCo.
 
     Args:
         robot: The true robot. MuJoCo rebuilds it from ``robot.urdf_path`` with its locked
             joints, and the Pinocchio model gives damping, armature, Coulomb friction and
             the tip frame; it is also the reference of the build-time check.
-        contact: The surface (normal into it, a point of it, stiffness [N/m]), or
-            ``None`` for free space.
+        contact: The surface (a plane, a sphere or a cylinder: its geometry and
+            stiffness [N/m]; :mod:`.contact`), or ``None`` for free space.
         surface_friction: Coulomb coefficient ``μ`` of tool on surface (0: frictionless).
         integrator: ``"rk4"`` (MuJoCo's RK4, default) or ``"implicit-euler"`` (MuJoCo's
             ``implicitfast``: damping implicit, stable with heavy damping on light wrists);
@@ -60,7 +60,7 @@ class MujocoPlant:
     def __init__(
         self,
         robot: Robot,
-        contact: ContactPlane | None,
+        contact: Surface | None,
         *,
         surface_friction: float = 0.0,
         integrator: str = "rk4",
@@ -92,13 +92,13 @@ class MujocoPlant:
         spec = build_spec(robot, timestep=1e-3, integrator=integrator, tool_radius=tool_radius)
         self._has_surface = contact is not None
         if contact is not None:
-            add_surface(spec, float(surface_friction), self.settings)
+            add_surface(spec, float(surface_friction), self.settings, geom_type(contact))
         self.model: mujoco.MjModel = spec.compile()
         self.data = mujoco.MjData(self.model)
         if inertias == "model":
             copy_inertias(self.model, robot.model)
             mujoco.mj_setConst(self.model, self.data)
-        self._contact: ContactPlane | None = None
+        self._contact: Surface | None = None
         self.contact = contact
         self._index_joints()
         self._tip_site = self.model.site(TIP_SITE).id
@@ -171,13 +171,13 @@ class MujocoPlant:
         self.reset(self.q, value)
 
     @property
-    def contact(self) -> ContactPlane | None:
-        """The surface; setting it moves MuJoCo's plane and sets its stiffness (a surface
-        step), ``None`` turns the contact off."""
+    def contact(self) -> Surface | None:
+        """The surface; setting it moves MuJoCo's surface geom and sets its stiffness (a
+        surface step; the same kind of surface), ``None`` turns the contact off."""
         return self._contact
 
     @contact.setter
-    def contact(self, value: ContactPlane | None) -> None:
+    def contact(self, value: Surface | None) -> None:
         if value is not None and not self._has_surface:
             raise InvalidArgument("contact", "None: this plant was built without a surface", value)
         disable = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
