@@ -10,12 +10,14 @@ Parts:
     controller: :class:`AdaptiveInteractionController`, the step that wires them.
     force_loop: :class:`ForceLoop`, eq. (19).
     contact_detection: :class:`ContactDetection`, :class:`ContactDetector`.
+    normal_estimate: :class:`NormalEstimation`, :class:`NormalEstimator` (``n̂`` from ``ĥ``).
 """
 
 from .contact_detection import ContactDetection, ContactDetector
 from .controller import PARAMETRIZATIONS, AdaptiveInteractionController
 from .force_loop import ForceLoop
 from .gains import Gains, adaptation_gain
+from .normal_estimate import NormalEstimation, NormalEstimator
 from .phase import Phase
 from .safeguards import Safeguards
 
@@ -26,6 +28,8 @@ __all__ = [
     "ContactDetector",
     "ForceLoop",
     "Gains",
+    "NormalEstimation",
+    "NormalEstimator",
     "Phase",
     "Safeguards",
     "adaptation_gain",

@@ -6,12 +6,14 @@ Parts:
     tracker: the :class:`Tracker` protocol (``reset(q)``, ``track(x, v, a, dt, t)``).
     ik: :class:`InverseKinematics`, exact position IK (square tasks).
     clik: :class:`ClosedLoopIK`, closed-loop IK with a held tool orientation.
+    tangent_plane: :class:`TangentPlanePath`, the path on the estimated tangent plane.
 """
 
 from .clik import TOOL_DOWN, ClosedLoopIK
 from .exciting import ExcitingTrajectory, exciting_trajectory
 from .ik import InverseKinematics
 from .paths import JointMove, JointTrajectory, LinearPath, RestToRestTour, TrajectorySequence
+from .tangent_plane import TangentPlanePath
 from .tracker import Tracker
 
 __all__ = [
@@ -23,6 +25,7 @@ __all__ = [
     "JointTrajectory",
     "LinearPath",
     "RestToRestTour",
+    "TangentPlanePath",
     "Tracker",
     "TrajectorySequence",
     "exciting_trajectory",

@@ -45,6 +45,8 @@ class Log:
         excitation: Windowed excitation of (12) after the step (N, 3): rank, smallest
             normalised eigenvalue, condition number (NaN without a monitor).
         wrench_excitation: The same for (18) (N, 3).
+        n_hat: The contact normal the controller used at the step (N, 3): the estimate
+            ``n̂`` with ``normal_estimation``, else the given normal.
         metadata: Scenario name, parameter and wrench names, contact, desired force.
     """
 
@@ -67,6 +69,7 @@ class Log:
     h_observer: FloatArray
     excitation: FloatArray
     wrench_excitation: FloatArray
+    n_hat: FloatArray
     metadata: dict[str, object] = field(default_factory=dict)
 
     def save(self, path: str | Path) -> Path:
@@ -120,6 +123,7 @@ COLUMNS: dict[str, tuple[int | str | None, object, object]] = {
     "h_observer": (6, float, np.nan),
     "excitation": (3, float, np.nan),
     "wrench_excitation": (3, float, np.nan),
+    "n_hat": (3, float, np.nan),
 }
 if tuple(COLUMNS) != LOG_ARRAYS:  # pragma: no cover - a schema edit in one place only
     raise AssertionError(f"COLUMNS {tuple(COLUMNS)} != Log's arrays {LOG_ARRAYS}")

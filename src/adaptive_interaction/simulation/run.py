@@ -115,7 +115,7 @@ def task_start_configuration(scenario: Scenario, tracker: Tracker) -> FloatArray
     )
     start = scenario.path.start
     if scenario.contact_detection is not None:
-        start = start - scenario.contact_detection.start_clearance * scenario.contact.normal
+        start = start - scenario.contact_detection.start_clearance * scenario.task.known_normal
     return tracker.solve(np.asarray(guess, dtype=float), start, 0.0)
 
 
@@ -158,7 +158,7 @@ def simulate(
     tracker = build_tracker(scenario)
     q_task = task_start_configuration(scenario, tracker)
     ctrl.check_observability(q_task)
-    check_normal_is_estimated(ctrl.wrench, scenario.contact.normal)
+    check_normal_is_estimated(ctrl.wrench, scenario.task.known_normal)
     run = _Run(scenario, ctrl, tracker, q_task, build_plant(scenario))
     for k in range(run.steps):
         run.step(k, monitor)
@@ -203,6 +203,7 @@ class _Run:
         plant = self.plant = self.disturbances.plant_at(t, self.plant)
         q, dq = plant.q, plant.dq
         q_measured, dq_measured = self.disturbances.delayed(*self.sensor.measure(q, dq))
+        self.schedule.observe(q_measured, dq_measured)
         q_d, dq_d, ddq_d, x_d, shift = self.schedule.reference(k, t, dt, ctrl)
         self.recorder.arrays["theta_hat"][k] = ctrl.theta_hat
         tau = ctrl.step(q_measured, dq_measured, q_d, dq_d, ddq_d, dt)
@@ -213,7 +214,7 @@ class _Run:
         rows["q_d"][k], rows["dq_d"][k], rows["ddq_d"][k] = q_d, dq_d, ddq_d
         rows["tau"][k], rows["x"][k], rows["x_d"][k] = tau, plant.tip_position(), x_d
         rows["h"][k], rows["h_hat"][k], rows["shift"][k] = h, ctrl.h_hat, shift
-        rows["in_contact"][k] = self.schedule.in_contact(k)
+        rows["in_contact"][k], rows["n_hat"][k] = self.schedule.in_contact(k), self.schedule.normal
         rows["phase"][k] = ctrl.phase.value
         if monitor is not None:
             monitor(t, q, h, rows["h_hat"][k], rows["phase"][k])

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import FloatArray, check_type, integer, positive_scalar
-from ..control import PARAMETRIZATIONS, Phase, Safeguards
+from ..control import PARAMETRIZATIONS, NormalEstimation, Phase, Safeguards
 from ..dynamics.wrench import WrenchSelection
 from ..errors import InvalidArgument
 from ..reference import JointTrajectory, LinearPath
@@ -52,6 +52,13 @@ class ContactTask:
         force_rate_gain: ``k_v`` [m/N], damping of the force loop on the estimated force
             rate (:class:`~adaptive_interaction.control.ForceLoop`): bounds the loop's
             pole at ``force_gain / force_rate_gain`` on any surface. 0: the paper's (19).
+        normal_estimation: Estimate the contact normal online
+            (:class:`~adaptive_interaction.control.NormalEstimation`, its ``prior`` the
+            controller's initial ``n̂``): the force loop (19) acts along ``n̂`` and the path
+            is projected on the estimated tangent plane
+            (:class:`~adaptive_interaction.reference.TangentPlanePath`). ``None`` (the
+            default): the controller is given the surface's (nominal) ``normal``, as in
+            the paper.
     """
 
     contact: Surface
@@ -67,9 +74,11 @@ class ContactTask:
     window: float = 1.0
     surface_friction: float = 0.0
     force_rate_gain: float = 0.0
+    normal_estimation: NormalEstimation | None = None
 
     def __post_init__(self) -> None:
         check_type("contact", self.contact, Surface)
+        check_type("normal_estimation", self.normal_estimation, (NormalEstimation, type(None)))
         check_type("path", self.path, LinearPath)
         if self.tool_orientation is not None:
             rotation = np.asarray(self.tool_orientation, dtype=float)
@@ -81,6 +90,13 @@ class ContactTask:
         positive_scalar("surface_friction", self.surface_friction, allow_zero=True)
         for name in ("task_duration", "force_gain", "max_shift", "window"):
             positive_scalar(name, getattr(self, name))
+
+    @property
+    def known_normal(self) -> FloatArray:
+        """The normal the controller starts from: the estimate's prior, else the
+        surface's (nominal) normal (3,)."""
+        estimation = self.normal_estimation
+        return self.contact.normal if estimation is None else estimation.prior
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,11 @@ contact task (:class:`ContactTaskStage`) then follows the Cartesian path shifted
 normal by the force loop (19). Without contact detection it starts on the surface in
 ``task_phase``, as in the paper; with it, it starts off the surface, holds still while ``ĥ``
 settles (the tare), approaches, and switches to ``task_phase`` on touch and back on loss of
-contact. :class:`PhaseSchedule` joins the two and gives each control step its reference.
+contact. With ``normal_estimation`` the normal is estimated online from ``ĥ``
+(:class:`~adaptive_interaction.control.NormalEstimator`), the force loop acts along ``n̂``
+and the path is projected on the estimated tangent plane
+(:class:`~adaptive_interaction.reference.TangentPlanePath`). :class:`PhaseSchedule` joins
+the stages and gives each control step its reference.
 """
 
 from __future__ import annotations
@@ -14,10 +18,17 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+import pinocchio as pin
 
 from .._validation import FloatArray
-from ..control import AdaptiveInteractionController, ContactDetector, ForceLoop, Phase
-from ..reference import RestToRestTour, Tracker
+from ..control import (
+    AdaptiveInteractionController,
+    ContactDetector,
+    ForceLoop,
+    NormalEstimator,
+    Phase,
+)
+from ..reference import RestToRestTour, TangentPlanePath, Tracker
 from .scenario import Scenario
 
 #: One step's reference: ``(q_d, q̇_d, q̈_d, x_d, δx_n)`` [rad, rad/s, rad/s², m, m].
@@ -48,7 +59,7 @@ class FreeMotionStage:
         assert free is not None
         self.free, self.tracker, self.on_identified = free, tracker, on_identified
         pre_contact = tracker.solve(
-            q_task, scenario.path.start - scenario.approach_clearance * scenario.contact.normal
+            q_task, scenario.path.start - scenario.approach_clearance * scenario.task.known_normal
         )
         self.approach = RestToRestTour(
             np.array([free.final_posture, pre_contact, q_task]),
@@ -90,7 +101,12 @@ class ContactTaskStage:
 
     def __init__(self, scenario: Scenario, tracker: Tracker, q_task: FloatArray) -> None:
         self.scenario, self.tracker, self.q_task = scenario, tracker, q_task
-        self.normal = scenario.contact.normal
+        self.normal = scenario.task.known_normal
+        estimation = scenario.normal_estimation
+        self.estimator = None if estimation is None else NormalEstimator(estimation)
+        self.surface_path = None if estimation is None else TangentPlanePath(estimation.pull_rate)
+        self.tip_velocity: FloatArray | None = None
+        self._data = scenario.robot.model.createData()
         self.loop = ForceLoop(
             self.normal,
             scenario.desired_force,
@@ -114,6 +130,26 @@ class ContactTaskStage:
             self.detector.reset()
         self.tracker.reset(self.q_task)
         self.started = False
+        if self.estimator is not None and self.surface_path is not None:
+            self.estimator.reset()
+            self.loop.normal = self.estimator.normal
+            self.surface_path.reset(self.scenario.path.start, self.loop.normal, self.loop.shift)
+
+    def observe(self, q: FloatArray, dq: FloatArray) -> None:
+        """Take the measured state (nq,), (nv,): the tip's velocity, for the normal
+        estimate (only when it uses it)."""
+        estimation = self.scenario.normal_estimation
+        if estimation is None or not estimation.use_velocity:
+            return
+        model, data, frame = self.scenario.robot.model, self._data, self.scenario.robot.tip_frame_id
+        pin.forwardKinematics(model, data, q, dq)
+        velocity = pin.getFrameVelocity(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
+        self.tip_velocity = np.array(velocity.linear)
+
+    @property
+    def n_hat(self) -> FloatArray:
+        """The normal the force loop acts along (3,): ``n̂`` when estimated."""
+        return self.loop.normal
 
     @property
     def in_contact(self) -> bool:
@@ -122,6 +158,8 @@ class ContactTaskStage:
 
     def reference(self, t: float, dt: float, ctrl: AdaptiveInteractionController) -> StepReference:
         """The reference at time ``t`` [s] for a period ``dt`` [s]."""
+        if self.surface_path is not None:
+            return self._surface_reference(t, dt, ctrl)
         task_time, shift = self._shift(t - self.start_time, dt, ctrl)
         self.started = True
         loop, normal = self.loop, self.normal
@@ -129,6 +167,26 @@ class ContactTaskStage:
         x_d = position + shift * normal
         velocity = velocity + loop.shift_rate * normal
         acceleration = acceleration + loop.shift_acceleration * normal
+        q_d, dq_d, ddq_d = self.tracker.track(x_d, velocity, acceleration, dt, t)
+        return q_d, dq_d, ddq_d, x_d, shift
+
+    def _surface_reference(
+        self, t: float, dt: float, ctrl: AdaptiveInteractionController
+    ) -> StepReference:
+        """The reference on an unknown surface: ``n̂`` from ``ĥ``, the force loop along it,
+        the path's motion on the estimated tangent plane."""
+        assert self.estimator is not None and self.surface_path is not None
+        if self.started:
+            self.loop.normal = self.estimator.update(ctrl.h_hat, dt, self.tip_velocity)
+        task_time, shift = self._shift(t - self.start_time, dt, ctrl)
+        self.started = True
+        loop = self.loop
+        x_d, velocity, acceleration = self.surface_path.reference(
+            self.scenario.path.sample(task_time),
+            loop.normal,
+            (shift, loop.shift_rate, loop.shift_acceleration),
+            dt,
+        )
         q_d, dq_d, ddq_d = self.tracker.track(x_d, velocity, acceleration, dt, t)
         return q_d, dq_d, ddq_d, x_d, shift
 
@@ -197,6 +255,15 @@ class PhaseSchedule:
         if k == self.free_steps:
             self.task.start(t, ctrl)
         return self.task.reference(t, dt, ctrl)
+
+    @property
+    def normal(self) -> FloatArray:
+        """The contact normal the controller uses now (3,) (``n̂`` when estimated)."""
+        return self.task.n_hat
+
+    def observe(self, q: FloatArray, dq: FloatArray) -> None:
+        """The measured state of this step (nq,), (nv,), before :meth:`reference`."""
+        self.task.observe(q, dq)
 
     def in_contact(self, k: int) -> bool:
         """Whether step ``k`` counts as in contact (the detector's state with detection,
