@@ -15,7 +15,8 @@ from .._validation import FloatArray
 from ..dynamics.regressor import Regressor, excited_columns
 from ..errors import InvalidArgument
 from ..reference import ExcitingTrajectory
-from ..simulation import Log, Scenario
+from ..simulation import ContactPlane, Log, Scenario
+from .surface_metrics import surface_metrics
 
 
 def normal_component(wrench: FloatArray, normal: FloatArray) -> FloatArray:
@@ -242,7 +243,11 @@ def estimator_metrics(
 
 
 def all_metrics(log: Log, scenario: Scenario) -> dict[str, Any]:
-    """Contact and identification metrics together, with the run's identity."""
+    """Contact and identification metrics together, with the run's identity (and, with
+    a normal estimate or a curved surface, :func:`~.surface_metrics.surface_metrics`)."""
+    surface: dict[str, float] = {}
+    if scenario.normal_estimation is not None or not isinstance(scenario.contact, ContactPlane):
+        surface = surface_metrics(log, scenario)
     return {
         "scenario": scenario.name,
         "robot": scenario.robot.name,
@@ -250,6 +255,7 @@ def all_metrics(log: Log, scenario: Scenario) -> dict[str, Any]:
         "contact_stiffness": scenario.contact.stiffness,
         **contact_metrics(log, scenario),
         **identification_metrics(log, scenario),
+        **surface,
     }
 
 

@@ -14,6 +14,7 @@ from matplotlib.figure import Figure
 
 from ..simulation import Log, Scenario
 from .metrics import joint_errors, normal_component
+from .surface_metrics import normal_angle_error
 
 
 def _task_time(log: Log, scenario: Scenario) -> np.ndarray:
@@ -178,6 +179,27 @@ def excitation_figure(log: Log, scenario: Scenario) -> Figure:
     return fig
 
 
+def normal_angle_figure(log: Log, scenario: Scenario) -> Figure:
+    """The normal estimate (issue #15): the angle between ``n̂`` and the true surface's
+    normal at the tip, against time, with the 2° target."""
+    t = _task_time(log, scenario)
+    angle = np.degrees(normal_angle_error(scenario.contact, log.x, log.n_hat))
+    fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
+    ax.semilogy(t, np.maximum(angle, 1e-4), lw=1.8, label=r"$\angle(\hat n, n)$")
+    ax.axhline(2.0, color="k", lw=0.8, ls=":", label="2° target")
+    path = scenario.path
+    ax.axvspan(path.delay, path.delay + path.duration, color="0.9", label="path moves")
+    ax.set(
+        xlabel="time from task start [s]",
+        ylabel="normal angle error [°]",
+        title=f"{scenario.name}: estimated contact normal",
+    )
+    ax.set_xlim(0.0, t[-1])
+    ax.legend(loc="upper right")
+    ax.grid(alpha=0.3, which="both")
+    return fig
+
+
 FIGURES = {
     "fig2_normal_force": normal_force_figure,
     "fig3_tangential_force": tangential_force_figure,
@@ -187,14 +209,17 @@ FIGURES = {
 
 
 def save_figures(log: Log, scenario: Scenario, directory: str | Path) -> list[Path]:
-    """Write Figs. 2–5 of a run (and the excitation figure when the run has a monitor) as
-    PNG files into ``directory``; return their paths."""
+    """Write Figs. 2–5 of a run (and the excitation figure when the run has a monitor, the
+    normal's angle error when it estimates the normal) as PNG files into ``directory``;
+    return their paths."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
     figures = dict(FIGURES)
     if not np.all(np.isnan(log.excitation)):
         figures["excitation"] = excitation_figure
+    if scenario.normal_estimation is not None:
+        figures["normal_angle_error"] = normal_angle_figure
     for name, make in figures.items():
         fig = make(log, scenario)
         path = directory / f"{name}.png"

@@ -3,10 +3,12 @@
 ``paper``, ``paper-adaptive`` and their comparisons (:mod:`.paper`): the paper's 2-DOF
 arm. ``<arm>-table`` (:mod:`.table`): press and slide on a table, any spatial arm.
 ``<arm>-table-adaptive`` (:mod:`.table_identification`): an unknown payload identified in
-free motion first. Importing this package registers them all, in that order.
+free motion first. ``paper-unknown-slope``, ``panda-unknown-table``, ``panda-sphere``
+(:mod:`.unknown_surfaces`): surfaces the controller is not told, the normal estimated
+online. Importing this package registers them all, in that order.
 """
 
-from . import paper, table, table_identification
+from . import paper, table, table_identification, unknown_surfaces
 from .paper import (
     EXCITATION_WINDOW,
     PAPER_ADAPTATION_RATE,
@@ -40,13 +42,35 @@ from .table_identification import (
     TABLE_REGULARIZATION_PER_ARM,
     table_identification_scenario,
 )
+from .unknown_surfaces import (
+    HOLD,
+    NORMAL_GATE,
+    PAPER_NORMAL_TIME_CONSTANT,
+    SETTLE_DELAY,
+    SLOPE_TILT,
+    SPHERE_MAX_SHIFT,
+    SPHERE_RADIUS,
+    SPHERE_STROKE_DURATION,
+    TABLE_NORMAL_TIME_CONSTANT,
+    TABLE_TILT,
+    TABLE_TILT_AZIMUTH,
+    normal_estimation,
+)
 
 __all__ = [
     "EXCITATION_WINDOW",
+    "HOLD",
+    "NORMAL_GATE",
     "PAPER_ADAPTATION_RATE",
     "PAPER_EXCITATION",
     "PAPER_FREE_POSTURE",
     "PAPER_GAINS",
+    "PAPER_NORMAL_TIME_CONSTANT",
+    "SETTLE_DELAY",
+    "SLOPE_TILT",
+    "SPHERE_MAX_SHIFT",
+    "SPHERE_RADIUS",
+    "SPHERE_STROKE_DURATION",
     "TABLE_ADAPTATION_RATE",
     "TABLE_CLEARANCE",
     "TABLE_DAMPING_RATE",
@@ -56,12 +80,15 @@ __all__ = [
     "TABLE_FORCE_RATE",
     "TABLE_GAP",
     "TABLE_LAMBDA",
+    "TABLE_NORMAL_TIME_CONSTANT",
     "TABLE_PAYLOAD",
     "TABLE_PAYLOAD_CENTER",
     "TABLE_REGULARIZATION",
     "TABLE_REGULARIZATION_PER_ARM",
     "TABLE_STIFFNESS",
     "TABLE_STROKE",
+    "TABLE_TILT",
+    "TABLE_TILT_AZIMUTH",
     "TABLE_WRENCH_GAIN",
     "TOOL_DOWN_ORIENTATIONS",
     "ScenarioFactory",
@@ -69,11 +96,13 @@ __all__ = [
     "get",
     "inertia_scaled_gains",
     "names",
+    "normal_estimation",
     "paper",
     "register",
     "table",
     "table_identification",
     "table_identification_scenario",
     "table_scenario",
+    "unknown_surfaces",
     "variants",
 ]
