@@ -29,6 +29,10 @@ from ..errors import InvalidArgument, NonFiniteValue
 class Surface(Protocol):
     """An elastic, unilateral surface, optionally frictional, that a plant accepts.
 
+    The library's surfaces are frozen dataclasses whose constructor takes their fields: a
+    run rebuilds them with ``dataclasses.replace`` (a fault's stiffness factor, the
+    scenario's ``surface_friction``), and MuJoCo renders only those three kinds.
+
     Attributes:
         normal: Nominal unit normal into the surface (3,) (a plane's; a curved surface's
             at its apex).
