@@ -29,7 +29,10 @@ class ForceLoop:
     """Integral force regulator along the contact normal (eq. 19).
 
     Args:
-        normal: Unit normal into the surface, shape (3,) (the ``n`` of eq. 6).
+        normal: Unit normal into the surface, shape (3,) (the ``n`` of eq. 6). The
+            attribute may be reassigned between updates: on an unknown surface the
+            schedule sets it to the estimate ``n̂`` every period
+            (:class:`~adaptive_interaction.control.NormalEstimator`).
         desired_force: ``h_d``, desired normal force [N], >= 0.
         gain: ``k_f`` [m/(N s)], > 0: shift rate per newton of force error.
         max_shift: Bound on ``|δx_n|`` [m], > 0 (anti-windup).
