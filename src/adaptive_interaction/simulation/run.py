@@ -9,6 +9,7 @@ the row (:mod:`.log`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 
@@ -26,7 +27,7 @@ from .plant import PinocchioPlant, Plant
 from .scenario import Scenario
 from .schedule import PhaseSchedule, initial_phase
 from .sensing import Sensor
-from .surfaces import ContactPlane
+from .surfaces import Surface
 
 ProgressCallback = Callable[[int, int], None]
 #: Called every control step as ``monitor(t, q, h, h_hat, phase)`` (e.g. a live viewer).
@@ -71,12 +72,8 @@ def build_plant(scenario: Scenario) -> Plant:
     # The surface's friction: the scenario's option, else the contact plane's own.
     friction = scenario.surface_friction or contact.friction
     if faults.stiffness_factor != 1.0 or friction != contact.friction:
-        contact = ContactPlane(
-            contact.normal,
-            contact.point,
-            contact.stiffness * faults.stiffness_factor,
-            friction=friction,
-            slip_velocity=contact.slip_velocity,
+        contact = dataclasses.replace(
+            contact, stiffness=contact.stiffness * faults.stiffness_factor, friction=friction
         )
     if scenario.plant == "mujoco":
         return _mujoco_plant(scenario, contact)
@@ -89,7 +86,7 @@ def build_plant(scenario: Scenario) -> Plant:
     )
 
 
-def _mujoco_plant(scenario: Scenario, contact: ContactPlane) -> Plant:
+def _mujoco_plant(scenario: Scenario, contact: Surface) -> Plant:
     # A lazy import, on purpose: MuJoCo is an optional extra, and only this engine needs it.
     try:
         from .mujoco import MujocoPlant
@@ -124,7 +121,7 @@ def task_start_configuration(scenario: Scenario, tracker: Tracker) -> FloatArray
     )
     start = scenario.path.start
     if scenario.contact_detection is not None:
-        start = start - scenario.contact_detection.start_clearance * scenario.contact.normal
+        start = start - scenario.contact_detection.start_clearance * scenario.task.known_normal
     return tracker.solve(np.asarray(guess, dtype=float), start, 0.0)
 
 
@@ -167,7 +164,7 @@ def simulate(
     tracker = build_tracker(scenario)
     q_task = task_start_configuration(scenario, tracker)
     ctrl.check_observability(q_task)
-    check_normal_is_estimated(ctrl.wrench, scenario.contact.normal)
+    check_normal_is_estimated(ctrl.wrench, scenario.task.known_normal)
     run = _Run(scenario, ctrl, tracker, q_task, build_plant(scenario))
     for k in range(run.steps):
         run.step(k, monitor)
@@ -212,6 +209,7 @@ class _Run:
         plant = self.plant = self.disturbances.plant_at(t, self.plant)
         q, dq = plant.q, plant.dq
         q_measured, dq_measured = self.disturbances.delayed(*self.sensor.measure(q, dq))
+        self.schedule.observe(q_measured, dq_measured)
         q_d, dq_d, ddq_d, x_d, shift = self.schedule.reference(k, t, dt, ctrl)
         self.recorder.arrays["theta_hat"][k] = ctrl.theta_hat
         tau = ctrl.step(q_measured, dq_measured, q_d, dq_d, ddq_d, dt)
@@ -222,7 +220,7 @@ class _Run:
         rows["q_d"][k], rows["dq_d"][k], rows["ddq_d"][k] = q_d, dq_d, ddq_d
         rows["tau"][k], rows["x"][k], rows["x_d"][k] = tau, plant.tip_position(), x_d
         rows["h"][k], rows["h_hat"][k], rows["shift"][k] = h, ctrl.h_hat, shift
-        rows["in_contact"][k] = self.schedule.in_contact(k)
+        rows["in_contact"][k], rows["n_hat"][k] = self.schedule.in_contact(k), self.schedule.normal
         rows["phase"][k] = ctrl.phase.value
         if monitor is not None:
             monitor(t, q, h, rows["h_hat"][k], rows["phase"][k])
