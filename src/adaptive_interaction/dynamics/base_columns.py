@@ -63,6 +63,7 @@ class BaseColumns:
         self._layout = layout
         self.indices: IndexArray = np.asarray(base.indices, dtype=np.intp)
         self.full = np.zeros((nv, layout.n_params))
+        self._inertial = np.zeros((nv, n_inertial))  # the body columns of Y (C order)
         indices = self.indices
         base_inertial = indices[indices < n_inertial]
         self._n_base_inertial = int(base_inertial.size)
@@ -91,7 +92,7 @@ class BaseColumns:
 
     def write(
         self,
-        y_inertial: FloatArray,
+        y_inertial: tuple[FloatArray, FloatArray],
         dq: FloatArray,
         dq_r: FloatArray,
         ddq_r: FloatArray,
@@ -100,13 +101,14 @@ class BaseColumns:
     ) -> None:
         """``Y_b`` into ``out`` (nv, n_base), or ``Y_bᵀ`` (n_base, nv) with ``transposed``.
 
-        ``y_inertial`` (nv, n_inertial) are the body columns of the full ``Y``; ``out`` has
-        the contract of :meth:`ParameterLayout.write_columns`. The ndarray method ``take``
-        costs a fraction of the ``np.take`` wrapper; ``mode="clip"`` keeps it from
-        buffering ``out`` (the indices are valid).
+        ``y_inertial = (A, B)`` (each (nv, n_inertial)): the body columns of the full ``Y``
+        are ``A − B``; ``out`` has the contract of :meth:`ParameterLayout.write_columns`.
+        The ndarray method ``take`` costs a fraction of the ``np.take`` wrapper;
+        ``mode="clip"`` keeps it from buffering ``out`` (the indices are valid).
         """
         if transposed:
-            self._write_transposed(y_inertial, dq, dq_r, ddq_r, out)
+            y = np.subtract(*y_inertial, out=self._inertial)
+            self._write_transposed(y, dq, dq_r, ddq_r, out)
         else:
             self._layout.write_columns(y_inertial, dq, dq_r, ddq_r, self.full, False)
             self.full.take(self.indices, axis=1, out=out, mode="clip")

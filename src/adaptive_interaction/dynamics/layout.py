@@ -189,7 +189,7 @@ class ParameterLayout:
     # ------------------------------------------------------------------ columns of Y
     def write_columns(
         self,
-        y_inertial: FloatArray,
+        y_inertial: tuple[FloatArray, FloatArray],
         dq: FloatArray,
         dq_r: FloatArray,
         ddq_r: FloatArray,
@@ -198,17 +198,17 @@ class ParameterLayout:
     ) -> None:
         """Write the full ``Y`` (nv, n_params), or ``Yᵀ`` with ``transposed``, into ``out``.
 
-        ``y_inertial`` (nv, n_inertial) are the body columns; the friction and armature
-        blocks are diagonal (``diag(q̇_r)``, ``diag(q̈_r)``, ``diag(tanh(q̇ / v_c))``) and
-        only their diagonal is written: ``out`` must hold zeros elsewhere in those blocks.
+        ``y_inertial = (A, B)``: the body columns are ``A − B`` (the two polarised
+        regressors, each (nv, n_inertial), or (n_inertial, nv) with ``transposed``),
+        subtracted straight into ``out``. The friction and armature blocks are diagonal
+        (``diag(q̇_r)``, ``diag(q̈_r)``, ``diag(tanh(q̇_r / v_c))``) and only their diagonal
+        is written: ``out`` must hold zeros elsewhere in those blocks.
         """
         nv, n = self.nv, self.n_inertial
-        if transposed:
-            out[:n] = y_inertial.T
-        else:
-            out[:, :n] = y_inertial
         if self._inertial_only:
+            np.subtract(*y_inertial, out=out)
             return
+        np.subtract(*y_inertial, out=out[:n] if transposed else out[:, :n])
         # Diagonal blocks: element (i, offset + i) of Y, i.e. a strided view of the flat
         # buffer (stride p + 1 in Y, nv + 1 in Yᵀ).
         flat = out.reshape(-1)

@@ -28,6 +28,7 @@ of the full regressor, with ``Y_b β = Y π``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
 import numpy as np
@@ -51,6 +52,8 @@ __all__ = [
     "excited_columns",
     "wrench_indices",
 ]
+
+_FLOAT64 = np.dtype(np.float64)
 
 
 class Regressor:
@@ -127,6 +130,13 @@ class Regressor:
         # Two copies of the model with gravity scaled by 5/4 and 1/4 (polarisation weights).
         self._model_sum, self._data_sum = _scaled_gravity(model, 1.25)
         self._model_difference, self._data_difference = _scaled_gravity(model, 0.25)
+        # Views of the matrices Pinocchio writes in its Data (column-major (nv, n_inertial);
+        # their transposes are C-contiguous (n_inertial, nv), the layout of Yᵀ's rows).
+        self._y_sum = self._data_sum.jointTorqueRegressor
+        self._y_difference = self._data_difference.jointTorqueRegressor
+        self._y_sum_t, self._y_difference_t = self._y_sum.T, self._y_difference.T
+        self._shapes = ((self._nq,), (self._nv,), (self._nv,), (self._nv,))
+        self._out_shape = (self._nv, self.n_params)
         self.base: BaseParameters | None = None
         self._base_columns: BaseColumns | None = None
         if base is not False:
@@ -139,6 +149,7 @@ class Regressor:
         self._reference = self._full_parameters_of(self.model)
         self.base = base
         self.n_params = base.n_base
+        self._out_shape = (self._nv, self.n_params)
         self.parameter_names = base.names
         self._base_columns = BaseColumns(base, self._layout)
 
@@ -207,11 +218,31 @@ class Regressor:
         Returns:
             ``Y``, shape (nv, n_params): ``Y π`` is a torque [N m].
         """
-        q, dq, dq_r, ddq_r = self._checked(q, dq, dq_r, ddq_r)
+        try:
+            valid = (q.shape, dq.shape, dq_r.shape, ddq_r.shape) == self._shapes and (
+                q.dtype == dq.dtype == dq_r.dtype == ddq_r.dtype == _FLOAT64
+            )
+        except AttributeError:
+            valid = False
+        # A sum of squares is finite iff every entry is (a huge finite entry that overflows
+        # it is sent through the full check, which accepts it).
+        if not (
+            valid
+            and math.isfinite(np.dot(q, q) + np.dot(dq, dq) + np.dot(dq_r, dq_r))
+            and math.isfinite(np.dot(ddq_r, ddq_r))
+        ):
+            q, dq, dq_r, ddq_r = self._checked(q, dq, dq_r, ddq_r)
         if out is None:
-            out = np.zeros((self._nv, self.n_params))
+            out = np.zeros(self._out_shape)
         else:
-            output_buffer("out", out, (self._nv, self.n_params))[...] = 0.0
+            if not (
+                type(out) is np.ndarray
+                and out.shape == self._out_shape
+                and out.dtype == _FLOAT64
+                and out.flags.c_contiguous
+            ):
+                output_buffer("out", out, self._out_shape)
+            out.fill(0.0)
         self.evaluate(q, dq, dq_r, ddq_r, out)
         return out
 
@@ -251,11 +282,13 @@ class Regressor:
         ``Y_SL = Y_{5/4}(q, (q̇+q̇_r)/2, q̈_r) − Y_{1/4}(q, (q̇−q̇_r)/2, 0)``, since
         ``5/4 · c(v/√5·…)`` and ``1/4 · c(v)`` equal ``c(v/2)`` by homogeneity.
         """
-        y = self._inertial_block(q, ddq_r, half_sum, half_difference)
+        pair = self._inertial_block(q, ddq_r, half_sum, half_difference)
         if self._base_columns is None:
-            self._layout.write_columns(y, dq, dq_r, ddq_r, out, transposed)
+            if transposed:
+                pair = (self._y_sum_t, self._y_difference_t)
+            self._layout.write_columns(pair, dq, dq_r, ddq_r, out, transposed)
         else:  # base columns by gathers into `out` (BaseColumns)
-            self._base_columns.write(y, dq, dq_r, ddq_r, out, transposed)
+            self._base_columns.write(pair, dq, dq_r, ddq_r, out, transposed)
 
     def evaluate_full(
         self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray, out: FloatArray
@@ -268,20 +301,23 @@ class Regressor:
         half_sum *= 0.5
         np.subtract(dq, dq_r, out=half_difference)
         half_difference *= 0.5
-        y = self._inertial_block(q, ddq_r, half_sum, half_difference)
-        self._layout.write_columns(y, dq, dq_r, ddq_r, out, False)
+        pair = self._inertial_block(q, ddq_r, half_sum, half_difference)
+        self._layout.write_columns(pair, dq, dq_r, ddq_r, out, False)
 
     def _inertial_block(
         self, q: FloatArray, ddq_r: FloatArray, half_sum: FloatArray, half_difference: FloatArray
-    ) -> FloatArray:
-        """The body-parameter columns: two Pinocchio calls and one in-place subtraction on
-        their fresh, contiguous arrays (ufuncs writing into a non-contiguous block of the
-        output would allocate internal buffers)."""
-        y = pin.computeJointTorqueRegressor(self._model_sum, self._data_sum, q, half_sum, ddq_r)
-        y -= pin.computeJointTorqueRegressor(
-            self._model_difference, self._data_difference, q, half_difference, self._zero
+    ) -> tuple[FloatArray, FloatArray]:
+        """The two Pinocchio calls of the body-parameter columns; the caller subtracts them
+        straight into its output. Each writes its matrix into its ``Data`` (column-major,
+        read through the views ``_y_sum``, ``_y_difference``, whose transposes suit ``Yᵀ``)
+        and returns a C-ordered copy (which suits ``Y``: a ufunc between mixed orders costs
+        three times as much)."""
+        return (
+            pin.computeJointTorqueRegressor(self._model_sum, self._data_sum, q, half_sum, ddq_r),
+            pin.computeJointTorqueRegressor(
+                self._model_difference, self._data_difference, q, half_difference, self._zero
+            ),
         )
-        return y
 
     def augmented(
         self,
