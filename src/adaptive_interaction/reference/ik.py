@@ -79,6 +79,8 @@ class InverseKinematics:
             slice(axes[0], axes[-1] + 1, step) if regular else list(axes)
         )
         self._zero = np.zeros(robot.nv)
+        # The tip's world position: a view of data.oMf that follows every update of it.
+        self._tip = self.data.oMf[self._frame].translation
         self.reset(robot.reference_posture)
 
     def tip_position(self, q: FloatArray) -> FloatArray:
@@ -103,11 +105,14 @@ class InverseKinematics:
         model, data, frame, rows = self.model, self.data, self._frame, self._rows
         q = np.array(q_guess, dtype=float)
         residual = math.inf
+        goal, axes = np.asarray(target, dtype=float).tolist(), self.axes
         for _ in range(self.max_iterations):
-            # computeFrameJacobian runs the forward kinematics and updates data.oMf[frame].
+            # computeFrameJacobian runs the forward kinematics and updates data.oMf[frame]
+            # (read through the view _tip). The error in Python floats: n is 1 to 3.
             J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[rows]
-            error = target[rows] - data.oMf[frame].translation[rows]
-            residual = float(np.max(np.abs(error)))
+            tip = self._tip.tolist()
+            error = [goal[a] - tip[a] for a in axes]
+            residual = max(abs(e) for e in error)
             if residual <= self.tolerance:
                 return q, J
             J_inverse = _inverse(J)
@@ -147,10 +152,8 @@ class InverseKinematics:
         J_inverse = _inverse(J)
         # Smallest singular value = 1 / ‖J⁻¹‖₂ ≥ 1 / ‖J⁻¹‖_F: a cheap test, conservative by
         # at most √n.
-        if J_inverse is None or 1.0 / np.linalg.norm(J_inverse) < self.min_singular_value:
-            raise UnreachableTarget(
-                time, data.oMf[frame].translation.copy(), 0.0, "kinematic singularity"
-            )
+        if J_inverse is None or 1.0 / _frobenius(J_inverse) < self.min_singular_value:
+            raise UnreachableTarget(time, self._tip.copy(), 0.0, "kinematic singularity")
         dq = J_inverse @ velocity[rows]
         pin.forwardKinematics(model, data, q, dq, self._zero)
         bias = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
@@ -207,7 +210,7 @@ def _inverse(matrix: FloatArray) -> FloatArray | None:
     """
     n = matrix.shape[0]
     if n == 2:
-        (a, b), (c, d) = matrix
+        (a, b), (c, d) = matrix.tolist()  # Python floats: NumPy scalars cost ~10× more
         det = a * d - b * c
         if det == 0.0:
             return None
@@ -219,8 +222,16 @@ def _inverse(matrix: FloatArray) -> FloatArray | None:
             return None
         return cofactor.T / det
     if n == 1:
-        return None if matrix[0, 0] == 0.0 else np.array([[1.0 / matrix[0, 0]]])
+        value = float(matrix[0, 0])
+        return None if value == 0.0 else np.array([[1.0 / value]])
     try:
         return np.asarray(np.linalg.inv(matrix), dtype=np.float64)
     except np.linalg.LinAlgError:
         return None
+
+
+def _frobenius(matrix: FloatArray) -> float:
+    """``np.linalg.norm(matrix)`` (the Frobenius norm, the same sum of squares) without
+    its Python wrapper."""
+    flat = matrix.reshape(-1)
+    return math.sqrt(float(flat.dot(flat)))

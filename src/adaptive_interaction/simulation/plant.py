@@ -107,6 +107,25 @@ class PinocchioPlant:
         )
         self.q = pin.neutral(self.model)
         self.dq = np.zeros(self.model.nv)
+        self._allocate()
+
+    def _allocate(self) -> None:
+        """The integrator's buffers and views (made once: a slice costs ~0.2 µs per step)."""
+        nv = self.model.nv
+        # The tip's world position: a view of data.oMf that follows every update of it.
+        self._tip = self.data.oMf[self._frame].translation
+        self._force = np.zeros(nv)
+        self._coulomb = np.zeros(nv)
+        self._contact_torque = np.zeros(nv)
+        self._wrench_force = self._wrench[:3]
+        # RK4 on the stacked state s = [q; q̇]: row i holds stage i as [q_i, v_i, a_i], so
+        # that the stage state s_i = [q_i; v_i] and its slope k_i = [v_i; a_i] are views.
+        stages = self._stages = np.zeros((4, 3 * nv))
+        self._stage_states = [row[: 2 * nv] for row in stages]
+        self._stage_slopes = [row[nv:] for row in stages]
+        self._stage_parts = [(row[:nv], row[nv : 2 * nv], row[2 * nv :]) for row in stages]
+        self._slopes = stages[:, nv:]
+        self._weights = np.array([1.0, 2.0, 2.0, 1.0])
 
     def reset(self, q: FloatArray, dq: FloatArray | None = None) -> None:
         """Set the state ``(q, q̇)``."""
@@ -117,7 +136,8 @@ class PinocchioPlant:
         """Tip position [m] (3,) at ``q`` (default: the current state), a copy."""
         q = self.q if q is None else q
         pin.forwardKinematics(self.model, self.data, q)
-        return pin.updateFramePlacement(self.model, self.data, self._frame).translation.copy()
+        pin.updateFramePlacement(self.model, self.data, self._frame)
+        return self._tip.copy()
 
     def contact_wrench(
         self, out: FloatArray | None = None, q: FloatArray | None = None
@@ -129,10 +149,12 @@ class PinocchioPlant:
             out[:] = 0.0
             return out
         q = self.q if q is None else q
-        velocity = self._tip_velocity(q, self.dq) if self.contact.friction > 0.0 else None
+        if self.contact.friction > 0.0:
+            velocity = self._tip_velocity(q, self.dq)  # (and the tip's placement)
+            return self.contact.wrench(self._tip, out, velocity)
         pin.forwardKinematics(self.model, self.data, q)
-        x = pin.updateFramePlacement(self.model, self.data, self._frame).translation
-        return self.contact.wrench(x, out, velocity)
+        pin.updateFramePlacement(self.model, self.data, self._frame)
+        return self.contact.wrench(self._tip, out)
 
     def _tip_velocity(self, q: FloatArray, dq: FloatArray) -> FloatArray:
         """Linear velocity of the tip, world-aligned (3,) [m/s] (updates the kinematics)."""
@@ -158,20 +180,40 @@ class PinocchioPlant:
         return pin.aba(self.model, self.data, q, dq, self._generalized_force(q, dq, tau))
 
     def _generalized_force(self, q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
-        """``u − F q̇ − F_c s(q̇) − Jᵀ h``: everything but the rigid-body terms [N m]."""
-        model, data = self.model, self.data
-        total = tau - model.damping * dq
+        """``u − F q̇ − F_c s(q̇) − Jᵀ h``: everything but the rigid-body terms [N m], in a
+        buffer that the next call overwrites."""
+        model, total = self.model, self._force
+        np.multiply(model.damping, dq, out=total)
+        np.subtract(tau, total, out=total)
         if self._has_coulomb:
-            total -= model.friction * np.tanh(dq / self.coulomb_velocity)
+            coulomb = self._coulomb
+            np.divide(dq, self.coulomb_velocity, out=coulomb)
+            np.tanh(coulomb, out=coulomb)
+            coulomb *= model.friction
+            total -= coulomb
         if self.contact is not None:
-            pin.forwardKinematics(model, data, q)
-            x = pin.updateFramePlacement(model, data, self._frame).translation
-            if self.contact.penetration(x) > 0.0:
-                J = pin.computeFrameJacobian(model, data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
-                velocity = J[:3] @ dq if self.contact.friction > 0.0 else None
-                h = self.contact.wrench(data.oMf[self._frame].translation, self._wrench, velocity)
-                total -= h @ J
+            self._subtract_contact(q, dq, total)
         return total
+
+    def _subtract_contact(self, q: FloatArray, dq: FloatArray, total: FloatArray) -> None:
+        """``total −= Jᵀ h`` (eqs. 5–6) while the tip is inside the surface.
+
+        One Jacobian call also places the tip (``computeFrameJacobian`` runs the forward
+        kinematics and updates the frame); the depth is computed in Python floats as in
+        :meth:`ContactPlane.penetration`, the wrench as in :meth:`ContactPlane.wrench`.
+        """
+        contact = self.contact
+        assert contact is not None
+        J = pin.computeFrameJacobian(self.model, self.data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
+        depth = contact.penetration(self._tip)
+        if depth <= 0.0:
+            return
+        if contact.friction > 0.0:
+            contact.wrench(self._tip, self._wrench, J[:3] @ dq)
+        else:
+            np.multiply(contact.normal, contact.stiffness * depth, out=self._wrench_force)
+        np.dot(self._wrench, J, out=self._contact_torque)
+        total -= self._contact_torque
 
     def _advance(self, q: FloatArray, dq: FloatArray, dt: float) -> FloatArray:
         if self._vector_q:
@@ -192,6 +234,9 @@ class PinocchioPlant:
         if self.integrator == "implicit-euler":
             self._implicit_euler(tau, h, substeps)
             return
+        if self._vector_q:
+            self._rk4(tau, h, substeps)
+            return
         q, dq = self.q, self.dq
         for _ in range(substeps):
             a1 = self.acceleration(q, dq, tau)
@@ -207,6 +252,28 @@ class PinocchioPlant:
             q = self._advance(q, (dq + 2.0 * v2 + 2.0 * v3 + v4) / 6.0, h)
             dq = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         self.q, self.dq = q, dq
+
+    def _rk4(self, tau: FloatArray, h: float, substeps: int) -> None:
+        """Classical RK4 on the stacked state ``s = [q; q̇]`` (vector configurations).
+
+        Stage ``i`` is ``s_i = s + c_i h k_{i−1}`` (``c = 0, ½, ½, 1``) with the slope
+        ``k_i = [v_i; a_i]``, ``a_i = aba(s_i)``; then ``s ← s + h/6 (k_1 + 2k_2 + 2k_3 + k_4)``
+        (the stages of the general loop, three NumPy calls each; the state is a new array
+        every step, as there).
+        """
+        nv, model, data = self.model.nv, self.model, self.data
+        states, slopes, parts = self._stage_states, self._stage_slopes, self._stage_parts
+        state = np.concatenate((self.q, self.dq))
+        for _ in range(substeps):
+            states[0][...] = state
+            for i, c in enumerate((0.0, 0.5 * h, 0.5 * h, h)):
+                if i:
+                    np.multiply(slopes[i - 1], c, out=states[i])
+                    states[i] += state
+                q, v, a = parts[i]
+                a[...] = pin.aba(model, data, q, v, self._generalized_force(q, v, tau))
+            state = state + (h / 6.0) * (self._weights @ self._slopes)
+        self.q, self.dq = state[:nv], state[nv:]
 
     def _implicit_euler(self, tau: FloatArray, h: float, substeps: int) -> None:
         """Semi-implicit Euler, linearly implicit in the joint friction.

@@ -53,11 +53,15 @@ class ContactPlane:
         object.__setattr__(self, "slip_velocity", positive_scalar("slip_velocity", slip_velocity))
         self.normal.flags.writeable = False
         self.point.flags.writeable = False
+        # Python floats for the depth: indexing NumPy arrays costs ~0.1 µs an entry.
+        object.__setattr__(self, "_plane", (*self.normal.tolist(), *self.point.tolist()))
 
     def penetration(self, x: FloatArray) -> float:
         """Signed depth ``n·(x − x0)`` of point ``x`` [m]: > 0 inside the surface."""
-        n, p = self.normal, self.point
-        return float(n[0] * (x[0] - p[0]) + n[1] * (x[1] - p[1]) + n[2] * (x[2] - p[2]))
+        n0, n1, n2, p0, p1, p2 = self._plane
+        values = x.tolist() if isinstance(x, np.ndarray) else x
+        x0, x1, x2 = values[0], values[1], values[2]
+        return float(n0 * (x0 - p0) + n1 * (x1 - p1) + n2 * (x2 - p2))
 
     def wrench(
         self, x: FloatArray, out: FloatArray | None = None, velocity: FloatArray | None = None
