@@ -257,6 +257,12 @@ def test_pullback_and_combined_step_match_the_jacobian(panda_map):
         blocks, diagonal = panda_map.jacobian_blocks(theta)
         np.testing.assert_array_equal(blocks[2], J[20:30, 20:30])
         np.testing.assert_array_equal(diagonal, np.diag(J)[70:])
+        # The control step's pullback, given π(θ) (and the exponentials of that evaluation).
+        for loaded in (False, True):
+            given = np.empty(panda_map.n_params)
+            panda_map.write_parameters(theta, out_pi)
+            panda_map.write_pullback(theta, gradient, given, out_pi, loaded)
+            np.testing.assert_allclose(given, expected, rtol=0, atol=atol)
 
 
 def test_clip_mode(robots):

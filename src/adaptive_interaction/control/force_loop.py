@@ -75,8 +75,9 @@ class ForceLoop:
         """Normal component ``n·f`` of a wrench ``[f; m]`` [N]."""
         if not (isinstance(wrench, np.ndarray) and wrench.shape == (6,)):
             wrench = vector("wrench", wrench, 6)
-        n = self.normal
-        return float(n[0] * wrench[0] + n[1] * wrench[1] + n[2] * wrench[2])
+        n0, n1, n2 = self.normal.tolist()  # Python floats: NumPy scalars cost ~10× more
+        f0, f1, f2, _, _, _ = wrench.tolist()
+        return float(n0 * f0 + n1 * f1 + n2 * f2)
 
     def update(
         self,

@@ -123,6 +123,14 @@ class LogCholeskyLaw:
         self.map = LogCholeskyMap(regressor)
         self.initial = self.map.to_coordinates(initial_parameters)
         self.theta = self.initial.copy()
+        #: ``π(θ)`` of the current ``θ``, as :meth:`LogCholeskyMap.write_parameters` gives it
+        #: (the pullback's ``∂π/∂α = 2π`` reads it instead of evaluating the map again).
+        self._theta_parameters = np.zeros(p)
+        self.map.write_parameters(self.theta, self._theta_parameters)
+        self._overflow = False
+        #: Whether the map's last evaluation was ``π(θ)`` of the current ``θ`` (then the
+        #: next pullback reuses its exponentials).
+        self._loaded = True
         self._theta_next = np.zeros(p)
         self._pullback = np.zeros(p)
         self._step = np.zeros(p)
@@ -149,10 +157,14 @@ class LogCholeskyLaw:
     def reset(self) -> None:
         """Back to ``θ(0)``."""
         self.theta = self.initial.copy()
+        self.map.write_parameters(self.theta, self._theta_parameters)
+        self._loaded = True
 
     def set_parameters(self, parameters: FloatArray) -> None:
         """Restart from ``π̂ = parameters`` (shape (p,))."""
         self.theta = self.map.to_coordinates(parameters)
+        self.map.write_parameters(self.theta, self._theta_parameters)
+        self._loaded = True
 
     def advance(
         self,
@@ -167,7 +179,10 @@ class LogCholeskyLaw:
 
         Dead zone and leakage (``guard``) act on ``θ``, before the trust region.
         """
-        self.map.write_pullback(self.theta, gradient, self._pullback)
+        self.map.write_pullback(
+            self.theta, gradient, self._pullback, self._theta_parameters, self._loaded
+        )
+        self._loaded = False
         step = self._step
         np.dot(self._gain, self._pullback, out=step)
         if guard is not None:
@@ -177,7 +192,8 @@ class LogCholeskyLaw:
             step *= LOG_CHOLESKY_TRUST / largest
         np.add(self.theta, step, out=self._theta_next)
         self.map.write_parameters(self._theta_next, self.parameters)
-        if not np.isfinite(self.parameters, out=self._finite).all():  # exp overflow
+        self._overflow = not np.isfinite(self.parameters, out=self._finite).all()
+        if self._overflow:  # exp overflow: hold θ (and π̂)
             self.parameters[:] = current
             self._theta_next[:] = self.theta
         np.subtract(self.parameters, current, out=out)
@@ -191,4 +207,7 @@ class LogCholeskyLaw:
         """Make the last :meth:`advance` the current ``θ``."""
         if self._advanced:
             self.theta, self._theta_next = self._theta_next, self.theta
+            if not self._overflow:  # π(θ⁺) was computed (the map's last evaluation)
+                self.parameters, self._theta_parameters = self._theta_parameters, self.parameters
+                self._loaded = True
             self._advanced = False

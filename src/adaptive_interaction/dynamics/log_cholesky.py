@@ -317,13 +317,31 @@ class LogCholeskyMap:
         _check_finite(parameters_out, theta)
         return parameters_out, pullback_out
 
-    def write_pullback(self, theta: FloatArray, gradient: FloatArray, out: FloatArray) -> None:
+    def write_pullback(
+        self,
+        theta: FloatArray,
+        gradient: FloatArray,
+        out: FloatArray,
+        parameters: FloatArray | None = None,
+        loaded: bool = False,
+    ) -> None:
         """:meth:`pullback` without input checks.
 
-        All three arguments must be C-contiguous float64 arrays of shape (n_params,);
-        ``out`` must not alias ``theta`` or ``gradient``.
+        All arguments must be C-contiguous float64 arrays of shape (n_params,); ``out``
+        must not alias the others. ``parameters``, if given, must be ``π(θ)`` as
+        :meth:`write_parameters` wrote it: the pullback then skips ``u ⊗ u`` (the control
+        step's path, which keeps ``π(θ)`` from the step before); ``loaded`` says that this
+        map's last evaluation was that :meth:`write_parameters` of this ``θ``, whose
+        exponentials are then reused.
         """
-        self.write_step(theta, gradient, self._parameters, out)
+        if parameters is None:
+            self.write_step(theta, gradient, self._parameters, out)
+            return
+        self._bodies.pullback(theta, parameters, gradient, out, loaded)
+        for run in self._log_runs:
+            np.multiply(gradient[run], parameters[run], out=out[run])
+        for run in self._identity_runs:  # ∂π/∂θ = 1 ("clip" and unconstrained entries)
+            out[run] = gradient[run]
 
     def write_step(
         self,

@@ -84,6 +84,8 @@ _Q3 = _quadratic_forms()
 QUADRATIC_FORMS = np.ascontiguousarray(_Q3.reshape(100, 10))
 #: ``B`` of :func:`_step_matrix`, column-major (a faster BLAS path for ``(n, 200) @ B``).
 STEP_MATRIX = np.asfortranarray(_step_matrix(_Q3))
+#: The block of ``B`` that gives ``(∂π/∂u)ᵀ g`` from ``g ⊗ u`` alone, (100, 9).
+PULLBACK_MATRIX = np.asfortranarray(STEP_MATRIX[100:, 10:19])
 
 
 def cholesky_coordinates(blocks: FloatArray, out: FloatArray) -> None:
@@ -130,6 +132,9 @@ class BodyBatch:
         self._u_right, self._u_left = self._u[:, None, None, :], self._u[:, :, None]
         self._outer, self._outer_flat = outer, outer.reshape(-1, 200)
         self._outer_u = np.empty((n, 10, 10))  # u ⊗ u alone, for parameters()
+        self._outer_g = outer[:, 1]  # g ⊗ u alone, for pullback()
+        self._outer_g_flat = self._outer_g.reshape(-1, 100)
+        self._u_top = self._u[:, None, :]
         self._outer_u_flat = self._outer_u.reshape(-1, 100)
         combined = self._combined
         self._combined_pi, self._combined_du, self._combined_2pi = (
@@ -172,3 +177,27 @@ class BodyBatch:
         np.multiply(self._combined_du, self._du, out=result[:, 1:])
         np.multiply(self._stack_gradient, self._combined_2pi, out=self._product)
         np.add.reduce(self._product, axis=1, out=result[:, 0])
+
+    def pullback(
+        self,
+        theta: FloatArray,
+        parameters: FloatArray,
+        gradient: FloatArray,
+        pullback_out: FloatArray,
+        loaded: bool = False,
+    ) -> None:
+        """``(∂π_b/∂θ_b)ᵀ g_b`` per body given ``π(θ)`` (``parameters``, e.g. kept from the
+        last :meth:`parameters`): the products of :meth:`step` without ``u ⊗ u``, since
+        ``∂π_b/∂α = 2 π_b``. ``loaded``: the last call was :meth:`parameters` of this same
+        ``θ``, whose ``u`` and ``∂u/∂θ`` are still in the buffers (not loaded again)."""
+        n = self._n_inertial
+        if not loaded:
+            self._load(theta)
+        G = gradient[:n].reshape(-1, 10)
+        np.multiply(G[:, :, None], self._u_top, out=self._outer_g)
+        np.matmul(self._outer_g_flat, PULLBACK_MATRIX, out=self._combined_du)
+        result = pullback_out[:n].reshape(-1, 10)
+        np.multiply(self._combined_du, self._du, out=result[:, 1:])
+        np.multiply(G, parameters[:n].reshape(-1, 10), out=self._product)
+        np.add.reduce(self._product, axis=1, out=result[:, 0])
+        result[:, 0] *= 2.0

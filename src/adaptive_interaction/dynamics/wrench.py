@@ -63,10 +63,13 @@ class WrenchSelection:
             return jacobian[self.rows]
         return np.take(jacobian, self.indices, axis=0, out=out)
 
-    def expand(self, values: FloatArray) -> FloatArray:
-        """The 6-vector with ``values`` (r,) in the selected components, zero elsewhere."""
-        full = np.zeros(6)
-        full[self.index_list] = values
+    def expand(self, values: FloatArray, out: FloatArray | None = None) -> FloatArray:
+        """The 6-vector with ``values`` (r,) in the selected components, zero elsewhere
+        (written into ``out`` (6,) if given)."""
+        full = np.zeros(6) if out is None else out
+        if out is not None:
+            full.fill(0.0)
+        full[self.rows] = values  # a slice when the rows are contiguous: no fancy index
         return full
 
     def check_observable(self, wrench_jacobian: FloatArray, tolerance: float) -> None:

@@ -59,11 +59,12 @@ class LinearPath:
         object.__setattr__(self, "end", vector("end", end, 3).copy())
         object.__setattr__(self, "duration", positive_scalar("duration", duration))
         object.__setattr__(self, "delay", positive_scalar("delay", delay, allow_zero=True))
+        object.__setattr__(self, "_delta", self.end - self.start)
 
     def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Position [m], velocity [m/s] and acceleration [m/s²] at time ``t`` [s], each (3,)."""
         s, ds, dds = quintic_timing((t - self.delay) / self.duration)
-        delta = self.end - self.start
+        delta = self._delta
         return (
             self.start + s * delta,
             (ds / self.duration) * delta,

@@ -198,11 +198,13 @@ class _Run:
         self.disturbances = Disturbances(scenario.faults, scenario.seed, plant)
         self.h = np.zeros(6)
         self.t = 0.0
+        self.dt = scenario.dt  # (a property of the scenario's parts: read once)
+        self.jitter = scenario.faults.rate_jitter != 0.0
 
     def step(self, k: int, monitor: StepMonitor | None) -> None:
         """Control step ``k``: reference, measurement, torque, plant, row."""
         ctrl, t = self.ctrl, self.t
-        dt = self.disturbances.period(self.scenario.dt)
+        dt = self.disturbances.period(self.dt) if self.jitter else self.dt
         plant = self.plant = self.disturbances.plant_at(t, self.plant)
         q, dq = plant.q, plant.dq
         q_measured, dq_measured = self.disturbances.delayed(*self.sensor.measure(q, dq))
@@ -222,9 +224,8 @@ class _Run:
             monitor(t, q, h, rows["h_hat"][k], rows["phase"][k])
         plant.step(tau, dt)
         self.t = t + dt
-        if not (
-            math.isfinite(float(plant.q @ plant.q)) and math.isfinite(float(plant.dq @ plant.dq))
-        ):
+        # Both sums of squares are >= 0: their sum is finite iff both are.
+        if not math.isfinite(float(plant.q @ plant.q) + float(plant.dq @ plant.dq)):
             raise SimulationDiverged(
                 f"simulate: the plant state became non-finite at t = {self.t:.4f} s"
             )

@@ -90,7 +90,7 @@ class ContactTaskStage:
 
     def __init__(self, scenario: Scenario, tracker: Tracker, q_task: FloatArray) -> None:
         self.scenario, self.tracker, self.q_task = scenario, tracker, q_task
-        self.normal = scenario.contact.normal
+        self.normal, self.path = scenario.contact.normal, scenario.path
         self.loop = ForceLoop(
             self.normal,
             scenario.desired_force,
@@ -125,7 +125,7 @@ class ContactTaskStage:
         task_time, shift = self._shift(t - self.start_time, dt, ctrl)
         self.started = True
         loop, normal = self.loop, self.normal
-        position, velocity, acceleration = self.scenario.path.sample(task_time)
+        position, velocity, acceleration = self.path.sample(task_time)
         x_d = position + shift * normal
         velocity = velocity + loop.shift_rate * normal
         acceleration = acceleration + loop.shift_acceleration * normal
