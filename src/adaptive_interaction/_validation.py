@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from .errors import InvalidArgument, NonFiniteValue
 
 FloatArray = NDArray[np.float64]
+_FLOAT64 = np.dtype(np.float64)
 
 
 def _describe(value: Any) -> str:
@@ -85,6 +86,22 @@ def output_buffer(name: str, out: Any, shape: tuple[int, ...]) -> FloatArray:
         raise InvalidArgument(
             name, f"a C-contiguous float64 array of shape {shape}", _describe(out)
         )
+    return out
+
+
+def zeroed_buffer(name: str, out: Any, shape: tuple[int, ...]) -> FloatArray:
+    """A zeroed C-contiguous float64 array of ``shape``: ``out`` (checked as by
+    :func:`output_buffer`, then filled with zeros) or a new one if ``None``."""
+    if out is None:
+        return np.zeros(shape)
+    if not (
+        type(out) is np.ndarray
+        and out.shape == shape
+        and out.dtype == _FLOAT64
+        and out.flags.c_contiguous
+    ):
+        output_buffer(name, out, shape)
+    out.fill(0.0)
     return out
 
 

@@ -117,6 +117,7 @@ class AdaptiveInteractionController:
         self.wrench, self.wrench_indices = self._selection.names, self._selection.indices
         self._index_list, self._tip = self._selection.index_list, self.robot.tip_frame_id
         self._wrench_rows = self._selection.rows
+        self._wrench_gather = np.asarray(self._index_list, dtype=np.intp)
         r = len(self.wrench_indices)
         self._input_shapes = ((model.nq,), (nv,), (model.nq,), (nv,), (nv,))
 
@@ -211,8 +212,7 @@ class AdaptiveInteractionController:
         self._prepare(dt, regressor_path)
         self._mixing.apply(q, dq, q_d, dq_d, ddq_d)
         J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
-        rows = self._wrench_rows  # S J: a view when the rows are contiguous
-        JS = J[rows] if isinstance(rows, slice) else np.take(J, rows, axis=0, out=self._JS)
+        JS = _select_rows(J, self._wrench_rows, self._wrench_gather, self._JS)
         if regressor_path:
             self._regressor_path.run(
                 q, dq, JS, phase, self._law, self._consistent, self._guard, self._last_dt
@@ -365,6 +365,16 @@ class AdaptiveInteractionController:
         rank below ``tolerance`` (eq. 18), naming the components."""
         tolerance = positive_scalar("tolerance", tolerance)
         self._selection.check_observable(self.wrench_jacobian(q), tolerance)
+
+
+def _select_rows(
+    J: FloatArray, rows: slice | list[int], gather: np.ndarray, out: FloatArray
+) -> FloatArray:
+    """``S J``: a view when the rows are contiguous, else gathered into ``out`` (the
+    ndarray method: the ``np.take`` wrapper costs ~1 µs more)."""
+    if isinstance(rows, slice):
+        return J[rows]
+    return J.take(gather, axis=0, out=out, mode="clip")
 
 
 def _converted(model: pin.Model, *arrays: ArrayLike) -> tuple[FloatArray, ...]:

@@ -35,7 +35,13 @@ class AugmentedEstimate:
         #: ``π̂`` (p,) and ``S ĥ`` (r,) [N, N m]: views of :attr:`current` (they follow it
         #: when a commit swaps the buffers, so the hot path never slices).
         self.parameters, self.wrench = self.current[:p], self.current[p:-1]
+        #: ``[π̂; ĥ]`` (p + r,) of :attr:`current` and :attr:`proposed` (they follow the swaps
+        #: too), and of :attr:`step`.
+        self.estimates, self.proposed_estimates = self.current[:-1], self.proposed[:-1]
+        self.step_estimates, self._step_wrench = self.step[:-1], self.step[p:-1]
         self._spare_views = (self.proposed[:p], self.proposed[p:-1])
+        #: ``π̂`` of :attr:`proposed` (follows the swaps).
+        self.proposed_parameters = self._spare_views[0]
 
     def reset(self, parameters: FloatArray, wrench: FloatArray) -> None:
         """Set ``π̂`` (p,) and ``S ĥ`` (r,); no increment."""
@@ -48,14 +54,16 @@ class AugmentedEstimate:
     def commit_parameters(self) -> None:
         """Law (8) ran: the proposal becomes ``π̂_a``."""
         self.current, self.proposed = self.proposed, self.current
+        self.estimates, self.proposed_estimates = self.proposed_estimates, self.estimates
         spare = (self.parameters, self.wrench)
         self.parameters, self.wrench = self._spare_views
         self._spare_views = spare
-        self.wrench_increment[:] = self.step[self.n_params : -1]
+        self.proposed_parameters = spare[0]
+        self.wrench_increment[...] = self._step_wrench
 
     def commit_wrench(self) -> None:
         """Law (15) ran: the proposed ``ĥ`` becomes current (``π̂`` held)."""
-        self.current[self.n_params : -1] = self.wrench_proposed
+        self.wrench[...] = self.wrench_proposed
         self.wrench_increment, self.wrench_step = self.wrench_step, self.wrench_increment
 
     def hold(self) -> None:

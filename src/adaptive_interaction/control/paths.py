@@ -45,6 +45,11 @@ class RegressorPath:
     ) -> None:
         self.regressor, self.mixing, self.rows = regressor, mixing, rows
         self.estimate, self.tau = estimate, tau
+        p = estimate.n_params
+        # Views made once (a slice costs ~0.2 µs per step): Yᵀ, S J's rows of Y_aᵀ, and the
+        # parameter blocks of the buffers that are never swapped.
+        self._Y_T, self._JS_rows = rows[:p], rows[p:-1]
+        self._gradient_parameters, self._step_parameters = estimate.gradient[:p], estimate.step[:p]
 
     def run(
         self,
@@ -67,31 +72,27 @@ class RegressorPath:
             mixing.ddq_r,
             mixing.half_sum,
             mixing.half_difference,
-            Y_aT[:p],
+            self._Y_T,
             transposed=True,
         )
-        Y_aT[p:-1] = JS
+        self._JS_rows[...] = JS
         current, proposed, step = estimate.current, estimate.proposed, estimate.step
         gradient = estimate.gradient
         np.dot(Y_aT, mixing.sigma_dt, out=gradient)  # dt Y_aᵀ σ
         law.advance(phase, gradient, step)
         start = 0
         if consistent is not None:
-            consistent.advance(current[:p], gradient[:p], step[:p], guard, mixing.sigma, dt)
+            gradient_p, step_p = self._gradient_parameters, self._step_parameters
+            consistent.advance(estimate.parameters, gradient_p, step_p, guard, mixing.sigma, dt)
             start = p
         if guard is not None:
             stop = p + estimate.n_wrench if phase is Phase.FREE else p
-            if stop > start:
-                reference = guard.initial_estimates[start:stop]
-                guard.restrain(current[start:stop], step[start:stop], reference, mixing.sigma, dt)
-            np.add(current, step, out=proposed)
-            if stop > start:
-                guard.project(proposed[start:stop], start, stop)
+            _guard(estimate, guard, (start, stop), mixing.sigma, dt)
             np.subtract(proposed, current, out=step)
         else:
             np.add(current, step, out=proposed)
-        if consistent is not None:
-            proposed[:p] = consistent.parameters  # exactly π(θ), not π̂ + (π(θ) − π̂)
+        if consistent is not None:  # exactly π(θ), not π̂ + (π(θ) − π̂)
+            estimate.proposed_parameters[...] = consistent.parameters
         tau = self.tau
         np.dot(proposed, Y_aT, out=tau)  # Y_a π̂_a + K_D σ, eq. (7)
         if guard is not None and guard.exceeds_limit(tau):
@@ -101,6 +102,31 @@ class RegressorPath:
                 consistent.cancel()
             np.dot(proposed, Y_aT, out=tau)
             guard.saturate(tau)
+
+
+def _guard(
+    estimate: AugmentedEstimate,
+    guard: EstimateGuard,
+    window: tuple[int, int],
+    sigma: FloatArray,
+    dt: float,
+) -> None:
+    """Restrain the step of ``π̂_a[start:stop]`` (``window``), propose ``π̂_a⁺`` and
+    project it; the usual window, all of ``[π̂; ĥ]``, through the estimate's views."""
+    start, stop = window
+    current, proposed, step = estimate.current, estimate.proposed, estimate.step
+    whole = start == 0 and stop == len(estimate.estimates)
+    if stop > start:
+        if whole:
+            guard.restrain(
+                estimate.estimates, estimate.step_estimates, guard.initial_estimates, sigma, dt
+            )
+        else:
+            reference = guard.initial_estimates[start:stop]
+            guard.restrain(current[start:stop], step[start:stop], reference, sigma, dt)
+    np.add(current, step, out=proposed)
+    if stop > start:
+        guard.project(estimate.proposed_estimates if whole else proposed[start:stop], start, stop)
 
 
 class InverseDynamicsPath:

@@ -236,6 +236,8 @@ class EstimateGuard:
         self._negative_limit = None if self.torque_limit is None else -self.torque_limit
         self.initial_estimates = initial_estimates
         self._leak_buffer = np.zeros(len(initial_estimates))
+        self._leak_views: dict[int, FloatArray] = {}
+        self._box_views: dict[tuple[int, int], tuple[FloatArray, FloatArray]] = {}
         self._abs_tau = np.zeros(nv)
         self._exceeded = np.zeros(nv, dtype=bool)
         self.wrench_balls = _wrench_balls(wrench, settings)
@@ -268,7 +270,10 @@ class EstimateGuard:
             step[:] = 0.0
             return
         if settings.leakage > 0.0:
-            buffer = self._leak_buffer[: len(step)]
+            size = len(step)
+            buffer = self._leak_views.get(size)
+            if buffer is None:
+                buffer = self._leak_views[size] = self._leak_buffer[:size]
             np.subtract(current, reference, out=buffer)
             buffer *= settings.leakage * dt
             step -= buffer
@@ -279,9 +284,14 @@ class EstimateGuard:
         p = self.n_params
         if self.box and start < p:
             end = min(stop, p) - start
-            box = estimate[:end]  # two ufuncs: np.clip's Python wrapper costs 3 µs more
-            np.maximum(box, self.lower[start : start + end], out=box)
-            np.minimum(box, self.upper[start : start + end], out=box)
+            bounds = self._box_views.get((start, end))
+            if bounds is None:  # the bounds' views, made once per (start, end)
+                bounds = (self.lower[start : start + end], self.upper[start : start + end])
+                self._box_views[start, end] = bounds
+            box = estimate if end == len(estimate) else estimate[:end]
+            # Two ufuncs: np.clip's Python wrapper costs 3 µs more.
+            np.maximum(box, bounds[0], out=box)
+            np.minimum(box, bounds[1], out=box)
         if stop > p:
             wrench = estimate[p - start :]
             for rows, bound in self.wrench_balls:
@@ -297,7 +307,8 @@ class EstimateGuard:
             self.saturated = False
         else:
             np.abs(tau, out=self._abs_tau)
-            self.saturated = bool(np.any(np.greater(self._abs_tau, limit, out=self._exceeded)))
+            # The ndarray method: the np.any wrapper costs ~1 µs more.
+            self.saturated = bool(np.greater(self._abs_tau, limit, out=self._exceeded).any())
         return self.saturated
 
     def saturate(self, tau: FloatArray) -> None:

@@ -61,6 +61,21 @@ def _runs(constrained: np.ndarray, start: int) -> list[tuple[slice, bool]]:
     return runs
 
 
+def _pullback_nonnegative(
+    runs: tuple[list[slice], list[slice]],
+    gradient: FloatArray,
+    parameters: FloatArray,
+    out: FloatArray,
+) -> None:
+    """The pullback of the non-inertial entries: ``g π`` on the ``log`` runs (``∂π/∂θ = π``),
+    ``g`` on the others (``"clip"`` and unconstrained: ``∂π/∂θ = 1``)."""
+    log_runs, identity_runs = runs
+    for run in log_runs:
+        np.multiply(gradient[run], parameters[run], out=out[run])
+    for run in identity_runs:
+        out[run] = gradient[run]
+
+
 def _check_finite(parameters: FloatArray, theta: FloatArray) -> None:
     """Raise :class:`NonFiniteValue` (about ``theta``) unless ``parameters`` is finite."""
     if not np.all(np.isfinite(parameters)):
@@ -128,6 +143,7 @@ class LogCholeskyMap:
         self._clip_runs = [run for run, c in self._runs if c and nonnegative == "clip"]
         self._free_runs = [run for run, c in self._runs if not c]
         self._identity_runs = self._clip_runs + self._free_runs
+        self._runs_by_kind = (self._log_runs, self._identity_runs)
 
     # ------------------------------------------------------------------ checks
     def _coordinates(self, name: str, value: ArrayLike) -> FloatArray:
@@ -325,23 +341,15 @@ class LogCholeskyMap:
         parameters: FloatArray | None = None,
         loaded: bool = False,
     ) -> None:
-        """:meth:`pullback` without input checks.
-
-        All arguments must be C-contiguous float64 arrays of shape (n_params,); ``out``
-        must not alias the others. ``parameters``, if given, must be ``π(θ)`` as
-        :meth:`write_parameters` wrote it: the pullback then skips ``u ⊗ u`` (the control
-        step's path, which keeps ``π(θ)`` from the step before); ``loaded`` says that this
-        map's last evaluation was that :meth:`write_parameters` of this ``θ``, whose
-        exponentials are then reused.
-        """
+        """:meth:`pullback` without input checks; all arguments C-contiguous float64 arrays
+        of shape (n_params,), ``out`` aliasing none. Given ``parameters = π(θ)`` (as
+        :meth:`write_parameters` wrote it: the control step keeps it) it skips ``u ⊗ u``;
+        ``loaded``: this map's last evaluation was that one (its exponentials are reused)."""
         if parameters is None:
             self.write_step(theta, gradient, self._parameters, out)
             return
         self._bodies.pullback(theta, parameters, gradient, out, loaded)
-        for run in self._log_runs:
-            np.multiply(gradient[run], parameters[run], out=out[run])
-        for run in self._identity_runs:  # ∂π/∂θ = 1 ("clip" and unconstrained entries)
-            out[run] = gradient[run]
+        _pullback_nonnegative(self._runs_by_kind, gradient, parameters, out)
 
     def write_step(
         self,
@@ -362,10 +370,7 @@ class LogCholeskyMap:
         """
         self._bodies.step(theta, gradient, parameters_out, pullback_out)
         self._write_nonnegative(theta, parameters_out)
-        for run in self._log_runs:
-            np.multiply(gradient[run], parameters_out[run], out=pullback_out[run])
-        for run in self._identity_runs:  # ∂π/∂θ = 1 ("clip" and unconstrained entries)
-            pullback_out[run] = gradient[run]
+        _pullback_nonnegative(self._runs_by_kind, gradient, parameters_out, pullback_out)
 
     # ------------------------------------------------------------------ projection
     def project(self, coordinates: FloatArray) -> FloatArray:

@@ -34,7 +34,7 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 
-from .._validation import FloatArray, output_buffer, vector
+from .._validation import FloatArray, vector, zeroed_buffer
 from ..errors import InvalidArgument
 from ..robot import Robot
 from . import information
@@ -52,8 +52,6 @@ __all__ = [
     "excited_columns",
     "wrench_indices",
 ]
-
-_FLOAT64 = np.dtype(np.float64)
 
 
 class Regressor:
@@ -136,6 +134,7 @@ class Regressor:
         self._y_difference = self._data_difference.jointTorqueRegressor
         self._y_sum_t, self._y_difference_t = self._y_sum.T, self._y_difference.T
         self._shapes = ((self._nq,), (self._nv,), (self._nv,), (self._nv,))
+        self._stacked = np.zeros(self._nq + 3 * self._nv)  # the inputs, for one finite check
         self._out_shape = (self._nv, self.n_params)
         self.base: BaseParameters | None = None
         self._base_columns: BaseColumns | None = None
@@ -218,31 +217,9 @@ class Regressor:
         Returns:
             ``Y``, shape (nv, n_params): ``Y π`` is a torque [N m].
         """
-        try:
-            valid = (q.shape, dq.shape, dq_r.shape, ddq_r.shape) == self._shapes and (
-                q.dtype == dq.dtype == dq_r.dtype == ddq_r.dtype == _FLOAT64
-            )
-        except AttributeError:
-            valid = False
-        # A sum of squares is finite iff every entry is (a huge finite entry that overflows
-        # it is sent through the full check, which accepts it).
-        if not (
-            valid
-            and math.isfinite(np.dot(q, q) + np.dot(dq, dq) + np.dot(dq_r, dq_r))
-            and math.isfinite(np.dot(ddq_r, ddq_r))
-        ):
+        if not _valid_inputs(q, dq, dq_r, ddq_r, self._shapes, self._stacked):
             q, dq, dq_r, ddq_r = self._checked(q, dq, dq_r, ddq_r)
-        if out is None:
-            out = np.zeros(self._out_shape)
-        else:
-            if not (
-                type(out) is np.ndarray
-                and out.shape == self._out_shape
-                and out.dtype == _FLOAT64
-                and out.flags.c_contiguous
-            ):
-                output_buffer("out", out, self._out_shape)
-            out.fill(0.0)
+        out = zeroed_buffer("out", out, self._out_shape)
         self.evaluate(q, dq, dq_r, ddq_r, out)
         return out
 
@@ -365,6 +342,31 @@ class Regressor:
             vector("dq_r", dq_r, self._nv),
             vector("ddq_r", ddq_r, self._nv),
         )
+
+
+def _valid_inputs(
+    q: FloatArray,
+    dq: FloatArray,
+    dq_r: FloatArray,
+    ddq_r: FloatArray,
+    shapes: tuple[tuple[int, ...], ...],
+    stacked: FloatArray,
+) -> bool:
+    """The call's fast path: float64 arrays of ``shapes`` whose entries are all finite.
+    ``False`` sends them through the full checks (:func:`~.._validation.vector`), also for
+    a huge finite entry whose square overflows the one sum of squares taken here."""
+    try:
+        if (q.shape, dq.shape, dq_r.shape, ddq_r.shape) != shapes or not (
+            q.dtype == dq.dtype == dq_r.dtype == ddq_r.dtype == _FLOAT64
+        ):
+            return False
+    except AttributeError:
+        return False
+    np.concatenate((q, dq, dq_r, ddq_r), out=stacked)
+    return math.isfinite(stacked.dot(stacked))
+
+
+_FLOAT64 = np.dtype(np.float64)
 
 
 def _scaled_gravity(model: pin.Model, factor: float) -> tuple[pin.Model, pin.Data]:

@@ -8,7 +8,7 @@ from joint trajectories (this module, :mod:`.exciting`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -51,6 +51,7 @@ class LinearPath:
     end: FloatArray
     duration: float
     delay: float = 0.0
+    _delta: FloatArray = field(init=False, repr=False, compare=False)
 
     def __init__(
         self, start: ArrayLike, end: ArrayLike, duration: float, delay: float = 0.0

@@ -9,7 +9,7 @@ undeformed surface, so the normal force ``n·h = k · penetration`` is positive 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -37,6 +37,7 @@ class ContactPlane:
     stiffness: float
     friction: float = 0.0
     slip_velocity: float = 1e-3
+    _plane: tuple[float, ...] = field(init=False, repr=False, compare=False)
 
     def __init__(
         self,
