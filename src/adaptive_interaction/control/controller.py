@@ -415,7 +415,7 @@ def _checked_period(dt: float, lam: FloatArray) -> float:
     """``dt`` > 0 [s] and short against the sliding surface: ``Λ dt <= MAX_SLOPE_STEP``."""
     if not (isinstance(dt, float) and 0.0 < dt < math.inf):
         dt = positive_scalar("dt", dt)
-    slope = float(np.max(lam))
+    slope = float(lam.max())  # the ndarray method: np.max's wrapper costs ~1 µs more
     if slope * dt > MAX_SLOPE_STEP:
         raise InvalidArgument(
             "dt",

@@ -225,8 +225,9 @@ class PinocchioPlant:
         ``substeps`` (default :attr:`substeps`) steps of the plant's integrator."""
         if not (isinstance(tau, np.ndarray) and tau.shape == (self.model.nv,)):
             tau = vector("tau", tau, self.model.nv)
-        if self.torque_limit is not None:
-            tau = np.clip(tau, -self.torque_limit, self.torque_limit)
+        if self.torque_limit is not None:  # two ufuncs: np.clip's wrapper costs ~2 µs more
+            tau = np.minimum(tau, self.torque_limit)
+            np.maximum(tau, -self.torque_limit, out=tau)
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
         substeps = self.substeps if substeps is None else _substeps(substeps)
