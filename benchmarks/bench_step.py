@@ -4,10 +4,14 @@ Examples:
     python benchmarks/bench_step.py                       # standard arms, table on stdout
     python benchmarks/bench_step.py --chains --plot docs/figures/step_cost_vs_joints.png
     python benchmarks/bench_step.py --save after.json --compare before.json
+    python benchmarks/bench_step.py --scenes panda xarm7 --campaign 200   # issue #14's rows
 
 Timings are medians / p95 / p99 of per-call times over batches (see
 ``benchmarks/harness.py``); ratios are to one ``computeJointTorqueRegressor`` call
-on the same robot and state, measured in the same process.
+on the same robot and state, measured in the same process. The table ends with issue
+#14's rows (public regressor call, free, contact, log-Cholesky and safeguarded steps) against
+their targets, the paper scenario's real-time factor and, with ``--campaign``, the wall time
+of a campaign of paper variants on two processes.
 """
 
 from __future__ import annotations
@@ -72,14 +76,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--no-scenario", action="store_true", help="skip the whole-scenario real-time factor"
     )
+    parser.add_argument(
+        "--scenario-runs", type=int, default=3, help="runs of the paper scenario (median)"
+    )
+    parser.add_argument(
+        "--campaign",
+        type=int,
+        default=0,
+        metavar="RUNS",
+        help="also time a campaign of RUNS paper variants on 2 processes (200: issue #14)",
+    )
     parser.add_argument("--save", type=Path, help="write the report as JSON")
     parser.add_argument("--compare", type=Path, help="a previous JSON report to compare with")
     parser.add_argument("--plot", type=Path, help="write the cost-vs-joints figure (PNG)")
     args = parser.parse_args(argv)
-    for name in ("repeats", "batch"):
+    for name in ("repeats", "batch", "scenario_runs"):
         if getattr(args, name) < 1:  # one line and exit 2, as the command line's user errors
             print(
-                f"bench_step.py: error: --{name}: expected an integer >= 1, got "
+                f"bench_step.py: error: --{name.replace('_', '-')}: expected an integer >= 1, "
+                f"got "
                 f"{getattr(args, name)}",
                 file=sys.stderr,
             )
@@ -87,7 +102,14 @@ def main(argv: list[str] | None = None) -> int:
     scenes = list(args.scenes)
     if args.chains:
         scenes += [f"chain{n}" for n in benchmark.CHAIN_SIZES]
-    report = benchmark.run(scenes, args.repeats, args.batch, with_scenario=not args.no_scenario)
+    report = benchmark.run(
+        scenes,
+        args.repeats,
+        args.batch,
+        with_scenario=not args.no_scenario,
+        scenario_runs=args.scenario_runs,
+        campaign_runs=max(0, args.campaign),
+    )
     print(benchmark.format_table(report))
     if args.save:
         benchmark.save(report, args.save)

@@ -149,7 +149,8 @@ def scene_cases(robot: Robot) -> dict[str, Callable[[], object]]:
         "floor: frame Jacobian": lambda: pin.computeFrameJacobian(
             model, data, q, frame, pin.LOCAL_WORLD_ALIGNED
         ),
-        "regressor (Slotine-Li)": lambda: regressor.evaluate(q, dq, dq_d, ddq_d, Y),
+        "regressor (Slotine-Li)": lambda: regressor(q, dq, dq_d, ddq_d, out=Y),
+        "regressor, unchecked evaluate": lambda: regressor.evaluate(q, dq, dq_d, ddq_d, Y),
         "step free (law 8)": lambda: controllers[Phase.FREE].step(q, dq, q_d, dq_d, ddq_d, dt),
         "step contact (law 15)": lambda: controllers[Phase.CONTACT].step(
             q, dq, q_d, dq_d, ddq_d, dt
@@ -217,17 +218,52 @@ def scene_robot(name: str) -> Robot:
     return load_robot(name)
 
 
-def scenario_real_time_factor(name: str = "paper") -> dict[str, float]:
-    """Simulated time over wall time of a whole registered scenario."""
+def scenario_real_time_factor(name: str = "paper", runs: int = 1) -> dict[str, float]:
+    """Simulated time over wall time of a whole registered scenario (the median of ``runs``
+    runs, and the slowest)."""
     scenario = scenarios.get(name)
-    start = time.perf_counter()
-    simulate(scenario)
-    wall = time.perf_counter() - start
+    walls = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        simulate(scenario)
+        walls.append(time.perf_counter() - start)
+    wall = float(np.median(walls))
     return {
         "simulated": scenario.duration,
         "wall": wall,
         "real_time_factor": scenario.duration / wall,
+        "slowest_real_time_factor": scenario.duration / max(walls),
+        "runs": runs,
     }
+
+
+def campaign_time(name: str = "paper", runs: int = 200, workers: int = 2) -> dict[str, Any]:
+    """Wall time [s] of a ``runs``-variant campaign (:func:`~adaptive_interaction.analysis.
+    sweep.sweep`, with its default safeguards) on a pool of ``workers`` processes, the
+    pool's start-up included."""
+    from adaptive_interaction.analysis.sweep import sweep
+
+    start = time.perf_counter()
+    result = sweep(name, runs, max_workers=workers)
+    wall = time.perf_counter() - start
+    return {
+        "scenario": name,
+        "runs": runs,
+        "workers": workers,
+        "wall": wall,
+        "per_run": wall * workers / runs,
+        "diverged": result.diverged,
+    }
+
+
+#: The rows of issue #14's table: case, target ratio to one ``computeJointTorqueRegressor``.
+TARGETS: tuple[tuple[str, float], ...] = (
+    ("regressor (Slotine-Li)", 2.5),
+    ("step free (law 8)", 3.5),
+    ("step contact (law 15)", 2.2),
+    ("step free, log-Cholesky", 8.0),
+    ("step free, safeguards", 5.0),
+)
 
 
 def machine() -> dict[str, Any]:
@@ -253,8 +289,12 @@ def run(
     repeats: int = 300,
     batch: int = 10,
     with_scenario: bool = True,
+    scenario_runs: int = 3,
+    campaign_runs: int = 0,
 ) -> dict[str, Any]:
-    """Benchmark ``scenes``; return a JSON-ready report (schema ``SCHEMA_VERSION``)."""
+    """Benchmark ``scenes``; return a JSON-ready report (schema ``SCHEMA_VERSION``), with
+    the paper scenario's real-time factor (median of ``scenario_runs``) and, if
+    ``campaign_runs`` > 0, the wall time of a campaign of that many runs on 2 workers."""
     timings: list[Timing] = []
     for name in scenes:
         timings.extend(benchmark_scene(name, scene_robot(name), repeats, batch))
@@ -266,7 +306,9 @@ def run(
         "timings": [asdict(t) for t in timings],
     }
     if with_scenario:
-        report["scenario"] = {"paper": scenario_real_time_factor("paper")}
+        report["scenario"] = {"paper": scenario_real_time_factor("paper", scenario_runs)}
+    if campaign_runs > 0:
+        report["campaign"] = campaign_time("paper", campaign_runs, workers=2)
     return report
 
 
@@ -283,12 +325,38 @@ def format_table(report: dict[str, Any]) -> str:
             f"{t['scene']:12s} {t['case']:36s} {t['median']:10.2f} {t['p95']:9.2f} "
             f"{t['p99']:9.2f} {t['ratio_to_regressor']:12.2f}"
         )
+    lines += target_table(report)
     for name, values in report.get("scenario", {}).items():
         lines.append(
             f"scenario {name}: {values['simulated']:.1f} s simulated in {values['wall']:.2f} s "
-            f"wall = {values['real_time_factor']:.1f}× real time"
+            f"wall = {values['real_time_factor']:.1f}× real time (target >= 25×)"
+        )
+    campaign = report.get("campaign")
+    if campaign:
+        lines.append(
+            f"campaign {campaign['scenario']}: {campaign['runs']} runs on {campaign['workers']} "
+            f"processes in {campaign['wall']:.1f} s ({campaign['per_run']:.2f} s a run and "
+            f"core; target < 60 s), {campaign['diverged']} diverged"
         )
     return "\n".join(lines)
+
+
+def target_table(report: dict[str, Any]) -> list[str]:
+    """The rows of :data:`TARGETS` per scene: median and p95 [µs], ratio, target, met."""
+    rows = {(t["scene"], t["case"]): t for t in report["timings"]}
+    scenes = list(dict.fromkeys(t["scene"] for t in report["timings"]))
+    lines = ["", "issue #14 targets (ratio to one computeJointTorqueRegressor):"]
+    for scene in scenes:
+        for case, target in TARGETS:
+            t = rows.get((scene, case))
+            if t is None:
+                continue
+            met = "met" if t["ratio_to_regressor"] <= target else "not met"
+            lines.append(
+                f"  {scene:12s} {case:30s} {t['median']:8.2f} µs (p95 {t['p95']:7.2f}) "
+                f"= {t['ratio_to_regressor']:5.2f}×  target <= {target:g}×  {met}"
+            )
+    return lines
 
 
 def compare(before: dict[str, Any], after: dict[str, Any]) -> str:
