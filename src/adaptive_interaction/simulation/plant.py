@@ -114,6 +114,7 @@ class PinocchioPlant:
         nv = self.model.nv
         # The tip's world position: a view of data.oMf that follows every update of it.
         self._tip = self.data.oMf[self._frame].translation
+        self._placed: FloatArray | None = None  # the state the tip is placed at
         self._force = np.zeros(nv)
         self._coulomb = np.zeros(nv)
         self._contact_torque = np.zeros(nv)
@@ -132,11 +133,19 @@ class PinocchioPlant:
         self.q = vector("q", q, self.model.nq).copy()
         self.dq = np.zeros(self.model.nv) if dq is None else vector("dq", dq, self.model.nv).copy()
 
+    def _place(self, q: FloatArray) -> None:
+        """Place the tip at ``q`` (``data.oMf``, read through the view ``_tip``). The
+        placement of the current state is kept until the state changes (:meth:`step` and
+        :meth:`reset` make new arrays; the state is never written in place), so the log's
+        wrench and tip position cost one forward kinematics."""
+        if q is not self._placed:
+            pin.forwardKinematics(self.model, self.data, q)
+            pin.updateFramePlacement(self.model, self.data, self._frame)
+            self._placed = q
+
     def tip_position(self, q: FloatArray | None = None) -> FloatArray:
         """Tip position [m] (3,) at ``q`` (default: the current state), a copy."""
-        q = self.q if q is None else q
-        pin.forwardKinematics(self.model, self.data, q)
-        pin.updateFramePlacement(self.model, self.data, self._frame)
+        self._place(self.q if q is None else q)
         return self._tip.copy()
 
     def contact_wrench(
@@ -152,13 +161,13 @@ class PinocchioPlant:
         if self.contact.friction > 0.0:
             velocity = self._tip_velocity(q, self.dq)  # (and the tip's placement)
             return self.contact.wrench(self._tip, out, velocity)
-        pin.forwardKinematics(self.model, self.data, q)
-        pin.updateFramePlacement(self.model, self.data, self._frame)
+        self._place(q)
         return self.contact.wrench(self._tip, out)
 
     def _tip_velocity(self, q: FloatArray, dq: FloatArray) -> FloatArray:
         """Linear velocity of the tip, world-aligned (3,) [m/s] (updates the kinematics)."""
         J = pin.computeFrameJacobian(self.model, self.data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
+        self._placed = q
         return J[:3] @ dq
 
     def with_payload(self, mass: float) -> PinocchioPlant:
@@ -205,6 +214,7 @@ class PinocchioPlant:
         contact = self.contact
         assert contact is not None
         J = pin.computeFrameJacobian(self.model, self.data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
+        self._placed = None  # (q is a stage's state)
         depth = contact.penetration(self._tip)
         if depth <= 0.0:
             return
