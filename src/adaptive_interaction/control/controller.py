@@ -220,7 +220,7 @@ class AdaptiveInteractionController:
         else:
             self._model_path.run(q, JS, phase, self._law, self._guard, self._last_dt)
         tau = self._tau
-        if not math.isfinite(float(np.dot(tau, tau))):
+        if not math.isfinite(float(tau.dot(tau))):
             _raise_non_finite(tau, self._estimate.current, q, dq, q_d, dq_d, ddq_d)
         self._commit(regressor_path, phase)
         return tau

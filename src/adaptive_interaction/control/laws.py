@@ -86,7 +86,7 @@ class EuclideanLaw:
         if scale is not None:
             np.multiply(gradient, scale, out=out)
         else:
-            np.dot(self._gain_free if free else self._gain_identify, gradient, out=out)
+            (self._gain_free if free else self._gain_identify).dot(gradient, out=out)
 
 
 class LogCholeskyLaw:
@@ -184,7 +184,7 @@ class LogCholeskyLaw:
         )
         self._loaded = False
         step = self._step
-        np.dot(self._gain, self._pullback, out=step)
+        self._gain.dot(self._pullback, out=step)
         if guard is not None:
             guard.restrain(self.theta, step, self.initial, sigma, dt)
         largest = float(np.abs(step, out=self._abs).max())

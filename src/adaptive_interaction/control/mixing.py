@@ -151,4 +151,4 @@ class ErrorMixing:
             z[nv : 2 * nv] = dq_d
             z[3 * nv : 4 * nv] = dq
             z[4 * nv :] = ddq_d
-        np.dot(self.matrix, z, out=self.out)
+        self.matrix.dot(z, out=self.out)

@@ -78,7 +78,7 @@ class RegressorPath:
         self._JS_rows[...] = JS
         current, proposed, step = estimate.current, estimate.proposed, estimate.step
         gradient = estimate.gradient
-        np.dot(Y_aT, mixing.sigma_dt, out=gradient)  # dt Y_aᵀ σ
+        Y_aT.dot(mixing.sigma_dt, out=gradient)  # dt Y_aᵀ σ
         law.advance(phase, gradient, step)
         start = 0
         if consistent is not None:
@@ -94,13 +94,13 @@ class RegressorPath:
         if consistent is not None:  # exactly π(θ), not π̂ + (π(θ) − π̂)
             estimate.proposed_parameters[...] = consistent.parameters
         tau = self.tau
-        np.dot(proposed, Y_aT, out=tau)  # Y_a π̂_a + K_D σ, eq. (7)
+        proposed.dot(Y_aT, out=tau)  # Y_a π̂_a + K_D σ, eq. (7)
         if guard is not None and guard.exceeds_limit(tau):
             proposed[:] = current
             step[:] = 0.0
             if consistent is not None:
                 consistent.cancel()
-            np.dot(proposed, Y_aT, out=tau)
+            proposed.dot(Y_aT, out=tau)
             guard.saturate(tau)
 
 
@@ -164,7 +164,7 @@ class InverseDynamicsPath:
         h = estimate.wrench
         if phase is Phase.CONTACT:
             d_h = estimate.wrench_step
-            np.dot(JS, mixing.sigma_wrench, out=d_h)  # dt K_h⁻¹ S J σ, eq. (15)
+            JS.dot(mixing.sigma_wrench, out=d_h)  # dt K_h⁻¹ S J σ, eq. (15)
             if not law.wrench_gain_uniform:
                 d_h *= law.inverse_wrench_gain
             if guard is not None:
@@ -186,14 +186,14 @@ class InverseDynamicsPath:
             mixing.damping_id,
             tau,
         )
-        np.dot(h, JS, out=product)
+        h.dot(JS, out=product)
         tau += product
         if guard is not None and guard.exceeds_limit(tau):
             if phase is Phase.CONTACT:  # back to the held ĥ
                 estimate.wrench_step[:] = 0.0
                 held, proposed = estimate.wrench, estimate.wrench_proposed
                 np.subtract(held, proposed, out=proposed)
-                np.dot(proposed, JS, out=product)
+                proposed.dot(JS, out=product)
                 tau += product
                 proposed[:] = held
             guard.saturate(tau)

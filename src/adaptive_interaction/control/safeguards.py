@@ -264,9 +264,7 @@ class EstimateGuard:
         (σ-modification toward ``reference``, the initial estimate).
         """
         settings = self.settings
-        if settings.dead_zone > 0.0 and math.sqrt(float(np.dot(sigma, sigma))) < (
-            settings.dead_zone
-        ):
+        if settings.dead_zone > 0.0 and math.sqrt(float(sigma.dot(sigma))) < (settings.dead_zone):
             step[:] = 0.0
             return
         if settings.leakage > 0.0:
@@ -296,7 +294,7 @@ class EstimateGuard:
             wrench = estimate[p - start :]
             for rows, bound in self.wrench_balls:
                 part = wrench[rows]
-                norm = math.sqrt(float(np.dot(part, part)))
+                norm = math.sqrt(float(part.dot(part)))
                 if norm > bound:
                     wrench[rows] = part * (bound / norm)
 

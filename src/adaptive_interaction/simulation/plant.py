@@ -222,7 +222,7 @@ class PinocchioPlant:
             contact.wrench(self._tip, self._wrench, J[:3] @ dq)
         else:
             np.multiply(contact.normal, contact.stiffness * depth, out=self._wrench_force)
-        np.dot(self._wrench, J, out=self._contact_torque)
+        self._wrench.dot(J, out=self._contact_torque)
         total -= self._contact_torque
 
     def _advance(self, q: FloatArray, dq: FloatArray, dt: float) -> FloatArray:
