@@ -44,3 +44,22 @@ def stiction_bound(
     except np.linalg.LinAlgError:
         return np.full(wrench_jacobian.shape[0], np.inf)
     return np.abs(projection) @ hidden
+
+
+def stiction_bounds(
+    wrench_jacobians: FloatArray,
+    coulomb_friction: FloatArray,
+    velocities: FloatArray,
+    coulomb_velocity: float,
+) -> FloatArray:
+    """:func:`stiction_bound` of ``N`` steps at once: ``wrench_jacobians`` (N, r, nv),
+    ``coulomb_friction`` and ``velocities`` (N, nv); returns (N, r).
+
+    Raises:
+        numpy.linalg.LinAlgError: One ``S J`` loses rank (:func:`stiction_bound` gives
+            ``inf`` for that step).
+    """
+    hidden = coulomb_friction * (1.0 - np.tanh(np.abs(velocities) / coulomb_velocity))
+    gram = wrench_jacobians @ wrench_jacobians.transpose(0, 2, 1)
+    projection = np.linalg.solve(gram, wrench_jacobians)
+    return (np.abs(projection) @ hidden[:, :, None])[:, :, 0]

@@ -20,6 +20,7 @@ from ..control import AdaptiveInteractionController
 from ..dynamics.base_parameters import BaseParameters
 from ..errors import InsufficientExcitation
 from ..estimation import ExcitationMonitor, MomentumObserver, stiction_bound
+from ..estimation.stiction import stiction_bounds
 from .log import Recorder
 from .scenario import Scenario
 
@@ -60,6 +61,14 @@ class Monitors:
         )
         self._friction = np.asarray(ctrl.model.friction, dtype=float)
         self._stiction = bool(np.any(self._friction > 0))
+        if self._stiction:  # the bound's inputs per step; the bounds at finish (batched)
+            steps, r = recorder["h_bound"].shape[0], len(ctrl.wrench_indices)
+            self._stiction_inputs = (
+                np.zeros((steps, r, ctrl.nv)),  # S J at the measured q
+                np.zeros((steps, ctrl.nv)),  # F̂_c
+                np.zeros((steps, ctrl.nv)),  # the measured q̇
+            )
+            self._recorded = 0
         self._previous_tau = np.zeros(ctrl.nv)
         self._previous_dt = scenario.dt
 
@@ -86,18 +95,40 @@ class Monitors:
                 rows[key][k] = (report.rank, report.smallest, report.condition)
 
     def _record_stiction(self, k: int, q: FloatArray, dq: FloatArray) -> None:
-        """``h_bound`` of step ``k``, from the controller's current ``F̂_c`` (the URDF's
-        when the regressor has no Coulomb columns)."""
+        """The inputs of step ``k``'s ``h_bound``: ``S J`` at the measured ``q``, the
+        controller's current ``F̂_c`` (the URDF's when the regressor has no Coulomb
+        columns) and ``q̇``; :meth:`finish` evaluates the bounds of all steps at once."""
         ctrl = self.ctrl
-        friction = (
-            self._friction
-            if self._coulomb is None
-            else np.maximum(ctrl.theta_hat[self._coulomb], 0.0)
-        )
-        bound = stiction_bound(
-            ctrl.wrench_jacobian(q), friction, dq, ctrl.regressor.coulomb_velocity
-        )
-        self.recorder["h_bound"][k, list(ctrl.wrench_indices)] = bound
+        jacobians, frictions, velocities = self._stiction_inputs
+        jacobians[k] = ctrl.wrench_jacobian(q)
+        if self._coulomb is None:
+            frictions[k] = self._friction
+        else:
+            np.maximum(ctrl.theta_hat[self._coulomb], 0.0, out=frictions[k])
+        velocities[k] = dq
+        self._recorded = k + 1
+
+    def finish(self) -> None:
+        """Write ``h_bound`` of the recorded steps: :func:`~adaptive_interaction.estimation.
+        stiction_bound` evaluated for all of them in one batch (the same products and
+        solves as step by step), or step by step if one ``S J`` is singular."""
+        if not self._stiction or self._recorded == 0:
+            return
+        n, ctrl = self._recorded, self.ctrl
+        jacobians, frictions, velocities = (part[:n] for part in self._stiction_inputs)
+        rows = self.recorder["h_bound"]
+        columns = list(ctrl.wrench_indices)
+        velocity_scale = ctrl.regressor.coulomb_velocity
+        try:
+            bounds = stiction_bounds(jacobians, frictions, velocities, velocity_scale)
+        except np.linalg.LinAlgError:
+            bounds = np.array(
+                [
+                    stiction_bound(J, f, v, velocity_scale)
+                    for J, f, v in zip(jacobians, frictions, velocities, strict=True)
+                ]
+            )
+        rows[:n, columns] = bounds
 
     def identification_ended(self) -> None:
         """Warn if the free phase excited fewer combinations than are identifiable (the base

@@ -167,6 +167,7 @@ def simulate(
         run.step(k, monitor)
         if progress is not None and (k % 100 == 99 or k == run.steps - 1):
             progress(k + 1, run.steps)
+    run.monitors.finish()
     return run.recorder.finish(_metadata(scenario, ctrl, run))
 
 
