@@ -29,6 +29,8 @@ from .sensing import Sensor
 from .surfaces import ContactPlane
 
 ProgressCallback = Callable[[int, int], None]
+#: ``simulate`` reports progress every this many control steps (and at the end).
+PROGRESS_EVERY = 100
 #: Called every control step as ``monitor(t, q, h, h_hat, phase)`` (e.g. a live viewer).
 StepMonitor = Callable[[float, FloatArray, FloatArray, FloatArray, str], None]
 
@@ -142,7 +144,8 @@ def simulate(
 
     Args:
         scenario: The experiment.
-        progress: Called as ``progress(done, total)`` every 100 control steps.
+        progress: Called as ``progress(done, total)`` every :data:`PROGRESS_EVERY` control
+            steps and after the last.
         controller: A controller to use instead of :func:`build_controller`'s (e.g. one
             with custom initial estimates); it is reset first.
         monitor: Called every control step with ``(t, q, h, ĥ, phase)``; see
@@ -163,10 +166,12 @@ def simulate(
     ctrl.check_observability(q_task)
     check_normal_is_estimated(ctrl.wrench, scenario.contact.normal)
     run = _Run(scenario, ctrl, tracker, q_task, build_plant(scenario))
-    for k in range(run.steps):
-        run.step(k, monitor)
-        if progress is not None and (k % 100 == 99 or k == run.steps - 1):
-            progress(k + 1, run.steps)
+    for start in range(0, run.steps, PROGRESS_EVERY):  # no per-step test for progress
+        stop = min(start + PROGRESS_EVERY, run.steps)
+        for k in range(start, stop):
+            run.step(k, monitor)
+        if progress is not None:
+            progress(stop, run.steps)
     run.monitors.finish()
     return run.recorder.finish(_metadata(scenario, ctrl, run))
 
