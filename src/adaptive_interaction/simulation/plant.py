@@ -272,7 +272,7 @@ class PinocchioPlant:
         (the stages of the general loop, three NumPy calls each; the state is a new array
         every step, as there).
         """
-        nv, model, data = self.model.nv, self.model, self.data
+        nv = self.model.nv
         states, slopes, parts = self._stage_states, self._stage_slopes, self._stage_parts
         state = np.concatenate((self.q, self.dq))
         for _ in range(substeps):
@@ -282,7 +282,7 @@ class PinocchioPlant:
                     np.multiply(slopes[i - 1], c, out=states[i])
                     states[i] += state
                 q, v, a = parts[i]
-                a[...] = pin.aba(model, data, q, v, self._generalized_force(q, v, tau))
+                a[...] = self.acceleration(q, v, tau)  # (a subclass may override it)
             state = state + (h / 6.0) * (self._weights @ self._slopes)
         self.q, self.dq = state[:nv], state[nv:]
 
