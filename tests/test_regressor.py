@@ -150,6 +150,23 @@ def test_identity_with_random_physical_parameters(robots, name):
         np.testing.assert_allclose(Y @ theta, expected, atol=RTOL * scale)
 
 
+@pytest.mark.parametrize("name", ["paper_2dof", "panda", "xarm7"])
+def test_public_call_equals_the_unchecked_evaluation_exactly(robots, name):
+    """The checked call's fast path (the halves from one product of the stacked inputs) and
+    its fallback (lists, the full checks) give the unchecked evaluation's Y bit for bit."""
+    robot = robots[name]
+    regressor = ai.Regressor(robot)
+    rng = np.random.default_rng(3)
+    for scale in (1e-3, 1.0, 1e3):
+        q, dq, dq_r, ddq_r = random_state(robot, rng)
+        dq, dq_r, ddq_r = scale * dq, scale * dq_r, scale * ddq_r
+        expected = np.zeros((robot.nv, regressor.n_params))
+        regressor.evaluate(q, dq, dq_r, ddq_r, expected)
+        np.testing.assert_array_equal(regressor(q, dq, dq_r, ddq_r), expected)
+        lists = [list(v) for v in (q, dq, dq_r, ddq_r)]
+        np.testing.assert_array_equal(regressor(*lists), expected)
+
+
 def test_out_argument_is_checked_and_overwritten(paper_robot):
     regressor = ai.Regressor(paper_robot)
     args = (np.array([0.3, -1.0]), np.ones(2), np.full(2, 0.5), np.ones(2))

@@ -122,8 +122,8 @@ class Regressor:
         self._nv = model.nv
         self._nq = model.nq
         # Work buffers (the call allocates nothing but Pinocchio's two returned matrices).
-        self._v_plus = np.zeros(self._nv)
-        self._v_minus = np.zeros(self._nv)
+        halves = self._halves = np.zeros(2 * self._nv)  # [(q̇ + q̇_r)/2; (q̇ − q̇_r)/2]
+        self._v_plus, self._v_minus = halves[: self._nv], halves[self._nv :]
         self._zero = np.zeros(self._nv)
         # Two copies of the model with gravity scaled by 5/4 and 1/4 (polarisation weights).
         self._model_sum, self._data_sum = _scaled_gravity(model, 1.25)
@@ -135,6 +135,7 @@ class Regressor:
         self._y_sum_t, self._y_difference_t = self._y_sum.T, self._y_difference.T
         self._shapes = ((self._nq,), (self._nv,), (self._nv,), (self._nv,))
         self._stacked = np.zeros(self._nq + 3 * self._nv)  # the inputs, for one finite check
+        self._halving = _halving_matrix(self._nq, self._nv)  # stacked inputs → halves
         self._out_shape = (self._nv, self.n_params)
         self.base: BaseParameters | None = None
         self._base_columns: BaseColumns | None = None
@@ -219,8 +220,14 @@ class Regressor:
         """
         if not _valid_inputs(q, dq, dq_r, ddq_r, self._shapes, self._stacked):
             q, dq, dq_r, ddq_r = self._checked(q, dq, dq_r, ddq_r)
+            out = zeroed_buffer("out", out, self._out_shape)
+            self.evaluate(q, dq, dq_r, ddq_r, out)
+            return out
         out = zeroed_buffer("out", out, self._out_shape)
-        self.evaluate(q, dq, dq_r, ddq_r, out)
+        # The halves from the stacked inputs in one product: ½ q̇ ± ½ q̇_r are exact
+        # products and one rounding, the same values as (q̇ ± q̇_r) · ½ in evaluate.
+        self._halving.dot(self._stacked, out=self._halves)
+        self.evaluate_polarized(q, dq, dq_r, ddq_r, self._v_plus, self._v_minus, out)
         return out
 
     def evaluate(
@@ -367,6 +374,15 @@ def _valid_inputs(
 
 
 _FLOAT64 = np.dtype(np.float64)
+
+
+def _halving_matrix(nq: int, nv: int) -> FloatArray:
+    """``H`` with ``H [q; q̇; q̇_r; q̈_r] = [(q̇ + q̇_r)/2; (q̇ − q̇_r)/2]``, shape (2nv, nq + 3nv)."""
+    half = 0.5 * np.eye(nv)
+    H = np.zeros((2 * nv, nq + 3 * nv))
+    H[:nv, nq : nq + nv], H[:nv, nq + nv : nq + 2 * nv] = half, half
+    H[nv:, nq : nq + nv], H[nv:, nq + nv : nq + 2 * nv] = half, -half
+    return H
 
 
 def _scaled_gravity(model: pin.Model, factor: float) -> tuple[pin.Model, pin.Data]:
