@@ -134,7 +134,8 @@ class LogCholeskyLaw:
         self._theta_next = np.zeros(p)
         self._pullback = np.zeros(p)
         self._step = np.zeros(p)
-        #: ``π(θ⁺)`` of the last :meth:`advance`, shape (p,).
+        #: ``π(θ⁺)`` of the last :meth:`advance`, shape (p,), read before :meth:`commit`
+        #: (which swaps it with the current ``θ``'s buffer: afterwards it is scratch).
         self.parameters = np.zeros(p)
         self._abs = np.zeros(p)
         self._finite = np.zeros(p, dtype=bool)
