@@ -117,6 +117,7 @@ class AdaptiveInteractionController:
         self.wrench, self.wrench_indices = self._selection.names, self._selection.indices
         self._index_list, self._tip = self._selection.index_list, self.robot.tip_frame_id
         self._wrench_rows = self._selection.rows
+        self._wrench_gather = np.asarray(self._index_list, dtype=np.intp)
         r = len(self.wrench_indices)
         self._input_shapes = ((model.nq,), (nv,), (model.nq,), (nv,), (nv,))
 
@@ -211,8 +212,7 @@ class AdaptiveInteractionController:
         self._prepare(dt, regressor_path)
         self._mixing.apply(q, dq, q_d, dq_d, ddq_d)
         J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
-        rows = self._wrench_rows  # S J: a view when the rows are contiguous
-        JS = J[rows] if isinstance(rows, slice) else np.take(J, rows, axis=0, out=self._JS)
+        JS = _select_rows(J, self._wrench_rows, self._wrench_gather, self._JS)
         if regressor_path:
             self._regressor_path.run(
                 q, dq, JS, phase, self._law, self._consistent, self._guard, self._last_dt
@@ -220,7 +220,7 @@ class AdaptiveInteractionController:
         else:
             self._model_path.run(q, JS, phase, self._law, self._guard, self._last_dt)
         tau = self._tau
-        if not math.isfinite(float(np.dot(tau, tau))):
+        if not math.isfinite(float(tau.dot(tau))):
             _raise_non_finite(tau, self._estimate.current, q, dq, q_d, dq_d, ddq_d)
         self._commit(regressor_path, phase)
         return tau
@@ -367,6 +367,16 @@ class AdaptiveInteractionController:
         self._selection.check_observable(self.wrench_jacobian(q), tolerance)
 
 
+def _select_rows(
+    J: FloatArray, rows: slice | list[int], gather: np.ndarray, out: FloatArray
+) -> FloatArray:
+    """``S J``: a view when the rows are contiguous, else gathered into ``out`` (the
+    ndarray method: the ``np.take`` wrapper costs ~1 µs more)."""
+    if isinstance(rows, slice):
+        return J[rows]
+    return J.take(gather, axis=0, out=out, mode="clip")
+
+
 def _converted(model: pin.Model, *arrays: ArrayLike) -> tuple[FloatArray, ...]:
     """The step's inputs as contiguous float vectors of the right sizes (or a typed error)."""
     sizes = (model.nq, model.nv, model.nq, model.nv, model.nv)
@@ -405,7 +415,7 @@ def _checked_period(dt: float, lam: FloatArray) -> float:
     """``dt`` > 0 [s] and short against the sliding surface: ``Λ dt <= MAX_SLOPE_STEP``."""
     if not (isinstance(dt, float) and 0.0 < dt < math.inf):
         dt = positive_scalar("dt", dt)
-    slope = float(np.max(lam))
+    slope = float(lam.max())  # the ndarray method: np.max's wrapper costs ~1 µs more
     if slope * dt > MAX_SLOPE_STEP:
         raise InvalidArgument(
             "dt",

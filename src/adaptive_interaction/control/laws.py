@@ -86,7 +86,7 @@ class EuclideanLaw:
         if scale is not None:
             np.multiply(gradient, scale, out=out)
         else:
-            np.dot(self._gain_free if free else self._gain_identify, gradient, out=out)
+            (self._gain_free if free else self._gain_identify).dot(gradient, out=out)
 
 
 class LogCholeskyLaw:
@@ -123,10 +123,19 @@ class LogCholeskyLaw:
         self.map = LogCholeskyMap(regressor)
         self.initial = self.map.to_coordinates(initial_parameters)
         self.theta = self.initial.copy()
+        #: ``π(θ)`` of the current ``θ``, as :meth:`LogCholeskyMap.write_parameters` gives it
+        #: (the pullback's ``∂π/∂α = 2π`` reads it instead of evaluating the map again).
+        self._theta_parameters = np.zeros(p)
+        self.map.write_parameters(self.theta, self._theta_parameters)
+        self._overflow = False
+        #: Whether the map's last evaluation was ``π(θ)`` of the current ``θ`` (then the
+        #: next pullback reuses its exponentials).
+        self._loaded = True
         self._theta_next = np.zeros(p)
         self._pullback = np.zeros(p)
         self._step = np.zeros(p)
-        #: ``π(θ⁺)`` of the last :meth:`advance`, shape (p,).
+        #: ``π(θ⁺)`` of the last :meth:`advance`, shape (p,), read before :meth:`commit`
+        #: (which swaps it with the current ``θ``'s buffer: afterwards it is scratch).
         self.parameters = np.zeros(p)
         self._abs = np.zeros(p)
         self._finite = np.zeros(p, dtype=bool)
@@ -149,10 +158,14 @@ class LogCholeskyLaw:
     def reset(self) -> None:
         """Back to ``θ(0)``."""
         self.theta = self.initial.copy()
+        self.map.write_parameters(self.theta, self._theta_parameters)
+        self._loaded = True
 
     def set_parameters(self, parameters: FloatArray) -> None:
         """Restart from ``π̂ = parameters`` (shape (p,))."""
         self.theta = self.map.to_coordinates(parameters)
+        self.map.write_parameters(self.theta, self._theta_parameters)
+        self._loaded = True
 
     def advance(
         self,
@@ -167,9 +180,12 @@ class LogCholeskyLaw:
 
         Dead zone and leakage (``guard``) act on ``θ``, before the trust region.
         """
-        self.map.write_pullback(self.theta, gradient, self._pullback)
+        self.map.write_pullback(
+            self.theta, gradient, self._pullback, self._theta_parameters, self._loaded
+        )
+        self._loaded = False
         step = self._step
-        np.dot(self._gain, self._pullback, out=step)
+        self._gain.dot(self._pullback, out=step)
         if guard is not None:
             guard.restrain(self.theta, step, self.initial, sigma, dt)
         largest = float(np.abs(step, out=self._abs).max())
@@ -177,7 +193,8 @@ class LogCholeskyLaw:
             step *= LOG_CHOLESKY_TRUST / largest
         np.add(self.theta, step, out=self._theta_next)
         self.map.write_parameters(self._theta_next, self.parameters)
-        if not np.isfinite(self.parameters, out=self._finite).all():  # exp overflow
+        self._overflow = not np.isfinite(self.parameters, out=self._finite).all()
+        if self._overflow:  # exp overflow: hold θ (and π̂)
             self.parameters[:] = current
             self._theta_next[:] = self.theta
         np.subtract(self.parameters, current, out=out)
@@ -191,4 +208,7 @@ class LogCholeskyLaw:
         """Make the last :meth:`advance` the current ``θ``."""
         if self._advanced:
             self.theta, self._theta_next = self._theta_next, self.theta
+            if not self._overflow:  # π(θ⁺) was computed (the map's last evaluation)
+                self.parameters, self._theta_parameters = self._theta_parameters, self.parameters
+                self._loaded = True
             self._advanced = False

@@ -30,6 +30,8 @@ from .sensing import Sensor
 from .surfaces import Surface
 
 ProgressCallback = Callable[[int, int], None]
+#: ``simulate`` reports progress every this many control steps (and at the end).
+PROGRESS_EVERY = 100
 #: Called every control step as ``monitor(t, q, h, h_hat, phase)`` (e.g. a live viewer).
 StepMonitor = Callable[[float, FloatArray, FloatArray, FloatArray, str], None]
 
@@ -145,7 +147,8 @@ def simulate(
 
     Args:
         scenario: The experiment.
-        progress: Called as ``progress(done, total)`` every 100 control steps.
+        progress: Called as ``progress(done, total)`` every :data:`PROGRESS_EVERY` control
+            steps and after the last.
         controller: A controller to use instead of :func:`build_controller`'s (e.g. one
             with custom initial estimates); it is reset first.
         monitor: Called every control step with ``(t, q, h, ĥ, phase)``; see
@@ -166,10 +169,13 @@ def simulate(
     ctrl.check_observability(q_task)
     check_normal_is_estimated(ctrl.wrench, scenario.task.known_normal)
     run = _Run(scenario, ctrl, tracker, q_task, build_plant(scenario))
-    for k in range(run.steps):
-        run.step(k, monitor)
-        if progress is not None and (k % 100 == 99 or k == run.steps - 1):
-            progress(k + 1, run.steps)
+    for start in range(0, run.steps, PROGRESS_EVERY):  # no per-step test for progress
+        stop = min(start + PROGRESS_EVERY, run.steps)
+        for k in range(start, stop):
+            run.step(k, monitor)
+        if progress is not None:
+            progress(stop, run.steps)
+    run.monitors.finish()
     return run.recorder.finish(_metadata(scenario, ctrl, run))
 
 
@@ -201,11 +207,13 @@ class _Run:
         self.disturbances = Disturbances(scenario.faults, scenario.seed, plant)
         self.h = np.zeros(6)
         self.t = 0.0
+        self.dt = scenario.dt  # (a property of the scenario's parts: read once)
+        self.jitter = scenario.faults.rate_jitter != 0.0
 
     def step(self, k: int, monitor: StepMonitor | None) -> None:
         """Control step ``k``: reference, measurement, torque, plant, row."""
         ctrl, t = self.ctrl, self.t
-        dt = self.disturbances.period(self.scenario.dt)
+        dt = self.disturbances.period(self.dt) if self.jitter else self.dt
         plant = self.plant = self.disturbances.plant_at(t, self.plant)
         q, dq = plant.q, plant.dq
         q_measured, dq_measured = self.disturbances.delayed(*self.sensor.measure(q, dq))
@@ -226,9 +234,8 @@ class _Run:
             monitor(t, q, h, rows["h_hat"][k], rows["phase"][k])
         plant.step(tau, dt)
         self.t = t + dt
-        if not (
-            math.isfinite(float(plant.q @ plant.q)) and math.isfinite(float(plant.dq @ plant.dq))
-        ):
+        # Both sums of squares are >= 0: their sum is finite iff both are.
+        if not math.isfinite(float(plant.q @ plant.q) + float(plant.dq @ plant.dq)):
             raise SimulationDiverged(
                 f"simulate: the plant state became non-finite at t = {self.t:.4f} s"
             )

@@ -101,7 +101,7 @@ class ContactTaskStage:
 
     def __init__(self, scenario: Scenario, tracker: Tracker, q_task: FloatArray) -> None:
         self.scenario, self.tracker, self.q_task = scenario, tracker, q_task
-        self.normal = scenario.task.known_normal
+        self.normal, self.path = scenario.task.known_normal, scenario.path
         estimation = scenario.normal_estimation
         self.estimator = None if estimation is None else NormalEstimator(estimation)
         self.surface_path = None if estimation is None else TangentPlanePath(estimation.pull_rate)
@@ -163,7 +163,7 @@ class ContactTaskStage:
         task_time, shift = self._shift(t - self.start_time, dt, ctrl)
         self.started = True
         loop, normal = self.loop, self.normal
-        position, velocity, acceleration = self.scenario.path.sample(task_time)
+        position, velocity, acceleration = self.path.sample(task_time)
         x_d = position + shift * normal
         velocity = velocity + loop.shift_rate * normal
         acceleration = acceleration + loop.shift_acceleration * normal

@@ -15,7 +15,7 @@ is what a controller told "the normal" gets and what plane-based figures use.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -90,6 +90,7 @@ class ContactPlane:
     stiffness: float
     friction: float = 0.0
     slip_velocity: float = 1e-3
+    _plane: tuple[float, ...] = field(init=False, repr=False, compare=False)
 
     def __init__(
         self,
@@ -106,11 +107,15 @@ class ContactPlane:
         object.__setattr__(self, "slip_velocity", positive_scalar("slip_velocity", slip_velocity))
         self.normal.flags.writeable = False
         self.point.flags.writeable = False
+        # Python floats for the depth: indexing NumPy arrays costs ~0.1 µs an entry.
+        object.__setattr__(self, "_plane", (*self.normal.tolist(), *self.point.tolist()))
 
     def penetration(self, x: FloatArray) -> float:
         """Signed depth ``n·(x − x0)`` of point ``x`` [m]: > 0 inside the surface."""
-        n, p = self.normal, self.point
-        return float(n[0] * (x[0] - p[0]) + n[1] * (x[1] - p[1]) + n[2] * (x[2] - p[2]))
+        n0, n1, n2, p0, p1, p2 = self._plane
+        values = x.tolist() if isinstance(x, np.ndarray) else x
+        x0, x1, x2 = values[0], values[1], values[2]
+        return float(n0 * (x0 - p0) + n1 * (x1 - p1) + n2 * (x2 - p2))
 
     def normal_at(self, x: FloatArray) -> FloatArray:
         """The unit normal into the plane (3,): ``n`` everywhere (read-only)."""
