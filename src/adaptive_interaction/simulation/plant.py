@@ -21,7 +21,7 @@ import pinocchio as pin
 from .._validation import FloatArray, integer, positive_scalar, vector
 from ..errors import InvalidArgument
 from ..robot import Robot
-from .surfaces import Surface
+from .surfaces import ContactPlane, Surface
 
 INTEGRATORS = ("rk4", "implicit-euler")
 
@@ -221,8 +221,10 @@ class PinocchioPlant:
             return
         if contact.friction > 0.0:
             contact.wrench(self._tip, self._wrench, J[:3] @ dq)
-        else:
+        elif isinstance(contact, ContactPlane):  # the same normal everywhere
             np.multiply(contact.normal, contact.stiffness * depth, out=self._wrench_force)
+        else:  # a curved surface: its local normal at the tip
+            contact.wrench(self._tip, self._wrench)
         self._wrench.dot(J, out=self._contact_torque)
         total -= self._contact_torque
 
