@@ -115,6 +115,25 @@ class UnreachableTarget(AdaptiveInteractionError, ValueError):
         )
 
 
+class NoTaskFound(UnreachableTarget):
+    """No start pose from which a sized contact task (``run --robot``) is reachable.
+
+    Attributes:
+        tried: How many (start, stroke direction, tool orientation) candidates were tried.
+        last: The last candidate's failure.
+    """
+
+    def __init__(self, robot: str, tried: int, last: UnreachableTarget) -> None:
+        self.tried, self.last = tried, last
+        AdaptiveInteractionError.__init__(
+            self,
+            f"robot: no start pose for {robot}'s contact task among {tried} tried (starts at "
+            "0.35-0.7 of its reach, tool axes down, strokes across and along the reach); "
+            f"the last failed with: {last} (name another --tip-frame, or --lock fewer joints)",
+        )
+        self.time, self.target, self.residual = last.time, last.target, last.residual
+
+
 class NotObservable(AdaptiveInteractionError, ValueError):
     """The chosen wrench components cannot be estimated in this configuration (eq. 18)."""
 

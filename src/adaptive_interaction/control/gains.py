@@ -8,10 +8,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import FloatArray, positive_diagonal, positive_scalar, vector
+from .._validation import FloatArray, check_type, positive_diagonal, positive_scalar, vector
 from ..dynamics.regressor import Regressor, excited_columns
 from ..dynamics.wrench import wrench_indices
-from ..errors import InvalidArgument
+from ..errors import InvalidArgument, ModelError
 from ..robot import Robot
 
 #: Rates of the gains derived from a robot (:meth:`Gains.for_robot`) [1/s]: damping
@@ -130,21 +130,28 @@ class Gains:
             contact_stiffness: Stiffness [N/m] of the surface a contact task presses on
                 (see above); ``None``: no contact term.
 
+        All damping rates are capped so that ``dt λ_max(B⁻¹ K_D) <= MAX_DAMPING_STEP``
+        with the joints' coupling (a per-joint cap missed a Panda with joints 5 and 7
+        locked: 2.8, unstable).
+
         Raises:
             InvalidArgument: ``control_rate`` too low for the rates (below 10 × 20 /s).
+            ModelError: A joint moves no mass (:func:`mass_matrix`).
         """
         control_rate = positive_scalar("control_rate", control_rate)
         if DAMPING_RATE / control_rate > 0.1:
             raise InvalidArgument(
                 "control_rate", f"at least {10 * DAMPING_RATE:g} Hz for these rates", control_rate
             )
+        check_type("robot", robot, Robot)
         model, data = robot.model, robot.model.createData()
         q = robot.reference_posture if q is None else vector("q", q, robot.nq)
-        B = pin.crba(model, data, q)
-        B = np.triu(B) + np.triu(B, 1).T
-        # A joint that moves no mass (B_jj = 0) would get no damping: floor it at 1e-6 of
-        # the largest diagonal entry, so the gains stay valid (the arm is then singular).
-        inertia = np.maximum(np.diag(B), 1e-6 * float(np.max(np.diag(B))))
+        B = mass_matrix(robot, q)
+        inertia = np.diag(B).copy()
+        # K_D = rate · diag(B): the coupled discrete loop needs dt λ_max(B⁻¹ K_D) < 2, which
+        # is rate · dt · c with c = λ_max(D^½ B⁻¹ D^½) >= 1 (= 1 for a diagonal B; 5.6 on a
+        # Panda with joints 5 and 7 locked, whose joints 1 and 3 nearly align).
+        max_rate = MAX_DAMPING_STEP * control_rate / joint_coupling(B)
         regressor = Regressor(robot)
         ones = np.ones(robot.nv)
         Y = regressor(q, np.zeros(robot.nv), ones, ones)
@@ -157,7 +164,7 @@ class Gains:
         if not largest > 0.0:  # components the arm cannot feel here (eq. 18): any rows'
             largest = float(np.linalg.eigvalsh(J @ np.linalg.solve(B, J.T))[-1])
         k_h: FloatArray | float = largest / WRENCH_RATE**2
-        damping_rate = DAMPING_RATE
+        damping_rate = min(DAMPING_RATE, max_rate)
         if contact_stiffness is not None:
             mobility = np.maximum(np.diag(M_h), 1e-6 * largest)
             k_h, damping_rate = _contact_gains(
@@ -165,7 +172,7 @@ class Gains:
                 largest / WRENCH_RATE**2,
                 components,
                 positive_scalar("contact_stiffness", contact_stiffness),
-                control_rate,
+                max_rate,
             )
         return cls(k_d=damping_rate * inertia, lam=SLOPE, k_pi=k_pi, k_h=k_h)
 
@@ -283,15 +290,42 @@ def _contact_gains(
     k_h: float,
     components: tuple[str, ...],
     stiffness: float,
-    control_rate: float,
+    max_rate: float,
 ) -> tuple[FloatArray, float]:
     """``K_h`` bounded for a contact of ``stiffness`` [N/m] on the force components, and the
-    damping rate [1/s] that keeps the faster ``σ``–``h̃`` loop damped (:meth:`Gains.for_robot`)."""
+    damping rate [1/s] that keeps the faster ``σ``–``h̃`` loop damped, at most ``max_rate``
+    (:meth:`Gains.for_robot`)."""
     forces = np.array([name in ("fx", "fy", "fz") for name in components])
     bound = SLOPE / (stiffness * FORCE_BUILD_RATE)
-    max_rate = MAX_DAMPING_STEP * control_rate
     # The fastest the σ–h̃ loop may run with K_D's rate capped (ω ≤ max_rate / (2 ζ)).
     fastest = max_rate / (2.0 * ESTIMATE_DAMPING_RATIO)
     gains = np.where(forces, np.minimum(k_h, np.maximum(bound, mobility / fastest**2)), k_h)
     omega = float(np.sqrt(np.max(mobility / gains)))
     return gains, min(max(DAMPING_RATE, 2.0 * ESTIMATE_DAMPING_RATIO * omega), max_rate)
+
+
+def mass_matrix(robot: Robot, q: FloatArray) -> FloatArray:
+    """``B(q)`` (nv, nv), symmetric [kg m², kg m, kg].
+
+    Raises:
+        ModelError: ``B`` is singular: a joint moves no mass (a last link without an
+            ``<inertial>`` and no armature); it names the joint.
+    """
+    B = pin.crba(robot.model, robot.model.createData(), q)
+    B = np.triu(B) + np.triu(B, 1).T
+    eigenvalues, vectors = np.linalg.eigh(B)
+    if not eigenvalues[0] > 1e-12 * max(float(eigenvalues[-1]), 1e-300):
+        joint = robot.joint_names[int(np.argmax(np.abs(vectors[:, 0])))]
+        raise ModelError(
+            f"robot: joint {joint!r} of {robot.name} moves no mass (its mass matrix is "
+            "singular): give the link it carries an <inertial>, or the joint an armature"
+        )
+    return np.asarray(B)
+
+
+def joint_coupling(B: FloatArray) -> float:
+    """``c = λ_max(D^½ B⁻¹ D^½)`` with ``D = diag(B)``: 1 for decoupled joints, and what a
+    per-joint damping rate is multiplied by in the coupled loop (``λ_max(B⁻¹ K_D) = rate
+    · c`` for ``K_D = rate · D``)."""
+    scale = np.sqrt(np.diag(B))
+    return float(np.linalg.eigvalsh(scale[:, None] * np.linalg.inv(B) * scale)[-1])

@@ -34,7 +34,8 @@ import pinocchio as pin
 
 from .._validation import FloatArray, positive_scalar
 from ..control import Gains, Phase
-from ..errors import InvalidArgument, UnreachableTarget
+from ..control.gains import FORCE_BUILD_RATE, SLOPE
+from ..errors import InvalidArgument, NoTaskFound, UnreachableTarget
 from ..reference import TOOL_DOWN, ClosedLoopIK, InverseKinematics, LinearPath
 from ..robot import Robot
 from ..simulation import Scenario
@@ -174,15 +175,18 @@ def arm_task(
         try:  # the registered arms' task, where its fixed sizes fit the arm
             scenario = table_scenario(robot, name, desired_force, stiffness)
             assert scenario.initial_guess is not None
+            orientation = scenario.tool_orientation
             _stroke_fits(
                 robot,
-                ClosedLoopIK(robot, scenario.tool_orientation),
+                ClosedLoopIK(robot, orientation),
+                lambda posture: ClosedLoopIK(robot, orientation, posture=posture),
                 scenario.initial_guess,
                 scenario.path.start,
                 scenario.path.end,
                 _press_depth(desired_force, stiffness) * scenario.contact.normal,
             )
-            return scenario.replace(task_duration=task_duration)
+            if _builds_fast(robot, scenario.initial_guess, robot.wrench, stiffness, 2):
+                return scenario.replace(task_duration=task_duration)
         except UnreachableTarget:
             pass
     if reach.position_rank == 3:
@@ -191,7 +195,10 @@ def arm_task(
 
 
 # A tracker factory and how it is described to the scenario: (make, scenario options).
-_TrackerChoice = tuple[Callable[[], ClosedLoopIK | InverseKinematics], dict[str, object]]
+# ``make(posture)`` builds the tracker as the run will (its null-space posture the start).
+_TrackerChoice = tuple[
+    Callable[[FloatArray | None], ClosedLoopIK | InverseKinematics], dict[str, object]
+]
 
 
 def _down_orientations() -> list[FloatArray]:
@@ -210,11 +217,17 @@ def _down_orientations() -> list[FloatArray]:
     return orientations
 
 
+def _closed_loop_ik(
+    robot: Robot, orientation: FloatArray, held: str, tool_axis: int, posture: FloatArray | None
+) -> ClosedLoopIK:
+    return ClosedLoopIK(robot, orientation, posture=posture, held=held, tool_axis=tool_axis)
+
+
 def _spatial_choices(robot: Robot) -> Iterator[_TrackerChoice]:
     """Trackers for a spatial arm: the orientation held as far as its DOF allow, tool-down
     orientations in order."""
     if robot.nv == 3:
-        yield (lambda: InverseKinematics(robot, (0, 1, 2))), {"ik_axes": (0, 1, 2)}
+        yield (lambda _: InverseKinematics(robot, (0, 1, 2))), {"ik_axes": (0, 1, 2)}
         return
     # Six joints or more: the full orientation, else (an arm whose limits forbid it, the
     # TALOS arm) the tool axis only, the spare joint in the null space.
@@ -227,8 +240,7 @@ def _spatial_choices(robot: Robot) -> Iterator[_TrackerChoice]:
                 "held_orientation": held,
                 "tool_axis": tool_axis,
             }
-            make = partial(ClosedLoopIK, robot, orientation, held=held, tool_axis=tool_axis)
-            yield make, options
+            yield partial(_closed_loop_ik, robot, orientation, held, tool_axis), options
 
 
 def _spatial_task(
@@ -248,8 +260,9 @@ def _spatial_task(
         reach,
         _spatial_choices(robot),
         starts,
-        0.5 * stroke * side,
+        [0.5 * stroke * side, 0.5 * stroke * radial],  # across the reach, else along it
         lambda begin: np.array([0.0, 0.0, -depth]),
+        lambda q: _builds_fast(robot, q, ("fx", "fy", "fz"), stiffness, 2),
     )
     options, begin, end, q_start = found
     normal = np.array([0.0, 0.0, -1.0])
@@ -267,6 +280,7 @@ def _planar_task(
     # Gravity in the plane: a horizontal surface pressed downwards, the slide horizontal.
     # A horizontal plane: a wall across the first in-plane axis, the slide along the other.
     press, slide = (2, axes[0]) if 2 in axes else (axes[0], axes[1])
+    wrench = tuple(("fx", "fy", "fz")[a] for a in axes)
     stroke = min(TABLE_STROKE, 0.3 * reach.reach)
     half_stroke = np.zeros(3)
     half_stroke[slide] = 0.5 * stroke
@@ -282,7 +296,7 @@ def _planar_task(
                     point[press] += sign * r * reach.reach
                     point[slide] += h * reach.reach
                 starts.append(point)
-    choice: _TrackerChoice = ((lambda: InverseKinematics(robot, axes)), {"ik_axes": axes})
+    choice: _TrackerChoice = ((lambda _: InverseKinematics(robot, axes)), {"ik_axes": axes})
     choices = iter([choice])
 
     def normal_at(begin: FloatArray) -> FloatArray:
@@ -292,13 +306,31 @@ def _planar_task(
 
     depth = _press_depth(force, stiffness)
     options, begin, end, q_start = _first_reachable(
-        robot, reach, choices, starts, half_stroke, lambda begin: depth * normal_at(begin)
+        robot,
+        reach,
+        choices,
+        starts,
+        [half_stroke],
+        lambda begin: depth * normal_at(begin),
+        lambda q: _builds_fast(robot, q, wrench, stiffness, axes.index(press)),
     )
     normal = normal_at(begin)
-    wrench = tuple(("fx", "fy", "fz")[a] for a in axes)
     return _scenario(
         robot, name, force, stiffness, duration, normal, begin, end, q_start, wrench, options
     )
+
+
+def _builds_fast(
+    robot: Robot, q: FloatArray, wrench: tuple[str, ...], stiffness: float, component: int
+) -> bool:
+    """Whether the gains at ``q`` build the force along ``wrench[component]`` at the rate
+    the rule asks (``Λ / (k K_h)``, 90 % of ``FORCE_BUILD_RATE``): where the joints are
+    strongly coupled, the damping's cap for the coupled loop slows the estimate
+    (:meth:`~adaptive_interaction.control.Gains.for_robot`), and the force loop (19)
+    oscillated (SO-101: 0.19 /s, 15 % hold error)."""
+    gains = Gains.for_robot(robot, q, wrench=wrench, contact_stiffness=stiffness)
+    k_h = float(np.broadcast_to(gains.k_h, (len(wrench),))[component])
+    return SLOPE / (stiffness * k_h) >= 0.9 * FORCE_BUILD_RATE
 
 
 def _press_depth(force: float, stiffness: float) -> float:
@@ -321,29 +353,44 @@ def _first_reachable(
     reach: ArmReach,
     choices: Iterator[_TrackerChoice],
     starts: list[FloatArray],
-    half_stroke: FloatArray,
+    half_strokes: list[FloatArray],
     press: Callable[[FloatArray], FloatArray],
+    preferred: Callable[[FloatArray], bool],
 ) -> tuple[dict[str, object], FloatArray, FloatArray, FloatArray]:
-    """The first (tracker, start) from which the stroke ``start ± half_stroke`` fits
-    (:func:`_stroke_fits`); returns the tracker's options, the stroke's ends and the
-    configuration at its beginning. ``press(begin)`` is the tip's travel into the surface."""
+    """The first (tracker, start, stroke direction) from which the stroke
+    ``start ± half_stroke`` fits (:func:`_stroke_fits`), first among the starts
+    ``preferred(q)``, then among all; returns the tracker's options, the stroke's ends and
+    the configuration at its beginning. ``press(begin)`` is the tip's travel into the
+    surface.
+
+    Raises:
+        NoTaskFound: No candidate fits.
+    """
     last_error: UnreachableTarget | None = None
-    for make, options in choices:
-        ik = make()
-        for start in starts:
-            begin, end = start - half_stroke, start + half_stroke
-            try:
-                q = _stroke_fits(robot, ik, reach.nearest(begin), begin, end, press(begin))
-                return options, begin, end, q
-            except UnreachableTarget as error:
-                last_error = error
+    trackers, tried = list(choices), 0
+    for choosy in (True, False):
+        for make, options in trackers:
+            ik = make(None)
+            for start in starts:
+                for half_stroke in half_strokes:
+                    begin, end = start - half_stroke, start + half_stroke
+                    tried += 1
+                    try:
+                        guess = reach.nearest(begin)
+                        q = _stroke_fits(robot, ik, make, guess, begin, end, press(begin))
+                    except UnreachableTarget as error:
+                        last_error = error
+                        continue
+                    if not choosy or preferred(q):
+                        return options, begin, end, q
     assert last_error is not None
-    raise last_error
+    raise NoTaskFound(robot.name, tried // 2, last_error)
 
 
 def _stroke_fits(
     robot: Robot,
     ik: ClosedLoopIK | InverseKinematics,
+    make: Callable[[FloatArray | None], ClosedLoopIK | InverseKinematics],
     guess: FloatArray,
     begin: FloatArray,
     end: FloatArray,
@@ -351,7 +398,9 @@ def _stroke_fits(
 ) -> FloatArray:
     """The configuration at ``begin`` if the stroke to ``end`` is reached at 7 points, both
     where it starts (above the surface) and ``press`` deeper (pressing), each at least
-    ``LIMIT_MARGIN`` inside the joint limits.
+    ``LIMIT_MARGIN`` inside the joint limits, and if the run's own tracker follows it
+    (pressing, then sliding) inside the limits: a redundant arm's CLIK drifts in the null
+    space away from the poses the points check.
 
     Raises:
         UnreachableTarget: A point is not reached or is too near a limit.
@@ -360,14 +409,23 @@ def _stroke_fits(
     limited = (upper > lower) & (np.abs(upper) < 1e9)
     # A margin off the limits: the run's CLIK drifts in the null space from the checked poses.
     lower, upper = lower + LIMIT_MARGIN, upper - LIMIT_MARGIN
-    q = ik.solve(guess, begin)
+    q_begin = q = ik.solve(guess, begin)
     for depth in (np.zeros(3), press):
         for s in np.linspace(0.0, 1.0, 7):
             target = begin + s * (end - begin) + depth
             q = ik.solve(q, target)
             if np.any((q < lower)[limited] | (q > upper)[limited]):
                 raise UnreachableTarget(0.0, target, 0.0, "too near a joint limit")
-    return ik.solve(q, begin)
+    tracker = make(q_begin)  # the run's tracker: its null-space posture is the start
+    tracker.reset(q_begin)
+    dt, t = 1e-3, 0.0
+    pressing = LinearPath(begin, begin + press, 0.5)
+    sliding = LinearPath(begin + press, end + press, 3.0, delay=1.0)  # the run's timing
+    for segment in (pressing, sliding):
+        for k in range(round((segment.delay + segment.duration) / dt) + 1):
+            tracker.track(*segment.sample(k * dt), dt, t)  # raises past a limit, a singularity
+            t += dt
+    return q_begin
 
 
 def _scenario(
