@@ -186,7 +186,21 @@ def arm_task(
                 _press_depth(desired_force, stiffness) * scenario.contact.normal,
             )
             if _builds_fast(robot, scenario.initial_guess, robot.wrench, stiffness, 2):
-                return scenario.replace(task_duration=task_duration)
+                n, start = scenario.contact.normal, scenario.path.start
+                surface = ContactPlane(n, start + _gap(desired_force, stiffness) * n, stiffness)
+                # The table tasks' K_h (1e-3) suits their 5000 N/m; another surface gets
+                # the rule's (a 1e5 N/m surface with 1e-3 built the force at 0.1 /s).
+                gains = (
+                    scenario.gains
+                    if stiffness == TABLE_STIFFNESS
+                    else Gains.for_robot(robot, scenario.initial_guess, contact_stiffness=stiffness)
+                )
+                return scenario.replace(
+                    task_duration=task_duration,
+                    contact=surface,
+                    max_shift=_max_shift(desired_force, stiffness),
+                    gains=gains,
+                )
         except UnreachableTarget:
             pass
     if reach.position_rank == 3:
@@ -333,10 +347,24 @@ def _builds_fast(
     return SLOPE / (stiffness * k_h) >= 0.9 * FORCE_BUILD_RATE
 
 
+def _gap(force: float, stiffness: float) -> float:
+    """The start's height above the surface [m]: ``TABLE_GAP``, or three set-point
+    penetrations ``3 h_d / k`` if less. The force loop approaches at ``k_f h_d = 12 h_d / k``
+    [m/s] (its gain scales as ``1 / k``), so this crosses the gap in at most 0.25 s on any
+    surface: with 3 mm, a 1e6 N/m surface was still 2.6 mm away after 7.5 s."""
+    return min(TABLE_GAP, 3.0 * force / stiffness)
+
+
+def _max_shift(force: float, stiffness: float) -> float:
+    """The force loop's shift bound [m]: 2 cm, or twice the gap and the set point's
+    penetration if more (a 100 N/m surface at 5 N needs 5 cm: 2 cm capped it at 1.7 N)."""
+    return max(0.02, 2.0 * (_gap(force, stiffness) + force / stiffness))
+
+
 def _press_depth(force: float, stiffness: float) -> float:
     """How far past the start the tip goes when pressing [m]: the gap and three times the
     set point's penetration (the force loop's transient overshoot)."""
-    return TABLE_GAP + 3.0 * force / stiffness
+    return _gap(force, stiffness) + 3.0 * force / stiffness
 
 
 def _radial_direction(robot: Robot, reach: ArmReach) -> FloatArray:
@@ -441,7 +469,7 @@ def _scenario(
     wrench: tuple[str, ...],
     options: dict[str, object],
 ) -> Scenario:
-    surface = ContactPlane(normal, begin + TABLE_GAP * normal, stiffness)
+    surface = ContactPlane(normal, begin + _gap(force, stiffness) * normal, stiffness)
     return Scenario.of(
         name=name,
         description=f"{robot.name}: press {force:g} N on a surface and slide",
@@ -454,7 +482,7 @@ def _scenario(
         task_duration=duration,
         force_gain=TABLE_FORCE_BANDWIDTH * TABLE_FORCE_RATE / stiffness,
         force_rate_gain=TABLE_FORCE_RATE / stiffness,
-        max_shift=0.02,
+        max_shift=_max_shift(force, stiffness),
         task_phase=Phase.CONTACT,
         initial_guess=q_start,
         integrator="implicit-euler",
