@@ -246,3 +246,99 @@ def test_the_task_holds_on_any_surface_and_set_point(force, stiffness):
     metrics = all_metrics(ai.simulate(scenario), scenario)
     assert metrics["final_force_error"] < 0.02, metrics
     assert metrics["final_estimate_error"] < 0.02, metrics
+
+
+# ---------------------------------------------------------------------- refusals (review)
+def test_locks_add_to_a_named_robots_own_and_load_back():
+    """A lock given for the Panda keeps its fingers locked (they used to be replaced, and
+    the fingers moved); a robot's reported locks load again (values as 1-tuples)."""
+    panda = ai.load_robot("panda", locked_joints={"panda_joint7": 0.5})
+    assert panda.nv == 6 and "panda_finger_joint1" in panda.locked_joints
+    ur5 = ai.load_robot("ur5", locked_joints={"wrist_3_joint": 0.3})
+    assert ai.load_robot("ur5", locked_joints=ur5.locked_joints).locked_joints == {
+        "wrist_3_joint": (0.3,)
+    }
+
+
+def test_nothing_left_to_move_is_refused():
+    with pytest.raises(ai.InvalidArgument, match="tip_frame: .*'panda_link0', fixed to the base"):
+        _load("panda", "panda_link0")
+    everything = {name: None for name in ai.load_robot("ur5").joint_names}
+    with pytest.raises(ai.InvalidArgument, match="locked_joints: .*leave the arm at least one"):
+        ai.load_robot("ur5", locked_joints=everything)
+
+
+def test_a_joint_moving_no_mass_is_named(tmp_path):
+    """A last link with no ``<inertial>`` and no armature: its joint moves no mass, the mass
+    matrix is singular (the plant cannot be simulated, the gains cannot be scaled); the error
+    names the joint instead of a LinAlgError from the gains."""
+    urdf = tmp_path / "arm.urdf"
+    joint = (
+        '<joint name="{0}" type="revolute"><parent link="{1}"/><child link="{2}"/>'
+        '<origin xyz="{3} 0 0"/><axis xyz="0 1 0"/>'
+        '<limit lower="-3" upper="3" effort="50" velocity="3"/></joint>'
+    )
+    inertial = (
+        '<inertial><origin xyz="0.2 0 0"/><mass value="1"/><inertia ixx="0.01" iyy="0.01" '
+        'izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>'
+    )
+    urdf.write_text(
+        f'<robot name="arm"><link name="base"/><link name="l1">{inertial}</link><link name="l2"/>'
+        + joint.format("j1", "base", "l1", 0.0)
+        + joint.format("j2", "l1", "l2", 0.4)
+        + "</robot>"
+    )
+    robot = ai.load_robot(urdf, "l2", tip_offset=(0.3, 0.0, 0.0), wrench=("fx", "fz"))
+    with pytest.raises(ai.errors.ModelError, match="joint 'j2' of arm moves no mass"):
+        ai.Gains.for_robot(robot)
+    assert main(["run", "--robot", str(urdf), "--tip-frame", "l2", "--no-progress"]) == 2
+
+
+def test_bad_robot_arguments_are_typed():
+    with pytest.raises(ai.InvalidArgument, match="robot: expected an adaptive_interaction Robot"):
+        arm_task("ur5")
+    with pytest.raises(ai.InvalidArgument, match="robot: expected an adaptive_interaction Robot"):
+        ai.Gains.for_robot("panda")
+    assert (
+        main(
+            [
+                "run",
+                "--robot",
+                "ur5",
+                "--lock",
+                "wrist_3_joint=0",
+                "--lock",
+                "wrist_3_joint=1",
+                "--no-progress",
+            ]
+        )
+        == 2
+    )
+
+
+def test_mujoco_refuses_a_moving_body_without_mass_in_one_line(tmp_path):
+    """MuJoCo needs a positive mass on every moving body (Pinocchio does not: the built-in
+    plant runs this arm); its compiler's ValueError becomes a ModelError naming the arm."""
+    from adaptive_interaction.simulation.mujoco import MujocoPlant
+
+    inertial = (
+        '<inertial><origin xyz="0.2 0 0"/><mass value="1"/><inertia ixx="0.01" iyy="0.01" '
+        'izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>'
+    )
+    joint = (
+        '<joint name="{0}" type="revolute"><parent link="{1}"/><child link="{2}"/>'
+        '<origin xyz="{3} 0 0"/><axis xyz="0 1 0"/>'
+        '<limit lower="-3" upper="3" effort="50" velocity="3"/></joint>'
+    )
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(
+        f'<robot name="arm"><link name="base"/><link name="l1">{inertial}</link><link name="l2"/>'
+        f'<link name="l3">{inertial}</link>'
+        + joint.format("j1", "base", "l1", 0.0)
+        + joint.format("j2", "l1", "l2", 0.4)
+        + joint.format("j3", "l2", "l3", 0.2)
+        + "</robot>"
+    )
+    robot = ai.load_robot(urdf, "l3", wrench=("fx", "fz"))
+    with pytest.raises(ai.errors.ModelError, match="MuJoCo cannot compile arm"):
+        MujocoPlant(robot, None)

@@ -84,6 +84,8 @@ def _lock_values(locks: Sequence[str]) -> dict[str, float | None]:
     request: dict[str, float | None] = {}
     for item in locks:
         name, _, value = item.partition("=")
+        if name in request:
+            raise InvalidArgument("--lock", f"each joint once ({name} is given twice)", item)
         try:
             request[name] = float(value) if value else None
         except ValueError:

@@ -93,7 +93,9 @@ def load_robot(
             limits; a tree with several moving ends and no ``tip_frame``.
     """
     spec, urdf, package_dirs, srdf_path, name = resolve(name_or_path, srdf)
-    locked = lock_request(locked_joints) or dict.fromkeys(spec.locked_joints if spec else ())
+    # A named robot's own locks (the Panda's fingers) stay; the caller's add to them or
+    # override their values.
+    locked = {**dict.fromkeys(spec.locked_joints if spec else ()), **lock_request(locked_joints)}
     locked = with_mimic_joints_locked(urdf, locked)
     offset = None if tip_offset is None else vector("tip_offset", tip_offset, 3)
     model, visual = _build(urdf, package_dirs, load_visuals)
@@ -105,6 +107,16 @@ def load_robot(
     locked_values: dict[str, tuple[float, ...]] = {}
     if locked:
         model, visual, posture, locked_values = lock_joints(model, visual, posture, locked)
+    if model.nv == 0 and lock_off_chain:
+        raise InvalidArgument(
+            "tip_frame", "a frame some joint moves", f"{tip!r}, fixed to the base of {urdf.name}"
+        )
+    if model.nv == 0:
+        raise InvalidArgument(
+            "locked_joints",
+            "joints that leave the arm at least one moving joint",
+            f"all of {urdf.name}'s joints locked: {sorted(locked_values)}",
+        )
     if tip is None:
         tip = default_tip(model, urdf)
     if offset is not None:

@@ -37,7 +37,8 @@ def lock_request(locked_joints: object) -> LockRequest:
         )
     if isinstance(locked_joints, Mapping):
         request: LockRequest = {}
-        for name, value in locked_joints.items():
+        for name, given in locked_joints.items():
+            value = _lock_value(given)
             if value is not None and (
                 isinstance(value, bool)
                 or not isinstance(value, (int, float, np.floating, np.integer))
@@ -56,6 +57,17 @@ def lock_request(locked_joints: object) -> LockRequest:
             "a sequence of joint names or a {name: value} mapping",
             type(locked_joints).__name__,
         ) from None
+
+
+def _lock_value(value: object) -> object:
+    """A value as :attr:`Robot.locked_joints` reports it (a 1-tuple, or a continuous joint's
+    ``(cos, sin)``) as the number :func:`lock_request` takes, so a robot's locks load it
+    again; anything else unchanged (checked by the caller)."""
+    if isinstance(value, (tuple, list)) and len(value) == 1:
+        return value[0]
+    if isinstance(value, (tuple, list)) and len(value) == 2:
+        return math.atan2(float(value[1]), float(value[0]))
+    return value
 
 
 def _joint_name(name: object) -> str:

@@ -32,7 +32,7 @@ from functools import partial
 import numpy as np
 import pinocchio as pin
 
-from .._validation import FloatArray, positive_scalar
+from .._validation import FloatArray, check_type, positive_scalar
 from ..control import Gains, Phase
 from ..control.gains import FORCE_BUILD_RATE, SLOPE
 from ..errors import InvalidArgument, NoTaskFound, UnreachableTarget
@@ -159,6 +159,7 @@ def arm_task(
             axis: give a tool point with ``tip_offset``), or a tilted planar arm.
         UnreachableTarget: No start from which the stroke is reachable.
     """
+    check_type("robot", robot, Robot)
     positive_scalar("desired_force", desired_force)
     positive_scalar("stiffness", stiffness)
     task_duration = TASK_DURATION if duration is None else positive_scalar("duration", duration)

@@ -290,4 +290,7 @@ def _compile(
     except ValueError as error:
         if "inertia" not in str(error):
             raise ModelError(f"robot: MuJoCo cannot compile {name}: {error}") from error
-    return make_spec(True).compile(), "model"
+    try:
+        return make_spec(True).compile(), "model"
+    except ValueError as error:  # e.g. a moving body without mass
+        raise ModelError(f"robot: MuJoCo cannot compile {name}: {error}") from error
