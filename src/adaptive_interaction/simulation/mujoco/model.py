@@ -71,6 +71,12 @@ def urdf_for_mujoco(urdf_path: str | Path, placeholder_inertias: bool = False) -
         for inertia in link.iter("inertia") if placeholder_inertias else ():
             inertia.attrib.update(ixx="1e-6", iyy="1e-6", izz="1e-6", ixy="0", ixz="0", iyz="0")
     for joint in root.iter("joint"):
+        limit = joint.find("limit")
+        if limit is not None and limit.get("lower") == limit.get("upper") is not None:
+            # An empty range (the double pendulum's 0..0) is no limit; MuJoCo would say so in
+            # a MUJOCO_LOG.TXT in the user's working directory.
+            limit.attrib.pop("lower")
+            limit.attrib.pop("upper")
         for tag in ("parent", "child"):
             end = joint.find(tag)
             if end is not None and end.get("link") == "world":
