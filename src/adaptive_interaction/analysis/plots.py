@@ -108,14 +108,20 @@ def joint_error_figure(log: Log, scenario: Scenario) -> Figure:
         panel.grid(alpha=0.3)
     unit = "rad" if set(units) == {"rad"} else "rad or m"
     panels[0].set(
-        xlabel="time [s]",
+        xlabel="time from the run's start [s]",
         ylabel=rf"$\tilde q$ [{unit}]",
         title=f"{scenario.name}: joint tracking errors (Fig. 4)",
     )
     if two_phase:
         panels[0].axvline(scenario.free_duration, color="k", lw=0.8, ls=":", label="task starts")
         panels[1].set(xlabel="time [s]", ylabel=rf"$\tilde q$ [{unit}]", title="contact task")
-    panels[0].legend(ncol=min(4, error.shape[1] + 1), fontsize="small")
+    # Outside the axes, on the right: with 8 to 13 joints a legend inside hid the curves.
+    fig.legend(
+        *panels[0].get_legend_handles_labels(),
+        loc="outside right upper",
+        fontsize="small",
+        ncol=1 if error.shape[1] <= 10 else 2,
+    )
     return fig
 
 
