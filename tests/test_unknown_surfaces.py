@@ -154,3 +154,14 @@ def test_tangential_path_error_on_a_sphere() -> None:
     np.testing.assert_allclose(tangential_path_error(sphere, moved, path), 1e-3, rtol=1e-9)
     angles = normal_angle_error(sphere, pressed, -normals)
     np.testing.assert_allclose(angles, math.pi, rtol=1e-12)
+
+
+def test_a_prior_pointing_out_of_the_surface_is_refused() -> None:
+    """The other usual convention (the normal out of the surface) made the force loop push
+    the wrong way, 36× the set point, with no error; it is refused naming the argument."""
+    import dataclasses
+
+    scenario = ai.scenarios.get("paper-unknown-slope")
+    flipped = dataclasses.replace(scenario.normal_estimation, prior=np.array([0.0, 0.0, 1.0]))
+    with pytest.raises(ai.InvalidArgument, match="normal_estimation.prior: expected a direction"):
+        scenario.replace(normal_estimation=flipped)

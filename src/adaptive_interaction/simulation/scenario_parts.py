@@ -101,6 +101,24 @@ class ContactTask:
         positive_scalar("surface_friction", self.surface_friction, allow_zero=True)
         for name in ("task_duration", "force_gain", "max_shift", "window"):
             positive_scalar(name, getattr(self, name))
+        self._check_prior()
+
+    def _check_prior(self) -> None:
+        """The prior of ``n̂`` must point into the surface where the path starts, as every
+        normal here does: one pointing out of it (the other usual convention) made the
+        force loop (19) push along ``−n`` and press 36× the set point, and the estimate,
+        gated by its tilt from the prior, never corrected it."""
+        if self.normal_estimation is None:
+            return
+        prior = self.normal_estimation.prior
+        true = self.contact.normal_at(self.path.start)
+        if not float(prior @ true) > 0.0:
+            raise InvalidArgument(
+                "normal_estimation.prior",
+                "a direction into the surface (the normal convention here: n points into "
+                f"it; at the path's start n = {np.round(true, 3).tolist()})",
+                np.round(prior, 3).tolist(),
+            )
 
     @property
     def known_normal(self) -> FloatArray:
