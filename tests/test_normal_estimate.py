@@ -112,10 +112,10 @@ def test_settings_are_validated() -> None:
 
 
 def test_a_prior_outside_the_estimated_forces_is_refused() -> None:
-    """The paper's planar arm estimates ``fx, fz``: a prior along ``y`` has no estimated
-    wrench component along it."""
+    """The paper's planar arm estimates ``fx, fz``: a prior with a ``y`` part (pointing
+    into the surface, as a prior must) has a component no estimated force sees."""
     scenario = ai.scenarios.get("paper").replace(
-        normal_estimation=NormalEstimation(prior=(0.0, 1.0, 0.0))
+        normal_estimation=NormalEstimation(prior=(0.0, 0.6, -0.8))
     )
     with pytest.raises(NotObservable, match="do not contain the contact normal"):
         ai.simulate(scenario)
