@@ -165,3 +165,19 @@ def test_a_prior_pointing_out_of_the_surface_is_refused() -> None:
     flipped = dataclasses.replace(scenario.normal_estimation, prior=np.array([0.0, 0.0, 1.0]))
     with pytest.raises(ai.InvalidArgument, match="normal_estimation.prior: expected a direction"):
         scenario.replace(normal_estimation=flipped)
+
+
+@pytest.mark.slow
+def test_the_contact_metrics_of_a_curved_surface_use_its_local_normal(runs) -> None:
+    """On the sphere the plane metrics used the apex normal: ``final_force_error`` read
+    2.9 % and ``penetration_error`` 876 % while the force along the local normal held to
+    2e-5. They now take the true surface's normal at the tip, so the two agree (to the
+    rounding of one projection) and the penetration is the sphere's own."""
+    from adaptive_interaction.analysis.metrics import all_metrics
+
+    scenario, log = _run(runs, "panda-sphere", "pinocchio")
+    metrics = all_metrics(log, scenario)
+    assert metrics["final_force_error"] == pytest.approx(
+        metrics["final_surface_force_error"], abs=1e-9
+    )
+    assert metrics["penetration_error"] < 0.02

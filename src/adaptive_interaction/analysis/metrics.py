@@ -20,14 +20,37 @@ from .surface_metrics import surface_metrics
 
 
 def normal_component(wrench: FloatArray, normal: FloatArray) -> FloatArray:
-    """``n·f`` of wrenches ``[f; m]`` (N, 6) → (N,) [N]."""
+    """``n·f`` of wrenches ``[f; m]`` (N, 6) → (N,) [N]; ``normal`` (3,), or (N, 3): one
+    per row (a curved surface's local normal)."""
+    if normal.ndim == 2:
+        return np.einsum("ij,ij->i", wrench[:, :3], normal)
     return wrench[:, :3] @ normal
 
 
+def true_normals(log: Log, scenario: Scenario) -> FloatArray:
+    """The true surface's normal at the tip of each row: (3,) for a plane (the same
+    everywhere), (N, 3) for a curved surface (its local normal at ``x``), so the contact
+    metrics measure forces along the normal where the tip is, not at the apex."""
+    contact = scenario.contact
+    if isinstance(contact, ContactPlane):
+        return np.asarray(contact.normal)
+    return np.array([contact.normal_at(x) for x in log.x])
+
+
+def _rows(normal: FloatArray, rows: np.ndarray) -> FloatArray:
+    """``normal`` at the selected rows (a per-row array), or the one normal of a plane."""
+    return normal[rows] if normal.ndim == 2 else normal
+
+
+def _tangential(vectors: FloatArray, normal: FloatArray) -> FloatArray:
+    """``v − (n·v) n`` per row (``normal`` (3,) or (N, 3))."""
+    along = np.einsum("ij,ij->i", vectors, normal) if normal.ndim == 2 else vectors @ normal
+    return vectors - along[:, None] * normal
+
+
 def tangential_norm(wrench: FloatArray, normal: FloatArray) -> FloatArray:
-    """``‖f − (n·f) n‖`` of wrenches (N, 6) → (N,) [N]."""
-    force = wrench[:, :3]
-    return np.linalg.norm(force - np.outer(force @ normal, normal), axis=1)
+    """``‖f − (n·f) n‖`` of wrenches (N, 6) → (N,) [N] (``normal`` (3,) or (N, 3))."""
+    return np.linalg.norm(_tangential(wrench[:, :3], normal), axis=1)
 
 
 def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
@@ -51,16 +74,20 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         ``joint_limit_violation``: how far the arm went past a joint limit (0: never) [rad];
         ``free_phase_contact_force``: max ``‖f‖`` during the free phase (should be 0).
     """
-    normal, desired = scenario.contact.normal, scenario.desired_force
+    normal, desired = true_normals(log, scenario), scenario.desired_force
     final = log.t >= log.t[-1] - scenario.window + 0.5 * scenario.dt
     task = log.t >= scenario.free_duration - 0.5 * scenario.dt
     h_n = normal_component(log.h, normal)
     h_hat_n = normal_component(log.h_hat, normal)
     scale = desired if desired > 0 else 1.0
-    penetration = (log.x - scenario.contact.point) @ normal
+    contact = scenario.contact
+    penetration = (
+        (log.x - contact.point) @ contact.normal
+        if isinstance(contact, ContactPlane)
+        else np.array([contact.penetration(x) for x in log.x])
+    )
     expected_depth = scenario.contact.equilibrium_depth(desired)
-    offset = log.x - log.x_d
-    tangential_offset = offset - np.outer(offset @ normal, normal)
+    tangential_offset = _tangential(log.x - log.x_d, normal)
     joint_error = np.abs(joint_errors(log, scenario))
     touching = np.flatnonzero(task & (h_n > 0))
     return {
@@ -69,8 +96,12 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         "final_force_error": float(np.max(np.abs(h_n[final] - desired)) / scale),
         "final_estimate_error": float(np.max(np.abs(h_hat_n[final] - desired)) / scale),
         "final_estimation_error": float(np.max(np.abs(h_hat_n[final] - h_n[final])) / scale),
-        "final_tangential_estimate": float(np.max(tangential_norm(log.h_hat[final], normal))),
-        "final_stiction_bound": float(np.mean(np.abs(log.h_bound[final, :3]) @ np.abs(normal))),
+        "final_tangential_estimate": float(
+            np.max(tangential_norm(log.h_hat[final], _rows(normal, final)))
+        ),
+        "final_stiction_bound": float(
+            np.mean(normal_component(np.abs(log.h_bound[final]), np.abs(_rows(normal, final))))
+        ),
         **_sliding_metrics(log, scenario, final, scale),
         "final_joint_error": float(np.max(joint_error[final])),
         "task_joint_error": float(np.max(joint_error[task])),
@@ -264,12 +295,12 @@ def _sliding_metrics(
     log: Log, scenario: Scenario, final: np.ndarray, scale: float
 ) -> dict[str, float]:
     """The estimate's errors while the path slides and, tangentially, in the hold."""
-    normal, path = scenario.contact.normal, scenario.path
+    normal, path = true_normals(log, scenario), scenario.path
     task_time = log.t - scenario.free_duration
     sliding = (task_time > path.delay) & (task_time < path.delay + path.duration)
     error = log.h_hat[:, :3] - log.h[:, :3]
-    along = error @ normal
-    tangential = np.linalg.norm(error - np.outer(along, normal), axis=1)
+    along = normal_component(error, normal)
+    tangential = np.linalg.norm(_tangential(error, normal), axis=1)
 
     def mean(values: np.ndarray) -> float:
         return float(np.mean(values[sliding])) / scale if np.any(sliding) else 0.0

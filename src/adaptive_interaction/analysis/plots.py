@@ -13,7 +13,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..simulation import Log, Scenario
-from .metrics import joint_errors, normal_component
+from .metrics import joint_errors, normal_component, true_normals
 from .surface_metrics import normal_angle_error
 
 
@@ -36,14 +36,15 @@ def _tangent(scenario: Scenario) -> np.ndarray:
 
 def normal_force_figure(log: Log, scenario: Scenario) -> Figure:
     """Fig. 2: normal contact force, true and estimated (with its stiction band where the
-    arm has Coulomb friction), and the set point."""
-    n = scenario.contact.normal
+    arm has Coulomb friction), and the set point; along the true surface's normal at the
+    tip (a curved surface's local one)."""
+    n = true_normals(log, scenario)
     t = _task_time(log, scenario)
     fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
     ax.plot(t, normal_component(log.h, n), label="true $n^T h$", lw=2)
     estimate = normal_component(log.h_hat, n)
     ax.plot(t, estimate, "--", label=r"estimated $n^T \hat h$", lw=1.6)
-    band = np.abs(log.h_bound[:, :3]) @ np.abs(n)
+    band = normal_component(np.abs(log.h_bound), np.abs(n))
     if np.any(band > 0):
         ax.fill_between(t, estimate - band, estimate + band, alpha=0.15, label="stiction ambiguity")
     ax.axhline(scenario.desired_force, color="k", lw=0.8, ls=":", label="desired $h_d$")
