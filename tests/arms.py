@@ -26,6 +26,11 @@ ARMS: dict[str, tuple[str, str | None, tuple[float, float, float] | None]] = {
         None,
         (0.0, 0.0, 0.2),
     ),
+    "double-pendulum-continuous": (
+        "double_pendulum_description/urdf/double_pendulum_continuous.urdf",
+        None,
+        (0.0, 0.0, 0.2),
+    ),
     "double-pendulum-simple": (
         "double_pendulum_description/urdf/double_pendulum_simple.urdf",
         None,

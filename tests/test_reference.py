@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
@@ -138,3 +139,26 @@ def test_exciting_trajectory_rejects_a_posture_at_a_limit() -> None:
     posture = np.array(robot.model.upperPositionLimit)
     with pytest.raises(ai.InvalidArgument, match="posture"):
         exciting_trajectory(robot, 10.0, posture=posture)
+
+
+def test_exact_ik_steps_continuous_joints_on_their_circle():
+    """The continuous double pendulum (nq = 4, nv = 2): exact position IK reaches a target
+    to its tolerance with unit (cos, sin) pairs (it used to refuse nq != nv)."""
+    import warnings
+
+    from adaptive_interaction.robot import example_robot_data_root
+
+    urdf = (
+        example_robot_data_root()
+        / "example-robot-data/robots/double_pendulum_description/urdf"
+        / "double_pendulum_continuous.urdf"
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = ai.load_robot(urdf, tip_offset=(0.0, 0.0, 0.2))
+    ik = ai.InverseKinematics(robot, (1, 2))
+    q0 = pin.neutral(robot.model)
+    target = ik.tip_position(pin.integrate(robot.model, q0, np.array([0.4, -0.9])))
+    q = ik.solve(pin.integrate(robot.model, q0, np.array([0.3, -0.7])), target)
+    np.testing.assert_allclose(ik.tip_position(q)[1:], target[1:], atol=1e-12)
+    np.testing.assert_allclose(q[0::2] ** 2 + q[1::2] ** 2, 1.0, atol=1e-12)

@@ -56,8 +56,8 @@ class InverseKinematics:
             raise InvalidArgument(
                 "axes", f"{robot.nv} distinct position axes from (0, 1, 2) (square task)", axes
             )
-        if robot.nq != robot.nv:
-            raise InvalidArgument("robot", "a robot with nq == nv for exact IK", f"nq={robot.nq}")
+        # Continuous joints (nq = 2: cos, sin) step on their circle (pin.integrate).
+        self._vector_q = robot.nq == robot.nv
         self.robot = robot
         self.axes = axes
         self.model: pin.Model = robot.model
@@ -118,7 +118,11 @@ class InverseKinematics:
             J_inverse = _inverse(J)
             if J_inverse is None:
                 break
-            q += J_inverse @ error
+            step = J_inverse @ error
+            if self._vector_q:
+                q += step
+            else:
+                q = pin.integrate(model, q, step)
         if residual <= 1e3 * self.tolerance:
             J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[rows]
             return q, J
@@ -196,7 +200,8 @@ class InverseKinematics:
         Raises:
             UnreachableTarget: Newton did not converge or the Jacobian became singular.
         """
-        guess = self._q + self._dq * dt + (0.5 * dt * dt) * self._ddq
+        step = self._dq * dt + (0.5 * dt * dt) * self._ddq
+        guess = self._q + step if self._vector_q else pin.integrate(self.model, self._q, step)
         q, dq, ddq = self.joint_reference(guess, position, velocity, acceleration, time)
         self._q, self._dq, self._ddq = q, dq, ddq
         return q, dq, ddq

@@ -96,9 +96,7 @@ def arm_reach(robot: Robot, samples: int = 300, seed: int = 0) -> ArmReach:
     model, data = robot.model, robot.model.createData()
     rng = np.random.default_rng(seed)
     # A joint without limits (or with a URDF's empty 0..0 range) turns all the way round.
-    limited = (model.upperPositionLimit > model.lowerPositionLimit) & (
-        np.abs(model.upperPositionLimit) < 1e9
-    )
+    limited = limited_coordinates(model)
     lower = np.where(limited, model.lowerPositionLimit, -np.pi)
     upper = np.where(limited, model.upperPositionLimit, np.pi)
     configurations, tips, rank = [], [], 0
@@ -122,6 +120,22 @@ def arm_reach(robot: Robot, samples: int = 300, seed: int = 0) -> ArmReach:
                 f"{robot.name} moving in the plane with normal {np.round(normal, 4).tolist()}",
             )
     return ArmReach(rank, plane_axis, base, reach, np.array(configurations), np.array(tips))
+
+
+def limited_coordinates(model: pin.Model) -> np.ndarray:
+    """Which configuration coordinates (nq,) have a position limit: those of one-coordinate
+    joints with a non-empty, finite range (a continuous joint's cos and sin have none, nor
+    has a URDF's empty 0..0 range)."""
+    limited = np.zeros(model.nq, dtype=bool)
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.nq == 1:
+            lower, upper = (
+                model.lowerPositionLimit[joint.idx_q],
+                model.upperPositionLimit[joint.idx_q],
+            )
+            limited[joint.idx_q] = lower < upper < 1e9
+    return limited
 
 
 def _configuration(model: pin.Model, angles: FloatArray) -> FloatArray:
@@ -435,7 +449,7 @@ def _stroke_fits(
         UnreachableTarget: A point is not reached or is too near a limit.
     """
     lower, upper = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
-    limited = (upper > lower) & (np.abs(upper) < 1e9)
+    limited = limited_coordinates(robot.model)
     # A margin off the limits: the run's CLIK drifts in the null space from the checked poses.
     lower, upper = lower + LIMIT_MARGIN, upper - LIMIT_MARGIN
     q_begin = q = ik.solve(guess, begin)
