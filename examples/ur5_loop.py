@@ -1,8 +1,8 @@
 """The same loop as ``paper_arm_loop.py`` on the UR5 (6-DOF, example-robot-data URDF),
 with the default controller: ``AdaptiveInteractionController(Regressor(robot))``, i.e.
-Table 3's gains and the robot's default wrench (the three forces at the tool). Those gains
-diverge on light wrists at 1 kHz (``ai.scenarios.inertia_scaled_gains`` is the fix); on the
-UR5 they do not: the lightest joint has B = 0.017 kg m², so K_D dt / B = 0.6 < 2.
+gains scaled to the robot's inertia (``ai.Gains.for_robot``: ``K_D = 20 /s · diag(B)``, so
+``K_D dt / B_jj = 0.02`` on every joint at 1 kHz; the paper's Table 3, ``ai.Gains.paper()``,
+diverges on light wrists) and the robot's default wrench (the three forces at the tool).
 
 The plant is ``pinocchio.aba`` (with the rotor inertia ``model.armature``) plus the URDF's
 viscous friction, semi-implicit Euler at the control rate; the reference a joint-space
@@ -19,7 +19,7 @@ import adaptive_interaction as ai
 
 robot = ai.load_robot("ur5")
 model, data = robot.model, robot.model.createData()
-ctrl = ai.AdaptiveInteractionController(ai.Regressor(robot))  # default gains (Table 3)
+ctrl = ai.AdaptiveInteractionController(ai.Regressor(robot))  # default: Gains.for_robot
 
 DT = 1e-3  # control and plant period [s] (1 kHz)
 DURATION, T_CONTACT = 6.0, 2.0  # [s]
