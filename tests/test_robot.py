@@ -85,10 +85,14 @@ def test_payload_changes_only_the_copy(paper_robot):
 
 
 def test_locked_joints_and_their_values_are_reported(robots):
-    """The Panda's fingers are locked at the SRDF's default posture (finger 2 is not in it,
-    so it stays at neutral); the paper arm locks nothing."""
+    """The Panda's fingers are locked at the SRDF's default posture; finger 2, which the
+    SRDF leaves out, mimics finger 1 (multiplier 1) and follows it (it stayed at neutral, 0,
+    against the URDF's coupling); the paper arm locks nothing."""
     panda = robots["panda"]
-    assert panda.locked_joints == {"panda_finger_joint1": (0.001,), "panda_finger_joint2": (0.0,)}
+    assert panda.locked_joints == {
+        "panda_finger_joint1": (0.001,),
+        "panda_finger_joint2": (0.001,),
+    }
     assert panda.nv == 7 and not set(panda.locked_joints) & set(panda.joint_names)
     assert robots["paper_2dof"].locked_joints == {}
 

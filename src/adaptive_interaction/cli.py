@@ -10,6 +10,7 @@ import argparse
 import json
 import subprocess
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -370,7 +371,15 @@ def _add_plant_option(parser: argparse.ArgumentParser, default: str | None) -> N
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``adaptive-interaction`` command."""
-    arguments = list(sys.argv[1:] if argv is None else argv)
+    # A library warning (e.g. mimic joints locked) on one line, as the errors are.
+    previous, warnings.formatwarning = warnings.formatwarning, _one_line_warning
+    try:
+        return _main(list(sys.argv[1:] if argv is None else argv))
+    finally:
+        warnings.formatwarning = previous
+
+
+def _main(arguments: list[str]) -> int:
     if arguments[:1] == ["bench"]:
         try:
             return _bench(arguments[1:])
@@ -431,6 +440,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     except AdaptiveInteractionError as error:
         return _user_error(error)
+
+
+def _one_line_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    line: str | None = None,
+) -> str:
+    return f"adaptive-interaction: warning: {message}\n"
 
 
 def _user_error(error: AdaptiveInteractionError) -> int:

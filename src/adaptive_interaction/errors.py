@@ -26,7 +26,12 @@ class InvalidArgument(AdaptiveInteractionError, ValueError):
         self.argument = argument
         self.expected = expected
         self.received = received
-        super().__init__(f"{argument}: expected {expected}, got {received}")
+        super().__init__(f"{argument}: expected {expected}, got {_one_line(received)}")
+
+
+def _one_line(value: object) -> str:
+    """``value`` as text on one line (a long array's repr wraps; the CLI prints one line)."""
+    return " ".join(str(value).split())
 
 
 class NonFiniteValue(InvalidArgument):

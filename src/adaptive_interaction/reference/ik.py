@@ -200,8 +200,11 @@ class InverseKinematics:
         Raises:
             UnreachableTarget: Newton did not converge or the Jacobian became singular.
         """
-        step = self._dq * dt + (0.5 * dt * dt) * self._ddq
-        guess = self._q + step if self._vector_q else pin.integrate(self.model, self._q, step)
+        if self._vector_q:
+            guess = self._q + self._dq * dt + (0.5 * dt * dt) * self._ddq
+        else:
+            step = self._dq * dt + (0.5 * dt * dt) * self._ddq
+            guess = pin.integrate(self.model, self._q, step)
         q, dq, ddq = self.joint_reference(guess, position, velocity, acceleration, time)
         self._q, self._dq, self._ddq = q, dq, ddq
         return q, dq, ddq

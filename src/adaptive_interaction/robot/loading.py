@@ -23,7 +23,13 @@ from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, vector
 from ..errors import InvalidArgument, ModelError
-from .locking import lock_joints, lock_request, off_chain_joints, with_mimic_joints_locked
+from .locking import (
+    lock_joints,
+    lock_request,
+    mimic_joints,
+    off_chain_joints,
+    with_mimic_joints_locked,
+)
 from .model import WRENCH_COMPONENTS, Robot, frame_id
 from .registry import resolve
 from .tip import add_tool_point, default_tip
@@ -106,7 +112,9 @@ def load_robot(
         locked |= off_chain_joints(model, chain_tip, locked)
     locked_values: dict[str, tuple[float, ...]] = {}
     if locked:
-        model, visual, posture, locked_values = lock_joints(model, visual, posture, locked)
+        model, visual, posture, locked_values = lock_joints(
+            model, visual, posture, locked, mimic_joints(urdf)
+        )
     if model.nv == 0 and lock_off_chain:
         raise InvalidArgument(
             "tip_frame", "a frame some joint moves", f"{tip!r}, fixed to the base of {urdf.name}"
@@ -121,6 +129,10 @@ def load_robot(
         tip = default_tip(model, urdf)
     if offset is not None:
         tip = add_tool_point(model, tip, offset)
+    if isinstance(wrench, str):
+        raise InvalidArgument(
+            "wrench", "a tuple of component names, e.g. ('fx', 'fz')", repr(wrench)
+        )
     wrench_names = tuple(wrench) if wrench is not None else (spec.wrench if spec else None)
     if wrench_names is None:
         wrench_names = ("fx", "fy", "fz")

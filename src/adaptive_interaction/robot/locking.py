@@ -76,20 +76,31 @@ def _joint_name(name: object) -> str:
     return name
 
 
-def _mimic_joints(urdf: Path) -> tuple[str, ...]:
-    """The URDF's moving joints with a ``<mimic>`` element (coupled to another joint).
+#: A mimic joint's relation: ``q = multiplier · q_parent + offset``.
+Mimic = tuple[str, float, float]
+
+
+def mimic_joints(urdf: Path) -> dict[str, Mimic]:
+    """The URDF's moving joints with a ``<mimic>`` element (coupled to another joint), each
+    with its relation ``(parent joint, multiplier, offset)``.
 
     A fixed joint with a ``<mimic>`` (the TALOS gripper's) is no joint of the model.
     """
     try:
         root = ElementTree.parse(urdf).getroot()
     except (ElementTree.ParseError, OSError):
-        return ()  # Pinocchio's parser reports it
-    return tuple(
-        joint.get("name", "")
-        for joint in root.iter("joint")
-        if joint.find("mimic") is not None and joint.get("type") != "fixed"
-    )
+        return {}  # Pinocchio's parser reports it
+    mimics = {}
+    for joint in root.iter("joint"):
+        mimic = joint.find("mimic")
+        if mimic is not None and joint.get("type") != "fixed":
+            relation = (
+                mimic.get("joint", ""),
+                float(mimic.get("multiplier", 1.0)),
+                float(mimic.get("offset", 0.0)),
+            )
+            mimics[joint.get("name", "")] = relation
+    return mimics
 
 
 def with_mimic_joints_locked(urdf: Path, locked: LockRequest) -> LockRequest:
@@ -97,9 +108,9 @@ def with_mimic_joints_locked(urdf: Path, locked: LockRequest) -> LockRequest:
 
     Pinocchio would model a mimic joint as an independent actuated one (the Panda by path:
     nv 9, its fingers driven apart); the controller has no use for a coupled joint, so it is
-    fixed at its reference value.
+    fixed where its relation puts it (:func:`lock_joints`).
     """
-    extra = [name for name in _mimic_joints(urdf) if name not in locked]
+    extra = [name for name in mimic_joints(urdf) if name not in locked]
     if extra:
         warnings.warn(
             MimicJointsLocked(
@@ -127,9 +138,11 @@ def lock_joints(
     visual: pin.GeometryModel | None,
     posture: FloatArray,
     locked: LockRequest,
+    mimics: dict[str, Mimic] | None = None,
 ) -> tuple[pin.Model, pin.GeometryModel | None, FloatArray, dict[str, tuple[float, ...]]]:
     """The model with the ``locked`` joints fixed; the reduced posture and the locked
-    joints' configuration values.
+    joints' configuration values. A mimic joint locked without a value follows its
+    relation (``mimics``) from its parent's value (the Panda's second finger at the first's).
 
     Raises:
         InvalidArgument: A name that is no joint of the model, or a value outside the
@@ -143,10 +156,22 @@ def lock_joints(
     keep = np.ones(model.nq, dtype=bool)
     values: dict[str, tuple[float, ...]] = {}
     for (name, value), joint_id in zip(locked.items(), ids, strict=True):
+        if value is not None:
+            joint = model.joints[joint_id]
+            posture[joint.idx_q : joint.idx_q + joint.nq] = _coordinates(
+                model, joint_id, name, value
+            )
+    for name, (parent, multiplier, offset) in (mimics or {}).items():
+        joint = model.joints[model.getJointId(name)] if model.existJointName(name) else None
+        if locked.get(name, 0.0) is None and joint is not None and joint.nq == 1:
+            source = (
+                model.joints[model.getJointId(parent)] if model.existJointName(parent) else None
+            )
+            if source is not None and source.nq == 1:
+                posture[joint.idx_q] = multiplier * posture[source.idx_q] + offset
+    for name, joint_id in zip(locked, ids, strict=True):
         joint = model.joints[joint_id]
         rows = slice(joint.idx_q, joint.idx_q + joint.nq)
-        if value is not None:
-            posture[rows] = _coordinates(model, joint_id, name, value)
         keep[rows] = False
         values[name] = tuple(float(v) for v in posture[rows])
     _rename_clashing_joints(model, ids)
