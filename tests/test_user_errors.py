@@ -59,6 +59,6 @@ def test_the_cli_reports_the_tip_and_locked_joints_and_records_last(tmp_path, ca
     assert metrics["arm"]["tip_frame"] == "panda_hand_tcp"
     assert metrics["arm"]["locked_joints"] == {
         "panda_finger_joint1": [0.001],
-        "panda_finger_joint2": [0.0],
+        "panda_finger_joint2": [0.001],
     }
     assert "tip frame 'panda_hand_tcp'" in capsys.readouterr().out

@@ -13,8 +13,8 @@ online. Importing this package registers them all, in that order. :func:`arm_tas
 from . import paper, table, table_identification, unknown_surfaces
 
 # isort: split
-from . import any_arm
-from .any_arm import ArmReach, arm_reach, arm_task
+from . import any_arm, reach
+from .any_arm import arm_task
 from .paper import (
     EXCITATION_WINDOW,
     PAPER_ADAPTATION_RATE,
@@ -23,6 +23,7 @@ from .paper import (
     PAPER_GAINS,
     variants,
 )
+from .reach import ArmReach, arm_reach
 from .registry import ScenarioFactory, describe, get, names, register
 from .table import (
     TABLE_DAMPING_RATE,
@@ -108,6 +109,7 @@ __all__ = [
     "names",
     "normal_estimation",
     "paper",
+    "reach",
     "register",
     "table",
     "table_identification",
