@@ -342,3 +342,15 @@ def test_mujoco_refuses_a_moving_body_without_mass_in_one_line(tmp_path):
     robot = ai.load_robot(urdf, "l3", wrench=("fx", "fz"))
     with pytest.raises(ai.errors.ModelError, match="MuJoCo cannot compile arm"):
         MujocoPlant(robot, None)
+
+
+def test_the_peak_force_of_the_task_is_reported():
+    """A bouncing contact (the review's human model peaked at 230 N against 5 N) shows in
+    ``task_peak_force``, relative to h_d; on the paper's run the approach overshoots by a
+    few percent (measured 1.033) and never falls below the final force."""
+    scenario = ai.scenarios.get("paper")
+    log = ai.simulate(scenario)
+    metrics = all_metrics(log, scenario)
+    peak = float(np.max(log.h[:, :3] @ scenario.contact.normal)) / scenario.desired_force
+    assert metrics["task_peak_force"] == pytest.approx(peak, rel=1e-12)
+    assert 1.0 <= metrics["task_peak_force"] < 1.2

@@ -72,7 +72,9 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         ``task_tangential_path_error``: max tangential distance of the tip from its reference;
         ``time_to_contact``: from the task start to the first contact;
         ``joint_limit_violation``: how far the arm went past a joint limit (0: never) [rad];
-        ``free_phase_contact_force``: max ``‖f‖`` during the free phase (should be 0).
+        ``free_phase_contact_force``: max ``‖f‖`` during the free phase (should be 0);
+        ``task_peak_force``: max ``n·h`` over the task, relative to ``h_d`` (an overshoot or
+        a bouncing contact shows here, not in the final window).
     """
     normal, desired = true_normals(log, scenario), scenario.desired_force
     final = log.t >= log.t[-1] - scenario.window + 0.5 * scenario.dt
@@ -117,6 +119,7 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         if touching.size
         else float("nan"),
         "joint_limit_violation": joint_limit_violation(log, scenario),
+        "task_peak_force": float(np.max(h_n[task], initial=0.0)) / scale,
         "free_phase_contact_force": float(
             np.max(np.linalg.norm(log.h[~task, :3], axis=1)) if np.any(~task) else 0.0
         ),
