@@ -354,3 +354,11 @@ def test_the_peak_force_of_the_task_is_reported():
     peak = float(np.max(log.h[:, :3] @ scenario.contact.normal)) / scenario.desired_force
     assert metrics["task_peak_force"] == pytest.approx(peak, rel=1e-12)
     assert 1.0 <= metrics["task_peak_force"] < 1.2
+
+
+def test_an_unobservable_wrench_names_the_unseen_component():
+    """The paper arm stretched (q = 0) cannot feel a force along its links (x): the refusal
+    names fx instead of suggesting "forces only" for a wrench that is only forces."""
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(ai.load_robot("paper_2dof")))
+    with pytest.raises(ai.NotObservable, match="mostly along fx\\); drop fx"):
+        ctrl.check_observability(np.zeros(2))

@@ -86,12 +86,16 @@ class WrenchSelection:
                 f"{joints} joints: at most {joints} are observable (eq. 18); estimate fewer, "
                 "e.g. the forces along the task axes"
             )
-        smallest = smallest_singular_value(wrench_jacobian)
+        U, singular, _ = np.linalg.svd(wrench_jacobian, full_matrices=False)
+        smallest = float(singular[-1])
         if smallest < tolerance:
+            # The unseen direction of the wrench: the last left singular vector.
+            unseen = self.names[int(np.argmax(np.abs(U[:, -1])))]
             raise NotObservable(
                 f"wrench: the components {list(self.names)} are not all observable at this "
                 f"configuration (smallest singular value of S J = {smallest:.3g} < "
-                f"{tolerance:g}); estimate fewer components, e.g. forces only"
+                f"{tolerance:g}, mostly along {unseen}); drop {unseen} from the estimated "
+                "components, or start the task away from this pose"
             )
 
 
