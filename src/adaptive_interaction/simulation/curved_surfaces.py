@@ -12,6 +12,7 @@ normal" gets.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -146,15 +147,8 @@ class ContactSphere(_Curved):
         return self.radius
 
     def translated(self, offset: ArrayLike) -> ContactSphere:
-        """The same sphere moved by ``offset`` (3,) [m]."""
-        return ContactSphere(
-            self.center + vector("offset", offset, 3),
-            self.radius,
-            self.stiffness,
-            self.friction,
-            self.slip_velocity,
-            self.normal,
-        )
+        """The same surface moved by ``offset`` (3,) [m]."""
+        return dataclasses.replace(self, center=self.center + vector("offset", offset, 3))
 
 
 @dataclass(frozen=True)
@@ -222,13 +216,5 @@ class ContactCylinder(_Curved):
         return self.radius
 
     def translated(self, offset: ArrayLike) -> ContactCylinder:
-        """The same cylinder moved by ``offset`` (3,) [m]."""
-        return ContactCylinder(
-            self.center + vector("offset", offset, 3),
-            self.axis,
-            self.radius,
-            self.stiffness,
-            self.friction,
-            self.slip_velocity,
-            self.normal,
-        )
+        """The same surface moved by ``offset`` (3,) [m]."""
+        return dataclasses.replace(self, center=self.center + vector("offset", offset, 3))
