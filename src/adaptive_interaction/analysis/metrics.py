@@ -22,9 +22,12 @@ from .surface_metrics import surface_metrics
 def normal_component(wrench: FloatArray, normal: FloatArray) -> FloatArray:
     """``n·f`` of wrenches ``[f; m]`` (N, 6) → (N,) [N]; ``normal`` (3,), or (N, 3): one
     per row (a curved surface's local normal)."""
-    if normal.ndim == 2:
-        return np.einsum("ij,ij->i", wrench[:, :3], normal)
-    return wrench[:, :3] @ normal
+    return _along(wrench[:, :3], normal)
+
+
+def _along(vectors: FloatArray, normal: FloatArray) -> FloatArray:
+    """``n·v`` per row of ``vectors`` (N, 3) (``normal`` (3,) or (N, 3))."""
+    return np.einsum("ij,ij->i", vectors, normal) if normal.ndim == 2 else vectors @ normal
 
 
 def true_normals(log: Log, scenario: Scenario) -> FloatArray:
@@ -44,8 +47,7 @@ def _rows(normal: FloatArray, rows: np.ndarray) -> FloatArray:
 
 def _tangential(vectors: FloatArray, normal: FloatArray) -> FloatArray:
     """``v − (n·v) n`` per row (``normal`` (3,) or (N, 3))."""
-    along = np.einsum("ij,ij->i", vectors, normal) if normal.ndim == 2 else vectors @ normal
-    return vectors - along[:, None] * normal
+    return vectors - _along(vectors, normal)[:, None] * normal
 
 
 def tangential_norm(wrench: FloatArray, normal: FloatArray) -> FloatArray:

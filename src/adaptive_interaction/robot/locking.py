@@ -162,13 +162,11 @@ def lock_joints(
                 model, joint_id, name, value
             )
     for name, (parent, multiplier, offset) in (mimics or {}).items():
-        joint = model.joints[model.getJointId(name)] if model.existJointName(name) else None
-        if locked.get(name, 0.0) is None and joint is not None and joint.nq == 1:
-            source = (
-                model.joints[model.getJointId(parent)] if model.existJointName(parent) else None
-            )
-            if source is not None and source.nq == 1:
-                posture[joint.idx_q] = multiplier * posture[source.idx_q] + offset
+        if name not in locked or locked[name] is not None or not model.existJointName(parent):
+            continue  # not locked, locked at a given value, or its parent is not a joint
+        joint, source = model.joints[model.getJointId(name)], model.joints[model.getJointId(parent)]
+        if joint.nq == 1 and source.nq == 1:
+            posture[joint.idx_q] = multiplier * posture[source.idx_q] + offset
     for name, joint_id in zip(locked, ids, strict=True):
         joint = model.joints[joint_id]
         rows = slice(joint.idx_q, joint.idx_q + joint.nq)

@@ -319,24 +319,28 @@ def _first_reachable(
         NoTaskFound: No candidate fits.
     """
     last_error: UnreachableTarget | None = None
-    trackers, tried = list(choices), 0
-    for choosy in (True, False):
-        for make, options in trackers:
-            ik = make(None)
-            for start in starts:
-                for half_stroke in half_strokes:
-                    begin, end = start - half_stroke, start + half_stroke
-                    tried += 1
-                    try:
-                        guess = reach.nearest(begin)
-                        q = _stroke_fits(robot, ik, make, guess, begin, end, press(begin))
-                    except UnreachableTarget as error:
-                        last_error = error
-                        continue
-                    if not choosy or preferred(q):
-                        return options, begin, end, q
+    fitting: tuple[dict[str, object], FloatArray, FloatArray, FloatArray] | None = None
+    tried = 0
+    for make, options in choices:
+        ik = make(None)
+        for start in starts:
+            for half_stroke in half_strokes:
+                begin, end = start - half_stroke, start + half_stroke
+                tried += 1
+                try:
+                    q = _stroke_fits(
+                        robot, ik, make, reach.nearest(begin), begin, end, press(begin)
+                    )
+                except UnreachableTarget as error:
+                    last_error = error
+                    continue
+                if preferred(q):
+                    return options, begin, end, q
+                fitting = fitting or (options, begin, end, q)  # the first that fits, kept
+    if fitting is not None:
+        return fitting
     assert last_error is not None
-    raise NoTaskFound(robot.name, tried // 2, last_error)
+    raise NoTaskFound(robot.name, tried, last_error)
 
 
 def _stroke_fits(
