@@ -5,6 +5,7 @@ Parts:
     exciting: :class:`ExcitingTrajectory` and :func:`exciting_trajectory` (eq. 12).
     tracker: the :class:`Tracker` protocol (``reset(q)``, ``track(x, v, a, dt, t)``).
     ik: :class:`InverseKinematics`, exact position IK (square tasks).
+    two_link: :class:`TwoLinkIK`, the same in closed form for a planar two-link arm.
     clik: :class:`ClosedLoopIK`, closed-loop IK with a held tool orientation.
     tangent_plane: :class:`TangentPlanePath`, the path on the estimated tangent plane.
 """
@@ -15,6 +16,7 @@ from .ik import InverseKinematics
 from .paths import JointMove, JointTrajectory, LinearPath, RestToRestTour, TrajectorySequence
 from .tangent_plane import TangentPlanePath
 from .tracker import Tracker
+from .two_link import TwoLinkIK, two_link_ik
 
 __all__ = [
     "TOOL_DOWN",
@@ -28,5 +30,7 @@ __all__ = [
     "TangentPlanePath",
     "Tracker",
     "TrajectorySequence",
+    "TwoLinkIK",
     "exciting_trajectory",
+    "two_link_ik",
 ]

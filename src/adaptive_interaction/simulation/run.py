@@ -19,7 +19,7 @@ from .._validation import FloatArray
 from ..control import AdaptiveInteractionController
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument, NotObservable, SimulationDiverged
-from ..reference import ClosedLoopIK, InverseKinematics, Tracker
+from ..reference import ClosedLoopIK, InverseKinematics, Tracker, two_link_ik
 from .faults import Disturbances
 from .log import Log, Recorder
 from .monitors import Monitors
@@ -50,9 +50,12 @@ def build_controller(scenario: Scenario) -> AdaptiveInteractionController:
 
 
 def build_tracker(scenario: Scenario) -> Tracker:
-    """The inverse kinematics a scenario uses (exact position IK, or CLIK with orientation)."""
+    """The inverse kinematics a scenario uses: exact position IK (in closed form for a
+    planar two-link arm, :func:`~adaptive_interaction.reference.two_link_ik`), or CLIK with
+    the tool orientation."""
     if scenario.tool_orientation is None:
-        return InverseKinematics(scenario.robot, scenario.ik_axes)
+        exact = InverseKinematics(scenario.robot, scenario.ik_axes)
+        return two_link_ik(scenario.robot, exact.axes) or exact
     return ClosedLoopIK(
         scenario.robot,
         scenario.tool_orientation,
