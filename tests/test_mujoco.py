@@ -215,3 +215,44 @@ def test_every_registered_scenario_builds_on_mujoco(name: str) -> None:
     mujoco_plant.reset(q0)
     builtin.reset(q0)
     np.testing.assert_allclose(mujoco_plant.tip_position(), builtin.tip_position(), atol=1e-12)
+
+
+def test_the_friction_scale_predicts_mujocos_creep(robots: dict[str, ai.Robot]) -> None:
+    """MuJoCo's frictionloss is a soft constraint: under a torque f < F_c from rest (no
+    gravity) a joint settles at the sliding speed v = f / (F + F_c / v_j), v_j the scale
+    :class:`MujocoPlant` reports. Checked per joint of the xArm7 at half its F_c after 3 s
+    (the slowest time constant, B_jj / (F + F_c / v_j), is below 0.1 s: settled to 1e-12);
+    the steady state is a linear solve of MuJoCo's constraint, so 1e-6 relative is round-off
+    with margin. A wrong b, R or F_c would be off by O(1)."""
+    plant = MujocoPlant(robots["xarm7"], None)
+    m, d = plant.model, plant.data
+    m.opt.gravity[:] = 0.0
+    friction, damping = robots["xarm7"].model.friction, robots["xarm7"].model.damping
+    assert np.all(friction > 0.0)
+    for j in range(robots["xarm7"].nv):
+        mujoco.mj_resetData(m, d)
+        dof = plant._dof[j]
+        d.qfrc_applied[:] = 0.0
+        d.qfrc_applied[dof] = 0.5 * friction[j]
+        for _ in range(3000):
+            mujoco.mj_step(m, d)
+        expected = 0.5 * friction[j] / (damping[j] + friction[j] / plant.coulomb_velocity[j])
+        assert d.qvel[dof] == pytest.approx(expected, rel=1e-6), j
+
+
+def test_a_joint_without_frictionloss_gets_the_default_scale(robots: dict[str, ai.Robot]) -> None:
+    """The Panda's URDF has no Coulomb friction: no friction constraint, the default v_c."""
+    plant = MujocoPlant(robots["panda"], None)
+    np.testing.assert_array_equal(plant.coulomb_velocity, 0.01)
+
+
+def test_simulate_gives_the_controller_the_plants_friction_law() -> None:
+    """On MuJoCo the controller's smooth sign takes MuJoCo's per-joint scale (recorded in the
+    log's metadata); on the built-in plant its own 0.01 rad/s, as before."""
+    base = ai.scenarios.get("xarm7-table").replace(task_duration=0.01)
+    plant = build_plant(base.replace(plant="mujoco"))
+    on_mujoco = ai.simulate(base.replace(plant="mujoco"))
+    np.testing.assert_allclose(on_mujoco.metadata["coulomb_velocity"], plant.coulomb_velocity)
+    assert min(on_mujoco.metadata["coulomb_velocity"]) < 0.005  # the stiff shoulder joints
+    builtin = ai.simulate(base)
+    assert builtin.metadata["coulomb_velocity"] == [0.01] * 7

@@ -73,12 +73,11 @@ def test_dry_joint_friction_is_tracked_and_the_estimate_stays_in_its_bound(xarm7
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue #13: the mean hold error under dry friction is 6.1 % of h_d (target 3 %); "
-    "stiction locks in a friction torque no sensorless estimate can see (h_bound ≈ 98 %)",
-)
+@pytest.mark.slow
 def test_dry_joint_friction_mean_error_within_3_percent(xarm7_on_mujoco):
+    """The mean hold error under MuJoCo's joint friction, with the controller's smooth sign
+    on MuJoCo's own friction law (per-joint v_c, simulation/mujoco/friction.py). Measured
+    1.25 % of h_d (6.1 % with the built-in plant's 0.01 rad/s on every joint)."""
     scenario, log = xarm7_on_mujoco
     hold = _hold(log, scenario)
     error = np.abs((log.h_hat[hold, :3] - log.h[hold, :3]) @ scenario.contact.normal)

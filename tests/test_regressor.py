@@ -176,3 +176,22 @@ def test_out_argument_is_checked_and_overwritten(paper_robot):
         regressor(*args, out=np.ones((regressor.n_params, 2)).T)
     with pytest.raises(ai.InvalidArgument, match="^q: "):
         regressor([0.1, 0.2, 0.3], *args[1:])
+
+
+def test_coulomb_velocity_per_joint(robots):
+    """``v_c`` may be one per DOF: each Coulomb column is ``tanh(q̇_r,j / v_c,j)``; a wrong
+    shape or a non-positive entry is refused naming the argument."""
+    robot = robots["xarm7"]
+    scales = np.linspace(0.002, 0.2, robot.nv)
+    regressor = ai.Regressor(robot, coulomb_velocity=scales)
+    rng = np.random.default_rng(11)
+    q, dq, dq_r, ddq_r = random_state(robot, rng)
+    expected = reference_torque(robot, q, dq, dq_r, ddq_r, coulomb_velocity=scales)
+    torque = regressor(q, dq, dq_r, ddq_r) @ regressor.true_parameters()
+    np.testing.assert_allclose(
+        torque, expected, rtol=0, atol=RTOL * max(1.0, np.abs(expected).max())
+    )
+    with pytest.raises(ai.InvalidArgument, match=r"coulomb_velocity.*shape \(7,\)"):
+        ai.Regressor(robot, coulomb_velocity=np.ones(3))
+    with pytest.raises(ai.InvalidArgument, match="coulomb_velocity.*strictly positive"):
+        ai.Regressor(robot, coulomb_velocity=np.r_[np.ones(6), 0.0])

@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .._validation import FloatArray, positive_scalar
+from .._validation import FloatArray, positive_diagonal, positive_scalar
 from ..errors import InvalidArgument
 
 #: Names of the ten inertial parameters of one body, in Pinocchio's order.
@@ -83,11 +83,13 @@ class ParameterLayout:
         armature: Add a rotor-inertia block (``None``: when ``model.armature`` does).
         coulomb_friction: Add a smooth Coulomb block (``None``: when ``model.friction``
             does).
-        coulomb_velocity: Velocity scale ``v_c`` of the smooth sign [rad/s], > 0.
+        coulomb_velocity: Velocity scale ``v_c`` of the smooth sign [rad/s], > 0: one for
+            every joint, or one per degree of freedom (nv,) (a plant whose friction law
+            differs per joint, e.g. MuJoCo's soft ``frictionloss``).
 
     Attributes:
         viscous_friction, armature, coulomb_friction: Which per-DOF blocks are present.
-        coulomb_velocity: ``v_c`` [rad/s].
+        coulomb_velocity: ``v_c`` [rad/s], a float or (nv,).
         nv: Number of degrees of freedom.
         n_inertial: Number of inertial parameters, ``10 n_bodies``.
         viscous_offset, armature_offset, coulomb_offset: First column of each block in
@@ -104,7 +106,7 @@ class ParameterLayout:
         viscous_friction: bool | None,
         armature: bool | None,
         coulomb_friction: bool | None,
-        coulomb_velocity: float,
+        coulomb_velocity: float | FloatArray,
     ) -> None:
         for name, flag in (
             ("viscous_friction", viscous_friction),
@@ -120,7 +122,11 @@ class ParameterLayout:
         self.coulomb_friction = bool(
             np.any(model.friction != 0) if coulomb_friction is None else coulomb_friction
         )
-        self.coulomb_velocity = positive_scalar("coulomb_velocity", coulomb_velocity)
+        self.coulomb_velocity: float | FloatArray = (
+            positive_scalar("coulomb_velocity", coulomb_velocity)
+            if np.ndim(coulomb_velocity) == 0
+            else positive_diagonal("coulomb_velocity", coulomb_velocity, model.nv)
+        )
         nv = self.nv = model.nv
         names = [f"{body}.{p}" for body in body_names(model) for p in BODY_PARAMETER_NAMES]
         self.n_inertial = 10 * (model.njoints - 1)

@@ -66,7 +66,10 @@ class Regressor:
         coulomb_friction: Add a smooth Coulomb column per DOF (``F_c tanh(q̇_r / v_c)``, on
             the reference velocity: see :mod:`.layout`).
             Default: on when the model has non-zero ``friction``.
-        coulomb_velocity: Velocity scale ``v_c`` of the smooth sign [rad/s], > 0.
+        coulomb_velocity: Velocity scale ``v_c`` of the smooth sign [rad/s], > 0: a
+            number, or one per DOF (nv,). :func:`~adaptive_interaction.simulate` takes the
+            plant's (its ``coulomb_velocity``): the controller's friction law is the
+            plant's nominal one, as its ``F_c`` is the URDF's.
         base: Work in base parameters ``β = E π``: ``True`` computes them with
             :meth:`BaseParameters.of` (default samples, tolerance and seed); a
             :class:`BaseParameters` built from a regressor with the same columns is used
@@ -94,7 +97,7 @@ class Regressor:
         viscous_friction: bool | None = None,
         armature: bool | None = None,
         coulomb_friction: bool | None = None,
-        coulomb_velocity: float = 0.01,
+        coulomb_velocity: float | FloatArray = 0.01,
         base: bool | BaseParameters = False,
     ) -> None:
         if not isinstance(robot, Robot):

@@ -25,7 +25,7 @@ def stiction_bound(
     wrench_jacobian: FloatArray,
     coulomb_friction: FloatArray,
     velocity: FloatArray,
-    coulomb_velocity: float,
+    coulomb_velocity: float | FloatArray,
 ) -> FloatArray:
     """The bound on ``|ĥ − h|`` per estimated component from joint stiction.
 
@@ -33,7 +33,8 @@ def stiction_bound(
         wrench_jacobian: ``S J`` at the current configuration, shape (r, nv).
         coulomb_friction: ``F_c`` per joint, shape (nv,) [N m], >= 0.
         velocity: Measured joint velocity ``q̇``, shape (nv,) [rad/s].
-        coulomb_velocity: ``v_c``, the velocity over which friction takes its sign [rad/s].
+        coulomb_velocity: ``v_c``, the velocity over which friction takes its sign [rad/s]
+            (a float, or one per joint (nv,)).
 
     Returns:
         The bound, shape (r,) [N, N m] (``inf`` where ``S J`` loses rank).
@@ -50,7 +51,7 @@ def stiction_bounds(
     wrench_jacobians: FloatArray,
     coulomb_friction: FloatArray,
     velocities: FloatArray,
-    coulomb_velocity: float,
+    coulomb_velocity: float | FloatArray,
 ) -> FloatArray:
     """:func:`stiction_bound` of ``N`` steps at once: ``wrench_jacobians`` (N, r, nv),
     ``coulomb_friction`` and ``velocities`` (N, nv); returns (N, r).

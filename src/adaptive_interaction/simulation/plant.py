@@ -24,6 +24,8 @@ from ..robot import Robot
 from .surfaces import ContactPlane, Surface
 
 INTEGRATORS = ("rk4", "implicit-euler")
+#: Velocity scale of the built-in plant's smooth Coulomb law ``F_c tanh(q̇ / v_c)`` [rad/s].
+COULOMB_VELOCITY = 0.01
 
 
 @runtime_checkable
@@ -33,6 +35,10 @@ class Plant(Protocol):
     Attributes:
         q: Configuration (nq,) [rad], Pinocchio's convention and joint order.
         dq: Velocity (nv,) [rad/s].
+
+    A plant may also report ``coulomb_velocity`` (a float or (nv,) [rad/s]), the velocity
+    scale of its Coulomb friction law: :func:`~.run.simulate` gives it to the controller's
+    smooth sign (:func:`coulomb_velocity_of`); both built-in plants do.
     """
 
     q: FloatArray
@@ -56,6 +62,12 @@ class Plant(Protocol):
         ...
 
 
+def coulomb_velocity_of(plant: object) -> float | FloatArray:
+    """The velocity scale of ``plant``'s Coulomb friction law [rad/s] (its
+    ``coulomb_velocity``), else the regressor's default :data:`COULOMB_VELOCITY`."""
+    return getattr(plant, "coulomb_velocity", COULOMB_VELOCITY)
+
+
 class PinocchioPlant:
     """The built-in plant: Pinocchio's rigid-body dynamics, joint friction, the contact surface.
 
@@ -76,7 +88,7 @@ class PinocchioPlant:
         self,
         robot: Robot,
         contact: Surface | None,
-        coulomb_velocity: float = 0.01,
+        coulomb_velocity: float = COULOMB_VELOCITY,
         integrator: str = "rk4",
         torque_saturation: bool = False,
         substeps: int = 1,

@@ -23,7 +23,7 @@ from ..reference import ClosedLoopIK, InverseKinematics, Tracker, two_link_ik
 from .faults import Disturbances
 from .log import Log, Recorder
 from .monitors import Monitors
-from .plant import PinocchioPlant, Plant
+from .plant import COULOMB_VELOCITY, PinocchioPlant, Plant, coulomb_velocity_of
 from .scenario import Scenario
 from .schedule import PhaseSchedule, initial_phase
 from .sensing import Sensor
@@ -36,10 +36,14 @@ PROGRESS_EVERY = 100
 StepMonitor = Callable[[float, FloatArray, FloatArray, FloatArray, str], None]
 
 
-def build_controller(scenario: Scenario) -> AdaptiveInteractionController:
-    """The controller a scenario runs (its regressor on the controller's robot model)."""
+def build_controller(
+    scenario: Scenario, coulomb_velocity: float | FloatArray = COULOMB_VELOCITY
+) -> AdaptiveInteractionController:
+    """The controller a scenario runs: its regressor on the controller's robot model, whose
+    smooth Coulomb sign has the velocity scale ``coulomb_velocity`` [rad/s] (float or (nv,);
+    :func:`simulate` passes the plant's, :func:`~.plant.coulomb_velocity_of`)."""
     return AdaptiveInteractionController(
-        Regressor(scenario.robot),
+        Regressor(scenario.robot, coulomb_velocity=coulomb_velocity),
         wrench=scenario.wrench,
         gains=scenario.gains,
         initial_parameters=scenario.initial_parameters,
@@ -164,14 +168,18 @@ def simulate(
         raise InvalidArgument(
             "scenario", "an adaptive_interaction Scenario", type(scenario).__name__
         )
-    ctrl = build_controller(scenario) if controller is None else controller
+    plant = build_plant(scenario)
+    # The controller's friction law is the plant's nominal one (its F_c is the URDF's).
+    ctrl = (
+        build_controller(scenario, coulomb_velocity_of(plant)) if controller is None else controller
+    )
     ctrl.reset()
     ctrl.phase = initial_phase(scenario)
     tracker = build_tracker(scenario)
     q_task = task_start_configuration(scenario, tracker)
     ctrl.check_observability(q_task)
     check_normal_is_estimated(ctrl.wrench, scenario.task.known_normal)
-    run = _Run(scenario, ctrl, tracker, q_task, build_plant(scenario))
+    run = _Run(scenario, ctrl, tracker, q_task, plant)
     for start in range(0, run.steps, PROGRESS_EVERY):  # no per-step test for progress
         stop = min(start + PROGRESS_EVERY, run.steps)
         for k in range(start, stop):
@@ -252,6 +260,10 @@ def _metadata(
         "scenario": scenario.name,
         "robot": scenario.robot.name,
         "plant": scenario.plant,
+        # The smooth Coulomb sign's velocity scale the controller used [rad/s] (the plant's).
+        "coulomb_velocity": np.broadcast_to(
+            ctrl.regressor.coulomb_velocity, (scenario.robot.nv,)
+        ).tolist(),
         "parameter_names": list(ctrl.regressor.parameter_names),
         "wrench": list(ctrl.wrench),
         "contact_normal": scenario.contact.normal.tolist(),

@@ -11,6 +11,7 @@ Parts:
         Pinocchio's, raising :class:`~adaptive_interaction.errors.PlantMismatch`.
     contact: the surface as a MuJoCo plane, :class:`ContactSettings` (stiffness exact by
         construction, the sliding fix) and the wrench in the library's convention.
+    friction: MuJoCo's soft joint friction as a smooth-sign velocity scale per joint.
     plant: :class:`MujocoPlant`, the :class:`~adaptive_interaction.simulation.plant.Plant`.
 """
 

@@ -23,6 +23,7 @@ from ...robot import Robot
 from ..surfaces import Surface
 from .check import check_dynamics
 from .contact import ContactSettings, WrenchReader, add_surface, geom_type, place_surface
+from .friction import friction_velocity_scale
 from .model import TIP_SITE, build_spec, copy_inertias
 
 _ONE_DOF = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
@@ -110,6 +111,9 @@ class MujocoPlant:
         self._contact: Surface | None = None
         self.contact = contact
         self._index_joints()
+        #: The velocity scale of MuJoCo's joint friction law per DOF (nv,) [rad/s]
+        #: (:mod:`.friction`): the controller's smooth sign takes it in a simulation.
+        self.coulomb_velocity = friction_velocity_scale(self.model, self._dof)
         self._tip_site = self.model.site(TIP_SITE).id
         self._wrench = WrenchReader(self.model, self._tip_site)
         effort = np.asarray(robot.model.effortLimit, dtype=float)
