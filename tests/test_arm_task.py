@@ -215,7 +215,9 @@ def test_the_sized_task_holds_on_mujoco(arm):
     0.01 %). With the URDF's dry friction (Z1, xArm7, TALOS: MuJoCo's frictionloss), a
     joint at rest holds any torque within ±F_c, which no sensorless estimate can tell from a
     contact force (#13): the estimate stays within the stiction bound h_bound + 1 % of h_d
-    at every step of the last second, and the joints hold (below 1e-3 rad)."""
+    at every step of the last second, the joints hold (below 1e-3 rad), and with MuJoCo's
+    own friction law in the controller's smooth sign the mean error is at most #13's 3 %
+    of h_d (measured 0.63 % TALOS, 0.06 % Z1, 1.25 % xArm7; 6.1 % on the xArm7 before)."""
     robot = load(arm)
     scenario = arm_task(robot).replace(plant="mujoco")
     log = ai.simulate(scenario)
@@ -229,6 +231,7 @@ def test_the_sized_task_holds_on_mujoco(arm):
     error = np.abs((log.h_hat[final, :3] - log.h[final, :3]) @ n)
     assert np.all(error <= np.abs(log.h_bound[final, :3]) @ np.abs(n) + 0.01 * h_d)
     assert metrics["final_joint_error"] < 1e-3
+    assert error.mean() <= 0.03 * h_d
 
 
 @pytest.mark.slow

@@ -77,8 +77,9 @@ class MomentumObserver:
             (e.g. ``robot.with_payload(...).model``) shows how model error biases ``ĥ``:
             at rest the bias is the unmodelled gravity load, seen as a wrench.
         coulomb_velocity: Velocity scale ``v_c`` of the smooth Coulomb sign
-            ``tanh(q̇ / v_c)`` [rad/s], > 0; match the plant's (default 0.01, as
-            :class:`~adaptive_interaction.simulation.PinocchioPlant`).
+            ``tanh(q̇ / v_c)`` [rad/s], > 0, one or one per DOF (nv,); match the plant's
+            (default 0.01, as :class:`~adaptive_interaction.simulation.PinocchioPlant`;
+            a simulation passes its plant's).
 
     Use: :meth:`reset` at the initial state, then :meth:`update` once per control period,
     after the torque has been applied for that period::
@@ -108,7 +109,7 @@ class MomentumObserver:
         wrench: tuple[str, ...] | None = None,
         model: pin.Model | None = None,
         *,
-        coulomb_velocity: float = 0.01,
+        coulomb_velocity: float | FloatArray = 0.01,
     ) -> None:
         if not isinstance(robot, Robot):
             raise InvalidArgument("robot", "an adaptive_interaction Robot", type(robot).__name__)
@@ -145,7 +146,11 @@ class MomentumObserver:
         self._tip = tip
         self._gain = positive_diagonal("gain", gain, nv).copy()
         self._max_gain = float(np.max(self._gain))
-        self.coulomb_velocity = positive_scalar("coulomb_velocity", coulomb_velocity)
+        self.coulomb_velocity: float | FloatArray = (
+            positive_scalar("coulomb_velocity", coulomb_velocity)
+            if np.ndim(coulomb_velocity) == 0
+            else positive_diagonal("coulomb_velocity", coulomb_velocity, nv)
+        )
         self._inverse_coulomb_velocity = 1.0 / self.coulomb_velocity
         self._damping = np.array(nominal.damping, dtype=np.float64)
         self._friction = np.array(nominal.friction, dtype=np.float64)

@@ -41,7 +41,12 @@ class Monitors:
         self.observer = (
             None
             if scenario.observer_gain is None
-            else MomentumObserver(scenario.robot, scenario.observer_gain, wrench=ctrl.wrench)
+            else MomentumObserver(
+                scenario.robot,
+                scenario.observer_gain,
+                wrench=ctrl.wrench,
+                coulomb_velocity=ctrl.regressor.coulomb_velocity,  # the plant's friction law
+            )
         )
         size = ctrl.n_params + len(ctrl.wrench_indices)
         self.excitation = (
