@@ -112,7 +112,11 @@ def scene_cases(robot: Robot) -> dict[str, Callable[[], object]]:
     q, dq, q_d, dq_d, ddq_d = _state(robot)
     regressor = Regressor(robot)
     Y = np.zeros((robot.nv, regressor.n_params))
-    gains = Gains()
+    # Slow parameter adaptation: every call steps the same frozen state, so law (8)
+    # integrates one constant gradient; with Table 3's K_π = 1 the log-Cholesky θ overflowed
+    # after 3500–5000 calls (exp of a growing coordinate). A step's cost does not depend on
+    # the gain's value.
+    gains = Gains(k_pi=1e6)
     controllers = {
         phase: AdaptiveInteractionController(regressor, gains=gains, phase=phase)
         for phase in (Phase.FREE, Phase.CONTACT, Phase.FIXED)
