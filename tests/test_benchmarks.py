@@ -74,9 +74,12 @@ def test_cli_bench_runs_the_checkout_harness(tmp_path, capfd, monkeypatch):
     report = json.loads(out.read_text())
     check_schema(report)
     assert report["scenario"]["paper"]["real_time_factor"] > 0
-    assert "× regressor" in capfd.readouterr().out
+    captured = capfd.readouterr()
+    assert "× regressor" in captured.out
+    # It says which harness it runs (a stray benchmarks/ above the working directory wins).
+    assert f"bench: running {ROOT / 'benchmarks' / 'bench_step.py'}" in captured.err
     assert main(["bench", "--repeats", "0"]) == 2
-    error = capfd.readouterr().err.strip().splitlines()
+    error = [line for line in capfd.readouterr().err.strip().splitlines() if "running" not in line]
     assert len(error) == 1 and "--repeats: expected an integer >= 1, got 0" in error[0]
 
 

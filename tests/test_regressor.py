@@ -195,3 +195,21 @@ def test_coulomb_velocity_per_joint(robots):
         ai.Regressor(robot, coulomb_velocity=np.ones(3))
     with pytest.raises(ai.InvalidArgument, match="coulomb_velocity.*strictly positive"):
         ai.Regressor(robot, coulomb_velocity=np.r_[np.ones(6), 0.0])
+
+
+def test_a_one_joint_arm_is_refused_by_name(tmp_path):
+    """Pinocchio returns a 1-DOF model's regressor as a vector: refused up front, naming the
+    argument (it used to fail inside NumPy with a broadcasting error)."""
+    urdf = tmp_path / "one.urdf"
+    urdf.write_text(
+        '<robot name="one"><link name="base"/><link name="l1"><inertial><mass value="1"/>'
+        '<origin xyz="0.1 0 0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" '
+        'iyz="0"/></inertial></link><joint name="j1" type="revolute"><parent link="base"/>'
+        '<child link="l1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" '
+        'velocity="5"/></joint></robot>'
+    )
+    robot = ai.load_robot(urdf, tip_offset=(0.1, 0.0, 0.0))
+    with pytest.raises(
+        ai.InvalidArgument, match=r"^robot: .*at least 2 degrees of freedom.*nv = 1"
+    ):
+        ai.Regressor(robot)

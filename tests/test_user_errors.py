@@ -62,3 +62,23 @@ def test_the_cli_reports_the_tip_and_locked_joints_and_records_last(tmp_path, ca
         "panda_finger_joint2": [0.001],
     }
     assert "tip frame 'panda_hand_tcp'" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("keyword", "value", "message"),
+    [
+        ("controller", "x", r"^controller: expected an AdaptiveInteractionController"),
+        ("progress", 3, r"^progress: expected a callable"),
+        ("monitor", "print", r"^monitor: expected a callable"),
+    ],
+)
+def test_simulate_refuses_bad_arguments_up_front(keyword, value, message):
+    """Typed and before the first step (``progress=3`` used to fail 100 steps in)."""
+    with pytest.raises(ai.InvalidArgument, match=message):
+        ai.simulate(ai.scenarios.get("paper"), **{keyword: value})
+
+
+def test_simulate_names_a_controller_of_another_robot(robots):
+    panda = ai.AdaptiveInteractionController(ai.Regressor(robots["panda"]))
+    with pytest.raises(ai.InvalidArgument, match=r"robot paper_2dof \(nq = 2, nv = 2\).*nv = 7"):
+        ai.simulate(ai.scenarios.get("paper"), controller=panda)

@@ -187,6 +187,7 @@ def _bench(arguments: Sequence[str]) -> int:
             "bench: the benchmarks live in the source checkout (benchmarks/bench_step.py); "
             "run this command from the repository, or python benchmarks/bench_step.py"
         )
+    print(f"bench: running {script}", file=sys.stderr)  # the checkout found, said
     return subprocess.call([sys.executable, str(script), *arguments])
 
 

@@ -209,7 +209,7 @@ class AdaptiveInteractionController:
             q, dq, q_d, dq_d, ddq_d = _converted(self.model, q, dq, q_d, dq_d, ddq_d)
         phase = self._phase
         regressor_path = phase is Phase.FREE or phase is Phase.IDENTIFY  # law (8) runs
-        self._prepare(dt, regressor_path)
+        self._prepare(dt, regressor_path, (q, dq, q_d, dq_d, ddq_d))
         self._mixing.apply(q, dq, q_d, dq_d, ddq_d)
         J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
         JS = _select_rows(J, self._wrench_rows, self._wrench_gather, self._JS)
@@ -225,9 +225,11 @@ class AdaptiveInteractionController:
         self._commit(regressor_path, phase)
         return tau
 
-    def _prepare(self, dt: float, regressor_path: bool) -> None:
-        """Gains blend, period and (after adaptation) the RNEA models, before a step."""
+    def _prepare(self, dt: float, regressor_path: bool, inputs: tuple[FloatArray, ...]) -> None:
+        """Gains blend, period and (after adaptation) the RNEA models, before a step (a
+        blend advances only on finite ``inputs``: a refused step leaves it where it was)."""
         if self._schedule.blend is not None:
+            _check_finite(inputs)
             self._schedule.advance(positive_scalar("dt", dt))
             self._rebuild_mixing()
         stale = self._id_stale and not regressor_path
@@ -278,7 +280,7 @@ class AdaptiveInteractionController:
         check_type("gains", gains, Gains)
         law = EuclideanLaw(gains, self.n_params, len(self.wrench_indices))
         self._schedule.set(gains, blend_time)
-        self._law = law
+        self._law, self._period_checked = law, False  # Λ dt is checked again (new Λ)
         if self._consistent is not None:
             self._consistent.set_gain(law.inverse_parameter_gain)
         self._rebuild_mixing()
@@ -386,13 +388,20 @@ def _converted(model: pin.Model, *arrays: ArrayLike) -> tuple[FloatArray, ...]:
     )
 
 
-def _raise_non_finite(tau: FloatArray, estimate: FloatArray, *arrays: FloatArray) -> None:
-    """Name the non-finite input, or report a non-finite torque from finite inputs."""
+def _check_finite(arrays: tuple[FloatArray, ...]) -> None:
+    """Raise :class:`NonFiniteValue` naming the first input (of :data:`_INPUTS`) with NaN/inf."""
     for name, array in zip(_INPUTS, arrays, strict=True):
         if not np.all(np.isfinite(array)):
             raise NonFiniteValue(name, "finite values", f"{array}")
+
+
+def _raise_non_finite(tau: FloatArray, estimate: FloatArray, *arrays: FloatArray) -> None:
+    """Name the non-finite input, or report a non-finite torque from finite inputs (or one
+    so large that its sum of squares overflows)."""
+    _check_finite(arrays)
+    what = "an overflowing" if np.all(np.isfinite(tau)) else "a non-finite"
     raise NonFiniteTorque(
-        f"tau: the control law gave a non-finite torque {tau} from finite inputs "
+        f"tau: the control law gave {what} torque {tau} from finite inputs "
         f"(estimates finite: {bool(np.all(np.isfinite(estimate)))}); estimates unchanged"
     )
 

@@ -2,7 +2,7 @@
 
 The regressor ``Y(q, q̇, q̇_r, q̈_r)`` is linear in the parameter vector ``π``::
 
-    Y π = B(q) q̈_r + C(q, q̇) q̇_r + g(q) + F q̇_r + I_a q̈_r + F_c s(q̇)
+    Y π = B(q) q̈_r + C(q, q̇) q̇_r + g(q) + F q̇_r + I_a q̈_r + F_c tanh(q̇_r / v_c)
 
 with ``C`` the Christoffel-consistent Coriolis matrix (``Ḃ − 2C`` skew-symmetric; the
 Lyapunov argument (9)–(10) needs it). Pinocchio's
@@ -100,8 +100,7 @@ class Regressor:
         coulomb_velocity: float | FloatArray = 0.01,
         base: bool | BaseParameters = False,
     ) -> None:
-        if not isinstance(robot, Robot):
-            raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
+        _check_robot(robot)
         self.robot = robot
         model = robot.model
         self.model: pin.Model = model
@@ -394,3 +393,16 @@ def _scaled_gravity(model: pin.Model, factor: float) -> tuple[pin.Model, pin.Dat
     gravity.linear = factor * np.asarray(model.gravity.linear)
     scaled.gravity = gravity
     return scaled, scaled.createData()
+
+
+def _check_robot(robot: object) -> None:
+    """A :class:`Robot` with at least two degrees of freedom (for one, Pinocchio returns the
+    joint torque regressor as a vector, and the laws' shapes do not hold)."""
+    if not isinstance(robot, Robot):
+        raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
+    if robot.nv < 2:
+        raise InvalidArgument(
+            "robot",
+            "an arm with at least 2 degrees of freedom",
+            f"{robot.name} with nv = {robot.nv}",
+        )

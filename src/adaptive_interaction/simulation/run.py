@@ -104,8 +104,8 @@ def _mujoco_plant(scenario: Scenario, contact: Surface) -> Plant:
             raise
         raise InvalidArgument(
             "plant",
-            "an installed engine: for plant='mujoco' install the [mujoco] extra: "
-            "pip install 'adaptive-interaction[mujoco]'",
+            "an installed engine: for plant='mujoco' install the [mujoco] extra "
+            "(pip install \".[mujoco]\" in the checkout, or pip install mujoco)",
             "mujoco (not installed)",
         ) from error
     return MujocoPlant(
@@ -144,6 +144,32 @@ def check_normal_is_estimated(wrench: tuple[str, ...], normal: FloatArray) -> No
         )
 
 
+def _check_arguments(
+    scenario: object, progress: object, controller: object, monitor: object
+) -> None:
+    """:func:`simulate`'s arguments, refused up front (not a hundred steps in)."""
+    if not isinstance(scenario, Scenario):
+        raise InvalidArgument(
+            "scenario", "an adaptive_interaction Scenario", type(scenario).__name__
+        )
+    for name, value in (("progress", progress), ("monitor", monitor)):
+        if value is not None and not callable(value):
+            raise InvalidArgument(name, "a callable or None", repr(value))
+    if controller is None:
+        return
+    if not isinstance(controller, AdaptiveInteractionController):
+        raise InvalidArgument(
+            "controller", "an AdaptiveInteractionController or None", type(controller).__name__
+        )
+    if controller.model.nv != scenario.robot.nv or controller.model.nq != scenario.robot.nq:
+        raise InvalidArgument(
+            "controller",
+            f"a controller of the scenario's robot {scenario.robot.name} "
+            f"(nq = {scenario.robot.nq}, nv = {scenario.robot.nv})",
+            f"one with nq = {controller.model.nq}, nv = {controller.model.nv}",
+        )
+
+
 def simulate(
     scenario: Scenario,
     progress: ProgressCallback | None = None,
@@ -164,10 +190,7 @@ def simulate(
     Returns:
         The :class:`~.log.Log` of the run (one row per control step).
     """
-    if not isinstance(scenario, Scenario):
-        raise InvalidArgument(
-            "scenario", "an adaptive_interaction Scenario", type(scenario).__name__
-        )
+    _check_arguments(scenario, progress, controller, monitor)
     plant = build_plant(scenario)
     # The controller's friction law is the plant's nominal one (its F_c is the URDF's).
     ctrl = (
