@@ -155,7 +155,9 @@ def test_missing_mujoco_is_a_clear_error(
     for module in [m for m in sys.modules if m.startswith("adaptive_interaction.simulation.mu")]:
         monkeypatch.delitem(sys.modules, module)
     monkeypatch.setitem(sys.modules, "mujoco", None)
-    with pytest.raises(InvalidArgument, match=r'pip install "\.\[mujoco\]" in the checkout, or pip install mujoco'):
+    with pytest.raises(
+        InvalidArgument, match=r'pip install "\.\[mujoco\]" in the checkout, or pip install mujoco'
+    ):
         build_plant(scenarios["paper"].replace(plant="mujoco"))
 
 
