@@ -237,15 +237,19 @@ def test_the_sized_task_holds_on_mujoco(arm):
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "force, stiffness",
-    [(5.0, 100.0), (5.0, 3e4), (5.0, 1e5), (5.0, 1e6), (0.01, 5000.0), (200.0, 5000.0)],
+    [(5.0, 100.0), (5.0, 3e4), (5.0, 1e5), (5.0, 1e6), (5.0, 1e7), (0.01, 5000.0), (200.0, 5000.0)],
 )
 def test_the_task_holds_on_any_surface_and_set_point(force, stiffness):
     """``--force`` and ``--stiffness`` far from the defaults (the UR5): the gap is at most
     three set-point penetrations (the approach speed scales as h_d / k: a 3 mm gap left a
     1e6 N/m surface untouched after 7.5 s), the shift bound at least twice the travel (2 cm
     capped 5 N on 100 N/m at 1.7 N), and K_h from the true stiffness (the table's 1e-3 at
-    1e5 N/m built the force at 0.1 /s: 33 % error). Within 2 % (measured below 1e-4)."""
+    1e5 N/m built the force at 0.1 /s: 33 % error). Within 2 % (measured below 1e-4). A
+    steel-like 1e7 N/m needs a faster loop than 1 kHz can damp: the task is built at the
+    lowest rate that builds the force (4 kHz; at 1 kHz it ended 16 % off), in 16 s (the
+    search took 8 minutes when it stroke-checked every start)."""
     scenario = arm_task(_load("ur5"), desired_force=force, stiffness=stiffness)
+    assert (scenario.control_rate > 1000.0) == (stiffness == 1e7)
     metrics = all_metrics(ai.simulate(scenario), scenario)
     assert metrics["final_force_error"] < 0.02, metrics
     assert metrics["final_estimate_error"] < 0.02, metrics

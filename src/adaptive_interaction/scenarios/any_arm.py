@@ -58,6 +58,9 @@ HEIGHT_FRACTIONS = (-0.3, -0.15, 0.0, -0.45, 0.15, 0.3, -0.6)
 LIMIT_MARGIN = 0.05
 #: Contact task length after the stroke's start (wait 1.5 s, slide 3 s, hold 3 s) [s].
 TASK_DURATION = 7.5
+#: Control rates tried, lowest first [Hz] (:func:`_first_reachable`): a stiffer surface
+#: needs a faster loop.
+CONTROL_RATES = (1000.0, 2000.0, 4000.0, 8000.0)
 
 
 def arm_task(
@@ -109,6 +112,8 @@ def arm_task(
                 scenario.path.end,
                 _press_depth(desired_force, stiffness) * scenario.contact.normal,
             )
+            # At 1 kHz only: where that is too slow, the search below finds a start that
+            # is fast enough at 1 kHz, or the lowest rate that is.
             if _builds_fast(robot, scenario.initial_guess, robot.wrench, stiffness, 2):
                 n, start = scenario.contact.normal, scenario.path.start
                 surface = ContactPlane(n, start + _gap(desired_force, stiffness) * n, stiffness)
@@ -200,13 +205,21 @@ def _spatial_task(
         starts,
         [0.5 * stroke * side, 0.5 * stroke * radial],  # across the reach, else along it
         lambda begin: np.array([0.0, 0.0, -depth]),
-        lambda q: _builds_fast(robot, q, ("fx", "fy", "fz"), stiffness, 2),
+        lambda q, rate: _builds_fast(robot, q, ("fx", "fy", "fz"), stiffness, 2, rate),
     )
-    options, begin, end, q_start = found
+    options, begin, end, q_start, rate = found
     normal = np.array([0.0, 0.0, -1.0])
     wrench = ("fx", "fy", "fz")
     return _scenario(
-        robot, name, force, stiffness, duration, normal, begin, end, q_start, wrench, options
+        robot,
+        name,
+        (force, stiffness, duration, rate),
+        normal,
+        begin,
+        end,
+        q_start,
+        wrench,
+        options,
     )
 
 
@@ -243,30 +256,45 @@ def _planar_task(
         return normal
 
     depth = _press_depth(force, stiffness)
-    options, begin, end, q_start = _first_reachable(
+    options, begin, end, q_start, rate = _first_reachable(
         robot,
         reach,
         choices,
         starts,
         [half_stroke],
         lambda begin: depth * normal_at(begin),
-        lambda q: _builds_fast(robot, q, wrench, stiffness, axes.index(press)),
+        lambda q, rate: _builds_fast(robot, q, wrench, stiffness, axes.index(press), rate),
     )
     normal = normal_at(begin)
     return _scenario(
-        robot, name, force, stiffness, duration, normal, begin, end, q_start, wrench, options
+        robot,
+        name,
+        (force, stiffness, duration, rate),
+        normal,
+        begin,
+        end,
+        q_start,
+        wrench,
+        options,
     )
 
 
 def _builds_fast(
-    robot: Robot, q: FloatArray, wrench: tuple[str, ...], stiffness: float, component: int
+    robot: Robot,
+    q: FloatArray,
+    wrench: tuple[str, ...],
+    stiffness: float,
+    component: int,
+    control_rate: float = 1000.0,
 ) -> bool:
     """Whether the gains at ``q`` build the force along ``wrench[component]`` at the rate
     the rule asks (``Λ / (k K_h)``, 90 % of ``FORCE_BUILD_RATE``): where the joints are
     strongly coupled, the damping's cap for the coupled loop slows the estimate
     (:meth:`~adaptive_interaction.control.Gains.for_robot`), and the force loop (19)
     oscillated (SO-101: 0.19 /s, 15 % hold error)."""
-    gains = Gains.for_robot(robot, q, wrench=wrench, contact_stiffness=stiffness)
+    gains = Gains.for_robot(
+        robot, q, control_rate=control_rate, wrench=wrench, contact_stiffness=stiffness
+    )
     k_h = float(np.broadcast_to(gains.k_h, (len(wrench),))[component])
     return SLOPE / (stiffness * k_h) >= 0.9 * FORCE_BUILD_RATE
 
@@ -307,39 +335,52 @@ def _first_reachable(
     starts: list[FloatArray],
     half_strokes: list[FloatArray],
     press: Callable[[FloatArray], FloatArray],
-    preferred: Callable[[FloatArray], bool],
-) -> tuple[dict[str, object], FloatArray, FloatArray, FloatArray]:
+    preferred: Callable[[FloatArray, float], bool],
+) -> tuple[dict[str, object], FloatArray, FloatArray, FloatArray, float]:
     """The first (tracker, start, stroke direction) from which the stroke
     ``start ± half_stroke`` fits (:func:`_stroke_fits`), first among the starts
-    ``preferred(q)``, then among all; returns the tracker's options, the stroke's ends and
-    the configuration at its beginning. ``press(begin)`` is the tip's travel into the
-    surface.
+    ``preferred(q, rate)`` at the lowest control rate of :data:`CONTROL_RATES` [Hz] where one
+    is, then the first that fits at all (at the highest rate); returns the tracker's options,
+    the stroke's ends, the configuration at its beginning and the control rate.
+    ``press(begin)`` is the tip's travel into the surface.
+
+    The preference is tested at the start's own configuration, cheaply; only a preferred
+    start gets the stroke check, which runs the tracker through 4.5 s of the task. (Checking
+    every start cost 8 minutes on a 1e7 N/m surface, where no start is preferred at 1 kHz.)
 
     Raises:
         NoTaskFound: No candidate fits.
     """
+    trackers = [(make(None), make, options) for make, options in choices]
+    keys = [
+        (c, start - half, start + half)
+        for c in range(len(trackers))
+        for start in starts
+        for half in half_strokes
+    ]
+    configurations: dict[int, FloatArray] = {}
+    failed: set[int] = set()
     last_error: UnreachableTarget | None = None
-    fitting: tuple[dict[str, object], FloatArray, FloatArray, FloatArray] | None = None
     tried = 0
-    for make, options in choices:
-        ik = make(None)
-        for start in starts:
-            for half_stroke in half_strokes:
-                begin, end = start - half_stroke, start + half_stroke
-                tried += 1
-                try:
-                    q = _stroke_fits(
-                        robot, ik, make, reach.nearest(begin), begin, end, press(begin)
-                    )
-                except UnreachableTarget as error:
-                    last_error = error
+    for rate in (*CONTROL_RATES, None):  # None: the fallback, any start that fits
+        for index, (c, begin, end) in enumerate(keys):
+            if index in failed:
+                continue
+            ik, make, options = trackers[c]
+            guess = reach.nearest(begin)
+            try:
+                if index not in configurations:
+                    configurations[index] = ik.solve(guess, begin)
+                if rate is not None and not preferred(configurations[index], rate):
                     continue
-                if preferred(q):
-                    return options, begin, end, q
-                fitting = fitting or (options, begin, end, q)  # the first that fits, kept
-    if fitting is not None:
-        return fitting
-    assert last_error is not None
+                tried += 1
+                q = _stroke_fits(robot, ik, make, guess, begin, end, press(begin))
+            except UnreachableTarget as error:
+                last_error = error
+                failed.add(index)
+                continue
+            return options, begin, end, q, CONTROL_RATES[-1] if rate is None else rate
+    assert last_error is not None  # every key failed
     raise NoTaskFound(robot.name, tried, last_error)
 
 
@@ -387,9 +428,7 @@ def _stroke_fits(
 def _scenario(
     robot: Robot,
     name: str,
-    force: float,
-    stiffness: float,
-    duration: float,
+    sizes: tuple[float, float, float, float],
     normal: FloatArray,
     begin: FloatArray,
     end: FloatArray,
@@ -397,12 +436,16 @@ def _scenario(
     wrench: tuple[str, ...],
     options: dict[str, object],
 ) -> Scenario:
+    force, stiffness, duration, rate = sizes  # [N], [N/m], [s], [Hz]
     surface = ContactPlane(normal, begin + _gap(force, stiffness) * normal, stiffness)
     return Scenario.of(
         name=name,
         description=f"{robot.name}: press {force:g} N on a surface and slide",
         robot=robot,
-        gains=Gains.for_robot(robot, q_start, wrench=wrench, contact_stiffness=stiffness),
+        control_rate=rate,
+        gains=Gains.for_robot(
+            robot, q_start, control_rate=rate, wrench=wrench, contact_stiffness=stiffness
+        ),
         wrench=wrench,
         contact=surface,
         desired_force=force,

@@ -105,7 +105,7 @@ def _mujoco_plant(scenario: Scenario, contact: Surface) -> Plant:
         raise InvalidArgument(
             "plant",
             "an installed engine: for plant='mujoco' install the [mujoco] extra "
-            "(pip install \".[mujoco]\" in the checkout, or pip install mujoco)",
+            '(pip install ".[mujoco]" in the checkout, or pip install mujoco)',
             "mujoco (not installed)",
         ) from error
     return MujocoPlant(
