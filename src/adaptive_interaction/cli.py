@@ -71,6 +71,11 @@ def user_robot_scenario(
         lock_off_chain=True,
         tip_offset=tip_offset,
     )
+    print(  # the search takes seconds (up to a minute on odd arms): say what runs
+        f"{arm.name}: sizing the task (tip frame {arm.tip_frame!r}, {arm.nv} joints)...",
+        file=sys.stderr,
+        flush=True,
+    )
     return scenarios.arm_task(
         arm,
         name=f"{arm.name}-task",
