@@ -207,3 +207,110 @@ def test_bad_safeguards_are_rejected(paper_regressor: ai.Regressor) -> None:
         Safeguards.recommended(paper_regressor, factor=0.5)
     with pytest.raises(InvalidArgument, match="blend_time"):
         ai.AdaptiveInteractionController(paper_regressor).set_gains(ai.Gains(), blend_time=-1)
+
+
+def test_ball_projection_keeps_the_direction_and_sets_the_norm() -> None:
+    """Projection onto ``‖ĥ_f‖ ≤ F`` (and ``‖ĥ_m‖ ≤ M``) is radial: outside the ball the
+    estimate is scaled to the sphere (same direction, norm exactly the bound); inside it is
+    untouched; the box clips ``π̂`` per entry. Not zeroing, not clipping each component."""
+    from adaptive_interaction.control.safeguards import EstimateGuard
+
+    settings = Safeguards(max_force=2.0, max_moment=0.5, parameter_lower=[-1.0, 0.0])
+    wrench = ("fx", "fy", "fz", "mx", "my", "mz")
+    guard = EstimateGuard(settings, ("a", "b"), wrench, 2, np.zeros(8))
+    estimate = np.array([-3.0, 0.5, 3.0, -4.0, 12.0, 0.3, -0.4, 0.0])
+    guard.project(estimate, 0, 8)
+    np.testing.assert_array_equal(estimate[:2], [-1.0, 0.5])  # the box, per entry
+    force = np.array([3.0, -4.0, 12.0])  # norm 13
+    np.testing.assert_allclose(estimate[2:5], force * 2.0 / 13.0, rtol=1e-15)
+    np.testing.assert_allclose(estimate[5:], [0.3, -0.4, 0.0])  # norm 0.5: on the sphere
+    inside = np.array([0.0, 0.0, 1.0, -1.0, 1.0, 0.1, 0.1, 0.1])
+    kept = inside.copy()
+    guard.project(inside, 0, 8)
+    np.testing.assert_array_equal(inside, kept)
+    # A wrench-only slice (the contact law's) and non-contiguous rows (fx, mz, fz).
+    guard = EstimateGuard(settings, ("a", "b"), ("fx", "mz", "fz"), 2, np.zeros(5))
+    h = np.array([6.0, 1.0, -8.0])
+    guard.project(h, 2, 5)
+    np.testing.assert_allclose(h, [6.0 * 0.2, 0.5, -8.0 * 0.2], rtol=1e-15)
+
+
+@pytest.mark.parametrize("phase", ["free", "contact"])
+def test_projected_estimate_lies_on_the_sphere_along_the_free_direction(
+    paper_regressor: ai.Regressor, phase: str
+) -> None:
+    """In the closed loop, the first step that leaves the ball ends on it, along the
+    unprojected estimate of that same step (both start from the same ``ĥ``)."""
+    bound = 2.0
+    guard = Safeguards(max_force=bound)
+    ctrl = ai.AdaptiveInteractionController(paper_regressor, safeguards=guard, phase=phase)
+    q = np.array([0.3, -1.2])
+    args = (q, np.zeros(2), q + 0.2, np.zeros(2), np.zeros(2), DT)
+    for _ in range(500):
+        before = ctrl.h_hat
+        ctrl.step(*args)
+        if np.linalg.norm(ctrl.h_hat[:3]) >= bound * (1 - 1e-12):
+            break
+    free = ai.AdaptiveInteractionController(paper_regressor, phase=phase)
+    free.h_hat = before  # the increment K_h⁻¹ S J σ does not depend on π̂
+    free.step(*args)
+    unprojected = free.h_hat[:3]
+    assert np.linalg.norm(unprojected) > bound  # the step really left the ball
+    np.testing.assert_allclose(np.linalg.norm(ctrl.h_hat[:3]), bound, rtol=1e-12)
+    direction = unprojected / np.linalg.norm(unprojected)
+    np.testing.assert_allclose(ctrl.h_hat[:3], bound * direction, rtol=1e-9, atol=1e-12)
+
+
+def test_leakage_decays_toward_the_initial_wrench_not_zero(
+    paper_regressor: ai.Regressor,
+) -> None:
+    """σ-modification pulls ``ĥ`` back to ``ĥ(0)``: with ``σ = 0`` exactly,
+    ``ĥ_k = ĥ(0) + (1 − ρ dt)^k (ĥ_0 − ĥ(0))``."""
+    rho = 2.0
+    initial = np.array([0.5, 0, -0.8, 0, 0, 0])
+    ctrl = ai.AdaptiveInteractionController(
+        paper_regressor, safeguards=Safeguards(leakage=rho), phase="contact", initial_wrench=initial
+    )
+    ctrl.h_hat = [1.0, 0, -3.0, 0, 0, 0]
+    q = np.array([0.3, -1.2])
+    for _ in range(100):
+        ctrl.step(q, np.zeros(2), q, np.zeros(2), np.zeros(2), DT)
+    expected = initial[:3] + (1 - rho * DT) ** 100 * (np.array([1.0, 0, -3.0]) - initial[:3])
+    np.testing.assert_allclose(ctrl.h_hat[:3], expected, rtol=1e-12)
+
+
+def test_parameter_leakage_decays_toward_the_initial_parameters(
+    paper_regressor: ai.Regressor,
+) -> None:
+    """Law (8) with σ-modification and ``σ = 0``: ``π̂`` returns to ``π̂(0)`` (the URDF
+    values) at the rate ρ, each entry by the same factor ``(1 − ρ dt)^k``."""
+    rho = 3.0
+    ctrl = ai.AdaptiveInteractionController(paper_regressor, safeguards=Safeguards(leakage=rho))
+    initial = ctrl.theta_hat
+    assert np.count_nonzero(initial) > 5  # a zero reference would not be distinguishable
+    start = initial * 1.2 + 0.01
+    ctrl.theta_hat = start
+    q = np.array([0.3, -1.2])
+    for _ in range(50):
+        ctrl.step(q, np.zeros(2), q, np.zeros(2), np.zeros(2), DT)
+    expected = initial + (1 - rho * DT) ** 50 * (start - initial)
+    np.testing.assert_allclose(ctrl.theta_hat, expected, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("phase", ["free", "contact"])
+def test_saturated_torque_is_the_held_estimates_torque_clipped(
+    paper_regressor: ai.Regressor, phase: str
+) -> None:
+    """On a saturated step the torque is (7) with the estimates held, clipped to the limit
+    per joint: a ``fixed``-phase controller gives the unclipped value."""
+    limit = np.array([1.0, 50.0])  # joint 1 saturates, joint 2 does not
+    ctrl = ai.AdaptiveInteractionController(
+        paper_regressor, safeguards=Safeguards(torque_limit=limit), phase=phase
+    )
+    held = ai.AdaptiveInteractionController(paper_regressor, phase="fixed")
+    q = np.array([0.3, -1.2])
+    args = (q, np.zeros(2), q + 0.3, np.zeros(2), np.zeros(2), DT)
+    tau = ctrl.step(*args).copy()
+    unclipped = held.step(*args)
+    assert ctrl.saturated and abs(unclipped[0]) > limit[0] and abs(unclipped[1]) < limit[1]
+    np.testing.assert_allclose(tau, np.clip(unclipped, -limit, limit), rtol=1e-12, atol=1e-12)
