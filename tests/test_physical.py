@@ -337,3 +337,46 @@ def test_non_finite_input_and_overflow(panda_map):
         np.errstate(over="ignore", invalid="ignore"),
     ):
         panda_map.to_parameters(huge)
+
+
+def test_physical_violations_reports_exactly_the_bodies_within_the_tolerance(robots):
+    """``tolerance`` is the margin on ``λ_min(J_b)``: a body whose margin lies below it is
+    reported, one above it is not (bracketing each body's margin by ±1 %)."""
+    regressor = ai.Regressor(robots["paper_2dof"])
+    pi = regressor.true_parameters()
+    margins = physical_margin(regressor, pi)
+    order = np.argsort(margins)
+    assert margins[order[0]] < 0.99 * margins[order[1]]  # distinct: a bracket separates them
+    assert physical_violations(regressor, pi, tolerance=0.99 * margins[order[0]]) == []
+    below_second = physical_violations(regressor, pi, tolerance=0.99 * margins[order[1]])
+    assert len(below_second) == 1
+    assert len(physical_violations(regressor, pi, tolerance=1.01 * margins[order[1]])) == 2
+    with pytest.raises(ai.InvalidArgument, match="^tolerance: "):
+        physical_violations(regressor, pi, tolerance=-1.0)
+
+
+def test_log_cholesky_trust_region_bounds_each_coordinate_step(robots):
+    """A gradient far too large for one step moves no log-Cholesky coordinate by more
+    than :data:`LOG_CHOLESKY_TRUST`, the largest by exactly that, along the direction the
+    small gradient gives (the step is linear in the gradient at a fixed ``θ``)."""
+    from adaptive_interaction.control.laws import LOG_CHOLESKY_TRUST, LogCholeskyLaw
+
+    regressor = ai.Regressor(robots["paper_2dof"])
+    pi = regressor.true_parameters()
+    gain = np.eye(regressor.n_params) * 1e-2
+    gradient = np.random.default_rng(0).normal(size=regressor.n_params)
+
+    def step(scale: float) -> np.ndarray:
+        law = LogCholeskyLaw(regressor, pi, gain)
+        out = np.zeros(regressor.n_params)
+        law.advance(pi, scale * gradient, out, None, np.zeros(2), 1e-3)
+        law.commit()
+        return law.theta - law.initial
+
+    probe = np.max(np.abs(step(1.0)))
+    small, large = step(0.2 * LOG_CHOLESKY_TRUST / probe), step(1e6)
+    assert np.max(np.abs(small)) < LOG_CHOLESKY_TRUST  # untouched by the region
+    assert np.max(np.abs(large)) == pytest.approx(LOG_CHOLESKY_TRUST, rel=1e-12)
+    np.testing.assert_allclose(
+        large, LOG_CHOLESKY_TRUST * small / np.max(np.abs(small)), rtol=1e-9, atol=1e-14
+    )  # 1e-9: θ + step rounds at ~1e-16 |θ| on steps of ~1e-2

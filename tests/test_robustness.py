@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -181,6 +182,56 @@ def test_variants_are_reproducible_and_apply() -> None:
     assert scenario.faults.torque_saturation
     off = apply_variant(ai.scenarios.get("paper"), Variant.draw(0, 0), safeguards=False)
     assert off.safeguards is None
+
+
+def test_apply_variant_applies_every_perturbation() -> None:
+    """Each field of a hand-made variant lands where it should: the model error scales each
+    body's 10 parameters by one factor in ``1 ± model_error`` (not all 1), gains are scaled,
+    adaptation sped up, sensing and faults set, the payload's weight is ``payload · h_d``."""
+    from adaptive_interaction.analysis.sweep import default_safeguards
+
+    paper = ai.scenarios.get("paper")
+    variant = Variant(
+        index=4, seed=123, encoder_resolution=1e-4, position_noise=2e-5, velocity_noise=1e-3,
+        measurement_delay=1, rate_jitter=0.05, stiffness_factor=2.0, model_error=0.2,
+        gain_factor=1.5, payload=0.5, contact_loss=True, adaptation_factor=4.0,
+    )  # fmt: skip
+    out = apply_variant(paper, variant, safeguards=False)
+    regressor = ai.Regressor(paper.robot)
+    truth = regressor.true_parameters()
+    initial = np.asarray(out.estimation.initial_parameters)
+    ratio = (initial / np.where(truth == 0, 1.0, truth))[: regressor.n_inertial].reshape(-1, 10)
+    nonzero = truth[: regressor.n_inertial].reshape(-1, 10) != 0
+    factors = [row[mask][0] for row, mask in zip(ratio, nonzero, strict=True)]
+    for row, mask, factor in zip(ratio, nonzero, factors, strict=True):
+        np.testing.assert_allclose(row[mask], factor, rtol=1e-14)  # one factor per body
+    assert all(0.8 <= f <= 1.2 for f in factors) and max(abs(f - 1) for f in factors) > 0.01
+    np.testing.assert_array_equal(initial[regressor.n_inertial :], truth[regressor.n_inertial :])
+    gains = paper.gains
+    np.testing.assert_allclose(out.gains.k_d, np.asarray(gains.k_d) * 1.5)
+    np.testing.assert_allclose(out.gains.lam, np.asarray(gains.lam) * 1.5)
+    np.testing.assert_allclose(out.gains.k_pi, np.asarray(gains.k_pi) / 4.0)
+    np.testing.assert_allclose(out.gains.k_h, np.asarray(gains.k_h) / 4.0)
+    assert (out.sensing.encoder_resolution, out.sensing.position_noise) == (1e-4, 2e-5)
+    assert out.sensing.velocity_noise == 1e-3 and out.seed == 123 and out.name == "paper#4"
+    faults = out.faults
+    assert (faults.measurement_delay, faults.rate_jitter, faults.stiffness_factor) == (1, 0.05, 2.0)
+    assert faults.torque_saturation and faults.surface_step is not None
+    assert faults.surface_step.depth == pytest.approx(3 * 0.8 / 1000.0, rel=1e-12)
+    weight = faults.payload_change.mass * out.plant_model.gravity_magnitude
+    assert weight == pytest.approx(0.5 * 0.8, rel=1e-12)
+    assert out.contact_detection == ContactDetection.for_force(0.8)
+    assert out.estimation.safeguards is None
+    guarded = apply_variant(paper, variant, safeguards=True)
+    expected_guard = default_safeguards(paper)
+    assert guarded.estimation.safeguards is not None
+    assert guarded.estimation.safeguards.max_force == expected_guard.max_force
+    np.testing.assert_array_equal(
+        guarded.estimation.safeguards.parameter_upper, expected_guard.parameter_upper
+    )
+    exact = apply_variant(paper, dataclasses.replace(variant, model_error=0.0, payload=0.0))
+    np.testing.assert_array_equal(exact.estimation.initial_parameters, truth)
+    assert exact.faults.payload_change is None
 
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")

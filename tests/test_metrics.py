@@ -1,0 +1,185 @@
+"""The metric functions on a small synthetic :class:`Log` whose every value is known.
+
+The log is built by hand on the paper's scenario (dt = 1 ms, 6 s, final window = the last
+1 s = rows 5000–5999, h_d = 0.8 N, k = 1000 N/m, n = −z, sliding while 1.5 s < t < 4.5 s),
+with piecewise-constant signals, so each metric's expected value is a number worked out
+below, not the metric's formula run again. A metric computed the wrong way (a mean for a
+maximum, ``|mean − h_d|`` for the largest deviation, the wrong rows, the wrong axis) gives
+another number. Tolerances: 1e-12 relative (sums of at most 6000 rounded values).
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.analysis import metrics
+from adaptive_interaction.simulation.log import Recorder
+
+N = 6000  # rows: t = 0, 1 ms, …, 5.999 s
+FINAL = slice(5000, N)  # t ≥ 5.999 − 1 + dt/2
+SLIDE = slice(1400, 4601)  # covers every row of 1.5 s < t < 4.5 s, whatever their rounding
+POSTURE = np.array([0.5, -1.0])
+REL = 1e-12
+
+
+@pytest.fixture(scope="module")
+def scenario() -> ai.Scenario:
+    return ai.scenarios.get("paper")
+
+
+def _normal_force(log_h: np.ndarray, rows: slice | int, value: float) -> None:
+    log_h[rows, 2] = -value  # n = (0, 0, −1): n·f = −f_z
+
+
+@pytest.fixture(scope="module")
+def log(scenario: ai.Scenario) -> ai.Log:
+    recorder = Recorder(N, {"nq": 2, "nv": 2, "n_params": 3})
+    r = recorder.arrays
+    r["t"][:] = np.arange(N) * scenario.dt
+    h, h_hat = r["h"], r["h_hat"]
+    # True force: none before row 250 (t = 0.25 s), then 0.8 N, a 1.2 N peak at row 1000
+    # and 0.9 N at row 5500 (in the final window).
+    _normal_force(h, slice(250, N), 0.8)
+    _normal_force(h, 1000, 1.2)
+    _normal_force(h, 5500, 0.9)
+    # Estimate: equal to the truth, except 0.048 N high and 0.008 N tangential while
+    # sliding, and in the final window alternately 0.82 and 0.78 N (mean 0.8 N: exactly
+    # h_d, max deviation 0.02 N) with a 0.003 N tangential part (0.005 N in the last row).
+    h_hat[:] = h
+    h_hat[SLIDE, 2] -= 0.048
+    h_hat[SLIDE, 1] = 0.008
+    h_hat[5000:N:2, 2] = -0.82
+    h_hat[5001:N:2, 2] = -0.78
+    h_hat[FINAL, 0] = 0.003
+    h_hat[N - 1, 0] = 0.005
+    r["h_bound"][FINAL, 2] = 0.04
+    r["h_bound"][:, 0] = 1.0  # tangential: not part of the normal stiction bound
+    # Joints: at the posture, errors 1 mrad in the final window (2 mrad once), 50 mrad once
+    # early, joint 1 0.01 rad past its limit (π rounded to 3.14159) once.
+    r["q"][:] = POSTURE
+    r["q_d"][:] = POSTURE
+    r["q_d"][FINAL] += 0.001
+    r["q_d"][5800, 1] = POSTURE[1] - 0.002
+    r["q_d"][300, 0] = POSTURE[0] + 0.05
+    r["q"][3000, 0] = r["q_d"][3000, 0] = 3.14159 + 0.01
+    # Tip: penetration 0.808 mm in the final window (1 % over h_d/k = 0.8 mm); its
+    # reference 0.3 mm away tangentially once, 1 cm away along n once (not counted).
+    r["x"][:] = [0.3, 0.0, -0.3]
+    r["x"][FINAL, 2] = -0.3 - 0.000808
+    r["x_d"][:] = r["x"]
+    r["x_d"][2000, 0] += 0.0003
+    r["x_d"][2100, 2] += 0.01
+    return recorder.finish({})
+
+
+def test_contact_metrics_have_their_worked_out_values(scenario: ai.Scenario, log: ai.Log) -> None:
+    m = metrics.contact_metrics(log, scenario)
+    expected = {
+        "final_normal_force": 0.8 + 0.1 / 1000,  # one row of 0.9 N among 1000
+        "final_normal_estimate": 0.8,
+        "final_force_error": 0.1 / 0.8,  # the largest deviation, not the mean's
+        "final_estimate_error": 0.02 / 0.8,  # |mean − h_d| would be 0
+        "final_estimation_error": 0.08 / 0.8,  # row 5500: 0.82 N estimated, 0.9 N true
+        "final_tangential_estimate": 0.005,  # the maximum [N], not relative
+        "final_stiction_bound": 0.04,
+        "slide_normal_estimation_error": 0.048 / 0.8,
+        "slide_tangential_estimation_error": 0.008 / 0.8,
+        "final_tangential_estimation_error": 0.005 / 0.8,
+        "final_joint_error": 0.002,
+        "task_joint_error": 0.05,
+        "final_penetration": 0.000808,
+        "expected_penetration": 0.0008,
+        "penetration_error": 0.01,
+        "task_tangential_path_error": 0.0003,
+        "time_to_contact": 0.25,
+        "joint_limit_violation": 0.01,
+        "task_peak_force": 1.2 / 0.8,
+        "free_phase_contact_force": 0.0,
+    }
+    assert set(m) == set(expected)
+    for key, value in expected.items():
+        assert m[key] == pytest.approx(value, rel=1e-9, abs=1e-15), key  # 1e-9: x − x0 in m
+
+
+def test_estimator_metrics_have_their_worked_out_values(scenario: ai.Scenario, log: ai.Log) -> None:
+    m = metrics.estimator_metrics(log, scenario)
+    # n·(ĥ − h): ±0.02 N in the final window except −0.08 N at row 5500; 0.048 N while
+    # sliding (rows 1400–4600); 0 elsewhere; the first contact is row 250.
+    assert m["steady_state_error"] == pytest.approx((999 * 0.02 + 0.08) / 1000 / 0.8, rel=REL)
+    assert m["tangential_error"] == pytest.approx((999 * 0.003 + 0.005) / 1000, rel=REL)
+    # Outside the 5 % band (0.04 N) last at row 5500: settled from row 5501.
+    assert m["settling_time"] == pytest.approx(5.501 - 0.25, rel=REL)
+    squares = 3201 * 0.048**2 + 999 * 0.02**2 + 0.08**2
+    assert m["rms_error"] == pytest.approx(math.sqrt(squares / (N - 250)) / 0.8, rel=REL)
+    wide = metrics.estimator_metrics(log, scenario, band=0.2)  # 0.16 N: never outside
+    assert wide["settling_time"] == 0.0
+
+
+def test_estimator_metrics_never_settled_and_never_touched(
+    scenario: ai.Scenario, log: ai.Log
+) -> None:
+    h_hat = log.h_hat.copy()
+    h_hat[-1, 2] -= 1.0  # outside the band on the last row: never settles
+    m = metrics.estimator_metrics(log.__class__(**{**vars(log), "h_hat": h_hat}), scenario)
+    assert math.isnan(m["settling_time"]) and math.isfinite(m["rms_error"])
+    untouched = log.__class__(**{**vars(log), "h": np.zeros_like(log.h)})
+    m = metrics.estimator_metrics(untouched, scenario)
+    assert math.isnan(m["settling_time"]) and math.isnan(m["rms_error"])
+    assert math.isnan(metrics.contact_metrics(untouched, scenario)["time_to_contact"])
+    with pytest.raises(ai.InvalidArgument, match="^estimate: "):
+        metrics.estimator_metrics(log, scenario, estimate="h")
+    with pytest.raises(ai.InvalidArgument, match="^h_observer: "):
+        metrics.estimator_metrics(log, scenario, estimate="h_observer")  # NaN: no observer
+
+
+def test_all_metrics_add_the_run_identity(scenario: ai.Scenario, log: ai.Log) -> None:
+    m = metrics.all_metrics(log, scenario)
+    assert (m["scenario"], m["robot"]) == ("paper", "paper_2dof")
+    assert (m["desired_force"], m["contact_stiffness"]) == (0.8, 1000.0)
+    assert m["final_estimate_error"] == pytest.approx(0.025, rel=1e-9)
+    assert "torque_error_reduction" not in m  # no free phase: no identification metrics
+
+
+def test_free_phase_contact_force_is_the_largest_force_before_the_task(log: ai.Log) -> None:
+    """With a free phase (2 s of motion, then approach and settle: 4 s in all) the rows
+    before it ends are not the task: their largest ``‖f‖`` (the 1.2 N at row 1000) is
+    reported, the task's peak excludes them and contact is there from the task's start."""
+    free = ai.ExcitingTrajectory.random(POSTURE, 2.0, amplitude=0.1, seed=0)
+    scenario = ai.scenarios.get("paper").replace(free_motion=free)
+    assert scenario.free_duration == pytest.approx(4.0, rel=REL)
+    m = metrics.contact_metrics(log, scenario)
+    assert m["free_phase_contact_force"] == pytest.approx(1.2, rel=REL)
+    assert m["task_peak_force"] == pytest.approx(0.9 / 0.8, rel=REL)
+    assert m["time_to_contact"] == pytest.approx(0.0, abs=1e-12)
+    assert m["task_joint_error"] == pytest.approx(0.002, rel=REL)  # the 50 mrad is earlier
+
+
+def test_normal_and_tangential_components_per_row() -> None:
+    wrench = np.array([[3.0, 4.0, 0.0, 9, 9, 9], [0.0, 0.0, 2.0, 9, 9, 9]])
+    normals = np.array([[1.0, 0, 0], [0, 0, -1.0]])
+    np.testing.assert_allclose(metrics.normal_component(wrench, normals), [3.0, -2.0])
+    np.testing.assert_allclose(metrics.tangential_norm(wrench, normals), [4.0, 0.0])
+    np.testing.assert_allclose(metrics.normal_component(wrench, np.array([0, 1.0, 0])), [4, 0])
+    np.testing.assert_allclose(metrics.tangential_norm(wrench, np.array([0, 1.0, 0])), [3, 2])
+
+
+def test_joint_errors_use_the_configuration_difference() -> None:
+    """On a continuous joint (cos, sin) the error is the angle from q to q_d, wrapped."""
+    import pinocchio as pin
+
+    robot = ai.load_robot("kinova")
+    scenario = SimpleNamespace(robot=robot)  # joint_errors reads only the robot
+    q = pin.neutral(robot.model)
+    dq = np.zeros(robot.nv)
+    dq[0] = 0.3
+    q_d = pin.integrate(robot.model, q, dq)
+    log = Recorder(2, {"nq": robot.nq, "nv": robot.nv, "n_params": 1}).finish({})
+    log.q[:] = q
+    log.q_d[:] = q_d
+    errors = metrics.joint_errors(log, scenario)  # type: ignore[arg-type]
+    np.testing.assert_allclose(errors, [dq, dq], atol=1e-12)
