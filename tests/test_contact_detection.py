@@ -71,7 +71,9 @@ def test_zero_dwell_switches_on_the_first_crossing() -> None:
 
 
 def test_the_dwell_counts_time_not_steps() -> None:
-    detector = ContactDetector(NORMAL, ContactDetection(on_force=0.5, off_force=0.2, dwell_time=0.01))
+    detector = ContactDetector(
+        NORMAL, ContactDetection(on_force=0.5, off_force=0.2, dwell_time=0.01)
+    )
     assert not detector.update(_wrench(1.0), 0.004)
     assert not detector.update(_wrench(1.0), 0.004)
     assert detector.update(_wrench(1.0), 0.002)  # 4 + 4 + 2 ms
