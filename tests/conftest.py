@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import sys
+import tracemalloc
+from collections.abc import Callable
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -34,3 +38,28 @@ def random_state(robot: ai.Robot, rng: np.random.Generator) -> tuple[np.ndarray,
     q = pin.randomConfiguration(model_copy)
     dq, dq_r, ddq_r = rng.normal(size=(3, model.nv))
     return q, dq, dq_r, ddq_r
+
+
+#: Steps run before tracing an allocation test. NumPy's and the bindings' first calls fill
+#: internal caches (ufunc loops, dtype and buffer caches) that stay alive: run alone, a
+#: test that traced the first 50 steps saw 2800 B left over (its bound is 2048 B); after
+#: 100 warm-up steps nothing is left, whatever ran before.
+ALLOCATION_WARM_UP = 100
+
+
+def traced_allocation(step: Callable[[int], object], steps: int = 50) -> tuple[int, int]:
+    """``(current, peak)`` bytes traced by ``tracemalloc`` over ``steps`` calls of
+    ``step(k)``, after :data:`ALLOCATION_WARM_UP` untraced calls. Skips under a line tracer
+    (coverage), which allocates on traced lines."""
+    if sys.gettrace() is not None:
+        pytest.skip("a line tracer (coverage) allocates per traced line")
+    for k in range(ALLOCATION_WARM_UP):
+        step(k)
+    tracemalloc.start()
+    try:
+        for k in range(steps):
+            step(k)
+        current, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    return current, peak

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import tracemalloc
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -11,7 +9,7 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.dynamics.base_parameters import BaseParameters, random_configuration
 
-from .conftest import ROBOT_NAMES, random_state
+from .conftest import ROBOT_NAMES, random_state, traced_allocation
 
 # Relative tolerance of Y_b β = Y π. The dependencies Y_d = Y_b K hold to rounding (the
 # scaled residual is ~1e-15) except on kinova, where the dropped columns carry the
@@ -207,14 +205,12 @@ def test_base_step_allocates_only_in_pinocchio(robots, name):
     q, dq, _, _ = random_state(robot, rng)
     q_d, dq_d, ddq_d = q + 0.01, rng.normal(size=robot.nv), rng.normal(size=robot.nv)
     first = ctrl.step(q, dq, q_d, dq_d, ddq_d, 1e-3)
-    for _ in range(100):
-        ctrl.step(q, dq, q_d, dq_d, ddq_d, 1e-3)
     binding_bytes = 8 * (2 * robot.nv * reg.n_inertial + 6 * robot.nv)
-    tracemalloc.start()
-    for _ in range(50):
+
+    def step(_: int) -> None:
         assert ctrl.step(q, dq, q_d, dq_d, ddq_d, 1e-3) is first
-    current, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
+
+    current, peak = traced_allocation(step)  # after ALLOCATION_WARM_UP untraced steps
     assert current < 2048
     assert peak < binding_bytes + 2048
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import tracemalloc
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -11,7 +9,7 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.dynamics.regressor import wrench_indices
 
-from .conftest import random_state
+from .conftest import random_state, traced_allocation
 
 DT = 1e-3
 
@@ -115,12 +113,11 @@ def test_step_returns_its_own_buffer_and_allocates_only_in_pinocchio(robots):
     q_d, dq_d, ddq_d = q + 0.01, rng.normal(size=7), rng.normal(size=7)
     first = ctrl.step(q, dq, q_d, dq_d, ddq_d, DT)
     binding_bytes = 8 * (2 * robot.nv * reg.n_inertial + 6 * robot.nv)
-    tracemalloc.start()
-    for _ in range(50):
-        tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, DT)
-        assert tau is first
-    current, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
+
+    def step(_: int) -> None:
+        assert ctrl.step(q, dq, q_d, dq_d, ddq_d, DT) is first
+
+    current, peak = traced_allocation(step)  # after ALLOCATION_WARM_UP untraced steps
     # Nothing is kept from step to step, and at no time more than the binding's arrays
     # (plus 2 KiB of interpreter bookkeeping) is alive.
     assert current < 2048
@@ -294,12 +291,8 @@ def test_jittery_dt_allocates_nothing_new(robots):
     ctrl = ai.AdaptiveInteractionController(reg, phase="contact")
     q = robot.reference_posture + 0.1
     args = (q, np.zeros(7), q + 0.01, np.zeros(7), np.zeros(7))
-    ctrl.step(*args, 1e-3)
-    tracemalloc.start()
-    for k in range(50):
-        ctrl.step(*args, 1e-3 + 1e-7 * k)
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
+    # A different dt every step, warm-up included (ALLOCATION_WARM_UP untraced steps).
+    _, peak = traced_allocation(lambda k: ctrl.step(*args, 1e-3 + 1e-7 * k))
     binding_bytes = 8 * (2 * robot.nv + 6 * robot.nv)  # two rnea torques, one Jacobian
     assert peak < binding_bytes + 2048
 
