@@ -128,3 +128,107 @@ def test_lists_are_accepted_and_bad_inputs_named() -> None:
 def test_invalid_settings_name_the_field(field: str, kwargs: dict[str, object]) -> None:
     with pytest.raises(InvalidArgument, match=f"^contact_detection.{field}: "):
         ContactDetection(**kwargs)  # type: ignore[arg-type]
+
+
+OBLIQUE = np.array([0.48, 0.6, -0.64])  # every component non-zero (unit: 0.2304+0.36+0.4096)
+
+
+def test_tare_subtracts_every_component_of_the_bias() -> None:
+    """``n·(ĥ − b)`` with n and b non-zero in x, y and z: a bias component added instead
+    of subtracted, or read from the wrong axis, changes the state."""
+    detector = ContactDetector(OBLIQUE, ContactDetection(on_force=0.5, off_force=0.2, dwell_time=0))
+    bias = np.array([2.0, -3.0, 5.0, 1.0, 1.0, 1.0])
+    detector.tare(bias)
+    assert not detector.update(bias + 0.45 * np.r_[OBLIQUE, 0, 0, 0], DT)  # 0.45 N < 0.5 N
+    assert detector.update(bias + 0.55 * np.r_[OBLIQUE, 0, 0, 0], DT)
+    for axis in range(3):  # 0.1 N along one axis only: its own share n_i · 0.1
+        probe = ContactDetector(
+            OBLIQUE, ContactDetection(on_force=0.05, off_force=0.0, dwell_time=0)
+        )
+        probe.tare(bias)
+        push = bias.copy()
+        push[axis] += 0.1 * np.sign(OBLIQUE[axis])
+        assert probe.update(push, DT) == (0.1 * abs(OBLIQUE[axis]) > 0.05), axis
+
+
+def test_tared_writes_one_internal_buffer() -> None:
+    detector = ContactDetector(NORMAL, ContactDetection(on_force=0.5, off_force=0.2))
+    first = detector.tared(_wrench(1.0))
+    assert detector.tared(_wrench(2.0)) is first  # no allocation per call
+    detector.reset()
+    assert detector.tared(_wrench(3.0)) is detector.tared(_wrench(1.0))
+
+
+def test_the_dwell_timer_restarts_after_a_switch() -> None:
+    """Once in contact, leaving needs a full dwell below ``off_force`` again."""
+    detector = ContactDetector(
+        NORMAL, ContactDetection(on_force=0.5, off_force=0.2, dwell_time=0.01)
+    )
+    for _ in range(10):
+        detector.update(_wrench(1.0), DT)
+    assert detector.in_contact
+    states = [detector.update(_wrench(0.0), DT) for _ in range(10)]
+    assert states == [True] * 9 + [False]
+
+
+def test_zero_tare_time_and_dwell_are_valid() -> None:
+    settings = ContactDetection(on_force=0.5, off_force=0.0, dwell_time=0.0, tare_time=0.0)
+    assert settings.tare_time == 0.0 and settings.dwell_time == 0.0
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (
+            lambda: ContactDetection(on_force=0.2, off_force=0.3),
+            r"contact_detection.off_force: expected a force below on_force = 0.2 N "
+            r"\(hysteresis\), got 0.3",
+        ),
+        (
+            lambda: ContactDetection(on_force=0.2, off_force=0.1, free_phase="fixed"),
+            r"contact_detection.free_phase: expected a law that adapts ĥ: 'free' or 'contact', "
+            r"got Phase.FIXED",
+        ),
+        (
+            lambda: ContactDetection(on_force=0.2, off_force=0.1, free_phase="bogus"),
+            r"contact_detection.free_phase: expected one of \[.*\], got 'bogus'",
+        ),
+        (
+            lambda: ContactDetection.for_force(0.8, dwell=1),
+            r"overrides: expected settings among \['approach_speed', 'dwell_time', "
+            r"'free_phase', 'off_force', 'on_force', 'start_clearance', 'tare_time'\], "
+            r"got 'dwell'",
+        ),
+        (
+            lambda: ContactDetector(NORMAL, 3),
+            r"settings: expected an adaptive_interaction.ContactDetection, got int",
+        ),
+        (
+            lambda: ContactDetector([0, 0, 0], ContactDetection(0.5, 0.2)),
+            r"normal: expected a non-zero 3-vector",
+        ),
+        (
+            lambda: ContactDetector(NORMAL, ContactDetection(0.5, 0.2)).update(
+                np.r_[np.nan, np.zeros(5)], DT
+            ),
+            r"h_hat: expected a finite wrench, got \[nan 0. 0. 0. 0. 0.\]",
+        ),
+        (
+            lambda: ContactDetector(NORMAL, ContactDetection(0.5, 0.2)).update(np.zeros(3), DT),
+            r"h_hat: expected a vector of shape \(6,\)",
+        ),
+        (
+            lambda: ContactDetector(NORMAL, ContactDetection(0.5, 0.2)).tared(np.zeros(3)),
+            r"h_hat: expected a vector of shape \(6,\)",
+        ),
+        (
+            lambda: ContactDetector(NORMAL, ContactDetection(0.5, 0.2)).update(
+                np.zeros(6), float("inf")
+            ),
+            r"dt: expected a finite number",
+        ),
+    ],
+)
+def test_messages_name_the_argument_what_was_expected_and_what_came(make, message) -> None:
+    with pytest.raises(InvalidArgument, match=f"^{message}"):
+        make()

@@ -150,3 +150,55 @@ def test_bad_inputs_name_the_argument() -> None:
             _loop(**kwargs)
     with pytest.raises(ai.InvalidArgument, match="^normal: "):
         ai.ForceLoop((0, 0, 0), 0.8, 0.004, 0.001)
+
+
+def test_the_bound_itself_is_inside() -> None:
+    """``|δx_n| ≤ max_shift``: a step landing exactly on either bound is not saturated (its
+    rate is kept). 0.5 × fl(0.002) = fl(0.001) exactly: power-of-two scaling."""
+    loop = ai.ForceLoop(NORMAL, desired_force=0.5, gain=1.0, max_shift=0.001)
+    assert loop.update(np.zeros(6), np.zeros(6), 0.002) == 0.001
+    assert loop.shift_rate == 0.5
+    loop = ai.ForceLoop(NORMAL, desired_force=0.0, gain=1.0, max_shift=0.001)
+    assert loop.update(_wrench(0.5), np.zeros(6), 0.002) == -0.001
+    assert loop.shift_rate == -0.5
+    loop.reset(0.001)  # the bound is a valid shift
+    loop.reset(-0.001)
+    loop.reset(0.0)
+    for _ in range(6):  # 0.2 mm a step: past the bound on the 6th, held there at rest
+        loop.approach(0.002, 0.1, ramp_time=1e-9)
+    assert loop.shift == pytest.approx(0.001) and loop.shift_rate == 0.0
+    loop = ai.ForceLoop(NORMAL, desired_force=0.0, gain=1.0, max_shift=0.001)
+    loop.approach(0.5, 0.002, ramp_time=1e-9)  # 0.5 m/s × 2 ms: exactly the bound
+    assert loop.shift == 0.001 and loop.shift_rate == 0.5
+
+
+def test_zero_desired_force_and_default_ramp() -> None:
+    """``h_d = 0`` is valid (release the contact); the approach's default ramp is 0.2 s."""
+    loop = ai.ForceLoop(NORMAL, desired_force=0, gain=0.004, max_shift=0.001)
+    assert loop.desired_force == 0.0
+    loop.update(_wrench(1.0), np.zeros(6), 0.01)
+    assert loop.shift_rate == pytest.approx(-0.004, rel=1e-12)
+    loop.reset()
+    loop.approach(0.002, 0.01)
+    assert loop.shift_rate == pytest.approx(0.002 / 0.2 * 0.01, rel=1e-12)
+
+
+def test_messages_say_what_was_expected_and_what_came() -> None:
+    loop = _loop()
+    with pytest.raises(ai.InvalidArgument, match=r"^shift: expected a number within ±0.001 m"):
+        loop.reset(0.25)
+    with pytest.raises(ai.InvalidArgument, match=r"got 0.25$"):
+        loop.reset(0.25)
+    with pytest.raises(ai.NonFiniteValue, match=r"^h_hat: expected finite wrenches, got \[nan"):
+        loop.update(np.r_[np.nan, np.zeros(5)], np.zeros(6), 1e-3)
+    for method in (
+        lambda dt: loop.update(np.zeros(6), np.zeros(6), dt),
+        lambda dt: loop.approach(0.001, dt),
+    ):
+        for dt in (0.0, -1e-3):
+            with pytest.raises(ai.InvalidArgument, match=rf"^dt: .*got {dt}"):
+                method(dt)
+        with pytest.raises(ai.NonFiniteValue, match="^dt: "):
+            method(float("inf"))
+        method(1)  # an int step is a valid step
+        method(np.float32(1e-3))
