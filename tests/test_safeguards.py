@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
@@ -313,4 +314,212 @@ def test_saturated_torque_is_the_held_estimates_torque_clipped(
     tau = ctrl.step(*args).copy()
     unclipped = held.step(*args)
     assert ctrl.saturated and abs(unclipped[0]) > limit[0] and abs(unclipped[1]) < limit[1]
+    np.testing.assert_allclose(tau, np.clip(unclipped, -limit, limit), rtol=1e-12, atol=1e-12)
+
+
+def test_recommended_box_is_the_documented_rule() -> None:
+    """Each bound of :meth:`Safeguards.recommended` written out from its docstring, on the
+    paper's arm (two bodies; viscous friction 0.5 and armature 0.267 per joint; efforts
+    200 N m), with non-default factor and payload so that a swapped role shows."""
+    robot = ai.load_robot("paper_2dof")
+    reg = ai.Regressor(robot)
+    factor, payload, max_force = 2.5, 1.5, 40.0
+    guard = Safeguards.recommended(reg, max_force, factor, payload, dead_zone=0.01, leakage=0.2)
+    model = robot.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    reach = max(np.linalg.norm(data.oMi[j].translation) for j in range(model.njoints))
+    length = reach + 0.2
+    truth = reg.true_parameters()
+    lower, upper = np.asarray(guard.parameter_lower), np.asarray(guard.parameter_upper)
+    for body in range(2):
+        m = truth[10 * body]
+        heaviest = factor * m + payload
+        lo, up = lower[10 * body : 10 * body + 10], upper[10 * body : 10 * body + 10]
+        assert (lo[0], up[0]) == pytest.approx((m / factor, heaviest), rel=1e-15)
+        np.testing.assert_allclose(up[1:4], heaviest * length, rtol=1e-15)
+        np.testing.assert_allclose(lo[1:4], -heaviest * length, rtol=1e-15)
+        np.testing.assert_allclose(up[4:], heaviest * length**2, rtol=1e-15)
+        np.testing.assert_array_equal(lo[[4, 6, 9]], 0.0)  # Ixx, Iyy, Izz
+        np.testing.assert_allclose(lo[[5, 7, 8]], -heaviest * length**2, rtol=1e-15)
+    np.testing.assert_array_equal(lower[20:], 0.0)
+    np.testing.assert_allclose(upper[20:], factor * truth[20:], rtol=1e-15)
+    assert guard.max_force == max_force
+    assert guard.max_moment == pytest.approx(max_force * length, rel=1e-15)
+    assert (guard.dead_zone, guard.leakage) == (0.01, 0.2)
+    np.testing.assert_array_equal(guard.torque_limit, [200.0, 200.0])
+    assert Safeguards.recommended(reg, torque_limits=False).torque_limit is None
+
+
+def test_recommended_defaults_and_unlimited_joints() -> None:
+    """Defaults: 100 N, factor 3, payload 2 kg, no dead zone or leakage; a joint with a zero
+    entry gets ``[0, 1]``; efforts of 0 or inf are no limit (all of them: ``None``)."""
+    robot = ai.load_robot("paper_2dof")
+    reg = ai.Regressor(robot)
+    guard = Safeguards.recommended(reg)
+    m = reg.true_parameters()[0]
+    assert guard.max_force == 100.0 and (guard.dead_zone, guard.leakage) == (0.0, 0.0)
+    assert guard.parameter_upper[0] == pytest.approx(3.0 * m + 2.0, rel=1e-15)
+    assert guard.parameter_lower[0] == pytest.approx(m / 3.0, rel=1e-15)
+    robot.model.armature[:] = [0.0, 0.3]
+    robot.model.effortLimit[:] = [0.0, 7.0]
+    reg = ai.Regressor(robot)
+    guard = Safeguards.recommended(reg, factor=2.0)
+    names = reg.parameter_names
+    upper = dict(zip(names, np.asarray(guard.parameter_upper), strict=True))
+    assert upper["joint1.Ia"] == 1.0 and upper["joint2.Ia"] == pytest.approx(0.6, rel=1e-15)
+    np.testing.assert_array_equal(guard.torque_limit, [np.inf, 7.0])
+    robot.model.effortLimit[:] = [0.0, np.inf]
+    assert Safeguards.recommended(ai.Regressor(robot)).torque_limit is None
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (
+            lambda r: Safeguards.recommended("x"),
+            "regressor: expected an adaptive_interaction.Regressor, got str",
+        ),
+        (
+            lambda r: Safeguards.recommended(ai.Regressor(r.robot, base=True)),
+            r"regressor: expected a full-parameter Regressor \(the box is per body; base "
+            r"parameters mix bodies\), got a base-parameter regressor",
+        ),
+        (
+            lambda r: Safeguards.recommended(r, factor=1.0),
+            r"factor: expected a number > 1, got 1.0",
+        ),
+        (
+            lambda r: Safeguards.recommended(r, factor=-1.0),
+            r"factor: expected a number > 0",
+        ),
+        (
+            lambda r: Safeguards.recommended(r, max_force=0.0),
+            r"max_force: expected a number > 0",
+        ),
+        (
+            lambda r: Safeguards.recommended(r, payload=-1.0),
+            r"payload: expected a number >= 0",
+        ),
+        (
+            lambda r: Safeguards.recommended(r, torque_limits=1),
+            r"torque_limits: expected True or False, got 1",
+        ),
+        (
+            lambda r: Safeguards(torque_limit=[[1.0]]),
+            r"safeguards.torque_limit: expected a scalar or 1-D array without NaN, "
+            r"got \[\[1.\]\]",
+        ),
+        (
+            lambda r: Safeguards(parameter_lower=[np.nan, 1.0]),
+            r"safeguards.parameter_lower: expected a scalar or 1-D array without NaN",
+        ),
+        (
+            lambda r: Safeguards(torque_limit=["a"]),
+            r"safeguards.torque_limit: expected a real array, got \['a'\]",
+        ),
+        (
+            lambda r: Safeguards(torque_limit=[]),
+            r"safeguards.torque_limit: expected strictly positive limits, got \[\]",
+        ),
+        (
+            lambda r: Safeguards(parameter_lower=[0, 0], parameter_upper=[0, 0, 0]),
+            r"safeguards.parameter_upper: expected an array of the lower bounds' "
+            r"shape, >= them, got \[0. 0. 0.\]",
+        ),
+        (
+            lambda r: Safeguards(leakage=-1),
+            r"safeguards.leakage: expected a number >= 0, got -1.0",
+        ),
+        (
+            lambda r: Safeguards(dead_zone=-1),
+            r"safeguards.dead_zone: expected a number >= 0, got -1.0",
+        ),
+        (
+            lambda r: ai.AdaptiveInteractionController(
+                r, safeguards=Safeguards(torque_limit=[1.0, 2, 3])
+            ),
+            r"safeguards.torque_limit: expected a scalar or shape \(2,\), got shape "
+            r"\(3,\)",
+        ),
+        (
+            lambda r: ai.AdaptiveInteractionController(
+                r, safeguards=Safeguards(parameter_upper=np.zeros(3))
+            ),
+            r"safeguards.parameter_upper: expected a scalar or shape \(24,\), got "
+            r"shape \(3,\)",
+        ),
+        (
+            lambda r: ai.AdaptiveInteractionController(
+                r, safeguards=Safeguards(parameter_upper=np.zeros(24))
+            ),
+            r"initial_parameters: expected values within the safeguards' bounds, "
+            r"got \['link1.m', ",
+        ),
+    ],
+)
+def test_safeguard_messages_name_the_argument_what_was_expected_and_what_came(
+    paper_regressor: ai.Regressor, make, message
+) -> None:
+    with pytest.raises(InvalidArgument, match=f"^{message}"):
+        make(paper_regressor)
+
+
+def test_bounds_are_inclusive_and_each_side_works_alone(paper_regressor: ai.Regressor) -> None:
+    """Initial parameters on a bound are inside; an upper bound alone projects; integer
+    limits are read as floats and the stored arrays are read-only."""
+    truth = paper_regressor.true_parameters()
+    ai.AdaptiveInteractionController(paper_regressor, safeguards=Safeguards(parameter_upper=truth))
+    ai.AdaptiveInteractionController(paper_regressor, safeguards=Safeguards(parameter_lower=truth))
+    ctrl = ai.AdaptiveInteractionController(
+        paper_regressor, safeguards=Safeguards(parameter_upper=truth), gains=ai.Gains(k_pi=1e-3)
+    )
+    for k in range(50):
+        ctrl.step(*_state(2, k), DT)
+        assert np.all(ctrl.theta_hat <= truth)
+    assert np.any(ctrl.theta_hat < truth)
+    guard = Safeguards(torque_limit=[1, 2])
+    assert guard.torque_limit.dtype == np.float64 and not guard.torque_limit.flags.writeable
+
+
+def test_guard_project_on_a_slice_and_restrain_boundaries() -> None:
+    """``project(estimate, start, stop)`` reads the box from ``start``; the dead zone is
+    strict (``‖σ‖ = dead_zone`` adapts); leakage below 1/s leaks."""
+    from adaptive_interaction.control.safeguards import EstimateGuard
+
+    settings = Safeguards(parameter_lower=[0.0, 1.0, 2.0], parameter_upper=[0.5, 1.5, 2.5])
+    guard = EstimateGuard(settings, ("a", "b", "c"), ("fz",), 1, np.array([0.1, 1.2, 2.2, 0.0]))
+    part = np.array([-9.0, 9.0])  # entries 1 and 2
+    guard.project(part, 1, 3)
+    np.testing.assert_array_equal(part, [1.0, 2.5])
+    guard = EstimateGuard(Safeguards(dead_zone=0.5), ("a",), ("fz",), 1, np.zeros(2))
+    step = np.ones(2)
+    guard.restrain(np.zeros(2), step, np.zeros(2), np.array([0.5, 0.0]), 1e-3)
+    np.testing.assert_array_equal(step, 1.0)
+    guard.restrain(np.zeros(2), step, np.zeros(2), np.array([0.4999, 0.0]), 1e-3)
+    np.testing.assert_array_equal(step, 0.0)
+    guard = EstimateGuard(Safeguards(leakage=0.5), ("a",), ("fz",), 1, np.zeros(2))
+    step = np.zeros(2)
+    guard.restrain(np.array([2.0, -4.0]), step, np.zeros(2), np.zeros(1), 0.1)
+    np.testing.assert_allclose(step, [-0.1, 0.2], rtol=1e-15)  # −ρ dt (current − reference)
+
+
+def test_saturation_state_and_negative_clipping(paper_regressor: ai.Regressor) -> None:
+    """``saturated`` is False before any step and without a limit; a torque below
+    ``−limit`` is clipped up to it."""
+    plain = ai.AdaptiveInteractionController(paper_regressor, safeguards=Safeguards(dead_zone=1e-9))
+    assert plain.saturated is False
+    plain.step(*_state(2), DT)
+    assert plain.saturated is False
+    limit = 1.0
+    ctrl = ai.AdaptiveInteractionController(
+        paper_regressor, safeguards=Safeguards(torque_limit=limit)
+    )
+    assert ctrl.saturated is False
+    q = np.array([0.3, -1.2])
+    held = ai.AdaptiveInteractionController(paper_regressor, phase="fixed")
+    args = (q, np.zeros(2), q - 0.3, np.zeros(2), np.zeros(2), DT)
+    unclipped = held.step(*args)
+    tau = ctrl.step(*args)
+    assert np.min(unclipped) < -limit
     np.testing.assert_allclose(tau, np.clip(unclipped, -limit, limit), rtol=1e-12, atol=1e-12)
