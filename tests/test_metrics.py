@@ -25,6 +25,11 @@ FINAL = slice(5000, N)  # t ≥ 5.999 − 1 + dt/2
 SLIDE = slice(1400, 4601)  # covers every row of 1.5 s < t < 4.5 s, whatever their rounding
 POSTURE = np.array([0.5, -1.0])
 REL = 1e-12
+# identification_metrics of the synthetic free phase below (fixed seeds, no simulation):
+# measured on d8dfc6f (2026-12-15), deterministic arithmetic, so pinned to 1e-9 / 1e-6.
+INITIAL_TORQUE_ERROR = 0.6181612315924678  # [N m]
+SMALLEST_EXCITATION = 4.0752893007526865e-05
+EXCITATION_CONDITION = 105484.03352968521
 
 
 @pytest.fixture(scope="module")
@@ -183,3 +188,118 @@ def test_joint_errors_use_the_configuration_difference() -> None:
     log.q_d[:] = q_d
     errors = metrics.joint_errors(log, scenario)  # type: ignore[arg-type]
     np.testing.assert_allclose(errors, [dq, dq], atol=1e-12)
+
+
+def _free_scenario() -> ai.Scenario:
+    free = ai.ExcitingTrajectory.random(POSTURE, 2.0, amplitude=0.1, seed=0)
+    return ai.scenarios.get("paper").replace(free_motion=free)
+
+
+def test_torque_prediction_error_is_the_rms_of_two_inverse_dynamics() -> None:
+    """``‖Y (π̂ − π)‖`` RMS along a trajectory equals the RMS difference of RNEA on two
+    models (the regressor is linear in π): here the URDF and the same arm with 0.3 kg more
+    on link 2, checked against Pinocchio's RNEA directly."""
+    import pinocchio as pin
+
+    robot = ai.load_robot("paper_2dof")
+    regressor = ai.Regressor(robot)
+    heavier = robot.with_payload(0.3, center=[0.0, 0.0, 0.05])
+    trajectory = ai.ExcitingTrajectory.random(POSTURE, 3.0, amplitude=0.3, seed=2)
+    error = metrics.torque_prediction_error(
+        regressor,
+        regressor.parameters_of(heavier.model),
+        regressor.true_parameters(),
+        trajectory,
+        samples=50,
+    )
+    data, data_heavy = robot.model.createData(), heavier.model.createData()
+    squares = 0.0
+    for t in np.linspace(0.0, 3.0, 50):
+        q, dq, ddq = trajectory.sample(t)
+        difference = pin.rnea(heavier.model, data_heavy, q, dq, ddq) - pin.rnea(
+            robot.model, data, q, dq, ddq
+        )
+        squares += float(difference @ difference)
+    assert error > 0.1  # 0.3 kg at ~0.5 m: newton-metres, not rounding
+    assert error == pytest.approx(math.sqrt(squares / 50), rel=1e-9)  # two rounding paths
+    zero = metrics.torque_prediction_error(
+        regressor, regressor.true_parameters(), regressor.true_parameters(), trajectory
+    )
+    assert zero == 0.0
+
+
+def test_identification_metrics_on_a_log_with_known_estimates(log: ai.Log) -> None:
+    """``π̂(0) = π + δ`` and, at the end of the free phase (row 3999: 4 s), ``π + δ/10``:
+    the torque error is linear in ``π̂ − π``, so its reduction is exactly 10. The held-out
+    trajectory's error and the excitation of the free-phase reference are pinned (pure
+    arithmetic on fixed seeds; measured on d8dfc6f, 2026-12-15)."""
+    scenario = _free_scenario()
+    regressor = ai.Regressor(scenario.robot)
+    truth = regressor.parameters_of(scenario.plant_model.model)
+    delta = np.zeros(regressor.n_params)
+    delta[10] = 0.2  # link 2's mass [kg]
+    delta[20] = 0.1  # joint 1's viscous friction
+    theta = np.tile(truth + delta, (N, 1))
+    theta[3999:] = truth + delta / 10
+    free = scenario.free_motion
+    rows = [free.sample(t) for t in log.t]
+    q_d, dq_d, ddq_d = (np.array([r[i] for r in rows]) for i in range(3))
+    changed = {**vars(log), "theta_hat": theta, "q_d": q_d, "dq_d": dq_d, "ddq_d": ddq_d}
+    m = metrics.identification_metrics(log.__class__(**changed), scenario)
+    assert m["torque_error_reduction"] == pytest.approx(10.0, rel=1e-12)
+    assert m["identified_torque_error"] == pytest.approx(m["initial_torque_error"] / 10, rel=1e-12)
+    assert m["initial_torque_error"] == pytest.approx(INITIAL_TORQUE_ERROR, rel=1e-9)
+    assert m["excited_combinations"] == 9.0  # the paper's 9 identifiable combinations
+    assert m["smallest_excitation"] == pytest.approx(SMALLEST_EXCITATION, rel=1e-6)
+    assert m["excitation_condition"] == pytest.approx(EXCITATION_CONDITION, rel=1e-6)
+    assert metrics.identification_metrics(log, ai.scenarios.get("paper")) == {}
+    assert "torque_error_reduction" in metrics.all_metrics(log.__class__(**changed), scenario)
+
+
+def test_excitation_counts_and_normalises_the_excited_combinations() -> None:
+    """At rest only gravity is excited (2 torques at one pose); the normalised smallest
+    eigenvalue lies in (0, 1]; the condition number is largest / smallest."""
+    regressor = ai.Regressor(ai.load_robot("paper_2dof"))
+    rest = metrics.excitation(regressor, [(POSTURE, np.zeros(2), np.zeros(2))] * 20)
+    assert rest["excited_combinations"] == 2.0
+    assert 0.0 < rest["smallest_excitation"] <= 1.0
+    assert rest["excitation_condition"] >= 1.0
+    moving = ai.ExcitingTrajectory.random(POSTURE, 10.0, amplitude=0.8, seed=1)
+    samples = [moving.sample(t) for t in np.linspace(0, 10, 200)]
+    m = metrics.excitation(regressor, samples)
+    assert m["excited_combinations"] == 9.0
+    assert m["excitation_condition"] > 1.0
+
+
+def test_curved_surface_metrics_use_the_local_normal(log: ai.Log) -> None:
+    """On a sphere the force, penetration and tangential estimate are taken along the
+    normal where the tip is (two tip positions, 0.3 rad and −0.2 rad from the apex), not
+    along the apex's: 0.8 N along the local normal is 0.8 N, not 0.8 cos θ."""
+    center, radius, depth = np.array([0.3, 0.0, -0.5]), 0.2, 0.0008
+    sphere = ai.ContactSphere(center, radius, stiffness=1000.0)
+    angle = np.where(np.arange(N) < 3000, 0.3, -0.2)
+    outward = np.stack([np.sin(angle), np.zeros(N), np.cos(angle)], axis=1)
+    tangent = np.stack([np.cos(angle), np.zeros(N), -np.sin(angle)], axis=1)
+    x = center + (radius - depth) * outward
+    h = np.zeros((N, 6))
+    h[:, :3] = -0.8 * outward  # along the local normal into the sphere
+    h_hat = h.copy()
+    h_hat[:, :3] += 0.003 * tangent
+    n_hat = -outward
+    curved = log.__class__(
+        **{**vars(log), "x": x, "x_d": x, "h": h, "h_hat": h_hat, "n_hat": n_hat}
+    )
+    scenario = ai.scenarios.get("paper").replace(contact=sphere)
+    m = metrics.all_metrics(curved, scenario)
+    assert m["final_normal_force"] == pytest.approx(0.8, rel=1e-12)
+    assert m["final_estimate_error"] == pytest.approx(0.0, abs=1e-12)
+    assert m["final_tangential_estimate"] == pytest.approx(0.003, rel=1e-9)
+    assert m["final_penetration"] == pytest.approx(depth, rel=1e-9)
+    assert m["penetration_error"] == pytest.approx(0.0, abs=1e-9)
+    # |n|·|h_bound| per row: |n_x| · 1 N (the x bound) + |n_z| · 0.04 N, at −0.2 rad
+    assert m["final_stiction_bound"] == pytest.approx(
+        math.sin(0.2) + 0.04 * math.cos(0.2), rel=1e-12
+    )
+    assert m["final_surface_force_error"] == pytest.approx(0.0, abs=1e-12)  # surface metrics
+    normals = metrics.true_normals(curved, scenario)
+    np.testing.assert_allclose(normals, n_hat, atol=1e-15)
