@@ -309,3 +309,90 @@ def test_excitation_report_separates_rest_from_exciting_motion(paper_robot):
     assert still["excited_combinations"] == 2  # one pose: its two gravity torques only
     assert excited["excited_combinations"] == 9
     assert 0 < excited["smallest_excitation"] <= 1.0
+
+
+@pytest.mark.parametrize(
+    ("call", "error", "message"),
+    [
+        (lambda c, r: ai.AdaptiveInteractionController("x"), ai.InvalidArgument,
+         "regressor: expected an adaptive_interaction Regressor, got str"),
+        (lambda c, r: ai.AdaptiveInteractionController(r, gains=3), ai.InvalidArgument,
+         "gains: expected an adaptive_interaction Gains, got int"),
+        (lambda c, r: ai.AdaptiveInteractionController(r, safeguards=3), ai.InvalidArgument,
+         "safeguards: expected an adaptive_interaction Safeguards, got int"),
+        (lambda c, r: ai.AdaptiveInteractionController(r, parametrization="bogus"),
+         ai.InvalidArgument,
+         r"parametrization: expected one of \('euclidean', 'log-cholesky'\), got 'bogus'"),
+        (lambda c, r: ai.AdaptiveInteractionController(r, initial_wrench=[1, 2]),
+         ai.InvalidArgument, r"initial_wrench: expected a vector of shape \(6,\)"),
+        (lambda c, r: c.step(*_REST, 0.0), ai.InvalidArgument, "dt: expected a number > 0"),
+        (lambda c, r: c.step(*_REST, 0), ai.InvalidArgument, "dt: expected a number > 0, got 0"),
+        (lambda c, r: c.step(*_REST, float("inf")), ai.NonFiniteValue, "dt: expected a finite"),
+        (lambda c, r: c.step(*_REST, 0.5), ai.InvalidArgument,
+         r"dt: expected a control period with Λ dt <= 0.5 \(here <= 0.05 s at Λ = 10 /s\), "
+         "got 0.5"),
+        (lambda c, r: c.set_gains(3), ai.InvalidArgument,
+         "gains: expected an adaptive_interaction Gains, got int"),
+        (lambda c, r: c.wrench_jacobian([1, 2, 3]), ai.InvalidArgument,
+         r"q: expected a vector of shape \(2,\)"),
+        (lambda c, r: c.check_observability(_REST[0], tolerance=-1), ai.InvalidArgument,
+         "tolerance: expected a number > 0, got -1.0"),
+        (lambda c, r: c.step(*_REST[:4], np.array([np.nan, 0.0]), DT), ai.NonFiniteValue,
+         r"ddq_d: expected finite values, got \[nan 0.\]"),
+    ],
+)  # fmt: skip
+def test_controller_messages_name_the_argument(paper_robot, call, error, message):
+    reg = ai.Regressor(paper_robot)
+    with pytest.raises(error, match=f"^{message}"):
+        call(ai.AdaptiveInteractionController(reg), reg)
+
+
+_REST = (np.array([0.3, -1.2]), np.zeros(2), np.array([0.3, -1.2]), np.zeros(2), np.zeros(2))
+
+
+def test_the_period_bound_is_inclusive_and_int_steps_work(paper_robot):
+    """``Λ dt ≤ 0.5``: dt = 0.05 s at Λ = 10 /s is accepted (10 × fl(0.05) rounds to 0.5);
+    an int dt is a period; a changed dt is checked again."""
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), gains=ai.Gains(lam=10.0))
+    assert 10.0 * 0.05 == 0.5
+    assert np.all(np.isfinite(ctrl.step(*_REST, 0.05)))
+    with pytest.raises(ai.InvalidArgument, match="^dt: "):
+        ctrl.step(*_REST, 0.06)
+    fast = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), gains=ai.Gains(lam=0.1))
+    assert np.all(np.isfinite(fast.step(*_REST, 1)))  # Λ dt = 0.1
+
+
+def test_default_gains_follow_the_estimated_wrench(paper_robot):
+    """Without gains the controller takes ``Gains.for_robot(robot, wrench)`` for its own
+    wrench selection (K_h has one entry per estimated component)."""
+    reg = ai.Regressor(paper_robot)
+    for wrench in (("fx",), ("fx", "fz")):
+        ctrl = ai.AdaptiveInteractionController(reg, wrench=wrench)
+        expected = ai.Gains.for_robot(paper_robot, wrench=wrench)
+        np.testing.assert_array_equal(np.asarray(ctrl.gains.k_h), np.asarray(expected.k_h))
+        np.testing.assert_array_equal(np.asarray(ctrl.gains.k_pi), np.asarray(expected.k_pi))
+
+
+def test_log_cholesky_parametrization_is_used(paper_robot):
+    """``parametrization="log-cholesky"`` adapts through the map: a step differs from the
+    Euclidean law's, and set_gains/reset keep it (π̂ returns to π̂(0))."""
+    reg = ai.Regressor(paper_robot)
+    plain = ai.AdaptiveInteractionController(reg, gains=ai.Gains(k_pi=1e-2))
+    mapped = ai.AdaptiveInteractionController(
+        reg, gains=ai.Gains(k_pi=1e-2), parametrization="log-cholesky"
+    )
+    assert mapped.parametrization == "log-cholesky"
+    rng = np.random.default_rng(1)
+    state = (
+        np.array([0.3, -1.2]),
+        rng.normal(size=2),
+        np.array([0.4, -1.0]),
+        *rng.normal(size=(2, 2)),
+    )
+    plain.step(*state, DT)
+    mapped.step(*state, DT)
+    assert np.max(np.abs(plain.theta_hat - mapped.theta_hat)) > 1e-9
+    mapped.set_gains(ai.Gains(k_pi=1e-3))
+    mapped.step(*state, DT)
+    mapped.reset()
+    np.testing.assert_array_equal(mapped.theta_hat, reg.true_parameters())
