@@ -85,3 +85,90 @@ def test_readme_test_command_is_what_ci_runs():
     ci = (ROOT / ".ci" / "run").read_text()
     assert 'pip install --quiet ".[test]"' in ci
     assert re.search(r"^python -m pytest\b", ci, flags=re.M)
+
+
+# ------------------------------------------------------------------ quoted numbers
+#: Numbers the README and the chapters quote, with how to measure them: (file, the text
+#: that quotes it, the number, run, metric of all_metrics, factor to the quoted unit). The
+#: measured value must round to the quoted number (half a unit of its last digit). The runs
+#: are deterministic, so this is exact, not statistical.
+QUOTED = [
+    (
+        "README.md",
+        "within 0.16 % of the 0.8 N set point",
+        "0.16",
+        "paper",
+        "final_force_error",
+        100,
+    ),
+    (
+        "README.md",
+        "its sensorless estimate within 0.10 %",
+        "0.10",
+        "paper",
+        "final_estimate_error",
+        100,
+    ),
+    ("docs/results.md", "| < 1 % | 0.16 % |", "0.16", "paper", "final_force_error", 100),
+    ("docs/results.md", "| < 1 % | 0.10 % |", "0.10", "paper", "final_estimate_error", 100),
+    (
+        "docs/results.md",
+        "| < 0.008 N | 0.00054 N |",
+        "0.00054",
+        "paper",
+        "final_tangential_estimate",
+        1,
+    ),
+    ("docs/results.md", "| < 1e-4 rad | 1.8e-6 rad |", "1.8e-6", "paper", "final_joint_error", 1),
+    ("docs/results.md", "| < 5 % | 0.04 % |", "0.04", "paper", "penetration_error", 100),
+    (
+        "docs/results.md",
+        "| < 1e-4 m | 7.5e-5 m |",
+        "7.5e-5",
+        "paper",
+        "task_tangential_path_error",
+        1,
+    ),
+    (
+        "docs/results.md",
+        "the estimate stays within 3.2 %",
+        "3.2",
+        "paper-noise",
+        "final_estimate_error",
+        100,
+    ),
+    (
+        "docs/results.md",
+        "the true force stays within 1.0 %",
+        "1.0",
+        "paper-noise",
+        "final_force_error",
+        100,
+    ),
+]
+
+NUMBER = re.compile(r"\d+(?:\.(\d+))?(?:e(-?\d+))?")
+
+
+@pytest.fixture(scope="module")
+def quoted_runs() -> dict[str, dict[str, float]]:
+    from adaptive_interaction.analysis.metrics import all_metrics
+
+    paper = ai.scenarios.get("paper")
+    scenarios = {
+        "paper": paper,
+        "paper-noise": paper.replace(encoder_resolution=1e-5, velocity_noise=1e-3, seed=1),
+    }
+    return {name: all_metrics(ai.simulate(s), s) for name, s in scenarios.items()}
+
+
+@pytest.mark.parametrize(("doc", "text", "number", "run", "key", "factor"), QUOTED)
+def test_quoted_numbers_are_what_the_runs_give(quoted_runs, doc, text, number, run, key, factor):
+    assert text in (ROOT / doc).read_text(), f"{doc} no longer says {text!r}"
+    assert number in text
+    match = NUMBER.fullmatch(number)
+    assert match is not None
+    quoted = float(number)
+    decimals = len(match[1] or "") - int(match[2] or 0)
+    measured = quoted_runs[run][key] * factor
+    assert abs(measured - quoted) <= 0.5 * 10.0**-decimals * (1 + 1e-9), (doc, text, measured)

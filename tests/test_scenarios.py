@@ -63,6 +63,23 @@ def test_paper_figures_2_to_5(paper_run):
     assert log.h[0, 2] == 0.0
 
 
+def test_paper_run_is_pinned_to_what_the_library_achieves(paper_run):
+    """The paper's targets above are 6–125× looser than what the run achieves; these pins
+    (deterministic run: measured on ba8d7fc, 2026-12-15; 3× margin) fail on a 3× regression."""
+    scenario, log = paper_run
+    m = all_metrics(log, scenario)
+    assert m["final_force_error"] < 0.0047  # measured 0.00155; 3× margin
+    assert m["final_estimate_error"] < 0.003  # measured 0.000985; 3× margin
+    assert m["final_estimation_error"] < 0.0018  # measured 0.000596; 3× margin
+    assert m["final_tangential_estimate"] < 0.0016  # [N] measured 0.000542; 3× margin
+    assert m["final_joint_error"] < 5.4e-6  # [rad] measured 1.81e-6; 3× margin
+    assert m["penetration_error"] < 0.0011  # measured 0.00036; 3× margin
+    assert m["slide_normal_estimation_error"] < 0.055  # measured 0.0183; 3× margin
+    assert m["slide_tangential_estimation_error"] < 0.053  # measured 0.0176; 3× margin
+    assert m["task_peak_force"] - 1.0 < 0.1  # overshoot: measured 0.033; 3× margin
+    assert 0.52 < m["time_to_contact"] < 2.08  # [s] measured 1.04; 2× either way
+
+
 def test_phase_and_log_shapes(paper_run):
     scenario, log = paper_run
     n = len(log.t)
