@@ -49,7 +49,9 @@ TARGETS: dict[str, Target] = {
     "safeguards": Target("control/safeguards.py", ("test_safeguards.py",)),
     "metrics": Target("analysis/metrics.py", ("test_metrics.py",)),
     "controller": Target("control/controller.py", ("test_controller.py", "test_safeguards.py")),
-    "laws": Target("control/laws.py", ("test_controller.py", "test_physical.py")),
+    "laws": Target(
+        "control/laws.py", ("test_controller.py", "test_physical.py", "test_consistent.py")
+    ),
     "observer": Target("estimation/observer.py", ("test_observer.py",)),
 }
 
@@ -143,7 +145,8 @@ def main(argv: list[str] | None = None) -> int:
     unknown = set(args.modules) - set(TARGETS)
     if unknown:
         parser.error(f"unknown modules {sorted(unknown)}; known: {sorted(TARGETS)}")
-    summary = {}
+    summary_path = WORK / "summary.json"
+    summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
     for name in args.modules or list(TARGETS):
         summary[name] = run(name, args.sample, args.seed, args.children)
         row = summary[name]
@@ -153,8 +156,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{row['total'] - row.get('killed', 0) - row.get('survived', 0):3d}",
             flush=True,
         )
-    WORK.mkdir(parents=True, exist_ok=True)
-    (WORK / "summary.json").write_text(json.dumps(summary, indent=2))
+        summary_path.write_text(json.dumps(summary, indent=2))  # after each module
     return 0
 
 

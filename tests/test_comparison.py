@@ -63,3 +63,47 @@ def test_comparison_table_lists_every_condition_and_estimator() -> None:
     }
     table = comparison_table(fake)
     assert "| a | adaptive | 1 % | 10 % | never |" in table
+
+
+@pytest.mark.slow
+def test_compare_estimators_runs_every_condition_and_reports_it(tmp_path) -> None:
+    """Four runs of the paper: on the exact model both estimates are within 1 % of the
+    true force; the unknown payload (25 % of h_d) biases both alike, by about its weight;
+    the summary is plain floats, and both figures are written."""
+    import json
+
+    from adaptive_interaction.analysis import plots
+    from adaptive_interaction.analysis.comparison import (
+        compare_estimators,
+        save_comparison_figure,
+        summary,
+    )
+
+    scenario = ai.scenarios.get("paper")
+    results, logs = compare_estimators(scenario)
+    labels = ("exact model", "unknown payload", "sensor noise", "noise + delay")
+    assert tuple(results) == labels and tuple(logs) == labels
+    for label in labels:
+        assert set(results[label]) == {"adaptive", "momentum observer"}
+    exact = results["exact model"]
+    assert exact["adaptive"]["steady_state_error"] < 0.01
+    assert exact["momentum observer"]["steady_state_error"] < 0.01
+    payload = results["unknown payload"]
+    for estimator in ("adaptive", "momentum observer"):
+        # The weight is 25 % of h_d; a force loop on a biased estimate leaves the bias.
+        assert 0.1 < payload[estimator]["steady_state_error"] < 0.5, estimator
+    plain = summary(results)
+    assert json.loads(json.dumps(plain)) == plain
+    assert plain["exact model"]["adaptive"] == {k: float(v) for k, v in exact["adaptive"].items()}
+    figure = save_comparison_figure(logs, scenario, tmp_path / "estimators.png")
+    assert figure.stat().st_size > 10_000
+    one = save_comparison_figure(logs, scenario, tmp_path / "one.png", labels=("exact model",))
+    assert one.stat().st_size > 5_000
+    runs = {label: (logs[label], conditions(scenario)[label]) for label in labels[:2]}
+    written = plots.save_comparison(runs, tmp_path / "runs.png")
+    assert written == tmp_path / "runs.png" and written.stat().st_size > 10_000
+    figure = plots.comparison_figure(runs)
+    lines = figure.axes[0].get_lines()
+    assert len(lines) == 2 * len(runs) + 1  # true and estimated per run, and the set point
+    plt = pytest.importorskip("matplotlib.pyplot")
+    plt.close(figure)

@@ -85,3 +85,22 @@ def test_non_finite_input_is_reported_not_absorbed() -> None:
         monitor.update(np.array([[np.nan, 0.0], [1.0, 0.0]]), np.ones((1, 2)), 1e-3)
     with pytest.raises(InvalidArgument, match="information"):
         Excitation.of(np.ones(3))
+
+
+def test_reset_empties_the_window() -> None:
+    """After :meth:`reset` the monitor is as new: no information, no report, and the next
+    steps integrate from zero (the same values as a fresh monitor's)."""
+    rng = np.random.default_rng(2)
+    Y_aT, JS = rng.normal(size=(5, 3)), rng.normal(size=(2, 3))
+    monitor, fresh = ExcitationMonitor(5, 2, 0.5, every=1), ExcitationMonitor(5, 2, 0.5, every=1)
+    for _ in range(30):
+        monitor.update(Y_aT, JS, 1e-3)
+    monitor.reset()
+    assert monitor.regressor is None and monitor.wrench is None
+    np.testing.assert_array_equal(monitor.information, 0.0)
+    np.testing.assert_array_equal(monitor.wrench_information, 0.0)
+    for _ in range(3):
+        monitor.update(Y_aT, JS, 1e-3)
+        fresh.update(Y_aT, JS, 1e-3)
+    np.testing.assert_array_equal(monitor.information, fresh.information)
+    np.testing.assert_array_equal(monitor.wrench_information, fresh.wrench_information)

@@ -314,3 +314,36 @@ def test_more_bad_arguments_are_named() -> None:
     with pytest.raises(InvalidArgument, match="h_hat"):
         detector.tared(np.zeros(3))
     assert Faults(measurement_delay=np.int64(2)).measurement_delay == 2
+
+
+def test_fault_activity() -> None:
+    """``Faults.active`` is whether anything differs from ``Faults()``; a surface step is
+    retracted on ``[start, start + duration)``."""
+    assert not Faults().active
+    assert Faults(measurement_delay=1).active and Faults(torque_saturation=True).active
+    assert Faults(stiffness_factor=2.0).active and not Faults(stiffness_factor=1.0).active
+    step = SurfaceStep(1.0, 0.5, 0.01)
+    assert Faults(surface_step=step).active
+    assert [step.active(t) for t in (0.999, 1.0, 1.25, 1.499, 1.5)] == [
+        False, True, True, True, False,
+    ]  # fmt: skip
+
+
+def test_plant_tip_position_at_the_state_or_a_given_q() -> None:
+    """``tip_position()`` is the tip at the current state, ``tip_position(q)`` at ``q``
+    (the frame placement from Pinocchio's forward kinematics), a copy each time."""
+    import pinocchio as pin
+
+    robot = ai.load_robot("paper_2dof")
+    plant = Plant(robot, None)
+    q0, q1 = np.array([0.3, -1.2]), np.array([-0.4, 0.9])
+    plant.reset(q0)
+    data = robot.model.createData()
+    for q in (q0, q1):
+        pin.framesForwardKinematics(robot.model, data, q)
+        expected = data.oMf[robot.tip_frame_id].translation
+        np.testing.assert_allclose(plant.tip_position(q), expected, atol=1e-15)
+    first = plant.tip_position()
+    np.testing.assert_allclose(first, plant.tip_position(q0), atol=0)
+    first[:] = 9.0
+    assert not np.any(plant.tip_position() == 9.0)

@@ -143,3 +143,32 @@ def test_cli_viz_streams_and_record_writes_replay(tmp_path, capsys):
     assert "meshcat viewer: http://127.0.0.1:" in printed
     assert (out / "replay.html").stat().st_size > 100_000
     assert main(["run", "paper", "--speed", "0", "--no-progress", "--out", str(out)]) == 2
+
+
+def test_show_replays_every_row_into_the_view_and_draws_the_last(paper_log):
+    """``show`` feeds each logged row to the view in order (pacing aside) and forces the
+    redraw of the last one; a stand-in view records the calls (no server)."""
+    scenario, log = paper_log
+    rows = np.zeros(len(log.t), dtype=bool)
+    rows[:12] = True
+    short = log.slice(rows)
+
+    class Recorder:
+        def __init__(self) -> None:
+            self.calls: list[tuple[np.ndarray, np.ndarray, np.ndarray, str, bool]] = []
+
+        def update(self, q, h, h_hat, phase, force=False):  # the SceneView.update signature
+            self.calls.append((q, h, h_hat, phase, force))
+            return True
+
+    view = Recorder()
+    assert viz.show(short, scenario, speed=1e3, view=view) is view  # type: ignore[arg-type]
+    assert len(view.calls) == 12
+    assert [call[4] for call in view.calls] == [False] * 11 + [True]
+    for k, (q, h, h_hat, phase, _) in enumerate(view.calls):
+        np.testing.assert_array_equal(q, short.q[k])
+        np.testing.assert_array_equal(h, short.h[k])
+        np.testing.assert_array_equal(h_hat, short.h_hat[k])
+        assert phase == str(short.phase[k])
+    with pytest.raises(ai.InvalidArgument, match="^speed: "):
+        viz.show(short, scenario, speed=0.0, view=view)  # type: ignore[arg-type]
