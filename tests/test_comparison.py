@@ -93,7 +93,8 @@ def test_compare_estimators_runs_every_condition_and_reports_it(tmp_path) -> Non
         # The weight is 25 % of h_d; a force loop on a biased estimate leaves the bias.
         assert 0.1 < payload[estimator]["steady_state_error"] < 0.5, estimator
     plain = summary(results)
-    assert json.loads(json.dumps(plain)) == plain
+    json.dumps(plain)  # JSON-able: plain floats only (NaN where a run never settled)
+    assert all(type(v) is float for by in plain.values() for m in by.values() for v in m.values())
     assert plain["exact model"]["adaptive"] == {k: float(v) for k, v in exact["adaptive"].items()}
     figure = save_comparison_figure(logs, scenario, tmp_path / "estimators.png")
     assert figure.stat().st_size > 10_000

@@ -303,3 +303,22 @@ def test_curved_surface_metrics_use_the_local_normal(log: ai.Log) -> None:
     assert m["final_surface_force_error"] == pytest.approx(0.0, abs=1e-12)  # surface metrics
     normals = metrics.true_normals(curved, scenario)
     np.testing.assert_allclose(normals, n_hat, atol=1e-15)
+
+
+def test_joint_limit_violation_below_the_lower_limit(scenario: ai.Scenario, log: ai.Log) -> None:
+    q = log.q.copy()
+    q[10, 1] = -3.14159 - 0.02  # joint 2 below its lower limit
+    below = log.__class__(**{**vars(log), "q": q})
+    assert metrics.joint_limit_violation(below, scenario) == pytest.approx(0.02, rel=1e-9)
+
+
+def test_estimator_metric_messages(scenario: ai.Scenario, log: ai.Log) -> None:
+    with pytest.raises(ai.InvalidArgument, match=r"^estimate: expected 'h_hat' or 'h_observer'"):
+        metrics.estimator_metrics(log, scenario, estimate="h")
+    with pytest.raises(ai.InvalidArgument, match=r"got 'h'$"):
+        metrics.estimator_metrics(log, scenario, estimate="h")
+    with pytest.raises(
+        ai.InvalidArgument,
+        match=r"^h_observer: expected a logged estimate \(run with observer_gain\), got NaN$",
+    ):
+        metrics.estimator_metrics(log, scenario, estimate="h_observer")
