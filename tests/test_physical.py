@@ -287,7 +287,9 @@ def test_out_arrays_are_written(panda_map):
     theta = random_coordinates(panda_map, seed=3)
     out = np.empty(panda_map.n_params)
     assert panda_map.to_parameters(theta, out=out) is out
-    assert panda_map.to_coordinates(out, out=np.empty(panda_map.n_params)) is not None
+    coordinates = np.empty(panda_map.n_params)
+    assert panda_map.to_coordinates(out, out=coordinates) is coordinates
+    np.testing.assert_allclose(coordinates, theta, rtol=ROUND_TRIP_RTOL, atol=1e-12)
     jac = np.empty((panda_map.n_params, panda_map.n_params))
     assert panda_map.jacobian(theta, out=jac) is jac
     grad = np.empty(panda_map.n_params)

@@ -196,8 +196,12 @@ def test_observer_and_detector_of_finite_inputs_are_finite(data: st.DataObject) 
             1e-3,
         )
         assert np.all(np.isfinite(h))
-    detector = ai.ContactDetector([0, 0, -1], ai.ContactDetection(on_force=0.5, off_force=0.2))
-    assert detector.update(data.draw(_finite(6, 1e6)), 1e-3) in (True, False)
+    detector = ai.ContactDetector(
+        [0, 0, -1], ai.ContactDetection(on_force=0.5, off_force=0.2, dwell_time=0.0)
+    )
+    wrench = data.draw(_finite(6, 1e6))
+    # Out of contact, with no dwell: in contact exactly when n·ĥ = −ĥ_z exceeds on_force.
+    assert detector.update(wrench, 1e-3) is bool(-wrench[2] > 0.5)
     with pytest.raises(InvalidArgument, match="h_hat"):
         detector.update(np.zeros(5), 1e-3)
     with pytest.raises(InvalidArgument, match="tau"):
