@@ -26,6 +26,7 @@ from .dynamics import (
     Regressor,
     physical_margin,
     physical_violations,
+    write_urdf,
 )
 from .errors import (
     AdaptiveInteractionError,
@@ -135,4 +136,5 @@ __all__ = [
     "simulate",
     "stiction_bound",
     "sweep",
+    "write_urdf",
 ]

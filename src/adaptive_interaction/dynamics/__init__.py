@@ -11,6 +11,7 @@ Parts (one concept per module):
 * :mod:`.physical` — physical consistency: pseudo-inertias, margins, violations.
 * :mod:`.log_cholesky` — the smooth map ``θ ↦ π(θ)`` onto the physical parameters.
 * :mod:`.log_cholesky_bodies` — that map's batched per-body arithmetic.
+* :mod:`.urdf_export` — identified ``π`` written into a URDF (and SRDF): :func:`write_urdf`.
 """
 
 from .base_columns import BaseColumns
@@ -28,6 +29,7 @@ from .physical import (
     pseudo_inertia,
 )
 from .regressor import Regressor
+from .urdf_export import write_urdf
 from .wrench import WrenchSelection, wrench_indices
 
 __all__ = [
@@ -54,4 +56,5 @@ __all__ = [
     "pseudo_inertia",
     "random_configuration",
     "wrench_indices",
+    "write_urdf",
 ]
