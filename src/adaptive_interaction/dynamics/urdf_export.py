@@ -89,8 +89,7 @@ def write_urdf(
     model = robot.model.copy()
     regressor.apply_parameters(pi, model)
     path = Path(path)
-    tree = _parse(robot.urdf_path)
-    urdf = tree.getroot()
+    urdf = _parse(robot.urdf_path)
     joints = {j.get("name"): j for j in urdf.findall("joint")}
     _fix_locked_joints(robot, joints)
     moving = {str(model.names[j]): j for j in range(1, model.njoints)}
@@ -110,17 +109,21 @@ def write_urdf(
         v = int(model.joints[j].idx_v)
         _write_dynamics(element, float(model.damping[v]), float(model.friction[v]))
     path.parent.mkdir(parents=True, exist_ok=True)
-    ET.indent(tree)
-    tree.write(path, encoding="unicode", xml_declaration=True)
+    _write(urdf, path)
     _write_srdf(robot, model, moving, path.with_suffix(".srdf"))
     return path
 
 
-def _parse(path: Path) -> ET.ElementTree:
+def _parse(path: Path) -> ET.Element:
+    """The root element of an XML file (URDF or SRDF)."""
     try:
-        return ET.parse(path)
+        return ET.parse(path).getroot()
     except (ET.ParseError, OSError) as error:
-        raise ModelError(f"urdf: cannot read {path}: {error}") from error
+        raise ModelError(f"cannot read {path}: {error}") from error
+
+
+def _write(root: ET.Element, path: Path) -> None:
+    _write(root, path)
 
 
 def _f(value: float) -> str:
@@ -254,7 +257,7 @@ def _write_srdf(robot: Robot, model: pin.Model, moving: dict[str, int], path: Pa
     """The source SRDF (postures of the kept joints) with ``<rotor_params>`` = armature."""
     source = _source_srdf(robot)
     if source is not None and source.resolve() != path.resolve():
-        root = _parse(source).getroot()
+        root = _parse(source)
     else:
         root = ET.Element("robot", name=str(robot.name))
     for old in root.findall("rotor_params"):
@@ -267,6 +270,4 @@ def _write_srdf(robot: Robot, model: pin.Model, moving: dict[str, int], path: Pa
     for name, j in moving.items():
         index = int(model.joints[j].idx_v)
         ET.SubElement(rotor, "joint", name=name, mass=_f(model.armature[index]), gear_ratio="1.0")
-    tree = ET.ElementTree(root)
-    ET.indent(tree)
-    tree.write(path, encoding="unicode", xml_declaration=True)
+    _write(root, path)
