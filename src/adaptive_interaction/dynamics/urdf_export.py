@@ -123,7 +123,9 @@ def _parse(path: Path) -> ET.Element:
 
 
 def _write(root: ET.Element, path: Path) -> None:
-    _write(root, path)
+    tree = ET.ElementTree(root)
+    ET.indent(tree)
+    tree.write(path, encoding="unicode", xml_declaration=True)
 
 
 def _f(value: float) -> str:
