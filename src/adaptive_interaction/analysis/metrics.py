@@ -192,6 +192,29 @@ def excitation(
     }
 
 
+def held_out_trajectory(scenario: Scenario) -> ExcitingTrajectory:
+    """The held-out motion of the identification metrics (needs a free motion).
+
+    Same region as the identification motion (half its amplitude), other frequencies and
+    phases: a fair test of what was identified, without extrapolation.
+    """
+    free = scenario.free_motion
+    if free is None:
+        raise InvalidArgument("scenario", "a scenario with a free motion", scenario.name)
+    amplitude = 0.4
+    if isinstance(free, ExcitingTrajectory):
+        amplitude = 0.5 * float(np.max(np.sum(np.abs(free.amplitudes), axis=1)))
+    robot = scenario.robot
+    return ExcitingTrajectory.random(
+        free.posture,
+        duration=10.0,
+        amplitude=amplitude,
+        base_frequency=1.3,
+        seed=101,
+        model=None if robot.nq == robot.nv else robot.model,
+    )
+
+
 def identification_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     """How well the free phase identified the plant (empty without a free phase).
 
@@ -205,21 +228,8 @@ def identification_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     regressor = Regressor(scenario.robot)
     truth = regressor.parameters_of(scenario.plant_model.model)
     end = round(scenario.free_duration / scenario.dt) - 1
-    # Same region as the identification motion (half its amplitude), other frequencies
-    # and phases: a fair test of what was identified, without extrapolation.
     free = scenario.free_motion
-    amplitude = 0.4
-    if isinstance(free, ExcitingTrajectory):
-        amplitude = 0.5 * float(np.max(np.sum(np.abs(free.amplitudes), axis=1)))
-    robot = scenario.robot
-    held_out = ExcitingTrajectory.random(
-        free.posture,
-        duration=10.0,
-        amplitude=amplitude,
-        base_frequency=1.3,
-        seed=101,
-        model=None if robot.nq == robot.nv else robot.model,
-    )
+    held_out = held_out_trajectory(scenario)
     initial = torque_prediction_error(regressor, log.theta_hat[0], truth, held_out)
     identified = torque_prediction_error(regressor, log.theta_hat[end], truth, held_out)
     free_rows = np.flatnonzero(log.t < free.duration)[::10]

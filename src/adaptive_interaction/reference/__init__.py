@@ -3,6 +3,8 @@
 Parts:
     paths: :class:`LinearPath` (the contact path), rest-to-rest joint moves.
     exciting: :class:`ExcitingTrajectory` and :func:`exciting_trajectory` (eq. 12).
+    optimal_exciting: :func:`optimal_exciting_trajectory`, Fourier coefficients minimising
+        the condition number of the base information matrix under limits.
     tracker: the :class:`Tracker` protocol (``reset(q)``, ``track(x, v, a, dt, t)``).
     ik: :class:`InverseKinematics`, exact position IK (square tasks).
     clik: :class:`ClosedLoopIK`, closed-loop IK with a held tool orientation.
@@ -12,6 +14,14 @@ Parts:
 from .clik import TOOL_DOWN, ClosedLoopIK
 from .exciting import ExcitingTrajectory, exciting_trajectory
 from .ik import InverseKinematics
+from .optimal_exciting import (
+    ExcitationLimits,
+    ExcitationQuality,
+    excitation_quality,
+    fourier_trajectory,
+    limit_margins,
+    optimal_exciting_trajectory,
+)
 from .paths import JointMove, JointTrajectory, LinearPath, RestToRestTour, TrajectorySequence
 from .tangent_plane import TangentPlanePath
 from .tracker import Tracker
@@ -19,6 +29,8 @@ from .tracker import Tracker
 __all__ = [
     "TOOL_DOWN",
     "ClosedLoopIK",
+    "ExcitationLimits",
+    "ExcitationQuality",
     "ExcitingTrajectory",
     "InverseKinematics",
     "JointMove",
@@ -28,5 +40,9 @@ __all__ = [
     "TangentPlanePath",
     "Tracker",
     "TrajectorySequence",
+    "excitation_quality",
     "exciting_trajectory",
+    "fourier_trajectory",
+    "limit_margins",
+    "optimal_exciting_trajectory",
 ]

@@ -1,0 +1,96 @@
+"""The online estimate beside an offline fit of the same free-phase data (issue #16).
+
+The free phase of a two-phase run records ``(q, q̇, τ)`` while law (8) adapts ``π̂``.
+:func:`offline_identification` fits the same samples offline
+(:func:`~adaptive_interaction.estimation.offline_fit`: weighted least squares on the base
+parameters, then a physically consistent ``π̂``) and compares, on the held-out motion of
+:func:`~.metrics.identification_metrics`, the RMS torque error of the initial model (the
+URDF), the online estimate at the end of the free phase and the offline fit.
+:func:`write_identified_urdf` exports the online estimate (physical with the log-Cholesky
+law) or, when that is not physical, the offline one.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..dynamics import Regressor, physical_violations, write_urdf
+from ..errors import InvalidArgument
+from ..estimation import OfflineFit, joint_accelerations, offline_fit
+from ..simulation import Log, Scenario
+from .metrics import held_out_trajectory, torque_prediction_error
+
+__all__ = ["offline_identification", "write_identified_urdf"]
+
+#: Every ``DECIMATION``-th control step of the free motion enters the offline fit
+#: (10 ms at 1 kHz: well above the motion's 3.4 rad/s harmonics).
+DECIMATION = 10
+
+
+def _online_estimate(log: Log, scenario: Scenario) -> np.ndarray:
+    end = round(scenario.free_duration / scenario.dt) - 1
+    return np.asarray(log.theta_hat[end])
+
+
+def offline_identification(
+    log: Log, scenario: Scenario, decimation: int = DECIMATION
+) -> tuple[OfflineFit, dict[str, float]]:
+    """Fit the free-phase samples offline; held-out torque errors initial / online / offline.
+
+    Accelerations: central differences of ``q̇`` (``τ`` averaged over the same two control
+    periods, since it is held through each). Rows: the exciting motion (``t < T``).
+
+    Returns:
+        The :class:`OfflineFit` and ``initial_torque_error``, ``online_torque_error``,
+        ``offline_torque_error`` [N m] (RMS on the held-out motion), their reductions
+        ``online_reduction``, ``offline_reduction`` (initial / each), and
+        ``offline_condition`` (of the weighted base regressor).
+
+    Raises:
+        InvalidArgument: The scenario has no free motion.
+    """
+    free = scenario.free_motion
+    if free is None:
+        raise InvalidArgument(
+            "scenario", "a two-phase scenario (with a free motion)", scenario.name
+        )
+    rows = np.flatnonzero(log.t < free.duration)
+    ddq = joint_accelerations(log.t[rows], log.dq[rows])
+    tau = log.tau[rows].copy()
+    tau[1:] = 0.5 * (log.tau[rows[1:] - 1] + log.tau[rows[1:]])
+    keep = np.arange(1, rows.size - 1, decimation)
+    regressor = Regressor(scenario.robot)
+    fit = offline_fit(regressor, log.q[rows][keep], log.dq[rows][keep], ddq[keep], tau[keep])
+    truth = regressor.parameters_of(scenario.plant_model.model)
+    held_out = held_out_trajectory(scenario)
+    initial = torque_prediction_error(regressor, log.theta_hat[0], truth, held_out)
+    online = torque_prediction_error(regressor, _online_estimate(log, scenario), truth, held_out)
+    offline = torque_prediction_error(regressor, fit.parameters, truth, held_out)
+    return fit, {
+        "initial_torque_error": initial,
+        "online_torque_error": online,
+        "offline_torque_error": offline,
+        "online_reduction": initial / max(online, 1e-300),
+        "offline_reduction": initial / max(offline, 1e-300),
+        "offline_condition": fit.condition,
+    }
+
+
+def write_identified_urdf(
+    log: Log, scenario: Scenario, path: Path, fit: OfflineFit | None = None
+) -> tuple[Path, str]:
+    """Write the identified model of a two-phase run to ``path`` (URDF + SRDF).
+
+    The online estimate at the end of the free phase is written when it is physical;
+    otherwise the offline fit (``fit``, computed when not given). Returns the path and
+    which estimate was written (``"online"`` or ``"offline"``).
+    """
+    regressor = Regressor(scenario.robot)
+    online = _online_estimate(log, scenario)
+    if not physical_violations(regressor, online):
+        return write_urdf(scenario.robot, online, path, regressor=regressor), "online"
+    if fit is None:
+        fit, _ = offline_identification(log, scenario)
+    return write_urdf(scenario.robot, fit.parameters, path, regressor=regressor), "offline"

@@ -1,0 +1,317 @@
+"""Optimal exciting trajectories: Fourier coefficients that minimise ``cond(M_b)`` (eq. 12).
+
+The motion is the windowed finite Fourier series of :class:`~.exciting.ExcitingTrajectory`
+at harmonic frequencies ``ω_k = k ω_f`` (``k = 1 … K``)::
+
+    q_j(t) = q0_j + w(t) Σ_k (a_jk sin(ω_k t) + b_jk cos(ω_k t)),   w(t) = sin⁴(π t / T),
+
+so it starts and ends at rest at ``q0``. The coefficients ``(a, b)`` minimise the condition
+number of the diagonally normalised information matrix of the *base* regressor along the
+motion (Swevers, Ganseman, Tükel, De Schutter & Van Brussel, "Optimal robot excitation and
+identification", IEEE T-RA 13(5), 1997; Gautier & Khalil, "Exciting trajectories for the
+identification of base inertial parameters of robots", IJRR 11(4), 1992)::
+
+    M_b = mean_k Y_b(q_k, q̇_k, q̈_k)ᵀ Y_b(q_k, q̇_k, q̈_k),   M̄ = D^{-1/2} M_b D^{-1/2},
+    D = diag(M_b),   minimise log(λ_max(M̄) / λ_min(M̄)),
+
+subject, at every sample, to the joint position limits (less a margin), velocity,
+acceleration and torque bounds (:class:`ExcitationLimits`) and a clearance of the tip from a
+surface; scipy's SLSQP with finite-difference gradients. The normalisation makes the
+criterion independent of the parameters' units; ``λ_min(M̄)`` is the *smallest normalised
+eigenvalue* (1 would be ideal; law (8) converges along the weakest direction at a rate
+proportional to it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+from scipy.optimize import minimize
+
+from .._validation import FloatArray, positive_scalar, vector
+from ..dynamics.regressor import Regressor
+from ..errors import InvalidArgument
+from ..robot import Robot
+from .exciting import ExcitingTrajectory
+
+#: One sample ``(q, q̇, q̈)`` of a motion.
+State = tuple[FloatArray, FloatArray, FloatArray]
+
+__all__ = [
+    "CHECK_SAMPLES",
+    "ExcitationLimits",
+    "ExcitationQuality",
+    "excitation_quality",
+    "fourier_trajectory",
+    "limit_margins",
+    "optimal_exciting_trajectory",
+]
+
+
+#: Samples on which :func:`optimal_exciting_trajectory` checks its result's bounds.
+CHECK_SAMPLES = 3000
+
+
+@dataclass(frozen=True)
+class ExcitationLimits:
+    """Bounds an exciting motion must respect at every instant.
+
+    Attributes:
+        position_margin: Clearance from each joint's position limits [rad or m].
+        velocity_fraction: ``|q̇_j| <= fraction · velocityLimit_j`` (the URDF's).
+        velocity_cap: ... and ``<= velocity_cap`` [rad/s] (URDFs list motor maxima).
+        acceleration: ``|q̈_j| <= acceleration`` [rad/s²].
+        torque_fraction: ``|τ_j| <= fraction · effortLimit_j`` (inverse dynamics).
+        clearance: Smallest distance of the tip from the surface [m] (when one is given).
+    """
+
+    position_margin: float = 0.1
+    velocity_fraction: float = 0.6
+    velocity_cap: float = 1.5
+    acceleration: float = 6.0
+    torque_fraction: float = 0.6
+    clearance: float = 0.03
+
+
+@dataclass(frozen=True)
+class ExcitationQuality:
+    """How well a motion excites the base parameters.
+
+    Attributes:
+        condition: ``λ_max / λ_min`` of the normalised base information matrix ``M̄``.
+        smallest_eigenvalue: ``λ_min(M̄)`` (``M̄`` has unit diagonal).
+        n_base: Number of base parameters.
+    """
+
+    condition: float
+    smallest_eigenvalue: float
+    n_base: int
+
+
+def fourier_trajectory(
+    posture: ArrayLike,
+    sine: ArrayLike,
+    cosine: ArrayLike,
+    base_frequency: float,
+    duration: float,
+    model: pin.Model | None = None,
+) -> ExcitingTrajectory:
+    """The windowed Fourier series with coefficients ``a = sine``, ``b = cosine`` (nv, K).
+
+    ``a sin(ω t) + b cos(ω t) = A sin(ω t + φ)`` with ``A = √(a² + b²)``,
+    ``φ = atan2(b, a)``; frequencies ``ω_k = k · base_frequency`` [rad/s].
+    """
+    a, b = np.atleast_2d(np.asarray(sine, dtype=float)), np.atleast_2d(np.asarray(cosine, float))
+    if a.shape != b.shape:
+        raise InvalidArgument("cosine", f"the shape of sine {a.shape}", b.shape)
+    positive_scalar("base_frequency", base_frequency)
+    k = np.arange(1, a.shape[1] + 1, dtype=float)
+    frequencies = np.broadcast_to(base_frequency * k, a.shape).copy()
+    q0 = np.asarray(posture, dtype=float)
+    return ExcitingTrajectory(
+        q0, np.hypot(a, b), frequencies, np.arctan2(b, a), float(duration), model
+    )
+
+
+def _samples(trajectory: ExcitingTrajectory, count: int) -> list[State]:
+    times = np.linspace(0.0, trajectory.duration, count + 2)[1:-1]
+    return [trajectory.sample(float(t)) for t in times]
+
+
+def _normalised_spectrum(regressor: Regressor, samples: list[State]) -> FloatArray:
+    M = regressor.information_matrix(samples)
+    d = np.sqrt(np.maximum(np.diag(M), 1e-300))
+    return np.asarray(np.linalg.eigvalsh(M / np.outer(d, d)))
+
+
+def excitation_quality(
+    regressor: Regressor, trajectory: ExcitingTrajectory, samples: int = 400
+) -> ExcitationQuality:
+    """Condition number and smallest eigenvalue of ``M̄`` (module docstring) along a motion.
+
+    Args:
+        regressor: A regressor in base coordinates (``Regressor(robot, base=True)``).
+        trajectory: The motion, sampled at ``samples`` interior instants (perfect tracking).
+        samples: Number of samples, >= 1.
+    """
+    if not isinstance(regressor, Regressor) or regressor.base is None:
+        raise InvalidArgument("regressor", "a Regressor with base=True", regressor)
+    eigenvalues = _normalised_spectrum(regressor, _samples(trajectory, samples))
+    smallest = float(max(eigenvalues[0], 1e-300))
+    return ExcitationQuality(float(eigenvalues[-1] / smallest), smallest, regressor.n_params)
+
+
+def _limited_coordinates(model: pin.Model) -> list[tuple[int, int]]:
+    """``(idx_q, idx_v)`` of each one-coordinate joint with finite position limits."""
+    out = []
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        i = joint.idx_q
+        if joint.nq == 1 and np.isfinite(model.upperPositionLimit[i]):
+            out.append((i, joint.idx_v))
+    return out
+
+
+def limit_margins(
+    robot: Robot,
+    trajectory: ExcitingTrajectory,
+    limits: ExcitationLimits,
+    surface: tuple[ArrayLike, ArrayLike] | None = None,
+    samples: int = 400,
+) -> dict[str, FloatArray]:
+    """Normalised margins of a motion to each bound (>= 0: inside), worst over samples.
+
+    Keys: ``"position"``, ``"velocity"``, ``"acceleration"``, ``"torque"`` (per DOF,
+    shape (nv,), e.g. ``1 − max|q̇_j| / bound_j``; position: distance to the nearer limit
+    less the margin, over the margin) and ``"clearance"`` (shape (1,): tip distance from
+    ``surface = (point, normal)`` (normal into the surface) less the clearance, over it).
+    """
+    model, data = robot.model, robot.model.createData()
+    states = _samples(trajectory, samples)
+    q = np.array([s[0] for s in states])
+    dq = np.abs(np.array([s[1] for s in states]))
+    ddq_all = np.array([s[2] for s in states])
+    velocity = np.minimum(limits.velocity_fraction * model.velocityLimit, limits.velocity_cap)
+    effort = limits.torque_fraction * np.asarray(model.effortLimit)
+    torque = np.abs(
+        np.array([pin.rnea(model, data, s[0], s[1], s[2]) for s in states])
+        + model.armature * ddq_all
+        + model.damping * np.array([s[1] for s in states])
+    )
+    position = np.ones(model.nv)
+    for i, v in _limited_coordinates(model):
+        gap = np.minimum(
+            q[:, i] - model.lowerPositionLimit[i], model.upperPositionLimit[i] - q[:, i]
+        )
+        position[v] = (gap.min() - limits.position_margin) / limits.position_margin
+    out = {
+        "position": position,
+        "velocity": 1.0 - dq.max(axis=0) / velocity,
+        "acceleration": 1.0 - np.abs(ddq_all).max(axis=0) / limits.acceleration,
+        "torque": 1.0 - torque.max(axis=0) / np.where(effort > 0, effort, np.inf),
+        "clearance": np.ones(1),
+    }
+    if surface is not None:
+        point, normal = vector("point", surface[0], 3), vector("normal", surface[1], 3)
+        heights = []
+        for state in states:
+            pin.framesForwardKinematics(model, data, state[0])
+            heights.append(-float(normal @ (data.oMf[robot.tip_frame_id].translation - point)))
+        out["clearance"] = np.array([(min(heights) - limits.clearance) / limits.clearance])
+    return out
+
+
+def optimal_exciting_trajectory(
+    robot: Robot,
+    posture: ArrayLike,
+    duration: float,
+    *,
+    harmonics: int = 5,
+    base_frequency: float | None = None,
+    limits: ExcitationLimits | None = None,
+    surface: tuple[ArrayLike, ArrayLike] | None = None,
+    samples: int = 120,
+    seed: int = 0,
+    starts: int = 20,
+    max_iterations: int = 60,
+) -> tuple[ExcitingTrajectory, ExcitationQuality]:
+    """The windowed Fourier motion about ``posture`` that minimises ``cond(M̄)``.
+
+    Args:
+        robot: The robot (the base regressor of ``Regressor(robot, base=True)``).
+        posture: ``q0``, shape (nq,).
+        duration: ``T`` [s], > 0.
+        harmonics: ``K``, number of harmonics per joint, >= 1.
+        base_frequency: ``ω_f`` [rad/s]; default ``6π / T`` (three periods in the window).
+        limits: The bounds (default :class:`ExcitationLimits`()).
+        surface: ``(point, normal)`` of a plane the tip keeps ``limits.clearance`` from.
+        samples: Constraint and criterion samples along the motion.
+        seed: Seed of the random starting coefficients.
+        starts: Number of random coefficient sets scaled to the bounds; SLSQP starts from
+            the best of them.
+        max_iterations: SLSQP iterations per start.
+
+    Returns:
+        The motion and its :class:`ExcitationQuality` (on 400 samples).
+
+    Raises:
+        InvalidArgument: Bad arguments, or no start satisfies the limits.
+    """
+    if not isinstance(robot, Robot):
+        raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
+    limits = ExcitationLimits() if limits is None else limits
+    q0 = vector("posture", posture, robot.nq)
+    duration = positive_scalar("duration", duration)
+    if not isinstance(harmonics, int) or harmonics < 1:
+        raise InvalidArgument("harmonics", "an integer >= 1", repr(harmonics))
+    omega = 6.0 * math.pi / duration if base_frequency is None else base_frequency
+    model = None if robot.nq == robot.nv else robot.model
+    base = Regressor(robot, base=True)
+    shape = (robot.nv, harmonics)
+
+    def build(x: FloatArray) -> ExcitingTrajectory:
+        a, b = x.reshape(2, *shape)
+        return fourier_trajectory(q0, a, b, omega, duration, model)
+
+    cache: dict[bytes, tuple[float, FloatArray]] = {}
+
+    def evaluate(x: FloatArray) -> tuple[float, FloatArray]:
+        key = x.tobytes()
+        if key not in cache:
+            trajectory = build(x)
+            margins = limit_margins(robot, trajectory, limits, surface, samples)
+            eigenvalues = _normalised_spectrum(base, _samples(trajectory, samples))
+            cost = math.log(eigenvalues[-1] / max(eigenvalues[0], 1e-300))
+            if len(cache) > 256:
+                cache.clear()
+            cache[key] = (cost, np.concatenate(list(margins.values())))
+        return cache[key]
+
+    rng = np.random.default_rng(seed)
+    candidates = [_scaled_start(rng, shape, evaluate) for _ in range(starts)]
+    x0 = min(candidates, key=lambda x: evaluate(x)[0])
+    result = minimize(
+        lambda x: evaluate(x)[0],
+        x0,
+        method="SLSQP",
+        constraints=[{"type": "ineq", "fun": lambda x: evaluate(x)[1]}],
+        options={"maxiter": max_iterations, "eps": 1e-5},
+    )
+    best = result.x if np.all(evaluate(result.x)[1] >= 0.0) else x0
+    # The bounds hold at the optimisation samples; shrink until they hold on a fine grid.
+    for _ in range(50):
+        trajectory = build(best)
+        margins = limit_margins(robot, trajectory, limits, surface, CHECK_SAMPLES)
+        if all(np.all(m >= 0.0) for m in margins.values()):
+            break
+        best = 0.98 * best
+    return trajectory, excitation_quality(base, trajectory)
+
+
+def _scaled_start(
+    rng: np.random.Generator,
+    shape: tuple[int, int],
+    evaluate: Callable[[FloatArray], tuple[float, FloatArray]],
+) -> FloatArray:
+    """Random coefficients ``∝ 1 / k``, scaled (bisection) to the largest motion inside
+    every bound."""
+    k = np.arange(1, shape[1] + 1, dtype=float)
+    direction = np.concatenate([(rng.normal(size=shape) / k).ravel() for _ in range(2)])
+
+    def feasible(scale: float) -> bool:
+        return bool(np.all(evaluate(scale * direction)[1] >= 0.0))
+
+    low, high = 0.0, 0.25
+    while feasible(high) and high < 16.0:
+        low, high = high, 2.0 * high
+    for _ in range(8):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if feasible(middle) else (low, middle)
+    if low == 0.0:
+        raise InvalidArgument("limits", "bounds some small motion about the posture meets", 0.0)
+    return low * direction
