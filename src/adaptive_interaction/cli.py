@@ -168,11 +168,28 @@ def run(
             f"estimate {values['final_normal_estimate']:.4g} N"
         )
     print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
+    if scenario.free_motion is not None:  # a two-phase run: the identified model, offline fit
+        metrics["offline_identification"] = _identified_model(log, scenario, out)
+        (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     if record:  # last: the results are on disk before anything optional can fail
         from .analysis.viz import record as record_replay
 
         print(f"wrote {record_replay(log, scenario, out / 'replay.html')}")
     return metrics
+
+
+def _identified_model(log: Log, scenario: Scenario, out: Path) -> dict[str, Any]:
+    """Fit the free phase offline, write ``identified.urdf``; the online/offline numbers."""
+    from .analysis.identification import offline_identification, write_identified_urdf
+
+    fit, numbers = offline_identification(log, scenario)
+    path, which = write_identified_urdf(log, scenario, out / "identified.urdf", fit)
+    print(
+        f"  held-out torque error: initial {numbers['initial_torque_error']:.4g} N m, online "
+        f"{numbers['online_torque_error']:.4g}, offline {numbers['offline_torque_error']:.4g}"
+    )
+    print(f"wrote {path} (the {which} estimate) and {path.with_suffix('.srdf').name}")
+    return {**numbers, "urdf": str(path), "urdf_estimate": which}
 
 
 def _bench(arguments: Sequence[str]) -> int:

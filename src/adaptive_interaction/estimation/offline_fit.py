@@ -33,6 +33,9 @@ from .._validation import FloatArray, positive_scalar, vector
 from ..dynamics import BaseParameters, LogCholeskyMap, Regressor
 from ..errors import InvalidArgument
 
+#: Bound on each log-Cholesky coordinate in the physical fit.
+COORDINATE_BOUND = 50.0
+
 __all__ = ["OfflineFit", "joint_accelerations", "offline_fit", "stacked_regressor"]
 
 
@@ -126,7 +129,9 @@ def offline_fit(
     ols = np.linalg.lstsq(Wb, y, rcond=None)[0]
     residual = (Wb @ ols - y).reshape(n, nv)
     dof = max(n - base.n_base / nv, 1.0)
-    sigma = np.sqrt(np.maximum(np.sum(residual**2, axis=0) / dof, 1e-24))
+    # Floor: 1e-6 of each joint's torque RMS (exact, simulated data has σ ≈ 0).
+    floor = 1e-6 * np.sqrt(np.mean(T**2, axis=0)) + 1e-12
+    sigma = np.maximum(np.sqrt(np.sum(residual**2, axis=0) / dof), floor)
     weights = np.tile(1.0 / sigma, n)
     Wbw = Wb * weights[:, None]
     beta = np.linalg.lstsq(Wbw, y * weights, rcond=None)[0]
@@ -160,9 +165,12 @@ def _physical_fit(
     # ‖Ww π − yw‖² = ‖R π − Qᵀ yw‖² + const (thin QR): the fit runs on n_params rows.
     Qw, R = np.linalg.qr(Ww)
     rhs = Qw.T @ yw
-    lower = np.full(chart.n_params, -np.inf)
+    # Coordinates within ±COORDINATE_BOUND (masses e^{±100} kg): a trust-region step can
+    # not overflow the exponentials.
+    lower = np.full(chart.n_params, -COORDINATE_BOUND)
+    upper = np.full(chart.n_params, COORDINATE_BOUND)
     lower[chart.nonnegative_indices] = 0.0
-    theta0 = np.maximum(theta0, lower)
+    theta0 = np.clip(theta0, lower, upper)
 
     def residual(theta: FloatArray) -> FloatArray:
         return np.concatenate([R @ chart.to_parameters(theta) - rhs, rho * (theta - theta0)])
@@ -174,7 +182,7 @@ def _physical_fit(
         residual,
         theta0,
         jac=jacobian,
-        bounds=(lower, np.inf),
+        bounds=(lower, upper),
         method="trf",
         x_scale="jac",
         max_nfev=2000,

@@ -71,10 +71,10 @@ class ExcitationLimits:
     """
 
     position_margin: float = 0.1
-    velocity_fraction: float = 0.6
-    velocity_cap: float = 1.5
-    acceleration: float = 6.0
-    torque_fraction: float = 0.6
+    velocity_fraction: float = 0.9
+    velocity_cap: float = 2.0
+    acceleration: float = 8.0
+    torque_fraction: float = 0.8
     clearance: float = 0.03
 
 

@@ -13,7 +13,7 @@ online. Importing this package registers them all, in that order. :func:`arm_tas
 from . import paper, table, table_identification, unknown_surfaces
 
 # isort: split
-from . import any_arm, reach
+from . import any_arm, fast_identification, reach
 from .any_arm import arm_task
 from .paper import (
     EXCITATION_WINDOW,
@@ -101,6 +101,7 @@ __all__ = [
     "ArmReach",
     "ScenarioFactory",
     "any_arm",
+    "fast_identification",
     "arm_reach",
     "arm_task",
     "describe",

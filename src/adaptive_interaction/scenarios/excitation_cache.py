@@ -29,9 +29,11 @@ from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument
 from ..reference import ExcitingTrajectory
 from ..reference.optimal_exciting import (
+    CHECK_SAMPLES,
     ExcitationLimits,
     excitation_quality,
     fourier_trajectory,
+    limit_margins,
     optimal_exciting_trajectory,
 )
 from ..simulation import Scenario
@@ -88,6 +90,7 @@ def optimise(name: str, seed: int = 0) -> dict[str, Any]:
         seed=seed,
     )
     random = excitation_quality(Regressor(robot, base=True), free)
+    random_margins = limit_margins(robot, free, limits, surface, CHECK_SAMPLES)
     phases = trajectory.phases
     return {
         "scenario": name,
@@ -105,6 +108,7 @@ def optimise(name: str, seed: int = 0) -> dict[str, Any]:
         "random_duration": free.duration,
         "random_condition": random.condition,
         "random_smallest_eigenvalue": random.smallest_eigenvalue,
+        "random_worst_margins": {k: float(np.min(v)) for k, v in random_margins.items()},
         "seed": seed,
     }
 

@@ -1,0 +1,83 @@
+"""Optimal exciting motions: the optimiser, and the cached motions of the two-phase scenarios."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.reference import (
+    ExcitationLimits,
+    excitation_quality,
+    fourier_trajectory,
+    limit_margins,
+    optimal_exciting_trajectory,
+)
+from adaptive_interaction.reference.optimal_exciting import CHECK_SAMPLES
+from adaptive_interaction.scenarios.excitation_cache import (
+    CACHED_SCENARIOS,
+    cached_trajectory,
+    load_record,
+    surface_of,
+)
+
+
+def test_fourier_trajectory_is_the_sine_cosine_series() -> None:
+    a = np.array([[0.1, -0.05], [0.02, 0.03]])
+    b = np.array([[0.0, 0.04], [-0.06, 0.01]])
+    trajectory = fourier_trajectory(np.array([0.3, -0.2]), a, b, 1.3, 7.0)
+    t = 2.1
+    window = math.sin(math.pi * t / 7.0) ** 4
+    k = np.array([1.0, 2.0])
+    series = np.sum(a * np.sin(1.3 * k * t) + b * np.cos(1.3 * k * t), axis=1)
+    q, _, _ = trajectory.sample(t)
+    np.testing.assert_allclose(q, [0.3, -0.2] + window * series, rtol=0, atol=1e-15)
+
+
+def test_optimiser_meets_the_limits_and_beats_its_start() -> None:
+    scenario = ai.scenarios.get("paper-adaptive")
+    robot = scenario.robot
+    surface = surface_of(scenario)
+    limits = ExcitationLimits()
+    trajectory, quality = optimal_exciting_trajectory(
+        robot,
+        scenario.free_motion.posture,
+        6.0,
+        harmonics=2,
+        surface=surface,
+        starts=3,
+        max_iterations=15,
+        samples=60,
+    )
+    margins = limit_margins(robot, trajectory, limits, surface, CHECK_SAMPLES)
+    assert all(np.all(m >= 0.0) for m in margins.values()), margins
+    base = ai.Regressor(robot, base=True)
+    assert quality == excitation_quality(base, trajectory)
+    # The random motion of the same length, the same harmonics, scaled into the same limits
+    # (what the search starts from) is worse conditioned.
+    random = ai.ExcitingTrajectory.random(scenario.free_motion.posture, 6.0, 0.2, 1.0, 2)
+    assert np.all(limit_margins(robot, random, limits, surface)["clearance"] >= 0.0)
+    assert quality.condition < excitation_quality(base, random).condition
+
+
+@pytest.mark.parametrize("name", CACHED_SCENARIOS)
+def test_cached_motion_fits_todays_model_and_limits(name: str) -> None:
+    record = load_record(name)
+    scenario = ai.scenarios.get(name)
+    robot = scenario.robot
+    # The cache is for today's posture: regenerate it (module docstring) if this fails.
+    np.testing.assert_allclose(record["posture"], scenario.free_motion.posture, atol=1e-9)
+    assert record["duration"] <= 15.0  # issue #16: at most 15 s of identification motion
+    trajectory = cached_trajectory(name, None if robot.nq == robot.nv else robot.model)
+    limits = ExcitationLimits(**record["limits"])
+    margins = limit_margins(robot, trajectory, limits, surface_of(scenario), CHECK_SAMPLES)
+    assert all(np.all(m >= 0.0) for m in margins.values()), margins
+    quality = excitation_quality(ai.Regressor(robot, base=True), trajectory)
+    # Same samples, same model: the reported numbers come back to rounding (eigvalsh of a
+    # matrix with unit diagonal, condition up to 1e5: relative 1e-9 leaves a wide margin).
+    assert quality.condition == pytest.approx(record["condition"], rel=1e-7)
+    assert quality.smallest_eigenvalue == pytest.approx(record["smallest_eigenvalue"], rel=1e-7)
+    # Better conditioned than today's random motion, which lasts 4-8 times as long.
+    assert record["condition"] < record["random_condition"] / 5.0
