@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -65,3 +67,24 @@ def test_wrong_shapes_are_refused() -> None:
         )
     with pytest.raises(ai.errors.InvalidArgument, match="dq"):
         joint_accelerations(np.zeros(2), np.zeros((2, 2)))
+
+
+@pytest.mark.slow
+def test_two_phase_run_writes_the_identified_model(tmp_path) -> None:
+    """``run paper-adaptive-15s``: the offline fit beside the online estimate, and
+    ``identified.urdf`` whose parameters are the online estimate (physical by construction
+    with the log-Cholesky law)."""
+    from adaptive_interaction.cli import main
+
+    out = tmp_path / "run"
+    assert main(["run", "paper-adaptive-15s", "--out", str(out), "--no-progress"]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    offline = metrics["offline_identification"]
+    assert offline["urdf_estimate"] == "online"
+    # Issue #16: held-out torque error at least 20x below the initial model's, both ways.
+    assert offline["online_reduction"] > 20.0 and offline["offline_reduction"] > 20.0
+    scenario = ai.scenarios.get("paper-adaptive-15s")
+    log = ai.Log.load(out / "log.npz")
+    end = round(scenario.free_duration / scenario.dt) - 1
+    loaded = ai.Regressor(ai.load_robot(out / "identified.urdf")).true_parameters()
+    np.testing.assert_allclose(loaded, log.theta_hat[end], rtol=1e-9, atol=1e-12)

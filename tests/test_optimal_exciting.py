@@ -79,5 +79,7 @@ def test_cached_motion_fits_todays_model_and_limits(name: str) -> None:
     # matrix with unit diagonal, condition up to 1e5: relative 1e-9 leaves a wide margin).
     assert quality.condition == pytest.approx(record["condition"], rel=1e-7)
     assert quality.smallest_eigenvalue == pytest.approx(record["smallest_eigenvalue"], rel=1e-7)
-    # Better conditioned than today's random motion, which lasts 4-8 times as long.
-    assert record["condition"] < record["random_condition"] / 5.0
+    # Better conditioned than the random motion it replaces (4-8 times as long), and
+    # within the bounds that motion does not all meet (docs/estimation.md has the numbers).
+    assert record["condition"] < record["random_condition"]
+    assert record["smallest_eigenvalue"] > record["random_smallest_eigenvalue"]

@@ -6,7 +6,9 @@ and replaces its identification motion by the cached optimal one
 normalised base information matrix under the joint, torque and surface limits) and its law
 by the log-Cholesky one (``parametrization="log-cholesky"``: ``π̂`` physical at every
 step), with ``K_π`` from the information matrix of the new motion and one regularisation
-for every arm (no per-arm value).
+for every arm (no per-arm value). As the motion ends, ``π̂`` is replaced by the physically
+consistent least-squares fit of the run's own free-motion data (``batch_fit``): 15 s of
+law (8) alone leave the estimate 6–40× better than the URDF's, the fit 10⁵× (docs/estimation.md).
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ def fast_identification(name: str) -> Scenario:
         description=f"{scenario.description}; 15 s optimal motion, log-Cholesky law",
         free_motion=free,
         parametrization="log-cholesky",
+        batch_fit=True,
         gains=Gains(k_d=gains.k_d, lam=gains.lam, k_pi=k_pi, k_h=gains.k_h),
     )
 

@@ -17,8 +17,10 @@ import numpy as np
 
 from .._validation import FloatArray
 from ..control import AdaptiveInteractionController
+from ..dynamics import physical_violations
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument, NotObservable, SimulationDiverged
+from ..estimation import joint_accelerations, offline_fit
 from ..reference import ClosedLoopIK, InverseKinematics, Tracker
 from .faults import Disturbances
 from .log import Log, Recorder
@@ -179,6 +181,33 @@ def simulate(
     return run.recorder.finish(_metadata(scenario, ctrl, run))
 
 
+#: Every ``BATCH_DECIMATION``-th control step of the exciting motion enters ``batch_fit``.
+BATCH_DECIMATION = 10
+
+
+def batch_estimate(
+    ctrl: AdaptiveInteractionController, rows: dict[str, FloatArray], end: int
+) -> FloatArray:
+    """The physically consistent least-squares ``π̂`` of the first ``end`` recorded rows.
+
+    ``q̈`` by central differences of the measured ``q̇``, ``τ`` averaged over the same two
+    periods (it is held through each), every :data:`BATCH_DECIMATION`-th row; the fit starts
+    from the controller's current ``π̂`` (physical with the log-Cholesky law, else the
+    URDF's values).
+    """
+    times, dq, tau = rows["t"][:end], rows["dq"][:end], rows["tau"][:end]
+    ddq = joint_accelerations(times, dq)
+    held = tau.copy()
+    held[1:] = 0.5 * (tau[:-1] + tau[1:])
+    keep = np.arange(1, end - 1, BATCH_DECIMATION)
+    regressor = ctrl.regressor
+    prior = ctrl.theta_hat
+    if physical_violations(regressor, prior):
+        prior = regressor.true_parameters()
+    fit = offline_fit(regressor, rows["q"][keep], dq[keep], ddq[keep], held[keep], prior=prior)
+    return fit.parameters
+
+
 class _Run:
     """The state of one closed-loop run and its control step."""
 
@@ -195,7 +224,7 @@ class _Run:
         sizes = {"nq": scenario.robot.nq, "nv": scenario.robot.nv, "n_params": ctrl.n_params}
         self.recorder = Recorder(self.steps, sizes)
         self.monitors = Monitors(scenario, ctrl, self.recorder)
-        self.schedule = PhaseSchedule(scenario, tracker, q_task, self.monitors.identification_ended)
+        self.schedule = PhaseSchedule(scenario, tracker, q_task, self._identification_ended)
         plant.reset(self.schedule.initial_configuration)
         self.plant = plant
         self.sensor = Sensor(
@@ -209,10 +238,19 @@ class _Run:
         self.t = 0.0
         self.dt = scenario.dt  # (a property of the scenario's parts: read once)
         self.jitter = scenario.faults.rate_jitter != 0.0
+        self.k = 0
+
+    def _identification_ended(self) -> None:
+        """As the exciting motion ends: the excitation report, then (``batch_fit``) ``π̂``
+        from the least-squares fit of the rows recorded so far."""
+        self.monitors.identification_ended()
+        if self.scenario.batch_fit:
+            self.ctrl.theta_hat = batch_estimate(self.ctrl, self.recorder.arrays, self.k)
 
     def step(self, k: int, monitor: StepMonitor | None) -> None:
         """Control step ``k``: reference, measurement, torque, plant, row."""
         ctrl, t = self.ctrl, self.t
+        self.k = k
         dt = self.disturbances.period(self.dt) if self.jitter else self.dt
         plant = self.plant = self.disturbances.plant_at(t, self.plant)
         q, dq = plant.q, plant.dq

@@ -146,6 +146,11 @@ class Identification:
         approach_phase: Law during the approach move and the settling rest (default
             ``free_phase``). A slow, non-exciting move lets law (8) drift along poorly
             excited directions; ``Phase.FIXED`` freezes what the exciting motion found.
+        batch_fit: As the exciting motion ends, replace ``π̂`` by the physically
+            consistent least-squares fit of the motion's measured ``(q, q̇)`` and applied
+            ``τ`` (:func:`~adaptive_interaction.estimation.offline_fit`, started from the
+            current ``π̂``), computed in the loop from the run's own data; law (8) then
+            continues from it.
     """
 
     free_motion: JointTrajectory | None = None
@@ -154,9 +159,12 @@ class Identification:
     settle_duration: float = 0.0
     free_phase: Phase = Phase.FREE
     approach_phase: Phase | None = None
+    batch_fit: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "free_phase", Phase.parse(self.free_phase, "free_phase"))
+        if not isinstance(self.batch_fit, bool):
+            raise InvalidArgument("batch_fit", "True or False", repr(self.batch_fit))
         if self.approach_phase is not None:
             phase = Phase.parse(self.approach_phase, "approach_phase")
             object.__setattr__(self, "approach_phase", phase)
