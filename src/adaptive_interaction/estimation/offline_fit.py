@@ -92,6 +92,7 @@ def offline_fit(
     prior: ArrayLike | None = None,
     prior_weight: float = 1e-3,
     base: BaseParameters | None = None,
+    max_evaluations: int = 300,
 ) -> OfflineFit:
     """Weighted least squares on the base parameters, then a physical full ``π̂``.
 
@@ -102,6 +103,8 @@ def offline_fit(
         prior: ``π_0``, physical, shape (n_params,); default the regressor's URDF values.
         prior_weight: ``ρ`` (module docstring), >= 0, relative to the weighted residual.
         base: The base parameters; default ``BaseParameters.of(regressor)``.
+        max_evaluations: Budget of residual evaluations of the physical fit (each costs a
+            few ``n_params²`` flops; 300 take about a second on a 7-DOF arm).
 
     Raises:
         InvalidArgument: Shapes disagree, or fewer samples than base parameters.
@@ -137,7 +140,9 @@ def offline_fit(
     beta = np.linalg.lstsq(Wbw, y * weights, rcond=None)[0]
     scale = np.linalg.norm(Wbw, axis=0)
     singular = np.linalg.svd(Wbw / np.where(scale > 0, scale, 1.0), compute_uv=False)
-    pi = _physical_fit(regressor, W * weights[:, None], y * weights, prior, prior_weight)
+    pi = _physical_fit(
+        regressor, W * weights[:, None], y * weights, prior, prior_weight, max_evaluations
+    )
     return OfflineFit(
         base_parameters=beta,
         parameters=pi,
@@ -154,6 +159,7 @@ def _physical_fit(
     yw: FloatArray,
     prior: ArrayLike | None,
     prior_weight: float,
+    max_evaluations: int,
 ) -> FloatArray:
     """``π(θ̂)`` with ``θ̂ = argmin ‖Ww π(θ) − yw‖² + ρ² m ‖θ − θ_0‖²`` (m = rows)."""
     chart = LogCholeskyMap(regressor, nonnegative="clip")
@@ -185,6 +191,6 @@ def _physical_fit(
         bounds=(lower, upper),
         method="trf",
         x_scale="jac",
-        max_nfev=2000,
+        max_nfev=max_evaluations,
     )
     return np.asarray(chart.to_parameters(result.x))
