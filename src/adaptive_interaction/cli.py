@@ -169,8 +169,12 @@ def run(
         )
     print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
     if scenario.free_motion is not None:  # a two-phase run: the identified model, offline fit
-        metrics["offline_identification"] = _identified_model(log, scenario, out)
-        (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+        try:
+            metrics["offline_identification"] = _identified_model(log, scenario, out)
+        except AdaptiveInteractionError as error:  # e.g. too short a motion to fit
+            print(f"no identified.urdf: {error}")
+        else:
+            (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     if record:  # last: the results are on disk before anything optional can fail
         from .analysis.viz import record as record_replay
 
