@@ -32,8 +32,8 @@ def fast_run(request):
 
 @pytest.mark.slow
 def test_identified_in_15_s_then_the_contact_task_meets_issue_16(fast_run) -> None:
-    """Measured (docs/estimation.md): held-out torque error 240-1650x below the URDF's,
-    final force and estimate within 0.6 % of h_d, joint error <= 2e-6 rad, tangential
+    """Measured (docs/estimation.md): held-out torque error 239-7313x below the URDF's,
+    final force and estimate within 0.6 % of h_d, joint error <= 1.8e-5 rad, tangential
     estimate <= 0.013 N. The bounds are the issue's."""
     scenario, log, m = fast_run
     assert m["free_phase_contact_force"] == 0.0 and m["joint_limit_violation"] == 0.0

@@ -234,10 +234,12 @@ def optimal_exciting_trajectory(
         seed: Seed of the random starting coefficients.
         starts: Number of random coefficient sets scaled to the bounds; SLSQP starts from
             the best of them.
-        max_iterations: SLSQP iterations per start.
+        max_iterations: SLSQP iterations (one run, from the best start).
 
     Returns:
-        The motion and its :class:`ExcitationQuality` (on 400 samples).
+        The motion and its :class:`ExcitationQuality` (on 400 samples). The SLSQP result
+        is shrunk (by 2 % steps) until the bounds also hold on :data:`CHECK_SAMPLES`
+        samples, not only on the ``samples`` it was optimised on.
 
     Raises:
         InvalidArgument: Bad arguments, or no start satisfies the limits.

@@ -7,8 +7,9 @@ normalised base information matrix under the joint, torque and surface limits) a
 by the log-Cholesky one (``parametrization="log-cholesky"``: ``π̂`` physical at every
 step), with ``K_π`` from the information matrix of the new motion and one regularisation
 for every arm (no per-arm value). As the motion ends, ``π̂`` is replaced by the physically
-consistent least-squares fit of the run's own free-motion data (``batch_fit``): 15 s of
-law (8) alone leave the estimate 6–40× better than the URDF's, the fit 10⁵× (docs/estimation.md).
+consistent least-squares fit of the run's own free-motion data (``batch_fit``). Law (8)
+alone gets the held-out torque error 6–42× below the URDF's in 15 s (xArm7 5.8×, Panda 22×,
+paper arm 42×). The fit on the same data gets it 240–2e5× below (docs/estimation.md).
 """
 
 from __future__ import annotations
