@@ -106,7 +106,9 @@ def run(
     """Run a scenario and its comparison variants; write figures, metrics and logs.
 
     ``plant`` (``"pinocchio"`` or ``"mujoco"``) overrides the scenario's engine, for the
-    variants too; ``metrics.json`` records the engine as ``"plant"``.
+    variants too; ``metrics.json`` records the engine as ``"plant"``. A two-phase run
+    (with a free motion) also fits its free phase offline (``offline_identification`` in
+    ``metrics.json``) and writes ``identified.urdf`` (+ ``.srdf``) next to the figures.
     """
     # Imported here: matplotlib is only needed by this command.
     from .analysis.plots import save_comparison, save_figures

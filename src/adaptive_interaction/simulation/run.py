@@ -188,10 +188,12 @@ BATCH_DECIMATION = 10
 def batch_estimate(
     ctrl: AdaptiveInteractionController, rows: dict[str, FloatArray], end: int
 ) -> FloatArray:
-    """The physically consistent least-squares ``π̂`` of the first ``end`` recorded rows.
+    """The physically consistent least-squares ``π̂`` of the first ``end`` rows.
 
-    ``q̈`` by central differences of the measured ``q̇``, ``τ`` averaged over the same two
-    periods (it is held through each), every :data:`BATCH_DECIMATION`-th row; the fit starts
+    ``rows`` holds ``t``, ``tau`` and the *measured* ``q``, ``dq`` (what the controller saw,
+    sensor noise and faults included). ``q̈`` by central differences of ``q̇``, ``τ``
+    averaged over the same two periods (it is held through each), every
+    :data:`BATCH_DECIMATION`-th row; the fit starts
     from the controller's current ``π̂`` (physical with the log-Cholesky law, else the
     URDF's values).
     """
@@ -239,13 +241,22 @@ class _Run:
         self.dt = scenario.dt  # (a property of the scenario's parts: read once)
         self.jitter = scenario.faults.rate_jitter != 0.0
         self.k = 0
+        #: The measured state per step, kept for ``batch_fit`` only (what the controller saw).
+        self.measured: dict[str, FloatArray] | None = None
+        if scenario.batch_fit:
+            self.measured = {
+                "q": np.zeros((self.steps, scenario.robot.nq)),
+                "dq": np.zeros((self.steps, scenario.robot.nv)),
+            }
 
     def _identification_ended(self) -> None:
         """As the exciting motion ends: the excitation report, then (``batch_fit``) ``π̂``
         from the least-squares fit of the rows recorded so far."""
         self.monitors.identification_ended()
         if self.scenario.batch_fit:
-            self.ctrl.theta_hat = batch_estimate(self.ctrl, self.recorder.arrays, self.k)
+            assert self.measured is not None
+            rows = {**self.recorder.arrays, **self.measured}
+            self.ctrl.theta_hat = batch_estimate(self.ctrl, rows, self.k)
 
     def step(self, k: int, monitor: StepMonitor | None) -> None:
         """Control step ``k``: reference, measurement, torque, plant, row."""
@@ -255,6 +266,8 @@ class _Run:
         plant = self.plant = self.disturbances.plant_at(t, self.plant)
         q, dq = plant.q, plant.dq
         q_measured, dq_measured = self.disturbances.delayed(*self.sensor.measure(q, dq))
+        if self.measured is not None:
+            self.measured["q"][k], self.measured["dq"][k] = q_measured, dq_measured
         self.schedule.observe(q_measured, dq_measured)
         q_d, dq_d, ddq_d, x_d, shift = self.schedule.reference(k, t, dt, ctrl)
         self.recorder.arrays["theta_hat"][k] = ctrl.theta_hat
