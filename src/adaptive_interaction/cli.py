@@ -111,7 +111,9 @@ def run(
     """Run a scenario and its comparison variants; write figures, metrics and logs.
 
     ``plant`` (``"pinocchio"`` or ``"mujoco"``) overrides the scenario's engine, for the
-    variants too; ``metrics.json`` records the engine as ``"plant"``.
+    variants too; ``metrics.json`` records the engine as ``"plant"``. A two-phase run
+    (with a free motion) also fits its free phase offline (``offline_identification`` in
+    ``metrics.json``) and writes ``identified.urdf`` (+ ``.srdf``) next to the figures.
     """
     # Imported here: matplotlib is only needed by this command.
     from .analysis.plots import save_comparison, save_figures
@@ -173,11 +175,32 @@ def run(
             f"estimate {values['final_normal_estimate']:.4g} N"
         )
     print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
+    if scenario.free_motion is not None:  # a two-phase run: the identified model, offline fit
+        try:
+            metrics["offline_identification"] = _identified_model(log, scenario, out)
+        except AdaptiveInteractionError as error:  # e.g. too short a motion to fit
+            print(f"no identified.urdf: {error}")
+        else:
+            (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     if record:  # last: the results are on disk before anything optional can fail
         from .analysis.viz import record as record_replay
 
         print(f"wrote {record_replay(log, scenario, out / 'replay.html')}")
     return metrics
+
+
+def _identified_model(log: Log, scenario: Scenario, out: Path) -> dict[str, Any]:
+    """Fit the free phase offline, write ``identified.urdf``; the online/offline numbers."""
+    from .analysis.identification import offline_identification, write_identified_urdf
+
+    fit, numbers = offline_identification(log, scenario)
+    path, which = write_identified_urdf(log, scenario, out / "identified.urdf", fit)
+    print(
+        f"  held-out torque error: initial {numbers['initial_torque_error']:.4g} N m, online "
+        f"{numbers['online_torque_error']:.4g}, offline {numbers['offline_torque_error']:.4g}"
+    )
+    print(f"wrote {path} (the {which} estimate) and {path.with_suffix('.srdf').name}")
+    return {**numbers, "urdf": str(path), "urdf_estimate": which}
 
 
 def _bench(arguments: Sequence[str]) -> int:

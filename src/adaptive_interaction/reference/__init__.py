@@ -3,6 +3,8 @@
 Parts:
     paths: :class:`LinearPath` (the contact path), rest-to-rest joint moves.
     exciting: :class:`ExcitingTrajectory` and :func:`exciting_trajectory` (eq. 12).
+    optimal_exciting: :func:`optimal_exciting_trajectory`, Fourier coefficients minimising
+        the condition number of the base information matrix under limits.
     tracker: the :class:`Tracker` protocol (``reset(q)``, ``track(x, v, a, dt, t)``).
     ik: :class:`InverseKinematics`, exact position IK (square tasks).
     two_link: :class:`TwoLinkIK`, the same in closed form for a planar two-link arm.
@@ -13,6 +15,14 @@ Parts:
 from .clik import TOOL_DOWN, ClosedLoopIK
 from .exciting import ExcitingTrajectory, exciting_trajectory
 from .ik import InverseKinematics
+from .optimal_exciting import (
+    ExcitationLimits,
+    ExcitationQuality,
+    excitation_quality,
+    fourier_trajectory,
+    limit_margins,
+    optimal_exciting_trajectory,
+)
 from .paths import JointMove, JointTrajectory, LinearPath, RestToRestTour, TrajectorySequence
 from .tangent_plane import TangentPlanePath
 from .tracker import Tracker
@@ -21,6 +31,8 @@ from .two_link import TwoLinkIK, two_link_ik
 __all__ = [
     "TOOL_DOWN",
     "ClosedLoopIK",
+    "ExcitationLimits",
+    "ExcitationQuality",
     "ExcitingTrajectory",
     "InverseKinematics",
     "JointMove",
@@ -31,6 +43,10 @@ __all__ = [
     "Tracker",
     "TrajectorySequence",
     "TwoLinkIK",
+    "excitation_quality",
     "exciting_trajectory",
+    "fourier_trajectory",
+    "limit_margins",
+    "optimal_exciting_trajectory",
     "two_link_ik",
 ]

@@ -13,7 +13,7 @@ online. Importing this package registers them all, in that order. :func:`arm_tas
 from . import paper, table, table_identification, unknown_surfaces
 
 # isort: split
-from . import any_arm, reach
+from . import any_arm, fast_identification, reach
 from .any_arm import arm_task
 from .paper import (
     EXCITATION_WINDOW,
@@ -104,6 +104,7 @@ __all__ = [
     "arm_reach",
     "arm_task",
     "describe",
+    "fast_identification",
     "get",
     "inertia_scaled_gains",
     "names",
