@@ -207,20 +207,8 @@ def _spatial_task(
         lambda begin: np.array([0.0, 0.0, -depth]),
         lambda q, rate: _builds_fast(robot, q, ("fx", "fy", "fz"), stiffness, 2, rate),
     )
-    options, begin, end, q_start, rate = found
-    normal = np.array([0.0, 0.0, -1.0])
-    wrench = ("fx", "fy", "fz")
-    return _scenario(
-        robot,
-        name,
-        (force, stiffness, duration, rate),
-        normal,
-        begin,
-        end,
-        q_start,
-        wrench,
-        options,
-    )
+    sizes = (force, stiffness, duration)
+    return _scenario(robot, name, sizes, np.array([0.0, 0.0, -1.0]), ("fx", "fy", "fz"), found)
 
 
 def _planar_task(
@@ -256,7 +244,7 @@ def _planar_task(
         return normal
 
     depth = _press_depth(force, stiffness)
-    options, begin, end, q_start, rate = _first_reachable(
+    found = _first_reachable(
         robot,
         reach,
         choices,
@@ -265,18 +253,8 @@ def _planar_task(
         lambda begin: depth * normal_at(begin),
         lambda q, rate: _builds_fast(robot, q, wrench, stiffness, axes.index(press), rate),
     )
-    normal = normal_at(begin)
-    return _scenario(
-        robot,
-        name,
-        (force, stiffness, duration, rate),
-        normal,
-        begin,
-        end,
-        q_start,
-        wrench,
-        options,
-    )
+    sizes = (force, stiffness, duration)
+    return _scenario(robot, name, sizes, normal_at(found[1]), wrench, found)
 
 
 def _builds_fast(
@@ -428,15 +406,15 @@ def _stroke_fits(
 def _scenario(
     robot: Robot,
     name: str,
-    sizes: tuple[float, float, float, float],
+    sizes: tuple[float, float, float],
     normal: FloatArray,
-    begin: FloatArray,
-    end: FloatArray,
-    q_start: FloatArray,
     wrench: tuple[str, ...],
-    options: dict[str, object],
+    found: tuple[dict[str, object], FloatArray, FloatArray, FloatArray, float],
 ) -> Scenario:
-    force, stiffness, duration, rate = sizes  # [N], [N/m], [s], [Hz]
+    """The task from the search's result ``found`` (:func:`_first_reachable`): ``sizes`` are
+    the set point [N], the stiffness [N/m] and the task length [s]."""
+    force, stiffness, duration = sizes
+    options, begin, end, q_start, rate = found
     surface = ContactPlane(normal, begin + _gap(force, stiffness) * normal, stiffness)
     return Scenario.of(
         name=name,
