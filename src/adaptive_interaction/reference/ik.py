@@ -43,6 +43,10 @@ class InverseKinematics:
         max_iterations: int = 20,
         min_singular_value: float = 1e-4,
     ) -> None:
+        if robot.nv < 2:  # (Pinocchio returns a one-column Jacobian as a vector)
+            raise InvalidArgument(
+                "robot", "an arm with at least 2 degrees of freedom", f"nv = {robot.nv}"
+            )
         if axes is None:
             axes = tuple(i for i, name in enumerate(("fx", "fy", "fz")) if name in robot.wrench)
         if not all(isinstance(a, (int, np.integer)) for a in axes):
@@ -213,8 +217,8 @@ class InverseKinematics:
 def _inverse(matrix: FloatArray) -> FloatArray | None:
     """Inverse of a small square matrix, or ``None`` if it is singular.
 
-    Closed-form (adjugate) for 1×1 to 3×3, where ``np.linalg.inv``'s fixed overhead
-    (~3 µs) would dominate the reference step; LAPACK otherwise.
+    Closed form (adjugate) for the task's 2×2 or 3×3 (two or three position axes), where
+    ``np.linalg.inv``'s fixed overhead (~3 µs) would dominate the reference step.
     """
     n = matrix.shape[0]
     if n == 2:
@@ -229,13 +233,7 @@ def _inverse(matrix: FloatArray) -> FloatArray | None:
         if det == 0.0:
             return None
         return cofactor.T / det
-    if n == 1:
-        value = float(matrix[0, 0])
-        return None if value == 0.0 else np.array([[1.0 / value]])
-    try:
-        return np.asarray(np.linalg.inv(matrix), dtype=np.float64)
-    except np.linalg.LinAlgError:
-        return None
+    raise InvalidArgument("axes", "2 or 3 task axes", f"{n}")  # pragma: no cover - checked
 
 
 def _frobenius(matrix: FloatArray) -> float:
