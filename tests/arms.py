@@ -77,3 +77,17 @@ def cli_options(name: str) -> list[str]:
     if offset is not None:
         options += ["--tip-offset", *(str(v) for v in offset)]
     return options
+
+
+def one_joint_arm(folder: Path) -> ai.Robot:
+    """A one-joint arm (a 1 kg link turning about z, tool 0.2 m out), written into
+    ``folder``: what the library refuses (it needs 2 degrees of freedom)."""
+    urdf = folder / "one.urdf"
+    urdf.write_text(
+        '<robot name="one"><link name="base"/><link name="l1"><inertial><mass value="1"/>'
+        '<origin xyz="0.1 0 0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" '
+        'iyz="0"/></inertial></link><joint name="j1" type="revolute"><parent link="base"/>'
+        '<child link="l1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" '
+        'velocity="5"/></joint></robot>'
+    )
+    return ai.load_robot(urdf, tip_offset=(0.2, 0.0, 0.0))

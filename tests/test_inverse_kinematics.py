@@ -11,25 +11,14 @@ import pytest
 
 import adaptive_interaction as ai
 from adaptive_interaction.robot import example_robot_data_root
-from tests.arms import load
+
+from .arms import load, one_joint_arm
 
 # Newton stops at 1e-13 m; the checks below leave a factor of 10 for rounding of the tip's
 # forward kinematics (a few products of lengths below a metre).
 REACHED = 1e-12
 # Central differences with step 1e-6 s: truncation ~1e-12 relative, rounding ~1e-16/1e-6.
 FD_STEP, FD_TOL = 1e-6, 1e-6
-
-
-def _one_joint(tmp_path) -> ai.Robot:
-    urdf = tmp_path / "one.urdf"
-    urdf.write_text(
-        '<robot name="one"><link name="base"/><link name="l1"><inertial><mass value="1"/>'
-        '<origin xyz="0.1 0 0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" '
-        'iyz="0"/></inertial></link><joint name="j1" type="revolute"><parent link="base"/>'
-        '<child link="l1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" '
-        'velocity="5"/></joint></robot>'
-    )
-    return ai.load_robot(urdf, tip_offset=(0.2, 0.0, 0.0))
 
 
 @pytest.mark.parametrize(
@@ -53,30 +42,30 @@ def test_max_iterations_is_a_positive_integer(paper_robot, value):
 
 def test_a_one_joint_arm_is_refused(tmp_path):
     with pytest.raises(ai.InvalidArgument, match="^robot: expected an arm with at least 2"):
-        ai.InverseKinematics(_one_joint(tmp_path), (1,))
+        ai.InverseKinematics(one_joint_arm(tmp_path), (1,))
 
 
 def test_three_axes():
     """The three-joint finger_edu on x, y, z (the 3×3 inverse): Newton reaches the target,
     and q̇_d, q̈_d are the time derivatives of the solution along a path."""
-    for robot, axes in ((load("finger-edu"), (0, 1, 2)),):
-        ik = ai.InverseKinematics(robot, axes)
-        q0 = robot.reference_posture + 0.2
-        start = ik.tip_position(q0)
-        goal = ik.tip_position(q0 + 0.1)
-        q = ik.solve(q0, goal)
-        np.testing.assert_allclose(ik.tip_position(q)[list(axes)], goal[list(axes)], atol=REACHED)
-        path = ai.LinearPath(start, goal, duration=1.0)
+    robot, axes = load("finger-edu"), (0, 1, 2)
+    ik = ai.InverseKinematics(robot, axes)
+    q0 = robot.reference_posture + 0.2
+    start = ik.tip_position(q0)
+    goal = ik.tip_position(q0 + 0.1)
+    q = ik.solve(q0, goal)
+    np.testing.assert_allclose(ik.tip_position(q), goal, atol=REACHED)
+    path = ai.LinearPath(start, goal, duration=1.0)
 
-        def sample(t, ik=ik, path=path, q0=q0):
-            return ik.joint_reference(q0, *path.sample(t), t)
+    def sample(t):
+        return ik.joint_reference(q0, *path.sample(t), t)
 
-        for t in (0.3, 0.6):
-            _, dq, ddq = sample(t)
-            q_plus, dq_plus, _ = sample(t + FD_STEP)
-            q_minus, dq_minus, _ = sample(t - FD_STEP)
-            np.testing.assert_allclose((q_plus - q_minus) / (2 * FD_STEP), dq, atol=FD_TOL)
-            np.testing.assert_allclose((dq_plus - dq_minus) / (2 * FD_STEP), ddq, atol=FD_TOL)
+    for t in (0.3, 0.6):
+        _, dq, ddq = sample(t)
+        q_plus, dq_plus, _ = sample(t + FD_STEP)
+        q_minus, dq_minus, _ = sample(t - FD_STEP)
+        np.testing.assert_allclose((q_plus - q_minus) / (2 * FD_STEP), dq, atol=FD_TOL)
+        np.testing.assert_allclose((dq_plus - dq_minus) / (2 * FD_STEP), ddq, atol=FD_TOL)
 
 
 def test_continuous_joints_track_on_their_circle():

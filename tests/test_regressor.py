@@ -9,6 +9,7 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.dynamics.regressor import wrench_indices
 
+from .arms import one_joint_arm
 from .conftest import ROBOT_NAMES, random_state
 
 # Relative tolerance of the identity: the two polarised regressor calls and the dense
@@ -200,15 +201,7 @@ def test_coulomb_velocity_per_joint(robots):
 def test_a_one_joint_arm_is_refused_by_name(tmp_path):
     """Pinocchio returns a 1-DOF model's regressor as a vector: refused up front, naming the
     argument (it used to fail inside NumPy with a broadcasting error)."""
-    urdf = tmp_path / "one.urdf"
-    urdf.write_text(
-        '<robot name="one"><link name="base"/><link name="l1"><inertial><mass value="1"/>'
-        '<origin xyz="0.1 0 0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" '
-        'iyz="0"/></inertial></link><joint name="j1" type="revolute"><parent link="base"/>'
-        '<child link="l1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" '
-        'velocity="5"/></joint></robot>'
-    )
-    robot = ai.load_robot(urdf, tip_offset=(0.1, 0.0, 0.0))
+    robot = one_joint_arm(tmp_path)
     with pytest.raises(
         ai.InvalidArgument, match=r"^robot: .*at least 2 degrees of freedom.*nv = 1"
     ):

@@ -134,3 +134,13 @@ def check_type(name: str, value: object, kind: type | tuple[type, ...]) -> None:
         raise InvalidArgument(
             name, f"an adaptive_interaction {expected.__name__}", type(value).__name__
         )
+
+
+def two_or_more_dofs(robot_name: str, nv: int) -> None:
+    """Refuse a robot with fewer than two degrees of freedom, naming the argument ``robot``:
+    Pinocchio returns a one-column matrix (a 1-DOF Jacobian or regressor) as a vector, and
+    the laws' shapes do not hold."""
+    if nv < 2:
+        raise InvalidArgument(
+            "robot", "an arm with at least 2 degrees of freedom", f"{robot_name} with nv = {nv}"
+        )

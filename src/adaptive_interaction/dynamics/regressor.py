@@ -34,7 +34,7 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 
-from .._validation import FloatArray, vector, zeroed_buffer
+from .._validation import FloatArray, two_or_more_dofs, vector, zeroed_buffer
 from ..errors import InvalidArgument
 from ..robot import Robot
 from . import information
@@ -396,13 +396,7 @@ def _scaled_gravity(model: pin.Model, factor: float) -> tuple[pin.Model, pin.Dat
 
 
 def _check_robot(robot: object) -> None:
-    """A :class:`Robot` with at least two degrees of freedom (for one, Pinocchio returns the
-    joint torque regressor as a vector, and the laws' shapes do not hold)."""
+    """A :class:`Robot` with at least two degrees of freedom."""
     if not isinstance(robot, Robot):
         raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
-    if robot.nv < 2:
-        raise InvalidArgument(
-            "robot",
-            "an arm with at least 2 degrees of freedom",
-            f"{robot.name} with nv = {robot.nv}",
-        )
+    two_or_more_dofs(robot.name, robot.nv)

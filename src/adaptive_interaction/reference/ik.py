@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from .._validation import FloatArray, positive_scalar, vector
+from .._validation import FloatArray, positive_scalar, two_or_more_dofs, vector
 from ..errors import InvalidArgument, UnreachableTarget
 from ..robot import Robot
 
@@ -43,10 +43,7 @@ class InverseKinematics:
         max_iterations: int = 20,
         min_singular_value: float = 1e-4,
     ) -> None:
-        if robot.nv < 2:  # (Pinocchio returns a one-column Jacobian as a vector)
-            raise InvalidArgument(
-                "robot", "an arm with at least 2 degrees of freedom", f"nv = {robot.nv}"
-            )
+        two_or_more_dofs(robot.name, robot.nv)
         if axes is None:
             axes = tuple(i for i, name in enumerate(("fx", "fy", "fz")) if name in robot.wrench)
         if not all(isinstance(a, (int, np.integer)) for a in axes):

@@ -91,8 +91,8 @@ class TwoLinkIK:
 
     def _angles(
         self, guess: list[float], target: list[float], time: float
-    ) -> tuple[list[float], float, float, float]:
-        """``(q, α_1, γ, L)``: the joint angles nearest ``guess`` (branch and turn), link 1's
+    ) -> tuple[list[float], float, float]:
+        """``(q, α_1, γ)``: the joint angles nearest ``guess`` (branch and turn), link 1's
         absolute angle and the angle between the links [rad]."""
         l1, phi1, l2, phi2 = self.links
         s = self.sense
@@ -111,7 +111,7 @@ class TwoLinkIK:
             qi + 2.0 * math.pi * round((gi - qi) / (2.0 * math.pi))
             for qi, gi in zip(q, guess, strict=True)
         ]
-        return q, alpha1, gamma, l1
+        return q, alpha1, gamma
 
     def track(
         self,
@@ -126,8 +126,8 @@ class TwoLinkIK:
         Raises:
             UnreachableTarget: Out of reach, or the Jacobian is singular.
         """
-        q, alpha1, gamma, l1 = self._angles(self._q.tolist(), position.tolist(), time)
-        l2, s, (a, b) = self.links[2], self.sense, self.axes
+        q, alpha1, gamma = self._angles(self._q.tolist(), position.tolist(), time)
+        (l1, _, l2, _), s, (a, b) = self.links, self.sense, self.axes
         e_u, e_w = l1 * math.cos(alpha1), l1 * math.sin(alpha1)
         f_u, f_w = l2 * math.cos(alpha1 + gamma), l2 * math.sin(alpha1 + gamma)
         det = e_u * f_w - e_w * f_u  # det J = L_1 L_2 sin γ
