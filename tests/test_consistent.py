@@ -15,6 +15,7 @@ from adaptive_interaction.dynamics.physical import (
     physical_margin,
 )
 from adaptive_interaction.errors import InvalidArgument
+from adaptive_interaction.scenarios.paper import paper_identification_random
 
 
 def _invalid_rows(scenario: ai.simulation.Scenario, log: ai.simulation.Log) -> int:
@@ -38,10 +39,10 @@ def _short(scenario: ai.simulation.Scenario, duration: float) -> ai.simulation.S
 
 
 def test_euclidean_law_leaves_the_physical_set_log_cholesky_does_not() -> None:
-    """The first 5 s of ``paper-adaptive``'s identification: law (8) as printed makes the
+    """The first 5 s of the random-motion paper identification: law (8) as printed makes the
     estimate non-physical (the URDF's links are thin rods, at the boundary of the set), the
     log-Cholesky law keeps every logged estimate physical."""
-    scenario = _short(ai.scenarios.get("paper-adaptive"), 5.0)
+    scenario = _short(paper_identification_random(), 5.0)
     euclidean = ai.simulate(scenario)
     consistent_scenario = scenario.replace(parametrization="log-cholesky")
     consistent = ai.simulate(consistent_scenario)
@@ -51,9 +52,10 @@ def test_euclidean_law_leaves_the_physical_set_log_cholesky_does_not() -> None:
 
 @pytest.mark.slow
 def test_log_cholesky_identifies_the_payload_as_well() -> None:
-    """The whole ``paper-adaptive`` with the consistent law: physical at every logged step,
-    and the final force estimate within the scenario's 2 % target, like the Euclidean law."""
-    scenario = ai.scenarios.get("paper-adaptive").replace(parametrization="log-cholesky")
+    """The whole 120 s random-motion identification with the consistent law (no fit at the
+    end): physical at every logged step, and the final force estimate within the scenario's
+    2 % target, like the Euclidean law."""
+    scenario = paper_identification_random().replace(parametrization="log-cholesky")
     log = ai.simulate(scenario)
     assert _invalid_rows(scenario, log) == 0
     metrics = contact_metrics(log, scenario)

@@ -12,6 +12,7 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.errors import InsufficientExcitation, InvalidArgument
 from adaptive_interaction.estimation.excitation import Excitation, ExcitationMonitor
+from adaptive_interaction.scenarios.paper import paper_identification_random
 
 
 def test_window_integral_of_a_constant_regressor() -> None:
@@ -47,7 +48,7 @@ def test_report_is_unit_free() -> None:
 def test_monitor_in_a_simulation_and_the_warning() -> None:
     """A 3 s exciting motion excites everything identifiable on the paper arm (no warning);
     holding the arm still excites only the gravity combinations, and the run warns."""
-    base = ai.scenarios.get("paper-adaptive")
+    base = paper_identification_random()
     short = dataclasses.replace(base.free_motion, duration=3.0)
     scenario = base.replace(free_motion=short, task_duration=0.2, excitation_window=3.0)
     with warnings.catch_warnings():

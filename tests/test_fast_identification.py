@@ -1,6 +1,8 @@
-"""The two-phase scenarios identified in 15 s (``<name>-15s``): issue #16's must-shows."""
+"""The registered two-phase scenarios, identified in 15 s: issue #16's must-shows."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,14 +18,14 @@ def test_batch_fit_is_a_flag() -> None:
         ai.scenarios.get("paper-adaptive").replace(batch_fit=1)
 
 
-@pytest.mark.parametrize("name", [f"{n}-15s" for n in CACHED_SCENARIOS])
+@pytest.mark.parametrize("name", list(CACHED_SCENARIOS))
 def test_fast_scenarios_use_the_cached_motion_and_the_physical_law(name: str) -> None:
     scenario = ai.scenarios.get(name)
     assert scenario.free_motion.duration <= 15.0
     assert scenario.parametrization == "log-cholesky" and scenario.batch_fit
 
 
-@pytest.fixture(scope="module", params=[f"{n}-15s" for n in CACHED_SCENARIOS])
+@pytest.fixture(scope="module", params=list(CACHED_SCENARIOS))
 def fast_run(request):
     scenario = ai.scenarios.get(request.param)
     log = ai.simulate(scenario)
@@ -34,7 +36,8 @@ def fast_run(request):
 def test_identified_in_15_s_then_the_contact_task_meets_issue_16(fast_run) -> None:
     """Measured (docs/estimation.md): held-out torque error 239-7313x below the URDF's,
     final force and estimate within 0.6 % of h_d, joint error <= 1.8e-5 rad, tangential
-    estimate <= 0.013 N. The bounds are the issue's."""
+    estimate <= 0.013 N. The bounds are the issue's; test_pinned_identification.py pins
+    the paper arm's run closer."""
     scenario, log, m = fast_run
     assert m["free_phase_contact_force"] == 0.0 and m["joint_limit_violation"] == 0.0
     assert m["torque_error_reduction"] >= 20.0
@@ -48,3 +51,45 @@ def test_identified_in_15_s_then_the_contact_task_meets_issue_16(fast_run) -> No
     _, numbers = offline_identification(log, scenario)
     assert numbers["offline_reduction"] >= 20.0
     assert np.isfinite(numbers["online_torque_error"])
+
+
+@pytest.mark.slow
+def test_the_motion_excites_every_identifiable_combination(fast_run) -> None:
+    """The excitation monitor as the 15 s motion ends: every base parameter and every
+    estimated wrench component (paper arm 9 + 2, Panda 50 + 3)."""
+    scenario, log, _ = fast_run
+    end = round(scenario.free_motion.duration / scenario.dt) - 1
+    n_base = ai.BaseParameters.of(ai.Regressor(scenario.robot)).n_base
+    n_wrench = len(ai.simulation.build_controller(scenario).wrench_indices)
+    assert log.excitation[end, 0] == n_base + n_wrench
+
+
+def _rounds_to(measured: float, quoted: str) -> bool:
+    """``measured`` rounds to ``quoted`` (``"695"``, ``"0.004"``, ``"2.1e-6"``, ``"2.2e5"``)
+    at the quoted number's last digit: within half a unit of it."""
+    mantissa, _, exponent = quoted.partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    unit = 10.0 ** (int(exponent or 0) - decimals)
+    return abs(measured - float(quoted)) <= 0.5 * unit * (1 + 1e-9)
+
+
+@pytest.mark.slow
+def test_the_numbers_docs_estimation_quotes(fast_run) -> None:
+    """The row of docs/estimation.md's 15 s table: online and offline held-out reductions,
+    true force and estimate vs h_d, joint error and tangential estimate, as measured."""
+    scenario, log, m = fast_run
+    text = (Path(__file__).resolve().parents[1] / "docs" / "estimation.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith(f"| {scenario.name} | ")]
+    row = next(line for line in rows if line.count("×") == 2 and line.count("%") == 2)
+    cells = [cell.strip() for cell in row.strip("|").split("|")][1:]
+    _, numbers = offline_identification(log, scenario)
+    measured = [
+        numbers["online_reduction"],
+        numbers["offline_reduction"],
+        100 * m["final_force_error"],
+        100 * m["final_estimate_error"],
+        m["final_joint_error"],
+        m["final_tangential_estimate"],
+    ]
+    for cell, value in zip(cells, measured, strict=True):
+        assert _rounds_to(value, cell.split()[0].rstrip("×")), (scenario.name, cell, value)

@@ -71,19 +71,19 @@ def test_wrong_shapes_are_refused() -> None:
 
 @pytest.mark.slow
 def test_two_phase_run_writes_the_identified_model(tmp_path) -> None:
-    """``run paper-adaptive-15s``: the offline fit beside the online estimate, and
+    """``run paper-adaptive``: the offline fit beside the online estimate, and
     ``identified.urdf`` whose parameters are the online estimate (physical by construction
     with the log-Cholesky law)."""
     from adaptive_interaction.cli import main
 
     out = tmp_path / "run"
-    assert main(["run", "paper-adaptive-15s", "--out", str(out), "--no-progress"]) == 0
+    assert main(["run", "paper-adaptive", "--out", str(out), "--no-progress"]) == 0
     metrics = json.loads((out / "metrics.json").read_text())
     offline = metrics["offline_identification"]
     assert offline["urdf_estimate"] == "online"
     # Issue #16: held-out torque error at least 20x below the initial model's, both ways.
     assert offline["online_reduction"] > 20.0 and offline["offline_reduction"] > 20.0
-    scenario = ai.scenarios.get("paper-adaptive-15s")
+    scenario = ai.scenarios.get("paper-adaptive")
     log = ai.Log.load(out / "log.npz")
     end = round(scenario.free_duration / scenario.dt) - 1
     loaded = ai.Regressor(ai.load_robot(out / "identified.urdf")).true_parameters()

@@ -22,6 +22,7 @@ from adaptive_interaction.scenarios.excitation_cache import (
     load_record,
     surface_of,
 )
+from adaptive_interaction.scenarios.excitation_design import random_motion_scenario
 
 
 def test_fourier_trajectory_is_the_sine_cosine_series() -> None:
@@ -83,3 +84,21 @@ def test_cached_motion_fits_todays_model_and_limits(name: str) -> None:
     # within the bounds that motion does not all meet (docs/estimation.md has the numbers).
     assert record["condition"] < record["random_condition"]
     assert record["smallest_eigenvalue"] > record["random_smallest_eigenvalue"]
+
+
+@pytest.mark.parametrize("name", CACHED_SCENARIOS)
+def test_the_random_motion_each_cached_one_replaced(name: str) -> None:
+    """``random_motion_scenario`` gives the scenario the cache was optimised from: the
+    registered one's posture and surface, and the random motion the record compares with."""
+    record = load_record(name)
+    random = random_motion_scenario(name)
+    registered = ai.scenarios.get(name)
+    assert random.free_motion.duration == record["random_duration"] > 15.0
+    np.testing.assert_array_equal(random.free_motion.posture, registered.free_motion.posture)
+    assert surface_of(random)[0].tolist() == surface_of(registered)[0].tolist()
+    assert random.parametrization == "euclidean" and not random.batch_fit
+
+
+def test_random_motion_scenario_names_the_argument() -> None:
+    with pytest.raises(ai.errors.InvalidArgument, match="name"):
+        random_motion_scenario("paper")

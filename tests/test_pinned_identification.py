@@ -1,10 +1,11 @@
 """The two-phase paper scenarios (identify, then contact) pinned to what they achieve, and
 the numbers README.md and docs/results.md quote from them.
 
-Kept apart from test_scenarios.py on purpose: issue #16 reworks identification, and these
-numbers are re-measured when it merges. Deterministic runs, measured on ba8d7fc
-(2026-12-15); each bound is 3× the measured value (or a third of it for a reduction), so a
-3× regression fails.
+Deterministic runs, measured on main after issue #16 made ``paper-adaptive`` the 15 s
+optimal motion with the log-Cholesky law and the least-squares fit (2026-12-15); each bound
+is 3× the measured value (or a third of it for a reduction), so a 3× regression fails. The
+random-motion identification it replaced (``paper_identification_random``) is run once for
+the numbers the docs still compare with.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import pytest
 
 import adaptive_interaction as ai
 from adaptive_interaction.analysis.metrics import all_metrics
+from adaptive_interaction.scenarios.paper import paper_identification_random
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -24,55 +26,76 @@ pytestmark = pytest.mark.slow
 @pytest.fixture(scope="module")
 def runs() -> dict[str, dict[str, float]]:
     names = ("paper-adaptive", "paper-adaptive-law8", "paper-skip-identification")
-    out = {}
-    for name in names:
-        scenario = ai.scenarios.get(name)
-        out[name] = all_metrics(ai.simulate(scenario), scenario)
-    return out
+    scenarios = {name: ai.scenarios.get(name) for name in names}
+    scenarios["random motion"] = paper_identification_random()
+    return {
+        name: all_metrics(ai.simulate(scenario), scenario) for name, scenario in scenarios.items()
+    }
 
 
 def test_paper_adaptive_is_pinned(runs) -> None:
     m = runs["paper-adaptive"]
+    assert m["torque_error_reduction"] > 231.0  # measured 694.7; a third
+    assert m["identified_torque_error"] < 0.0098  # [N m] measured 0.00325; 3× margin
+    assert m["final_estimation_error"] < 0.018  # measured 0.00592; 3× margin
+    assert m["final_force_error"] < 0.018  # measured 0.00579; 3× margin
+    assert m["final_estimate_error"] < 0.0043  # measured 0.00140; 3× margin
+    assert m["final_tangential_estimate"] < 0.038  # [N] measured 0.0126; 3× margin
+    assert m["final_joint_error"] < 6.2e-6  # [rad] measured 2.06e-6; 3× margin
+
+
+def test_random_motion_identification_is_pinned(runs) -> None:
+    """The 120 s random motion and the Euclidean law, as before issue #16."""
+    m = runs["random motion"]
     assert m["torque_error_reduction"] > 33.0  # measured 99.35; a third
-    assert m["identified_torque_error"] < 0.07  # [N m] measured 0.0232; 3× margin
     assert m["final_estimation_error"] < 0.033  # measured 0.0110; 3× margin
     assert m["final_force_error"] < 0.04  # measured 0.0132; 3× margin
-    assert m["final_estimate_error"] < 0.015  # measured 0.00496; 3× margin
-    assert m["final_tangential_estimate"] < 0.027  # [N] measured 0.00906; 3× margin
 
 
 def test_law_8_and_skipping_identification_stay_biased(runs) -> None:
     """The two counter-examples: their large errors are the point, so they are pinned
     from below (a third of the measured bias)."""
     law8, skipped = runs["paper-adaptive-law8"], runs["paper-skip-identification"]
-    assert law8["torque_error_reduction"] < 1.2  # measured 1.042: π̂ hardly moves
-    assert law8["final_estimation_error"] > 2.2  # measured 6.69
+    assert law8["torque_error_reduction"] < 1.2  # measured 1.043: π̂ hardly moves
+    assert law8["final_estimation_error"] > 1.77  # measured 5.32
     assert skipped["final_estimation_error"] > 2.0  # measured 6.03
 
 
 @pytest.mark.parametrize(
     ("doc", "text", "number", "run", "key", "factor"),
     [
-        ("README.md", "1.04× smaller, against 99× with", "1.04", "paper-adaptive-law8",
+        ("README.md", "1.04× smaller, against 695× with", "1.04", "paper-adaptive-law8",
          "torque_error_reduction", 1),
-        ("README.md", "1.04× smaller, against 99× with", "99", "paper-adaptive",
+        ("README.md", "1.04× smaller, against 695× with", "695", "paper-adaptive",
          "torque_error_reduction", 1),
-        ("docs/results.md", "2.30 → 0.023 N·m (99× smaller) | 0.792 N | 0.800 N | 1.1 %",
-         "1.1", "paper-adaptive", "final_estimation_error", 100),
-        ("docs/results.md", "2.30 → 0.023 N·m (99× smaller) | 0.792 N", "0.792",
+        ("docs/api.md", "1.04×, against 695× with", "695", "paper-adaptive",
+         "torque_error_reduction", 1),
+        ("docs/results.md", "2.26 → 0.0032 N·m (695× smaller) | 0.804 N | 0.800 N | 0.59 %",
+         "0.59", "paper-adaptive", "final_estimation_error", 100),
+        ("docs/results.md", "2.26 → 0.0032 N·m (695× smaller) | 0.804 N", "0.804",
          "paper-adaptive", "final_normal_force", 1),
-        ("docs/results.md", "2.30 → 0.023 N·m", "0.023", "paper-adaptive",
+        ("docs/results.md", "2.26 → 0.0032 N·m (695× smaller) | 0.804 N | 0.800 N", "0.800",
+         "paper-adaptive", "final_normal_estimate", 1),
+        ("docs/results.md", "2.26 → 0.0032 N·m", "0.0032", "paper-adaptive",
          "identified_torque_error", 1),
-        ("docs/results.md", "2.30 → 0.023 N·m", "2.30", "paper-adaptive",
+        ("docs/results.md", "2.26 → 0.0032 N·m", "2.26", "paper-adaptive",
          "initial_torque_error", 1),
-        ("docs/results.md", "2.30 → 2.21 N·m (1.04×) | 6.15 N", "6.15", "paper-adaptive-law8",
-         "final_normal_force", 1),
-        ("docs/results.md", "2.30 → 2.21 N·m", "2.21", "paper-adaptive-law8",
+        ("docs/results.md", "2.26 → 2.16 N·m (1.04×) | 5.06 N | 0.80 N | 532 %", "5.06",
+         "paper-adaptive-law8", "final_normal_force", 1),
+        ("docs/results.md", "2.26 → 2.16 N·m (1.04×) | 5.06 N | 0.80 N | 532 %", "532",
+         "paper-adaptive-law8", "final_estimation_error", 100),
+        ("docs/results.md", "2.26 → 2.16 N·m", "2.16", "paper-adaptive-law8",
          "identified_torque_error", 1),
         ("docs/results.md", "| n/a | 5.62 N |", "5.62", "paper-skip-identification",
          "final_normal_force", 1),
-        ("docs/results.md", "within 1.3 % of the set point", "1.3", "paper-adaptive",
+        ("docs/results.md", "within 0.58 % of the set point", "0.58", "paper-adaptive",
          "final_force_error", 100),
+        ("docs/results.md", "random motion: 99× smaller", "99", "random motion",
+         "torque_error_reduction", 1),
+        ("docs/results.md", "estimate within 1.1 % of the true force", "1.1", "random motion",
+         "final_estimation_error", 100),
+        ("docs/robustness.md", "(`paper-adaptive`: 0.59 %)", "0.59", "paper-adaptive",
+         "final_estimation_error", 100),
     ],
 )  # fmt: skip
 def test_quoted_identification_numbers(runs, doc, text, number, run, key, factor) -> None:

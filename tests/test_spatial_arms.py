@@ -111,50 +111,6 @@ def test_friction_from_the_urdf_reaches_plant_and_regressor(robots):
         assert regressor.parameter_names[-1].endswith(".fc")
 
 
-@pytest.fixture(
-    scope="module",
-    params=[
-        "panda-table-adaptive",
-        "ur5-table-adaptive",
-        "kinova-table-adaptive",
-        "xarm7-table-adaptive",
-    ],
-)
-def identification_run(request):
-    scenario = ai.scenarios.get(request.param)
-    log = ai.simulate(scenario)
-    return scenario, log, all_metrics(log, scenario)
-
-
-@pytest.mark.slow
-def test_two_phase_variant_identifies_the_payload(identification_run):
-    scenario, _, m = identification_run
-    assert scenario.free_phase == ai.Phase.IDENTIFY
-    assert m["free_phase_contact_force"] == 0.0
-    assert m["joint_limit_violation"] == 0.0
-    # Held-out torques at least 5× better than the URDF model's (measured: Panda 64×,
-    # UR5 28×, Kinova 9×, xArm7 28×), and the final force estimate within 3 % of the true
-    # force (measured 0.4 %, 0.7 %, 1.9 %). The xArm7 is the one arm with Coulomb friction:
-    # its compensation acts on q̇_r (dissipative, safe against dry friction; see
-    # dynamics/layout.py), which at rest applies F̂_c tanh(Λ q̃ / v_c) ≈ 0.01 F_c per joint
-    # where this smooth plant's friction is ~0: ~0.1 N at the tip, measured 4.6 % of h_d
-    # (2.8 % with the old, measured-velocity law), far inside the stiction ambiguity
-    # h_bound (96 % of h_d) that no sensorless estimate can resolve at rest.
-    assert m["torque_error_reduction"] > 5.0
-    limit = 0.05 if scenario.robot.name == "xarm7" else 0.03
-    assert m["final_estimation_error"] < limit
-
-
-@pytest.mark.slow
-def test_two_phase_motion_excites_every_identifiable_combination(identification_run):
-    """The excitation monitor at the end of the exciting motion: as many combinations as
-    the base dimension plus the three force components (Panda: 50 + 3)."""
-    scenario, log, _ = identification_run
-    end = round(scenario.free_motion.duration / scenario.dt) - 1
-    identifiable = ai.BaseParameters.of(ai.Regressor(scenario.robot)).n_base + 3
-    assert log.excitation[end, 0] == identifiable
-
-
 def test_full_wrench_estimation_on_a_redundant_arm():
     """All six components (S J is 6×7, full rank on the Panda): the forces as before, and
     the moments at the tip, which are truly zero for a point contact, vanish."""

@@ -1,6 +1,8 @@
 """Euclidean law (8) against log-Cholesky (physically consistent) adaptation.
 
-For each two-phase scenario, runs both laws and reports how many logged estimates are not
+For each two-phase scenario, on the random exciting motion it ran before issue #16
+(``excitation_design.random_motion_scenario``: 120 s on the paper arm, 60 s on the large
+arms, no least-squares fit), runs both laws and reports how many logged estimates are not
 a physical set of rigid bodies (a pseudo-inertia not positive definite, or a negative
 friction / rotor inertia), the smallest pseudo-inertia eigenvalue reached, the torque
 prediction gain of the identification and the final force errors. Writes
@@ -21,6 +23,7 @@ import numpy as np
 import adaptive_interaction as ai
 from adaptive_interaction.analysis.metrics import contact_metrics, identification_metrics
 from adaptive_interaction.dynamics.physical import nonnegative_indices, physical_margin
+from adaptive_interaction.scenarios.excitation_design import random_motion_scenario
 
 SCENARIOS = ("paper-adaptive", "xarm7-table-adaptive", "kinova-table-adaptive")
 
@@ -28,7 +31,7 @@ DOCS = Path(__file__).resolve().parents[1]  # docs/, whatever the working direct
 
 
 def evaluate(name: str, parametrization: str) -> dict[str, float]:
-    scenario = ai.scenarios.get(name).replace(parametrization=parametrization)
+    scenario = random_motion_scenario(name).replace(parametrization=parametrization)
     start = time.perf_counter()
     log = ai.simulate(scenario)
     elapsed = time.perf_counter() - start

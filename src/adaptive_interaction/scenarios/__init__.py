@@ -3,10 +3,11 @@
 ``paper``, ``paper-adaptive`` and their comparisons (:mod:`.paper`): the paper's 2-DOF
 arm. ``<arm>-table`` (:mod:`.table`): press and slide on a table, any spatial arm.
 ``<arm>-table-adaptive`` (:mod:`.table_identification`): an unknown payload identified in
-free motion first. ``paper-unknown-slope``, ``panda-unknown-table``, ``panda-sphere``
-(:mod:`.unknown_surfaces`): surfaces the controller is not told, the normal estimated
-online. Importing this package registers them all, in that order. :func:`arm_task`
-(:mod:`.any_arm`) builds the contact task for any arm a user brings (``run --robot``).
+15 s of free motion first (:mod:`.fast_identification`). ``paper-unknown-slope``,
+``panda-unknown-table``, ``panda-sphere`` (:mod:`.unknown_surfaces`): surfaces the
+controller is not told, the normal estimated online. Importing this package registers
+them all, in that order. :func:`arm_task` (:mod:`.any_arm`) builds the contact task for
+any arm a user brings (``run --robot``).
 """
 
 # Registration order: the paper's scenarios, then the table tasks, the unknown surfaces.
@@ -21,6 +22,7 @@ from .paper import (
     PAPER_EXCITATION,
     PAPER_FREE_POSTURE,
     PAPER_GAINS,
+    paper_identification_random,
     variants,
 )
 from .reach import ArmReach, arm_reach
@@ -110,6 +112,7 @@ __all__ = [
     "names",
     "normal_estimation",
     "paper",
+    "paper_identification_random",
     "reach",
     "register",
     "table",

@@ -5,8 +5,8 @@
     linear path along a horizontal surface, force loop (19) to 0.8 N.
 ``paper-adaptive``
     The full method: the simulated arm carries a 0.5 kg payload the controller does not
-    know; a free-motion phase with an exciting trajectory identifies it with law (8), then
-    the paper's contact task runs with law (15).
+    know; 15 s of optimal exciting motion identify it with the log-Cholesky law (8) and a
+    least-squares fit as the motion ends, then the paper's contact task runs with law (15).
 
 Choices the paper leaves open, for both (stated here and in the README):
 
@@ -34,6 +34,7 @@ from ..reference import ExcitingTrajectory, LinearPath
 from ..robot import load_robot
 from ..simulation import Scenario
 from ..simulation.surfaces import ContactPlane
+from .fast_identification import fast_identification
 from .registry import description, register
 
 #: Paper Table 3 gains (``K_πa`` of Table 3 is 2×2: the wrench block ``K_h``).
@@ -94,7 +95,18 @@ EXCITATION_WINDOW = 10.0
 PAPER_ADAPTATION_RATE = 15.0
 
 
-def _paper_identification(free_phase: Phase, name: str) -> Scenario:
+def paper_identification_random(free_phase: Phase = Phase.IDENTIFY) -> Scenario:
+    """The two-phase paper task on the random 120 s exciting motion (not registered).
+
+    What ``paper-adaptive`` ran before issue #16 and what its 15 s optimal motion is compared
+    with: the plant carries a 0.5 kg payload the controller does not know; law (8) with the
+    Euclidean parametrisation along :data:`PAPER_EXCITATION`, ``K_π`` from its information
+    matrix at :data:`PAPER_ADAPTATION_RATE`; then the paper's contact task.
+
+    Args:
+        free_phase: ``Phase.IDENTIFY`` (``ĥ`` held at zero: ``h = 0`` is known in free
+            space) or ``Phase.FREE`` (law (8) as printed, ``ĥ`` adapting too).
+    """
     base = paper()
     plant = base.robot.with_payload(0.5, center=(0.03, 0.0, 0.0))
     free = ExcitingTrajectory.random(np.array(PAPER_FREE_POSTURE), **PAPER_EXCITATION)
@@ -102,9 +114,11 @@ def _paper_identification(free_phase: Phase, name: str) -> Scenario:
         free.sample(t) for t in np.linspace(0.0, free.duration, 2000)
     )
     k_pi = adaptation_gain(information, PAPER_ADAPTATION_RATE)
+    law8 = "-law8" if free_phase is Phase.FREE else ""
     return base.replace(
-        name=name,
-        description=description(name),
+        name=f"paper-adaptive{law8}-random",
+        description=f"Unknown 0.5 kg payload, {PAPER_EXCITATION['duration']:g} s of random "
+        f"exciting motion (law 8{', wrench adapting' if law8 else ''}), then the paper's task",
         plant_robot=plant,
         free_motion=free,
         approach_duration=2.0,
@@ -117,25 +131,42 @@ def _paper_identification(free_phase: Phase, name: str) -> Scenario:
 
 @register(
     "paper-adaptive",
-    "Unknown 0.5 kg payload: identified in free motion (law 8, h=0 known), then the paper's task",
+    "Unknown 0.5 kg payload: identified in 15 s of free motion (log-Cholesky law 8 with h=0 "
+    "known, then a least-squares fit), then the paper's task",
 )
 def paper_adaptive() -> Scenario:
     """The full method: identify an unknown payload in free motion, then the contact task.
 
-    The free phase runs law (8) on ``π̂`` with ``ĥ`` held at zero (``Phase.IDENTIFY``): in
-    free space ``h = 0`` is known, and adapting ``ĥ`` too lets it absorb the payload's
-    weight (see ``paper-adaptive-law8``).
+    The free phase runs the log-Cholesky law (8) on ``π̂`` with ``ĥ`` held at zero
+    (``Phase.IDENTIFY``: in free space ``h = 0`` is known, and adapting ``ĥ`` too lets it
+    absorb the payload's weight, see ``paper-adaptive-law8``) along the cached 15 s optimal
+    motion; as it ends, ``π̂`` becomes the physical least-squares fit of the recorded free
+    motion (:func:`~.fast_identification.fast_identification`).
     """
-    return _paper_identification(Phase.IDENTIFY, "paper-adaptive")
+    return fast_identification(
+        paper_identification_random(Phase.IDENTIFY),
+        "paper-adaptive",
+        description("paper-adaptive"),
+        PAPER_ADAPTATION_RATE,
+    )
 
 
 @register(
     "paper-adaptive-law8",
-    "As paper-adaptive, but the free phase adapts the wrench too (law 8 as printed)",
+    "As paper-adaptive, but the free phase adapts the wrench too (law 8 as printed, no fit)",
 )
 def paper_adaptive_law8() -> Scenario:
-    """Comparison: law (8) with the wrench block adapting during free motion."""
-    return _paper_identification(Phase.FREE, "paper-adaptive-law8")
+    """Comparison: law (8) with the wrench block adapting during the same free motion.
+
+    No least-squares fit at the end of the motion: the fit assumes ``h = 0`` in free space,
+    the knowledge law (8) as printed does not use.
+    """
+    return fast_identification(
+        paper_identification_random(Phase.FREE),
+        "paper-adaptive",
+        description("paper-adaptive-law8"),
+        PAPER_ADAPTATION_RATE,
+    ).replace(name="paper-adaptive-law8", batch_fit=False)
 
 
 @register(

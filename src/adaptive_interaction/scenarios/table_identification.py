@@ -1,5 +1,9 @@
-"""The two-phase table tasks: an unknown payload identified in free motion, then the table
-(``<arm>-table-adaptive``)."""
+"""The two-phase table tasks: an unknown payload identified in free motion, then the table.
+
+:func:`table_identification_scenario` builds one for any arm on a random exciting motion
+(60 s); the registered ``<arm>-table-adaptive`` (Panda, UR5, Kinova, xArm7) replace it by
+the arm's cached 15 s optimal motion and the log-Cholesky law
+(:func:`~.fast_identification.fast_identification`)."""
 
 from __future__ import annotations
 
@@ -11,8 +15,9 @@ from ..errors import UnreachableTarget
 from ..reference import ClosedLoopIK, ExcitingTrajectory
 from ..robot import Robot, load_robot
 from ..simulation import Scenario
+from .fast_identification import fast_identification
 from .paper import EXCITATION_WINDOW
-from .registry import register
+from .registry import description, register
 from .table import table_scenario
 
 #: Unknown payload of the two-phase large-arm variants [kg] and its centre in the tool
@@ -35,8 +40,9 @@ TABLE_ADAPTATION_RATE = 0.5
 #: excited directions drifted to non-physical inertias (negative rotational inertia about
 #: the centre of mass) and the contact task diverged; 3e-2 keeps them near the URDF.
 TABLE_REGULARIZATION = 3e-2
-#: Per-arm regularisation where the default is not the best found (xArm7: 1e-2 gives a
-#: 2.8 % final estimate error, 3e-2 gives 5.7 %).
+#: Per-arm regularisation of the random-motion variant where the default is not the best
+#: found (xArm7: 1e-2 gives a 2.8 % final estimate error, 3e-2 gives 5.7 %). The registered
+#: 15 s scenarios use :data:`TABLE_REGULARIZATION` for every arm.
 TABLE_REGULARIZATION_PER_ARM = {"xarm7": 1e-2}
 
 
@@ -51,9 +57,11 @@ def table_identification_scenario(
 
     The plant carries ``TABLE_PAYLOAD`` at the tool; the controller starts from the URDF.
     The free phase runs law (8) on ``π̂`` (``Phase.IDENTIFY``, ``K_π = M_w / 0.5`` with
-    ``M_w = mean(Yᵀ (K_D + F)⁻¹ Y)``) along a
-    windowed sum of sines about a pose ``TABLE_CLEARANCE`` above the path start, checked
-    to stay above the surface and inside the joint limits; then the table task.
+    ``M_w = mean(Yᵀ (K_D + F)⁻¹ Y)``) for 60 s along a windowed sum of sines about a pose
+    ``TABLE_CLEARANCE`` above the path start, checked to stay above the surface and inside
+    the joint limits; then the table task. ``regularization`` defaults to the arm's
+    :data:`TABLE_REGULARIZATION_PER_ARM`, else :data:`TABLE_REGULARIZATION`; ``name`` to
+    ``<robot>-table-adaptive-random``.
     """
     base = table_scenario(robot)
     ik = ClosedLoopIK(robot, base.tool_orientation, posture=base.initial_guess)
@@ -92,7 +100,7 @@ def table_identification_scenario(
     weights = 1.0 / (np.broadcast_to(base.gains.k_d, (robot.nv,)) + robot.model.damping)
     information = regressor.information_matrix(samples, weights)
     return base.replace(
-        name=name or f"{robot.name}-table-adaptive",
+        name=name or f"{robot.name}-table-adaptive-random",
         description=f"{robot.name}: unknown {TABLE_PAYLOAD:g} kg payload, identified, then table",
         plant_robot=robot.with_payload(TABLE_PAYLOAD, center=TABLE_PAYLOAD_CENTER),
         free_motion=free,
@@ -106,7 +114,9 @@ def table_identification_scenario(
             k_pi=adaptation_gain(
                 information,
                 TABLE_ADAPTATION_RATE if rate is None else rate,
-                TABLE_REGULARIZATION if regularization is None else regularization,
+                TABLE_REGULARIZATION_PER_ARM.get(robot.name, TABLE_REGULARIZATION)
+                if regularization is None
+                else regularization,
             ),
             k_h=base.gains.k_h,
         ),
@@ -118,14 +128,17 @@ def _register_table_identification(robot_name: str) -> None:
 
     @register(
         name,
-        f"{robot_name}: unknown {TABLE_PAYLOAD:g} kg payload identified in free motion, "
-        "then the table task",
+        f"{robot_name}: unknown {TABLE_PAYLOAD:g} kg payload identified in 15 s of free motion "
+        "(log-Cholesky law 8, then a least-squares fit), then the table task",
     )
     def factory() -> Scenario:
-        return table_identification_scenario(
-            load_robot(robot_name),
-            name=name,
-            regularization=TABLE_REGULARIZATION_PER_ARM.get(robot_name),
+        return fast_identification(
+            table_identification_scenario(load_robot(robot_name)),
+            name,
+            description(name),
+            TABLE_ADAPTATION_RATE,
+            TABLE_REGULARIZATION,
+            weighted=True,
         )
 
 
