@@ -21,8 +21,9 @@ from adaptive_interaction.analysis.metrics import all_metrics
 from adaptive_interaction.cli import main
 from adaptive_interaction.robot import example_robot_data_root
 from adaptive_interaction.scenarios import arm_reach, arm_task
+from adaptive_interaction.scenarios.contact_rate import contact_frequency, resolves_contact
 
-from .arms import ARMS, cli_options, load
+from .arms import ARMS, LIGHT_3R, cli_options, load
 
 ROBOTS = example_robot_data_root() / "example-robot-data" / "robots"
 BAXTER = ROBOTS / "baxter_description/urdf/baxter.urdf"
@@ -369,3 +370,114 @@ def test_an_unobservable_wrench_names_the_unseen_component():
     ctrl = ai.AdaptiveInteractionController(ai.Regressor(ai.load_robot("paper_2dof")))
     with pytest.raises(ai.NotObservable, match="mostly along fx\\); drop fx"):
         ctrl.check_observability(np.zeros(2))
+
+
+PLANAR_3R = """<?xml version="1.0"?>
+<robot name="planar3r">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value="0.3"/>
+    <inertia ixx="1e-4" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.02 0 0"/><mass value="0.05"/>
+    <inertia ixx="1e-5" iyy="1e-5" izz="1e-5" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l3"><inertial><origin xyz="0.1 0 0"/><mass value="0.2"/>
+    <inertia ixx="1e-4" iyy="7e-4" izz="7e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tool0"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.2 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2.5" upper="2.5" effort="10" velocity="5"/></joint>
+  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.05 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2.5" upper="2.5" effort="10" velocity="5"/></joint>
+  <joint name="tool" type="fixed"><parent link="l3"/><child link="tool0"/>
+    <origin xyz="0.2 0 0"/></joint>
+</robot>
+"""
+
+
+def test_clik_tracks_the_plane_of_a_redundant_planar_arm(tmp_path):
+    """A planar 3R in the xz plane: the position's y row of ``J`` is zero, so CLIK tracks
+    the two in-plane axes; the solve reaches the target to its 1e-10 and the third joint
+    holds the posture in the null space."""
+    (tmp_path / "planar3r.urdf").write_text(PLANAR_3R)
+    robot = ai.load_robot(tmp_path / "planar3r.urdf")
+    ik = ai.reference.ClosedLoopIK(robot, held="none", position_axes=(0, 2))
+    target = np.array([0.3, 0.0, -0.2])
+    q = ik.solve(np.array([0.3, 0.5, 0.5]), target)
+    np.testing.assert_allclose(ik.tip_position(q), target, atol=1e-10)
+    with pytest.raises(ai.errors.UnreachableTarget, match="singularity"):
+        ai.reference.ClosedLoopIK(robot, held="none").track(target, np.zeros(3), np.zeros(3), 1e-3)
+    for bad in ((0,), (0, 0), (0, 3), "xz", (True, 2)):
+        with pytest.raises(ai.errors.InvalidArgument, match="position_axes"):
+            ai.reference.ClosedLoopIK(robot, held="none", position_axes=bad)
+    with pytest.raises(ai.errors.InvalidArgument, match="position_axes"):
+        ai.reference.ClosedLoopIK(robot, held="axis", position_axes=(0, 2))
+
+
+@pytest.mark.slow
+def test_a_redundant_planar_arm_gets_the_task(tmp_path):
+    """Review 6: ``arm_task`` on a planar 3R used to fail inside its square position IK.
+    It now tracks the plane by CLIK. Measured: force and estimate error 9e-7 of h_d, joint
+    error 7e-9 rad (at 4 kHz: the light arm on the 5000 N/m table); bounds 3×."""
+    (tmp_path / "planar3r.urdf").write_text(PLANAR_3R)
+    scenario = arm_task(ai.load_robot(tmp_path / "planar3r.urdf"))
+    assert scenario.held_orientation == "none" and scenario.ik_axes == (0, 2)
+    m = all_metrics(ai.simulate(scenario), scenario)
+    assert m["final_force_error"] < 3e-6 and m["final_estimate_error"] < 3e-6
+    assert m["final_joint_error"] < 2.1e-8
+    assert m["joint_limit_violation"] == 0.0
+
+
+CARTESIAN_XZ = """<?xml version="1.0"?>
+<robot name="cartesian_xz">
+  <link name="base"/>
+  <link name="carriage"><inertial><mass value="2.0"/>
+    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="ram"><inertial><mass value="0.5"/>
+    <inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="x" type="prismatic"><parent link="base"/><child link="carriage"/>
+    <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="100" velocity="1"/></joint>
+  <joint name="z" type="prismatic"><parent link="carriage"/><child link="ram"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="100" velocity="1"/></joint>
+</robot>
+"""
+
+
+def test_the_contact_frequency_of_a_cartesian_arm_is_its_mass_spring(tmp_path):
+    """Two sliders: pressing down moves only the 0.5 kg ram, sideways both bodies (2.5 kg),
+    so ω_c = √(k / m) exactly; a 45° normal sees 1 / (½/0.5 + ½/2.5) = 5/6 kg."""
+    (tmp_path / "xz.urdf").write_text(CARTESIAN_XZ)
+    robot = ai.load_robot(tmp_path / "xz.urdf")
+    q, k = np.array([0.1, -0.2]), 1e6
+    down, side = np.array([0.0, 0.0, -1.0]), np.array([1.0, 0.0, 0.0])
+    assert contact_frequency(robot, q, down, k) == pytest.approx(np.sqrt(k / 0.5), rel=1e-12)
+    assert contact_frequency(robot, q, side, k) == pytest.approx(np.sqrt(k / 2.5), rel=1e-12)
+    diagonal = (down + side) / np.sqrt(2.0)
+    assert contact_frequency(robot, q, diagonal, k) == pytest.approx(np.sqrt(k * 1.2), rel=1e-12)
+    # 1414 rad/s down: resolved at 1.5 kHz, not at 1.4 kHz (CONTACT_RESOLUTION = 1).
+    assert resolves_contact(robot, q, down, k, 1500.0)
+    assert not resolves_contact(robot, q, down, k, 1400.0)
+
+
+def test_a_surface_no_control_rate_resolves_is_refused(tmp_path):
+    """Review 6: a 1e9 N/m surface under a 0.6 kg arm gave a run that "succeeded" with
+    1e5 times the set point. Its contact frequency at every start is above what an 8 kHz
+    loop samples, so the task is refused, naming the stiffest surface it would accept."""
+    (tmp_path / "light3.urdf").write_text(LIGHT_3R)
+    with pytest.raises(ai.errors.InvalidArgument, match=r"stiffness: .* 8 kHz .* got 1e\+09"):
+        arm_task(ai.load_robot(tmp_path / "light3.urdf"), stiffness=1e9)
+
+
+@pytest.mark.slow
+def test_a_stiff_surface_under_a_light_arm_holds(tmp_path):
+    """The same arm on 1e7 N/m: the search now keeps only starts whose contact the rate
+    resolves. Before, it took one at ω_c dt = 2 (8 kHz) and the force ended 37 % off;
+    measured now 0.12 %. Bound: the 2 % of the other surfaces' test."""
+    (tmp_path / "light3.urdf").write_text(LIGHT_3R)
+    scenario = arm_task(ai.load_robot(tmp_path / "light3.urdf"), stiffness=1e7)
+    assert resolves_contact(
+        scenario.robot, scenario.initial_guess, scenario.contact.normal, 1e7, scenario.control_rate
+    )
+    metrics = all_metrics(ai.simulate(scenario), scenario)
+    assert metrics["final_force_error"] < 0.02 and metrics["final_estimate_error"] < 0.02

@@ -172,3 +172,33 @@ def test_show_replays_every_row_into_the_view_and_draws_the_last(paper_log):
         assert phase == str(short.phase[k])
     with pytest.raises(ai.InvalidArgument, match="^speed: "):
         viz.show(short, scenario, speed=0.0, view=view)  # type: ignore[arg-type]
+
+
+def test_the_view_checks_what_it_is_given(paper_log, tmp_path):
+    """Review 6: a wrong shape reached Pinocchio's C++ check, NaN and an unknown phase were
+    drawn, and a closed view kept accepting updates. Each is now a typed error naming the
+    argument, and a log of another robot is refused before a server starts."""
+    scenario, log = paper_log
+    view = viz.SceneView(scenario.robot, scenario)
+    try:
+        with pytest.raises(
+            ai.errors.InvalidArgument, match=r"q: expected a vector of shape \(2,\)"
+        ):
+            view.update(np.zeros(3))
+        with pytest.raises(ai.errors.NonFiniteValue, match="q"):
+            view.update(np.array([np.nan, 0.0]))
+        with pytest.raises(ai.errors.InvalidArgument, match="h_hat"):
+            view.update(log.q[0], h_hat=np.zeros(3))
+        with pytest.raises(ai.errors.InvalidArgument, match="phase: expected one of"):
+            view.update(log.q[0], phase="bogus")
+        assert view.update(log.q[0], log.h[0], log.h_hat[0], "contact", force=True)
+    finally:
+        view.close()
+    view.close()  # twice is harmless
+    with pytest.raises(ai.errors.AdaptiveInteractionError, match="closed"):
+        view.update(log.q[0], force=True)
+    ur5 = ai.scenarios.get("ur5-table")
+    with pytest.raises(ai.errors.InvalidArgument, match=r"log: expected a run of ur5"):
+        viz.record(log, ur5, tmp_path / "replay.html")
+    with pytest.raises(ai.errors.InvalidArgument, match="path: expected a writable file"):
+        viz.record(log.slice(log.t >= 5.9), scenario, tmp_path / "missing" / "replay.html")

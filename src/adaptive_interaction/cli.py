@@ -72,7 +72,8 @@ def user_robot_scenario(
         tip_offset=tip_offset,
     )
     print(  # the search takes seconds (up to a minute on odd arms): say what runs
-        f"{arm.name}: sizing the task (tip frame {arm.tip_frame!r}, {arm.nv} joints)...",
+        f"{arm.name}: sizing the task (tip frame {arm.tip_frame!r}, {arm.nv} joint"
+        f"{'' if arm.nv == 1 else 's'})...",
         file=sys.stderr,
         flush=True,
     )
@@ -457,6 +458,10 @@ def _main(arguments: list[str]) -> int:
         out = args.out if args.out is not None else Path("out") / name
         if not args.speed > 0:
             raise InvalidArgument("--speed", "a number > 0", args.speed)
+        if args.speed != 1.0 and not args.viz:
+            raise InvalidArgument(
+                "--speed", "--viz with it (it sets the live playback)", "no --viz"
+            )
         run(
             target,
             out,

@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._validation import FloatArray, positive_scalar
-from ..errors import AdaptiveInteractionError
+from .._validation import FloatArray, positive_scalar, vector
+from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..robot import Robot, load_robot, robot_names
 from ..simulation import Log, Scenario
 
@@ -139,6 +139,7 @@ class SceneView:
         self._trail_length = int(trail)
         self._last_draw = -np.inf
         self._phase: str | None = None
+        self._closed = False
         # Node names double as the legend in meshcat's control panel. No spaces or
         # ". : [ ]": three.js animation bindings rename or reserve those characters.
         scale_label = f"{1000 * self.force_scale:.0f}mm_per_N"
@@ -238,23 +239,38 @@ class SceneView:
 
         Cheap to call at the control rate: it redraws at most ``rate`` times per second
         (wall clock) and returns whether it drew. The tip trail records every call.
+
+        Args:
+            q: Configuration, shape (nq,), finite.
+            h, h_hat: True and estimated wrench [N; N m], shape (6,), or ``None``.
+            phase: One of ``"free"``, ``"contact"``, ``"identify"``, ``"fixed"``, or ``None``.
+            force: Draw even if the last draw is more recent than ``1 / rate``.
+
+        Raises:
+            InvalidArgument: A wrong shape, a non-finite value or an unknown phase.
+            AdaptiveInteractionError: The view was closed.
         """
-        tip = self._tip_position(np.asarray(q, dtype=float))
+        if self._closed:
+            raise AdaptiveInteractionError("SceneView.update: the view was closed")
+        q = vector("q", q, self.robot.model.nq)
+        h = None if h is None else vector("h", h, 6)
+        h_hat = None if h_hat is None else vector("h_hat", h_hat, 6)
+        if phase is not None and phase not in PHASE_COLORS:
+            raise InvalidArgument("phase", f"one of {tuple(PHASE_COLORS)} or None", repr(phase))
+        tip = self._tip_position(q)
         self._trail.append(tip)
         del self._trail[: -self._trail_length]
-        now = time.perf_counter()
-        if not force and now - self._last_draw < self.period:
+        if not force and time.perf_counter() - self._last_draw < self.period:
             return False
-        self._last_draw = now
         vis = self.viewer
-        self._visualizer.display(np.asarray(q, dtype=float))
+        self._visualizer.display(q)
         for node, wrench, offset in (
             (self.true_node, h, self._estimate_offset),
             (self.estimate_node, h_hat, 2.0 * self._estimate_offset),
         ):
             if wrench is not None:
-                vector = self.force_scale * np.asarray(wrench, dtype=float)[:3]
-                vis[node].set_transform(_arrow_transform(tip + offset, vector))
+                arrow = self.force_scale * wrench[:3]
+                vis[node].set_transform(_arrow_transform(tip + offset, arrow))
         if phase is not None and phase != self._phase:
             for name in PHASE_COLORS:
                 vis[f"tip/{name}"].set_transform(_HIDDEN)
@@ -269,10 +285,17 @@ class SceneView:
                     g.PointsGeometry(points), g.LineBasicMaterial(color=TRAIL_COLOR, linewidth=2)
                 )
             )
+        # From the end of the draw: a draw slower than the period (a loaded machine) does
+        # not make the next call draw at once.
+        self._last_draw = time.perf_counter()
         return True
 
     def close(self) -> None:
-        """Stop the meshcat server this view started (if it started one)."""
+        """Stop the meshcat server this view started (if it started one); later updates
+        are refused."""
+        if self._closed:
+            return
+        self._closed = True
         if self._owns_server:
             window = self.viewer.window
             process = getattr(window, "server_proc", None)
@@ -358,6 +381,11 @@ def record(log: Log, scenario: Scenario, path: str | Path, fps: float = 30.0) ->
     A temporary meshcat server on 127.0.0.1 assembles the scene and is stopped afterwards.
     """
     path = Path(path)
+    nq = scenario.robot.model.nq
+    if np.shape(log.q)[1:] != (nq,):
+        raise InvalidArgument(
+            "log", f"a run of {scenario.robot.name} (q of shape (T, {nq}))", np.shape(log.q)
+        )
     with SceneView(scenario.robot, scenario) as view:
         view.update(log.q[0], log.h[0], log.h_hat[0], str(log.phase[0]), force=True)
         view.animate(log, fps=fps)
@@ -365,7 +393,7 @@ def record(log: Log, scenario: Scenario, path: str | Path, fps: float = 30.0) ->
     try:
         path.write_text(html)
     except OSError as error:
-        raise AdaptiveInteractionError(f"--out: cannot write {path}: {error.strerror}") from error
+        raise InvalidArgument("path", "a writable file", f"{path}: {error.strerror}") from error
     return path
 
 

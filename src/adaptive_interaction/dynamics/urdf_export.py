@@ -71,7 +71,9 @@ def write_urdf(
         InvalidArgument: ``robot`` was not loaded from a URDF, ``parameters`` has the wrong
             size or is not finite, or ``regressor`` is in base coordinates.
         NonPhysicalParameters: A body's pseudo-inertia is not positive definite or a
-            friction / armature entry is negative (the message names the body).
+            friction / armature entry is negative (the message names the body). A body
+            whose ten parameters are all zero is a massless link: it is written without
+            an ``<inertial>``, as such a link loads.
     """
     if not isinstance(robot, Robot):
         raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
@@ -83,7 +85,8 @@ def write_urdf(
     if regressor.model.njoints != robot.model.njoints:
         raise InvalidArgument("regressor", f"a regressor of {robot.name}", regressor.robot.name)
     pi = vector("parameters", parameters, regressor.n_params)
-    violations = physical_violations(regressor, pi)
+    massless = _massless_bodies(pi, robot.model.njoints - 1)
+    violations = physical_violations(regressor, _with_unit_bodies(pi, massless))
     if violations:
         raise NonPhysicalParameters("parameters", violations)
     model = robot.model.copy()
@@ -105,7 +108,11 @@ def write_urdf(
         for merged in _merged_links(child, children, moving):
             for inertial in links[merged].findall("inertial"):
                 links[merged].remove(inertial)
-        _write_inertial(links[child], model.inertias[j])
+        if j - 1 in massless:  # no <inertial>: what a massless link's URDF says
+            for inertial in links[child].findall("inertial"):
+                links[child].remove(inertial)
+        else:
+            _write_inertial(links[child], model.inertias[j])
         v = int(model.joints[j].idx_v)
         _write_dynamics(element, float(model.damping[v]), float(model.friction[v]))
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -208,6 +215,22 @@ def _fix_locked_joints(robot: Robot, joints: dict[str | None, ET.Element]) -> No
             for sub in element.findall(tag):
                 element.remove(sub)
         _set_origin(element, xyz, rpy)
+
+
+def _massless_bodies(pi: FloatArray, n_bodies: int) -> set[int]:
+    """Bodies whose ten inertial parameters are all exactly zero (a link without an
+    ``<inertial>``, as loaded): not a physical rigid body, but a valid URDF link."""
+    return {b for b in range(n_bodies) if not np.any(pi[10 * b : 10 * b + 10])}
+
+
+def _with_unit_bodies(pi: FloatArray, bodies: set[int]) -> FloatArray:
+    """``π`` with each of ``bodies`` replaced by a unit sphere, so the physical check
+    judges the others only."""
+    checked = pi.copy()
+    unit = pin.Inertia.FromSphere(1.0, 1.0).toDynamicParameters()
+    for b in bodies:
+        checked[10 * b : 10 * b + 10] = unit
+    return checked
 
 
 def _write_inertial(link: ET.Element, inertia: pin.Inertia) -> None:

@@ -22,8 +22,11 @@ def wrench_indices(components: tuple[str, ...] | list[str]) -> tuple[int, ...]:
         InvalidArgument: A name is unknown, repeated, or the selection is empty.
     """
     if not isinstance(components, (tuple, list)) or len(components) == 0:
+        hint = f" (one component: ({components!r},))" if isinstance(components, str) else ""
         raise InvalidArgument(
-            "wrench", f"a non-empty sequence of names from {WRENCH_COMPONENTS}", repr(components)
+            "wrench",
+            f"a non-empty sequence of names from {WRENCH_COMPONENTS}{hint}",
+            repr(components),
         )
     indices: list[int] = []
     for name in components:

@@ -51,6 +51,10 @@ class ClosedLoopIK:
             in the null space.
         tool_axis: ``k`` for ``held="axis"``: the tool frame's axis that ``R_d`` points
             (0, 1, 2 = x, y, z).
+        position_axes: The world position axes tracked with ``held="none"``: all three, or
+            the two of a planar arm's plane (its out-of-plane row of ``J`` is zero, which a
+            3-row task would read as a singularity). A redundant planar arm (3 joints or
+            more) keeps its posture in the null space of the two.
     """
 
     def __init__(
@@ -64,6 +68,7 @@ class ClosedLoopIK:
         joint_margin: float = 0.0,
         held: str = "full",
         tool_axis: int = 2,
+        position_axes: tuple[int, ...] = (0, 1, 2),
     ) -> None:
         self.robot = robot
         self.model: pin.Model = robot.model
@@ -105,7 +110,7 @@ class ClosedLoopIK:
         ]
         self._zero = np.zeros(model.nv)
         self.held, self.tool_axis = held, tool_axis
-        self._rows = _task_rows(held, self.orientation, tool_axis)
+        self._rows = _task_rows(held, self.orientation, tool_axis, position_axes)
         self.q = self.posture.copy()
         self.dq = np.zeros(model.nv)
 
@@ -245,16 +250,31 @@ class ClosedLoopIK:
 HELD = ("full", "axis", "none")
 
 
-def _task_rows(held: str, orientation: FloatArray, tool_axis: int) -> FloatArray | None:
+def _task_rows(
+    held: str, orientation: FloatArray, tool_axis: int, position_axes: tuple[int, ...]
+) -> FloatArray | None:
     """Selection of the held task rows from ``[position; rotation]`` (6,): ``None`` for
     all six (``"full"``); position and the two directions normal to ``a_d`` (``"axis"``);
-    position only (``"none"``)."""
+    the ``position_axes`` rows of the position (``"none"``)."""
     if held not in HELD:
         raise InvalidArgument("held", f"one of {HELD}", repr(held))
+    axes = tuple(position_axes) if isinstance(position_axes, (tuple, list)) else ()
+    if not (
+        len(axes) in (2, 3)
+        and len(set(axes)) == len(axes)
+        and all(not isinstance(a, bool) and a in (0, 1, 2) for a in axes)
+    ):
+        raise InvalidArgument(
+            "position_axes", "2 or 3 distinct world axes from (0, 1, 2)", repr(position_axes)
+        )
+    if held != "none" and len(axes) != 3:
+        raise InvalidArgument(
+            "position_axes", 'all three axes unless held="none"', f"{axes} with held={held!r}"
+        )
     if held == "full":
         return None
     if held == "none":
-        return np.eye(3, 6)
+        return np.eye(6)[list(axes)]
     if isinstance(tool_axis, bool) or tool_axis not in (0, 1, 2):
         raise InvalidArgument("tool_axis", "a tool frame axis 0, 1 or 2", repr(tool_axis))
     normal_directions = np.linalg.svd(orientation[:, tool_axis][None, :])[2][1:]  # (2, 3)

@@ -11,7 +11,8 @@ from that:
   4 joints: the position only, the spare joint holding the posture; 3 joints: exact
   position IK;
 * planar (2 or more joints moving the tip in a world coordinate plane): exact IK on the
-  plane's two axes, a horizontal surface when gravity lies in the plane (the paper's arm),
+  plane's two axes (CLIK on them with 3 joints or more, the others holding the posture in
+  its null space), a horizontal surface when gravity lies in the plane (the paper's arm),
   a wall when the plane is horizontal; the two in-plane forces estimated.
 
 The surface, the start and the stroke scale with the reach ``R`` (the farthest tip distance
@@ -25,12 +26,13 @@ much stiffer the surface is than the arm).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterator
 from functools import partial
 
 import numpy as np
 
-from .._validation import FloatArray, check_type, positive_scalar
+from .._validation import FloatArray, check_type, positive_scalar, two_or_more_dofs
 from ..control import Gains, Phase
 from ..control.gains import FORCE_BUILD_RATE, SLOPE
 from ..errors import InvalidArgument, NoTaskFound, UnreachableTarget
@@ -38,6 +40,7 @@ from ..reference import TOOL_DOWN, ClosedLoopIK, InverseKinematics, LinearPath
 from ..robot import Robot
 from ..simulation import Scenario
 from ..simulation.surfaces import ContactPlane
+from .contact_rate import CONTACT_RESOLUTION, contact_frequency, resolves_contact
 from .reach import ArmReach, arm_reach, limited_coordinates
 from .table import (
     TABLE_FORCE,
@@ -82,7 +85,9 @@ def arm_task(
 
     Raises:
         InvalidArgument: The tip moves in fewer than 2 directions (a tip frame on a joint
-            axis: give a tool point with ``tip_offset``), or a tilted planar arm.
+            axis: give a tool point with ``tip_offset``), a tilted planar arm, or a surface
+            too stiff for the fastest control rate to resolve
+            (:mod:`~.contact_rate`).
         UnreachableTarget: No start from which the stroke is reachable.
     """
     check_type("robot", robot, Robot)
@@ -90,6 +95,7 @@ def arm_task(
     positive_scalar("stiffness", stiffness)
     task_duration = TASK_DURATION if duration is None else positive_scalar("duration", duration)
     name = name or f"{robot.name}-task"
+    two_or_more_dofs(robot.name, robot.nv)  # before the tip check: one joint moves it 1 way
     reach = arm_reach(robot)
     if reach.position_rank < 2:
         raise InvalidArgument(
@@ -114,7 +120,10 @@ def arm_task(
             )
             # At 1 kHz only: where that is too slow, the search below finds a start that
             # is fast enough at 1 kHz, or the lowest rate that is.
-            if _builds_fast(robot, scenario.initial_guess, robot.wrench, stiffness, 2):
+            q_start, normal = scenario.initial_guess, scenario.contact.normal
+            if _builds_fast(robot, q_start, robot.wrench, stiffness, 2) and resolves_contact(
+                robot, q_start, normal, stiffness, 1000.0
+            ):
                 n, start = scenario.contact.normal, scenario.path.start
                 surface = ContactPlane(n, start + _gap(desired_force, stiffness) * n, stiffness)
                 # The table tasks' K_h (1e-3) suits their 5000 N/m; another surface gets
@@ -206,6 +215,7 @@ def _spatial_task(
         [0.5 * stroke * side, 0.5 * stroke * radial],  # across the reach, else along it
         lambda begin: np.array([0.0, 0.0, -depth]),
         lambda q, rate: _builds_fast(robot, q, ("fx", "fy", "fz"), stiffness, 2, rate),
+        stiffness,
     )
     sizes = (force, stiffness, duration)
     return _scenario(robot, name, sizes, np.array([0.0, 0.0, -1.0]), ("fx", "fy", "fz"), found)
@@ -236,6 +246,16 @@ def _planar_task(
                     point[slide] += h * reach.reach
                 starts.append(point)
     choice: _TrackerChoice = ((lambda _: InverseKinematics(robot, axes)), {"ik_axes": axes})
+    if robot.nv > 2:  # redundant in its plane: the in-plane position by CLIK, a posture
+        planar = partial(ClosedLoopIK, robot, TOOL_DOWN, held="none", position_axes=axes)
+        choice = (
+            (lambda posture: planar(posture=posture)),
+            {
+                "tool_orientation": TOOL_DOWN,
+                "held_orientation": "none",
+                "ik_axes": axes,
+            },
+        )
     choices = iter([choice])
 
     def normal_at(begin: FloatArray) -> FloatArray:
@@ -252,6 +272,7 @@ def _planar_task(
         [half_stroke],
         lambda begin: depth * normal_at(begin),
         lambda q, rate: _builds_fast(robot, q, wrench, stiffness, axes.index(press), rate),
+        stiffness,
     )
     sizes = (force, stiffness, duration)
     return _scenario(robot, name, sizes, normal_at(found[1]), wrench, found)
@@ -314,6 +335,7 @@ def _first_reachable(
     half_strokes: list[FloatArray],
     press: Callable[[FloatArray], FloatArray],
     preferred: Callable[[FloatArray, float], bool],
+    stiffness: float,
 ) -> tuple[dict[str, object], FloatArray, FloatArray, FloatArray, float]:
     """The first (tracker, start, stroke direction) from which the stroke
     ``start ± half_stroke`` fits (:func:`_stroke_fits`), first among the starts
@@ -325,9 +347,12 @@ def _first_reachable(
     The preference is tested at the start's own configuration, cheaply; only a preferred
     start gets the stroke check, which runs the tracker through 4.5 s of the task. (Checking
     every start cost 8 minutes on a 1e7 N/m surface, where no start is preferred at 1 kHz.)
+    A start counts at a rate only where that rate resolves its contact on a surface of
+    ``stiffness`` (:func:`~.contact_rate.resolves_contact`).
 
     Raises:
         NoTaskFound: No candidate fits.
+        InvalidArgument: ``stiffness``: no start's contact is resolved at the highest rate.
     """
     trackers = [(make(None), make, options) for make, options in choices]
     keys = [
@@ -340,7 +365,9 @@ def _first_reachable(
     failed: set[int] = set()
     last_error: UnreachableTarget | None = None
     tried = 0
+    softest = math.inf  # the lowest contact frequency among the starts [rad/s]
     for rate in (*CONTROL_RATES, None):  # None: the fallback, any start that fits
+        top = CONTROL_RATES[-1] if rate is None else rate
         for index, (c, begin, end) in enumerate(keys):
             if index in failed:
                 continue
@@ -349,7 +376,13 @@ def _first_reachable(
             try:
                 if index not in configurations:
                     configurations[index] = ik.solve(guess, begin)
-                if rate is not None and not preferred(configurations[index], rate):
+                q_begin, normal = configurations[index], press(begin)
+                normal = normal / np.linalg.norm(normal)
+                omega = contact_frequency(robot, q_begin, normal, stiffness)
+                softest = min(softest, omega)
+                if omega > CONTACT_RESOLUTION * top:
+                    continue
+                if rate is not None and not preferred(q_begin, rate):
                     continue
                 tried += 1
                 q = _stroke_fits(robot, ik, make, guess, begin, end, press(begin))
@@ -357,7 +390,17 @@ def _first_reachable(
                 last_error = error
                 failed.add(index)
                 continue
-            return options, begin, end, q, CONTROL_RATES[-1] if rate is None else rate
+            return options, begin, end, q, top
+    if softest > CONTACT_RESOLUTION * CONTROL_RATES[-1]:
+        top = CONTROL_RATES[-1]
+        limit = stiffness * (CONTACT_RESOLUTION * top / softest) ** 2
+        raise InvalidArgument(
+            "stiffness",
+            f"a surface a {top / 1000:g} kHz loop resolves on {robot.name} (contact frequency"
+            f" times period ≤ {CONTACT_RESOLUTION:g}: at most {limit:.3g} N/m at its best "
+            "start)",
+            f"{stiffness:g} N/m",
+        )
     assert last_error is not None  # every key failed
     raise NoTaskFound(robot.name, tried, last_error)
 

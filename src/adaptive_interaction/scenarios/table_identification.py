@@ -65,7 +65,8 @@ def table_identification_scenario(
     """
     base = table_scenario(robot)
     ik = ClosedLoopIK(robot, base.tool_orientation, posture=base.initial_guess)
-    assert base.initial_guess is not None
+    if base.initial_guess is None:  # pragma: no cover - table_scenario always sets it
+        raise UnreachableTarget(0.0, base.path.start, 0.0, "no start pose for the table task")
     above = ik.solve(base.initial_guess, base.path.start + np.array([0.0, 0.0, TABLE_CLEARANCE]))
     regressor = Regressor(robot)
     limits = [

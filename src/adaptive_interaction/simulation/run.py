@@ -68,6 +68,7 @@ def build_tracker(scenario: Scenario) -> Tracker:
         posture=scenario.initial_guess,
         held=scenario.held_orientation,
         tool_axis=scenario.tool_axis,
+        position_axes=scenario.ik_axes or (0, 1, 2),
     )
 
 

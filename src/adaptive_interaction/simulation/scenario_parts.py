@@ -41,7 +41,9 @@ class ContactTask:
         max_shift: Anti-windup bound on the force-loop shift [m].
         task_phase: Law during the contact task.
         initial_guess: IK starting guess for the first path point (selects the branch).
-        ik_axes: Task axes of the exact position IK (default the robot's force axes).
+        ik_axes: Task axes of the exact position IK (default the robot's force axes); with
+            ``held_orientation="none"``, the position axes CLIK tracks (default all three;
+            a redundant planar arm's two).
         tool_orientation: Held tool orientation (3×3, world) for spatial arms: the
             reference then comes from closed-loop IK
             (:class:`~adaptive_interaction.reference.ClosedLoopIK`) with the tool position
