@@ -481,3 +481,33 @@ def test_a_stiff_surface_under_a_light_arm_holds(tmp_path):
     )
     metrics = all_metrics(ai.simulate(scenario), scenario)
     assert metrics["final_force_error"] < 0.02 and metrics["final_estimate_error"] < 0.02
+
+
+RP_SHORT_SLIDER = """<?xml version="1.0"?>
+<robot name="rp_short">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value="1.0"/>
+    <inertia ixx="1e-3" iyy="5e-3" izz="5e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="slider"><inertial><origin xyz="0.05 0 0"/><mass value="0.5"/>
+    <inertia ixx="1e-4" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tcp"/>
+  <joint name="rot" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 -1 0"/><limit lower="-3" upper="3" effort="20" velocity="5"/></joint>
+  <joint name="slide" type="prismatic"><parent link="l1"/><child link="slider"/>
+    <origin xyz="0.2 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="0.0" upper="0.2" effort="20" velocity="1"/></joint>
+  <joint name="tcp_joint" type="fixed"><parent link="slider"/><child link="tcp"/>
+    <origin xyz="0.1 0 0"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.slow
+def test_a_short_slider_keeps_most_of_its_travel(tmp_path):
+    """Review 6: an RP arm with 0.2 m of slider travel got no start pose: the 0.05 margin
+    off each limit (meant as radians) left 0.1 m for a 0.15 m stroke. The margin is now
+    at most a tenth of a joint's range. Measured: force error 7e-7 of h_d; bound 3×."""
+    (tmp_path / "rp.urdf").write_text(RP_SHORT_SLIDER)
+    scenario = arm_task(ai.load_robot(tmp_path / "rp.urdf"))
+    m = all_metrics(ai.simulate(scenario), scenario)
+    assert m["final_force_error"] < 2.1e-6 and m["joint_limit_violation"] == 0.0

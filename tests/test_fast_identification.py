@@ -12,6 +12,8 @@ from adaptive_interaction.analysis.identification import offline_identification
 from adaptive_interaction.analysis.metrics import all_metrics
 from adaptive_interaction.scenarios.excitation_cache import CACHED_SCENARIOS
 
+from .arms import LIGHT_3R
+
 
 def test_batch_fit_is_a_flag() -> None:
     with pytest.raises(ai.errors.InvalidArgument, match="batch_fit"):
@@ -93,3 +95,42 @@ def test_the_numbers_docs_estimation_quotes(fast_run) -> None:
     ]
     for cell, value in zip(cells, measured, strict=True):
         assert _rounds_to(value, cell.split()[0].rstrip("×")), (scenario.name, cell, value)
+
+
+def test_identification_first_checks_its_task() -> None:
+    task = ai.scenarios.get("paper")
+    with pytest.raises(ai.errors.InvalidArgument, match="task"):
+        ai.scenarios.identification_first("paper")
+    with pytest.raises(ai.errors.InvalidArgument, match="payload"):
+        ai.scenarios.identification_first(task, payload=-1.0)
+    with pytest.raises(ai.errors.InvalidArgument, match="motion"):
+        ai.scenarios.identification_first(task, motion=np.zeros(3))
+    sphere = ai.scenarios.get("panda-sphere")
+    with pytest.raises(ai.errors.InvalidArgument, match="task.contact"):
+        ai.scenarios.identification_first(sphere)
+
+
+@pytest.mark.slow
+def test_identification_first_on_a_users_light_arm(tmp_path) -> None:
+    """Review 6 found no documented way to identify one's own arm. ``identification_first``
+    on ``arm_task`` of a light 3R (0.6 kg of links) with an unknown 0.1 kg payload: the
+    motion designed for it, then the task. Measured: held-out torque error 1.75e4× smaller,
+    force and estimate within 8e-7 of h_d, joint error 3e-9 rad. Bounds: issue #16's."""
+    (tmp_path / "light3.urdf").write_text(LIGHT_3R)
+    task = ai.scenarios.arm_task(ai.load_robot(tmp_path / "light3.urdf"))
+    scenario = ai.scenarios.identification_first(task, payload=0.1, payload_center=(0, 0, 0.02))
+    assert scenario.free_motion.duration == 15.0 and scenario.batch_fit
+    assert scenario.plant_model.model.inertias[-1].mass > task.robot.model.inertias[-1].mass
+    log = ai.simulate(scenario)
+    m = all_metrics(log, scenario)
+    assert m["free_phase_contact_force"] == 0.0 and m["joint_limit_violation"] == 0.0
+    assert m["torque_error_reduction"] >= 20.0
+    assert m["final_force_error"] < 0.01 and m["final_estimate_error"] < 0.01
+    assert m["final_joint_error"] < 1e-3 and m["final_tangential_estimate"] < 0.05
+    # docs/your-arm.md quotes this run: "1.75e4 times smaller", "within 8e-7".
+    text = (Path(__file__).resolve().parents[1] / "docs" / "your-arm.md").read_text()
+    assert "came out 1.75e4 times smaller" in text and "within 8e-7 of the set point" in text
+    assert _rounds_to(m["torque_error_reduction"], "1.75e4")
+    assert max(m["final_force_error"], m["final_estimate_error"]) < 8e-7
+    again = ai.scenarios.identification_first(task, payload=0.1, motion=scenario.free_motion)
+    assert again.free_motion is scenario.free_motion  # reused, not designed again

@@ -35,13 +35,13 @@ def runs() -> dict[str, dict[str, float]]:
 
 def test_paper_adaptive_is_pinned(runs) -> None:
     m = runs["paper-adaptive"]
-    assert m["torque_error_reduction"] > 231.0  # measured 694.7; a third
-    assert m["identified_torque_error"] < 0.0098  # [N m] measured 0.00325; 3× margin
-    assert m["final_estimation_error"] < 0.018  # measured 0.00592; 3× margin
-    assert m["final_force_error"] < 0.018  # measured 0.00579; 3× margin
-    assert m["final_estimate_error"] < 0.0043  # measured 0.00140; 3× margin
-    assert m["final_tangential_estimate"] < 0.038  # [N] measured 0.0126; 3× margin
-    assert m["final_joint_error"] < 6.2e-6  # [rad] measured 2.06e-6; 3× margin
+    assert m["torque_error_reduction"] > 308.0  # measured 925.8; a third
+    assert m["identified_torque_error"] < 0.0074  # [N m] measured 0.00244; 3× margin
+    assert m["final_estimation_error"] < 0.0153  # measured 0.00507; 3× margin
+    assert m["final_force_error"] < 0.0149  # measured 0.00496; 3× margin
+    assert m["final_estimate_error"] < 0.0038  # measured 0.00124; 3× margin
+    assert m["final_tangential_estimate"] < 0.030  # [N] measured 0.00991; 3× margin
+    assert m["final_joint_error"] < 6.0e-6  # [rad] measured 1.99e-6; 3× margin
 
 
 def test_random_motion_identification_is_pinned(runs) -> None:
@@ -56,45 +56,45 @@ def test_law_8_and_skipping_identification_stay_biased(runs) -> None:
     """The two counter-examples: their large errors are the point, so they are pinned
     from below (a third of the measured bias)."""
     law8, skipped = runs["paper-adaptive-law8"], runs["paper-skip-identification"]
-    assert law8["torque_error_reduction"] < 1.2  # measured 1.043: π̂ hardly moves
-    assert law8["final_estimation_error"] > 1.77  # measured 5.32
+    assert law8["torque_error_reduction"] < 1.2  # measured 1.042: π̂ hardly moves
+    assert law8["final_estimation_error"] > 1.81  # measured 5.43
     assert skipped["final_estimation_error"] > 2.0  # measured 6.03
 
 
 @pytest.mark.parametrize(
     ("doc", "text", "number", "run", "key", "factor"),
     [
-        ("README.md", "1.04× smaller, against 695× with", "1.04", "paper-adaptive-law8",
+        ("README.md", "1.04× smaller, against 926× with", "1.04", "paper-adaptive-law8",
          "torque_error_reduction", 1),
-        ("README.md", "1.04× smaller, against 695× with", "695", "paper-adaptive",
+        ("README.md", "1.04× smaller, against 926× with", "926", "paper-adaptive",
          "torque_error_reduction", 1),
-        ("docs/api.md", "1.04×, against 695× with", "695", "paper-adaptive",
+        ("docs/api.md", "1.04×, against 926× with", "926", "paper-adaptive",
          "torque_error_reduction", 1),
-        ("docs/results.md", "2.26 → 0.0032 N·m (695× smaller) | 0.804 N | 0.800 N | 0.59 %",
-         "0.59", "paper-adaptive", "final_estimation_error", 100),
-        ("docs/results.md", "2.26 → 0.0032 N·m (695× smaller) | 0.804 N", "0.804",
+        ("docs/results.md", "2.26 → 0.0024 N·m (926× smaller) | 0.804 N | 0.800 N | 0.51 %",
+         "0.51", "paper-adaptive", "final_estimation_error", 100),
+        ("docs/results.md", "2.26 → 0.0024 N·m (926× smaller) | 0.804 N", "0.804",
          "paper-adaptive", "final_normal_force", 1),
-        ("docs/results.md", "2.26 → 0.0032 N·m (695× smaller) | 0.804 N | 0.800 N", "0.800",
+        ("docs/results.md", "2.26 → 0.0024 N·m (926× smaller) | 0.804 N | 0.800 N", "0.800",
          "paper-adaptive", "final_normal_estimate", 1),
-        ("docs/results.md", "2.26 → 0.0032 N·m", "0.0032", "paper-adaptive",
+        ("docs/results.md", "2.26 → 0.0024 N·m", "0.0024", "paper-adaptive",
          "identified_torque_error", 1),
-        ("docs/results.md", "2.26 → 0.0032 N·m", "2.26", "paper-adaptive",
+        ("docs/results.md", "2.26 → 0.0024 N·m", "2.26", "paper-adaptive",
          "initial_torque_error", 1),
-        ("docs/results.md", "2.26 → 2.16 N·m (1.04×) | 5.06 N | 0.80 N | 532 %", "5.06",
+        ("docs/results.md", "2.26 → 2.16 N·m (1.04×) | 5.14 N | 0.80 N | 543 %", "5.14",
          "paper-adaptive-law8", "final_normal_force", 1),
-        ("docs/results.md", "2.26 → 2.16 N·m (1.04×) | 5.06 N | 0.80 N | 532 %", "532",
+        ("docs/results.md", "2.26 → 2.16 N·m (1.04×) | 5.14 N | 0.80 N | 543 %", "543",
          "paper-adaptive-law8", "final_estimation_error", 100),
         ("docs/results.md", "2.26 → 2.16 N·m", "2.16", "paper-adaptive-law8",
          "identified_torque_error", 1),
         ("docs/results.md", "| n/a | 5.62 N |", "5.62", "paper-skip-identification",
          "final_normal_force", 1),
-        ("docs/results.md", "within 0.58 % of the set point", "0.58", "paper-adaptive",
+        ("docs/results.md", "within 0.50 % of the set point", "0.50", "paper-adaptive",
          "final_force_error", 100),
         ("docs/results.md", "random motion: 99× smaller", "99", "random motion",
          "torque_error_reduction", 1),
         ("docs/results.md", "estimate within 1.1 % of the true force", "1.1", "random motion",
          "final_estimation_error", 100),
-        ("docs/robustness.md", "(`paper-adaptive`: 0.59 %)", "0.59", "paper-adaptive",
+        ("docs/robustness.md", "(`paper-adaptive`: 0.51 %)", "0.51", "paper-adaptive",
          "final_estimation_error", 100),
     ],
 )  # fmt: skip

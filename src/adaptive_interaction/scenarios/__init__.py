@@ -16,6 +16,7 @@ from . import paper, table, table_identification, unknown_surfaces
 # isort: split
 from . import any_arm, fast_identification, reach
 from .any_arm import arm_task
+from .fast_identification import identification_first
 from .paper import (
     EXCITATION_WINDOW,
     PAPER_ADAPTATION_RATE,
@@ -108,6 +109,7 @@ __all__ = [
     "describe",
     "fast_identification",
     "get",
+    "identification_first",
     "inertia_scaled_gains",
     "names",
     "normal_estimation",

@@ -57,7 +57,8 @@ from .table import (
 REACH_FRACTIONS = (0.55, 0.5, 0.6, 0.45, 0.65, 0.4, 0.7, 0.35)
 #: Start heights tried, relative to the base, as fractions of the reach.
 HEIGHT_FRACTIONS = (-0.3, -0.15, 0.0, -0.45, 0.15, 0.3, -0.6)
-#: Margin kept from the joint limits along the checked stroke [rad or m].
+#: Margin kept from the joint limits along the checked stroke [rad or m] (at most a tenth
+#: of the joint's range).
 LIMIT_MARGIN = 0.05
 #: Contact task length after the stroke's start (wait 1.5 s, slide 3 s, hold 3 s) [s].
 TASK_DURATION = 7.5
@@ -416,9 +417,9 @@ def _stroke_fits(
 ) -> FloatArray:
     """The configuration at ``begin`` if the stroke to ``end`` is reached at 7 points, both
     where it starts (above the surface) and ``press`` deeper (pressing), each at least
-    ``LIMIT_MARGIN`` inside the joint limits, and if the run's own tracker follows it
-    (pressing, then sliding) inside the limits: a redundant arm's CLIK drifts in the null
-    space away from the poses the points check.
+    ``LIMIT_MARGIN`` (a tenth of a short joint's range) inside the joint limits, and if the
+    run's own tracker follows it (pressing, then sliding) inside the limits: a redundant
+    arm's CLIK drifts in the null space away from the poses the points check.
 
     Raises:
         UnreachableTarget: A point is not reached or is too near a limit.
@@ -426,7 +427,9 @@ def _stroke_fits(
     lower, upper = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
     limited = limited_coordinates(robot.model)
     # A margin off the limits: the run's CLIK drifts in the null space from the checked poses.
-    lower, upper = lower + LIMIT_MARGIN, upper - LIMIT_MARGIN
+    # At most a tenth of a joint's range (a 0.2 m slider keeps 0.16 m, not 0.1 m, of travel).
+    margin = np.minimum(LIMIT_MARGIN, 0.1 * np.where(limited, upper - lower, np.inf))
+    lower, upper = lower + margin, upper - margin
     q_begin = q = ik.solve(guess, begin)
     for depth in (np.zeros(3), press):
         for s in np.linspace(0.0, 1.0, 7):

@@ -7,28 +7,42 @@ identification motion by the cached optimal one (:mod:`.excitation_cache`: 15 s,
 coefficients minimising the condition number of the normalised base information matrix
 under the joint, torque and surface limits) and its law by the log-Cholesky one
 (``parametrization="log-cholesky"``: ``π̂`` physical at every step), with ``K_π`` from the
-information matrix of the new motion and one regularisation for every arm (no per-arm
-value). As the motion ends, ``π̂`` is replaced by the physically consistent least-squares
-fit of the run's own free-motion data (``batch_fit``). Law (8) alone gets the held-out
-torque error 6–42× below the URDF's in 15 s (xArm7 5.8×, Panda 22×, paper arm 42×). The
+information matrix of the new motion and one regularisation for every arm
+(:data:`IDENTIFICATION_REGULARIZATION`, no per-arm value). As the motion ends, ``π̂`` is
+replaced by the physically consistent least-squares fit of the run's own free-motion data
+(``batch_fit``). Law (8) alone gets the held-out
+torque error 6–58× below the URDF's in 15 s (xArm7 5.8×, Panda 22×, paper arm 58×). The
 fit on the same data gets it 240–2e5× below (docs/estimation.md).
 
 ``paper-adaptive`` and ``<arm>-table-adaptive`` are registered this way; the random-motion
 scenarios they start from (60–120 s of motion) are not registered and stay available for
-comparisons.
+comparisons. :func:`identification_first` does the same for any contact task on any arm (a
+user's, from :func:`~.any_arm.arm_task`), designing its optimal motion on the spot.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from ..control import Gains, adaptation_gain
+from .._validation import check_type, positive_scalar
+from ..control import Gains, Phase, adaptation_gain
 from ..dynamics.regressor import Regressor
+from ..errors import InvalidArgument, UnreachableTarget
+from ..reference import ExcitingTrajectory, optimal_exciting_trajectory
 from ..simulation import Scenario
-from .excitation_cache import cached_trajectory
+from ..simulation.run import build_tracker
+from ..simulation.surfaces import ContactPlane
+from .excitation_cache import OPTIMAL_HARMONICS, cached_trajectory
+from .reach import arm_reach
 
 #: Samples of the motion for the information matrix of ``K_π``.
 GAIN_SAMPLES = 3000
+#: The relative floor on the normalised information matrix in ``K_π``
+#: (:func:`~adaptive_interaction.control.adaptation_gain`), one value for every arm. On the
+#: paper arm 3e-2 did better than the gain's default 1e-4: held-out error 926× against 695×
+#: smaller, 58× against 42× by law (8) alone.
+IDENTIFICATION_REGULARIZATION = 3e-2
 
 
 def fast_identification(
@@ -36,7 +50,6 @@ def fast_identification(
     name: str,
     description: str,
     rate: float,
-    regularization: float | None = None,
     weighted: bool = False,
 ) -> Scenario:
     """``base`` with the cached 15 s optimal motion of ``name`` and the log-Cholesky law.
@@ -46,29 +59,137 @@ def fast_identification(
         name: The registered name: the cache key (:data:`.excitation_cache.CACHED_SCENARIOS`)
             and the returned scenario's name.
         description: The returned scenario's one-line description.
-        rate: ``K_π = M / rate`` (:func:`~adaptive_interaction.control.adaptation_gain`).
-        regularization: Its relative floor on the normalised information matrix
-            (``None``: the function's default).
+        rate: ``K_π = M / rate`` (:func:`~adaptive_interaction.control.adaptation_gain`,
+            regularised by :data:`IDENTIFICATION_REGULARIZATION`).
         weighted: Weight the information matrix by ``(K_D + F)⁻¹`` (as
             :func:`~.table_identification.table_identification_scenario` does).
     """
     robot = base.robot
     free = cached_trajectory(name, None if robot.nq == robot.nv else robot.model)
+    return _identifying(base, free, rate, weighted).replace(name=name, description=description)
+
+
+def _identifying(base: Scenario, free: ExcitingTrajectory, rate: float, weighted: bool) -> Scenario:
+    """``base`` identifying along ``free`` with the log-Cholesky law and the fit."""
+    robot = base.robot
     samples = [free.sample(t) for t in np.linspace(0.0, free.duration, GAIN_SAMPLES)]
     weights = None
     if weighted:
         weights = 1.0 / (np.broadcast_to(base.gains.k_d, (robot.nv,)) + robot.model.damping)
     information = Regressor(robot).information_matrix(samples, weights)
-    if regularization is None:
-        k_pi = adaptation_gain(information, rate)
-    else:
-        k_pi = adaptation_gain(information, rate, regularization)
+    k_pi = adaptation_gain(information, rate, IDENTIFICATION_REGULARIZATION)
     gains = base.gains
     return base.replace(
-        name=name,
-        description=description,
         free_motion=free,
         parametrization="log-cholesky",
         batch_fit=True,
         gains=Gains(k_d=gains.k_d, lam=gains.lam, k_pi=k_pi, k_h=gains.k_h),
+    )
+
+
+#: Convergence rate of law (8)'s excited directions in :func:`identification_first` [1/s]
+#: (``K_π = M_w / rate``, ``M_w`` weighted by ``(K_D + F)⁻¹``): the large arms' value
+#: (:data:`~.table_identification.TABLE_ADAPTATION_RATE`).
+FIRST_ADAPTATION_RATE = 0.5
+#: Height of the identification posture above the path's start, at most [m], and as a
+#: fraction of the arm's reach (the large arms' 15 cm, less on a small arm).
+FIRST_CLEARANCE = 0.15
+FIRST_CLEARANCE_OF_REACH = 0.25
+#: Window of the excitation monitor [s]: the registered scenarios' (``paper.EXCITATION_WINDOW``).
+FIRST_EXCITATION_WINDOW = 10.0
+
+
+def identification_first(
+    task: Scenario,
+    payload: float = 0.0,
+    payload_center: ArrayLike = (0.0, 0.0, 0.0),
+    duration: float = 15.0,
+    seed: int = 0,
+    motion: ExcitingTrajectory | None = None,
+) -> Scenario:
+    """``task`` with an identification phase first: issue #16's method on any arm.
+
+    The motion is designed for the arm now
+    (:func:`~adaptive_interaction.reference.optimal_exciting_trajectory`: ``duration``
+    seconds, 4 harmonics, the default :class:`~adaptive_interaction.reference.ExcitationLimits`,
+    the tip at least 3 cm off the surface) about a pose above the path's start (at most
+    :data:`FIRST_CLEARANCE`, or :data:`FIRST_CLEARANCE_OF_REACH` of the reach, halved until
+    the arm reaches it). The free phase runs the log-Cholesky law (8) with ``ĥ`` held
+    (``Phase.IDENTIFY``), ``K_π`` at :data:`FIRST_ADAPTATION_RATE`, then ``π̂`` becomes the
+    physical least-squares fit of the recorded motion; then the approach (3 s), a 1 s rest
+    and ``task``. Designing the motion is the slow part: 2.5 minutes on a light 3-joint arm
+    on a loaded 2-core machine (the optimiser's 20 starts and 60 SLSQP iterations); keep
+    the returned scenario's ``free_motion`` and pass it back as ``motion`` to skip it.
+    Every moving body needs a mass (the log-Cholesky law adapts its logarithm).
+
+    Args:
+        task: A contact task on a :class:`~adaptive_interaction.simulation.ContactPlane`
+            with an ``initial_guess`` (as :func:`~.any_arm.arm_task` builds).
+        payload: A mass the controller is not told of, at the tool [kg], >= 0 (the plant's).
+        payload_center: Its centre in the tool frame [m], shape (3,).
+        duration: Length of the identification motion [s], > 0.
+        seed: Seed of the optimiser's random starts.
+        motion: An exciting motion to use instead of designing one (``duration`` and
+            ``seed`` are then unused).
+
+    Raises:
+        InvalidArgument: Not a plane task, or no identification posture is reachable.
+    """
+    check_type("task", task, Scenario)
+    check_type("task.contact", task.contact, ContactPlane)
+    positive_scalar("payload", payload, allow_zero=True)
+    duration = positive_scalar("duration", duration)
+    if task.initial_guess is None:
+        raise InvalidArgument("task", "a task with an initial_guess", "None")
+    check_type("motion", motion, (ExcitingTrajectory, type(None)))
+    free = _designed_motion(task, task.initial_guess, duration, seed) if motion is None else motion
+    plant = task.plant_model
+    if payload > 0.0:
+        plant = plant.with_payload(payload, center=payload_center)
+    base = task.replace(
+        plant_robot=plant,
+        approach_duration=3.0,
+        settle_duration=1.0,
+        free_phase=Phase.IDENTIFY,
+        excitation_window=min(FIRST_EXCITATION_WINDOW, duration),
+    )
+    return _identifying(base, free, FIRST_ADAPTATION_RATE, weighted=True).replace(
+        name=f"{task.name}-identified",
+        description=f"{task.description}; identified first ({free.duration:g} s of motion)",
+    )
+
+
+def _designed_motion(
+    task: Scenario, guess: np.ndarray, duration: float, seed: int
+) -> ExcitingTrajectory:
+    """The optimal exciting motion about a pose above ``task``'s path start."""
+    robot = task.robot
+    normal = np.asarray(task.contact.normal, dtype=float)
+    height = min(FIRST_CLEARANCE, FIRST_CLEARANCE_OF_REACH * arm_reach(robot).reach)
+    free, _ = optimal_exciting_trajectory(
+        robot,
+        _posture_above(task, guess, normal, height),
+        duration,
+        harmonics=OPTIMAL_HARMONICS,
+        base_frequency=4.0 * np.pi / duration,  # two periods in the window, as the cache
+        surface=(np.asarray(task.contact.point, dtype=float), normal),
+        seed=seed,
+    )
+    return free
+
+
+def _posture_above(
+    task: Scenario, guess: np.ndarray, normal: np.ndarray, height: float
+) -> np.ndarray:
+    """A configuration with the tip ``height`` above the path's start (halved, down to a
+    quarter, until the task's own IK reaches it from ``guess``)."""
+    tracker = build_tracker(task)
+    error: UnreachableTarget | None = None
+    for _ in range(3):
+        try:
+            return tracker.solve(guess, task.path.start - height * normal)
+        except UnreachableTarget as unreachable:
+            error, height = unreachable, 0.5 * height
+    raise InvalidArgument(
+        "task", "a pose above the path's start for the identification motion", str(error)
     )

@@ -42,7 +42,8 @@ TABLE_ADAPTATION_RATE = 0.5
 TABLE_REGULARIZATION = 3e-2
 #: Per-arm regularisation of the random-motion variant where the default is not the best
 #: found (xArm7: 1e-2 gives a 2.8 % final estimate error, 3e-2 gives 5.7 %). The registered
-#: 15 s scenarios use :data:`TABLE_REGULARIZATION` for every arm.
+#: 15 s scenarios use :data:`~.fast_identification.IDENTIFICATION_REGULARIZATION` (the same
+#: 3e-2) for every arm.
 TABLE_REGULARIZATION_PER_ARM = {"xarm7": 1e-2}
 
 
@@ -138,7 +139,6 @@ def _register_table_identification(robot_name: str) -> None:
             name,
             description(name),
             TABLE_ADAPTATION_RATE,
-            TABLE_REGULARIZATION,
             weighted=True,
         )
 
