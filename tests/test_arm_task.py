@@ -348,7 +348,7 @@ def test_mujoco_refuses_a_moving_body_without_mass_in_one_line(tmp_path):
         + "</robot>"
     )
     robot = ai.load_robot(urdf, "l3", wrench=("fx", "fz"))
-    with pytest.raises(ai.errors.ModelError, match="MuJoCo cannot compile arm"):
+    with pytest.raises(ai.errors.ModelError, match="MuJoCo cannot compile arm.*give it a small"):
         MujocoPlant(robot, None)
 
 
@@ -511,3 +511,30 @@ def test_a_short_slider_keeps_most_of_its_travel(tmp_path):
     scenario = arm_task(ai.load_robot(tmp_path / "rp.urdf"))
     m = all_metrics(ai.simulate(scenario), scenario)
     assert m["final_force_error"] < 2.1e-6 and m["joint_limit_violation"] == 0.0
+
+
+PAN_TILT = """<?xml version="1.0"?>
+<robot name="pantilt">
+  <link name="base"/>
+  <link name="pan"><inertial><mass value="0.5"/>
+    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tilt"><inertial><origin xyz="0.15 0 0"/><mass value="0.3"/>
+    <inertia ixx="1e-4" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="pan"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="5" velocity="5"/></joint>
+  <joint name="j2" type="revolute"><parent link="pan"/><child link="tilt"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
+    <limit lower="-1.5" upper="1.5" effort="5" velocity="5"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="tilt"/><child link="tool"/>
+    <origin xyz="0.3 0 0"/></joint>
+</robot>
+"""
+
+
+def test_a_pan_tilt_is_refused_for_what_it_is(tmp_path):
+    """Review 6: a pan-tilt (its tip on a sphere) was refused as an arm "moving in the
+    plane with normal ...". The message now says what was expected and what the tip does."""
+    (tmp_path / "pantilt.urdf").write_text(PAN_TILT)
+    with pytest.raises(ai.errors.InvalidArgument, match="tip moves in 2 directions only.*pan-tilt"):
+        arm_task(ai.load_robot(tmp_path / "pantilt.urdf"))

@@ -174,7 +174,7 @@ def test_show_replays_every_row_into_the_view_and_draws_the_last(paper_log):
         viz.show(short, scenario, speed=0.0, view=view)  # type: ignore[arg-type]
 
 
-def test_the_view_checks_what_it_is_given(paper_log, tmp_path):
+def test_the_view_checks_what_it_is_given(paper_log, tmp_path, capsys):
     """Review 6: a wrong shape reached Pinocchio's C++ check, NaN and an unknown phase were
     drawn, and a closed view kept accepting updates. Each is now a typed error naming the
     argument, and a log of another robot is refused before a server starts."""
@@ -202,3 +202,7 @@ def test_the_view_checks_what_it_is_given(paper_log, tmp_path):
         viz.record(log, ur5, tmp_path / "replay.html")
     with pytest.raises(ai.errors.InvalidArgument, match="path: expected a writable file"):
         viz.record(log.slice(log.t >= 5.9), scenario, tmp_path / "missing" / "replay.html")
+    capsys.readouterr()
+    viz.record(log.slice(log.t >= 5.9), scenario, tmp_path / "replay.html")
+    # The temporary server's URL is dead once record returns: not printed (review 6).
+    assert "http" not in capsys.readouterr().out

@@ -14,7 +14,9 @@ window. :func:`record` writes an HTML file that replays the whole run offline.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import io
 import time
 from pathlib import Path
 from typing import Any
@@ -386,7 +388,9 @@ def record(log: Log, scenario: Scenario, path: str | Path, fps: float = 30.0) ->
         raise InvalidArgument(
             "log", f"a run of {scenario.robot.name} (q of shape (T, {nq}))", np.shape(log.q)
         )
-    with SceneView(scenario.robot, scenario) as view:
+    # The temporary server's "open the visualizer at URL" line is not for the user: the
+    # server is gone when this returns.
+    with contextlib.redirect_stdout(io.StringIO()), SceneView(scenario.robot, scenario) as view:
         view.update(log.q[0], log.h[0], log.h_hat[0], str(log.phase[0]), force=True)
         view.animate(log, fps=fps)
         html = view.viewer.static_html()

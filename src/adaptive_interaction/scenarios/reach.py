@@ -69,8 +69,11 @@ def arm_reach(robot: Robot, samples: int = 300, seed: int = 0) -> ArmReach:
         if abs(normal[plane_axis]) < 1.0 - 1e-6:
             raise InvalidArgument(
                 "robot",
-                "a planar arm moving in a world coordinate plane (xy, xz or yz)",
-                f"{robot.name} moving in the plane with normal {np.round(normal, 4).tolist()}",
+                "an arm whose tip moves in 3 directions, or a planar arm moving in a world "
+                "coordinate plane (xy, xz or yz)",
+                f"{robot.name}, whose tip moves in 2 directions only, not in such a plane (best"
+                f" fit: normal {np.round(normal, 4).tolist()}: a tilted planar arm, or a "
+                "2-joint arm such as a pan-tilt whose tip moves on a sphere)",
             )
     return ArmReach(rank, plane_axis, base, reach, np.array(configurations), np.array(tips))
 

@@ -297,4 +297,11 @@ def _compile(
     try:
         return make_spec(True).compile(), "model"
     except ValueError as error:  # e.g. a moving body without mass
-        raise ModelError(f"robot: MuJoCo cannot compile {name}: {error}") from error
+        hint = (
+            " (a moving link without an <inertial>: give it a small one; the built-in plant"
+            " runs massless links)"
+            if "mass and inertia" in str(error)
+            else ""
+        )
+        detail = "; ".join(str(error).splitlines())  # one line, as every error here
+        raise ModelError(f"robot: MuJoCo cannot compile {name}: {detail}{hint}") from error
