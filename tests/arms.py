@@ -91,28 +91,3 @@ def one_joint_arm(folder: Path) -> ai.Robot:
         'velocity="5"/></joint></robot>'
     )
     return ai.load_robot(urdf, tip_offset=(0.2, 0.0, 0.0))
-
-
-#: A light spatial 3R (0.3, 0.2, 0.1 kg links; review 6's arm).
-LIGHT_3R = """<?xml version="1.0"?>
-<robot name="light3">
-  <link name="base"/>
-  <link name="l1"><inertial><origin xyz="0 0 0.1"/><mass value="0.3"/>
-    <inertia ixx="1e-3" iyy="1e-3" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="l2"><inertial><origin xyz="0.1 0 0"/><mass value="0.2"/>
-    <inertia ixx="1e-4" iyy="7e-4" izz="7e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="l3"><inertial><origin xyz="0.075 0 0"/><mass value="0.1"/>
-    <inertia ixx="5e-5" iyy="2e-4" izz="2e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="tool"/>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
-    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="5" velocity="5"/></joint>
-  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
-    <origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>
-    <limit lower="-2.5" upper="2.5" effort="5" velocity="5"/></joint>
-  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>
-    <origin xyz="0.2 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-2.5" upper="2.5" effort="5" velocity="5"/></joint>
-  <joint name="tool_joint" type="fixed"><parent link="l3"/><child link="tool"/>
-    <origin xyz="0.15 0 0"/></joint>
-</robot>
-"""

@@ -23,7 +23,8 @@ from adaptive_interaction.robot import example_robot_data_root
 from adaptive_interaction.scenarios import arm_reach, arm_task
 from adaptive_interaction.scenarios.contact_rate import contact_frequency, resolves_contact
 
-from .arms import ARMS, LIGHT_3R, cli_options, load
+from .arms import ARMS, cli_options, load
+from .small_arms import CARTESIAN_XZ, LIGHT_3R, PAN_TILT, RP_SHORT_SLIDER, planar_3r
 
 ROBOTS = example_robot_data_root() / "example-robot-data" / "robots"
 BAXTER = ROBOTS / "baxter_description/urdf/baxter.urdf"
@@ -372,35 +373,11 @@ def test_an_unobservable_wrench_names_the_unseen_component():
         ctrl.check_observability(np.zeros(2))
 
 
-PLANAR_3R = """<?xml version="1.0"?>
-<robot name="planar3r">
-  <link name="base"/>
-  <link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value="0.3"/>
-    <inertia ixx="1e-4" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="l2"><inertial><origin xyz="0.02 0 0"/><mass value="0.05"/>
-    <inertia ixx="1e-5" iyy="1e-5" izz="1e-5" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="l3"><inertial><origin xyz="0.1 0 0"/><mass value="0.2"/>
-    <inertia ixx="1e-4" iyy="7e-4" izz="7e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="tool0"/>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
-    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
-  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
-    <origin xyz="0.2 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-2.5" upper="2.5" effort="10" velocity="5"/></joint>
-  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>
-    <origin xyz="0.05 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-2.5" upper="2.5" effort="10" velocity="5"/></joint>
-  <joint name="tool" type="fixed"><parent link="l3"/><child link="tool0"/>
-    <origin xyz="0.2 0 0"/></joint>
-</robot>
-"""
-
-
 def test_clik_tracks_the_plane_of_a_redundant_planar_arm(tmp_path):
     """A planar 3R in the xz plane: the position's y row of ``J`` is zero, so CLIK tracks
     the two in-plane axes; the solve reaches the target to its 1e-10 and the third joint
     holds the posture in the null space."""
-    (tmp_path / "planar3r.urdf").write_text(PLANAR_3R)
+    (tmp_path / "planar3r.urdf").write_text(planar_3r())
     robot = ai.load_robot(tmp_path / "planar3r.urdf")
     ik = ai.reference.ClosedLoopIK(robot, held="none", position_axes=(0, 2))
     target = np.array([0.3, 0.0, -0.2])
@@ -420,28 +397,13 @@ def test_a_redundant_planar_arm_gets_the_task(tmp_path):
     """Review 6: ``arm_task`` on a planar 3R used to fail inside its square position IK.
     It now tracks the plane by CLIK. Measured: force and estimate error 9e-7 of h_d, joint
     error 7e-9 rad (at 4 kHz: the light arm on the 5000 N/m table); bounds 3×."""
-    (tmp_path / "planar3r.urdf").write_text(PLANAR_3R)
+    (tmp_path / "planar3r.urdf").write_text(planar_3r())
     scenario = arm_task(ai.load_robot(tmp_path / "planar3r.urdf"))
     assert scenario.held_orientation == "none" and scenario.ik_axes == (0, 2)
     m = all_metrics(ai.simulate(scenario), scenario)
     assert m["final_force_error"] < 3e-6 and m["final_estimate_error"] < 3e-6
     assert m["final_joint_error"] < 2.1e-8
     assert m["joint_limit_violation"] == 0.0
-
-
-CARTESIAN_XZ = """<?xml version="1.0"?>
-<robot name="cartesian_xz">
-  <link name="base"/>
-  <link name="carriage"><inertial><mass value="2.0"/>
-    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="ram"><inertial><mass value="0.5"/>
-    <inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <joint name="x" type="prismatic"><parent link="base"/><child link="carriage"/>
-    <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="100" velocity="1"/></joint>
-  <joint name="z" type="prismatic"><parent link="carriage"/><child link="ram"/>
-    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="100" velocity="1"/></joint>
-</robot>
-"""
 
 
 def test_the_contact_frequency_of_a_cartesian_arm_is_its_mass_spring(tmp_path):
@@ -483,25 +445,6 @@ def test_a_stiff_surface_under_a_light_arm_holds(tmp_path):
     assert metrics["final_force_error"] < 0.02 and metrics["final_estimate_error"] < 0.02
 
 
-RP_SHORT_SLIDER = """<?xml version="1.0"?>
-<robot name="rp_short">
-  <link name="base"/>
-  <link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value="1.0"/>
-    <inertia ixx="1e-3" iyy="5e-3" izz="5e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="slider"><inertial><origin xyz="0.05 0 0"/><mass value="0.5"/>
-    <inertia ixx="1e-4" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="tcp"/>
-  <joint name="rot" type="revolute"><parent link="base"/><child link="l1"/>
-    <axis xyz="0 -1 0"/><limit lower="-3" upper="3" effort="20" velocity="5"/></joint>
-  <joint name="slide" type="prismatic"><parent link="l1"/><child link="slider"/>
-    <origin xyz="0.2 0 0"/><axis xyz="1 0 0"/>
-    <limit lower="0.0" upper="0.2" effort="20" velocity="1"/></joint>
-  <joint name="tcp_joint" type="fixed"><parent link="slider"/><child link="tcp"/>
-    <origin xyz="0.1 0 0"/></joint>
-</robot>
-"""
-
-
 @pytest.mark.slow
 def test_a_short_slider_keeps_most_of_its_travel(tmp_path):
     """Review 6: an RP arm with 0.2 m of slider travel got no start pose: the 0.05 margin
@@ -511,25 +454,6 @@ def test_a_short_slider_keeps_most_of_its_travel(tmp_path):
     scenario = arm_task(ai.load_robot(tmp_path / "rp.urdf"))
     m = all_metrics(ai.simulate(scenario), scenario)
     assert m["final_force_error"] < 2.1e-6 and m["joint_limit_violation"] == 0.0
-
-
-PAN_TILT = """<?xml version="1.0"?>
-<robot name="pantilt">
-  <link name="base"/>
-  <link name="pan"><inertial><mass value="0.5"/>
-    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="tilt"><inertial><origin xyz="0.15 0 0"/><mass value="0.3"/>
-    <inertia ixx="1e-4" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="tool"/>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="pan"/>
-    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="5" velocity="5"/></joint>
-  <joint name="j2" type="revolute"><parent link="pan"/><child link="tilt"/>
-    <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
-    <limit lower="-1.5" upper="1.5" effort="5" velocity="5"/></joint>
-  <joint name="tool_joint" type="fixed"><parent link="tilt"/><child link="tool"/>
-    <origin xyz="0.3 0 0"/></joint>
-</robot>
-"""
 
 
 def test_a_pan_tilt_is_refused_for_what_it_is(tmp_path):

@@ -12,7 +12,7 @@ from adaptive_interaction.analysis.identification import offline_identification
 from adaptive_interaction.analysis.metrics import all_metrics
 from adaptive_interaction.scenarios.excitation_cache import CACHED_SCENARIOS
 
-from .arms import LIGHT_3R
+from .small_arms import LIGHT_3R
 
 
 def test_batch_fit_is_a_flag() -> None:

@@ -7,7 +7,7 @@ import numpy as np
 
 import adaptive_interaction as ai
 
-from .arms import LIGHT_3R
+from .small_arms import LIGHT_3R
 
 
 def _torques_around_a_glitch(robot: ai.Robot, safeguards: ai.Safeguards | None) -> np.ndarray:

@@ -15,6 +15,7 @@ from adaptive_interaction.dynamics import NonPhysicalParameters
 
 from .arms import ARMS, source
 from .conftest import ROBOT_NAMES
+from .small_arms import planar_3r
 
 
 def _regressor(robot: ai.Robot) -> ai.Regressor:
@@ -117,41 +118,21 @@ def test_wrong_inputs_are_refused(tmp_path: Path) -> None:
         ai.write_urdf("paper_2dof", np.zeros(3), tmp_path / "x.urdf")  # type: ignore[arg-type]
 
 
-MASSLESS_MIDDLE = """<?xml version="1.0"?>
-<robot name="massless_middle">
-  <link name="base"/>
-  <link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value="0.3"/>
-    <inertia ixx="1e-4" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="mid"/>
-  <link name="l3"><inertial><origin xyz="0.1 0 0"/><mass value="0.2"/>
-    <inertia ixx="1e-4" iyy="7e-4" izz="7e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
-    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
-  <joint name="j2" type="revolute"><parent link="l1"/><child link="mid"/>
-    <origin xyz="0.2 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-2" upper="2" effort="10" velocity="5"/></joint>
-  <joint name="j3" type="revolute"><parent link="mid"/><child link="l3"/>
-    <origin xyz="0.05 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-2" upper="2" effort="10" velocity="5"/></joint>
-</robot>
-"""
-
-
 def test_a_massless_link_round_trips_without_an_inertial(tmp_path: Path) -> None:
     """Review 6: an arm with a link without ``<inertial>`` could not be exported (its ten
     zeros are not a rigid body). All-zero bodies are written as they load, without one;
     a body that is zero in mass only is still refused, by name."""
-    (tmp_path / "arm.urdf").write_text(MASSLESS_MIDDLE)
+    (tmp_path / "arm.urdf").write_text(planar_3r(middle_mass=None))
     robot = ai.load_robot(tmp_path / "arm.urdf")
     pi = ai.Regressor(robot).true_parameters()
-    assert not np.any(pi[10:20])  # the middle body
+    assert not np.any(pi[10:20])  # the middle body (no <inertial>)
     pi[0] *= 1.5  # a heavier first link
     written = ai.write_urdf(robot, pi, tmp_path / "out.urdf")
     # To rounding: the URDF holds c = (m c) / m, which loads back as m c.
     loaded = ai.Regressor(ai.load_robot(written)).true_parameters()
     np.testing.assert_allclose(loaded, pi, rtol=1e-15, atol=0)
     links = {link.get("name"): link for link in ET.parse(written).getroot().iter("link")}
-    assert links["mid"].find("inertial") is None and links["l3"].find("inertial") is not None
+    assert links["l2"].find("inertial") is None and links["l3"].find("inertial") is not None
     pi[14] = 1e-4  # an inertia on a body of zero mass
-    with pytest.raises(NonPhysicalParameters, match="mid"):
+    with pytest.raises(NonPhysicalParameters, match="l2"):
         ai.write_urdf(robot, pi, tmp_path / "bad.urdf")
