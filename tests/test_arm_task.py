@@ -462,3 +462,26 @@ def test_a_pan_tilt_is_refused_for_what_it_is(tmp_path):
     (tmp_path / "pantilt.urdf").write_text(PAN_TILT)
     with pytest.raises(ai.errors.InvalidArgument, match="tip moves in 2 directions only.*pan-tilt"):
         arm_task(ai.load_robot(tmp_path / "pantilt.urdf"))
+
+
+def test_a_urdfs_default_wrench_is_what_its_tip_can_push(tmp_path):
+    """Review 6: a URDF's default wrench was always (fx, fy, fz), so the default controller
+    on a 2-joint arm failed its own check_observability. The default is now the forces
+    along the world axes the joints move the tip in."""
+    for name, urdf, expected in (
+        ("xz", CARTESIAN_XZ, ("fx", "fz")),
+        ("p3", planar_3r(), ("fx", "fz")),
+        ("l3", LIGHT_3R, ("fx", "fy", "fz")),
+    ):
+        (tmp_path / f"{name}.urdf").write_text(urdf)
+        robot = ai.load_robot(tmp_path / f"{name}.urdf")
+        assert robot.wrench == expected, name
+        ctrl = ai.AdaptiveInteractionController(ai.Regressor(robot))
+        ctrl.check_observability(robot.reference_posture + 0.3)  # raises NotObservable if not
+    assert load("double-pendulum").wrench == ("fy", "fz")  # example-robot-data's, yz plane
+    # Given explicitly, it is kept: the check then names the unseen component.
+    robot = ai.load_robot(tmp_path / "xz.urdf", wrench=("fx", "fy", "fz"))
+    with pytest.raises(ai.errors.NotObservable, match="fy"):
+        ai.AdaptiveInteractionController(ai.Regressor(robot)).check_observability(
+            robot.reference_posture + 0.3
+        )

@@ -22,7 +22,11 @@ def test_run_paper_writes_figures_metrics_and_log(tmp_path, capsys):
     ):
         assert (out / f"{name}.png").stat().st_size > 10_000
     assert ai.Log.load(out / "log.npz").t.shape[0] == 6000
-    assert "final_normal_force" in capsys.readouterr().out
+    printed = {line.split()[0]: line.split()[1:] for line in capsys.readouterr().out.splitlines()}
+    # Each metric with its unit (review 6: a ratio to h_d beside newtons read as a force).
+    assert printed["final_normal_force"][1:] == ["N"]
+    assert printed["task_peak_force"][1:] == ["×", "h_d"]
+    assert printed["final_joint_error"][1:] == ["rad|m"]
 
 
 def test_scenarios_lists_names(capsys):

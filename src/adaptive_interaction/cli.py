@@ -18,7 +18,7 @@ from typing import Any, NoReturn
 from tqdm import tqdm
 
 from . import scenarios
-from .analysis.metrics import all_metrics
+from .analysis.metrics import METRIC_UNITS, all_metrics
 from .errors import AdaptiveInteractionError, InvalidArgument
 from .robot import load_robot
 from .simulation import Log, Scenario, simulate
@@ -169,7 +169,7 @@ def run(
     print(f"{scenario.name}: {scenario.description}")
     for key, value in metrics.items():
         if key != "variants":
-            print(f"  {key:28s} {_format(value)}")
+            print(f"  {key:33s} {_format(value)} {METRIC_UNITS.get(key, '')}".rstrip())
     for label, values in metrics.get("variants", {}).items():
         print(
             f"  [{label}] final normal force {values['final_normal_force']:.4g} N, "

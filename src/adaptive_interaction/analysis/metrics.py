@@ -18,6 +18,36 @@ from ..reference import ExcitingTrajectory
 from ..simulation import ContactPlane, Log, Scenario
 from .surface_metrics import surface_metrics
 
+#: The unit of each metric as ``run`` prints it: ``"× h_d"`` is a ratio to the set point,
+#: ``"rad|m"`` a joint error (metres on a slider).
+METRIC_UNITS: dict[str, str] = {
+    "desired_force": "N",
+    "contact_stiffness": "N/m",
+    "final_normal_force": "N",
+    "final_normal_estimate": "N",
+    "final_force_error": "× h_d",
+    "final_estimate_error": "× h_d",
+    "final_estimation_error": "× h_d",
+    "final_tangential_estimate": "N",
+    "final_stiction_bound": "N",
+    "slide_normal_estimation_error": "× h_d",
+    "slide_tangential_estimation_error": "× h_d",
+    "final_tangential_estimation_error": "× h_d",
+    "final_joint_error": "rad|m",
+    "task_joint_error": "rad|m",
+    "final_penetration": "m",
+    "expected_penetration": "m",
+    "penetration_error": "× expected",
+    "task_tangential_path_error": "m",
+    "time_to_contact": "s",
+    "joint_limit_violation": "rad|m",
+    "task_peak_force": "× h_d",
+    "free_phase_contact_force": "N",
+    "initial_torque_error": "N m",
+    "identified_torque_error": "N m",
+    "torque_error_reduction": "×",
+}
+
 
 def normal_component(wrench: FloatArray, normal: FloatArray) -> FloatArray:
     """``n·f`` of wrenches ``[f; m]`` (N, 6) → (N,) [N]; ``normal`` (3,), or (N, 3): one

@@ -80,7 +80,9 @@ def load_robot(
             the path of a ``.urdf`` file.
         tip_frame: Contact frame; default the robot's tool frame (for a URDF path: the
             tool frame at the chain's one moving end, :func:`~.tip.default_tip`).
-        wrench: Default wrench components to estimate (e.g. ``("fx", "fy", "fz")``).
+        wrench: Default wrench components to estimate (e.g. ``("fx", "fy", "fz")``); for a
+            URDF path, default the forces along the world axes its joints move the tip in
+            (:func:`moving_force_axes`: ``("fx", "fz")`` for an arm in the xz plane).
         srdf: SRDF with ``<rotor_params>`` (armature) and reference postures; for a URDF
             path, default ``<same stem>.srdf`` beside it if that exists.
         locked_joints: Joints to fix: names (at their reference-posture value, e.g.
@@ -135,7 +137,7 @@ def load_robot(
         )
     wrench_names = tuple(wrench) if wrench is not None else (spec.wrench if spec else None)
     if wrench_names is None:
-        wrench_names = ("fx", "fy", "fz")
+        wrench_names = moving_force_axes(model, frame_id(model, tip), posture)
     for component in wrench_names:
         if component not in WRENCH_COMPONENTS:
             raise InvalidArgument("wrench", f"component names from {WRENCH_COMPONENTS}", component)
@@ -207,3 +209,27 @@ def _reference_posture(
                 posture = np.array(model.referenceConfigurations[key])
                 break
     return np.asarray(posture, dtype=float)
+
+
+def moving_force_axes(model: pin.Model, tip_frame_id: int, posture: ArrayLike) -> tuple[str, ...]:
+    """The default estimated wrench of a URDF: the forces along the world axes its joints
+    move the tip in (``("fx", "fz")`` for an arm in the xz plane, all three otherwise).
+
+    An axis is kept where its row of the tip's translation Jacobian is nonzero at the
+    posture or at any of four configurations about it (0.3 rad or m away, a fixed seed),
+    so that a singular posture does not hide it. A force along an axis the tip cannot move
+    in is never observable (eq. 18): the default controller used to refuse a planar arm's
+    own default in ``check_observability``.
+    """
+    data = model.createData()
+    rng = np.random.default_rng(0)
+    q0 = np.asarray(posture, dtype=float)
+    configurations = [q0] + [
+        pin.integrate(model, q0, 0.3 * rng.uniform(-1.0, 1.0, model.nv)) for _ in range(4)
+    ]
+    motion = np.zeros(3)
+    for q in configurations:
+        J = pin.computeFrameJacobian(model, data, q, tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
+        motion = np.maximum(motion, np.max(np.abs(J[:3]), axis=1))
+    moving = motion > 1e-9 * max(float(np.max(motion)), 1e-300)
+    return tuple(name for name, keep in zip(("fx", "fy", "fz"), moving, strict=True) if keep)
