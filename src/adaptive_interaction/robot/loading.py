@@ -230,6 +230,7 @@ def moving_force_axes(model: pin.Model, tip_frame_id: int, posture: ArrayLike) -
     motion = np.zeros(3)
     for q in configurations:
         J = pin.computeFrameJacobian(model, data, q, tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
+        J = np.reshape(J, (6, model.nv))  # one joint: Pinocchio returns a vector
         motion = np.maximum(motion, np.max(np.abs(J[:3]), axis=1))
     moving = motion > 1e-9 * max(float(np.max(motion)), 1e-300)
     return tuple(name for name, keep in zip(("fx", "fy", "fz"), moving, strict=True) if keep)
