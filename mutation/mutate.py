@@ -50,7 +50,8 @@ TARGETS: dict[str, Target] = {
     "metrics": Target("analysis/metrics.py", ("test_metrics.py",)),
     "controller": Target("control/controller.py", ("test_controller.py", "test_safeguards.py")),
     "laws": Target(
-        "control/laws.py", ("test_controller.py", "test_physical.py", "test_consistent.py")
+        "control/laws.py",
+        ("test_laws.py", "test_controller.py", "test_physical.py", "test_consistent.py"),
     ),
     "observer": Target("estimation/observer.py", ("test_observer.py",)),
 }
