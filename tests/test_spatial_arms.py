@@ -42,6 +42,80 @@ def test_table_task_meets_the_targets(table_run):
     assert np.linalg.norm(log.x[-1] - log.x[0]) > 0.95 * stroke
 
 
+#: What each table run achieves (deterministic: measured on 2ed027f, 2026-12-15), as
+#: ``metric: (bound, measured)``; bounds 3× the measured value (rounded up), so a 3×
+#: regression fails where the targets above (0.02, 1e-3: 100–10⁵× looser) would not.
+#: ``overshoot`` is ``task_peak_force − 1`` (peak normal force over ``h_d``), and the time
+#: to contact is pinned 2× either way (every table task touches at 0.251 s).
+TABLE_PINS: dict[str, dict[str, tuple[float, float]]] = {
+    "panda-table": {
+        "final_force_error": (6.6e-06, 2.18e-06),
+        "final_estimate_error": (7.2e-06, 2.38e-06),
+        "final_estimation_error": (1.4e-06, 4.34e-07),
+        "final_tangential_estimate": (3.4e-06, 1.11e-06),  # [N]
+        "final_joint_error": (2.5e-08, 8.15e-09),  # [rad]
+        "penetration_error": (1.2e-06, 3.96e-07),
+        "slide_normal_estimation_error": (0.0073, 0.00241),
+        "slide_tangential_estimation_error": (0.0046, 0.00151),
+        "task_tangential_path_error": (0.0013, 0.000417),  # [m]
+        "overshoot": (0.51, 0.167),
+    },
+    "ur5-table": {
+        "final_force_error": (3e-05, 9.81e-06),
+        "final_estimate_error": (2.7e-05, 8.92e-06),
+        "final_estimation_error": (1.1e-05, 3.41e-06),
+        "final_tangential_estimate": (1.5e-05, 4.67e-06),
+        "final_joint_error": (2e-07, 6.64e-08),
+        "penetration_error": (4.4e-06, 1.46e-06),
+        "slide_normal_estimation_error": (0.026, 0.00846),
+        "slide_tangential_estimation_error": (0.0071, 0.00236),
+        "task_tangential_path_error": (0.00051, 0.000167),
+        "overshoot": (0.76, 0.251),
+    },
+    "kinova-table": {
+        "final_force_error": (2.4e-06, 7.79e-07),
+        "final_estimate_error": (2.4e-06, 7.91e-07),
+        "final_estimation_error": (4.6e-08, 1.51e-08),
+        "final_tangential_estimate": (1.4e-07, 4.63e-08),
+        "final_joint_error": (8.6e-09, 2.84e-09),
+        "penetration_error": (5.1e-07, 1.67e-07),
+        "slide_normal_estimation_error": (0.00052, 0.000171),
+        "slide_tangential_estimation_error": (0.00059, 0.000194),
+        "task_tangential_path_error": (0.00012, 3.85e-05),
+        "overshoot": (0.43, 0.141),
+    },
+    "xarm7-table": {
+        "final_force_error": (0.00031, 0.000103),
+        "final_estimate_error": (6.7e-05, 2.23e-05),
+        "final_estimation_error": (0.00027, 8.72e-05),
+        "final_tangential_estimate": (0.0011, 0.000352),
+        "final_joint_error": (3.5e-07, 1.14e-07),
+        "penetration_error": (0.00015, 4.75e-05),
+        "slide_normal_estimation_error": (0.19, 0.0618),
+        "slide_tangential_estimation_error": (0.24, 0.0793),
+        "task_tangential_path_error": (0.0017, 0.000564),
+        "overshoot": (2.5, 0.805),
+    },
+}
+
+
+def test_table_run_is_pinned_to_what_the_library_achieves(table_run):
+    """Every key metric of the table run within 3× of what it measured (``TABLE_PINS``).
+
+    Not marked slow: the runs are the module's ``table_run`` fixture, which the targets'
+    test above already pays for in the fast suite (5–9 s each); the pins add no run."""
+    scenario, _, m = table_run
+    pins = TABLE_PINS[scenario.name]
+    values = {**m, "overshoot": m["task_peak_force"] - 1.0}
+    failed = {
+        name: (values[name], bound, measured)
+        for name, (bound, measured) in pins.items()
+        if not values[name] < bound
+    }
+    assert not failed, f"{scenario.name}: (value, bound, measured) {failed}"
+    assert 0.1255 < m["time_to_contact"] < 0.502  # [s] measured 0.251; 2× either way
+
+
 def test_tool_orientation_is_held(table_run):
     scenario, log, _ = table_run
     robot = scenario.robot
