@@ -384,3 +384,151 @@ def test_invalid_steps(paper_robot: ai.Robot) -> None:
         np.testing.assert_array_equal(observer.residual, before[0])
         np.testing.assert_array_equal(observer.h_hat, before[1])
     observer.update(q, dq, tau, 2.0 / GAIN)  # K_O dt = 2 is the accepted limit
+
+
+# ---------------------------------------------------------------------- contract details
+def test_messages_name_argument_expectation_and_value(paper_robot: ai.Robot, panda: ai.Robot):
+    """Each refusal's whole message: the argument, what was expected, what came."""
+    link1 = ai.load_robot("paper_2dof", tip_frame="link1", tip_offset=(0.0, 0.0, -0.1))
+    link2 = ai.load_robot("paper_2dof", tip_frame="link2", tip_offset=(0.0, 0.0, -0.1))
+    assert link1.tip_frame_id == paper_robot.model.nframes  # the added frame is the last
+    cases = [
+        (lambda: MomentumObserver(paper_robot.model), "robot: expected an adaptive_interaction "
+         "Robot, got Model"),
+        (lambda: MomentumObserver(paper_robot, model="model"), "model: expected a "
+         "pinocchio.Model, got str"),
+        (lambda: MomentumObserver(paper_robot, model=panda.model), "model: expected a model of "
+         "the robot's sizes (nq, nv) = (2, 2), got (nq, nv) = (7, 7)"),
+        # The tip frame one past the model's frames, and a frame of another name.
+        (lambda: MomentumObserver(link1, model=paper_robot.model), "model: expected a model "
+         "whose frame 10 is the robot's tip frame 'link1_tool_point', got a model with other "
+         "frames"),
+        (lambda: MomentumObserver(link2, model=link1.model), "model: expected a model whose "
+         "frame 10 is the robot's tip frame 'link2_tool_point', got a model with other frames"),
+        (lambda: MomentumObserver(paper_robot, wrench=("fx", "fy", "fz")), "wrench: expected "
+         "at most nv = 2 components (S J must have full row rank), got ('fx', 'fy', 'fz')"),
+    ]  # fmt: skip
+    for call, message in cases:
+        with pytest.raises(ai.InvalidArgument) as info:
+            call()
+        assert str(info.value) == message
+    for kwargs, argument in [
+        ({"gain": -1.0}, "gain"),
+        ({"gain": np.array([1.0, 0.0])}, "gain"),
+        ({"coulomb_velocity": 0.0}, "coulomb_velocity"),
+        ({"coulomb_velocity": np.array([0.01, -0.01])}, "coulomb_velocity"),
+        ({"coulomb_velocity": np.ones(3)}, "coulomb_velocity"),
+    ]:
+        with pytest.raises(ai.InvalidArgument) as info:
+            MomentumObserver(paper_robot, **kwargs)
+        assert info.value.argument == argument
+        assert str(info.value).startswith(f"{argument}: expected ")
+
+    observer = MomentumObserver(paper_robot, gain=GAIN)
+    assert observer.robot is paper_robot
+    q, dq, tau = np.array([0.3, -1.2]), np.zeros(2), np.ones(2)
+    with pytest.raises(ai.AdaptiveInteractionError) as error:
+        observer.update(q, dq, tau, DT)
+    assert str(error.value) == "update: the observer has no initial state; call reset(q, dq) first"
+    for args, argument in [((np.zeros(3), dq), "q"), ((q, np.zeros(3)), "dq")]:
+        with pytest.raises(ai.InvalidArgument) as info:
+            observer.reset(*args)
+        assert info.value.argument == argument
+    observer.reset(q, dq)
+    with pytest.raises(ai.InvalidArgument) as info:
+        observer.update(q, dq, tau, 0.05)
+    assert str(info.value) == (
+        "dt: expected max(gain) · dt <= 2, i.e. dt <= 0.04 s for gain 50 1/s, got 0.05"
+    )
+
+
+def test_other_float_types_are_converted_exactly(panda: ai.Robot) -> None:
+    """float32 (or mixed) inputs give exactly what their float64 values give: they are
+    converted (exactly) before use, never computed in float32."""
+    model = panda.model
+    rng = np.random.default_rng(12)
+    q0 = pin.neutral(model) + 0.3
+    states = [
+        (q0 + 0.01 * k, 0.1 * rng.normal(size=panda.nv), 10.0 * rng.normal(size=panda.nv))
+        for k in range(4)
+    ]
+    kinds = [
+        (np.float32, np.float64, np.float64),
+        (np.float32, np.float32, np.float64),
+        (np.float64, np.float64, np.float32),
+        (np.float32, np.float32, np.float32),
+    ]
+    for kind in kinds:
+        narrow = [tuple(x.astype(t) for x, t in zip(state, kind, strict=True)) for state in states]
+        wide = [tuple(x.astype(np.float64) for x in state) for state in narrow]
+        results = []
+        for inputs in (narrow, wide):
+            observer = MomentumObserver(panda, gain=GAIN)
+            observer.reset(inputs[0][0], inputs[0][1])
+            for q, dq, tau in inputs[1:]:
+                observer.update(q, dq, tau, DT)
+            results.append(observer.residual)
+        np.testing.assert_array_equal(results[0], results[1])
+        assert np.max(np.abs(results[1])) > 0.0
+
+
+def test_coulomb_term_per_joint_velocity_scale(panda: ai.Robot) -> None:
+    """``φ`` with ``F_c tanh(q̇ / v_c)`` (``F_c = 1`` N m on every joint, one ``v_c`` per
+    joint): the recurrence against the dense transcription, as without friction
+    (1e-10 relative: rounding only)."""
+    model = panda.model.copy()
+    model.friction = np.ones(panda.nv)
+    robot = dataclasses.replace(panda, model=model)
+    v_c = np.linspace(0.05, 0.2, panda.nv)
+    observer = MomentumObserver(robot, gain=40.0, coulomb_velocity=v_c)
+    np.testing.assert_array_equal(observer.coulomb_velocity, v_c)
+    assert isinstance(MomentumObserver(robot, coulomb_velocity=0.02).coulomb_velocity, float)
+    data = model.createData()
+
+    def phi(q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        return tau_ext_and_phi(model, q, dq) - model.friction * np.tanh(dq / v_c)
+
+    rng = np.random.default_rng(13)
+    q, dq = pin.neutral(model) + 0.2, 0.1 * rng.normal(size=panda.nv)
+    observer.reset(q, dq)
+    r = np.zeros(panda.nv)
+    a, b = (1.0 - 20.0 * DT) / (1.0 + 20.0 * DT), 40.0 / (1.0 + 20.0 * DT)
+    for _ in range(20):
+        q_next = pin.integrate(model, q, DT * dq)
+        dq_next = dq + 0.02 * rng.normal(size=panda.nv)
+        tau = 5.0 * rng.normal(size=panda.nv)
+        increment = (
+            pin.crba(model, data, q_next) @ dq_next
+            - pin.crba(model, data, q) @ dq
+            - DT * tau
+            - 0.5 * DT * (phi(q, dq) + phi(q_next, dq_next))
+        )
+        r = a * r + b * increment
+        observer.update(q_next, dq_next, tau, DT)
+        np.testing.assert_allclose(observer.residual, r, rtol=1e-10, atol=1e-12)
+        q, dq = q_next, dq_next
+    # The friction term matters here: without it the residual is another one.
+    assert np.max(np.abs(r)) > 1e-3
+
+
+def test_singular_configuration_gives_the_minimum_norm_estimate(paper_robot: ai.Robot):
+    """The paper arm stretched (``q = 0``): its tip Jacobian has no ``x`` row, ``S J Jᵀ Sᵀ``
+    is exactly singular, and (O2) returns the minimum-norm least-squares ``ĥ``
+    (``−((S J)ᵀ)⁺ r``): ``ĥ_x = 0`` whatever the true ``h_x``, ``ĥ_z → h_z``."""
+    model = paper_robot.model
+    data = model.createData()
+    q, dq = np.zeros(2), np.zeros(2)
+    J = pin.computeFrameJacobian(model, data, q, paper_robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
+    JS = J[[0, 2]]
+    np.testing.assert_array_equal(JS[0], 0.0)  # the singular direction, exactly
+    h = np.array([3.0, 0.0, -2.0, 0.0, 0.0, 0.0])
+    tau = pin.computeGeneralizedGravity(model, data, q) + J.T @ h
+    observer = MomentumObserver(paper_robot, gain=GAIN, wrench=("fx", "fz"))
+    observer.reset(q, dq)
+    pseudo_inverse = np.linalg.pinv(JS.T)
+    for _ in range(600):  # 30 time constants: a^600 < 1e-13
+        h_hat = observer.update(q, dq, tau, DT)
+        expected = -pseudo_inverse @ observer.residual
+        np.testing.assert_allclose(h_hat[[0, 2]], expected, rtol=1e-12, atol=1e-15)
+    assert h_hat[0] == pytest.approx(0.0, abs=1e-15)
+    np.testing.assert_allclose(h_hat[2], -2.0, rtol=1e-9)
