@@ -290,6 +290,19 @@ def test_guard_acts_on_theta_before_the_trust_region(regressor, paper_robot):
 
 def test_log_cholesky_law_refuses_a_base_regressor(paper_robot):
     base = ai.Regressor(paper_robot, base=True)
-    with pytest.raises(ai.InvalidArgument, match="parametrization.*base-parameter") as info:
+    with pytest.raises(ai.InvalidArgument) as info:
         LogCholeskyLaw(base, np.zeros(base.n_params), np.eye(base.n_params))
     assert info.value.argument == "parametrization"
+    assert str(info.value) == (
+        "parametrization: expected 'euclidean' with a base-parameter regressor "
+        "(log-Cholesky coordinates are per body), got 'log-cholesky'"
+    )
+
+
+def test_commit_before_any_advance_keeps_theta(regressor):
+    """A fresh law has nothing to commit: ``θ`` stays ``θ(0)`` (not the scratch buffer)."""
+    pi0 = regressor.true_parameters()
+    law = LogCholeskyLaw(regressor, pi0, np.eye(regressor.n_params) * 1e-2)
+    law.commit()
+    np.testing.assert_array_equal(law.theta, law.initial)
+    np.testing.assert_allclose(law.map.to_parameters(law.theta), pi0, rtol=1e-12, atol=1e-15)

@@ -444,8 +444,11 @@ def test_messages_name_argument_expectation_and_value(paper_robot: ai.Robot, pan
 
 def test_other_float_types_are_converted_exactly(panda: ai.Robot) -> None:
     """float32 (or mixed) inputs give exactly what their float64 values give: they are
-    converted (exactly) before use, never computed in float32."""
-    model = panda.model
+    converted (exactly) before use, never computed in float32 (with Coulomb friction and a
+    scalar ``v_c``, a float32 ``q̇`` would make ``q̇ / v_c`` a float32 product)."""
+    model = panda.model.copy()
+    model.friction = np.full(panda.nv, 0.5)
+    panda = dataclasses.replace(panda, model=model)
     rng = np.random.default_rng(12)
     q0 = pin.neutral(model) + 0.3
     states = [
