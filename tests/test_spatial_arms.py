@@ -8,6 +8,8 @@ within 2 % of the set point, tangential estimate below 2 % of it, tangential pat
 from __future__ import annotations
 
 import itertools
+import re
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -19,6 +21,7 @@ from adaptive_interaction.cli import main
 from adaptive_interaction.reference import ClosedLoopIK
 
 TABLE_SCENARIOS = ["panda-table", "ur5-table", "kinova-table", "xarm7-table"]
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module", params=TABLE_SCENARIOS)
@@ -114,6 +117,40 @@ def test_table_run_is_pinned_to_what_the_library_achieves(table_run):
     }
     assert not failed, f"{scenario.name}: (value, bound, measured) {failed}"
     assert 0.1255 < m["time_to_contact"] < 0.502  # [s] measured 0.251; 2× either way
+
+
+#: The columns of docs/results.md's table of the table runs: metric and factor to the
+#: quoted unit (% for the relative errors, N, mm, rad).
+RESULTS_COLUMNS = (
+    ("final_force_error", 100.0),
+    ("final_estimate_error", 100.0),
+    ("final_estimation_error", 100.0),
+    ("final_tangential_estimate", 1.0),
+    ("task_tangential_path_error", 1000.0),
+    ("final_joint_error", 1.0),
+)
+
+
+def test_results_table_quotes_what_the_run_gives(table_run):
+    """Each number of the scenario's row in docs/results.md is the measured value rounded to
+    the digits it shows (half a unit of its last digit; the run is deterministic)."""
+    scenario, _, m = table_run
+    text = (ROOT / "docs" / "results.md").read_text()
+    row = re.search(rf"^\| `{scenario.name}` \([^)]*\) \|(.*)\|$", text, flags=re.M)
+    assert row is not None, f"docs/results.md has no row for {scenario.name}"
+    cells = [cell.strip() for cell in row[1].split("|")]
+    assert len(cells) == len(RESULTS_COLUMNS)
+    for cell, (key, factor) in zip(cells, RESULTS_COLUMNS, strict=True):
+        number = re.fullmatch(r"(\d+(?:\.(\d+))?(?:e(-?\d+))?)(?: (?:%|N|mm))?", cell)
+        assert number is not None, cell
+        decimals = len(number[2] or "") - int(number[3] or 0)
+        measured = m[key] * factor
+        assert abs(measured - float(number[1])) <= 0.5 * 10.0**-decimals * (1 + 1e-9), (
+            scenario.name,
+            key,
+            cell,
+            measured,
+        )
 
 
 def test_tool_orientation_is_held(table_run):
@@ -239,3 +276,9 @@ def test_full_wrench_estimation_on_a_redundant_arm():
     assert m["final_estimation_error"] < 0.02
     final = log.t >= log.t[-1] - 1.0
     assert np.abs(log.h_hat[final, 3:]).max() < 0.01  # N m: under 1 % of 5 N × 0.2 m
+    # What docs/results.md quotes of this run (measured 0.00028 % and 5.2e-7 N m).
+    quoted = (ROOT / "docs" / "results.md").read_text()
+    assert "the force estimate is then within 0.0003 % over the last" in quoted
+    assert "the moment estimates stay below 1e-6 N·m there" in quoted
+    assert abs(100 * m["final_estimate_error"] - 0.0003) <= 0.00005
+    assert np.abs(log.h_hat[final, 3:]).max() < 1e-6
