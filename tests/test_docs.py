@@ -145,6 +145,14 @@ QUOTED = [
         "final_force_error",
         100,
     ),
+    (
+        "docs/results.md",
+        "With ten times that noise, the estimate's error grows to 31 %",
+        "31",
+        "paper-noise-10x",
+        "final_estimate_error",
+        100,
+    ),
 ]
 
 NUMBER = re.compile(r"\d+(?:\.(\d+))?(?:e(-?\d+))?")
@@ -158,6 +166,7 @@ def quoted_runs() -> dict[str, dict[str, float]]:
     scenarios = {
         "paper": paper,
         "paper-noise": paper.replace(encoder_resolution=1e-5, velocity_noise=1e-3, seed=1),
+        "paper-noise-10x": paper.replace(encoder_resolution=1e-4, velocity_noise=1e-2, seed=1),
     }
     return {name: all_metrics(ai.simulate(s), s) for name, s in scenarios.items()}
 
