@@ -1,4 +1,5 @@
-"""``S``, the wrench selection: which rows of ``J`` it picks and how it expands ``ĥ_S``."""
+"""``S``, the wrench selection (rows of ``J``, expansion of ``ĥ_S``), and two refusals:
+``NoTaskFound``'s message, ``offline_identification`` without a free motion."""
 
 from __future__ import annotations
 

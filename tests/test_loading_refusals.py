@@ -1,0 +1,42 @@
+"""``load_robot``'s refusals of a wrench, SRDF or lock it cannot use, and the lock forms."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+
+
+def test_load_robot_refusals_name_the_argument(tmp_path):
+    """The wrench, SRDF and lock arguments of ``load_robot``: each refusal names its
+    argument and what came."""
+    cases = [
+        ({"wrench": "fx"}, ai.InvalidArgument, "wrench: expected a tuple of component names"),
+        ({"wrench": ("fx", "fw")}, ai.InvalidArgument, "wrench: expected component names"),
+        ({"locked_joints": [1]}, ai.InvalidArgument, "locked_joints: expected joint names"),
+        ({"locked_joints": 5}, ai.InvalidArgument, "locked_joints: expected a sequence of joint"),
+        ({"locked_joints": ["nope"]}, ai.InvalidArgument, "locked_joints: expected joints of"),
+        ({"srdf": tmp_path / "none.srdf"}, ai.ModelError, "srdf: no such file"),
+    ]
+    for kwargs, error, start in cases:
+        with pytest.raises(error) as info:
+            ai.load_robot("paper_2dof", **kwargs)
+        assert str(info.value).startswith(start), str(info.value)
+    unreadable = tmp_path / "bad.srdf"
+    unreadable.write_text("<robot><group_state name='home' group='arm'><joint name=")
+    with pytest.raises(ai.ModelError, match="^srdf: cannot read"):
+        ai.load_robot("paper_2dof", srdf=unreadable)
+
+
+def test_a_lock_given_as_cos_sin_is_its_angle():
+    """``(cos, sin)`` (how ``Robot.locked_joints`` reports a continuous joint) locks at the
+    angle ``atan2(sin, cos)``: the same robot as the angle itself."""
+    angle = 0.4
+    by_pair = ai.load_robot("panda", locked_joints={"panda_joint7": (np.cos(angle), np.sin(angle))})
+    by_angle = ai.load_robot("panda", locked_joints={"panda_joint7": angle})
+    assert by_pair.nv == by_angle.nv == 6
+    np.testing.assert_allclose(
+        by_pair.locked_joints["panda_joint7"], by_angle.locked_joints["panda_joint7"], rtol=1e-15
+    )
+    np.testing.assert_allclose(by_pair.locked_joints["panda_joint7"], [angle], rtol=1e-15)
