@@ -8,6 +8,8 @@ within 2 % of the set point, tangential estimate below 2 % of it, tangential pat
 from __future__ import annotations
 
 import itertools
+import re
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -19,6 +21,7 @@ from adaptive_interaction.cli import main
 from adaptive_interaction.reference import ClosedLoopIK
 
 TABLE_SCENARIOS = ["panda-table", "ur5-table", "kinova-table", "xarm7-table"]
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module", params=TABLE_SCENARIOS)
@@ -40,6 +43,114 @@ def test_table_task_meets_the_targets(table_run):
     # The tool really slid the whole stroke on the surface.
     stroke = np.linalg.norm(scenario.path.end - scenario.path.start)
     assert np.linalg.norm(log.x[-1] - log.x[0]) > 0.95 * stroke
+
+
+#: What each table run achieves (deterministic: measured on 2ed027f, 2026-12-15), as
+#: ``metric: (bound, measured)``; bounds 3× the measured value (rounded up), so a 3×
+#: regression fails where the targets above (0.02, 1e-3: 100–10⁵× looser) would not.
+#: ``overshoot`` is ``task_peak_force − 1`` (peak normal force over ``h_d``), and the time
+#: to contact is pinned 2× either way (every table task touches at 0.251 s).
+TABLE_PINS: dict[str, dict[str, tuple[float, float]]] = {
+    "panda-table": {
+        "final_force_error": (6.6e-06, 2.18e-06),
+        "final_estimate_error": (7.2e-06, 2.38e-06),
+        "final_estimation_error": (1.4e-06, 4.34e-07),
+        "final_tangential_estimate": (3.4e-06, 1.11e-06),  # [N]
+        "final_joint_error": (2.5e-08, 8.15e-09),  # [rad]
+        "penetration_error": (1.2e-06, 3.96e-07),
+        "slide_normal_estimation_error": (0.0073, 0.00241),
+        "slide_tangential_estimation_error": (0.0046, 0.00151),
+        "task_tangential_path_error": (0.0013, 0.000417),  # [m]
+        "overshoot": (0.51, 0.167),
+    },
+    "ur5-table": {
+        "final_force_error": (3e-05, 9.81e-06),
+        "final_estimate_error": (2.7e-05, 8.92e-06),
+        "final_estimation_error": (1.1e-05, 3.41e-06),
+        "final_tangential_estimate": (1.5e-05, 4.67e-06),
+        "final_joint_error": (2e-07, 6.64e-08),
+        "penetration_error": (4.4e-06, 1.46e-06),
+        "slide_normal_estimation_error": (0.026, 0.00846),
+        "slide_tangential_estimation_error": (0.0071, 0.00236),
+        "task_tangential_path_error": (0.00051, 0.000167),
+        "overshoot": (0.76, 0.251),
+    },
+    "kinova-table": {
+        "final_force_error": (2.4e-06, 7.79e-07),
+        "final_estimate_error": (2.4e-06, 7.91e-07),
+        "final_estimation_error": (4.6e-08, 1.51e-08),
+        "final_tangential_estimate": (1.4e-07, 4.63e-08),
+        "final_joint_error": (8.6e-09, 2.84e-09),
+        "penetration_error": (5.1e-07, 1.67e-07),
+        "slide_normal_estimation_error": (0.00052, 0.000171),
+        "slide_tangential_estimation_error": (0.00059, 0.000194),
+        "task_tangential_path_error": (0.00012, 3.85e-05),
+        "overshoot": (0.43, 0.141),
+    },
+    "xarm7-table": {
+        "final_force_error": (0.00031, 0.000103),
+        "final_estimate_error": (6.7e-05, 2.23e-05),
+        "final_estimation_error": (0.00027, 8.72e-05),
+        "final_tangential_estimate": (0.0011, 0.000352),
+        "final_joint_error": (3.5e-07, 1.14e-07),
+        "penetration_error": (0.00015, 4.75e-05),
+        "slide_normal_estimation_error": (0.19, 0.0618),
+        "slide_tangential_estimation_error": (0.24, 0.0793),
+        "task_tangential_path_error": (0.0017, 0.000564),
+        "overshoot": (2.5, 0.805),
+    },
+}
+
+
+def test_table_run_is_pinned_to_what_the_library_achieves(table_run):
+    """Every key metric of the table run within 3× of what it measured (``TABLE_PINS``).
+
+    Not marked slow: the runs are the module's ``table_run`` fixture, which the targets'
+    test above already pays for in the fast suite (5–9 s each); the pins add no run."""
+    scenario, _, m = table_run
+    pins = TABLE_PINS[scenario.name]
+    values = {**m, "overshoot": m["task_peak_force"] - 1.0}
+    failed = {
+        name: (values[name], bound, measured)
+        for name, (bound, measured) in pins.items()
+        if not values[name] < bound
+    }
+    assert not failed, f"{scenario.name}: (value, bound, measured) {failed}"
+    assert 0.1255 < m["time_to_contact"] < 0.502  # [s] measured 0.251; 2× either way
+
+
+#: The columns of docs/results.md's table of the table runs: metric and factor to the
+#: quoted unit (% for the relative errors, N, mm, rad).
+RESULTS_COLUMNS = (
+    ("final_force_error", 100.0),
+    ("final_estimate_error", 100.0),
+    ("final_estimation_error", 100.0),
+    ("final_tangential_estimate", 1.0),
+    ("task_tangential_path_error", 1000.0),
+    ("final_joint_error", 1.0),
+)
+
+
+def test_results_table_quotes_what_the_run_gives(table_run):
+    """Each number of the scenario's row in docs/results.md is the measured value rounded to
+    the digits it shows (half a unit of its last digit; the run is deterministic)."""
+    scenario, _, m = table_run
+    text = (ROOT / "docs" / "results.md").read_text()
+    row = re.search(rf"^\| `{scenario.name}` \([^)]*\) \|(.*)\|$", text, flags=re.M)
+    assert row is not None, f"docs/results.md has no row for {scenario.name}"
+    cells = [cell.strip() for cell in row[1].split("|")]
+    assert len(cells) == len(RESULTS_COLUMNS)
+    for cell, (key, factor) in zip(cells, RESULTS_COLUMNS, strict=True):
+        number = re.fullmatch(r"(\d+(?:\.(\d+))?(?:e(-?\d+))?)(?: (?:%|N|mm))?", cell)
+        assert number is not None, cell
+        decimals = len(number[2] or "") - int(number[3] or 0)
+        measured = m[key] * factor
+        assert abs(measured - float(number[1])) <= 0.5 * 10.0**-decimals * (1 + 1e-9), (
+            scenario.name,
+            key,
+            cell,
+            measured,
+        )
 
 
 def test_tool_orientation_is_held(table_run):
@@ -121,3 +232,9 @@ def test_full_wrench_estimation_on_a_redundant_arm():
     assert m["final_estimation_error"] < 0.02
     final = log.t >= log.t[-1] - 1.0
     assert np.abs(log.h_hat[final, 3:]).max() < 0.01  # N m: under 1 % of 5 N × 0.2 m
+    # What docs/results.md quotes of this run (measured 0.00028 % and 5.2e-7 N m).
+    quoted = (ROOT / "docs" / "results.md").read_text()
+    assert "the force estimate is then within 0.0003 % over the last" in quoted
+    assert "the moment estimates stay below 1e-6 N·m there" in quoted
+    assert abs(100 * m["final_estimate_error"] - 0.0003) <= 0.00005
+    assert np.abs(log.h_hat[final, 3:]).max() < 1e-6
