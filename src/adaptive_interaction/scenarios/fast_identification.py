@@ -151,7 +151,7 @@ def identification_first(
         approach_duration=3.0,
         settle_duration=1.0,
         free_phase=Phase.IDENTIFY,
-        excitation_window=min(FIRST_EXCITATION_WINDOW, duration),
+        excitation_window=min(FIRST_EXCITATION_WINDOW, free.duration),
     )
     return _identifying(base, free, FIRST_ADAPTATION_RATE, weighted=True).replace(
         name=f"{task.name}-identified",
