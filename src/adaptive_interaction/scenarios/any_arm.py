@@ -363,6 +363,7 @@ def _first_reachable(
         for half in half_strokes
     ]
     configurations: dict[int, FloatArray] = {}
+    frequencies: dict[int, float] = {}  # each start's contact frequency [rad/s], once
     failed: set[int] = set()
     last_error: UnreachableTarget | None = None
     tried = 0
@@ -377,9 +378,11 @@ def _first_reachable(
             try:
                 if index not in configurations:
                     configurations[index] = ik.solve(guess, begin)
-                q_begin, normal = configurations[index], press(begin)
-                normal = normal / np.linalg.norm(normal)
-                omega = contact_frequency(robot, q_begin, normal, stiffness)
+                    normal = press(begin) / np.linalg.norm(press(begin))
+                    frequencies[index] = contact_frequency(
+                        robot, configurations[index], normal, stiffness
+                    )
+                q_begin, omega = configurations[index], frequencies[index]
                 softest = min(softest, omega)
                 if omega > CONTACT_RESOLUTION * top:
                     continue

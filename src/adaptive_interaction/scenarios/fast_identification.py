@@ -30,6 +30,7 @@ from ..control import Gains, Phase, adaptation_gain
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument, UnreachableTarget
 from ..reference import ExcitingTrajectory, optimal_exciting_trajectory
+from ..robot import Robot
 from ..simulation import Scenario
 from ..simulation.run import build_tracker
 from ..simulation.surfaces import ContactPlane
@@ -69,13 +70,18 @@ def fast_identification(
     return _identifying(base, free, rate, weighted).replace(name=name, description=description)
 
 
+def tracking_weights(gains: Gains, robot: Robot) -> np.ndarray:
+    """``(K_D + F)⁻¹`` per joint, shape (nv,) [1/(N m s)]: law (8)'s tracking error settles
+    at ``σ ≈ −(K_D + F)⁻¹ Y π̃``, so the information matrix weighted by it sets the speed of
+    each excited direction."""
+    return 1.0 / (np.broadcast_to(gains.k_d, (robot.nv,)) + robot.model.damping)
+
+
 def _identifying(base: Scenario, free: ExcitingTrajectory, rate: float, weighted: bool) -> Scenario:
     """``base`` identifying along ``free`` with the log-Cholesky law and the fit."""
     robot = base.robot
     samples = [free.sample(t) for t in np.linspace(0.0, free.duration, GAIN_SAMPLES)]
-    weights = None
-    if weighted:
-        weights = 1.0 / (np.broadcast_to(base.gains.k_d, (robot.nv,)) + robot.model.damping)
+    weights = tracking_weights(base.gains, robot) if weighted else None
     information = Regressor(robot).information_matrix(samples, weights)
     k_pi = adaptation_gain(information, rate, IDENTIFICATION_REGULARIZATION)
     gains = base.gains

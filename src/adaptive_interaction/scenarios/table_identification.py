@@ -15,7 +15,7 @@ from ..errors import UnreachableTarget
 from ..reference import ClosedLoopIK, ExcitingTrajectory
 from ..robot import Robot, load_robot
 from ..simulation import Scenario
-from .fast_identification import fast_identification
+from .fast_identification import fast_identification, tracking_weights
 from .paper import EXCITATION_WINDOW
 from .registry import description, register
 from .table import table_scenario
@@ -99,8 +99,7 @@ def table_identification_scenario(
     # σ ≈ −(K_D + F)⁻¹ Y π̃, so with per-joint K_D this is the matrix that sets the speed of
     # each direction, and K_π = M_w / rate makes all excited directions converge at `rate`
     # [1/s] while the σ–π̃ loop stays slow against K_D / B_jj (stable at 1 kHz).
-    weights = 1.0 / (np.broadcast_to(base.gains.k_d, (robot.nv,)) + robot.model.damping)
-    information = regressor.information_matrix(samples, weights)
+    information = regressor.information_matrix(samples, tracking_weights(base.gains, robot))
     return base.replace(
         name=name or f"{robot.name}-table-adaptive-random",
         description=f"{robot.name}: unknown {TABLE_PAYLOAD:g} kg payload, identified, then table",
