@@ -98,6 +98,21 @@ def test_log_roundtrip(paper_run, tmp_path):
     assert again.metadata["scenario"] == "paper"
 
 
+def test_log_save_without_npz_in_a_new_folder_loads_back_from_either_path(paper_run, tmp_path):
+    """NumPy appends ``.npz``; ``save`` returns that path, creates the missing folder, and
+    ``load`` finds the file from the name the user typed as well."""
+    _, log = paper_run
+    typed = tmp_path / "new" / "deeper" / "run.log"
+    written = log.save(typed)
+    assert written == typed.with_name("run.log.npz") and written.is_file()
+    for path in (typed, written, str(typed)):
+        np.testing.assert_array_equal(ai.Log.load(path).tau, log.tau)
+    with pytest.raises(ai.InvalidArgument, match="path: expected a log written by Log.save"):
+        ai.Log.load(tmp_path / "absent.npz")
+    with pytest.raises(ai.InvalidArgument, match=r"path: expected a file path .*got int"):
+        log.save(7)
+
+
 def test_simulation_is_deterministic(paper_run):
     scenario, log = paper_run
     short = scenario.replace(task_duration=0.5)

@@ -41,13 +41,14 @@ def test_continuous_joints_need_unit_cos_sin_pairs(robots):
 
 
 def test_more_wrench_components_than_joints_are_not_observable(paper_robot):
-    """Six components on a 2-DOF arm: at most two are observable (the run used to converge
-    to a wrong wrench, fx 0.857 instead of 1.0)."""
-    ctrl = ai.AdaptiveInteractionController(
-        ai.Regressor(paper_robot), wrench=("fx", "fy", "fz", "mx", "my", "mz")
-    )
-    with pytest.raises(ai.NotObservable, match="at most 2 are observable"):
-        ctrl.check_observability(np.array([0.3, -1.2]))
+    """Six components on a 2-DOF arm: at most two are observable at any pose (eq. 18; the
+    run used to converge to a wrong wrench, fx 0.857 instead of 1.0). ``S J`` (r, nv) never
+    has rank above nv, so the constructor refuses them (it used to wait for
+    ``check_observability``); two components on two joints are accepted."""
+    regressor = ai.Regressor(paper_robot)
+    with pytest.raises(ai.NotObservable, match="6 components .* 2 joints: at most 2 are obs"):
+        ai.AdaptiveInteractionController(regressor, wrench=("fx", "fy", "fz", "mx", "my", "mz"))
+    assert ai.AdaptiveInteractionController(regressor, wrench=("fx", "fy")).wrench == ("fx", "fy")
 
 
 def test_the_cli_reports_the_tip_and_locked_joints_and_records_last(tmp_path, capsys):

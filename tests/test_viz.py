@@ -200,9 +200,15 @@ def test_the_view_checks_what_it_is_given(paper_log, tmp_path, capsys):
     ur5 = ai.scenarios.get("ur5-table")
     with pytest.raises(ai.errors.InvalidArgument, match=r"log: expected a run of ur5"):
         viz.record(log, ur5, tmp_path / "replay.html")
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")  # a file where the folder should be
+    with pytest.raises(ai.errors.InvalidArgument, match="path: expected a file in a folder"):
+        viz.record(log.slice(log.t >= 5.9), scenario, blocker / "replay.html")
     with pytest.raises(ai.errors.InvalidArgument, match="path: expected a writable file"):
-        viz.record(log.slice(log.t >= 5.9), scenario, tmp_path / "missing" / "replay.html")
+        viz.record(log.slice(log.t >= 5.9), scenario, tmp_path)  # a folder, not a file
     capsys.readouterr()
-    viz.record(log.slice(log.t >= 5.9), scenario, tmp_path / "replay.html")
+    # A missing folder is created (as Log.save and write_urdf do): the replay is not lost.
+    viz.record(log.slice(log.t >= 5.9), scenario, tmp_path / "missing" / "replay.html")
+    assert (tmp_path / "missing" / "replay.html").stat().st_size > 0
     # The temporary server's URL is dead once record returns: not printed (review 6).
     assert "http" not in capsys.readouterr().out

@@ -57,3 +57,11 @@ def test_offline_identification_needs_a_free_motion():
     assert str(info.value) == (
         "scenario: expected a two-phase scenario (with a free motion), got paper"
     )
+
+
+def test_controller_refuses_a_string_wrench_before_the_default_gains():
+    """``wrench="fz"`` is one name, not a sequence: refused by name with the tuple it
+    meant, before the default gains iterate it (they used to split it into "f", "z")."""
+    regressor = ai.Regressor(ai.load_robot("paper_2dof"))
+    with pytest.raises(ai.InvalidArgument, match=r"wrench: .*one component: \('fz',\)"):
+        ai.AdaptiveInteractionController(regressor, wrench="fz")

@@ -7,6 +7,8 @@ Each helper returns a clean ``float64`` value or raises
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -144,3 +146,22 @@ def two_or_more_dofs(robot_name: str, nv: int) -> None:
         raise InvalidArgument(
             "robot", "an arm with at least 2 degrees of freedom", f"{robot_name} with nv = {nv}"
         )
+
+
+def output_file(name: str, path: Any) -> Path:
+    """``path`` as a :class:`~pathlib.Path` whose folder exists (created if missing), for
+    a writer about to fill it: a finished run is never lost to a folder not made yet.
+
+    Raises:
+        InvalidArgument: ``path`` is not a path, or its folder cannot be created (a file
+            in the way, no permission).
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise InvalidArgument(name, "a file path (str or os.PathLike)", type(path).__name__)
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        expected = "a file in a folder that can be created"
+        raise InvalidArgument(name, expected, f"{path}: {error.strerror}") from error
+    return path

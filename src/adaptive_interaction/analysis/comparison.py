@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import positive_scalar
+from .._validation import output_file, positive_scalar
 from ..errors import InvalidArgument
 from ..simulation import Log, Scenario, simulate
 from ..simulation.faults import Faults
@@ -116,7 +116,7 @@ def save_comparison_figure(
     axes[0].set_ylabel("normal force [N]")
     axes[0].legend(loc="lower right", fontsize=8)
     figure.tight_layout()
-    path = Path(path)
+    path = output_file("path", path)
     figure.savefig(path, dpi=110)
     plt.close(figure)
     return path

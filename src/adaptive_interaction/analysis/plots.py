@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
+from .._validation import output_file
 from ..simulation import Log, Scenario
 from .metrics import joint_errors, normal_component, true_normals
 from .surface_metrics import normal_angle_error
@@ -263,7 +264,8 @@ def save_figures(log: Log, scenario: Scenario, directory: str | Path) -> list[Pa
 
 def save_comparison(runs: dict[str, tuple[Log, Scenario]], path: str | Path) -> Path:
     """Write :func:`comparison_figure` to ``path``."""
+    path = output_file("path", path)
     fig = comparison_figure(runs)
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    return Path(path)
+    return path

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from .. import scenarios
+from .._validation import output_file
 from ..control.contact_detection import ContactDetection
 from ..control.safeguards import Safeguards
 from ..dynamics.regressor import Regressor
@@ -326,7 +327,7 @@ class SweepResult:
 
     def save(self, path: str | Path) -> Path:
         """Write the summary and every run to a JSON file; return its path."""
-        path = Path(path)
+        path = output_file("path", path)
         payload = {"summary": self.summary(), "runs": self.runs}
         path.write_text(json.dumps(payload, indent=1, default=float))
         return path

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._validation import FloatArray, positive_scalar, vector
+from .._validation import FloatArray, output_file, positive_scalar, vector
 from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..robot import Robot, load_robot, robot_names
 from ..simulation import Log, Scenario
@@ -382,7 +382,7 @@ def record(log: Log, scenario: Scenario, path: str | Path, fps: float = 30.0) ->
 
     A temporary meshcat server on 127.0.0.1 assembles the scene and is stopped afterwards.
     """
-    path = Path(path)
+    path = output_file("path", path)
     nq = scenario.robot.model.nq
     if np.shape(log.q)[1:] != (nq,):
         raise InvalidArgument(

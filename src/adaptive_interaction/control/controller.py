@@ -49,6 +49,7 @@ from .._validation import FloatArray, check_type, positive_scalar, vector
 from ..dynamics.regressor import Regressor
 from ..dynamics.wrench import WrenchSelection, smallest_singular_value
 from ..errors import InvalidArgument, NonFiniteTorque, NonFiniteValue
+from ..robot import Robot
 from .estimate import AugmentedEstimate
 from .frozen_dynamics import FrozenParameterDynamics
 from .gains import Gains, GainSchedule
@@ -106,14 +107,14 @@ class AdaptiveInteractionController:
         parametrization: str = "euclidean",
     ) -> None:
         _check_arguments(regressor, gains, safeguards, parametrization)
-        gains = _robot_gains(regressor, wrench) if gains is None else gains
         self.regressor, self.robot = regressor, regressor.robot
         model = regressor.model
         self.model: pin.Model = model
         self.data: pin.Data = model.createData()
         nv, p = model.nv, regressor.n_params
         self.nv, self.n_params = nv, p
-        self._selection = WrenchSelection(self.robot.wrench if wrench is None else wrench)
+        self._selection = _wrench_selection(self.robot, wrench, nv)
+        gains = _robot_gains(regressor, self._selection.names) if gains is None else gains
         self.wrench, self.wrench_indices = self._selection.names, self._selection.indices
         self._index_list, self._tip = self._selection.index_list, self.robot.tip_frame_id
         self._wrench_rows = self._selection.rows
@@ -435,9 +436,19 @@ def _checked_period(dt: float, lam: FloatArray) -> float:
     return dt
 
 
-def _robot_gains(regressor: Regressor, wrench: tuple[str, ...] | list[str] | None) -> Gains:
-    """The default gains, scaled to the robot (:meth:`~.gains.Gains.for_robot`)."""
-    return Gains.for_robot(regressor.robot, wrench=None if wrench is None else tuple(wrench))
+def _wrench_selection(
+    robot: Robot, wrench: tuple[str, ...] | list[str] | None, nv: int
+) -> WrenchSelection:
+    """``S`` of ``wrench`` (default the robot's), refused if it has more rows than joints."""
+    selection = WrenchSelection(robot.wrench if wrench is None else wrench)
+    selection.check_count(nv)
+    return selection
+
+
+def _robot_gains(regressor: Regressor, wrench: tuple[str, ...]) -> Gains:
+    """The default gains, scaled to the robot (:meth:`~.gains.Gains.for_robot`) for the
+    checked ``wrench`` components."""
+    return Gains.for_robot(regressor.robot, wrench=wrench)
 
 
 def _initial_parameters(regressor: Regressor, value: ArrayLike | None) -> FloatArray:

@@ -75,6 +75,16 @@ class WrenchSelection:
         full[self.rows] = values  # a slice when the rows are contiguous: no fancy index
         return full
 
+    def check_count(self, joints: int) -> None:
+        """Raise :class:`NotObservable` if more components than ``joints`` are estimated:
+        ``S J`` (r, nv) has rank at most nv at every configuration (eq. 18)."""
+        if self.size > joints:
+            raise NotObservable(
+                f"wrench: {self.size} components {list(self.names)} on an arm with "
+                f"{joints} joints: at most {joints} are observable (eq. 18); estimate fewer, "
+                "e.g. the forces along the task axes"
+            )
+
     def check_observable(self, wrench_jacobian: FloatArray, tolerance: float) -> None:
         """Raise :class:`NotObservable` if ``S J`` (r, nv) loses rank (eq. 18).
 
@@ -82,13 +92,7 @@ class WrenchSelection:
         no tracking error the law (15) can see: its estimate would drift. The message names
         the components and the smallest singular value.
         """
-        components, joints = wrench_jacobian.shape
-        if components > joints:
-            raise NotObservable(
-                f"wrench: {components} components {list(self.names)} on an arm with "
-                f"{joints} joints: at most {joints} are observable (eq. 18); estimate fewer, "
-                "e.g. the forces along the task axes"
-            )
+        self.check_count(wrench_jacobian.shape[1])
         U, singular, _ = np.linalg.svd(wrench_jacobian, full_matrices=False)
         smallest = float(singular[-1])
         if smallest < tolerance:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validation import FloatArray
+from .._validation import FloatArray, output_file
 from ..control import Phase
 from ..errors import InvalidArgument
 
@@ -73,17 +73,26 @@ class Log:
     metadata: dict[str, object] = field(default_factory=dict)
 
     def save(self, path: str | Path) -> Path:
-        """Write the log to a compressed ``.npz`` file; return its path."""
-        path = Path(path)
+        """Write the log to a compressed ``.npz`` file; return its path.
+
+        NumPy appends ``.npz`` to a ``path`` without it (``run.log`` → ``run.log.npz``:
+        the returned path, which :meth:`load` also finds from ``run.log``). Missing parent
+        directories are created, so a finished run is never lost to a typo'd folder.
+        """
+        path = output_file("path", path)
         arrays = {name: getattr(self, name) for name in LOG_ARRAYS}
         np.savez_compressed(path, metadata=json.dumps(self.metadata), **arrays)
-        return path if path.suffix == ".npz" else path.with_suffix(path.suffix + ".npz")
+        return _npz_path(path)
 
     @classmethod
     def load(cls, path: str | Path) -> Log:
-        """Read a log written by :meth:`save`."""
+        """Read a log written by :meth:`save` (given the path passed to it or the one it
+        returned)."""
+        path = Path(path)
+        if not path.exists() and _npz_path(path).exists():
+            path = _npz_path(path)
         try:
-            with np.load(Path(path), allow_pickle=False) as data:
+            with np.load(path, allow_pickle=False) as data:
                 arrays = {name: np.array(data[name]) for name in LOG_ARRAYS}
                 metadata = json.loads(str(data["metadata"]))
         except (OSError, KeyError, ValueError) as error:
@@ -149,3 +158,8 @@ class Recorder:
     def finish(self, metadata: dict[str, object]) -> Log:
         """The :class:`Log` of the recorded rows."""
         return Log(**self.arrays, metadata=metadata)
+
+
+def _npz_path(path: Path) -> Path:
+    """Where :func:`numpy.savez_compressed` writes ``path``: ``.npz`` appended if missing."""
+    return path if path.suffix == ".npz" else path.with_suffix(path.suffix + ".npz")

@@ -1,0 +1,378 @@
+"""The floor of each issue-#14 row in Python: the fewest calls the equations need, inlined.
+
+Examples:
+    python benchmarks/floors.py                  # Panda and xArm7, 9 runs of 300 batches
+    python benchmarks/floors.py --robots ur5 panda --runs 5
+
+For the regressor (eq. 2), the free step (laws 7–8) and the contact step (laws 14–15),
+each *floor* is the library's own arithmetic with everything else taken away: no class,
+no method call, no shape or dtype check, no phase logic, no guard; the controller's own
+mixing matrix, polarised model copies and buffers, preallocated; one finite test of the
+inputs (regressor) or of the torque (steps), which the library's contract needs. What is
+left is the unavoidable sequence: Pinocchio's calls (two polarised regressors or two RNEA
+passes, one Jacobian) and the NumPy calls of the equations (the mixing product, the
+subtraction of the two regressors, the friction diagonals, ``Y_aᵀ σ dt``, the gain,
+``π̂ + Δπ̂``, ``Y_a π̂_a``, the finite test). Each floor computes the library's torque bit
+for bit (tests/test_floors.py holds them to it), so it is not a straw man.
+
+If a floor is above its target, no Python arrangement of the same equations meets the
+target on this machine: the target needs compiled code around Pinocchio's calls. Ratios
+are against one ``pin.computeJointTorqueRegressor`` call measured in the same run, as in
+``bench_step.py``. Not part of the package; nothing here is a timed test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import harness  # this folder is on sys.path when the script runs
+import numpy as np
+import pinocchio as pin
+
+from adaptive_interaction import scenarios
+from adaptive_interaction.control import AdaptiveInteractionController, Gains, Phase
+from adaptive_interaction.control.mixing import BLOCKS
+from adaptive_interaction.dynamics.regressor import Regressor
+from adaptive_interaction.robot import Robot
+from adaptive_interaction.simulation.run import (
+    _Run,
+    build_controller,
+    build_plant,
+    build_tracker,
+    task_start_configuration,
+)
+
+#: Issue #14's targets (ratio to one regressor call) of the three rows measured here.
+TARGETS = {"regressor": 2.5, "step free": 3.5, "step contact": 2.2}
+
+DT = 1e-3  # [s] the control period of the steps
+
+
+@dataclass
+class Floors:
+    """The three inlined sequences on one robot and state, and the library's calls."""
+
+    regressor: Callable[[], np.ndarray]
+    step_free: Callable[[], np.ndarray]
+    step_contact: Callable[[], np.ndarray]
+    library: dict[str, Callable[[], object]]
+    floor: Callable[[], object]
+
+
+def build(robot: Robot, seed: int = 0) -> Floors:
+    """The floors of ``robot`` at the benchmarks' state (``harness._state``)."""
+    q, dq, q_d, dq_d, ddq_d = harness._state(robot, seed)
+    regressor = Regressor(robot)
+    free = AdaptiveInteractionController(regressor, gains=Gains(), phase=Phase.FREE)
+    contact = AdaptiveInteractionController(regressor, gains=Gains(), phase=Phase.CONTACT)
+    free.step(q, dq, q_d, dq_d, ddq_d, DT)  # builds the mixing map for DT
+    contact.step(q, dq, q_d, dq_d, ddq_d, DT)
+    model, data = robot.model, robot.model.createData()
+    Y = np.zeros((robot.nv, regressor.n_params))
+    library = {
+        "regressor": lambda: regressor(q, dq, dq_d, ddq_d, out=Y),
+        "step free": lambda: free.step(q, dq, q_d, dq_d, ddq_d, DT),
+        "step contact": lambda: contact.step(q, dq, q_d, dq_d, ddq_d, DT),
+    }
+    return Floors(
+        regressor=regressor_floor(regressor, q, dq, dq_d, ddq_d),
+        step_free=free_floor(free, q, dq, q_d, dq_d, ddq_d),
+        step_contact=contact_floor(contact, q, dq, q_d, dq_d, ddq_d),
+        library=library,
+        floor=lambda: pin.computeJointTorqueRegressor(model, data, q, dq, ddq_d),
+    )
+
+
+def _diagonal(flat: np.ndarray, start: int, count: int, stride: int) -> np.ndarray:
+    """The strided view of ``count`` diagonal entries of a flattened block."""
+    return flat[start : start + count * stride : stride]
+
+
+def regressor_floor(
+    regressor: Regressor, q: np.ndarray, dq: np.ndarray, dq_r: np.ndarray, ddq_r: np.ndarray
+) -> Callable[[], np.ndarray]:
+    """``Y`` (eq. 2): one finite test of the inputs, the halves in one product, the two
+    polarised regressor calls subtracted into ``Y``, the friction diagonals."""
+    nv, layout = regressor.model.nv, regressor._layout
+    n = layout.n_inertial
+    Y = np.zeros((nv, regressor.n_params))
+    stacked, halves = np.zeros(regressor.model.nq + 3 * nv), np.zeros(2 * nv)
+    half_sum, half_difference = halves[:nv], halves[nv:]
+    halving = regressor._halving
+    models = regressor._model_sum, regressor._data_sum
+    others = regressor._model_difference, regressor._data_difference
+    zero, inertial, flat = np.zeros(nv), Y[:, :n], Y.reshape(-1)
+    stride = regressor.n_params + 1
+    viscous = (
+        _diagonal(flat, layout.viscous_offset, nv, stride) if layout.viscous_friction else None
+    )
+    armature = _diagonal(flat, layout.armature_offset, nv, stride) if layout.armature else None
+    coulomb = (
+        _diagonal(flat, layout.coulomb_offset, nv, stride) if layout.coulomb_friction else None
+    )
+    inverse_scale = 1.0 / np.broadcast_to(layout.coulomb_velocity, (nv,))
+    dot, concatenate, subtract, tanh = np.dot, np.concatenate, np.subtract, np.tanh
+    jtr = pin.computeJointTorqueRegressor
+
+    def run() -> np.ndarray:
+        concatenate((q, dq, dq_r, ddq_r), out=stacked)
+        if not math.isfinite(stacked.dot(stacked)):
+            raise ValueError("non-finite input")
+        dot(halving, stacked, out=halves)
+        subtract(
+            jtr(*models, q, half_sum, ddq_r), jtr(*others, q, half_difference, zero), out=inertial
+        )
+        if viscous is not None:
+            viscous[...] = dq_r
+        if armature is not None:
+            armature[...] = ddq_r
+        if coulomb is not None:
+            tanh(dq_r * inverse_scale, out=coulomb)
+        return Y
+
+    return run
+
+
+def free_floor(
+    ctrl: AdaptiveInteractionController,
+    q: np.ndarray,
+    dq: np.ndarray,
+    q_d: np.ndarray,
+    dq_d: np.ndarray,
+    ddq_d: np.ndarray,
+) -> Callable[[], np.ndarray]:
+    """Laws (7)–(8) in the free phase: the mixing product, ``Y_aᵀ`` (two regressor calls,
+    the friction diagonals, ``S J``), ``Δπ̂_a = K⁻¹ Y_aᵀ σ dt``, ``τ = Y_a π̂_a⁺`` (the last
+    row of ``Y_aᵀ`` is ``K_D σ``), one finite test of ``τ``, the commit."""
+    regressor, mixing = ctrl.regressor, ctrl._mixing
+    nv, p, layout = ctrl.nv, ctrl.n_params, regressor._layout
+    n, n_a = layout.n_inertial, len(ctrl._estimate.current)
+    # As the controller lays them out: Y_aᵀ's rows, then the mixing map's outputs, whose
+    # first block (K_D σ) is Y_aᵀ's last row (it multiplies the trailing 1 of π̂_a).
+    buffer = ctrl._Y_aT.base.copy()
+    Y_aT, w = buffer[:n_a], buffer[n_a - 1 :].reshape(-1)
+    z, matrix = np.zeros(5 * nv), mixing.matrix
+    blocks = {name: w[i * nv : (i + 1) * nv] for i, name in enumerate(BLOCKS)}
+    sigma_dt, dq_r, ddq_r = blocks["sigma_dt"], blocks["dq_r"], blocks["ddq_r"]
+    half_sum, half_difference = blocks["half_sum"], blocks["half_difference"]
+    inertial, flat, stride = Y_aT[:n], Y_aT.reshape(-1), nv + 1
+    viscous = (
+        _diagonal(flat, layout.viscous_offset * nv, nv, stride) if layout.viscous_friction else None
+    )
+    coulomb = (
+        _diagonal(flat, layout.coulomb_offset * nv, nv, stride) if layout.coulomb_friction else None
+    )
+    inverse_scale = 1.0 / np.broadcast_to(layout.coulomb_velocity, (nv,))
+    rows = ctrl._wrench_rows
+    JS_rows = Y_aT[p:-1]
+    sum_t = regressor._data_sum.jointTorqueRegressor.T
+    difference_t = regressor._data_difference.jointTorqueRegressor.T
+    models = regressor._model_sum, regressor._data_sum
+    others = regressor._model_difference, regressor._data_difference
+    zero = np.zeros(nv)
+    current = ctrl._estimate.current.copy()
+    proposed, gradient = np.zeros_like(current), np.zeros_like(current)
+    scale = ctrl._law._scale_free
+    assert scale is not None, "the floor is written for a diagonal K_π (Gains' default)"
+    tau = np.zeros(nv)
+    model, data, tip = ctrl.model, ctrl.model.createData(), ctrl.robot.tip_frame_id
+    jtr, jacobian, frame = (
+        pin.computeJointTorqueRegressor,
+        pin.computeFrameJacobian,
+        pin.LOCAL_WORLD_ALIGNED,
+    )
+    concatenate, subtract, multiply, add, tanh = (
+        np.concatenate,
+        np.subtract,
+        np.multiply,
+        np.add,
+        np.tanh,
+    )
+
+    def run() -> np.ndarray:
+        concatenate((q_d, dq_d, q, dq, ddq_d), out=z)
+        matrix.dot(z, out=w)
+        jtr(*models, q, half_sum, ddq_r)
+        jtr(*others, q, half_difference, zero)
+        subtract(sum_t, difference_t, out=inertial)
+        if viscous is not None:
+            viscous[...] = dq_r
+        if coulomb is not None:
+            tanh(dq_r * inverse_scale, out=coulomb)
+        JS_rows[...] = jacobian(model, data, q, tip, frame)[rows]
+        Y_aT.dot(sigma_dt, out=gradient)
+        multiply(gradient, scale, out=gradient)
+        add(current, gradient, out=proposed)
+        proposed.dot(Y_aT, out=tau)
+        if not math.isfinite(tau.dot(tau)):
+            raise ValueError("non-finite torque")
+        current[...] = proposed
+        return tau
+
+    return run
+
+
+def contact_floor(
+    ctrl: AdaptiveInteractionController,
+    q: np.ndarray,
+    dq: np.ndarray,
+    q_d: np.ndarray,
+    dq_d: np.ndarray,
+    ddq_d: np.ndarray,
+) -> Callable[[], np.ndarray]:
+    """Laws (14)–(15): the mixing product, ``ĥ⁺ = ĥ + K_h⁻¹ S J σ dt`` (the gain folded into
+    ``σ_h``), ``τ = Y π̂ + K_D σ + F̂ q̇_r + Jᵀ Sᵀ ĥ⁺`` (two RNEA passes on the models holding
+    ``π̂``), one finite test of ``τ``, the commit."""
+    mixing, frozen = ctrl._mixing, ctrl._frozen
+    nv = ctrl.nv
+    w, z, matrix = mixing.out.copy(), np.zeros(5 * nv), mixing.matrix
+    blocks = {name: w[i * nv : (i + 1) * nv] for i, name in enumerate(BLOCKS)}
+    sigma_wrench, ddq_r = blocks["sigma_wrench"], blocks["ddq_r"]
+    half_sum, half_difference = blocks["half_sum"], blocks["half_difference"]
+    damping, dq_r = blocks["damping_id"], blocks["dq_r"]
+    rows = ctrl._wrench_rows
+    h = ctrl._estimate.wrench.copy()
+    h_next, product, tau = np.zeros_like(h), np.zeros(nv), np.zeros(nv)
+    models = frozen._sum, frozen._sum_data
+    others = frozen._difference, frozen._difference_data
+    coulomb = ctrl.regressor.coulomb_friction
+    inverse_scale = 1.0 / np.broadcast_to(ctrl.regressor.coulomb_velocity, (nv,))
+    friction, friction_term = frozen._sum.friction, np.zeros(nv)
+    zero = np.zeros(nv)
+    model, data, tip = ctrl.model, ctrl.model.createData(), ctrl.robot.tip_frame_id
+    rnea, jacobian, frame = pin.rnea, pin.computeFrameJacobian, pin.LOCAL_WORLD_ALIGNED
+    concatenate, subtract, add, multiply, tanh = (
+        np.concatenate,
+        np.subtract,
+        np.add,
+        np.multiply,
+        np.tanh,
+    )
+
+    def run() -> np.ndarray:
+        concatenate((q_d, dq_d, q, dq, ddq_d), out=z)
+        matrix.dot(z, out=w)
+        JS = jacobian(model, data, q, tip, frame)[rows]
+        add(h, JS.dot(sigma_wrench), out=h_next)
+        subtract(
+            rnea(*models, q, half_sum, ddq_r), rnea(*others, q, half_difference, zero), out=tau
+        )
+        add(tau, damping, out=tau)
+        if coulomb:
+            tanh(dq_r * inverse_scale, out=friction_term)
+            multiply(friction_term, friction, out=friction_term)
+            add(tau, friction_term, out=tau)
+        h_next.dot(JS, out=product)
+        add(tau, product, out=tau)
+        if not math.isfinite(tau.dot(tau)):
+            raise ValueError("non-finite torque")
+        h[...] = h_next
+        return tau
+
+    return run
+
+
+def measure(robot_name: str, repeats: int) -> list[tuple[str, float, float, float]]:
+    """Median µs of the floor call, then per row: library and floor medians [µs], floor's
+    ratio. Every case is timed in batches of 10 after a warm-up (``harness.measure``)."""
+    robot = harness.scene_robot(robot_name)
+    floors = build(robot)
+    inlined = {
+        "regressor": floors.regressor,
+        "step free": floors.step_free,
+        "step contact": floors.step_contact,
+    }
+    base = float(np.median(harness.measure(floors.floor, repeats)))
+    rows = []
+    for row, function in inlined.items():
+        library = float(np.median(harness.measure(floors.library[row], repeats)))
+        floor = float(np.median(harness.measure(function, repeats)))
+        rows.append((row, library, floor, base))
+    return rows
+
+
+def millisecond_parts(name: str = "paper", steps: int = 2500) -> dict[str, Callable[[], object]]:
+    """The parts of one simulated millisecond of scenario ``name`` at the state its run
+    reaches after ``steps`` control steps (in contact on ``paper``): the plant's Pinocchio
+    calls alone (RK4: four stages of one Jacobian and one ``aba``), the library's plant step,
+    the closed-form IK, and the contact step's floor."""
+    scenario = scenarios.get(name)
+    ctrl, tracker = build_controller(scenario), build_tracker(scenario)
+    run = _Run(scenario, ctrl, tracker, task_start_configuration(scenario, tracker),
+               build_plant(scenario))  # fmt: skip
+    for k in range(steps):
+        run.step(k, None)
+    plant, dt = run.plant, scenario.dt
+    q, dq = plant.q.copy(), plant.dq.copy()
+    q_d, dq_d, ddq_d, _, _ = run.schedule.reference(steps, run.t, dt, ctrl)
+    tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, dt).copy()
+    model, data, frame = plant.model, plant.model.createData(), plant._frame
+    jacobian, aba, world = pin.computeFrameJacobian, pin.aba, pin.LOCAL_WORLD_ALIGNED
+
+    def plant_calls() -> None:
+        for _ in range(4):
+            jacobian(model, data, q, frame, world)
+            aba(model, data, q, dq, tau)
+
+    def plant_step() -> None:
+        plant.reset(q, dq)
+        plant.step(tau, dt)
+
+    task = run.schedule.task
+    position, velocity, acceleration = task.path.sample(run.t - task.start_time)
+    return {
+        "plant: 4 × (Jacobian + aba) alone": plant_calls,
+        "plant step (library, RK4)": plant_step,
+        "IK (closed form, library)": lambda: tracker.track(position, velocity, acceleration, dt),
+        "contact step floor": contact_floor(ctrl, q, dq, q_d, dq_d, ddq_d),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robots", nargs="*", default=["panda", "xarm7"])
+    parser.add_argument("--runs", type=int, default=9, help="runs per robot (median of runs)")
+    parser.add_argument("--repeats", type=int, default=300, help="batches per case and run")
+    parser.add_argument("--no-millisecond", action="store_true", help="skip the paper's ms")
+    args = parser.parse_args(argv)
+    print(f"{'robot':8s} {'row':14s} {'library':>18s} {'floor':>18s} {'target':>8s}")
+    for name in args.robots:
+        runs = np.array([[r[1:] for r in measure(name, args.repeats)] for _ in range(args.runs)])
+        for i, row in enumerate(TARGETS):
+            library, floor, base = (np.median(runs[:, i, j]) for j in range(3))
+            lib_ratio = np.median(runs[:, i, 0] / runs[:, i, 2])
+            floor_ratio = np.median(runs[:, i, 1] / runs[:, i, 2])
+            verdict = "below" if floor_ratio <= TARGETS[row] else "ABOVE"
+            print(
+                f"{name:8s} {row:14s} {library:7.2f} µs {lib_ratio:5.2f}× "
+                f"{floor:7.2f} µs {floor_ratio:5.2f}× {TARGETS[row]:6.1f}×  floor {verdict} target"
+                f"  (one regressor call {base:.2f} µs)"
+            )
+    if not args.no_millisecond:
+        print_millisecond(args.runs, args.repeats)
+    return 0
+
+
+def print_millisecond(runs: int, repeats: int) -> None:
+    """The parts of a simulated millisecond of ``paper`` against 25× real time (40 µs)."""
+    parts = millisecond_parts()
+    medians = {
+        part: float(np.median([np.median(harness.measure(f, repeats)) for _ in range(runs)]))
+        for part, f in parts.items()
+    }
+    print("\none simulated millisecond of paper (25× real time leaves 40 µs for all of it):")
+    for part, median in medians.items():
+        print(f"  {part:40s} {median:7.2f} µs")
+    bound = sum(medians[p] for p in parts if p != "plant step (library, RK4)")
+    print(
+        f"  {'sum without the plant step (a floor)':40s} {bound:7.2f} µs = at most "
+        f"{1000.0 / bound:.1f}× real time, before the force loop, the path, the log and the loop"
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,38 @@
+"""benchmarks/floors.py's inlined sequences compute the library's results bit for bit.
+
+The floors are the evidence that issue #14's targets sit below what Python can do with the
+same equations; that evidence holds only if each floor does the library's whole arithmetic
+(no term left out). Exact equality is the right tolerance: the floors call the same
+Pinocchio functions and NumPy operations in the same order on the same buffers' values.
+No timing is asserted here.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import floors  # noqa: E402  (the benchmarks are not part of the package)
+import harness  # noqa: E402
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "ur5", "panda", "xarm7"])
+def test_each_floor_equals_the_library_over_successive_steps(name):
+    """Three calls in lockstep: the steps adapt (π̂ in free, ĥ in contact), so equality on
+    the second and third calls also checks the floors' commits. The xArm7 has Coulomb and
+    viscous columns, the Panda viscous only, the paper arm neither."""
+    built = floors.build(harness.scene_robot(name))
+    inlined = {
+        "regressor": built.regressor,
+        "step free": built.step_free,
+        "step contact": built.step_contact,
+    }
+    for row, floor in inlined.items():
+        for _ in range(3):
+            expected = np.array(built.library[row](), copy=True)
+            np.testing.assert_array_equal(floor(), expected, err_msg=f"{name}: {row}")
