@@ -46,9 +46,14 @@ class Target:
 TARGETS: dict[str, Target] = {
     "force_loop": Target("control/force_loop.py", ("test_force_loop.py",)),
     "contact_detection": Target("control/contact_detection.py", ("test_contact_detection.py",)),
-    "safeguards": Target("control/safeguards.py", ("test_safeguards.py",)),
+    "safeguards": Target(
+        "control/safeguards.py", ("test_safeguards.py", "test_safeguard_settings.py")
+    ),
     "metrics": Target("analysis/metrics.py", ("test_metrics.py",)),
-    "controller": Target("control/controller.py", ("test_controller.py", "test_safeguards.py")),
+    "controller": Target(
+        "control/controller.py",
+        ("test_controller.py", "test_safeguards.py", "test_bumpless_changes.py"),
+    ),
     "laws": Target(
         "control/laws.py",
         ("test_laws.py", "test_controller.py", "test_physical.py", "test_consistent.py"),

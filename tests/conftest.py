@@ -63,3 +63,9 @@ def traced_allocation(step: Callable[[int], object], steps: int = 50) -> tuple[i
     finally:
         tracemalloc.stop()
     return current, peak
+
+
+@pytest.fixture(scope="session")
+def paper_regressor(paper_robot: ai.Robot) -> ai.Regressor:
+    """The paper arm's regressor (no friction columns: its URDF has none)."""
+    return ai.Regressor(paper_robot)

@@ -1,27 +1,18 @@
-"""Estimator safeguards: projection, dead zone, leakage, torque saturation, bumpless changes."""
+"""Estimator safeguards in the step: projection, box, dead zone, leakage, torque saturation
+(their settings and refusals: test_safeguard_settings.py; bumpless changes:
+test_bumpless_changes.py)."""
 
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
 from adaptive_interaction.control.safeguards import Safeguards
-from adaptive_interaction.errors import InvalidArgument
+
+from .step_inputs import step_inputs
 
 DT = 1e-3
-
-
-@pytest.fixture(scope="module")
-def paper_regressor() -> ai.Regressor:
-    return ai.Regressor(ai.load_robot("paper_2dof"))
-
-
-def _state(nv: int, seed: int = 0) -> tuple[np.ndarray, ...]:
-    rng = np.random.default_rng(seed)
-    q = rng.uniform(-1, 1, nv)
-    return q, rng.normal(size=nv), q + 0.05, rng.normal(size=nv), rng.normal(size=nv)
 
 
 def test_default_safeguards_change_nothing(paper_regressor: ai.Regressor) -> None:
@@ -30,7 +21,7 @@ def test_default_safeguards_change_nothing(paper_regressor: ai.Regressor) -> Non
     guarded = ai.AdaptiveInteractionController(paper_regressor, safeguards=Safeguards())
     assert not Safeguards().active
     for k in range(20):
-        state = _state(2, k)
+        state = step_inputs(2, k)
         np.testing.assert_array_equal(plain.step(*state, DT), guarded.step(*state, DT))
     np.testing.assert_array_equal(plain.theta_hat, guarded.theta_hat)
     np.testing.assert_array_equal(plain.h_hat, guarded.h_hat)
@@ -60,29 +51,13 @@ def test_parameter_box_holds_every_step(paper_regressor: ai.Regressor) -> None:
     lower, upper = np.asarray(guard.parameter_lower), np.asarray(guard.parameter_upper)
     left = False
     for k in range(300):
-        state = _state(2, k)
+        state = step_inputs(2, k)
         ctrl.step(*state, DT)
         free.step(*state, DT)
         theta = ctrl.theta_hat
         assert np.all(theta >= lower) and np.all(theta <= upper)
         left |= bool(np.any((free.theta_hat < lower) | (free.theta_hat > upper)))
     assert left
-
-
-def test_recommended_box_contains_the_urdf_and_a_payload() -> None:
-    """The true parameters, with and without a 2 kg payload, lie in the recommended box, and
-    the torque limits are the URDF's efforts."""
-    for name in ("paper_2dof", "panda", "ur5", "kinova", "xarm7", "z1"):
-        robot = ai.load_robot(name)
-        reg = ai.Regressor(robot)
-        guard = Safeguards.recommended(reg, payload=2.0)
-        lower, upper = np.asarray(guard.parameter_lower), np.asarray(guard.parameter_upper)
-        for theta in (
-            reg.true_parameters(),
-            reg.parameters_of(robot.with_payload(2.0, center=[0, 0, 0.05]).model),
-        ):
-            assert np.all(theta >= lower) and np.all(theta <= upper), name
-        np.testing.assert_array_equal(guard.torque_limit, robot.model.effortLimit)
 
 
 def test_dead_zone_stops_adaptation_below_threshold(paper_regressor: ai.Regressor) -> None:
@@ -131,83 +106,6 @@ def test_saturation_clips_and_pauses_adaptation(paper_regressor: ai.Regressor, p
     reference = ai.AdaptiveInteractionController(paper_regressor, phase=phase)
     unclipped = reference.step(q, np.zeros(2), q + 0.3, np.zeros(2), np.zeros(2), DT)
     assert np.max(np.abs(unclipped)) > limit
-
-
-def test_phase_switch_is_bumpless(paper_regressor: ai.Regressor) -> None:
-    """The torque of (7) has the same form in every phase: at the same state, a ``contact``
-    step right after ``free`` steps gives the same ``ĥ`` as a ``free`` step and a torque
-    that differs exactly by ``Y Δπ̂``, the one increment of ``π̂`` the contact law skips."""
-    a = ai.AdaptiveInteractionController(paper_regressor)
-    b = ai.AdaptiveInteractionController(paper_regressor)
-    for k in range(50):
-        state = _state(2, k)
-        a.step(*state, DT)
-        b.step(*state, DT)
-    b.phase = "contact"
-    q, dq, q_d, dq_d, ddq_d = _state(2, 99)
-    tau_free = a.step(q, dq, q_d, dq_d, ddq_d, DT).copy()
-    tau_contact = b.step(q, dq, q_d, dq_d, ddq_d, DT).copy()
-    lam = 10.0  # Gains() default Λ
-    Y = paper_regressor(q, dq, dq_d + lam * (q_d - q), ddq_d + lam * (dq_d - dq))
-    np.testing.assert_allclose(a.h_hat, b.h_hat, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(
-        tau_free - tau_contact, Y @ (a.theta_hat - b.theta_hat), rtol=1e-9, atol=1e-10
-    )
-
-
-def test_gain_blending_removes_the_torque_step(paper_regressor: ai.Regressor) -> None:
-    """A 4× change of ``K_D`` at a tracking error is a torque step of 3 K_D σ; blended over
-    0.1 s the largest per-step change is about that step / 100 steps."""
-    q = np.array([0.3, -1.2])
-    state = (q, np.zeros(2), q + 0.01, np.zeros(2), np.zeros(2))
-
-    def largest_jump(blend: float) -> float:
-        ctrl = ai.AdaptiveInteractionController(paper_regressor, phase="fixed")
-        previous = ctrl.step(*state, DT).copy()
-        ctrl.set_gains(ai.Gains(k_d=40.0), blend_time=blend)
-        jumps = []
-        for _ in range(150):
-            tau = ctrl.step(*state, DT).copy()
-            jumps.append(float(np.max(np.abs(tau - previous))))
-            previous = tau
-        return max(jumps)
-
-    sudden, blended = largest_jump(0.0), largest_jump(0.1)
-    assert sudden > 0.5  # 30 N m s/rad × σ = 0.1 rad/s: 3 N m
-    assert blended < 1.5 * sudden / 100
-
-
-def test_reset_restores_the_initial_gains(paper_regressor: ai.Regressor) -> None:
-    ctrl = ai.AdaptiveInteractionController(paper_regressor, gains=ai.Gains(k_d=10.0))
-    ctrl.set_gains(ai.Gains(k_d=40.0))
-    ctrl.reset()
-    assert ctrl.gains.k_d == 10.0
-
-
-def test_bad_safeguards_are_rejected(paper_regressor: ai.Regressor) -> None:
-    with pytest.raises(InvalidArgument, match="safeguards.max_force"):
-        Safeguards(max_force=-1.0)
-    with pytest.raises(InvalidArgument, match="safeguards.torque_limit"):
-        Safeguards(torque_limit=[1.0, 0.0])
-    with pytest.raises(InvalidArgument, match="safeguards.dead_zone"):
-        Safeguards(dead_zone=-0.1)
-    with pytest.raises(InvalidArgument, match="safeguards.parameter_upper"):
-        Safeguards(parameter_lower=[0.0, 1.0], parameter_upper=[1.0, 0.5])
-    with pytest.raises(InvalidArgument, match="safeguards.parameter_lower"):
-        ai.AdaptiveInteractionController(
-            paper_regressor, safeguards=Safeguards(parameter_lower=np.zeros(3))
-        )
-    with pytest.raises(InvalidArgument, match="initial_parameters"):
-        ai.AdaptiveInteractionController(
-            paper_regressor,
-            safeguards=Safeguards(parameter_lower=np.full(paper_regressor.n_params, 1e3)),
-        )
-    with pytest.raises(InvalidArgument, match="safeguards"):
-        ai.AdaptiveInteractionController(paper_regressor, safeguards="on")  # type: ignore[arg-type]
-    with pytest.raises(InvalidArgument, match="factor"):
-        Safeguards.recommended(paper_regressor, factor=0.5)
-    with pytest.raises(InvalidArgument, match="blend_time"):
-        ai.AdaptiveInteractionController(paper_regressor).set_gains(ai.Gains(), blend_time=-1)
 
 
 def test_ball_projection_keeps_the_direction_and_sets_the_norm() -> None:
@@ -317,154 +215,6 @@ def test_saturated_torque_is_the_held_estimates_torque_clipped(
     np.testing.assert_allclose(tau, np.clip(unclipped, -limit, limit), rtol=1e-12, atol=1e-12)
 
 
-def test_recommended_box_is_the_documented_rule() -> None:
-    """Each bound of :meth:`Safeguards.recommended` written out from its docstring, on the
-    paper's arm (two bodies; viscous friction 0.5 and armature 0.267 per joint; efforts
-    200 N m), with non-default factor and payload so that a swapped role shows."""
-    robot = ai.load_robot("paper_2dof")
-    reg = ai.Regressor(robot)
-    factor, payload, max_force = 2.5, 1.5, 40.0
-    guard = Safeguards.recommended(reg, max_force, factor, payload, dead_zone=0.01, leakage=0.2)
-    model = robot.model
-    data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))
-    reach = max(np.linalg.norm(data.oMi[j].translation) for j in range(model.njoints))
-    length = reach + 0.2
-    truth = reg.true_parameters()
-    lower, upper = np.asarray(guard.parameter_lower), np.asarray(guard.parameter_upper)
-    for body in range(2):
-        m = truth[10 * body]
-        heaviest = factor * m + payload
-        lo, up = lower[10 * body : 10 * body + 10], upper[10 * body : 10 * body + 10]
-        assert (lo[0], up[0]) == pytest.approx((m / factor, heaviest), rel=1e-15)
-        np.testing.assert_allclose(up[1:4], heaviest * length, rtol=1e-15)
-        np.testing.assert_allclose(lo[1:4], -heaviest * length, rtol=1e-15)
-        np.testing.assert_allclose(up[4:], heaviest * length**2, rtol=1e-15)
-        np.testing.assert_array_equal(lo[[4, 6, 9]], 0.0)  # Ixx, Iyy, Izz
-        np.testing.assert_allclose(lo[[5, 7, 8]], -heaviest * length**2, rtol=1e-15)
-    np.testing.assert_array_equal(lower[20:], 0.0)
-    np.testing.assert_allclose(upper[20:], factor * truth[20:], rtol=1e-15)
-    assert guard.max_force == max_force
-    assert guard.max_moment == pytest.approx(max_force * length, rel=1e-15)
-    assert (guard.dead_zone, guard.leakage) == (0.01, 0.2)
-    np.testing.assert_array_equal(guard.torque_limit, [200.0, 200.0])
-    assert Safeguards.recommended(reg, torque_limits=False).torque_limit is None
-
-
-def test_recommended_defaults_and_unlimited_joints() -> None:
-    """Defaults: 100 N, factor 3, payload 2 kg, no dead zone or leakage; a joint with a zero
-    entry gets ``[0, 1]``; efforts of 0 or inf are no limit (all of them: ``None``)."""
-    robot = ai.load_robot("paper_2dof")
-    reg = ai.Regressor(robot)
-    guard = Safeguards.recommended(reg)
-    m = reg.true_parameters()[0]
-    assert guard.max_force == 100.0 and (guard.dead_zone, guard.leakage) == (0.0, 0.0)
-    assert guard.parameter_upper[0] == pytest.approx(3.0 * m + 2.0, rel=1e-15)
-    assert guard.parameter_lower[0] == pytest.approx(m / 3.0, rel=1e-15)
-    robot.model.armature[:] = [0.0, 0.3]
-    robot.model.effortLimit[:] = [0.0, 7.0]
-    reg = ai.Regressor(robot)
-    guard = Safeguards.recommended(reg, factor=2.0)
-    names = reg.parameter_names
-    upper = dict(zip(names, np.asarray(guard.parameter_upper), strict=True))
-    assert upper["joint1.Ia"] == 1.0 and upper["joint2.Ia"] == pytest.approx(0.6, rel=1e-15)
-    np.testing.assert_array_equal(guard.torque_limit, [np.inf, 7.0])
-    robot.model.effortLimit[:] = [0.0, np.inf]
-    assert Safeguards.recommended(ai.Regressor(robot)).torque_limit is None
-
-
-@pytest.mark.parametrize(
-    ("make", "message"),
-    [
-        (
-            lambda r: Safeguards.recommended("x"),
-            "regressor: expected an adaptive_interaction.Regressor, got str",
-        ),
-        (
-            lambda r: Safeguards.recommended(ai.Regressor(r.robot, base=True)),
-            r"regressor: expected a full-parameter Regressor \(the box is per body; base "
-            r"parameters mix bodies\), got a base-parameter regressor",
-        ),
-        (
-            lambda r: Safeguards.recommended(r, factor=1.0),
-            r"factor: expected a number > 1, got 1.0",
-        ),
-        (
-            lambda r: Safeguards.recommended(r, factor=-1.0),
-            r"factor: expected a number > 0",
-        ),
-        (
-            lambda r: Safeguards.recommended(r, max_force=0.0),
-            r"max_force: expected a number > 0",
-        ),
-        (
-            lambda r: Safeguards.recommended(r, payload=-1.0),
-            r"payload: expected a number >= 0",
-        ),
-        (
-            lambda r: Safeguards.recommended(r, torque_limits=1),
-            r"torque_limits: expected True or False, got 1",
-        ),
-        (
-            lambda r: Safeguards(torque_limit=[[1.0]]),
-            r"safeguards.torque_limit: expected a scalar or 1-D array without NaN, "
-            r"got \[\[1.\]\]",
-        ),
-        (
-            lambda r: Safeguards(parameter_lower=[np.nan, 1.0]),
-            r"safeguards.parameter_lower: expected a scalar or 1-D array without NaN",
-        ),
-        (
-            lambda r: Safeguards(torque_limit=["a"]),
-            r"safeguards.torque_limit: expected a real array, got \['a'\]",
-        ),
-        (
-            lambda r: Safeguards(torque_limit=[]),
-            r"safeguards.torque_limit: expected strictly positive limits, got \[\]",
-        ),
-        (
-            lambda r: Safeguards(parameter_lower=[0, 0], parameter_upper=[0, 0, 0]),
-            r"safeguards.parameter_upper: expected an array of the lower bounds' "
-            r"shape, >= them, got \[0. 0. 0.\]",
-        ),
-        (
-            lambda r: Safeguards(leakage=-1),
-            r"safeguards.leakage: expected a number >= 0, got -1.0",
-        ),
-        (
-            lambda r: Safeguards(dead_zone=-1),
-            r"safeguards.dead_zone: expected a number >= 0, got -1.0",
-        ),
-        (
-            lambda r: ai.AdaptiveInteractionController(
-                r, safeguards=Safeguards(torque_limit=[1.0, 2, 3])
-            ),
-            r"safeguards.torque_limit: expected a scalar or shape \(2,\), got shape "
-            r"\(3,\)",
-        ),
-        (
-            lambda r: ai.AdaptiveInteractionController(
-                r, safeguards=Safeguards(parameter_upper=np.zeros(3))
-            ),
-            r"safeguards.parameter_upper: expected a scalar or shape \(24,\), got "
-            r"shape \(3,\)",
-        ),
-        (
-            lambda r: ai.AdaptiveInteractionController(
-                r, safeguards=Safeguards(parameter_upper=np.zeros(24))
-            ),
-            r"initial_parameters: expected values within the safeguards' bounds, "
-            r"got \['link1.m', ",
-        ),
-    ],
-)
-def test_safeguard_messages_name_the_argument_what_was_expected_and_what_came(
-    paper_regressor: ai.Regressor, make, message
-) -> None:
-    with pytest.raises(InvalidArgument, match=f"^{message}"):
-        make(paper_regressor)
-
-
 def test_bounds_are_inclusive_and_each_side_works_alone(paper_regressor: ai.Regressor) -> None:
     """Initial parameters on a bound are inside; an upper bound alone projects; integer
     limits are read as floats and the stored arrays are read-only."""
@@ -475,7 +225,7 @@ def test_bounds_are_inclusive_and_each_side_works_alone(paper_regressor: ai.Regr
         paper_regressor, safeguards=Safeguards(parameter_upper=truth), gains=ai.Gains(k_pi=1e-3)
     )
     for k in range(50):
-        ctrl.step(*_state(2, k), DT)
+        ctrl.step(*step_inputs(2, k), DT)
         assert np.all(ctrl.theta_hat <= truth)
     assert np.any(ctrl.theta_hat < truth)
     guard = Safeguards(torque_limit=[1, 2])
@@ -509,7 +259,7 @@ def test_saturation_state_and_negative_clipping(paper_regressor: ai.Regressor) -
     ``−limit`` is clipped up to it."""
     plain = ai.AdaptiveInteractionController(paper_regressor, safeguards=Safeguards(dead_zone=1e-9))
     assert plain.saturated is False
-    plain.step(*_state(2), DT)
+    plain.step(*step_inputs(2), DT)
     assert plain.saturated is False
     limit = 1.0
     ctrl = ai.AdaptiveInteractionController(

@@ -101,10 +101,6 @@ class ContactDetection:
         return cls(**settings)  # type: ignore[arg-type]
 
 
-def _is_wrench(value: object) -> bool:
-    return isinstance(value, np.ndarray) and value.shape == (6,) and value.dtype == np.float64
-
-
 class ContactDetector:
     """The contact state of :class:`ContactDetection`, updated once per control step.
 
