@@ -85,9 +85,9 @@ def test_cli_bench_runs_the_checkout_harness(tmp_path, capfd, monkeypatch):
 
 def test_cli_bench_outside_a_checkout_is_a_user_error(tmp_path, capfd, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    import adaptive_interaction.cli as cli
+    import adaptive_interaction.cli.bench as bench
 
-    monkeypatch.setattr(cli, "__file__", str(tmp_path / "cli.py"))
+    monkeypatch.setattr(bench, "__file__", str(tmp_path / "cli" / "bench.py"))
     assert main(["bench"]) == 2
     error = capfd.readouterr().err
     assert error.count("\n") == 1 and "benchmarks/bench_step.py" in error

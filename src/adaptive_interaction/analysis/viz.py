@@ -28,6 +28,7 @@ from .._validation import FloatArray, output_file, positive_scalar, vector
 from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..robot import Robot, load_robot, robot_names
 from ..simulation import Log, Scenario
+from .skeleton import skeleton_geometry
 
 #: Colour of the tip marker per controller phase (RGB hex).
 PHASE_COLORS = {"free": 0x00CCCC, "contact": 0xAA44FF, "identify": 0x22AA44, "fixed": 0x888888}
@@ -53,9 +54,10 @@ def _meshcat() -> Any:
 
 
 def _visual_robot(robot: Robot) -> Robot:
-    """The robot with its visual geometry loaded (meshes resolved)."""
+    """The robot with its visual geometry loaded (meshes resolved); a stick figure
+    (:func:`~.skeleton.skeleton_geometry`) for a URDF without visuals."""
     if robot.visual_model is not None:
-        return robot
+        return _or_skeleton(robot)
     base_name = robot.name.split("+")[0]  # "paper_2dof+payload" draws as paper_2dof
     source: str | Path | None = base_name if base_name in robot_names() else robot.urdf_path
     if source is None:
@@ -63,7 +65,14 @@ def _visual_robot(robot: Robot) -> Robot:
     loaded = load_robot(source, tip_frame=robot.tip_frame, load_visuals=True)
     if loaded.nq != robot.nq:
         raise AdaptiveInteractionError(f"viz: the URDF of {robot.name!r} has other joints")
-    return dataclasses.replace(robot, visual_model=loaded.visual_model)
+    return _or_skeleton(dataclasses.replace(robot, visual_model=loaded.visual_model))
+
+
+def _or_skeleton(robot: Robot) -> Robot:
+    """``robot``, or with its stick figure as visuals when it has no visual geometry."""
+    if robot.visual_model is not None and robot.visual_model.ngeoms > 0:
+        return robot
+    return dataclasses.replace(robot, visual_model=skeleton_geometry(robot))
 
 
 def _arrow_pose(tip: FloatArray, vector: FloatArray) -> tuple[FloatArray, list[float]]:

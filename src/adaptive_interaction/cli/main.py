@@ -1,0 +1,109 @@
+"""The entry point: subcommand dispatch; user errors and warnings as one line."""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+
+from .. import scenarios
+from ..errors import AdaptiveInteractionError, InvalidArgument
+from ..simulation import Scenario
+from .bench import run_bench
+from .parser import build_parser
+from .run import run, user_robot_scenario
+from .sweep import run_sweep
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``adaptive-interaction`` command."""
+    # A library warning (e.g. mimic joints locked) on one line, as the errors are.
+    previous, warnings.formatwarning = warnings.formatwarning, _one_line_warning
+    try:
+        return _main(list(sys.argv[1:] if argv is None else argv))
+    finally:
+        warnings.formatwarning = previous
+
+
+def _main(arguments: list[str]) -> int:
+    if arguments[:1] == ["bench"]:
+        try:
+            return run_bench(arguments[1:])
+        except AdaptiveInteractionError as error:
+            return _user_error(error)
+    args = build_parser().parse_args(arguments)
+    try:
+        if args.command == "scenarios":
+            for name, description in scenarios.describe().items():
+                print(f"{name:28s} {description}")
+            return 0
+        if args.command == "sweep":
+            return run_sweep(
+                args.scenario,
+                args.runs,
+                args.seed,
+                not args.no_safeguards,
+                args.workers,
+                args.out,
+                not args.no_progress,
+                args.stress,
+                args.plant,
+            )
+        for option in ("tip_frame", "tip_offset", "force", "stiffness", "duration", "lock"):
+            if getattr(args, option) not in (None, []) and args.robot is None:
+                flag = "--" + option.replace("_", "-")
+                raise InvalidArgument(flag, "to go with --robot", "no --robot")
+        if args.robot is not None and args.scenario is not None:
+            raise InvalidArgument(
+                "--robot",
+                "no SCENARIO with it (--robot runs the contact task sized to your arm)",
+                f"--robot {args.robot} and {args.scenario}",
+            )
+        target: str | Scenario = "paper" if args.scenario is None else args.scenario
+        if args.robot is not None:
+            target = user_robot_scenario(
+                args.robot,
+                args.tip_frame,
+                lock=args.lock,
+                tip_offset=args.tip_offset,
+                force=args.force,
+                stiffness=args.stiffness,
+                duration=args.duration,
+            )
+        name = target if isinstance(target, str) else target.name
+        out = args.out if args.out is not None else Path("out") / name
+        if not args.speed > 0:
+            raise InvalidArgument("--speed", "a number > 0", args.speed)
+        if args.speed != 1.0 and not args.viz:
+            raise InvalidArgument(
+                "--speed", "--viz with it (it sets the live playback)", "no --viz"
+            )
+        run(
+            target,
+            out,
+            show_progress=not args.no_progress,
+            viz=args.viz,
+            speed=args.speed,
+            record=args.record,
+            plant=args.plant,
+        )
+        return 0
+    except AdaptiveInteractionError as error:
+        return _user_error(error)
+
+
+def _one_line_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    line: str | None = None,
+) -> str:
+    return f"adaptive-interaction: warning: {message}\n"
+
+
+def _user_error(error: AdaptiveInteractionError) -> int:
+    """One line on stderr, exit status 2."""
+    print(f"adaptive-interaction: error: {error}", file=sys.stderr)
+    return 2

@@ -1,0 +1,118 @@
+"""The ``adaptive-interaction`` argument parser: its subcommands and their options."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import NoReturn
+
+from ..simulation.scenario_parts import PLANTS
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """Usage errors as one line on stderr, exit 2, like the library's own user errors."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"adaptive-interaction: error: {message} (see --help)\n")
+
+
+def _add_robot_options(run_parser: argparse.ArgumentParser) -> None:
+    """``run --robot`` and the options that size its task."""
+    run_parser.add_argument(
+        "--robot",
+        help="your arm: a URDF path (or a robot name); runs "
+        "the default table task on it instead of SCENARIO",
+    )
+    run_parser.add_argument(
+        "--tip-frame", help="tool frame of --robot (default: the tool frame at its moving end)"
+    )
+    run_parser.add_argument(
+        "--tip-offset",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "Z"),
+        help="with --robot: the contact point in the tip frame's axes [m]",
+    )
+    run_parser.add_argument(
+        "--lock",
+        action="append",
+        default=[],
+        metavar="JOINT=VALUE",
+        help="with --robot: fix a joint at VALUE [rad or m] (repeatable)",
+    )
+    run_parser.add_argument("--force", type=float, help="with --robot: set force [N] (5)")
+    run_parser.add_argument(
+        "--stiffness", type=float, help="with --robot: surface stiffness [N/m] (5000)"
+    )
+    run_parser.add_argument("--duration", type=float, help="with --robot: contact task [s] (7.5)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _OneLineParser(
+        prog="adaptive-interaction",
+        description="Sensorless force/position control: adaptive interaction control with "
+        "contact-force estimation (Slotine-Li + wrench estimation + outer force loop).",
+    )
+    commands = parser.add_subparsers(dest="command", required=True)
+    run_parser = commands.add_parser("run", help="run a scenario: figures, metrics.json, log")
+    run_parser.add_argument(
+        "scenario",
+        nargs="?",
+        default=None,
+        help="scenario name (default: paper); see 'scenarios'",
+    )
+    run_parser.add_argument(
+        "--out", type=Path, default=None, help="output folder (default: out/<scenario>)"
+    )
+    run_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    _add_robot_options(run_parser)
+    _add_plant_option(run_parser, None)
+    run_parser.add_argument(
+        "--viz",
+        action="store_true",
+        help="stream the run to a meshcat viewer on 127.0.0.1 (prints its URL)",
+    )
+    run_parser.add_argument(
+        "--speed", type=float, default=1.0, help="with --viz: playback speed relative to real time"
+    )
+    run_parser.add_argument(
+        "--record",
+        action="store_true",
+        help="write replay.html: an offline meshcat replay of the run",
+    )
+    commands.add_parser("scenarios", help="list the registered scenarios")
+    commands.add_parser(
+        "bench",
+        help="time the control step against Pinocchio's primitives (source checkout; "
+        "the arguments go to benchmarks/bench_step.py, see its --help)",
+        add_help=False,
+    )
+    sweep_parser = commands.add_parser(
+        "sweep", help="robustness campaign: N randomised variants (faults, model errors, gains)"
+    )
+    sweep_parser.add_argument("scenario", help="scenario name; see 'scenarios'")
+    sweep_parser.add_argument("--runs", type=int, default=200, help="number of variants")
+    sweep_parser.add_argument("--seed", type=int, default=0, help="campaign seed")
+    sweep_parser.add_argument(
+        "--no-safeguards", action="store_true", help="the paper's laws as printed"
+    )
+    sweep_parser.add_argument("--workers", type=int, help="processes (default: CPU count)")
+    sweep_parser.add_argument(
+        "--stress", action="store_true", help="wide perturbation ranges (where the laws break)"
+    )
+    sweep_parser.add_argument(
+        "--out", type=Path, default=Path("out"), help="output folder (default: out)"
+    )
+    sweep_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    _add_plant_option(sweep_parser, "pinocchio")
+    return parser
+
+
+def _add_plant_option(parser: argparse.ArgumentParser, default: str | None) -> None:
+    parser.add_argument(
+        "--plant",
+        choices=PLANTS,
+        default=default,
+        help="simulation engine: pinocchio (built-in) or mujoco (the [mujoco] extra); "
+        + ("default: the scenario's" if default is None else f"default: {default}"),
+    )

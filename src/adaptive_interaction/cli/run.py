@@ -1,0 +1,197 @@
+"""``adaptive-interaction run``: a scenario (or your arm's table task), its figures, metrics
+and log, an optional live view and replay."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from .. import scenarios
+from ..analysis.metrics import METRIC_UNITS, all_metrics
+from ..errors import AdaptiveInteractionError, InvalidArgument
+from ..robot import load_robot
+from ..simulation import Log, Scenario, simulate
+
+
+def _progress_bar(label: str, enabled: bool) -> tuple[Any, Any]:
+    # No bar into a redirected stream: a log file would get one line per refresh.
+    enabled = enabled and sys.stderr.isatty()
+    bar = tqdm(total=0, desc=label, unit="step", disable=not enabled, leave=False, file=sys.stderr)
+
+    def update(done: int, total: int) -> None:
+        if bar.total != total:
+            bar.total = total
+        bar.n = done
+        bar.refresh()
+
+    return bar, update
+
+
+def _simulate(scenario: Scenario, show_progress: bool, monitor: Any = None) -> Log:
+    bar, update = _progress_bar(scenario.name, show_progress)
+    try:
+        return simulate(scenario, progress=update, monitor=monitor)
+    finally:
+        bar.close()
+
+
+def _format(value: object) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def user_robot_scenario(
+    robot: str,
+    tip_frame: str | None,
+    *,
+    lock: Sequence[str] = (),
+    tip_offset: Sequence[float] | None = None,
+    force: float | None = None,
+    stiffness: float | None = None,
+    duration: float | None = None,
+) -> Scenario:
+    """The contact task for a user's arm (a URDF path or a robot name), sized to it
+    (:func:`~adaptive_interaction.scenarios.any_arm.arm_task`). The joints that do not move
+    the tip are locked at their reference value; ``lock`` adds ``JOINT=VALUE`` locks."""
+    arm = load_robot(
+        robot,
+        tip_frame=tip_frame,
+        locked_joints=_lock_values(lock),
+        lock_off_chain=True,
+        tip_offset=tip_offset,
+    )
+    print(  # the search takes seconds (up to a minute on odd arms): say what runs
+        f"{arm.name}: sizing the task (tip frame {arm.tip_frame!r}, {arm.nv} joint"
+        f"{'' if arm.nv == 1 else 's'})...",
+        file=sys.stderr,
+        flush=True,
+    )
+    return scenarios.arm_task(
+        arm,
+        name=f"{arm.name}-task",
+        desired_force=scenarios.TABLE_FORCE if force is None else force,
+        stiffness=scenarios.TABLE_STIFFNESS if stiffness is None else stiffness,
+        duration=duration,
+    )
+
+
+def _lock_values(locks: Sequence[str]) -> dict[str, float | None]:
+    """``["JOINT=VALUE", ...]`` (``JOINT`` alone: its reference value) as a lock request."""
+    request: dict[str, float | None] = {}
+    for item in locks:
+        name, _, value = item.partition("=")
+        if name in request:
+            raise InvalidArgument("--lock", f"each joint once ({name} is given twice)", item)
+        try:
+            request[name] = float(value) if value else None
+        except ValueError:
+            raise InvalidArgument("--lock", "JOINT=VALUE with a number [rad or m]", item) from None
+    return request
+
+
+def run(
+    scenario: str | Scenario,
+    out: Path,
+    show_progress: bool = True,
+    viz: bool = False,
+    speed: float = 1.0,
+    record: bool = False,
+    plant: str | None = None,
+) -> dict[str, Any]:
+    """Run a scenario and its comparison variants; write figures, metrics and logs.
+
+    ``plant`` (``"pinocchio"`` or ``"mujoco"``) overrides the scenario's engine, for the
+    variants too; ``metrics.json`` records the engine as ``"plant"``. A two-phase run
+    (with a free motion) also fits its free phase offline (``offline_identification`` in
+    ``metrics.json``) and writes ``identified.urdf`` (+ ``.srdf``) next to the figures.
+    """
+    # Imported here: matplotlib is only needed by this command.
+    from ..analysis.plots import save_comparison, save_figures
+
+    if isinstance(scenario, str):
+        scenario = scenarios.get(scenario)
+    if plant is not None:
+        scenario = scenario.replace(plant=plant)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
+    if viz:
+        from ..analysis.viz import SceneView, live_monitor
+
+        view = SceneView(scenario.robot, scenario)
+        print(f"meshcat viewer: {view.url}  (streaming at {speed:g}× real time)", flush=True)
+        try:
+            log = _simulate(scenario, show_progress, live_monitor(view, speed))
+        finally:
+            view.close()
+    else:
+        log = _simulate(scenario, show_progress)
+    robot = scenario.robot
+    metrics = {
+        "plant": scenario.plant,
+        "arm": {
+            "name": robot.name,
+            "tip_frame": robot.tip_frame,
+            "locked_joints": robot.locked_joints,
+        },
+        **all_metrics(log, scenario),
+    }
+    print(f"{robot.name}: tip frame {robot.tip_frame!r}, locked joints {robot.locked_joints}")
+    log.save(out / "log.npz")
+    figures = save_figures(log, scenario, out)
+    variants = scenarios.variants(scenario)
+    if plant is not None:
+        variants = {label: v.replace(plant=plant) for label, v in variants.items()}
+    if variants:
+        runs = {"this run": (log, scenario)}
+        metrics["variants"] = {}
+        for label, variant in variants.items():
+            variant_log = _simulate(variant, show_progress)
+            runs[label] = (variant_log, variant)
+            metrics["variants"][label] = {
+                "plant": variant.plant,
+                **all_metrics(variant_log, variant),
+            }
+        figures.append(save_comparison(runs, out / "comparison_normal_force.png"))
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    print(f"{scenario.name}: {scenario.description}")
+    for key, value in metrics.items():
+        if key != "variants":
+            print(f"  {key:33s} {_format(value)} {METRIC_UNITS.get(key, '')}".rstrip())
+    for label, values in metrics.get("variants", {}).items():
+        print(
+            f"  [{label}] final normal force {values['final_normal_force']:.4g} N, "
+            f"estimate {values['final_normal_estimate']:.4g} N"
+        )
+    print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
+    if scenario.free_motion is not None:  # a two-phase run: the identified model, offline fit
+        try:
+            metrics["offline_identification"] = _identified_model(log, scenario, out)
+        except AdaptiveInteractionError as error:  # e.g. too short a motion to fit
+            print(f"no identified.urdf: {error}")
+        else:
+            (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    if record:  # last: the results are on disk before anything optional can fail
+        from ..analysis.viz import record as record_replay
+
+        print(f"wrote {record_replay(log, scenario, out / 'replay.html')}")
+    return metrics
+
+
+def _identified_model(log: Log, scenario: Scenario, out: Path) -> dict[str, Any]:
+    """Fit the free phase offline, write ``identified.urdf``; the online/offline numbers."""
+    from ..analysis.identification import offline_identification, write_identified_urdf
+
+    fit, numbers = offline_identification(log, scenario)
+    path, which = write_identified_urdf(log, scenario, out / "identified.urdf", fit)
+    print(
+        f"  held-out torque error: initial {numbers['initial_torque_error']:.4g} N m, online "
+        f"{numbers['online_torque_error']:.4g}, offline {numbers['offline_torque_error']:.4g}"
+    )
+    print(f"wrote {path} (the {which} estimate) and {path.with_suffix('.srdf').name}")
+    return {**numbers, "urdf": str(path), "urdf_estimate": which}

@@ -1,0 +1,70 @@
+"""``adaptive-interaction sweep``: a robustness campaign and its table."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from tqdm import tqdm
+
+from .. import scenarios
+from ..errors import AdaptiveInteractionError, InvalidArgument
+
+
+def run_sweep(
+    scenario: str,
+    runs: int,
+    seed: int,
+    safeguards: bool,
+    workers: int | None,
+    out: Path,
+    show_progress: bool,
+    stress: bool = False,
+    plant: str = "pinocchio",
+) -> int:
+    from ..analysis.sweep import sweep
+
+    if runs < 1:
+        raise InvalidArgument("--runs", "an integer >= 1", runs)
+    if seed < 0:
+        raise InvalidArgument("--seed", "an integer >= 0", seed)
+    if workers is not None and workers < 1:
+        raise InvalidArgument("--workers", "an integer >= 1", workers)
+    scenarios.get(scenario)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
+    bar = tqdm(
+        total=runs,
+        desc=f"sweep {scenario}",
+        unit="run",
+        disable=not (show_progress and sys.stderr.isatty()),
+        file=sys.stderr,
+    )
+
+    def update(done: int, total: int) -> None:
+        bar.n = done
+        bar.refresh()
+
+    try:
+        result = sweep(
+            scenario,
+            runs,
+            seed,
+            safeguards=safeguards,
+            max_workers=workers,
+            progress=update,
+            stress=stress,
+            plant=plant,
+        )
+    finally:
+        bar.close()
+    label = ("safeguards" if safeguards else "no-safeguards") + ("-stress" if stress else "")
+    label += "" if plant == "pinocchio" else f"-{plant}"
+    path = result.save(out / f"sweep-{scenario}-{label}.json")
+    table = result.table()
+    (out / f"sweep-{scenario}-{label}.md").write_text(table + "\n")
+    print(table)
+    print(f"wrote {path}")
+    return 0
