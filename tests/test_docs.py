@@ -181,3 +181,33 @@ def test_quoted_numbers_are_what_the_runs_give(quoted_runs, doc, text, number, r
     decimals = len(match[1] or "") - int(match[2] or 0)
     measured = quoted_runs[run][key] * factor
     assert abs(measured - quoted) <= 0.5 * 10.0**-decimals * (1 + 1e-9), (doc, text, measured)
+
+
+@pytest.mark.slow
+def test_the_sensor_noise_spread_over_seeds_is_what_results_md_quotes():
+    """results.md quotes the spread of the noisy paper runs over seeds 1–8, rounded: the
+    smallest and largest estimate and force errors at both noise levels must round to it
+    (to the quoted digits: half a unit of the last one)."""
+    from adaptive_interaction.analysis.metrics import all_metrics
+
+    paper = ai.scenarios.get("paper")
+    levels = {
+        "first": {"encoder_resolution": 1e-5, "velocity_noise": 1e-3},
+        "tenfold": {"encoder_resolution": 1e-4, "velocity_noise": 1e-2},
+    }
+    quoted = {  # (estimate min, max), (force min, max) [%], and each one's half unit
+        "first": (((2.0, 3.6), 0.05), ((0.8, 1.4), 0.05)),
+        "tenfold": (((19, 37), 0.5), ((8.5, 15), (0.05, 0.5))),
+    }
+    text = (ROOT / "docs" / "results.md").read_text()
+    assert "2.0–3.6 % (force 0.8–1.4 %)" in text and "19–37 % (force 8.5–15 %)" in text
+    for level, options in levels.items():
+        runs = [paper.replace(seed=seed, **options) for seed in range(1, 9)]
+        metrics = [all_metrics(ai.simulate(s), s) for s in runs]
+        for key, ((low, high), half) in zip(
+            ("final_estimate_error", "final_force_error"), quoted[level], strict=True
+        ):
+            values = [100 * m[key] for m in metrics]
+            half_low, half_high = half if isinstance(half, tuple) else (half, half)
+            assert abs(min(values) - low) <= half_low, (level, key, min(values))
+            assert abs(max(values) - high) <= half_high, (level, key, max(values))
