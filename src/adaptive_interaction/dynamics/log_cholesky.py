@@ -39,8 +39,10 @@ from .physical import (
     NonPhysicalParameters,
     _body_names,
     _checked_regressor,
+    massless_bodies,
     nonnegative_indices,
     physical_violations,
+    with_unit_bodies,
 )
 from .regressor import Regressor
 
@@ -76,6 +78,35 @@ def _pullback_nonnegative(
         out[run] = gradient[run]
 
 
+def _check_in_domain(chart: LogCholeskyMap, pi: FloatArray) -> None:
+    """Raise :class:`NonPhysicalParameters` unless ``π`` has log-Cholesky coordinates:
+    every body physical (the massless ones exactly zero), no negative friction or armature,
+    none zero with ``nonnegative="log"``."""
+    names = chart.regressor.parameter_names
+    violations = [
+        f"{names[10 * b]}: the robot's model has no mass on {names[10 * b].split('.')[0]}, "
+        f"which the map holds at zero; got {pi[10 * b : 10 * b + 10]}"
+        for b in chart.massless
+        if np.any(pi[10 * b : 10 * b + 10])
+    ]
+    violations += physical_violations(chart.regressor, with_unit_bodies(pi, chart.massless))
+    if chart.nonnegative == "log":
+        violations.extend(
+            f"{names[i]} = 0 has no coordinate θ = log(π) (use nonnegative='clip')"
+            for i in chart.nonnegative_indices
+            if pi[i] == 0.0
+        )
+    if violations:
+        raise NonPhysicalParameters("parameters", violations)
+
+
+def _hold(held: np.ndarray | None, *arrays: FloatArray) -> None:
+    """Zero the massless bodies' entries ``held`` of ``arrays`` (nothing if ``None``)."""
+    if held is not None:
+        for array in arrays:
+            array[held] = 0.0
+
+
 def _check_finite(parameters: FloatArray, theta: FloatArray) -> None:
     """Raise :class:`NonFiniteValue` (about ``theta``) unless ``parameters`` is finite."""
     if not np.all(np.isfinite(parameters)):
@@ -99,8 +130,9 @@ class LogCholeskyMap:
     factor of the second moment about the centre of mass divided by ``m`` [m]), then one
     coordinate per non-inertial entry: ``π_i = e^{θ_i}`` for friction and armature with
     ``nonnegative="log"``, ``π_i = max(θ_i, 0)`` with ``"clip"``, ``π_i = θ_i`` for any
-    other entry. The Jacobian ``∂π/∂θ`` is block diagonal (10 × 10 per body, diagonal
-    elsewhere).
+    other entry. ``∂π/∂θ`` is block diagonal (10 × 10 per body, diagonal elsewhere). A body
+    the model leaves massless (:func:`~.physical.massless_bodies`) has no coordinates: the
+    map holds its ``π_b`` at zero for every ``θ`` (``θ_b`` ignored, a zero Jacobian block).
 
     The per-step methods (:meth:`to_parameters`, :meth:`pullback`,
     :meth:`parameters_and_pullback` and their unchecked ``write_*`` variants) evaluate all
@@ -121,6 +153,7 @@ class LogCholeskyMap:
         body_names: Name of each body, as in the parameter names.
         nonnegative: ``"log"`` or ``"clip"``.
         nonnegative_indices: Indices of the friction / armature entries.
+        massless: The massless bodies, held at zero.
     """
 
     def __init__(self, regressor: Regressor, *, nonnegative: NonnegativeMap = "log") -> None:
@@ -144,6 +177,9 @@ class LogCholeskyMap:
         self._free_runs = [run for run, c in self._runs if not c]
         self._identity_runs = self._clip_runs + self._free_runs
         self._runs_by_kind = (self._log_runs, self._identity_runs)
+        self.massless = massless_bodies(regressor)
+        held = [10 * b + k for b in self.massless for k in range(10)]
+        self._held = np.array(held, dtype=np.intp) if held else None
 
     # ------------------------------------------------------------------ checks
     def _coordinates(self, name: str, value: ArrayLike) -> FloatArray:
@@ -174,18 +210,11 @@ class LogCholeskyMap:
         """
         pi = self._coordinates("parameters", parameters)
         out = self._out(out, (self.n_params,))
-        violations = physical_violations(self.regressor, pi)
-        if self.nonnegative == "log":
-            names = self.regressor.parameter_names
-            violations.extend(
-                f"{names[i]} = 0 has no coordinate θ = log(π) (use nonnegative='clip')"
-                for i in self.nonnegative_indices
-                if pi[i] == 0.0
-            )
-        if violations:
-            raise NonPhysicalParameters("parameters", violations)
+        _check_in_domain(self, pi)
         n = self._n_inertial
-        cholesky_coordinates(pi[:n].reshape(-1, 10), out[:n].reshape(-1, 10))
+        bodies = with_unit_bodies(pi[:n], self.massless).reshape(-1, 10)
+        cholesky_coordinates(bodies, out[:n].reshape(-1, 10))
+        _hold(self._held, out)  # (any finite value: the map ignores them)
         for run, constrained in self._runs:
             if constrained and self.nonnegative == "log":
                 np.log(pi[run], out=out[run])
@@ -232,6 +261,7 @@ class LogCholeskyMap:
         ``theta`` and ``out`` must be C-contiguous float64 arrays of shape (n_params,).
         """
         self._bodies.parameters(theta, out)
+        _hold(self._held, out)
         self._write_nonnegative(theta, out)
 
     # ------------------------------------------------------------------ Jacobian
@@ -257,6 +287,7 @@ class LogCholeskyMap:
         blocks = self._out(out, (self.n_bodies, 10, 10))
         for b in range(self.n_bodies):
             blocks[b] = pin.LogCholeskyParameters(theta[10 * b : 10 * b + 10]).calculateJacobian()
+        blocks[list(self.massless)] = 0.0
         n = self._n_inertial
         diagonal = np.ones(self.n_params - n)
         for run, constrained in self._runs:
@@ -349,6 +380,7 @@ class LogCholeskyMap:
             self.write_step(theta, gradient, self._parameters, out)
             return
         self._bodies.pullback(theta, parameters, gradient, out, loaded)
+        _hold(self._held, out)
         _pullback_nonnegative(self._runs_by_kind, gradient, parameters, out)
 
     def write_step(
@@ -369,6 +401,7 @@ class LogCholeskyMap:
         must not alias the inputs or each other.
         """
         self._bodies.step(theta, gradient, parameters_out, pullback_out)
+        _hold(self._held, parameters_out, pullback_out)
         self._write_nonnegative(theta, parameters_out)
         _pullback_nonnegative(self._runs_by_kind, gradient, parameters_out, pullback_out)
 

@@ -177,6 +177,34 @@ def _body_diagnosis(name: str, block: FloatArray, margin: float) -> str:
     )
 
 
+def zero_bodies(parameters: FloatArray, n_bodies: int) -> tuple[int, ...]:
+    """Bodies whose ten inertial parameters are all exactly zero in ``parameters``."""
+    return tuple(b for b in range(n_bodies) if not np.any(parameters[10 * b : 10 * b + 10]))
+
+
+def massless_bodies(regressor: Regressor) -> tuple[int, ...]:
+    """Bodies the robot's model leaves massless: all ten inertial parameters zero (a link
+    without ``<inertial>``, e.g. the middle of two joints that share an origin). Not a
+    rigid body (its pseudo-inertia is 0, not positive definite), but a valid URDF link: a
+    parameter vector may keep such a body at exactly zero and still be physical."""
+    pi = regressor.parameters_of(regressor.model) if regressor.base is None else None
+    if pi is None:  # base coordinates have no per-body blocks
+        return ()
+    return zero_bodies(pi, regressor.n_inertial // 10)
+
+
+def with_unit_bodies(parameters: FloatArray, bodies: tuple[int, ...] | set[int]) -> FloatArray:
+    """A copy of ``parameters`` with each of ``bodies`` replaced by a unit sphere (1 kg,
+    radius 1 m), so that a physical check judges the other bodies only."""
+    import pinocchio as pin
+
+    checked = np.array(parameters, dtype=float)
+    unit = pin.Inertia.FromSphere(1.0, 1.0).toDynamicParameters()
+    for b in bodies:
+        checked[10 * b : 10 * b + 10] = unit
+    return checked
+
+
 def physical_violations(
     regressor: Regressor, parameters: ArrayLike, tolerance: float = 0.0
 ) -> list[str]:
@@ -184,7 +212,8 @@ def physical_violations(
 
     A body is reported when ``λ_min(J_b) <= tolerance`` (with the reason: non-positive
     mass, or principal moments about the centre of mass violating the triangle
-    inequality); a friction or armature entry when it is negative.
+    inequality); a friction or armature entry when it is negative. A body the robot's
+    model leaves massless (:func:`massless_bodies`) is physical at exactly zero.
 
     Args:
         regressor: The regressor that defines the layout of ``parameters``.
@@ -197,11 +226,12 @@ def physical_violations(
     regressor = _checked_regressor(regressor)
     tolerance = positive_scalar("tolerance", tolerance, allow_zero=True)
     pi = vector("parameters", parameters, regressor.n_params)
+    held = set(massless_bodies(regressor)) & set(zero_bodies(pi, regressor.n_inertial // 10))
     margins = physical_margin(regressor, pi)
     messages = [
         _body_diagnosis(name, pi[10 * b : 10 * b + 10], float(margins[b]))
         for b, name in enumerate(_body_names(regressor))
-        if not margins[b] > tolerance
+        if not margins[b] > tolerance and b not in held
     ]
     names = regressor.parameter_names
     messages.extend(

@@ -37,7 +37,7 @@ from .._validation import FloatArray, vector
 from ..errors import InvalidArgument, ModelError
 from ..robot import Robot
 from ..robot.registry import ROBOTS, resolve
-from .physical import NonPhysicalParameters, physical_violations
+from .physical import NonPhysicalParameters, physical_violations, with_unit_bodies, zero_bodies
 from .regressor import Regressor
 
 __all__ = ["write_urdf"]
@@ -85,8 +85,8 @@ def write_urdf(
     if regressor.model.njoints != robot.model.njoints:
         raise InvalidArgument("regressor", f"a regressor of {robot.name}", regressor.robot.name)
     pi = vector("parameters", parameters, regressor.n_params)
-    massless = _massless_bodies(pi, robot.model.njoints - 1)
-    violations = physical_violations(regressor, _with_unit_bodies(pi, massless))
+    massless = set(zero_bodies(pi, robot.model.njoints - 1))
+    violations = physical_violations(regressor, with_unit_bodies(pi, massless))
     if violations:
         raise NonPhysicalParameters("parameters", violations)
     model = robot.model.copy()
@@ -215,22 +215,6 @@ def _fix_locked_joints(robot: Robot, joints: dict[str | None, ET.Element]) -> No
             for sub in element.findall(tag):
                 element.remove(sub)
         _set_origin(element, xyz, rpy)
-
-
-def _massless_bodies(pi: FloatArray, n_bodies: int) -> set[int]:
-    """Bodies whose ten inertial parameters are all exactly zero (a link without an
-    ``<inertial>``, as loaded): not a physical rigid body, but a valid URDF link."""
-    return {b for b in range(n_bodies) if not np.any(pi[10 * b : 10 * b + 10])}
-
-
-def _with_unit_bodies(pi: FloatArray, bodies: set[int]) -> FloatArray:
-    """``π`` with each of ``bodies`` replaced by a unit sphere, so the physical check
-    judges the others only."""
-    checked = pi.copy()
-    unit = pin.Inertia.FromSphere(1.0, 1.0).toDynamicParameters()
-    for b in bodies:
-        checked[10 * b : 10 * b + 10] = unit
-    return checked
 
 
 def _write_inertial(link: ET.Element, inertia: pin.Inertia) -> None:
