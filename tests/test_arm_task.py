@@ -325,9 +325,12 @@ def test_bad_robot_arguments_are_typed():
     )
 
 
-def test_mujoco_refuses_a_moving_body_without_mass_in_one_line(tmp_path):
-    """MuJoCo needs a positive mass on every moving body (Pinocchio does not: the built-in
-    plant runs this arm); its compiler's ValueError becomes a ModelError naming the arm."""
+def test_mujoco_runs_a_moving_link_without_an_inertial(tmp_path):
+    """MuJoCo's compiler needs a positive mass on every moving body; Pinocchio does not.
+    A link without ``<inertial>`` gets a 1e-6 kg placeholder to compile, then the model's
+    zero is written back: the compiled mass of l2 is exactly 0 and the plant's build-time
+    check (mass matrix and bias forces against Pinocchio's) passes. It used to be refused.
+    An explicit zero mass is still refused in one line, naming the arm."""
     from adaptive_interaction.simulation.mujoco import MujocoPlant
 
     inertial = (
@@ -349,8 +352,17 @@ def test_mujoco_refuses_a_moving_body_without_mass_in_one_line(tmp_path):
         + "</robot>"
     )
     robot = ai.load_robot(urdf, "l3", wrench=("fx", "fz"))
+    plant = MujocoPlant(robot, None)  # runs the build-time check
+    assert plant.model.body_mass[plant.model.body("l2").id] == 0.0
+    zero_mass = (
+        '<inertial><mass value="0"/>'
+        '<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>'
+    )
+    urdf.write_text(
+        urdf.read_text().replace('<link name="l2"/>', f'<link name="l2">{zero_mass}</link>')
+    )
     with pytest.raises(ai.errors.ModelError, match="MuJoCo cannot compile arm.*give it a small"):
-        MujocoPlant(robot, None)
+        MujocoPlant(ai.load_robot(urdf, "l3", wrench=("fx", "fz")), None)
 
 
 def test_the_peak_force_of_the_task_is_reported():

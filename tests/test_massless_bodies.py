@@ -112,3 +112,17 @@ def test_identification_first_on_an_arm_with_a_massless_link(regressor, tmp_path
     assert "2.0e4 times smaller and the force within\n8.3e-6 of the set point" in text
     assert f"{m['torque_error_reduction']:.1e}".startswith("2.0e+04")
     assert f"{m['final_force_error']:.1e}" == "8.3e-06"
+
+
+@pytest.mark.slow
+def test_the_task_on_mujoco_matches_the_built_in_plant(regressor):
+    """The arm on MuJoCo (a placeholder mass to compile, the model's zero written back):
+    the paper's must-shows hold on both plants (force and estimate within 1 % of h_d).
+    Measured: 9.48e-7 of h_d on both."""
+    from adaptive_interaction.analysis.metrics import all_metrics
+
+    task = ai.scenarios.arm_task(regressor.robot)
+    for plant in ("pinocchio", "mujoco"):
+        scenario = task.replace(plant=plant)
+        m = all_metrics(ai.simulate(scenario), scenario)
+        assert m["final_force_error"] < 0.01 and m["final_estimate_error"] < 0.01, plant

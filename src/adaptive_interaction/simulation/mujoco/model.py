@@ -54,9 +54,10 @@ def urdf_for_mujoco(urdf_path: str | Path, placeholder_inertias: bool = False) -
 
     Args:
         urdf_path: Path of the URDF file.
-        placeholder_inertias: Replace every rotational inertia by ``1e-6 I`` [kg m²], for a
-            URDF whose inertias MuJoCo's parser refuses (the true ones are written into the
-            compiled model afterwards, :func:`copy_inertias`).
+        placeholder_inertias: Replace every rotational inertia by ``1e-6 I`` [kg m²] and
+            give a link without ``<inertial>`` a 1e-6 kg placeholder, for a URDF whose
+            inertias MuJoCo's compiler refuses (the model's, massless links included, are
+            written into the compiled model afterwards, :func:`copy_inertias`).
 
     Returns:
         The edited URDF text (for :meth:`mujoco.MjSpec.from_string`).
@@ -68,6 +69,8 @@ def urdf_for_mujoco(urdf_path: str | Path, placeholder_inertias: bool = False) -
                 link.remove(element)
         if link.get("name") == "world":
             link.set("name", "world_link")
+        if placeholder_inertias and link.find("inertial") is None:
+            _add_placeholder_inertial(link)  # a massless link: MuJoCo needs a mass
         for inertia in link.iter("inertia") if placeholder_inertias else ():
             inertia.attrib.update(ixx="1e-6", iyy="1e-6", izz="1e-6", ixy="0", ixz="0", iyz="0")
     for joint in root.iter("joint"):
@@ -82,6 +85,16 @@ def urdf_for_mujoco(urdf_path: str | Path, placeholder_inertias: bool = False) -
             if end is not None and end.get("link") == "world":
                 end.set("link", "world_link")
     return ET.tostring(root, encoding="unicode")
+
+
+def _add_placeholder_inertial(link: ET.Element) -> None:
+    """A 1e-6 kg placeholder ``<inertial>`` for a link without one (MuJoCo refuses a moving
+    body without mass); :func:`copy_inertias` writes the model's zero back after compiling."""
+    inertial = ET.SubElement(link, "inertial")
+    ET.SubElement(inertial, "mass", value="1e-6")
+    ET.SubElement(
+        inertial, "inertia", ixx="1e-6", iyy="1e-6", izz="1e-6", ixy="0", ixz="0", iyz="0"
+    )
 
 
 def locked_values(robot: Robot) -> dict[str, float]:
