@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -152,6 +154,35 @@ class TestBadInput:
         args[index][1] = bad
         with pytest.raises(ai.NonFiniteValue, match=rf"^{name}: expected finite values"):
             ctrl.step(*args)
+        np.testing.assert_array_equal(ctrl.theta_hat, theta)
+        np.testing.assert_array_equal(ctrl.h_hat, h)
+
+    @pytest.mark.parametrize("phase", ["free", "contact"])
+    @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+    def test_non_finite_input_is_named_before_any_numpy_warning(
+        self, paper_robot, args, phase, bad
+    ):
+        """Review 7: NumPy's RuntimeWarnings came first, and under ``python -W error`` (or
+        pytest's ``filterwarnings = error``) one of them was what the user got instead of
+        ``NonFiniteValue``. The input is now checked before any product."""
+        ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), phase=phase)
+        args[1] = np.array([bad, 0.0])
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # any warning would be raised here
+            with pytest.raises(ai.NonFiniteValue, match=r"^dq: expected finite values"):
+                ctrl.step(*args)
+
+    @pytest.mark.parametrize("phase", ["free", "contact"])
+    def test_an_overflow_under_warnings_as_errors_is_a_typed_error(self, paper_robot, args, phase):
+        """Finite inputs whose products overflow (1e300 rad/s): with warnings raised as
+        errors the step still raises the library's ``NonFiniteTorque``, estimates kept."""
+        ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), phase=phase)
+        theta, h = ctrl.theta_hat, ctrl.h_hat
+        args[1] = np.array([1e300, 0.0])
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with pytest.raises(ai.NonFiniteTorque, match="^tau: the control law gave"):
+                ctrl.step(*args)
         np.testing.assert_array_equal(ctrl.theta_hat, theta)
         np.testing.assert_array_equal(ctrl.h_hat, h)
 

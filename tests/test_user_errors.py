@@ -83,3 +83,22 @@ def test_simulate_names_a_controller_of_another_robot(robots):
     panda = ai.AdaptiveInteractionController(ai.Regressor(robots["panda"]))
     with pytest.raises(ai.InvalidArgument, match=r"robot paper_2dof \(nq = 2, nv = 2\).*nv = 7"):
         ai.simulate(ai.scenarios.get("paper"), controller=panda)
+
+
+@pytest.mark.parametrize("plant", ["pinocchio", "mujoco"])
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_a_plant_refuses_a_non_finite_torque_and_keeps_its_state(paper_robot, plant, bad):
+    """Review 7: ``PinocchioPlant.step`` took a NaN torque and its state became NaN (the
+    next controller step then blamed ``q``). Both plants now refuse it by name."""
+    contact = ai.ContactPlane((0.0, 0.0, -1.0), (0.0, 0.0, -1.0), 1000.0)
+    if plant == "pinocchio":
+        simulated = ai.PinocchioPlant(paper_robot, contact)
+    else:
+        from adaptive_interaction.simulation.mujoco import MujocoPlant
+
+        simulated = MujocoPlant(paper_robot, contact)
+    simulated.reset(np.array([0.3, -1.2]))
+    with pytest.raises(ai.NonFiniteValue, match=r"^tau: expected finite values"):
+        simulated.step(np.array([bad, 0.0]), 1e-3)
+    np.testing.assert_array_equal(simulated.q, [0.3, -1.2])
+    np.testing.assert_array_equal(simulated.dq, [0.0, 0.0])

@@ -27,10 +27,11 @@ def _describe(value: Any) -> str:
 
 
 def vector(name: str, value: ArrayLike, size: int) -> FloatArray:
-    """Return ``value`` as a finite float vector of length ``size`` (complex and boolean
-    values are refused: casting would drop the imaginary part or read True as 1)."""
+    """Return ``value`` as a finite float vector of length ``size`` (complex, boolean and
+    text values are refused: casting would drop the imaginary part, read True as 1 or parse
+    the string ``"0.3"``)."""
     kind = np.asarray(value).dtype.kind if value is not None else "O"
-    if kind in "cb":
+    if kind in "cbUS":
         raise InvalidArgument(name, f"a real vector of length {size}", _describe(value))
     try:
         array = np.asarray(value, dtype=np.float64)

@@ -48,20 +48,20 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray, check_type, positive_scalar, vector
 from ..dynamics.regressor import Regressor
 from ..dynamics.wrench import WrenchSelection, smallest_singular_value
-from ..errors import InvalidArgument, NonFiniteTorque, NonFiniteValue
+from ..errors import InvalidArgument, NonFiniteTorque
 from ..robot import Robot
 from .estimate import AugmentedEstimate
 from .frozen_dynamics import FrozenParameterDynamics
 from .gains import Gains, GainSchedule
 from .laws import EuclideanLaw, LogCholeskyLaw
-from .mixing import BLOCKS, ErrorMixing
+from .mixing import BLOCKS, INPUTS, ErrorMixing, check_finite
 from .paths import InverseDynamicsPath, RegressorPath
 from .phase import Phase
 from .safeguards import EstimateGuard, Safeguards
 
 PARAMETRIZATIONS = ("euclidean", "log-cholesky")
-_INPUTS = ("q", "dq", "q_d", "dq_d", "ddq_d")
 _FLOAT64 = np.dtype(np.float64)
+_WORLD_ALIGNED = pin.LOCAL_WORLD_ALIGNED  # the tip Jacobian's frame (J of eqs. 3 and 15)
 #: Largest ``Λ dt`` a step accepts: the errors' mixing is a first-order discretisation of
 #: ``σ = q̃̇ + Λ q̃``; at ``Λ dt = 1`` one period spans the whole error decay (``dt = 1 s``
 #: with the paper's gains moved ``π̂`` by 2.2 in one step).
@@ -142,9 +142,8 @@ class AdaptiveInteractionController:
         self.reset()
 
     def _allocate(self, p: int, r: int) -> None:
-        """The step's parts and buffers. Rows [0, n_a) of ``rows`` are ``Y_aᵀ``; rows
-        [n_a − 1, ...) the mixing map's outputs, whose first block (``K_D σ``) is thereby
-        ``Y_aᵀ``'s last row."""
+        """The step's parts and buffers. Rows [0, n_a) of ``rows`` are ``Y_aᵀ``, rows
+        [n_a − 1, ...) the mixing map's outputs: its first block ``K_D σ`` is ``Y_aᵀ``'s last."""
         nv, n_a = self.nv, p + r + 1
         self._estimate = AugmentedEstimate(p, r)
         self._last_dt = 1.0
@@ -211,26 +210,30 @@ class AdaptiveInteractionController:
         phase = self._phase
         regressor_path = phase is Phase.FREE or phase is Phase.IDENTIFY  # law (8) runs
         self._prepare(dt, regressor_path, (q, dq, q_d, dq_d, ddq_d))
-        self._mixing.apply(q, dq, q_d, dq_d, ddq_d)
-        J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
-        JS = _select_rows(J, self._wrench_rows, self._wrench_gather, self._JS)
-        if regressor_path:
-            self._regressor_path.run(
-                q, dq, JS, phase, self._law, self._consistent, self._guard, self._last_dt
-            )
-        else:
-            self._model_path.run(q, JS, phase, self._law, self._guard, self._last_dt)
         tau = self._tau
-        if not math.isfinite(float(tau.dot(tau))):
+        try:  # (apply names a NaN or inf input before any NumPy warning)
+            self._mixing.apply(q, dq, q_d, dq_d, ddq_d)
+            J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, _WORLD_ALIGNED)
+            JS = _select_rows(J, self._wrench_rows, self._wrench_gather, self._JS)
+            if regressor_path:
+                self._regressor_path.run(
+                    q, dq, JS, phase, self._law, self._consistent, self._guard, self._last_dt
+                )
+            else:
+                self._model_path.run(q, JS, phase, self._law, self._guard, self._last_dt)
+            finite = math.isfinite(float(tau.dot(tau)))
+        except RuntimeWarning:  # an overflow, with NumPy's warnings raised as errors (-W error)
+            tau[:] = math.nan  # not computed
+            finite = False
+        if not finite:
             _raise_non_finite(tau, self._estimate.current, q, dq, q_d, dq_d, ddq_d)
         self._commit(regressor_path, phase)
         return tau
 
     def _prepare(self, dt: float, regressor_path: bool, inputs: tuple[FloatArray, ...]) -> None:
-        """Gains blend, period and (after adaptation) the RNEA models, before a step (a
-        blend advances only on finite ``inputs``: a refused step leaves it where it was)."""
+        """Gains blend, period and RNEA models before a step (the blend only on finite inputs)."""
         if self._schedule.blend is not None:
-            _check_finite(inputs)
+            check_finite(inputs)
             self._schedule.advance(positive_scalar("dt", dt))
             self._rebuild_mixing()
         stale = self._id_stale and not regressor_path
@@ -343,20 +346,18 @@ class AdaptiveInteractionController:
 
     @property
     def sigma(self) -> FloatArray:
-        """Sliding variable ``σ = q̃̇ + Λ q̃`` of the last step, shape (nv,) [rad/s] (a copy)."""
+        """Sliding variable ``σ = q̃̇ + Λ q̃`` of the last step (nv,) [rad/s], a copy."""
         return self._mixing.sigma.copy()
 
     @property
     def last_regressor_transposed(self) -> FloatArray | None:
-        """``Y_aᵀ = [Yᵀ; S J]`` of the last step, (n_params + r, nv), a view (for monitors),
-        or ``None`` if it did not evaluate the regressor (contact and fixed phases)."""
+        """``Y_aᵀ`` (n_params + r, nv) of the last step, a view; ``None`` in contact, fixed."""
         return self._Y_aT[:-1] if self._last_used_regressor else None
 
     def wrench_jacobian(self, q: ArrayLike) -> FloatArray:
-        """``S J(q)``: the rows of the tip Jacobian (world-aligned) of the estimated wrench
-        components, shape (r, nv) (a new array)."""
+        """``S J(q)``: the estimated components' rows of the world-aligned tip Jacobian (r, nv)."""
         q = vector("q", q, self.model.nq)
-        J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, pin.LOCAL_WORLD_ALIGNED)
+        J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, _WORLD_ALIGNED)
         return J[self._index_list]
 
     def observability(self, q: ArrayLike) -> float:
@@ -364,8 +365,7 @@ class AdaptiveInteractionController:
         return smallest_singular_value(self.wrench_jacobian(q))
 
     def check_observability(self, q: ArrayLike, tolerance: float = 1e-6) -> None:
-        """Raise :class:`~adaptive_interaction.errors.NotObservable` if ``S J(q)`` loses
-        rank below ``tolerance`` (eq. 18), naming the components."""
+        """Raise ``NotObservable`` naming the components if ``S J(q)`` loses rank (eq. 18)."""
         tolerance = positive_scalar("tolerance", tolerance)
         self._selection.check_observable(self.wrench_jacobian(q), tolerance)
 
@@ -384,22 +384,14 @@ def _converted(model: pin.Model, *arrays: ArrayLike) -> tuple[FloatArray, ...]:
     """The step's inputs as contiguous float vectors of the right sizes (or a typed error)."""
     sizes = (model.nq, model.nv, model.nq, model.nv, model.nv)
     return tuple(
-        np.ascontiguousarray(vector(n, a, s))
-        for n, a, s in zip(_INPUTS, arrays, sizes, strict=True)
+        np.ascontiguousarray(vector(n, a, s)) for n, a, s in zip(INPUTS, arrays, sizes, strict=True)
     )
-
-
-def _check_finite(arrays: tuple[FloatArray, ...]) -> None:
-    """Raise :class:`NonFiniteValue` naming the first input (of :data:`_INPUTS`) with NaN/inf."""
-    for name, array in zip(_INPUTS, arrays, strict=True):
-        if not np.all(np.isfinite(array)):
-            raise NonFiniteValue(name, "finite values", f"{array}")
 
 
 def _raise_non_finite(tau: FloatArray, estimate: FloatArray, *arrays: FloatArray) -> None:
     """Name the non-finite input, or report a non-finite torque from finite inputs (or one
     so large that its sum of squares overflows)."""
-    _check_finite(arrays)
+    check_finite(arrays)
     what = "an overflowing" if np.all(np.isfinite(tau)) else "a non-finite"
     raise NonFiniteTorque(
         f"tau: the control law gave {what} torque {tau} from finite inputs "

@@ -10,11 +10,16 @@ linear in the stacked inputs ``z = [q_d, q̇_d, q, q̇, q̈_d]``, so one matrix�
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray
-from ..errors import InvalidArgument
+from ..errors import InvalidArgument, NonFiniteValue
+
+#: The step's inputs, in the order of :meth:`ErrorMixing.apply`'s arguments.
+INPUTS = ("q", "dq", "q_d", "dq_d", "ddq_d")
 
 #: Blocks of the output ``w``, in order. The first must stay first: the controller lays
 #: ``w`` out right after ``Y_aᵀ``'s rows so that ``K_D σ`` is ``Y_aᵀ``'s last row.
@@ -134,7 +139,13 @@ class ErrorMixing:
         dq_d: FloatArray,
         ddq_d: FloatArray,
     ) -> None:
-        """``w = M z`` for the measured ``(q, q̇)`` and the reference ``(q_d, q̇_d, q̈_d)``."""
+        """``w = M z`` for the measured ``(q, q̇)`` and the reference ``(q_d, q̇_d, q̈_d)``.
+
+        Raises:
+            NonFiniteValue: An input holds NaN or inf, named before any product is taken
+                (so no NumPy floating-point warning comes first: ``z·z`` of NaN or inf
+                raises none).
+        """
         z = self._z
         if self.vector_error:
             np.concatenate((q_d, dq_d, q, dq, ddq_d), out=z)
@@ -151,4 +162,13 @@ class ErrorMixing:
             z[nv : 2 * nv] = dq_d
             z[3 * nv : 4 * nv] = dq
             z[4 * nv :] = ddq_d
+        if not math.isfinite(z.dot(z)):  # NaN/inf, or entries beyond 1e154 (which go on)
+            check_finite((q, dq, q_d, dq_d, ddq_d))
         self.matrix.dot(z, out=self.out)
+
+
+def check_finite(arrays: tuple[FloatArray, ...]) -> None:
+    """Raise :class:`NonFiniteValue` naming the first input (of :data:`INPUTS`) with NaN/inf."""
+    for name, array in zip(INPUTS, arrays, strict=True):
+        if not np.all(np.isfinite(array)):
+            raise NonFiniteValue(name, "finite values", f"{array}")

@@ -248,8 +248,10 @@ class PinocchioPlant:
     def step(self, tau: FloatArray, dt: float, substeps: int | None = None) -> None:
         """Advance the state by ``dt`` [s] with the torque ``tau`` [N m] (nv,) held, in
         ``substeps`` (default :attr:`substeps`) steps of the plant's integrator."""
-        if not (isinstance(tau, np.ndarray) and tau.shape == (self.model.nv,)):
-            tau = vector("tau", tau, self.model.nv)
+        if not (
+            isinstance(tau, np.ndarray) and tau.shape == (self.model.nv,) and np.isfinite(tau).all()
+        ):
+            tau = vector("tau", tau, self.model.nv)  # NaN or inf: NonFiniteValue, state kept
         if self.torque_limit is not None:  # two ufuncs: np.clip's wrapper costs ~2 µs more
             tau = np.minimum(tau, self.torque_limit)
             np.maximum(tau, -self.torque_limit, out=tau)

@@ -243,8 +243,9 @@ class MujocoPlant:
         re-runs the acceleration stage for the new torque (bitwise the same as ``mj_step``).
         """
         m, d = self.model, self.data
-        if not (isinstance(tau, np.ndarray) and tau.shape == (self.robot.model.nv,)):
-            tau = vector("tau", tau, self.robot.model.nv)
+        nv = self.robot.model.nv
+        if not (isinstance(tau, np.ndarray) and tau.shape == (nv,) and np.isfinite(tau).all()):
+            tau = vector("tau", tau, nv)  # NaN or inf: NonFiniteValue, state kept
         if self.torque_limit is not None:
             tau = np.clip(tau, -self.torque_limit, self.torque_limit)
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
