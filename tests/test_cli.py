@@ -92,6 +92,13 @@ def test_user_errors_are_one_line_and_exit_2(tmp_path, capfd):
         (["run", "--robot", str(broken), "--out", str(tmp_path), "--no-progress"], "urdf:"),
         (["run", "--robot", str(tmp_path / "missing.urdf"), "--no-progress"], "robot:"),
         (["run", "paper", "--speed", "0", "--no-progress"], "--speed:"),
+        # Review 7: --speed 1 without --viz was accepted (only != 1 was refused); the
+        # --robot numbers are checked before the task's sizing, by their flags.
+        (["run", "paper", "--speed", "1", "--no-progress"], "--speed: expected --viz"),
+        (["run", "paper", "--speed", "0", "--viz", "--no-progress"], "--speed: expected a number"),
+        (["run", "--robot", "ur5", "--force", "-1", "--no-progress"], "--force: expected a number"),
+        (["run", "--robot", "ur5", "--stiffness", "0", "--no-progress"], "--stiffness:"),
+        (["run", "--robot", "ur5", "--duration", "0", "--no-progress"], "--duration:"),
     ]
     for argv, start in cases:
         assert main(argv) == 2, argv

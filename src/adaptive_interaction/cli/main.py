@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 import warnings
 from collections.abc import Sequence
@@ -60,6 +61,7 @@ def _main(arguments: list[str]) -> int:
                 "no SCENARIO with it (--robot runs the contact task sized to your arm)",
                 f"--robot {args.robot} and {args.scenario}",
             )
+        _check_run_numbers(args)  # before the task's sizing, which takes seconds
         target: str | Scenario = "paper" if args.scenario is None else args.scenario
         if args.robot is not None:
             target = user_robot_scenario(
@@ -73,24 +75,33 @@ def _main(arguments: list[str]) -> int:
             )
         name = target if isinstance(target, str) else target.name
         out = args.out if args.out is not None else Path("out") / name
-        if not args.speed > 0:
-            raise InvalidArgument("--speed", "a number > 0", args.speed)
-        if args.speed != 1.0 and not args.viz:
-            raise InvalidArgument(
-                "--speed", "--viz with it (it sets the live playback)", "no --viz"
-            )
         run(
             target,
             out,
             show_progress=not args.no_progress,
             viz=args.viz,
-            speed=args.speed,
+            speed=1.0 if args.speed is None else args.speed,
             record=args.record,
             plant=args.plant,
         )
         return 0
     except AdaptiveInteractionError as error:
         return _user_error(error)
+
+
+def _check_run_numbers(args: argparse.Namespace) -> None:
+    """``--speed`` (with ``--viz`` only), ``--force``, ``--stiffness``, ``--duration``:
+    numbers > 0, each refused by its flag."""
+    if args.speed is not None and not args.viz:
+        raise InvalidArgument("--speed", "--viz with it (it sets the live playback)", "no --viz")
+    for flag, value in (
+        ("--speed", args.speed),
+        ("--force", args.force),
+        ("--stiffness", args.stiffness),
+        ("--duration", args.duration),
+    ):
+        if value is not None and not value > 0:
+            raise InvalidArgument(flag, "a number > 0", value)
 
 
 def _one_line_warning(

@@ -73,7 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="stream the run to a meshcat viewer on 127.0.0.1 (prints its URL)",
     )
     run_parser.add_argument(
-        "--speed", type=float, default=1.0, help="with --viz: playback speed relative to real time"
+        "--speed", type=float, help="with --viz: playback speed relative to real time (1)"
     )
     run_parser.add_argument(
         "--record",
@@ -91,8 +91,10 @@ def build_parser() -> argparse.ArgumentParser:
         "sweep", help="robustness campaign: N randomised variants (faults, model errors, gains)"
     )
     sweep_parser.add_argument("scenario", help="scenario name; see 'scenarios'")
-    sweep_parser.add_argument("--runs", type=int, default=200, help="number of variants")
-    sweep_parser.add_argument("--seed", type=int, default=0, help="campaign seed")
+    sweep_parser.add_argument(
+        "--runs", type=int, default=200, help="number of variants (default: 200)"
+    )
+    sweep_parser.add_argument("--seed", type=int, default=0, help="campaign seed (default: 0)")
     sweep_parser.add_argument(
         "--no-safeguards", action="store_true", help="the paper's laws as printed"
     )
