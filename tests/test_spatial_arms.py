@@ -8,6 +8,7 @@ within 2 % of the set point, tangential estimate below 2 % of it, tangential pat
 from __future__ import annotations
 
 import itertools
+import json
 import re
 from pathlib import Path
 
@@ -238,3 +239,22 @@ def test_full_wrench_estimation_on_a_redundant_arm():
     assert "the moment estimates stay below 1e-6 N·m there" in quoted
     assert abs(100 * m["final_estimate_error"] - 0.0003) <= 0.00005
     assert np.abs(log.h_hat[final, 3:]).max() < 1e-6
+
+
+def test_the_committed_panda_figures_come_from_todays_run(table_run):
+    """The README shows docs/figures/panda-table/ (review 7: its metrics.json and figures
+    were from an older controller, 0.26 % against today's 2e-6). The committed metrics are
+    this run's, to 1e-6 relative (the run is deterministic; the slack is for another BLAS
+    summing in another order). Regenerate with ``adaptive-interaction run panda-table --out
+    docs/figures/panda-table`` (then delete its log.npz)."""
+    scenario, _, m = table_run
+    if scenario.name != "panda-table":
+        pytest.skip("the README's figures are the Panda's")
+    committed = json.loads((ROOT / "docs" / "figures" / "panda-table" / "metrics.json").read_text())
+    for key in (
+        "final_normal_force",
+        "final_normal_estimate",
+        "time_to_contact",
+        "task_peak_force",
+    ):
+        assert committed[key] == pytest.approx(m[key], rel=1e-6, abs=1e-12), key
