@@ -111,6 +111,9 @@ def test_log_save_without_npz_in_a_new_folder_loads_back_from_either_path(paper_
         ai.Log.load(tmp_path / "absent.npz")
     with pytest.raises(ai.InvalidArgument, match=r"path: expected a file path .*got int"):
         log.save(7)
+    (tmp_path / "metrics.json").write_text("{}")  # review 7: NumPy's message spoke of pickles
+    with pytest.raises(ai.InvalidArgument, match=r"metrics.json: not an .npz archive$"):
+        ai.Log.load(tmp_path / "metrics.json")
 
 
 def test_simulation_is_deterministic(paper_run):

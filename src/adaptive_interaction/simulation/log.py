@@ -91,6 +91,10 @@ class Log:
         path = Path(path)
         if not path.exists() and _npz_path(path).exists():
             path = _npz_path(path)
+        if path.is_file() and _magic(path) != b"PK":  # not a zip (NumPy would speak of pickles)
+            raise InvalidArgument(
+                "path", "a log written by Log.save", f"{path}: not an .npz archive"
+            )
         try:
             with np.load(path, allow_pickle=False) as data:
                 arrays = {name: np.array(data[name]) for name in LOG_ARRAYS}
@@ -163,3 +167,9 @@ class Recorder:
 def _npz_path(path: Path) -> Path:
     """Where :func:`numpy.savez_compressed` writes ``path``: ``.npz`` appended if missing."""
     return path if path.suffix == ".npz" else path.with_suffix(path.suffix + ".npz")
+
+
+def _magic(path: Path) -> bytes:
+    """The first two bytes of a file (``PK`` for the zip archive of an ``.npz``)."""
+    with path.open("rb") as file:
+        return file.read(2)
