@@ -102,3 +102,17 @@ def test_a_plant_refuses_a_non_finite_torque_and_keeps_its_state(paper_robot, pl
         simulated.step(np.array([bad, 0.0]), 1e-3)
     np.testing.assert_array_equal(simulated.q, [0.3, -1.2])
     np.testing.assert_array_equal(simulated.dq, [0.0, 0.0])
+
+
+def test_force_loop_and_output_buffer_messages_name_the_real_problem(paper_robot):
+    """Review 7: ``ForceLoop.update`` named a wrong-shape ``h_hat`` "wrench", and an
+    F-ordered ``out`` was refused with the very shape and dtype it expected."""
+    loop = ai.ForceLoop(np.array([0.0, 0.0, -1.0]), 1.0, 0.001, 0.02)
+    with pytest.raises(ai.InvalidArgument, match=r"^h_hat: expected a vector of shape \(6,\)"):
+        loop.update(np.zeros(3), np.zeros(6), 1e-3)
+    with pytest.raises(ai.InvalidArgument, match=r"^h_hat_rate: expected a vector"):
+        loop.update(np.zeros(6), np.zeros(2), 1e-3)
+    regressor = ai.Regressor(paper_robot)
+    out = np.zeros((2, regressor.n_params), order="F")
+    with pytest.raises(ai.InvalidArgument, match=r"^out: .* dtype float64, not C-contiguous$"):
+        regressor(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), out=out)

@@ -22,7 +22,8 @@ _FLOAT64 = np.dtype(np.float64)
 
 def _describe(value: Any) -> str:
     if isinstance(value, np.ndarray):
-        return f"array of shape {value.shape} and dtype {value.dtype}"
+        order = "" if value.flags.c_contiguous else ", not C-contiguous"
+        return f"array of shape {value.shape} and dtype {value.dtype}{order}"
     return f"{type(value).__name__} {value!r}"
 
 

@@ -74,10 +74,11 @@ class ForceLoop:
         self.shift_rate = 0.0
         self.shift_acceleration = 0.0
 
-    def normal_force(self, wrench: FloatArray) -> float:
-        """Normal component ``n·f`` of a wrench ``[f; m]`` [N]."""
+    def normal_force(self, wrench: FloatArray, name: str = "wrench") -> float:
+        """Normal component ``n·f`` of a wrench ``[f; m]`` [N] (``name``: the argument an
+        error names)."""
         if not (isinstance(wrench, np.ndarray) and wrench.shape == (6,)):
-            wrench = vector("wrench", wrench, 6)
+            wrench = vector(name, wrench, 6)
         n0, n1, n2 = self.normal.tolist()  # Python floats: NumPy scalars cost ~10× more
         f0, f1, f2, _, _, _ = wrench.tolist()
         return float(n0 * f0 + n1 * f1 + n2 * f2)
@@ -97,7 +98,8 @@ class ForceLoop:
         """
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
-        force, force_rate = self.normal_force(h_hat), self.normal_force(h_hat_rate)
+        force = self.normal_force(h_hat, "h_hat")
+        force_rate = self.normal_force(h_hat_rate, "h_hat_rate")
         if not (math.isfinite(force) and math.isfinite(force_rate)):
             raise NonFiniteValue("h_hat", "finite wrenches", f"{h_hat}, rate {h_hat_rate}")
         rate = self.gain * (self.desired_force - force) - self.rate_gain * force_rate
