@@ -211,3 +211,27 @@ def test_the_sensor_noise_spread_over_seeds_is_what_results_md_quotes():
             half_low, half_high = half if isinstance(half, tuple) else (half, half)
             assert abs(min(values) - low) <= half_low, (level, key, min(values))
             assert abs(max(values) - high) <= half_high, (level, key, max(values))
+
+
+def test_the_metrics_table_is_the_metrics_module():
+    """docs/api.md's metrics table lists every metric with the unit and meaning
+    ``METRIC_UNITS`` and ``METRIC_MEANINGS`` give (review 7: the estimate/estimation pair was
+    defined only in a docstring), and every metric ``all_metrics`` names has a row."""
+    from adaptive_interaction.analysis.metrics import METRIC_MEANINGS, METRIC_UNITS
+
+    assert set(METRIC_MEANINGS) == set(METRIC_UNITS)
+    text = (ROOT / "docs" / "api.md").read_text()
+    for key, unit in METRIC_UNITS.items():
+        meaning = METRIC_MEANINGS[key].replace("|", "\\|")
+        assert f"| `{key}` | {unit} | {meaning} |" in text, key
+
+
+def test_the_layout_names_every_module():
+    """docs/api.md's layout names every module of the package (review 7 found ten missing)."""
+    text = (ROOT / "docs" / "api.md").read_text()
+    layout = text[text.index("## Layout") :]
+    package = ROOT / "src" / "adaptive_interaction"
+    for path in package.rglob("*.py"):
+        if path.name in ("__init__.py", "__main__.py"):
+            continue
+        assert re.search(rf"\b{path.stem}\b", layout), path.relative_to(package)

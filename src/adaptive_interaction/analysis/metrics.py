@@ -49,6 +49,38 @@ METRIC_UNITS: dict[str, str] = {
 }
 
 
+#: What each metric of :data:`METRIC_UNITS` measures, in one line (docs/api.md's table).
+#: "Estimate" compares ``ĥ`` with the set point ``h_d``; "estimation" compares it with the
+#: true wrench ``h``. "Final": over the last ``window`` seconds; "task": from the task start.
+METRIC_MEANINGS: dict[str, str] = {
+    "desired_force": "the set point h_d",
+    "contact_stiffness": "the surface's stiffness k",
+    "final_normal_force": "mean true normal force n·h, final window",
+    "final_normal_estimate": "mean estimated normal force n·ĥ, final window",
+    "final_force_error": "max |n·h − h_d| / h_d, final window: the force regulation",
+    "final_estimate_error": "max |n·ĥ − h_d| / h_d, final window: estimate vs set point",
+    "final_estimation_error": "max |n·ĥ − n·h| / h_d, final window: estimate vs true force",
+    "final_tangential_estimate": "max tangential ‖ĥ_t‖, final window (a frictionless truth is 0)",
+    "final_stiction_bound": "mean normal force joint stiction can hide (h_bound), final window",
+    "slide_normal_estimation_error": "mean |n·(ĥ − h)| / h_d while the path slides",
+    "slide_tangential_estimation_error": "mean ‖(ĥ − h)_t‖ / h_d while the path slides",
+    "final_tangential_estimation_error": "max ‖(ĥ − h)_t‖ / h_d, final window",
+    "final_joint_error": "max |q_d − q|, final window",
+    "task_joint_error": "max |q_d − q| over the task",
+    "final_penetration": "mean depth of the tip in the surface, final window",
+    "expected_penetration": "the depth h_d / k the set point needs",
+    "penetration_error": "|final_penetration − expected_penetration| / expected_penetration",
+    "task_tangential_path_error": "max tangential distance of the tip from its reference, task",
+    "time_to_contact": "from the task start to the first contact",
+    "joint_limit_violation": "how far any joint went past its limit (0: never)",
+    "task_peak_force": "max n·h over the task / h_d (overshoot, bounces)",
+    "free_phase_contact_force": "max ‖f‖ during the free phase (should be 0)",
+    "initial_torque_error": "RMS torque error of the URDF's π on a held-out motion",
+    "identified_torque_error": "RMS torque error of π̂ at the free phase's end, same motion",
+    "torque_error_reduction": "initial_torque_error / identified_torque_error",
+}
+
+
 def normal_component(wrench: FloatArray, normal: FloatArray) -> FloatArray:
     """``n·f`` of wrenches ``[f; m]`` (N, 6) → (N,) [N]; ``normal`` (3,), or (N, 3): one
     per row (a curved surface's local normal)."""
