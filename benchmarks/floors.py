@@ -24,6 +24,7 @@ are against one ``pin.computeJointTorqueRegressor`` call measured in the same ru
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from collections.abc import Callable
@@ -295,6 +296,99 @@ def measure(robot_name: str, repeats: int) -> list[tuple[str, float, float, floa
     return rows
 
 
+def added_parts(robot: Robot, seed: int = 0) -> dict[str, Callable[[], object]]:
+    """What the log-Cholesky and the safeguarded steps add to the free step, each part the
+    library's own call on its own buffers, timed alone: their floors are at least the free
+    step's floor plus these (the parts are already single NumPy sequences on preallocated
+    buffers; what they could still lose is the Python around them)."""
+    from adaptive_interaction.control.paths import _guard
+    from adaptive_interaction.control.safeguards import Safeguards
+
+    q, dq, q_d, dq_d, ddq_d = harness._state(robot, seed)
+    regressor = Regressor(robot)
+    gains = Gains(k_pi=1e6)  # the harness's slow adaptation (see harness.scene_cases)
+    consistent = AdaptiveInteractionController(
+        regressor, gains=gains, phase=Phase.FREE, parametrization="log-cholesky"
+    )
+    consistent.step(q, dq, q_d, dq_d, ddq_d, DT)
+    law, p = consistent._consistent, regressor.n_params
+    assert law is not None
+    gradient, pullback, step = np.full(p, 1e-9), np.zeros(p), np.zeros(p)
+    theta, parameters, out = law.theta.copy(), law._theta_parameters.copy(), np.zeros(p)
+    guard = dataclasses.replace(
+        Safeguards.recommended(regressor, leakage=1e-3, torque_limits=False), torque_limit=1e4
+    )
+    guarded = AdaptiveInteractionController(
+        regressor, gains=gains, phase=Phase.FREE, safeguards=guard
+    )
+    guarded.step(q, dq, q_d, dq_d, ddq_d, DT)
+    estimate, checks = guarded._estimate, guarded._guard
+    assert checks is not None
+    window, sigma, tau = (0, len(estimate.estimates)), guarded._mixing.sigma, guarded._tau
+
+    def safeguards() -> None:
+        _guard(estimate, checks, window, sigma, DT)
+        np.subtract(estimate.proposed, estimate.current, out=estimate.step)
+        checks.exceeds_limit(tau)
+
+    return {
+        "log-Cholesky: pullback at θ (exponentials kept)": lambda: law.map.write_pullback(
+            theta, gradient, pullback, parameters, True
+        ),
+        "log-Cholesky: K_θ⁻¹ product": lambda: law._gain.dot(pullback, out=step),
+        "log-Cholesky: π(θ⁺)": lambda: law.map.write_parameters(theta, out),
+        "safeguards: restrain, project, torque check": safeguards,
+    }
+
+
+def plant_floor(plant: object, tau: np.ndarray, dt: float) -> Callable[[], np.ndarray]:
+    """The built-in plant's RK4 step (one substep, a frictionless plane, no Coulomb
+    friction: the paper's plant) inlined on its own buffers: per stage the state, the joint
+    damping, one Jacobian call (which also places the tip), the depth in Python floats, the
+    contact torque ``Jᵀ h`` while inside, one ``aba``; then the weighted slopes. Returns
+    the new ``[q; q̇]`` from the plant's current state, which it does not change."""
+    model, data = plant.model, plant.model.createData()  # type: ignore[attr-defined]
+    frame, contact = plant._frame, plant.contact  # type: ignore[attr-defined]
+    nv = model.nv
+    stages = np.zeros((4, 3 * nv))
+    states, slopes = [row[: 2 * nv] for row in stages], stages[:, nv:]
+    parts = [(row[:nv], row[nv : 2 * nv], row[2 * nv :]) for row in stages]
+    weights, total, torque, wrench = (
+        np.array([1.0, 2.0, 2.0, 1.0]),
+        np.zeros(nv),
+        np.zeros(nv),
+        np.zeros(6),
+    )
+    tip = data.oMf[frame].translation
+    n0, n1, n2, p0, p1, p2 = contact._plane
+    normal, stiffness, damping = contact.normal, contact.stiffness, model.damping
+    h, world = dt, pin.LOCAL_WORLD_ALIGNED
+    jacobian, aba, multiply, subtract = pin.computeFrameJacobian, pin.aba, np.multiply, np.subtract
+    start = (plant.q, plant.dq)  # type: ignore[attr-defined]
+
+    def run() -> np.ndarray:
+        state = np.concatenate(start)
+        states[0][...] = state
+        for i, c in enumerate((0.0, 0.5 * h, 0.5 * h, h)):
+            if i:
+                multiply(slopes[i - 1], c, out=states[i])
+                states[i] += state
+            q, v, a = parts[i]
+            multiply(damping, v, out=total)
+            subtract(tau, total, out=total)
+            J = jacobian(model, data, q, frame, world)
+            x0, x1, x2 = tip.tolist()
+            depth = float(n0 * (x0 - p0) + n1 * (x1 - p1) + n2 * (x2 - p2))
+            if depth > 0.0:
+                multiply(normal, stiffness * depth, out=wrench[:3])
+                wrench.dot(J, out=torque)
+                subtract(total, torque, out=total)
+            a[...] = aba(model, data, q, v, total)
+        return state + (h / 6.0) * (weights @ slopes)
+
+    return run
+
+
 def millisecond_parts(name: str = "paper", steps: int = 2500) -> dict[str, Callable[[], object]]:
     """The parts of one simulated millisecond of scenario ``name`` at the state its run
     reaches after ``steps`` control steps (in contact on ``paper``): the plant's Pinocchio
@@ -322,11 +416,14 @@ def millisecond_parts(name: str = "paper", steps: int = 2500) -> dict[str, Calla
         plant.reset(q, dq)
         plant.step(tau, dt)
 
+    plant.reset(q, dq)
+
     task = run.schedule.task
     position, velocity, acceleration = task.path.sample(run.t - task.start_time)
     return {
         "plant: 4 × (Jacobian + aba) alone": plant_calls,
         "plant step (library, RK4)": plant_step,
+        "plant step floor (RK4 inlined)": plant_floor(plant, tau, dt),
         "IK (closed form, library)": lambda: tracker.track(position, velocity, acceleration, dt),
         "contact step floor": contact_floor(ctrl, q, dq, q_d, dq_d, ddq_d),
     }
@@ -352,9 +449,28 @@ def main(argv: list[str] | None = None) -> int:
                 f"{floor:7.2f} µs {floor_ratio:5.2f}× {TARGETS[row]:6.1f}×  floor {verdict} target"
                 f"  (one regressor call {base:.2f} µs)"
             )
+    for name in args.robots:
+        print_added(name, args.runs, args.repeats)
     if not args.no_millisecond:
         print_millisecond(args.runs, args.repeats)
     return 0
+
+
+def print_added(name: str, runs: int, repeats: int) -> None:
+    """The parts the log-Cholesky and safeguarded steps add, as ratios to the regressor."""
+    robot = harness.scene_robot(name)
+    base_floor = build(robot).floor
+    parts = added_parts(robot)
+    ratios: dict[str, list[float]] = {part: [] for part in parts}
+    for _ in range(runs):
+        base = float(np.median(harness.measure(base_floor, repeats)))
+        for part, function in parts.items():
+            ratios[part].append(float(np.median(harness.measure(function, repeats))) / base)
+    print(f"\n{name}: what the log-Cholesky (target 8×) and safeguarded (5×) steps add")
+    for part, values in ratios.items():
+        print(f"  {part:48s} {np.median(values):5.2f}×")
+    lc = sum(np.median(v) for p, v in ratios.items() if p.startswith("log-Cholesky"))
+    print(f"  {'log-Cholesky parts together':48s} {lc:5.2f}× (add the free step's floor)")
 
 
 def print_millisecond(runs: int, repeats: int) -> None:
@@ -367,9 +483,10 @@ def print_millisecond(runs: int, repeats: int) -> None:
     print("\none simulated millisecond of paper (25× real time leaves 40 µs for all of it):")
     for part, median in medians.items():
         print(f"  {part:40s} {median:7.2f} µs")
-    bound = sum(medians[p] for p in parts if p != "plant step (library, RK4)")
+    floors = ("plant step floor (RK4 inlined)", "IK (closed form, library)", "contact step floor")
+    bound = sum(medians[p] for p in floors)
     print(
-        f"  {'sum without the plant step (a floor)':40s} {bound:7.2f} µs = at most "
+        f"  {'plant, IK and contact floors together':40s} {bound:7.2f} µs = at most "
         f"{1000.0 / bound:.1f}× real time, before the force loop, the path, the log and the loop"
     )
 

@@ -36,3 +36,32 @@ def test_each_floor_equals_the_library_over_successive_steps(name):
         for _ in range(3):
             expected = np.array(built.library[row](), copy=True)
             np.testing.assert_array_equal(floor(), expected, err_msg=f"{name}: {row}")
+
+
+def test_the_plant_floor_equals_the_built_in_plant_in_contact():
+    """The inlined RK4 step of the paper's plant gives the library plant's next state bit
+    for bit, on a state of the paper run that presses on the surface (the contact term
+    included)."""
+    from adaptive_interaction import scenarios
+    from adaptive_interaction.simulation.run import (
+        _Run,
+        build_controller,
+        build_plant,
+        build_tracker,
+        task_start_configuration,
+    )
+
+    scenario = scenarios.get("paper")
+    ctrl, tracker = build_controller(scenario), build_tracker(scenario)
+    start = task_start_configuration(scenario, tracker)
+    run = _Run(scenario, ctrl, tracker, start, build_plant(scenario))
+    for k in range(2500):
+        run.step(k, None)
+    plant, tau = run.plant, np.array([0.3, -0.2])
+    assert plant.contact_wrench()[2] < -0.5  # pressing: the contact term is in the step
+    floor = floors.plant_floor(plant, tau, scenario.dt)
+    for _ in range(3):
+        inlined = floor()  # from the plant's current state
+        plant.step(tau, scenario.dt)
+        np.testing.assert_array_equal(inlined, np.concatenate((plant.q, plant.dq)))
+        floor = floors.plant_floor(plant, tau, scenario.dt)
