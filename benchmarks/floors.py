@@ -15,10 +15,11 @@ subtraction of the two regressors, the friction diagonals, ``Y_aᵀ σ dt``, the
 ``π̂ + Δπ̂``, ``Y_a π̂_a``, the finite test). Each floor computes the library's torque bit
 for bit (tests/test_floors.py holds them to it), so it is not a straw man.
 
-If a floor is above its target, no Python arrangement of the same equations meets the
-target on this machine: the target needs compiled code around Pinocchio's calls. Ratios
-are against one ``pin.computeJointTorqueRegressor`` call measured in the same run, as in
-``bench_step.py``. Not part of the package; nothing here is a timed test.
+A floor above its target says that this formulation (NumPy on preallocated buffers) cannot
+meet the target on this machine, however its Python is arranged; another arithmetic (Python
+floats for short vectors, fused products) or compiled code could. Ratios are against one
+``pin.computeJointTorqueRegressor`` call measured in the same run, as in ``bench_step.py``.
+Not part of the package; nothing here is a timed test.
 """
 
 from __future__ import annotations
@@ -298,9 +299,8 @@ def measure(robot_name: str, repeats: int) -> list[tuple[str, float, float, floa
 
 def added_parts(robot: Robot, seed: int = 0) -> dict[str, Callable[[], object]]:
     """What the log-Cholesky and the safeguarded steps add to the free step, each part the
-    library's own call on its own buffers, timed alone: their floors are at least the free
-    step's floor plus these (the parts are already single NumPy sequences on preallocated
-    buffers; what they could still lose is the Python around them)."""
+    library's own call on its own buffers, timed alone (not inlined: an estimate of those
+    rows' floors is the free step's floor plus these, which still hold some Python)."""
     from adaptive_interaction.control.paths import _guard
     from adaptive_interaction.control.safeguards import Safeguards
 
@@ -470,7 +470,7 @@ def print_added(name: str, runs: int, repeats: int) -> None:
     for part, values in ratios.items():
         print(f"  {part:48s} {np.median(values):5.2f}×")
     lc = sum(np.median(v) for p, v in ratios.items() if p.startswith("log-Cholesky"))
-    print(f"  {'log-Cholesky parts together':48s} {lc:5.2f}× (add the free step's floor)")
+    print(f"  {'log-Cholesky parts together':48s} {lc:5.2f}× (add the free floor: an estimate)")
 
 
 def print_millisecond(runs: int, repeats: int) -> None:
