@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import adaptive_interaction as ai
 from adaptive_interaction.cli import main
@@ -95,12 +97,23 @@ def test_user_errors_are_one_line_and_exit_2(tmp_path, capfd):
         # Review 7: --speed 1 without --viz was accepted (only != 1 was refused); the
         # --robot numbers are checked before the task's sizing, by their flags.
         (["run", "paper", "--speed", "1", "--no-progress"], "--speed: expected --viz"),
-        (["run", "paper", "--speed", "0", "--viz", "--no-progress"], "--speed: expected a number"),
-        (["run", "--robot", "ur5", "--force", "-1", "--no-progress"], "--force: expected a number"),
+        (["run", "paper", "--speed", "0", "--viz", "--no-progress"], "--speed: expected a finite"),
+        (["run", "--robot", "ur5", "--force", "-1", "--no-progress"], "--force: expected a finite"),
         (["run", "--robot", "ur5", "--stiffness", "0", "--no-progress"], "--stiffness:"),
         (["run", "--robot", "ur5", "--duration", "0", "--no-progress"], "--duration:"),
+        (["run", "--robot", "ur5", "--force", "inf", "--no-progress"], "--force: expected a fi"),
+        (["run", "paper", "--viz", "--speed", "inf", "--no-progress"], "--speed: expected a fi"),
     ]
     for argv, start in cases:
         assert main(argv) == 2, argv
         line = _one_error_line(capfd)
         assert line.split("error: ", 1)[1].startswith(start), (argv, line)
+
+
+def test_python_dash_m_runs_the_command():
+    """Review 7b: ``python -m adaptive_interaction.cli`` broke when cli.py became a package."""
+    done = subprocess.run(
+        [sys.executable, "-m", "adaptive_interaction.cli", "scenarios"],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert done.returncode == 0 and done.stdout.startswith("paper ")

@@ -173,15 +173,23 @@ class TestBadInput:
                 ctrl.step(*args)
 
     @pytest.mark.parametrize("phase", ["free", "contact"])
-    def test_an_overflow_under_warnings_as_errors_is_a_typed_error(self, paper_robot, args, phase):
-        """Finite inputs whose products overflow (1e300 rad/s): with warnings raised as
-        errors the step still raises the library's ``NonFiniteTorque``, estimates kept."""
-        ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), phase=phase)
+    @pytest.mark.parametrize("guarded", [False, True])
+    @pytest.mark.parametrize("filter_", ["default", "error"])
+    def test_a_huge_input_is_the_same_typed_error_under_any_warnings_filter(
+        self, paper_robot, args, phase, guarded, filter_
+    ):
+        """Review 7b: 1e300 rad/s² gave NonFiniteTorque under ``-W error`` but, with the
+        recommended safeguards, a clipped torque [200, 200] and a NumPy warning otherwise.
+        An input whose square overflows (|x| >= 1e154) is now refused by name, the same
+        way whatever the filter and the safeguards, estimates kept."""
+        regressor = ai.Regressor(paper_robot)
+        safeguards = ai.Safeguards.recommended(regressor) if guarded else None
+        ctrl = ai.AdaptiveInteractionController(regressor, phase=phase, safeguards=safeguards)
         theta, h = ctrl.theta_hat, ctrl.h_hat
-        args[1] = np.array([1e300, 0.0])
+        args[4] = np.array([1e300, 0.0])
         with warnings.catch_warnings():
-            warnings.simplefilter("error")
-            with pytest.raises(ai.NonFiniteTorque, match="^tau: the control law gave"):
+            warnings.simplefilter(filter_)
+            with pytest.raises(ai.NonFiniteValue, match=r"^ddq_d: expected magnitudes below"):
                 ctrl.step(*args)
         np.testing.assert_array_equal(ctrl.theta_hat, theta)
         np.testing.assert_array_equal(ctrl.h_hat, h)

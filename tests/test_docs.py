@@ -216,13 +216,20 @@ def test_the_sensor_noise_spread_over_seeds_is_what_results_md_quotes():
 def test_the_metrics_table_is_the_metrics_module():
     """docs/api.md's metrics table lists every metric with the unit and meaning
     ``METRIC_UNITS`` and ``METRIC_MEANINGS`` give (review 7: the estimate/estimation pair was
-    defined only in a docstring), and every metric ``all_metrics`` names has a row."""
+    defined only in a docstring), and every metric ``all_metrics`` returns has a row (run
+    on a curved-surface scenario and a two-phase one, shortened)."""
     from adaptive_interaction.analysis.metrics import METRIC_MEANINGS, METRIC_UNITS
 
     assert set(METRIC_MEANINGS) == set(METRIC_UNITS)
+    from adaptive_interaction.analysis.metrics import all_metrics
+
+    for name, duration in (("panda-sphere", 0.5), ("paper-adaptive", 0.2)):
+        scenario = ai.scenarios.get(name).replace(task_duration=duration)
+        returned = set(all_metrics(ai.simulate(scenario), scenario)) - {"scenario", "robot"}
+        assert returned <= set(METRIC_UNITS), (name, returned - set(METRIC_UNITS))
     text = (ROOT / "docs" / "api.md").read_text()
-    for key, unit in METRIC_UNITS.items():
-        meaning = METRIC_MEANINGS[key].replace("|", "\\|")
+    for key, unit in METRIC_UNITS.items():  # (a "|" in a cell is escaped, else a new cell)
+        unit, meaning = unit.replace("|", "\\|"), METRIC_MEANINGS[key].replace("|", "\\|")
         assert f"| `{key}` | {unit} | {meaning} |" in text, key
 
 

@@ -36,8 +36,12 @@ def test_a_refused_step_does_not_advance_a_blend(paper_robot):
 
 def test_an_overflowing_torque_is_named_so(paper_robot):
     """A finite torque whose sum of squares overflows is refused as overflowing, not called
-    non-finite (contact phase: no adaptation, the torque is Y π̂ + ...)."""
+    non-finite (contact phase: no adaptation, the torque is Y π̂ + Jᵀ ĥ + ...). The inputs
+    are ordinary; the estimate ĥ = 1e200 N is what overflows (an input of that size is
+    refused by name before, since review 7b)."""
     ctrl, zero = _controller(paper_robot), np.zeros(2)
     ctrl.phase = "contact"
-    with pytest.raises(ai.NonFiniteTorque, match="an overflowing torque"):
-        ctrl.step(zero, zero, zero, zero, np.array([1e300, 0.0]), 1e-3)
+    ctrl.h_hat = np.array([1e200, 0.0, 1e200, 0.0, 0.0, 0.0])
+    q = np.array([0.3, -1.2])
+    with pytest.warns(RuntimeWarning), pytest.raises(ai.NonFiniteTorque, match="an overflowing"):
+        ctrl.step(q, zero, q, zero, zero, 1e-3)

@@ -109,8 +109,12 @@ def test_log_save_without_npz_in_a_new_folder_loads_back_from_either_path(paper_
         np.testing.assert_array_equal(ai.Log.load(path).tau, log.tau)
     with pytest.raises(ai.InvalidArgument, match="path: expected a log written by Log.save"):
         ai.Log.load(tmp_path / "absent.npz")
-    with pytest.raises(ai.InvalidArgument, match=r"path: expected a file path .*got int"):
+    with pytest.raises(ai.InvalidArgument, match=r"path: expected a file path .*got 7$"):
         log.save(7)
+    with pytest.raises(ai.InvalidArgument, match=r"path: expected a file path .*got ''$"):
+        log.save("")  # (it wrote "..npz" and raised a raw ValueError)
+    with pytest.raises(ai.InvalidArgument, match=r"^path: expected a log written by Log.save"):
+        ai.Log.load(b"run.npz")  # (a raw TypeError)
     (tmp_path / "metrics.json").write_text("{}")  # review 7: NumPy's message spoke of pickles
     with pytest.raises(ai.InvalidArgument, match=r"metrics.json: not an .npz archive$"):
         ai.Log.load(tmp_path / "metrics.json")
@@ -230,3 +234,21 @@ def test_noise_settings_are_validated():
         ai.scenarios.get("paper").replace(velocity_noise=-1.0)
     with pytest.raises(ai.InvalidArgument, match="^seed: "):
         ai.scenarios.get("paper").replace(seed=0.5)
+
+
+def test_log_save_expands_the_home_folder(paper_run, tmp_path, monkeypatch):
+    """Review 7b: ``save("~/x/run.npz")`` made a folder named "~" in the working directory."""
+    _, log = paper_run
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    monkeypatch.chdir(tmp_path)
+    written = log.save("~/runs/run.npz")
+    assert written == tmp_path / "home" / "runs" / "run.npz" and written.is_file()
+    assert not (tmp_path / "~").exists()
+    np.testing.assert_array_equal(ai.Log.load("~/runs/run").tau, log.tau)
+
+
+def test_a_run_of_no_control_step_is_refused_by_name():
+    """Review 7b: a task shorter than one control period ran zero steps and the metrics
+    failed with an IndexError; the scenario now refuses it."""
+    with pytest.raises(ai.InvalidArgument, match=r"^task_duration: expected a run of at least"):
+        ai.scenarios.get("paper").replace(task_duration=1e-4)

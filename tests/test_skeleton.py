@@ -81,3 +81,15 @@ def test_the_view_of_an_arm_without_visuals_draws_its_skeleton(light_arm):
     drawn = [path for path, _ in viewer.objects if path.startswith("/robot/visuals/skeleton_")]
     assert sum("skeleton_joint_" in path for path in drawn) == 3
     assert sum("skeleton_link_" in path for path in drawn) == 3
+
+
+def test_a_users_urdf_named_like_a_bundled_robot_draws_itself(tmp_path):
+    """Review 7b: the viewer chose the visuals by the robot's name, so a user's
+    ``ur5.urdf`` (a 3R without visuals) was drawn from the registry's UR5 and refused
+    ("has other joints"). It now draws its own file: here its skeleton."""
+    path = tmp_path / "ur5.urdf"
+    path.write_text(LIGHT_3R)
+    robot = ai.load_robot(path)
+    assert robot.name == "ur5"
+    view = viz.SceneView(robot, viewer=_RecordingViewer())
+    assert view.robot.visual_model.ngeoms == skeleton_geometry(robot).ngeoms

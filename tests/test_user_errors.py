@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -102,6 +103,15 @@ def test_a_plant_refuses_a_non_finite_torque_and_keeps_its_state(paper_robot, pl
         simulated.step(np.array([bad, 0.0]), 1e-3)
     np.testing.assert_array_equal(simulated.q, [0.3, -1.2])
     np.testing.assert_array_equal(simulated.dq, [0.0, 0.0])
+    # Review 7b: a finite torque too large for the step made the state NaN silently.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # (the overflow's own warning)
+        with pytest.raises(ai.SimulationDiverged, match="state non-finite .* the state is kept"):
+            simulated.step(np.array([1e300, 0.0]), 1e-3)
+    np.testing.assert_array_equal(simulated.q, [0.3, -1.2])
+    np.testing.assert_array_equal(simulated.dq, [0.0, 0.0])
+    simulated.step(np.zeros(2), 1e-3)  # and it goes on from there
+    assert np.all(np.isfinite(simulated.q))
 
 
 def test_force_loop_and_output_buffer_messages_name_the_real_problem(paper_robot):

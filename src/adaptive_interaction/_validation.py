@@ -158,9 +158,9 @@ def output_file(name: str, path: Any) -> Path:
         InvalidArgument: ``path`` is not a path, or its folder cannot be created (a file
             in the way, no permission).
     """
-    if not isinstance(path, (str, os.PathLike)):
-        raise InvalidArgument(name, "a file path (str or os.PathLike)", type(path).__name__)
-    path = Path(path)
+    if not isinstance(path, (str, os.PathLike)) or not str(path):
+        raise InvalidArgument(name, "a file path (a non-empty str or os.PathLike)", repr(path))
+    path = Path(path).expanduser()  # "~/runs/x.npz" is the user's home, not a "~" folder
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as error:

@@ -46,6 +46,15 @@ METRIC_UNITS: dict[str, str] = {
     "initial_torque_error": "N m",
     "identified_torque_error": "N m",
     "torque_error_reduction": "×",
+    "excited_combinations": "count",
+    "smallest_excitation": "1 (normalised)",
+    "excitation_condition": "×",
+    "final_surface_force_error": "× h_d",
+    "final_normal_angle_error": "rad",
+    "final_normal_angle_error_deg": "deg",
+    "final_tangential_path_error": "m",
+    "task_normal_angle_error": "rad",
+    "task_tangential_path_error_surface": "m",
 }
 
 
@@ -78,6 +87,15 @@ METRIC_MEANINGS: dict[str, str] = {
     "initial_torque_error": "RMS torque error of the URDF's π on a held-out motion",
     "identified_torque_error": "RMS torque error of π̂ at the free phase's end, same motion",
     "torque_error_reduction": "initial_torque_error / identified_torque_error",
+    "excited_combinations": "base combinations the free motion excites (condition 12)",
+    "smallest_excitation": "smallest non-zero eigenvalue of the free motion's normalised mean(YᵀY)",
+    "excitation_condition": "largest / smallest non-zero eigenvalue of that matrix",
+    "final_surface_force_error": "max |n(x)·h − h_d| / h_d, final window (curved surfaces)",
+    "final_normal_angle_error": "max angle of n̂ from the true normal n(x), final window",
+    "final_normal_angle_error_deg": "final_normal_angle_error in degrees",
+    "final_tangential_path_error": "max distance from the path along the true surface, final",
+    "task_normal_angle_error": "max angle of n̂ from n(x) once in contact (NaN: no touch)",
+    "task_tangential_path_error_surface": "max distance from the path along it, once in contact",
 }
 
 

@@ -27,6 +27,7 @@ import pinocchio as pin
 from .._validation import FloatArray, output_file, positive_scalar, vector
 from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..robot import Robot, load_robot, robot_names
+from ..robot.registry import resolve
 from ..simulation import Log, Scenario
 from .skeleton import skeleton_geometry
 
@@ -58,14 +59,26 @@ def _visual_robot(robot: Robot) -> Robot:
     (:func:`~.skeleton.skeleton_geometry`) for a URDF without visuals."""
     if robot.visual_model is not None:
         return _or_skeleton(robot)
-    base_name = robot.name.split("+")[0]  # "paper_2dof+payload" draws as paper_2dof
-    source: str | Path | None = base_name if base_name in robot_names() else robot.urdf_path
+    source = _urdf_source(robot)
     if source is None:
         raise AdaptiveInteractionError(f"viz: robot {robot.name!r} has no URDF to draw")
     loaded = load_robot(source, tip_frame=robot.tip_frame, load_visuals=True)
     if loaded.nq != robot.nq:
         raise AdaptiveInteractionError(f"viz: the URDF of {robot.name!r} has other joints")
     return _or_skeleton(dataclasses.replace(robot, visual_model=loaded.visual_model))
+
+
+def _urdf_source(robot: Robot) -> str | Path | None:
+    """What to load the visuals from: the registered name when the robot is that named
+    robot (its meshes resolve through the registry's package folders; ``"ur5+payload"``
+    draws as ur5), else its own URDF (a user's ``ur5.urdf`` is not the registry's)."""
+    base_name = robot.name.split("+")[0]
+    if base_name in robot_names() and robot.urdf_path is not None:
+        if Path(robot.urdf_path).resolve() == resolve(base_name, None)[1].resolve():
+            return base_name
+    elif base_name in robot_names():
+        return base_name
+    return robot.urdf_path
 
 
 def _or_skeleton(robot: Robot) -> Robot:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import warnings
 from collections.abc import Sequence
@@ -100,8 +101,8 @@ def _check_run_numbers(args: argparse.Namespace) -> None:
         ("--stiffness", args.stiffness),
         ("--duration", args.duration),
     ):
-        if value is not None and not value > 0:
-            raise InvalidArgument(flag, "a number > 0", value)
+        if value is not None and not 0 < value < math.inf:
+            raise InvalidArgument(flag, "a finite number > 0", value)
 
 
 def _one_line_warning(

@@ -20,6 +20,8 @@ from ..errors import InvalidArgument, NonFiniteValue
 
 #: The step's inputs, in the order of :meth:`ErrorMixing.apply`'s arguments.
 INPUTS = ("q", "dq", "q_d", "dq_d", "ddq_d")
+#: The magnitude from which an input is refused (1e154: its square overflows float64).
+HUGE = 1e154
 
 #: Blocks of the output ``w``, in order. The first must stay first: the controller lays
 #: ``w`` out right after ``Y_aᵀ``'s rows so that ``K_D σ`` is ``Y_aᵀ``'s last row.
@@ -142,9 +144,10 @@ class ErrorMixing:
         """``w = M z`` for the measured ``(q, q̇)`` and the reference ``(q_d, q̇_d, q̈_d)``.
 
         Raises:
-            NonFiniteValue: An input holds NaN or inf, named before any product is taken
-                (so no NumPy floating-point warning comes first: ``z·z`` of NaN or inf
-                raises none).
+            NonFiniteValue: An input holds NaN or inf (named before any NumPy warning can
+                come), or an entry of magnitude :data:`HUGE` or more (its square
+                overflows: NumPy warns once first, or, with warnings raised as errors,
+                the controller turns that warning into this same error).
         """
         z = self._z
         if self.vector_error:
@@ -162,13 +165,19 @@ class ErrorMixing:
             z[nv : 2 * nv] = dq_d
             z[3 * nv : 4 * nv] = dq
             z[4 * nv :] = ddq_d
-        if not math.isfinite(z.dot(z)):  # NaN/inf, or entries beyond 1e154 (which go on)
+        if not math.isfinite(z.dot(z)):  # NaN/inf warn not; |z_i| >= HUGE warns "overflow"
             check_finite((q, dq, q_d, dq_d, ddq_d))
         self.matrix.dot(z, out=self.out)
 
 
 def check_finite(arrays: tuple[FloatArray, ...]) -> None:
-    """Raise :class:`NonFiniteValue` naming the first input (of :data:`INPUTS`) with NaN/inf."""
+    """Raise :class:`NonFiniteValue` naming the first input (of :data:`INPUTS`) with NaN/inf,
+    else the first with an entry of magnitude :data:`HUGE` or more."""
     for name, array in zip(INPUTS, arrays, strict=True):
         if not np.all(np.isfinite(array)):
             raise NonFiniteValue(name, "finite values", f"{array}")
+    for name, array in zip(INPUTS, arrays, strict=True):
+        if np.any(np.abs(array) >= HUGE):
+            raise NonFiniteValue(
+                name, f"magnitudes below {HUGE:g} (their squares overflow)", f"{array}"
+            )

@@ -22,7 +22,12 @@ def wrench_indices(components: tuple[str, ...] | list[str]) -> tuple[int, ...]:
         InvalidArgument: A name is unknown, repeated, or the selection is empty.
     """
     if not isinstance(components, (tuple, list)) or len(components) == 0:
-        hint = f" (one component: ({components!r},))" if isinstance(components, str) else ""
+        hint = (
+            (f" (one component: ({components!r},))" if components in WRENCH_COMPONENTS
+             else " (a tuple of names, e.g. ('fx', 'fz'))")
+            if isinstance(components, str)
+            else ""
+        )  # fmt: skip
         raise InvalidArgument(
             "wrench",
             f"a non-empty sequence of names from {WRENCH_COMPONENTS}{hint}",

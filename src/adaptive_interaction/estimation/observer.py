@@ -134,8 +134,10 @@ class MomentumObserver:
         self.data: pin.Data = nominal.createData()
         nv = int(nominal.nv)
         self.nv = nv
+        self.wrench_indices: tuple[int, ...] = wrench_indices(
+            robot.wrench if wrench is None else wrench  # checked before it is iterated
+        )
         self.wrench: tuple[str, ...] = tuple(robot.wrench if wrench is None else wrench)
-        self.wrench_indices: tuple[int, ...] = wrench_indices(self.wrench)
         if len(self.wrench_indices) > nv:
             raise InvalidArgument(
                 "wrench",

@@ -8,6 +8,7 @@ preallocates every array from it and writes rows in place.
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
@@ -88,7 +89,9 @@ class Log:
     def load(cls, path: str | Path) -> Log:
         """Read a log written by :meth:`save` (given the path passed to it or the one it
         returned)."""
-        path = Path(path)
+        if not isinstance(path, (str, os.PathLike)) or not str(path):
+            raise InvalidArgument("path", "a log written by Log.save (a file path)", repr(path))
+        path = Path(path).expanduser()
         if not path.exists() and _npz_path(path).exists():
             path = _npz_path(path)
         if path.is_file() and _magic(path) != b"PK":  # not a zip (NumPy would speak of pickles)

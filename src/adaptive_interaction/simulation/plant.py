@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray, integer, positive_scalar, vector
-from ..errors import InvalidArgument
+from ..errors import InvalidArgument, SimulationDiverged
 from ..robot import Robot
 from .surfaces import ContactPlane, Surface
 
@@ -258,7 +258,17 @@ class PinocchioPlant:
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
         substeps = self.substeps if substeps is None else _substeps(substeps)
-        h = dt / substeps
+        before = self.q, self.dq
+        self._integrate(tau, dt / substeps, substeps)
+        if not math.isfinite(float(self.q @ self.q) + float(self.dq @ self.dq)):
+            self.q, self.dq = before  # (both are >= 0: the sum is finite iff both are)
+            raise SimulationDiverged(
+                f"plant: a step of {dt:g} s with torque {tau} made the state non-finite "
+                "(the torque or the step is too large); the state is kept"
+            )
+
+    def _integrate(self, tau: FloatArray, h: float, substeps: int) -> None:
+        """``substeps`` steps of ``h`` [s] of the plant's integrator (new state arrays)."""
         if self.integrator == "implicit-euler":
             self._implicit_euler(tau, h, substeps)
             return

@@ -318,9 +318,12 @@ class _Run:
         rows["phase"][k] = ctrl.phase.value
         if monitor is not None:
             monitor(t, q, h, rows["h_hat"][k], rows["phase"][k])
-        plant.step(tau, dt)
+        try:  # (the plant refuses a step that makes its state non-finite)
+            plant.step(tau, dt)
+        except SimulationDiverged as error:
+            raise SimulationDiverged(f"simulate: at t = {t + dt:.4f} s, {error}") from error
         self.t = t + dt
-        # Both sums of squares are >= 0: their sum is finite iff both are.
+        # Any other plant: both sums of squares are >= 0, their sum is finite iff both are.
         if not math.isfinite(float(plant.q @ plant.q) + float(plant.dq @ plant.dq)):
             raise SimulationDiverged(
                 f"simulate: the plant state became non-finite at t = {self.t:.4f} s"

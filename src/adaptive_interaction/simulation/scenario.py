@@ -103,6 +103,11 @@ class Scenario:
                 "no position noise on arms with continuous joints",
                 self.robot.name,
             )
+        if round(self.duration / self.dt) < 1:  # a run of no step has nothing to measure
+            raise InvalidArgument(
+                "task_duration", f"a run of at least one control period ({self.dt:g} s)",
+                self.task_duration,
+            )  # fmt: skip
         gain = self.observer_gain
         if gain is not None and gain / self.control_rate > MAX_GAIN_STEP:
             raise InvalidArgument(

@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 
 from ..._validation import FloatArray, integer, positive_scalar, vector
-from ...errors import InvalidArgument, ModelError, PlantMismatch
+from ...errors import InvalidArgument, ModelError, PlantMismatch, SimulationDiverged
 from ...robot import Robot
 from ..surfaces import Surface
 from .check import check_dynamics
@@ -251,6 +251,7 @@ class MujocoPlant:
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
         m.opt.timestep = dt / self.substeps
+        before = d.qpos.copy(), d.qvel.copy(), d.act.copy(), d.time
         d.qfrc_applied[self._dof] = tau
         mujoco.mj_forwardSkip(m, d, mujoco.mjtStage.mjSTAGE_VEL, 1)  # new torque: acc only
         for i in range(self.substeps):
@@ -262,6 +263,13 @@ class MujocoPlant:
                 mujoco.mj_Euler(m, d)
             else:
                 mujoco.mj_implicit(m, d)
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            d.qpos[:], d.qvel[:], d.act[:], d.time = before
+            mujoco.mj_forward(m, d)
+            raise SimulationDiverged(
+                f"plant: a step of {dt:g} s with torque {tau} made MuJoCo's state non-finite "
+                "(the torque or the step is too large); the state is kept"
+            )
         mujoco.mj_forward(m, d)
 
     def tip_position(self) -> FloatArray:
@@ -299,8 +307,9 @@ def _compile(
         return make_spec(True).compile(), "model"
     except ValueError as error:  # e.g. a moving body without mass
         hint = (
-            " (a moving link without an <inertial>: give it a small one; the built-in plant"
-            " runs massless links)"
+            " (a moving link whose <inertial> has zero mass: give it a small one, or drop the"
+            " <inertial> (a link without one is compiled with a placeholder); the built-in"
+            " plant runs massless links)"
             if "mass and inertia" in str(error)
             else ""
         )
