@@ -12,6 +12,7 @@ from adaptive_interaction.analysis.identification import offline_identification
 from adaptive_interaction.analysis.metrics import all_metrics
 from adaptive_interaction.scenarios.excitation_cache import CACHED_SCENARIOS
 
+from .must_shows import assert_identification_must_shows
 from .small_arms import LIGHT_3R
 
 
@@ -123,10 +124,7 @@ def test_identification_first_on_a_users_light_arm(tmp_path) -> None:
     assert scenario.plant_model.model.inertias[-1].mass > task.robot.model.inertias[-1].mass
     log = ai.simulate(scenario)
     m = all_metrics(log, scenario)
-    assert m["free_phase_contact_force"] == 0.0 and m["joint_limit_violation"] == 0.0
-    assert m["torque_error_reduction"] >= 20.0
-    assert m["final_force_error"] < 0.01 and m["final_estimate_error"] < 0.01
-    assert m["final_joint_error"] < 1e-3 and m["final_tangential_estimate"] < 0.05
+    assert_identification_must_shows(m)
     # docs/your-arm.md quotes this run: "1.75e4 times smaller", "within 8e-7".
     text = (Path(__file__).resolve().parents[1] / "docs" / "your-arm.md").read_text()
     assert "came out 1.75e4 times smaller" in text and "within 8e-7 of the set point" in text

@@ -17,6 +17,7 @@ import adaptive_interaction as ai
 from adaptive_interaction.dynamics.log_cholesky import LogCholeskyMap
 from adaptive_interaction.dynamics.physical import NonPhysicalParameters, massless_bodies
 
+from .must_shows import assert_identification_must_shows
 from .small_arms import planar_3r
 from .step_inputs import step_inputs
 
@@ -102,10 +103,7 @@ def test_identification_first_on_an_arm_with_a_massless_link(regressor, tmp_path
     scenario = ai.scenarios.identification_first(task, payload=0.1, payload_center=(0, 0, 0.02))
     log = ai.simulate(scenario)
     m = all_metrics(log, scenario)
-    assert m["free_phase_contact_force"] == 0.0 and m["joint_limit_violation"] == 0.0
-    assert m["torque_error_reduction"] >= 20.0
-    assert m["final_force_error"] < 0.01 and m["final_estimate_error"] < 0.01
-    assert m["final_joint_error"] < 1e-3 and m["final_tangential_estimate"] < 0.05
+    assert_identification_must_shows(m)
     np.testing.assert_array_equal(log.theta_hat[:, 10:20], 0.0)
     # docs/your-arm.md quotes this run.
     text = (Path(__file__).resolve().parents[1] / "docs" / "your-arm.md").read_text()

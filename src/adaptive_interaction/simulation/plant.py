@@ -84,6 +84,9 @@ class PinocchioPlant:
         substeps: Integrator steps per :meth:`step` (the control period), >= 1.
     """
 
+    #: :meth:`step` refuses a step that makes the state non-finite (``simulate`` relies on it).
+    checks_state = True
+
     def __init__(
         self,
         robot: Robot,

@@ -323,8 +323,11 @@ class _Run:
         except SimulationDiverged as error:
             raise SimulationDiverged(f"simulate: at t = {t + dt:.4f} s, {error}") from error
         self.t = t + dt
-        # Any other plant: both sums of squares are >= 0, their sum is finite iff both are.
-        if not math.isfinite(float(plant.q @ plant.q) + float(plant.dq @ plant.dq)):
+        # A plant that does not check itself (the built-in ones do): both sums of squares
+        # are >= 0, so their sum is finite iff both are.
+        if not getattr(plant, "checks_state", False) and not math.isfinite(
+            float(plant.q @ plant.q) + float(plant.dq @ plant.dq)
+        ):
             raise SimulationDiverged(
                 f"simulate: the plant state became non-finite at t = {self.t:.4f} s"
             )

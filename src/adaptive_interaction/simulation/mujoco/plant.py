@@ -63,6 +63,9 @@ class MujocoPlant:
             Pinocchio's (naming the worst entry), or the joints do not correspond.
     """
 
+    #: :meth:`step` refuses a step that makes the state non-finite (``simulate`` relies on it).
+    checks_state = True
+
     def __init__(
         self,
         robot: Robot,
