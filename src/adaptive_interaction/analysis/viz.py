@@ -73,10 +73,10 @@ def _urdf_source(robot: Robot) -> str | Path | None:
     robot (its meshes resolve through the registry's package folders; ``"ur5+payload"``
     draws as ur5), else its own URDF (a user's ``ur5.urdf`` is not the registry's)."""
     base_name = robot.name.split("+")[0]
-    if base_name in robot_names() and robot.urdf_path is not None:
-        if Path(robot.urdf_path).resolve() == resolve(base_name, None)[1].resolve():
-            return base_name
-    elif base_name in robot_names():
+    if base_name in robot_names() and (
+        robot.urdf_path is None
+        or Path(robot.urdf_path).resolve() == resolve(base_name, None)[1].resolve()
+    ):
         return base_name
     return robot.urdf_path
 

@@ -24,6 +24,7 @@ be ``>= 0`` (:func:`nonnegative_indices`).
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, _describe, positive_scalar, vector
@@ -196,8 +197,6 @@ def massless_bodies(regressor: Regressor) -> tuple[int, ...]:
 def with_unit_bodies(parameters: FloatArray, bodies: tuple[int, ...] | set[int]) -> FloatArray:
     """A copy of ``parameters`` with each of ``bodies`` replaced by a unit sphere (1 kg,
     radius 1 m), so that a physical check judges the other bodies only."""
-    import pinocchio as pin
-
     checked = np.array(parameters, dtype=float)
     unit = pin.Inertia.FromSphere(1.0, 1.0).toDynamicParameters()
     for b in bodies:
