@@ -238,7 +238,7 @@ class AdaptiveInteractionController:
             self._rebuild_mixing()
         stale = self._id_stale and not regressor_path
         if type(dt) is not float or dt != self._last_dt or stale or not self._period_checked:
-            dt = self._last_dt = _checked_period(dt, self._schedule.lam)
+            dt = self._last_dt = _checked_period(dt, self._schedule.max_slope)
             self._period_checked = True
             if stale:
                 self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂
@@ -413,11 +413,11 @@ def _check_arguments(
         )
 
 
-def _checked_period(dt: float, lam: FloatArray) -> float:
-    """``dt`` > 0 [s] and short against the sliding surface: ``Λ dt <= MAX_SLOPE_STEP``."""
+def _checked_period(dt: float, slope: float) -> float:
+    """``dt`` > 0 [s] and short against the sliding surface (``slope = max Λ`` [1/s]):
+    ``Λ dt <= MAX_SLOPE_STEP``."""
     if not (isinstance(dt, float) and 0.0 < dt < math.inf):
         dt = positive_scalar("dt", dt)
-    slope = float(lam.max())  # the ndarray method: np.max's wrapper costs ~1 µs more
     if slope * dt > MAX_SLOPE_STEP:
         raise InvalidArgument(
             "dt",

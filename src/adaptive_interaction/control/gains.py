@@ -218,6 +218,8 @@ class GainSchedule:
         self.blend: GainBlend | None = None
         self.k_d: FloatArray = np.zeros(nv)
         self.lam: FloatArray = np.zeros(nv)
+        #: ``max Λ`` [1/s], kept with ``lam`` (the period's check reads it every step).
+        self.max_slope = 0.0
         self.set(gains)
 
     def set(self, gains: Gains, blend_time: float = 0.0) -> None:
@@ -231,11 +233,13 @@ class GainSchedule:
         else:
             self.blend = None
             self.k_d, self.lam = k_d, lam
+        self.max_slope = float(self.lam.max())
 
     def advance(self, dt: float) -> None:
         """Advance a running blend by ``dt`` [s]."""
         assert self.blend is not None
         self.k_d, self.lam, finished = self.blend.advance(dt)
+        self.max_slope = float(self.lam.max())
         if finished:
             self.blend = None
 

@@ -64,6 +64,8 @@ class EuclideanLaw:
         self.wrench_gain_uniform = bool(
             np.all(self.inverse_wrench_gain == self.inverse_wrench_gain[0])
         )
+        uniform = self.wrench_gain_uniform
+        self._wrench_factor = float(self.inverse_wrench_gain[0]) if uniform else 1.0
         n_a = p + r + 1
         self._gain_free = np.zeros((n_a, n_a))
         self._gain_free[:p, :p] = inv_k_pi
@@ -77,7 +79,7 @@ class EuclideanLaw:
     def wrench_scale(self, dt: float) -> float:
         """The factor of law (15)'s increment in the mixing map: ``dt K_h⁻¹`` when ``K_h``
         is uniform, else ``dt`` (the per-component ``K_h⁻¹`` is applied after)."""
-        return dt * (self.inverse_wrench_gain[0] if self.wrench_gain_uniform else 1.0)
+        return dt * self._wrench_factor
 
     def advance(self, phase: Phase, gradient: FloatArray, out: FloatArray) -> None:
         """Write ``Δπ̂_a = K_πa⁻¹ gradient`` for ``phase`` (free or identify) into ``out``."""

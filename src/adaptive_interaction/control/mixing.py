@@ -82,6 +82,10 @@ class ErrorMixing:
         ) = (out[i * nv : (i + 1) * nv] for i in range(len(BLOCKS)))
         self._z = np.zeros(5 * nv)
         self.matrix = np.zeros((len(BLOCKS) * nv, 5 * nv))
+        # The σ block and its two dt-scaled copies, as views (a slice costs ~0.2 µs).
+        self._period_blocks = tuple(
+            self.matrix[i * nv : (i + 1) * nv] for i in (_SIGMA, _SIGMA_DT, _SIGMA_WRENCH)
+        )
 
     def rebuild(
         self,
@@ -128,10 +132,9 @@ class ErrorMixing:
     def set_period(self, dt: float, wrench_scale: float) -> None:
         """Rescale the two ``dt``-dependent blocks in place (no allocation: a loop that
         passes a measured, jittery ``dt`` stays fast)."""
-        nv, matrix = self.nv, self.matrix
-        sigma = matrix[_SIGMA * nv : (_SIGMA + 1) * nv]
-        np.multiply(sigma, dt, out=matrix[_SIGMA_DT * nv : (_SIGMA_DT + 1) * nv])
-        np.multiply(sigma, wrench_scale, out=matrix[_SIGMA_WRENCH * nv : (_SIGMA_WRENCH + 1) * nv])
+        sigma, sigma_dt, sigma_wrench = self._period_blocks
+        np.multiply(sigma, dt, out=sigma_dt)
+        np.multiply(sigma, wrench_scale, out=sigma_wrench)
 
     def apply(
         self,

@@ -26,6 +26,7 @@ import numpy as np
 
 from .._validation import FloatArray, integer, positive_scalar
 from ..errors import InvalidArgument
+from .draws import BlockDraws
 from .surfaces import Surface
 
 
@@ -114,6 +115,8 @@ class Disturbances:
     def __init__(self, faults: Faults, seed: int, plant: Any) -> None:
         self.faults = faults
         self.rng = np.random.default_rng([seed, 1])
+        # The jitter's u per step, drawn in blocks (the same numbers as one draw a step).
+        self._jitter: BlockDraws[float] = BlockDraws(lambda n: self.rng.uniform(-1, 1, n).tolist())
         self.history: deque[tuple[FloatArray, FloatArray]] = deque(
             maxlen=faults.measurement_delay + 1
         )
@@ -138,7 +141,7 @@ class Disturbances:
     def period(self, dt: float) -> float:
         """This control period [s]."""
         jitter = self.faults.rate_jitter
-        return dt if jitter == 0.0 else dt * (1.0 + jitter * float(self.rng.uniform(-1, 1)))
+        return dt if jitter == 0.0 else dt * (1.0 + jitter * self._jitter.next())
 
     def plant_at(self, t: float, plant: Any) -> Any:
         """The plant at time ``t`` [s]: the surface position and the payload."""

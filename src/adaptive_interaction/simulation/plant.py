@@ -21,6 +21,7 @@ import pinocchio as pin
 from .._validation import FloatArray, integer, positive_scalar, vector
 from ..errors import InvalidArgument, SimulationDiverged
 from ..robot import Robot
+from .integrators import StackedRK4, rk4_on_manifold
 from .surfaces import ContactPlane, Surface
 
 INTEGRATORS = ("rk4", "implicit-euler")
@@ -113,6 +114,8 @@ class PinocchioPlant:
         self.coulomb_velocity = positive_scalar("coulomb_velocity", coulomb_velocity)
         self._frame = robot.tip_frame_id
         self._has_coulomb = bool(np.any(self.model.friction != 0))
+        # Views of the model's friction (reading the attribute costs ~0.3 µs a time).
+        self._damping, self._friction = self.model.damping, self.model.friction
         self._vector_q = robot.nq == robot.nv
         self._wrench = np.zeros(6)
         effort = np.asarray(self.model.effortLimit, dtype=float)
@@ -135,14 +138,21 @@ class PinocchioPlant:
         self._coulomb = np.zeros(nv)
         self._contact_torque = np.zeros(nv)
         self._wrench_force = self._wrench[:3]
-        # RK4 on the stacked state s = [q; q̇]: row i holds stage i as [q_i, v_i, a_i], so
-        # that the stage state s_i = [q_i; v_i] and its slope k_i = [v_i; a_i] are views.
-        stages = self._stages = np.zeros((4, 3 * nv))
-        self._stage_states = [row[: 2 * nv] for row in stages]
-        self._stage_slopes = [row[nv:] for row in stages]
-        self._stage_parts = [(row[:nv], row[nv : 2 * nv], row[2 * nv :]) for row in stages]
-        self._slopes = stages[:, nv:]
-        self._weights = np.array([1.0, 2.0, 2.0, 1.0])
+        self._rk4 = StackedRK4(nv) if self._vector_q else None
+
+    @property
+    def contact(self) -> Surface | None:
+        """The environment (a :class:`~.surfaces.Surface`), or ``None`` for free space."""
+        return self._contact
+
+    @contact.setter
+    def contact(self, surface: Surface | None) -> None:
+        self._contact = surface
+        # A frictionless plane's depth terms ``(n, x0)``, for the inline depth.
+        if isinstance(surface, ContactPlane) and surface.friction == 0.0:
+            self._plane: tuple[float, ...] | None = surface.depth_terms
+        else:
+            self._plane = None
 
     def reset(self, q: FloatArray, dq: FloatArray | None = None) -> None:
         """Set the state ``(q, q̇)``."""
@@ -178,7 +188,24 @@ class PinocchioPlant:
             velocity = self._tip_velocity(q, self.dq)  # (and the tip's placement)
             return self.contact.wrench(self._tip, out, velocity)
         self._place(q)
-        return self.contact.wrench(self._tip, out)
+        if self._plane is None:
+            return self.contact.wrench(self._tip, out)
+        # A frictionless plane: ContactPlane.wrench with the depth inline (~3 µs less).
+        depth = self._plane_depth()
+        if depth > 0.0:
+            np.multiply(self.contact.normal, self.contact.stiffness * depth, out=self._wrench_force)
+        else:
+            self._wrench_force.fill(0.0)
+        out[:] = self._wrench  # (its moment part is never written: zero)
+        return out
+
+    def _plane_depth(self) -> float:
+        """The placed tip's depth in the frictionless plane, ``n·(x − x0)`` [m], in Python
+        floats as :meth:`ContactPlane.penetration` (indexing NumPy costs ~0.1 µs an entry)."""
+        assert self._plane is not None
+        n0, n1, n2, p0, p1, p2 = self._plane
+        x0, x1, x2 = self._tip.tolist()
+        return n0 * (x0 - p0) + n1 * (x1 - p1) + n2 * (x2 - p2)
 
     def _tip_velocity(self, q: FloatArray, dq: FloatArray) -> FloatArray:
         """Linear velocity of the tip, world-aligned (3,) [m/s] (updates the kinematics)."""
@@ -206,42 +233,42 @@ class PinocchioPlant:
 
     def _generalized_force(self, q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
         """``u − F q̇ − F_c s(q̇) − Jᵀ h``: everything but the rigid-body terms [N m], in a
-        buffer that the next call overwrites."""
-        model, total = self.model, self._force
-        np.multiply(model.damping, dq, out=total)
+        buffer that the next call overwrites.
+
+        While in contact, one Jacobian call also places the tip (``computeFrameJacobian``
+        runs the forward kinematics and updates the frame). On a frictionless plane (the
+        paper's) the depth and the wrench are computed inline, in Python floats as in
+        :meth:`ContactPlane.penetration` and :meth:`ContactPlane.wrench` (eqs. 5–6): this
+        runs four times a step.
+        """
+        total = self._force
+        np.multiply(self._damping, dq, out=total)
         np.subtract(tau, total, out=total)
         if self._has_coulomb:
             coulomb = self._coulomb
             np.divide(dq, self.coulomb_velocity, out=coulomb)
             np.tanh(coulomb, out=coulomb)
-            coulomb *= model.friction
+            coulomb *= self._friction
             total -= coulomb
-        if self.contact is not None:
-            self._subtract_contact(q, dq, total)
-        return total
-
-    def _subtract_contact(self, q: FloatArray, dq: FloatArray, total: FloatArray) -> None:
-        """``total −= Jᵀ h`` (eqs. 5–6) while the tip is inside the surface.
-
-        One Jacobian call also places the tip (``computeFrameJacobian`` runs the forward
-        kinematics and updates the frame); the depth is computed in Python floats as in
-        :meth:`ContactPlane.penetration`, the wrench as in :meth:`ContactPlane.wrench`.
-        """
-        contact = self.contact
-        assert contact is not None
+        contact = self._contact
+        if contact is None:
+            return total
         J = pin.computeFrameJacobian(self.model, self.data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
         self._placed = None  # (q is a stage's state)
-        depth = contact.penetration(self._tip)
-        if depth <= 0.0:
-            return
-        if contact.friction > 0.0:
-            contact.wrench(self._tip, self._wrench, J[:3] @ dq)
-        elif isinstance(contact, ContactPlane):  # the same normal everywhere
+        if self._plane is not None:
+            depth = self._plane_depth()
+            if depth <= 0.0:
+                return total
             np.multiply(contact.normal, contact.stiffness * depth, out=self._wrench_force)
+        elif contact.penetration(self._tip) <= 0.0:
+            return total
+        elif contact.friction > 0.0:
+            contact.wrench(self._tip, self._wrench, J[:3] @ dq)
         else:  # a curved surface: its local normal at the tip
             contact.wrench(self._tip, self._wrench)
         self._wrench.dot(J, out=self._contact_torque)
         total -= self._contact_torque
+        return total
 
     def _advance(self, q: FloatArray, dq: FloatArray, dt: float) -> FloatArray:
         if self._vector_q:
@@ -274,47 +301,14 @@ class PinocchioPlant:
         """``substeps`` steps of ``h`` [s] of the plant's integrator (new state arrays)."""
         if self.integrator == "implicit-euler":
             self._implicit_euler(tau, h, substeps)
-            return
-        if self._vector_q:
-            self._rk4(tau, h, substeps)
-            return
-        q, dq = self.q, self.dq
-        for _ in range(substeps):
-            a1 = self.acceleration(q, dq, tau)
-            v2 = dq + 0.5 * h * a1
-            q2 = self._advance(q, dq, 0.5 * h)
-            a2 = self.acceleration(q2, v2, tau)
-            v3 = dq + 0.5 * h * a2
-            q3 = self._advance(q, v2, 0.5 * h)
-            a3 = self.acceleration(q3, v3, tau)
-            v4 = dq + h * a3
-            q4 = self._advance(q, v3, h)
-            a4 = self.acceleration(q4, v4, tau)
-            q = self._advance(q, (dq + 2.0 * v2 + 2.0 * v3 + v4) / 6.0, h)
-            dq = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        self.q, self.dq = q, dq
-
-    def _rk4(self, tau: FloatArray, h: float, substeps: int) -> None:
-        """Classical RK4 on the stacked state ``s = [q; q̇]`` (vector configurations).
-
-        Stage ``i`` is ``s_i = s + c_i h k_{i−1}`` (``c = 0, ½, ½, 1``) with the slope
-        ``k_i = [v_i; a_i]``, ``a_i = aba(s_i)``; then ``s ← s + h/6 (k_1 + 2k_2 + 2k_3 + k_4)``
-        (the stages of the general loop, three NumPy calls each; the state is a new array
-        every step, as there).
-        """
-        nv = self.model.nv
-        states, slopes, parts = self._stage_states, self._stage_slopes, self._stage_parts
-        state = np.concatenate((self.q, self.dq))
-        for _ in range(substeps):
-            states[0][...] = state
-            for i, c in enumerate((0.0, 0.5 * h, 0.5 * h, h)):
-                if i:
-                    np.multiply(slopes[i - 1], c, out=states[i])
-                    states[i] += state
-                q, v, a = parts[i]
-                a[...] = self.acceleration(q, v, tau)  # (a subclass may override it)
-            state = state + (h / 6.0) * (self._weights @ self._slopes)
-        self.q, self.dq = state[:nv], state[nv:]
+        elif self._rk4 is not None:
+            self.q, self.dq = self._rk4.integrate(
+                self.q, self.dq, tau, h, substeps, self.acceleration
+            )
+        else:
+            self.q, self.dq = rk4_on_manifold(
+                self.model, self.q, self.dq, tau, h, substeps, self.acceleration
+            )
 
     def _implicit_euler(self, tau: FloatArray, h: float, substeps: int) -> None:
         """Semi-implicit Euler, linearly implicit in the joint friction.

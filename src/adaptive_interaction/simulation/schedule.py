@@ -106,6 +106,7 @@ class ContactTaskStage:
         self.estimator = None if estimation is None else NormalEstimator(estimation)
         self.surface_path = None if estimation is None else TangentPlanePath(estimation.pull_rate)
         self.tip_velocity: FloatArray | None = None
+        self._observes_velocity = estimation is not None and estimation.use_velocity
         self._data = scenario.robot.model.createData()
         self.loop = ForceLoop(
             self.normal,
@@ -138,8 +139,7 @@ class ContactTaskStage:
     def observe(self, q: FloatArray, dq: FloatArray) -> None:
         """Take the measured state (nq,), (nv,): the tip's velocity, for the normal
         estimate (only when it uses it)."""
-        estimation = self.scenario.normal_estimation
-        if estimation is None or not estimation.use_velocity:
+        if not self._observes_velocity:
             return
         model, data, frame = self.scenario.robot.model, self._data, self.scenario.robot.tip_frame_id
         pin.forwardKinematics(model, data, q, dq)

@@ -5,10 +5,15 @@ from __future__ import annotations
 import numpy as np
 
 from .._validation import FloatArray
+from .draws import BlockDraws
 
 
 class Sensor:
-    """What the controller measures: the plant state, quantised and with seeded noise."""
+    """What the controller measures: the plant state, quantised and with seeded noise.
+
+    The noise is drawn in blocks of steps (:mod:`.draws`): the same numbers as one
+    ``rng.normal`` per step, position then velocity, from ``default_rng(seed)``.
+    """
 
     def __init__(
         self, encoder_resolution: float, position_noise: float, velocity_noise: float, seed: int
@@ -18,15 +23,33 @@ class Sensor:
         self.velocity_noise = velocity_noise
         self.rng = np.random.default_rng(seed)
         self.ideal = not (self.resolution or self.position_noise or self.velocity_noise)
+        self._noise: BlockDraws[tuple[FloatArray, FloatArray]] | None = None
 
     def measure(self, q: FloatArray, dq: FloatArray) -> tuple[FloatArray, FloatArray]:
         """The measured ``(q, q̇)`` of the true state (the same arrays when ideal)."""
         if self.ideal:
             return q, dq
+        if self._noise is None:
+            self._noise = self._noise_draws(len(q), len(dq))
+        q_noise, dq_noise = self._noise.next()
         if self.position_noise:
-            q = q + self.rng.normal(0.0, self.position_noise, q.shape)
+            q = q + q_noise
         if self.resolution:
-            q = np.round(q / self.resolution) * self.resolution
+            q = np.rint(q / self.resolution) * self.resolution  # (np.round: 1.5 µs more)
         if self.velocity_noise:
-            dq = dq + self.rng.normal(0.0, self.velocity_noise, dq.shape)
+            dq = dq + dq_noise
         return q, dq
+
+    def _noise_draws(self, nq: int, nv: int) -> BlockDraws[tuple[FloatArray, FloatArray]]:
+        """Per step: ``nq`` position then ``nv`` velocity normals, each part drawn only if
+        its noise is on (scaled by its standard deviation)."""
+        nq_drawn = nq if self.position_noise else 0
+        nv_drawn = nv if self.velocity_noise else 0
+
+        def draw(steps: int) -> list[tuple[FloatArray, FloatArray]]:
+            normals = self.rng.standard_normal((steps, nq_drawn + nv_drawn))
+            q_noise = normals[:, :nq_drawn] * self.position_noise
+            dq_noise = normals[:, nq_drawn:] * self.velocity_noise
+            return list(zip(q_noise, dq_noise, strict=True))
+
+        return BlockDraws(draw)

@@ -117,6 +117,12 @@ class ContactPlane:
         x0, x1, x2 = values[0], values[1], values[2]
         return float(n0 * (x0 - p0) + n1 * (x1 - p1) + n2 * (x2 - p2))
 
+    @property
+    def depth_terms(self) -> tuple[float, ...]:
+        """``(n_x, n_y, n_z, x0_x, x0_y, x0_z)`` as Python floats: the depth of ``x`` is
+        ``n·(x − x0)`` (:meth:`penetration`), for callers that compute it inline."""
+        return self._plane
+
     def normal_at(self, x: FloatArray) -> FloatArray:
         """The unit normal into the plane (3,): ``n`` everywhere (read-only)."""
         return self.normal
