@@ -2,8 +2,9 @@
 
 Both take the plant's ``acceleration(q, q̇, u)`` (eq. 1 solved for ``q̈``) and hold the
 torque ``u`` over the step (zero-order hold). :class:`StackedRK4` is the vector-space one
-(``nq = nv``) on preallocated stage rows; :func:`rk4_on_manifold` moves configurations
-with Pinocchio's ``integrate`` (continuous joints, ``nq != nv``).
+(``nq = nv``) on preallocated stage rows, :class:`TwoJointRK4` the same in Python floats
+for two joints; :func:`rk4_on_manifold` moves configurations with Pinocchio's
+``integrate`` (continuous joints, ``nq != nv``).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray
+from .applied_torque import AppliedTorque
 
 #: ``acceleration(q, q̇, u)``: ``q̈`` (nv,) [rad/s²] at the state for the torque ``u``.
 Acceleration = Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
@@ -92,3 +94,51 @@ def rk4_on_manifold(
         q = advance(q, (dq + 2.0 * v2 + 2.0 * v3 + v4) / 6.0, h)
         dq = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
     return q, dq
+
+
+class TwoJointRK4:
+    """:class:`StackedRK4` for two joints (``nq = nv = 2``, the paper's arm), in Python
+    floats: the same operations in the same order, so the same numbers (tested), at about
+    half the cost (a NumPy call costs ~0.4 µs on a 2-vector, a float operation ~30 ns).
+
+    Args:
+        model: The plant's model.
+        data: The plant's data.
+        torque: The plant's :class:`~.applied_torque.AppliedTorque` (its ``pair``: a
+            frictionless plane or no contact).
+    """
+
+    def __init__(self, model: pin.Model, data: pin.Data, torque: AppliedTorque) -> None:
+        self.model, self.data, self.torque = model, data, torque
+        self._q, self._v, self._u = np.zeros(2), np.zeros(2), np.zeros(2)  # aba's arguments
+
+    def _acceleration(
+        self, q0: float, q1: float, v0: float, v1: float, tau: tuple[float, float]
+    ) -> list[float]:
+        """``q̈`` (eq. 1) at the state ``(q0, q1, v0, v1)`` for the command ``tau``."""
+        q, v, u = self._q, self._v, self._u
+        q[0], q[1], v[0], v[1] = q0, q1, v0, v1
+        u[0], u[1] = self.torque.pair(q, (v0, v1), tau)
+        return pin.aba(self.model, self.data, q, v, u).tolist()
+
+    def integrate(
+        self, q: FloatArray, dq: FloatArray, tau: FloatArray, h: float, substeps: int
+    ) -> tuple[FloatArray, FloatArray]:
+        """``substeps`` steps of ``h`` [s] from ``(q, q̇)`` with ``tau`` [N m] held."""
+        (q0, q1), (v0, v1) = q.tolist(), dq.tolist()
+        u0, u1 = tau.tolist()
+        command, acceleration = (u0, u1), self._acceleration
+        half, sixth = 0.5 * h, h / 6.0
+        for _ in range(substeps):
+            a0, a1 = acceleration(q0, q1, v0, v1, command)
+            w0, w1 = v0 + half * a0, v1 + half * a1  # stage 2's velocity
+            b0, b1 = acceleration(q0 + half * v0, q1 + half * v1, w0, w1, command)
+            x0, x1 = v0 + half * b0, v1 + half * b1  # stage 3's
+            c0, c1 = acceleration(q0 + half * w0, q1 + half * w1, x0, x1, command)
+            y0, y1 = v0 + h * c0, v1 + h * c1  # stage 4's
+            d0, d1 = acceleration(q0 + h * x0, q1 + h * x1, y0, y1, command)
+            q0 += sixth * (v0 + 2.0 * w0 + 2.0 * x0 + y0)
+            q1 += sixth * (v1 + 2.0 * w1 + 2.0 * x1 + y1)
+            v0 += sixth * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
+            v1 += sixth * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
+        return np.array([q0, q1]), np.array([v0, v1])

@@ -21,8 +21,9 @@ import pinocchio as pin
 from .._validation import FloatArray, integer, positive_scalar, vector
 from ..errors import InvalidArgument, SimulationDiverged
 from ..robot import Robot
-from .integrators import StackedRK4, rk4_on_manifold
-from .surfaces import ContactPlane, Surface
+from .applied_torque import AppliedTorque
+from .integrators import StackedRK4, TwoJointRK4, rk4_on_manifold
+from .surfaces import Surface
 
 INTEGRATORS = ("rk4", "implicit-euler")
 #: Velocity scale of the built-in plant's smooth Coulomb law ``F_c tanh(q̇ / v_c)`` [rad/s].
@@ -110,14 +111,15 @@ class PinocchioPlant:
         self.robot = robot
         self.model: pin.Model = robot.model
         self.data: pin.Data = robot.model.createData()
-        self.contact = contact
-        self.coulomb_velocity = positive_scalar("coulomb_velocity", coulomb_velocity)
         self._frame = robot.tip_frame_id
-        self._has_coulomb = bool(np.any(self.model.friction != 0))
-        # Views of the model's friction (reading the attribute costs ~0.3 µs a time).
-        self._damping, self._friction = self.model.damping, self.model.friction
+        self._torque = AppliedTorque(
+            self.model,
+            self.data,
+            self._frame,
+            positive_scalar("coulomb_velocity", coulomb_velocity),
+            contact,
+        )
         self._vector_q = robot.nq == robot.nv
-        self._wrench = np.zeros(6)
         effort = np.asarray(self.model.effortLimit, dtype=float)
         self.torque_limit: FloatArray | None = (
             np.where((effort > 0) & np.isfinite(effort), effort, np.inf)
@@ -126,33 +128,28 @@ class PinocchioPlant:
         )
         self.q = pin.neutral(self.model)
         self.dq = np.zeros(self.model.nv)
-        self._allocate()
-
-    def _allocate(self) -> None:
-        """The integrator's buffers and views (made once: a slice costs ~0.2 µs per step)."""
-        nv = self.model.nv
         # The tip's world position: a view of data.oMf that follows every update of it.
-        self._tip = self.data.oMf[self._frame].translation
+        self._tip = self._torque.tip
         self._placed: FloatArray | None = None  # the state the tip is placed at
-        self._force = np.zeros(nv)
-        self._coulomb = np.zeros(nv)
-        self._contact_torque = np.zeros(nv)
-        self._wrench_force = self._wrench[:3]
-        self._rk4 = StackedRK4(nv) if self._vector_q else None
+        self._rk4 = StackedRK4(self.model.nv) if self._vector_q else None
+        pair = robot.nq == robot.nv == 2
+        self._pair_rk4 = TwoJointRK4(self.model, self.data, self._torque) if pair else None
+        # (a subclass that overrides acceleration is integrated through it)
+        self._own_acceleration = type(self).acceleration is PinocchioPlant.acceleration
 
     @property
     def contact(self) -> Surface | None:
         """The environment (a :class:`~.surfaces.Surface`), or ``None`` for free space."""
-        return self._contact
+        return self._torque.contact
 
     @contact.setter
     def contact(self, surface: Surface | None) -> None:
-        self._contact = surface
-        # A frictionless plane's depth terms ``(n, x0)``, for the inline depth.
-        if isinstance(surface, ContactPlane) and surface.friction == 0.0:
-            self._plane: tuple[float, ...] | None = surface.depth_terms
-        else:
-            self._plane = None
+        self._torque.contact = surface
+
+    @property
+    def coulomb_velocity(self) -> float:
+        """Velocity scale ``v_c`` of the smooth Coulomb sign ``tanh(q̇ / v_c)`` [rad/s]."""
+        return self._torque.coulomb_velocity
 
     def reset(self, q: FloatArray, dq: FloatArray | None = None) -> None:
         """Set the state ``(q, q̇)``."""
@@ -188,24 +185,9 @@ class PinocchioPlant:
             velocity = self._tip_velocity(q, self.dq)  # (and the tip's placement)
             return self.contact.wrench(self._tip, out, velocity)
         self._place(q)
-        if self._plane is None:
-            return self.contact.wrench(self._tip, out)
-        # A frictionless plane: ContactPlane.wrench with the depth inline (~3 µs less).
-        depth = self._plane_depth()
-        if depth > 0.0:
-            np.multiply(self.contact.normal, self.contact.stiffness * depth, out=self._wrench_force)
-        else:
-            self._wrench_force.fill(0.0)
-        out[:] = self._wrench  # (its moment part is never written: zero)
-        return out
-
-    def _plane_depth(self) -> float:
-        """The placed tip's depth in the frictionless plane, ``n·(x − x0)`` [m], in Python
-        floats as :meth:`ContactPlane.penetration` (indexing NumPy costs ~0.1 µs an entry)."""
-        assert self._plane is not None
-        n0, n1, n2, p0, p1, p2 = self._plane
-        x0, x1, x2 = self._tip.tolist()
-        return n0 * (x0 - p0) + n1 * (x1 - p1) + n2 * (x2 - p2)
+        if self._torque.simple_contact:  # (~3 µs less than ContactPlane.wrench)
+            return self._torque.plane_wrench(out)
+        return self.contact.wrench(self._tip, out)
 
     def _tip_velocity(self, q: FloatArray, dq: FloatArray) -> FloatArray:
         """Linear velocity of the tip, world-aligned (3,) [m/s] (updates the kinematics)."""
@@ -229,46 +211,8 @@ class PinocchioPlant:
 
     def acceleration(self, q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
         """``q̈`` from (1) for torque ``tau`` [N m] at state ``(q, q̇)``."""
-        return pin.aba(self.model, self.data, q, dq, self._generalized_force(q, dq, tau))
-
-    def _generalized_force(self, q: FloatArray, dq: FloatArray, tau: FloatArray) -> FloatArray:
-        """``u − F q̇ − F_c s(q̇) − Jᵀ h``: everything but the rigid-body terms [N m], in a
-        buffer that the next call overwrites.
-
-        While in contact, one Jacobian call also places the tip (``computeFrameJacobian``
-        runs the forward kinematics and updates the frame). On a frictionless plane (the
-        paper's) the depth and the wrench are computed inline, in Python floats as in
-        :meth:`ContactPlane.penetration` and :meth:`ContactPlane.wrench` (eqs. 5–6): this
-        runs four times a step.
-        """
-        total = self._force
-        np.multiply(self._damping, dq, out=total)
-        np.subtract(tau, total, out=total)
-        if self._has_coulomb:
-            coulomb = self._coulomb
-            np.divide(dq, self.coulomb_velocity, out=coulomb)
-            np.tanh(coulomb, out=coulomb)
-            coulomb *= self._friction
-            total -= coulomb
-        contact = self._contact
-        if contact is None:
-            return total
-        J = pin.computeFrameJacobian(self.model, self.data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
-        self._placed = None  # (q is a stage's state)
-        if self._plane is not None:
-            depth = self._plane_depth()
-            if depth <= 0.0:
-                return total
-            np.multiply(contact.normal, contact.stiffness * depth, out=self._wrench_force)
-        elif contact.penetration(self._tip) <= 0.0:
-            return total
-        elif contact.friction > 0.0:
-            contact.wrench(self._tip, self._wrench, J[:3] @ dq)
-        else:  # a curved surface: its local normal at the tip
-            contact.wrench(self._tip, self._wrench)
-        self._wrench.dot(J, out=self._contact_torque)
-        total -= self._contact_torque
-        return total
+        self._placed = None  # (a contact's Jacobian call places the tip at q)
+        return pin.aba(self.model, self.data, q, dq, self._torque.array(q, dq, tau))
 
     def _advance(self, q: FloatArray, dq: FloatArray, dt: float) -> FloatArray:
         if self._vector_q:
@@ -290,7 +234,7 @@ class PinocchioPlant:
         substeps = self.substeps if substeps is None else _substeps(substeps)
         before = self.q, self.dq
         self._integrate(tau, dt / substeps, substeps)
-        if not math.isfinite(float(self.q @ self.q) + float(self.dq @ self.dq)):
+        if not math.isfinite(float(self.q.dot(self.q)) + float(self.dq.dot(self.dq))):
             self.q, self.dq = before  # (both are >= 0: the sum is finite iff both are)
             raise SimulationDiverged(
                 f"plant: a step of {dt:g} s with torque {tau} made the state non-finite "
@@ -301,6 +245,9 @@ class PinocchioPlant:
         """``substeps`` steps of ``h`` [s] of the plant's integrator (new state arrays)."""
         if self.integrator == "implicit-euler":
             self._implicit_euler(tau, h, substeps)
+        elif self._pair_rk4 is not None and self._own_acceleration and self._torque.simple_contact:
+            self.q, self.dq = self._pair_rk4.integrate(self.q, self.dq, tau, h, substeps)
+            self._placed = None
         elif self._rk4 is not None:
             self.q, self.dq = self._rk4.integrate(
                 self.q, self.dq, tau, h, substeps, self.acceleration
@@ -326,11 +273,11 @@ class PinocchioPlant:
         q, dq = self.q, self.dq
         for _ in range(substeps):
             slope = base.damping
-            if self._has_coulomb:
+            if self._torque.has_coulomb:
                 scaled = dq / self.coulomb_velocity
                 slope = slope + base.friction / self.coulomb_velocity / np.cosh(scaled) ** 2
             model.armature = base.armature + h * slope
-            total = self._generalized_force(q, dq, tau)
+            total = self._torque.array(q, dq, tau)
             dq = dq + h * pin.aba(model, data, q, dq, total)
             q = self._advance(q, dq, h)
         self.q, self.dq = q, dq
