@@ -120,6 +120,7 @@ class ContactDetector:
                 "settings", "an adaptive_interaction.ContactDetection", type(settings).__name__
             )
         self.normal = unit_vector("normal", normal)
+        self._normal = tuple(self.normal.tolist())
         self.settings = settings
         self.reset()
 
@@ -152,10 +153,10 @@ class ContactDetector:
             isinstance(h_hat, np.ndarray) and h_hat.shape == (6,) and h_hat.dtype == np.float64
         ):
             h_hat = vector("h_hat", h_hat, 6)
-        n, b = self.normal, self.bias
-        force = float(
-            n[0] * (h_hat[0] - b[0]) + n[1] * (h_hat[1] - b[1]) + n[2] * (h_hat[2] - b[2])
-        )
+        # Python floats: NumPy scalars cost ~10× more.
+        (n0, n1, n2), (b0, b1, b2) = self._normal, self.bias.tolist()[:3]
+        h0, h1, h2 = h_hat.tolist()[:3]
+        force = n0 * (h0 - b0) + n1 * (h1 - b1) + n2 * (h2 - b2)
         if not math.isfinite(force):
             raise NonFiniteValue("h_hat", "a finite wrench", f"{h_hat}")
         settings = self.settings

@@ -116,10 +116,10 @@ class ForceLoop:
         reached with constant acceleration over ``ramp_time`` [s] (a velocity step would
         be a tracking error, which the wrench estimate reads as a force); bounded like
         :meth:`update`. Returns the shift [m]; the force loop continues from it."""
-        if not (isinstance(dt, float) and 0.0 < dt < math.inf):
-            dt = positive_scalar("dt", dt)
-        speed = positive_scalar("speed", speed)
-        ramp_time = positive_scalar("ramp_time", ramp_time)
+        for name, value in (("dt", dt), ("speed", speed), ("ramp_time", ramp_time)):
+            if not (isinstance(value, float) and 0.0 < value < math.inf):
+                positive_scalar(name, value)
+        dt, speed, ramp_time = float(dt), float(speed), float(ramp_time)
         acceleration = speed / ramp_time
         rate = min(speed, max(0.0, self.shift_rate) + acceleration * dt)
         acceleration = (rate - self.shift_rate) / dt

@@ -205,14 +205,15 @@ class ContactTaskStage:
         settings = detector.settings
         if not self.started or task_time < settings.tare_time:
             return 0.0, loop.shift  # tare: hold still while ĥ settles on the model's bias
+        h_hat = ctrl.h_hat  # (a copy: read once)
         if not self.tared:
-            detector.tare(ctrl.h_hat)
+            detector.tare(h_hat)
             self.tared = True
         was_in_contact = detector.in_contact
-        if detector.update(ctrl.h_hat, dt) != was_in_contact:
+        if detector.update(h_hat, dt) != was_in_contact:
             ctrl.phase = self.scenario.task_phase if detector.in_contact else settings.free_phase
         if detector.in_contact:
-            shift = loop.update(detector.tared(ctrl.h_hat), ctrl.h_hat_rate, dt)
+            shift = loop.update(detector.tared(h_hat), ctrl.h_hat_rate, dt)
         else:
             shift = loop.approach(settings.approach_speed, dt)
         return task_time - settings.tare_time, shift
