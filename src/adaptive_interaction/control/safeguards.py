@@ -234,12 +234,11 @@ class EstimateGuard:
             else _bounds("torque_limit", settings.torque_limit, nv, math.inf)
         )
         self._negative_limit = None if self.torque_limit is None else -self.torque_limit
+        self._limit_list = None if self.torque_limit is None else self.torque_limit.tolist()
         self.initial_estimates = initial_estimates
         self._leak_buffer = np.zeros(len(initial_estimates))
         self._leak_views: dict[int, FloatArray] = {}
         self._box_views: dict[tuple[int, int], tuple[FloatArray, FloatArray]] = {}
-        self._abs_tau = np.zeros(nv)
-        self._exceeded = np.zeros(nv, dtype=bool)
         self.wrench_balls = _wrench_balls(wrench, settings)
         self.saturated = False
         initial = initial_estimates[:p]
@@ -300,13 +299,12 @@ class EstimateGuard:
 
     def exceeds_limit(self, tau: FloatArray) -> bool:
         """Whether ``tau`` (nv,) [N m] exceeds the torque limit (sets :attr:`saturated`)."""
-        limit = self.torque_limit
-        if limit is None:
-            self.saturated = False
-        else:
-            np.abs(tau, out=self._abs_tau)
-            # The ndarray method: the np.any wrapper costs ~1 µs more.
-            self.saturated = bool(np.greater(self._abs_tau, limit, out=self._exceeded).any())
+        limits = self._limit_list
+        # Python floats: two ufuncs and any() cost ~1.7 µs, this ~0.6 µs on 2 joints and
+        # ~1 µs on 7 (a NaN exceeds nothing, as with NumPy's comparison).
+        self.saturated = limits is not None and any(
+            abs(value) > limit for value, limit in zip(tau.tolist(), limits, strict=True)
+        )
         return self.saturated
 
     def saturate(self, tau: FloatArray) -> None:
