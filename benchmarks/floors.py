@@ -393,7 +393,9 @@ def millisecond_parts(name: str = "paper", steps: int = 2500) -> dict[str, Calla
     """The parts of one simulated millisecond of scenario ``name`` at the state its run
     reaches after ``steps`` control steps (in contact on ``paper``): the plant's Pinocchio
     calls alone (RK4: four stages of one Jacobian and one ``aba``), the library's plant step,
-    the closed-form IK, and the contact step's floor."""
+    the closed-form IK, and the contact step's floor. (The library's two-joint plant
+    integrates in Python floats, :class:`~adaptive_interaction.simulation.integrators.
+    TwoJointRK4`: it is below this NumPy floor.)"""
     scenario = scenarios.get(name)
     ctrl, tracker = build_controller(scenario), build_tracker(scenario)
     run = _Run(scenario, ctrl, tracker, task_start_configuration(scenario, tracker),
@@ -416,6 +418,10 @@ def millisecond_parts(name: str = "paper", steps: int = 2500) -> dict[str, Calla
         plant.reset(q, dq)
         plant.step(tau, dt)
 
+    def plant_step_alone() -> None:  # the state set without reset's checks
+        plant.q, plant.dq = q, dq
+        plant.step(tau, dt)
+
     plant.reset(q, dq)
 
     task = run.schedule.task
@@ -423,6 +429,7 @@ def millisecond_parts(name: str = "paper", steps: int = 2500) -> dict[str, Calla
     return {
         "plant: 4 × (Jacobian + aba) alone": plant_calls,
         "plant step (library, RK4)": plant_step,
+        "plant step (library, without its reset)": plant_step_alone,
         "plant step floor (RK4 inlined)": plant_floor(plant, tau, dt),
         "IK (closed form, library)": lambda: tracker.track(position, velocity, acceleration, dt),
         "contact step floor": contact_floor(ctrl, q, dq, q_d, dq_d, ddq_d),
@@ -483,8 +490,11 @@ def print_millisecond(runs: int, repeats: int) -> None:
     print("\none simulated millisecond of paper (25× real time leaves 40 µs for all of it):")
     for part, median in medians.items():
         print(f"  {part:40s} {median:7.2f} µs")
-    floors = ("plant step floor (RK4 inlined)", "IK (closed form, library)", "contact step floor")
-    bound = sum(medians[p] for p in floors)
+    # The library's two-joint plant steps in Python floats, below the NumPy floor: the
+    # smaller of the two is the plant's part of the bound.
+    plants = ("plant step (library, without its reset)", "plant step floor (RK4 inlined)")
+    bound = min(medians[p] for p in plants)
+    bound += medians["IK (closed form, library)"] + medians["contact step floor"]
     print(
         f"  {'plant, IK and contact floors together':40s} {bound:7.2f} µs = at most "
         f"{1000.0 / bound:.1f}× real time, before the force loop, the path, the log and the loop"
