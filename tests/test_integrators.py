@@ -1,5 +1,5 @@
 """The plant's integrators: the two-joint float RK4 is the stacked NumPy RK4, number for
-number; the seeded draws in blocks are the per-step draws.
+number.
 
 :class:`TwoJointRK4` claims the same operations in the same order as :class:`StackedRK4`,
 so the tests ask for equality, not closeness: a dropped term or a reordered sum shows as
@@ -16,11 +16,8 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.simulation.draws import BLOCK_STEPS
-from adaptive_interaction.simulation.faults import Disturbances, Faults
 from adaptive_interaction.simulation.integrators import StackedRK4
 from adaptive_interaction.simulation.run import build_tracker, task_start_configuration
-from adaptive_interaction.simulation.sensing import Sensor
 
 #: A few ulps of a state of order one [rad, rad/s]: what two tanh implementations can differ
 #: by after their one-ulp difference goes through aba and four stages.
@@ -95,32 +92,3 @@ def test_other_contacts_take_the_stacked_rk4(surface: str) -> None:
         expected = stacked.integrate(q, dq, tau, 1e-3, 1, plant.acceleration)
         plant.step(tau, 1e-3)
         np.testing.assert_array_equal(plant.q, expected[0])
-
-
-def test_sensor_noise_in_blocks_is_the_per_step_stream() -> None:
-    """Across a block boundary: the noise equals one ``rng.normal`` per step and part."""
-    sensor = Sensor(0.0, 1e-3, 2e-2, seed=7)
-    rng = np.random.default_rng(7)
-    q, dq = np.array([0.3, -1.1]), np.array([0.2, 0.1])
-    for _ in range(BLOCK_STEPS + 5):
-        measured_q, measured_dq = sensor.measure(q, dq)
-        np.testing.assert_array_equal(measured_q, q + rng.normal(0.0, 1e-3, 2))
-        np.testing.assert_array_equal(measured_dq, dq + rng.normal(0.0, 2e-2, 2))
-
-
-def test_sensor_with_velocity_noise_only_draws_only_velocities() -> None:
-    sensor = Sensor(1e-4, 0.0, 2e-2, seed=3)
-    rng = np.random.default_rng(3)
-    q, dq = np.array([0.31234, -1.1]), np.array([0.2, 0.1])
-    for _ in range(50):
-        measured_q, measured_dq = sensor.measure(q, dq)
-        np.testing.assert_array_equal(measured_q, np.round(q / 1e-4) * 1e-4)
-        np.testing.assert_array_equal(measured_dq, dq + rng.normal(0.0, 2e-2, 2))
-
-
-def test_rate_jitter_in_blocks_is_the_per_step_stream() -> None:
-    disturbances = Disturbances(Faults(rate_jitter=0.2), seed=5, plant=None)
-    rng = np.random.default_rng([5, 1])
-    for _ in range(BLOCK_STEPS + 5):
-        expected = 1e-3 * (1.0 + 0.2 * float(rng.uniform(-1, 1)))
-        assert disturbances.period(1e-3) == expected

@@ -1,0 +1,54 @@
+"""Seeded noise and jitter drawn in blocks (``simulation/draws.py``) are the per-step draws.
+
+The sensor and the rate jitter draw a block of steps at a time. NumPy's ``Generator``
+fills arrays element by element from its stream, so the numbers must be exactly those of
+one call per step; equality is asserted (across a block boundary), not closeness.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from adaptive_interaction.simulation.draws import BLOCK_STEPS
+from adaptive_interaction.simulation.faults import Disturbances, Faults
+from adaptive_interaction.simulation.sensing import Sensor
+
+
+def test_sensor_noise_in_blocks_is_the_per_step_stream() -> None:
+    """Across a block boundary: the noise equals one ``rng.normal`` per step and part."""
+    sensor = Sensor(0.0, 1e-3, 2e-2, seed=7)
+    rng = np.random.default_rng(7)
+    q, dq = np.array([0.3, -1.1]), np.array([0.2, 0.1])
+    for _ in range(BLOCK_STEPS + 5):
+        measured_q, measured_dq = sensor.measure(q, dq)
+        np.testing.assert_array_equal(measured_q, q + rng.normal(0.0, 1e-3, 2))
+        np.testing.assert_array_equal(measured_dq, dq + rng.normal(0.0, 2e-2, 2))
+
+
+def test_sensor_with_velocity_noise_only_draws_only_velocities() -> None:
+    sensor = Sensor(1e-4, 0.0, 2e-2, seed=3)
+    rng = np.random.default_rng(3)
+    q, dq = np.array([0.31234, -1.1]), np.array([0.2, 0.1])
+    for _ in range(50):
+        measured_q, measured_dq = sensor.measure(q, dq)
+        np.testing.assert_array_equal(measured_q, np.round(q / 1e-4) * 1e-4)
+        np.testing.assert_array_equal(measured_dq, dq + rng.normal(0.0, 2e-2, 2))
+
+
+def test_rate_jitter_in_blocks_is_the_per_step_stream() -> None:
+    disturbances = Disturbances(Faults(rate_jitter=0.2), seed=5, plant=None)
+    rng = np.random.default_rng([5, 1])
+    for _ in range(BLOCK_STEPS + 5):
+        expected = 1e-3 * (1.0 + 0.2 * float(rng.uniform(-1, 1)))
+        assert disturbances.period(1e-3) == expected
+
+
+def test_sensor_with_position_noise_only_draws_only_positions() -> None:
+    sensor = Sensor(1e-4, 1e-3, 0.0, seed=4)
+    rng = np.random.default_rng(4)
+    q, dq = np.array([0.31234, -1.1]), np.array([0.2, 0.1])
+    for _ in range(50):
+        measured_q, measured_dq = sensor.measure(q, dq)
+        noisy = q + rng.normal(0.0, 1e-3, 2)
+        np.testing.assert_array_equal(measured_q, np.round(noisy / 1e-4) * 1e-4)
+        assert measured_dq is dq  # no velocity noise: the same array
