@@ -232,3 +232,14 @@ def test_zero_tare_time_and_dwell_are_valid() -> None:
 def test_messages_name_the_argument_what_was_expected_and_what_came(make, message) -> None:
     with pytest.raises(InvalidArgument, match=f"^{message}"):
         make()
+
+
+def test_a_reassigned_normal_is_the_one_the_detector_reads() -> None:
+    """The normal force is computed from ``detector.normal`` at each update (review 8: a
+    cached copy ignored a reassigned normal)."""
+    detector = ContactDetector(np.array([0.0, 0.0, -1.0]), ContactDetection.for_force(10.0))
+    detector.normal = np.array([0.0, 0.0, 1.0])
+    push = np.array([0.0, 0.0, 6.0, 0.0, 0.0, 0.0])  # 6 N along the new normal
+    for _ in range(100):
+        detector.update(push, 1e-3)
+    assert detector.in_contact

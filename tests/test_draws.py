@@ -52,3 +52,14 @@ def test_sensor_with_position_noise_only_draws_only_positions() -> None:
         noisy = q + rng.normal(0.0, 1e-3, 2)
         np.testing.assert_array_equal(measured_q, np.round(noisy / 1e-4) * 1e-4)
         assert measured_dq is dq  # no velocity noise: the same array
+
+
+def test_noise_switched_on_mid_run_is_drawn_from_then_on() -> None:
+    """A sensor whose position noise is switched on after its first reading draws it
+    from then on (a new block), instead of failing on the old block's layout."""
+    sensor = Sensor(0.0, 0.0, 2e-2, seed=6)
+    q, dq = np.array([0.3, -1.1]), np.array([0.2, 0.1])
+    sensor.measure(q, dq)
+    sensor.position_noise = 1e-3
+    measured_q, _ = sensor.measure(q, dq)
+    assert np.all(measured_q != q) and np.all(np.abs(measured_q - q) < 1e-2)

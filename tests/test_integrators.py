@@ -3,9 +3,10 @@ number.
 
 :class:`TwoJointRK4` claims the same operations in the same order as :class:`StackedRK4`,
 so the tests ask for equality, not closeness: a dropped term or a reordered sum shows as
-a difference in the last bits. Coulomb friction is the exception: ``math.tanh`` and
-NumPy's ``tanh`` are different implementations, which may round differently by one ulp;
-that case is held to a few ulps of the state.
+a difference in the last bits. The states cover both sides of the surface, the paper's
+plane and a tilted one (whose normal has two components: a transposed Jacobian shows),
+and a different friction per joint; with Coulomb friction 2000 of them (``math.tanh``
+rounds otherwise than NumPy's in a few: that mutation fails only with enough states).
 """
 
 from __future__ import annotations
@@ -18,10 +19,6 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.simulation.integrators import StackedRK4
 from adaptive_interaction.simulation.run import build_tracker, task_start_configuration
-
-#: A few ulps of a state of order one [rad, rad/s]: what two tanh implementations can differ
-#: by after their one-ulp difference goes through aba and four stages.
-COULOMB_ULPS = 1e-15
 
 
 def _robot(coulomb: tuple[float, float] = (0.0, 0.0)) -> ai.Robot:
@@ -46,33 +43,47 @@ def _states(count: int, seed: int = 0):
         )
 
 
-@pytest.mark.parametrize("contact", [True, False], ids=["plane", "free"])
+#: The paper arm's tip at the start of its contact path [m] (on the paper's plane).
+START_TIP = np.array([0.25, 0.0, -0.297])
+
+
+def _surface(kind: str) -> ai.ContactPlane | None:
+    plane = ai.scenarios.get("paper").contact
+    if kind == "tilted":  # the paper's plane turned by 0.4 rad about y, through the start
+        normal = np.array([np.sin(0.4), 0.0, -np.cos(0.4)])
+        return ai.ContactPlane(normal, START_TIP, plane.stiffness)
+    return plane if kind == "plane" else None
+
+
+@pytest.mark.parametrize("contact", ["plane", "tilted", "free"])
 @pytest.mark.parametrize("substeps", [1, 3])
-def test_two_joint_float_rk4_is_the_stacked_rk4(contact: bool, substeps: int) -> None:
-    surface = ai.scenarios.get("paper").contact if contact else None
+def test_two_joint_float_rk4_is_the_stacked_rk4(contact: str, substeps: int) -> None:
+    surface = _surface(contact)
     plant = ai.PinocchioPlant(_robot(), surface)
     stacked = StackedRK4(2)
     inside = 0
     for q, dq, tau in _states(200):
         plant.reset(q, dq)
-        inside += plant.contact_wrench()[2] != 0.0
+        inside += bool(np.any(plant.contact_wrench() != 0.0))
         expected = stacked.integrate(q, dq, tau, 1e-3 / substeps, substeps, plant.acceleration)
         plant.step(tau, 1e-3, substeps)
         np.testing.assert_array_equal(plant.q, expected[0])
         np.testing.assert_array_equal(plant.dq, expected[1])
-    if contact:  # the states cover both sides of the surface
+    if surface is not None:  # the states cover both sides of the surface
         assert 20 < inside < 180
 
 
-def test_two_joint_float_rk4_with_coulomb_friction_is_the_stacked_rk4_to_ulps() -> None:
-    plant = ai.PinocchioPlant(_robot(coulomb=(0.3, 0.2)), ai.scenarios.get("paper").contact)
+def test_two_joint_float_rk4_with_coulomb_friction_is_the_stacked_rk4() -> None:
+    """The Coulomb term goes through NumPy's tanh in both (``math.tanh`` rounds
+    differently: 5.6e-16 rad after a few steps, review 8)."""
+    plant = ai.PinocchioPlant(_robot(coulomb=(0.3, 0.2)), _surface("tilted"))
     stacked = StackedRK4(2)
-    for q, dq, tau in _states(100, seed=1):
-        plant.reset(q, dq)
-        expected = stacked.integrate(q, dq, tau, 1e-3, 1, plant.acceleration)
+    for q, dq, tau in _states(2000, seed=1):
+        plant.reset(q, dq * 0.01)  # slow joints: tanh(q̇ / v_c) away from its saturation
+        expected = stacked.integrate(plant.q, plant.dq, tau, 1e-3, 1, plant.acceleration)
         plant.step(tau, 1e-3)
-        np.testing.assert_allclose(plant.q, expected[0], rtol=0, atol=COULOMB_ULPS)
-        np.testing.assert_allclose(plant.dq, expected[1], rtol=0, atol=COULOMB_ULPS)
+        np.testing.assert_array_equal(plant.q, expected[0])
+        np.testing.assert_array_equal(plant.dq, expected[1])
 
 
 @pytest.mark.parametrize("surface", ["frictional plane", "sphere"])
@@ -83,12 +94,72 @@ def test_other_contacts_take_the_stacked_rk4(surface: str) -> None:
     contact = (
         dataclasses.replace(plane, friction=0.5)
         if surface == "frictional plane"
-        else ai.ContactSphere(plane.point + np.array([0.0, 0.0, -0.5]), 0.5, plane.stiffness)
+        else ai.ContactSphere(START_TIP - np.array([0.0, 0.0, 0.5]), 0.5, plane.stiffness)
     )
     plant = ai.PinocchioPlant(_robot(), contact)
     stacked = StackedRK4(2)
-    for q, dq, tau in _states(20, seed=2):
+    inside = 0
+    for q, dq, tau in _states(40, seed=2):
         plant.reset(q, dq)
+        inside += bool(np.any(plant.contact_wrench() != 0.0))
         expected = stacked.integrate(q, dq, tau, 1e-3, 1, plant.acceleration)
         plant.step(tau, 1e-3)
         np.testing.assert_array_equal(plant.q, expected[0])
+        np.testing.assert_array_equal(plant.dq, expected[1])
+    assert inside > 5  # the surface's own law is in these steps
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "implicit-euler"])
+@pytest.mark.parametrize("arm", ["paper_2dof", "panda"])
+def test_the_tip_is_placed_again_after_a_step(integrator: str, arm: str) -> None:
+    """The stages' Jacobian calls move ``data.oMf``: a tip asked for at the same array
+    before and after a step, or after a refused step, is the tip of that configuration."""
+    robot = ai.load_robot(arm)
+    plane = ai.ContactPlane([0.0, 0.0, -1.0], [0.0, 0.0, 10.0], 1000.0)  # always inside
+    plant = ai.PinocchioPlant(robot, plane, integrator=integrator, substeps=3)
+    fresh = ai.PinocchioPlant(robot, plane)
+    q = robot.reference_posture.copy()
+    plant.reset(q)
+    before = plant.tip_position(q)
+    plant.step(np.full(robot.nv, 0.5), 0.01)
+    np.testing.assert_array_equal(plant.tip_position(q), before)
+    state = plant.q.copy()
+    with pytest.raises(ai.SimulationDiverged):
+        plant.step(np.full(robot.nv, 1e300), 0.01)
+    fresh.reset(state)
+    np.testing.assert_array_equal(plant.tip_position(), fresh.tip_position())
+
+
+def test_an_instance_acceleration_is_integrated() -> None:
+    """``plant.acceleration = f`` on a two-joint arm: the step goes through ``f``."""
+    plant = ai.PinocchioPlant(_robot(), _surface("plane"))
+    calls = []
+    own = plant.acceleration
+
+    def counted(q, dq, tau):
+        calls.append(1)
+        return own(q, dq, tau)
+
+    plant.acceleration = counted  # type: ignore[method-assign]
+    plant.reset(np.array([0.3, 1.2]))
+    plant.step(np.zeros(2), 1e-3)
+    assert len(calls) == 4  # RK4: four stages
+
+
+def test_the_coulomb_velocity_can_be_set_and_is_checked() -> None:
+    plant = ai.PinocchioPlant(_robot(coulomb=(0.3, 0.2)), None)
+    plant.reset(np.array([0.3, 1.2]), np.array([0.01, -0.02]))
+    slow = ai.PinocchioPlant(_robot(coulomb=(0.3, 0.2)), None, coulomb_velocity=0.1)
+    slow.reset(plant.q, plant.dq)
+    plant.coulomb_velocity = 0.1
+    plant.step(np.zeros(2), 1e-3)
+    slow.step(np.zeros(2), 1e-3)
+    np.testing.assert_array_equal(plant.dq, slow.dq)
+    with pytest.raises(ai.InvalidArgument, match="coulomb_velocity"):
+        plant.coulomb_velocity = -1.0
+
+
+def test_the_wrench_at_a_non_finite_configuration_is_refused() -> None:
+    plant = ai.PinocchioPlant(_robot(), _surface("plane"))
+    with pytest.raises(ai.NonFiniteValue, match="x"):
+        plant.contact_wrench(q=np.array([np.nan, 0.0]))

@@ -120,7 +120,6 @@ class ContactDetector:
                 "settings", "an adaptive_interaction.ContactDetection", type(settings).__name__
             )
         self.normal = unit_vector("normal", normal)
-        self._normal = tuple(self.normal.tolist())
         self.settings = settings
         self.reset()
 
@@ -154,7 +153,7 @@ class ContactDetector:
         ):
             h_hat = vector("h_hat", h_hat, 6)
         # Python floats: NumPy scalars cost ~10× more.
-        (n0, n1, n2), (b0, b1, b2) = self._normal, self.bias.tolist()[:3]
+        (n0, n1, n2), (b0, b1, b2) = self.normal.tolist(), self.bias.tolist()[:3]
         h0, h1, h2 = h_hat.tolist()[:3]
         force = n0 * (h0 - b0) + n1 * (h1 - b1) + n2 * (h2 - b2)
         if not math.isfinite(force):

@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray
+from ..errors import NonFiniteValue
 from .surfaces import ContactPlane, Surface
 
 _WORLD_ALIGNED = pin.LOCAL_WORLD_ALIGNED
@@ -88,9 +89,15 @@ class AppliedTorque:
 
     def plane_wrench(self, out: FloatArray) -> FloatArray:
         """The frictionless plane's wrench at the placed tip (6,), written into ``out``:
-        :meth:`ContactPlane.wrench` with the depth inline."""
+        :meth:`ContactPlane.wrench` with the depth inline.
+
+        Raises:
+            NonFiniteValue: The tip is not finite (as :meth:`ContactPlane.wrench`).
+        """
         assert self._contact is not None
         depth = self.plane_depth()
+        if not math.isfinite(depth):
+            raise NonFiniteValue("x", "a finite position", f"{self.tip}")
         if depth > 0.0:
             stiffness = self._contact.stiffness
             np.multiply(self._contact.normal, stiffness * depth, out=self._wrench_force)
@@ -132,32 +139,32 @@ class AppliedTorque:
         return total
 
     def pair(
-        self, q: FloatArray, v: tuple[float, float], tau: tuple[float, float]
+        self, q: FloatArray, v: FloatArray, floats: tuple[float, float, float, float]
     ) -> tuple[float, float]:
         """The same torque for two joints, in Python floats [N m]: the operations of
-        :meth:`array` in its order (so the same numbers), for a frictionless plane or no
+        :meth:`array` in its order, so the same numbers, for a frictionless plane or no
         contact (:attr:`simple_contact`).
 
         Args:
-            q: The configuration as an array (2,) (for the Jacobian call).
-            v: ``(q̇_1, q̇_2)`` [rad/s].
-            tau: The command ``(u_1, u_2)`` [N m].
+            q: The configuration (2,) [rad], for the Jacobian call.
+            v: The velocity (2,) [rad/s], for the Coulomb term: NumPy's ``tanh``, as in
+                :meth:`array` (``math.tanh`` can differ from it by an ulp).
+            floats: ``(q̇_1, q̇_2, u_1, u_2)``: the velocity [rad/s] and the command [N m].
         """
-        v0, v1 = v
+        v0, v1, u0, u1 = floats
         d0, d1 = self.damping.tolist()
-        f0, f1 = tau[0] - d0 * v0, tau[1] - d1 * v1
+        f0, f1 = u0 - d0 * v0, u1 - d1 * v1
         if self.has_coulomb:
-            c0, c1 = self.friction.tolist()
-            f0 -= math.tanh(v0 / self.coulomb_velocity) * c0
-            f1 -= math.tanh(v1 / self.coulomb_velocity) * c1
-        if self._contact is None:
+            (c0, c1), (s0, s1) = self.friction.tolist(), np.tanh(v / self.coulomb_velocity).tolist()
+            f0, f1 = f0 - s0 * c0, f1 - s1 * c1
+        plane = self._plane
+        if plane is None:  # no contact (simple_contact: not another surface)
             return f0, f1
         J = pin.computeFrameJacobian(self.model, self.data, q, self.frame, _WORLD_ALIGNED)
         depth = self.plane_depth()
         if depth <= 0.0:
             return f0, f1
-        n0, n1, n2 = self._plane[:3]  # type: ignore[index]
-        force = self._contact.stiffness * depth
-        w0, w1, w2 = n0 * force, n1 * force, n2 * force
+        force = self._contact.stiffness * depth  # type: ignore[union-attr]
+        w0, w1, w2 = plane[0] * force, plane[1] * force, plane[2] * force
         (j00, j01), (j10, j11), (j20, j21) = J[:3].tolist()
         return f0 - (w0 * j00 + w1 * j10 + w2 * j20), f1 - (w0 * j01 + w1 * j11 + w2 * j21)

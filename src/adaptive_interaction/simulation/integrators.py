@@ -118,7 +118,7 @@ class TwoJointRK4:
         """``q̈`` (eq. 1) at the state ``(q0, q1, v0, v1)`` for the command ``tau``."""
         q, v, u = self._q, self._v, self._u
         q[0], q[1], v[0], v[1] = q0, q1, v0, v1
-        u[0], u[1] = self.torque.pair(q, (v0, v1), tau)
+        u[0], u[1] = self.torque.pair(q, v, (v0, v1, *tau))
         return pin.aba(self.model, self.data, q, v, u).tolist()
 
     def integrate(

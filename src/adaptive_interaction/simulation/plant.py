@@ -134,8 +134,7 @@ class PinocchioPlant:
         self._rk4 = StackedRK4(self.model.nv) if self._vector_q else None
         pair = robot.nq == robot.nv == 2
         self._pair_rk4 = TwoJointRK4(self.model, self.data, self._torque) if pair else None
-        # (a subclass that overrides acceleration is integrated through it)
-        self._own_acceleration = type(self).acceleration is PinocchioPlant.acceleration
+        self._own_class_dynamics = type(self).acceleration is PinocchioPlant.acceleration
 
     @property
     def contact(self) -> Surface | None:
@@ -150,6 +149,15 @@ class PinocchioPlant:
     def coulomb_velocity(self) -> float:
         """Velocity scale ``v_c`` of the smooth Coulomb sign ``tanh(q̇ / v_c)`` [rad/s]."""
         return self._torque.coulomb_velocity
+
+    @coulomb_velocity.setter
+    def coulomb_velocity(self, value: float) -> None:
+        self._torque.coulomb_velocity = positive_scalar("coulomb_velocity", value)
+
+    def _own_dynamics(self) -> bool:
+        """Whether ``acceleration`` is this class's (a subclass's or an instance's own is
+        integrated through it, by the NumPy RK4)."""
+        return self._own_class_dynamics and "acceleration" not in self.__dict__
 
     def reset(self, q: FloatArray, dq: FloatArray | None = None) -> None:
         """Set the state ``(q, q̇)``."""
@@ -243,11 +251,11 @@ class PinocchioPlant:
 
     def _integrate(self, tau: FloatArray, h: float, substeps: int) -> None:
         """``substeps`` steps of ``h`` [s] of the plant's integrator (new state arrays)."""
+        self._placed = None  # (the stages' Jacobian calls move the tip)
         if self.integrator == "implicit-euler":
             self._implicit_euler(tau, h, substeps)
-        elif self._pair_rk4 is not None and self._own_acceleration and self._torque.simple_contact:
+        elif self._pair_rk4 is not None and self._torque.simple_contact and self._own_dynamics():
             self.q, self.dq = self._pair_rk4.integrate(self.q, self.dq, tau, h, substeps)
-            self._placed = None
         elif self._rk4 is not None:
             self.q, self.dq = self._rk4.integrate(
                 self.q, self.dq, tau, h, substeps, self.acceleration
