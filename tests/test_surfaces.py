@@ -92,6 +92,10 @@ def test_tilted_plane_normal_is_its_own() -> None:
 def test_plant_refuses_what_is_no_surface(robots: dict[str, ai.Robot]) -> None:
     with pytest.raises(InvalidArgument, match="contact: expected a Surface or None"):
         ai.PinocchioPlant(robots["panda"], "table")  # type: ignore[arg-type]
+    plant = ai.PinocchioPlant(robots["panda"], None)
+    with pytest.raises(InvalidArgument, match="contact: expected a Surface or None"):
+        plant.contact = "table"  # type: ignore[assignment]
+    assert plant.contact is None  # the refused surface is not taken
 
 
 # ------------------------------------------------------------------- both plants agree

@@ -5,9 +5,11 @@ state ``q``, ``dq``, the tip position and the true contact wrench). :class:`Pino
 is the built-in one: it integrates ``B q̈ + C q̇ + F q̇ + F_c s(q̇) + g = u − Jᵀ h`` (eq. 1)
 with Pinocchio's articulated-body algorithm (``aba``, which includes the rotor inertia
 ``model.armature``); viscous and Coulomb friction (``model.damping``, ``model.friction``;
-no Pinocchio algorithm applies them) and the contact wrench are added to the torque. The
-torque is held constant over a control period (zero-order hold) while the plant takes
-``substeps`` classical Runge–Kutta 4 steps. Everything is deterministic.
+no Pinocchio algorithm applies them) and the contact wrench are added to the torque
+(:mod:`.applied_torque`). The torque is held constant over a control period (zero-order
+hold) while the plant takes ``substeps`` classical Runge–Kutta 4 steps (:mod:`.integrators`:
+on the stacked state, in Python floats for two joints, or with ``pin.integrate`` for
+continuous joints), or semi-implicit Euler steps. Everything is deterministic.
 """
 
 from __future__ import annotations
@@ -100,8 +102,6 @@ class PinocchioPlant:
     ) -> None:
         if not isinstance(robot, Robot):
             raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
-        if contact is not None and not isinstance(contact, Surface):
-            raise InvalidArgument("contact", "a Surface or None", type(contact).__name__)
         self.substeps = _substeps(substeps)
         if integrator not in INTEGRATORS:
             raise InvalidArgument("integrator", f"one of {INTEGRATORS}", repr(integrator))
@@ -117,8 +117,9 @@ class PinocchioPlant:
             self.data,
             self._frame,
             positive_scalar("coulomb_velocity", coulomb_velocity),
-            contact,
+            None,
         )
+        self.contact = contact
         self._vector_q = robot.nq == robot.nv
         effort = np.asarray(self.model.effortLimit, dtype=float)
         self.torque_limit: FloatArray | None = (
@@ -143,6 +144,11 @@ class PinocchioPlant:
 
     @contact.setter
     def contact(self, surface: Surface | None) -> None:
+        # A fault sets the surface every step; the Surface protocol's check costs ~18 µs.
+        if surface is self._torque.contact:
+            return
+        if surface is not None and not isinstance(surface, Surface):
+            raise InvalidArgument("contact", "a Surface or None", type(surface).__name__)
         self._torque.contact = surface
 
     @property
