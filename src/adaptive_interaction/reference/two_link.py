@@ -106,10 +106,11 @@ class TwoLinkIK:
         branch = math.sin(s * guess[1] + phi2 - phi1)
         gamma = math.copysign(math.acos(cos_gamma), branch)
         alpha1 = math.atan2(w, u) - math.atan2(l2 * math.sin(gamma), l1 + l2 * math.cos(gamma))
-        q = [s * (alpha1 - phi1), s * (gamma - phi2 + phi1)]
+        q0, q1 = s * (alpha1 - phi1), s * (gamma - phi2 + phi1)
+        turn = 2.0 * math.pi  # the turn nearest the guess, per joint
         q = [
-            qi + 2.0 * math.pi * round((gi - qi) / (2.0 * math.pi))
-            for qi, gi in zip(q, guess, strict=True)
+            q0 + turn * round((guess[0] - q0) / turn),
+            q1 + turn * round((guess[1] - q1) / turn),
         ]
         return q, alpha1, gamma
 
@@ -135,12 +136,13 @@ class TwoLinkIK:
         # Smallest singular value ≥ |det| / ‖J‖_F (σ_min σ_max = |det|, σ_max ≤ ‖J‖_F).
         if abs(det) < self.min_singular_value * frobenius:
             raise UnreachableTarget(time, position.copy(), 0.0, "kinematic singularity")
-        v_u, v_w = float(velocity[a]), float(velocity[b])
+        v, dv = velocity.tolist(), acceleration.tolist()  # (NumPy scalars cost ~10× more)
+        v_u, v_w = v[a], v[b]
         dtheta1 = (f_u * v_u + f_w * v_w) / det
         dtheta2 = -((e_u + f_u) * v_u + (e_w + f_w) * v_w) / det
         c1, c2 = dtheta1 * dtheta1, (dtheta1 + dtheta2) ** 2
-        r_u = float(acceleration[a]) + c1 * e_u + c2 * f_u
-        r_w = float(acceleration[b]) + c1 * e_w + c2 * f_w
+        r_u = dv[a] + c1 * e_u + c2 * f_u
+        r_w = dv[b] + c1 * e_w + c2 * f_w
         ddtheta1 = (f_u * r_u + f_w * r_w) / det
         ddtheta2 = -((e_u + f_u) * r_u + (e_w + f_w) * r_w) / det
         self._q = np.array(q)
