@@ -63,3 +63,14 @@ def test_noise_switched_on_mid_run_is_drawn_from_then_on() -> None:
     sensor.position_noise = 1e-3
     measured_q, _ = sensor.measure(q, dq)
     assert np.all(measured_q != q) and np.all(np.abs(measured_q - q) < 1e-2)
+
+
+def test_a_noise_level_changed_mid_run_takes_effect_at_once() -> None:
+    """Not after the block drawn at the old level (review 8b: 500 readings at 1e-3)."""
+    sensor = Sensor(0.0, 1e-3, 0.0, seed=8)
+    q, dq = np.zeros(2), np.zeros(2)
+    sensor.measure(q, dq)
+    sensor.position_noise = 1.0
+    readings = np.array([sensor.measure(q, dq)[0] for _ in range(500)])
+    # 1000 draws of unit deviation: the spread of their deviation is 2.2 %, 10 % is 4.5 of it.
+    assert 0.9 < readings.std() < 1.1

@@ -27,7 +27,8 @@ class StackedRK4:
     Stage ``i`` is ``s_i = s + c_i h k_{i−1}`` (``c = 0, ½, ½, 1``) with the slope
     ``k_i = [v_i; a_i]``, ``a_i = q̈(s_i)``; then ``s ← s + h/6 (k_1 + 2k_2 + 2k_3 + k_4)``.
     Row ``i`` of one buffer holds stage ``i`` as ``[q_i, v_i, a_i]``, so that ``s_i`` and
-    ``k_i`` are views (made once: a slice costs ~0.2 µs). The state returned is new arrays.
+    ``k_i`` are views (made once: a slice costs ~0.2 µs). The state returned is new: ``q``
+    and ``q̇`` are views of one new array.
 
     Args:
         nv: Number of joints (``nq = nv``).

@@ -14,7 +14,7 @@ class Sensor:
     The noise is drawn in blocks of steps (:mod:`.draws`): the same numbers as one
     ``rng.normal`` per step, position then velocity, from ``default_rng(seed)``. (A block
     is drawn ahead: an ``rng`` replaced mid-run takes effect at the next block; a noise
-    switched on or off starts a new block at once.)
+    level changed mid-run starts a new block at once.)
     """
 
     def __init__(
@@ -26,14 +26,14 @@ class Sensor:
         self.rng = np.random.default_rng(seed)
         self.ideal = not (self.resolution or self.position_noise or self.velocity_noise)
         self._noise: BlockDraws[tuple[FloatArray, FloatArray]] | None = None
-        self._layout: tuple[int, int, bool, bool] | None = None
+        self._layout: tuple[int, int, float, float] | None = None
 
     def measure(self, q: FloatArray, dq: FloatArray) -> tuple[FloatArray, FloatArray]:
         """The measured ``(q, q̇)`` of the true state (the same arrays when ideal)."""
         if self.ideal:
             return q, dq
-        layout = (len(q), len(dq), bool(self.position_noise), bool(self.velocity_noise))
-        if self._noise is None or layout != self._layout:  # (settings changed: new blocks)
+        layout = (len(q), len(dq), self.position_noise, self.velocity_noise)
+        if self._noise is None or layout != self._layout:  # (a setting changed: new blocks)
             self._noise, self._layout = self._noise_draws(len(q), len(dq)), layout
         q_noise, dq_noise = self._noise.next()
         if self.position_noise:
