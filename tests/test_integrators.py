@@ -159,7 +159,29 @@ def test_the_coulomb_velocity_can_be_set_and_is_checked() -> None:
         plant.coulomb_velocity = -1.0
 
 
-def test_the_wrench_at_a_non_finite_configuration_is_refused() -> None:
+def test_a_callers_configuration_is_placed_every_time() -> None:
+    """``tip_position(q)`` and ``contact_wrench(q=q)`` at a caller's array edited in place
+    between the calls: each is the tip of the array's values now (review 8b: the cache
+    compared identity)."""
     plant = ai.PinocchioPlant(_robot(), _surface("plane"))
-    with pytest.raises(ai.NonFiniteValue, match="x"):
-        plant.contact_wrench(q=np.array([np.nan, 0.0]))
+    fresh = ai.PinocchioPlant(_robot(), _surface("plane"))
+    q = np.array([0.3, 1.2])
+    plant.tip_position(q)
+    plant.contact_wrench(q=q)
+    q[0] += 0.3
+    fresh.reset(q)
+    np.testing.assert_array_equal(plant.tip_position(q), fresh.tip_position())
+    np.testing.assert_array_equal(plant.contact_wrench(q=q), fresh.contact_wrench())
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda p: p.contact_wrench(out=np.zeros(5)), "out: expected a float64 array"),
+        (lambda p: p.contact_wrench(q=np.array([np.nan, 0.0])), "q: expected finite"),
+        (lambda p: p.tip_position([1.0]), "q: expected a vector of shape"),
+    ],
+)
+def test_the_tip_and_wrench_refuse_bad_arguments_by_name(call, message: str) -> None:
+    with pytest.raises((ai.InvalidArgument, ai.NonFiniteValue), match=message):
+        call(ai.PinocchioPlant(_robot(), _surface("plane")))

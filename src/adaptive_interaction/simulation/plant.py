@@ -86,6 +86,10 @@ class PinocchioPlant:
         torque_saturation: Clip the applied torque at the model's effort limits (joints
             whose limit is 0 or inf are not clipped).
         substeps: Integrator steps per :meth:`step` (the control period), >= 1.
+
+    The state ``q``, ``dq`` is replaced by :meth:`step` and :meth:`reset`, never written in
+    place: the tip's placement at the state is cached by identity, so set a state with
+    :meth:`reset` rather than by editing ``plant.q`` in place.
     """
 
     #: :meth:`step` refuses a step that makes the state non-finite (``simulate`` relies on it).
@@ -180,9 +184,21 @@ class PinocchioPlant:
             pin.updateFramePlacement(self.model, self.data, self._frame)
             self._placed = q
 
+    def _place_at(self, q: FloatArray | None) -> FloatArray:
+        """Place the tip at the current state (cached) or at a given ``q`` (nq,), checked
+        and placed every time (a caller's array may change in place); return the q used."""
+        if q is None:
+            self._place(self.q)
+            return self.q
+        q = vector("q", q, self.model.nq)
+        self._placed = None
+        self._place(q)
+        self._placed = None  # (the cache is for the state only)
+        return q
+
     def tip_position(self, q: FloatArray | None = None) -> FloatArray:
         """Tip position [m] (3,) at ``q`` (default: the current state), a copy."""
-        self._place(self.q if q is None else q)
+        self._place_at(q)
         return self._tip.copy()
 
     def contact_wrench(
@@ -190,15 +206,18 @@ class PinocchioPlant:
     ) -> FloatArray:
         """True wrench ``h`` (6,) the robot exerts on the environment [N, N m], at ``q``
         (default: the current state); written into ``out`` if given."""
-        out = np.zeros(6) if out is None else out
+        if out is None:
+            out = np.zeros(6)
+        elif not (isinstance(out, np.ndarray) and out.shape == (6,) and out.dtype == np.float64):
+            raise InvalidArgument("out", "a float64 array of shape (6,)", repr(out))
         if self.contact is None:
             out[:] = 0.0
             return out
-        q = self.q if q is None else q
         if self.contact.friction > 0.0:
+            q = self.q if q is None else vector("q", q, self.model.nq)
             velocity = self._tip_velocity(q, self.dq)  # (and the tip's placement)
             return self.contact.wrench(self._tip, out, velocity)
-        self._place(q)
+        self._place_at(q)
         if self._torque.simple_contact:  # (~3 µs less than ContactPlane.wrench)
             return self._torque.plane_wrench(out)
         return self.contact.wrench(self._tip, out)
@@ -206,7 +225,7 @@ class PinocchioPlant:
     def _tip_velocity(self, q: FloatArray, dq: FloatArray) -> FloatArray:
         """Linear velocity of the tip, world-aligned (3,) [m/s] (updates the kinematics)."""
         J = pin.computeFrameJacobian(self.model, self.data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
-        self._placed = q
+        self._placed = q if q is self.q else None  # (the cache is for the state only)
         return J[:3] @ dq
 
     def with_payload(self, mass: float) -> PinocchioPlant:
