@@ -162,3 +162,18 @@ def test_exact_ik_steps_continuous_joints_on_their_circle():
     q = ik.solve(pin.integrate(robot.model, q0, np.array([0.3, -0.7])), target)
     np.testing.assert_allclose(ik.tip_position(q)[1:], target[1:], atol=1e-12)
     np.testing.assert_allclose(q[0::2] ** 2 + q[1::2] ** 2, 1.0, atol=1e-12)
+
+
+def test_the_shifted_sample_is_the_sample_plus_the_shift_along_the_normal() -> None:
+    """``sample_shifted`` (Python floats, the force loop's path) gives exactly
+    ``sample(t)[i] + shift[i] n``: the same operations in the same order, over the hold,
+    the motion and after it, on a path and normal with three nonzero components."""
+    path = ai.LinearPath([0.25, 0.1, -0.3], [0.5, -0.2, -0.31], duration=3.0, delay=1.5)
+    normal = np.array([0.3, 0.1, -0.9]) / np.linalg.norm([0.3, 0.1, -0.9])
+    rng = np.random.default_rng(0)
+    for t in rng.uniform(0.0, 6.0, 500):
+        shift = tuple(rng.normal(0.0, 1e-3, 3))
+        sample = path.sample(t)
+        expected = [part + offset * normal for part, offset in zip(sample, shift, strict=True)]
+        for got, want in zip(path.sample_shifted(t, normal, shift), expected, strict=True):
+            np.testing.assert_array_equal(got, want)

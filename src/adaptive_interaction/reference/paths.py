@@ -52,6 +52,7 @@ class LinearPath:
     duration: float
     delay: float = 0.0
     _delta: FloatArray = field(init=False, repr=False, compare=False)
+    _floats: tuple[list[float], list[float]] = field(init=False, repr=False, compare=False)
 
     def __init__(
         self, start: ArrayLike, end: ArrayLike, duration: float, delay: float = 0.0
@@ -61,6 +62,8 @@ class LinearPath:
         object.__setattr__(self, "duration", positive_scalar("duration", duration))
         object.__setattr__(self, "delay", positive_scalar("delay", delay, allow_zero=True))
         object.__setattr__(self, "_delta", self.end - self.start)
+        # Python floats of start and delta, for sample_shifted (NumPy costs ~0.4 µs a call).
+        object.__setattr__(self, "_floats", (self.start.tolist(), self._delta.tolist()))
 
     def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Position [m], velocity [m/s] and acceleration [m/s²] at time ``t`` [s], each (3,)."""
@@ -70,6 +73,23 @@ class LinearPath:
             self.start + s * delta,
             (ds / self.duration) * delta,
             (dds / self.duration**2) * delta,
+        )
+
+    def sample_shifted(
+        self, t: float, normal: FloatArray, shift: tuple[float, float, float]
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """:meth:`sample` moved along ``normal`` (3,) by the force loop's shift (eq. 19):
+        ``shift = (δx_n, δẋ_n, δẍ_n)`` [m, m/s, m/s²] is added to the position, velocity
+        and acceleration. The same operations as ``sample(t)[i] + shift[i] * normal`` in
+        Python floats (the same numbers; nine NumPy calls cost ~4 µs)."""
+        s, ds, dds = quintic_timing((t - self.delay) / self.duration)
+        v, a = ds / self.duration, dds / self.duration**2
+        ((x0, x1, x2), (d0, d1, d2)), (n0, n1, n2) = self._floats, normal.tolist()
+        e, de, dde = shift
+        return (
+            np.array([x0 + s * d0 + e * n0, x1 + s * d1 + e * n1, x2 + s * d2 + e * n2]),
+            np.array([v * d0 + de * n0, v * d1 + de * n1, v * d2 + de * n2]),
+            np.array([a * d0 + dde * n0, a * d1 + dde * n1, a * d2 + dde * n2]),
         )
 
 

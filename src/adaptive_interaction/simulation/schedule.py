@@ -162,11 +162,10 @@ class ContactTaskStage:
             return self._surface_reference(t, dt, ctrl)
         task_time, shift = self._shift(t - self.start_time, dt, ctrl)
         self.started = True
-        loop, normal = self.loop, self.normal
-        position, velocity, acceleration = self.path.sample(task_time)
-        x_d = position + shift * normal
-        velocity = velocity + loop.shift_rate * normal
-        acceleration = acceleration + loop.shift_acceleration * normal
+        loop = self.loop
+        x_d, velocity, acceleration = self.path.sample_shifted(
+            task_time, self.normal, (shift, loop.shift_rate, loop.shift_acceleration)
+        )
         q_d, dq_d, ddq_d = self.tracker.track(x_d, velocity, acceleration, dt, t)
         return q_d, dq_d, ddq_d, x_d, shift
 
