@@ -274,7 +274,10 @@ class _Run:
         self.h = np.zeros(6)
         self.t = 0.0
         self.dt = scenario.dt  # (a property of the scenario's parts: read once)
-        self.jitter = scenario.faults.rate_jitter != 0.0
+        faults = scenario.faults
+        self.jitter = faults.rate_jitter != 0.0
+        self.moves_plant = faults.surface_step is not None or faults.payload_change is not None
+        self.delays = faults.measurement_delay > 0
         self.k = 0
         #: The measured state per step, kept for ``batch_fit`` only (what the controller saw).
         self.measured: dict[str, FloatArray] | None = None
@@ -298,9 +301,13 @@ class _Run:
         ctrl, t = self.ctrl, self.t
         self.k = k
         dt = self.disturbances.period(self.dt) if self.jitter else self.dt
-        plant = self.plant = self.disturbances.plant_at(t, self.plant)
+        if self.moves_plant:  # (each skipped call saves ~0.3 µs a step)
+            self.plant = self.disturbances.plant_at(t, self.plant)
+        plant = self.plant
         q, dq = plant.q, plant.dq
-        q_measured, dq_measured = self.disturbances.delayed(*self.sensor.measure(q, dq))
+        q_measured, dq_measured = self.sensor.measure(q, dq)
+        if self.delays:
+            q_measured, dq_measured = self.disturbances.delayed(q_measured, dq_measured)
         if self.measured is not None:
             self.measured["q"][k], self.measured["dq"][k] = q_measured, dq_measured
         self.schedule.observe(q_measured, dq_measured)
