@@ -191,7 +191,6 @@ class PinocchioPlant:
             self._place(self.q)
             return self.q
         q = vector("q", q, self.model.nq)
-        self._placed = None
         self._place(q)
         self._placed = None  # (the cache is for the state only)
         return q
