@@ -273,3 +273,17 @@ def test_saturation_state_and_negative_clipping(paper_regressor: ai.Regressor) -
     tau = ctrl.step(*args)
     assert np.min(unclipped) < -limit
     np.testing.assert_allclose(tau, np.clip(unclipped, -limit, limit), rtol=1e-12, atol=1e-12)
+
+
+def test_guard_bounds_are_read_only() -> None:
+    """The guard keeps its torque limits twice (an array for the clip, a float list for the
+    fast test), so an edit in place would make the two disagree: its bounds refuse it."""
+    from adaptive_interaction.control.safeguards import EstimateGuard
+
+    settings = Safeguards(torque_limit=[1.0, 2.0], parameter_lower=0.0)
+    guard = EstimateGuard(settings, ("a", "b"), ("fz",), 2, np.zeros(3))
+    for bound in (guard.torque_limit, guard.lower, guard.upper):
+        assert bound is not None
+        with pytest.raises(ValueError, match="read-only"):
+            bound[0] = 5.0
+    assert guard.exceeds_limit(np.array([1.5, 0.0])) is True  # the list matches the array

@@ -315,16 +315,19 @@ class EstimateGuard:
 
 
 def _bounds(name: str, value: ArrayLike | None, size: int, fill: float) -> FloatArray:
+    """``value`` as a read-only (size,) array: the guard derives lists from it once."""
     if value is None:
-        return np.full(size, fill)
-    array = np.asarray(value, dtype=float)
-    if array.ndim == 0:
-        return np.full(size, float(array))
-    if array.shape != (size,):
-        raise InvalidArgument(
-            f"safeguards.{name}", f"a scalar or shape ({size},)", f"shape {array.shape}"
-        )
-    return array.copy()
+        array = np.full(size, fill)
+    elif np.ndim(value) == 0:
+        array = np.full(size, float(np.asarray(value, dtype=float)))
+    else:
+        array = np.array(value, dtype=float)
+        if array.shape != (size,):
+            raise InvalidArgument(
+                f"safeguards.{name}", f"a scalar or shape ({size},)", f"shape {array.shape}"
+            )
+    array.flags.writeable = False
+    return array
 
 
 def _wrench_balls(
