@@ -13,11 +13,13 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-import floors  # noqa: E402  (the benchmarks are not part of the package)
+import doubled_model  # noqa: E402  (the benchmarks are not part of the package)
+import floors  # noqa: E402
 import harness  # noqa: E402
 
 
@@ -65,3 +67,23 @@ def test_the_plant_floor_equals_the_built_in_plant_in_contact():
         plant.step(tau, scenario.dt)
         np.testing.assert_array_equal(inlined, np.concatenate((plant.q, plant.dq)))
         floor = floors.plant_floor(plant, tau, scenario.dt)
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "panda", "xarm7"])
+def test_the_doubled_model_holds_both_regressors_bit_for_bit(name):
+    """benchmarks/doubled_model.py times one call on two copies of the arm in place of two
+    calls; that is a fair stand-in only if its diagonal blocks are the two regressors
+    exactly and its off-diagonal blocks exactly zero (each copy's bodies see only their
+    own joints)."""
+    model = harness.scene_robot(name).model
+    both = doubled_model.doubled(model)
+    q1, v1, a1, q2, v2, a2 = doubled_model.states(model)
+    data = model.createData()
+    first = pin.computeJointTorqueRegressor(model, data, q1, v1, a1).copy()
+    second = pin.computeJointTorqueRegressor(model, data, q2, v2, a2).copy()
+    stacked = [np.concatenate(pair) for pair in ((q1, q2), (v1, v2), (a1, a2))]
+    joined = pin.computeJointTorqueRegressor(both, both.createData(), *stacked)
+    n, p = model.nv, first.shape[1]
+    np.testing.assert_array_equal(joined[:n, :p], first)
+    np.testing.assert_array_equal(joined[n:, p:], second)
+    assert not joined[:n, p:].any() and not joined[n:, :p].any()
