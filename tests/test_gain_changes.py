@@ -22,6 +22,39 @@ def test_a_new_slope_is_checked_against_the_period(paper_robot):
         ctrl.step(zero, zero, zero, zero, zero, 1e-3)
 
 
+@pytest.mark.parametrize("blend_time", [0.1, 1.0])
+def test_a_blend_toward_a_too_steep_slope_is_refused_at_once(paper_robot, blend_time):
+    """A blend reaches its end's Λ, so ``Λ dt ≤ 0.5`` is checked against the end from the
+    first step (at 100 Hz, Λ = 200 /s gives Λ dt = 2): a blended change is refused as the
+    direct one is, and the refused steps leave the blend at its start. (It used to check
+    only the first step's Λ, 2 % of the way, and then ran at Λ dt = 2.)"""
+    ctrl, zero, dt = _controller(paper_robot), np.zeros(2), 0.01
+    ctrl.step(zero, zero, zero, zero, zero, dt)
+    ctrl.set_gains(ai.Gains(lam=200.0), blend_time=blend_time)
+    for _ in range(3):
+        with pytest.raises(ai.InvalidArgument, match="Λ = 200"):
+            ctrl.step(zero, zero, zero, zero, zero, dt)
+    np.testing.assert_array_equal(ctrl._schedule.lam, ai.Gains.paper().lam)
+    ctrl.set_gains(ai.Gains.paper(), blend_time=blend_time)  # back down: accepted
+    ctrl.step(zero, zero, zero, zero, zero, dt)
+
+
+def test_the_period_check_follows_a_blend_down(paper_robot):
+    """Blending Λ down from 100 to 10 /s over 0.1 s, a step of 6 ms is checked at the Λ it
+    would run with: refused at the start (Λ = 94.6 after it, Λ dt = 0.57), accepted
+    halfway (Λ = 49.6, Λ dt = 0.30)."""
+    ctrl, zero = _controller(paper_robot), np.zeros(2)
+    ctrl.set_gains(ai.Gains(lam=100.0))
+    ctrl.step(zero, zero, zero, zero, zero, 1e-3)
+    ctrl.set_gains(ai.Gains(lam=10.0), blend_time=0.1)
+    with pytest.raises(ai.InvalidArgument, match="dt"):
+        ctrl.step(zero, zero, zero, zero, zero, 0.006)
+    for _ in range(50):
+        ctrl.step(zero, zero, zero, zero, zero, 1e-3)
+    ctrl.step(zero, zero, zero, zero, zero, 0.006)
+    np.testing.assert_allclose(ctrl._schedule.lam, 49.6, rtol=1e-12)
+
+
 def test_a_refused_step_does_not_advance_a_blend(paper_robot):
     """20 steps refused for a NaN velocity leave a 10 ms blend of K_D (10 → 40) at its start:
     the first accepted step then moves K_D by one period's share, 3 N m s/rad, not 30."""

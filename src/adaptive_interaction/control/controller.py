@@ -232,9 +232,10 @@ class AdaptiveInteractionController:
 
     def _prepare(self, dt: float, regressor_path: bool, inputs: tuple[FloatArray, ...]) -> None:
         """Gains blend, period and RNEA models before a step (the blend only on finite inputs)."""
-        if self._schedule.blend is not None:
+        if self._schedule.blend is not None:  # (Λ dt checked up to the blend's end first)
             check_finite(inputs)
-            self._schedule.advance(positive_scalar("dt", dt))
+            period = positive_scalar("dt", dt)
+            self._schedule.advance(_checked_period(period, self._schedule.slope_after(period)))
             self._rebuild_mixing()
         stale = self._id_stale and not regressor_path
         if type(dt) is not float or dt != self._last_dt or stale or not self._period_checked:

@@ -196,7 +196,11 @@ class GainBlend:
     def advance(self, dt: float) -> tuple[FloatArray, FloatArray, bool]:
         """Advance by ``dt`` [s]; return ``(K_D, Λ, finished)`` at the new time."""
         self.elapsed += dt
-        alpha = min(1.0, self.elapsed / self.duration)
+        return self.at(self.elapsed)
+
+    def at(self, elapsed: float) -> tuple[FloatArray, FloatArray, bool]:
+        """``(K_D, Λ, finished)`` at ``elapsed`` [s] into the blend."""
+        alpha = min(1.0, elapsed / self.duration)
         (k_d0, lam0), (k_d1, lam1) = self.start, self.end
         k_d = (1.0 - alpha) * k_d0 + alpha * k_d1
         lam = (1.0 - alpha) * lam0 + alpha * lam1
@@ -218,7 +222,8 @@ class GainSchedule:
         self.blend: GainBlend | None = None
         self.k_d: FloatArray = np.zeros(nv)
         self.lam: FloatArray = np.zeros(nv)
-        #: ``max Λ`` [1/s], kept with ``lam`` (the period's check reads it every step).
+        #: ``max Λ`` [1/s] now and until a running blend ends (Λ moves linearly, so that is
+        #: the larger of now and the blend's end): the period's check reads it every step.
         self.max_slope = 0.0
         self.set(gains)
 
@@ -233,15 +238,30 @@ class GainSchedule:
         else:
             self.blend = None
             self.k_d, self.lam = k_d, lam
-        self.max_slope = float(self.lam.max())
+        self._update_max_slope()
 
     def advance(self, dt: float) -> None:
         """Advance a running blend by ``dt`` [s]."""
         assert self.blend is not None
         self.k_d, self.lam, finished = self.blend.advance(dt)
-        self.max_slope = float(self.lam.max())
         if finished:
             self.blend = None
+        self._update_max_slope()
+
+    def slope_after(self, dt: float) -> float:
+        """``max Λ`` [1/s] from the step of ``dt`` [s] on (the blend not advanced)."""
+        if self.blend is None:
+            return self.max_slope
+        _, lam, finished = self.blend.at(self.blend.elapsed + dt)
+        return float(lam.max()) if finished else max(float(lam.max()), self.max_slope_end)
+
+    @property
+    def max_slope_end(self) -> float:
+        """``max Λ`` [1/s] at the running blend's end (or now, with none)."""
+        return float((self.lam if self.blend is None else self.blend.end[1]).max())
+
+    def _update_max_slope(self) -> None:
+        self.max_slope = max(float(self.lam.max()), self.max_slope_end)
 
     @property
     def changed(self) -> bool:
