@@ -292,6 +292,22 @@ def test_stress_variants_are_wider_and_reproducible() -> None:
     assert max(v.velocity_noise for v in stress) > 5 * max(v.velocity_noise for v in nominal)
 
 
+def test_a_scenario_is_checked_at_its_longest_jittered_period() -> None:
+    """Rate jitter j lengthens a period to dt (1 + j); the controller refuses Λ dt > 0.5 and
+    the observer K_O dt > 2 at that step, so the scenario refuses them when it is made
+    instead of a run stopping midway (K_O = 1900 /s at 1 kHz, j = 0.5: K_O dt = 2.85 at the
+    longest period; accepted without jitter, and it used to be accepted with it)."""
+    paper = ai.scenarios.get("paper")
+    jittery = Faults(rate_jitter=0.5)
+    paper.replace(observer_gain=1900.0)
+    with pytest.raises(InvalidArgument, match="observer_gain.*0.5 jitter"):
+        paper.replace(observer_gain=1900.0, faults=jittery)
+    paper.replace(observer_gain=1300.0, faults=jittery)  # K_O dt = 1.95
+    paper.replace(gains=dataclasses.replace(paper.gains, lam=400.0))  # Λ dt = 0.4
+    with pytest.raises(InvalidArgument, match="gains.lam"):
+        paper.replace(gains=dataclasses.replace(paper.gains, lam=400.0), faults=jittery)
+
+
 def test_more_bad_arguments_are_named() -> None:
     paper = ai.scenarios.get("paper")
     with pytest.raises(InvalidArgument, match="max_workers"):

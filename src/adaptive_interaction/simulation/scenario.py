@@ -13,8 +13,11 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from .._validation import check_type, integer, vector
 from ..control import ContactDetection, Gains
+from ..control.controller import MAX_SLOPE_STEP
 from ..errors import InvalidArgument
 from ..estimation import MAX_GAIN_STEP
 from ..robot import Robot
@@ -108,11 +111,21 @@ class Scenario:
                 "task_duration", f"a run of at least one control period ({self.dt:g} s)",
                 self.task_duration,
             )  # fmt: skip
+        self._check_longest_period()
+
+    def _check_longest_period(self) -> None:
+        """What the controller and the observer check every step, checked here at the
+        longest period the rate jitter draws, ``dt (1 + j)``, so a run cannot stop
+        midway on it: ``Λ dt <= 0.5`` and ``K_O dt <= 2``."""
+        jitter = self.faults.rate_jitter
+        longest = self.dt * (1.0 + jitter)
+        at = f"at {self.control_rate:g} Hz" + (f" with {jitter:g} jitter" if jitter else "")
+        slope = float(np.max(self.gains.lam))
+        if slope * longest > MAX_SLOPE_STEP:
+            raise InvalidArgument("gains.lam", f"Λ · dt <= {MAX_SLOPE_STEP:g} {at}", slope)
         gain = self.observer_gain
-        if gain is not None and gain / self.control_rate > MAX_GAIN_STEP:
-            raise InvalidArgument(
-                "observer_gain", f"K_O · dt <= {MAX_GAIN_STEP:g} at {self.control_rate:g} Hz", gain
-            )
+        if gain is not None and gain * longest > MAX_GAIN_STEP:
+            raise InvalidArgument("observer_gain", f"K_O · dt <= {MAX_GAIN_STEP:g} {at}", gain)
 
     def __getattr__(self, name: str) -> Any:
         """A part's field by its flat name (``scenario.desired_force``)."""
