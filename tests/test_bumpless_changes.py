@@ -61,3 +61,23 @@ def test_reset_restores_the_initial_gains(paper_regressor: ai.Regressor) -> None
     ctrl.set_gains(ai.Gains(k_d=40.0))
     ctrl.reset()
     assert ctrl.gains.k_d == 10.0
+
+
+def test_the_phases_use_the_gravity_the_regressor_was_made_with() -> None:
+    """The regressor's polarised models copy the model's gravity when it is made; the RNEA
+    path of the contact and fixed phases scales the same copy. So a gravity edited on the
+    model afterwards changes neither, and "fixed" gives the "free" torque exactly at the
+    same state and π̂ (with the model's live gravity, it gave 8.07 N m for 79.1)."""
+    robot = ai.load_robot("paper_2dof")
+    regressor = ai.Regressor(robot)
+    free = ai.AdaptiveInteractionController(regressor, gains=ai.Gains.paper())
+    fixed = ai.AdaptiveInteractionController(regressor, gains=ai.Gains.paper(), phase="fixed")
+    gravity = robot.model.gravity
+    gravity.linear = np.array([0.0, 0.0, -1.0])
+    robot.model.gravity = gravity
+    q, zero = np.array([0.3, 0.2]), np.zeros(2)
+    np.testing.assert_allclose(
+        fixed.step(q, zero, q, zero, zero, DT), free.step(q, zero, q, zero, zero, DT), rtol=1e-12
+    )  # (the two paths are the same arithmetic in another order: rounding only)
+    np.testing.assert_array_equal(regressor.gravity, [0.0, 0.0, -9.81])
+    assert not regressor.gravity.flags.writeable

@@ -49,7 +49,7 @@ class FrozenParameterDynamics:
         for model, factor in ((self._sum, 1.25), (self._difference, 0.25)):
             self.regressor.apply_parameters(parameters, model)
             gravity = model.gravity
-            gravity.linear = factor * np.asarray(self._model.gravity.linear)
+            gravity.linear = factor * self.regressor.gravity  # the regressor's (eq. 2)
             model.gravity = gravity
 
     def evaluate(

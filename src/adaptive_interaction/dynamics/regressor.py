@@ -127,7 +127,9 @@ class Regressor:
         halves = self._halves = np.zeros(2 * self._nv)  # [(q̇ + q̇_r)/2; (q̇ − q̇_r)/2]
         self._v_plus, self._v_minus = halves[: self._nv], halves[self._nv :]
         self._zero = np.zeros(self._nv)
-        # Two copies of the model with gravity scaled by 5/4 and 1/4 (polarisation weights).
+        #: Gravity [m/s²] (3,), read now: the two copies scale it by 5/4 and 1/4 (eq. 2).
+        self.gravity: FloatArray = np.array(model.gravity.linear, dtype=float)
+        self.gravity.flags.writeable = False
         self._model_sum, self._data_sum = _scaled_gravity(model, 1.25)
         self._model_difference, self._data_difference = _scaled_gravity(model, 0.25)
         # Views of the matrices Pinocchio writes in its Data (column-major (nv, n_inertial);
