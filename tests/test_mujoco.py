@@ -125,6 +125,25 @@ def test_wrench_convention_matches_mujocos_contact_torque(
     np.testing.assert_allclose(contact_torque, -J.T @ h, atol=1e-9 * np.abs(J.T @ h).max())
 
 
+def test_the_surface_friction_is_the_plants_and_reported_so(paper_robot: ai.Robot) -> None:
+    """MuJoCo's pair friction is set when the plant is built: by default from the contact's
+    ``friction``, else from ``surface_friction``, which ``contact`` then reports. A surface
+    of another μ is refused, where it used to be reported but not simulated (pair friction
+    1e-5 for a surface of μ = 0.5)."""
+    point = np.array([0.3, 0.0, -0.3])
+    plane = ai.ContactPlane([0.0, 0.0, -1.0], point, 5000.0, friction=0.5)
+    plant = MujocoPlant(paper_robot, plane)
+    assert plant.contact.friction == 0.5
+    np.testing.assert_array_equal(plant.model.pair_friction[0][:2], 0.5)
+    overridden = MujocoPlant(paper_robot, plane, surface_friction=0.2)
+    assert overridden.contact.friction == 0.2
+    np.testing.assert_array_equal(overridden.model.pair_friction[0][:2], 0.2)
+    with pytest.raises(InvalidArgument, match="friction μ = 0.5"):
+        plant.contact = ai.ContactPlane([0.0, 0.0, -1.0], point, 5000.0, friction=0.9)
+    assert plant.contact.friction == 0.5
+    plant.contact = ai.ContactPlane([0.0, 0.0, -1.0], point + 0.01, 5000.0, friction=0.5)
+
+
 def test_surface_can_move_and_lose_contact(scenarios: dict[str, ai.Scenario]) -> None:
     scenario = scenarios["panda-table"]
     robot, contact = scenario.robot, scenario.contact

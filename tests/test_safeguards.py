@@ -287,3 +287,56 @@ def test_guard_bounds_are_read_only() -> None:
         with pytest.raises(ValueError, match="read-only"):
             bound[0] = 5.0
     assert guard.exceeds_limit(np.array([1.5, 0.0])) is True  # the list matches the array
+
+
+def test_what_the_controller_was_built_from_cannot_be_reassigned(
+    paper_regressor: ai.Regressor,
+) -> None:
+    """The guard, the law and the wrench rows are made from ``safeguards``,
+    ``parametrization`` and ``wrench`` in the constructor; reassigning one afterwards used
+    to be accepted and ignored (a torque of 138 N m past a new 1 N m limit, "saturated"
+    False). It is refused, and the controller keeps what it was built with."""
+    ctrl = ai.AdaptiveInteractionController(paper_regressor)
+    for name, value in (
+        ("safeguards", Safeguards(torque_limit=1.0)),
+        ("parametrization", "log-cholesky"),
+        ("wrench", ("fz",)),
+    ):
+        with pytest.raises(AttributeError, match=f"AdaptiveInteractionController.{name} is fixed"):
+            setattr(ctrl, name, value)
+    assert ctrl.safeguards == Safeguards() and ctrl.parametrization == "euclidean"
+    assert ctrl.wrench == ("fx", "fz")
+
+
+def test_a_theta_hat_set_outside_the_box_is_refused(paper_regressor: ai.Regressor) -> None:
+    """The constructor refuses a ``π̂(0)`` outside the box; the setter does too, naming the
+    entries, and keeps ``π̂`` (it used to accept ``link1.m = −5`` against a lower bound of
+    7.9 kg, and the contact phase, which does not project, kept it for the whole run)."""
+    settings = Safeguards.recommended(paper_regressor)
+    ctrl = ai.AdaptiveInteractionController(paper_regressor, safeguards=settings, phase="contact")
+    before = ctrl.theta_hat
+    bad = before.copy()
+    bad[0] = -5.0
+    with pytest.raises(ai.InvalidArgument, match=r"theta_hat.*\['link1.m'\] outside"):
+        ctrl.theta_hat = bad
+    np.testing.assert_array_equal(ctrl.theta_hat, before)
+    inside = before * 1.1
+    ctrl.theta_hat = inside
+    np.testing.assert_array_equal(ctrl.theta_hat, inside)
+
+
+def test_a_batch_fit_is_projected_onto_the_box(paper_regressor: ai.Regressor) -> None:
+    """simulate's batch fit replaces ``π̂`` through the setter, so it is first projected onto
+    the safeguards' box, as law (8) would project it at its next step: entries outside are
+    clipped to the bound, the others kept."""
+    from adaptive_interaction.simulation.run import _in_box
+
+    lower, upper = np.zeros(paper_regressor.n_params), np.full(paper_regressor.n_params, 2.0)
+    boxed = ai.AdaptiveInteractionController(
+        paper_regressor, safeguards=Safeguards(parameter_lower=lower, parameter_upper=upper),
+        initial_parameters=np.ones(paper_regressor.n_params),
+    )  # fmt: skip
+    fit = np.linspace(-1.0, 3.0, paper_regressor.n_params)
+    np.testing.assert_array_equal(_in_box(fit, boxed), np.clip(fit, 0.0, 2.0))
+    plain = ai.AdaptiveInteractionController(paper_regressor)
+    assert _in_box(fit, plain) is fit

@@ -167,3 +167,21 @@ def output_file(name: str, path: Any) -> Path:
         expected = "a file in a folder that can be created"
         raise InvalidArgument(name, expected, f"{path}: {error.strerror}") from error
     return path
+
+
+class SetOnce:
+    """An attribute its constructor sets and nothing changes after (what it was built
+    from): a later assignment raises ``AttributeError`` instead of being silently ignored
+    by the parts already built from it."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name, self.slot = name, f"_{name}_set_once"
+
+    def __get__(self, instance: object, owner: type | None = None) -> Any:
+        return self if instance is None else getattr(instance, self.slot)
+
+    def __set__(self, instance: object, value: Any) -> None:
+        if hasattr(instance, self.slot):
+            kind = type(instance).__name__
+            raise AttributeError(f"{kind}.{self.name} is fixed when it is made: make a new one")
+        setattr(instance, self.slot, value)

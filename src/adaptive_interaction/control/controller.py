@@ -45,14 +45,14 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import FloatArray, check_type, positive_scalar, vector
+from .._validation import FloatArray, SetOnce, check_type, positive_scalar, vector
 from ..dynamics.regressor import Regressor
 from ..dynamics.wrench import WrenchSelection, smallest_singular_value
 from ..errors import InvalidArgument, NonFiniteTorque
 from ..robot import Robot
 from .estimate import AugmentedEstimate
 from .frozen_dynamics import FrozenParameterDynamics
-from .gains import Gains, GainSchedule
+from .gains import Gains, GainSchedule, checked_period
 from .laws import EuclideanLaw, LogCholeskyLaw
 from .mixing import BLOCKS, INPUTS, ErrorMixing, check_finite
 from .paths import InverseDynamicsPath, RegressorPath
@@ -65,7 +65,6 @@ _WORLD_ALIGNED = pin.LOCAL_WORLD_ALIGNED  # the tip Jacobian's frame (J of eqs. 
 #: Largest ``Λ dt`` a step accepts: the errors' mixing is a first-order discretisation of
 #: ``σ = q̃̇ + Λ q̃``; at ``Λ dt = 1`` one period spans the whole error decay (``dt = 1 s``
 #: with the paper's gains moved ``π̂`` by 2.2 in one step).
-MAX_SLOPE_STEP = 0.5
 
 
 class AdaptiveInteractionController:
@@ -95,6 +94,8 @@ class AdaptiveInteractionController:
     docstring for allocation and the step's layout.
     """
 
+    wrench, safeguards, parametrization = SetOnce(), SetOnce(), SetOnce()
+
     def __init__(
         self,
         regressor: Regressor,
@@ -109,16 +110,14 @@ class AdaptiveInteractionController:
         _check_arguments(regressor, gains, safeguards, parametrization)
         self.regressor, self.robot = regressor, regressor.robot
         model = regressor.model
-        self.model: pin.Model = model
-        self.data: pin.Data = model.createData()
+        self.model, self.data = model, model.createData()
         nv, p = model.nv, regressor.n_params
         self.nv, self.n_params = nv, p
         self._selection = _wrench_selection(self.robot, wrench, nv)
         gains = _robot_gains(regressor, self._selection.names) if gains is None else gains
         self.wrench, self.wrench_indices = self._selection.names, self._selection.indices
         self._index_list, self._tip = self._selection.index_list, self.robot.tip_frame_id
-        self._wrench_rows = self._selection.rows
-        self._wrench_gather = np.asarray(self._index_list, dtype=np.intp)
+        self._wrench_rows, self._wrench_gather = self._selection.rows, self._selection.gather
         r = len(self.wrench_indices)
         self._input_shapes = ((model.nq,), (nv,), (model.nq,), (nv,), (nv,))
 
@@ -232,14 +231,13 @@ class AdaptiveInteractionController:
 
     def _prepare(self, dt: float, regressor_path: bool, inputs: tuple[FloatArray, ...]) -> None:
         """Gains blend, period and RNEA models before a step (the blend only on finite inputs)."""
-        if self._schedule.blend is not None:  # (Λ dt checked up to the blend's end first)
+        if self._schedule.blend is not None:
             check_finite(inputs)
-            period = positive_scalar("dt", dt)
-            self._schedule.advance(_checked_period(period, self._schedule.slope_after(period)))
+            self._schedule.advance(dt)  # (Λ dt checked first, up to the blend's end)
             self._rebuild_mixing()
         stale = self._id_stale and not regressor_path
         if type(dt) is not float or dt != self._last_dt or stale or not self._period_checked:
-            dt = self._last_dt = _checked_period(dt, self._schedule.max_slope)
+            dt = self._last_dt = checked_period(dt, self._schedule.max_slope)
             self._period_checked = True
             if stale:
                 self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂
@@ -324,7 +322,7 @@ class AdaptiveInteractionController:
 
     @theta_hat.setter
     def theta_hat(self, value: ArrayLike) -> None:
-        theta = vector("theta_hat", value, self.n_params)
+        theta = _checked_parameters(value, self.n_params, self._guard)
         if self._consistent is not None:
             self._consistent.set_parameters(theta)
         self._estimate.parameters[:] = theta
@@ -414,21 +412,6 @@ def _check_arguments(
         )
 
 
-def _checked_period(dt: float, slope: float) -> float:
-    """``dt`` > 0 [s] and short against the sliding surface (``slope = max Λ`` [1/s]):
-    ``Λ dt <= MAX_SLOPE_STEP``."""
-    if not (isinstance(dt, float) and 0.0 < dt < math.inf):
-        dt = positive_scalar("dt", dt)
-    if slope * dt > MAX_SLOPE_STEP:
-        raise InvalidArgument(
-            "dt",
-            f"a control period with Λ dt <= {MAX_SLOPE_STEP:g} (here <= "
-            f"{MAX_SLOPE_STEP / slope:g} s at Λ = {slope:g} /s)",
-            dt,
-        )
-    return dt
-
-
 def _wrench_selection(
     robot: Robot, wrench: tuple[str, ...] | list[str] | None, nv: int
 ) -> WrenchSelection:
@@ -442,6 +425,14 @@ def _robot_gains(regressor: Regressor, wrench: tuple[str, ...]) -> Gains:
     """The default gains, scaled to the robot (:meth:`~.gains.Gains.for_robot`) for the
     checked ``wrench`` components."""
     return Gains.for_robot(regressor.robot, wrench=wrench)
+
+
+def _checked_parameters(value: ArrayLike, size: int, guard: EstimateGuard | None) -> FloatArray:
+    """``π̂`` set during a run: a finite (size,) vector, inside the safeguards' box."""
+    theta = vector("theta_hat", value, size)
+    if guard is not None:
+        guard.check_inside("theta_hat", theta)
+    return theta
 
 
 def _initial_parameters(regressor: Regressor, value: ArrayLike | None) -> FloatArray:

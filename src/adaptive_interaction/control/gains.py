@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,6 +14,9 @@ from ..dynamics.regressor import Regressor, excited_columns
 from ..dynamics.wrench import wrench_indices
 from ..errors import InvalidArgument, ModelError
 from ..robot import Robot
+
+#: The largest ``Λ dt`` a control period may have (the sliding surface's discretisation).
+MAX_SLOPE_STEP = 0.5
 
 #: Rates of the gains derived from a robot (:meth:`Gains.for_robot`) [1/s]: damping
 #: ``K_D / B_jj``, the sliding-surface slope ``Λ``, and the natural frequencies of the
@@ -241,9 +245,11 @@ class GainSchedule:
         self._update_max_slope()
 
     def advance(self, dt: float) -> None:
-        """Advance a running blend by ``dt`` [s]."""
+        """Advance a running blend by ``dt`` [s], once ``Λ dt`` is checked at the Λ of that
+        step and up to the blend's end (:func:`checked_period`)."""
         assert self.blend is not None
-        self.k_d, self.lam, finished = self.blend.advance(dt)
+        dt = positive_scalar("dt", dt)
+        self.k_d, self.lam, finished = self.blend.advance(checked_period(dt, self.slope_after(dt)))
         if finished:
             self.blend = None
         self._update_max_slope()
@@ -353,3 +359,18 @@ def joint_coupling(B: FloatArray) -> float:
     · c`` for ``K_D = rate · D``)."""
     scale = np.sqrt(np.diag(B))
     return float(np.linalg.eigvalsh(scale[:, None] * np.linalg.inv(B) * scale)[-1])
+
+
+def checked_period(dt: float, slope: float) -> float:
+    """``dt`` > 0 [s] and short against the sliding surface (``slope = max Λ`` [1/s]):
+    ``Λ dt <= MAX_SLOPE_STEP``."""
+    if not (isinstance(dt, float) and 0.0 < dt < math.inf):
+        dt = positive_scalar("dt", dt)
+    if slope * dt > MAX_SLOPE_STEP:
+        raise InvalidArgument(
+            "dt",
+            f"a control period with Λ dt <= {MAX_SLOPE_STEP:g} (here <= "
+            f"{MAX_SLOPE_STEP / slope:g} s at Λ = {slope:g} /s)",
+            dt,
+        )
+    return dt

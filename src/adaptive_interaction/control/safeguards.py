@@ -241,13 +241,16 @@ class EstimateGuard:
         self._box_views: dict[tuple[int, int], tuple[FloatArray, FloatArray]] = {}
         self.wrench_balls = _wrench_balls(wrench, settings)
         self.saturated = False
-        initial = initial_estimates[:p]
-        outside = (initial < self.lower) | (initial > self.upper)
+        self.parameter_names = parameter_names
+        self.check_inside("initial_parameters", initial_estimates[:p])
+
+    def check_inside(self, name: str, parameters: FloatArray) -> None:
+        """Raise :class:`InvalidArgument` (naming ``name``) if ``parameters`` (p,) leave
+        the box of the safeguards."""
+        outside = (parameters < self.lower) | (parameters > self.upper)
         if np.any(outside):
-            names = [parameter_names[i] for i in np.flatnonzero(outside)]
-            raise InvalidArgument(
-                "initial_parameters", "values within the safeguards' bounds", f"{names} outside"
-            )
+            names = [self.parameter_names[i] for i in np.flatnonzero(outside)]
+            raise InvalidArgument(name, "values within the safeguards' bounds", f"{names} outside")
 
     def restrain(
         self,

@@ -63,6 +63,7 @@ class WrenchSelection:
             slice(first, first + self.size) if contiguous else list(self.indices)
         )
         self.index_list = list(self.indices)
+        self.gather = np.asarray(self.index_list, dtype=np.intp)  # the rows, to gather them
 
     def select(self, jacobian: FloatArray, out: FloatArray) -> FloatArray:
         """``S J`` for a (6, nv) ``jacobian``: a view when the rows are contiguous, else

@@ -245,6 +245,18 @@ def batch_estimate(
     return fit.parameters
 
 
+def _in_box(parameters: FloatArray, ctrl: AdaptiveInteractionController) -> FloatArray:
+    """``parameters`` projected onto the controller's safeguard box (as law (8) would at
+    its next step), so the batch fit is a ``π̂`` the controller accepts."""
+    settings = ctrl.safeguards
+    lower, upper = settings.parameter_lower, settings.parameter_upper
+    if lower is None and upper is None:
+        return parameters
+    low = -np.inf if lower is None else lower
+    high = np.inf if upper is None else upper
+    return np.minimum(np.maximum(parameters, low), high)
+
+
 class _Run:
     """The state of one closed-loop run and its control step."""
 
@@ -294,7 +306,7 @@ class _Run:
         if self.scenario.batch_fit:
             assert self.measured is not None
             rows = {**self.recorder.arrays, **self.measured}
-            self.ctrl.theta_hat = batch_estimate(self.ctrl, rows, self.k)
+            self.ctrl.theta_hat = _in_box(batch_estimate(self.ctrl, rows, self.k), self.ctrl)
 
     def step(self, k: int, monitor: StepMonitor | None) -> None:
         """Control step ``k``: reference, measurement, torque, plant, row."""

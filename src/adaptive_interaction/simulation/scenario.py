@@ -17,7 +17,7 @@ import numpy as np
 
 from .._validation import check_type, integer, vector
 from ..control import ContactDetection, Gains
-from ..control.controller import MAX_SLOPE_STEP
+from ..control.gains import MAX_SLOPE_STEP
 from ..errors import InvalidArgument
 from ..estimation import MAX_GAIN_STEP
 from ..robot import Robot

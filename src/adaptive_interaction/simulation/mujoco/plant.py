@@ -10,6 +10,7 @@ convention (continuous joints as ``(cos θ, sin θ)``).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from typing import Any
@@ -39,7 +40,9 @@ class MujocoPlant:
             the tip frame; it is also the reference of the build-time check.
         contact: The surface (a plane, a sphere or a cylinder: its geometry and
             stiffness [N/m]; :mod:`.contact`), or ``None`` for free space.
-        surface_friction: Coulomb coefficient ``μ`` of tool on surface (0: frictionless).
+        surface_friction: Coulomb coefficient ``μ`` of tool on surface (0: frictionless);
+            default the contact's ``friction``. It is fixed when the plant is built:
+            :attr:`contact` reports it, and a surface of another ``μ`` is refused.
         integrator: ``"rk4"`` (MuJoCo's RK4, default) or ``"implicit-euler"`` (MuJoCo's
             ``implicitfast``: damping implicit, stable with heavy damping on light wrists);
             also ``"implicitfast"``, ``"implicit"``, ``"euler"``.
@@ -71,7 +74,7 @@ class MujocoPlant:
         robot: Robot,
         contact: Surface | None,
         *,
-        surface_friction: float = 0.0,
+        surface_friction: float | None = None,
         integrator: str = "rk4",
         substeps: int = 1,
         torque_saturation: bool = False,
@@ -84,6 +87,8 @@ class MujocoPlant:
         if inertias not in INERTIAS:
             raise InvalidArgument("inertias", f"one of {INERTIAS}", repr(inertias))
         self.robot = robot
+        if surface_friction is None:
+            surface_friction = 0.0 if contact is None else contact.friction
         self.options: dict[str, Any] = {
             "surface_friction": positive_scalar(
                 "surface_friction", surface_friction, allow_zero=True
@@ -112,6 +117,9 @@ class MujocoPlant:
             copy_inertias(self.model, robot.model)
             mujoco.mj_setConst(self.model, self.data)
         self._contact: Surface | None = None
+        mu = self.options["surface_friction"]
+        if contact is not None and contact.friction != mu:  # (a plane, sphere or cylinder)
+            contact = dataclasses.replace(contact, friction=mu)
         self.contact = contact
         self._index_joints()
         #: The velocity scale of MuJoCo's joint friction law per DOF (nv,) [rad/s]
@@ -212,6 +220,11 @@ class MujocoPlant:
     def contact(self, value: Surface | None) -> None:
         if value is not None and not self._has_surface:
             raise InvalidArgument("contact", "None: this plant was built without a surface", value)
+        mu = self.options["surface_friction"]
+        if value is not None and value.friction != mu:
+            raise InvalidArgument(
+                "contact", f"a surface of this plant's friction μ = {mu:g}", value.friction
+            )
         disable = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         if value is None:
             self.model.opt.disableflags |= disable
