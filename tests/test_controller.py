@@ -98,10 +98,14 @@ def test_reset_restores_estimates_and_phase(paper_robot):
     ctrl.step(q, np.zeros(2), q + 0.05, np.ones(2), np.ones(2), DT)
     ctrl.phase = "fixed"
     assert not np.allclose(ctrl.theta_hat, theta0)
+    assert ctrl.last_regressor_transposed is not None and np.any(ctrl.sigma != 0.0)
     ctrl.reset()
     np.testing.assert_array_equal(ctrl.theta_hat, theta0)
     np.testing.assert_array_equal(ctrl.h_hat, 0.0)
     assert ctrl.phase == ai.Phase.FREE == "free"
+    # No step since: nothing of the last run's step is left to read.
+    assert ctrl.last_regressor_transposed is None
+    np.testing.assert_array_equal(ctrl.sigma, 0.0)
 
 
 def test_step_returns_its_own_buffer_and_allocates_only_in_pinocchio(robots):

@@ -74,3 +74,16 @@ def test_a_noise_level_changed_mid_run_takes_effect_at_once() -> None:
     readings = np.array([sensor.measure(q, dq)[0] for _ in range(500)])
     # 1000 draws of unit deviation: the spread of their deviation is 2.2 %, 10 % is 4.5 of it.
     assert 0.9 < readings.std() < 1.1
+
+
+def test_an_ideal_sensor_given_noise_mid_run_measures_with_it() -> None:
+    """A sensor made without noise or quantisation, then given them, measures with them
+    (it used to stay ideal: whether it was is now read at each measurement)."""
+    sensor = Sensor(0.0, 0.0, 0.0, seed=2)
+    q, dq = np.array([0.3037, -1.1012]), np.array([0.2, 0.1])
+    assert sensor.measure(q, dq)[0] is q
+    sensor.resolution = 0.01
+    sensor.velocity_noise = 1e-3
+    measured_q, measured_dq = sensor.measure(q, dq)
+    np.testing.assert_allclose(measured_q, [0.3, -1.1], atol=1e-15)  # on the 0.01 grid
+    assert np.all(measured_dq != dq) and np.all(np.abs(measured_dq - dq) < 1e-2)

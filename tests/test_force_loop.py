@@ -7,6 +7,8 @@ to the rounding of one multiply-add (``rel=1e-12``) unless stated.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -202,3 +204,27 @@ def test_messages_say_what_was_expected_and_what_came() -> None:
             method(float("inf"))
         method(1)  # an int step is a valid step
         method(np.float32(1e-3))
+
+
+def test_settings_are_checked_when_reassigned() -> None:
+    """The schedule reassigns ``normal`` every period on an unknown surface, and a user may
+    reassign any setting between updates: each is checked as by the constructor. A NaN set
+    point used to make the shift NaN silently, a normal of length 2 doubled ``n·h``, a list
+    raised a bare AttributeError."""
+    loop = _loop()
+    for name, value, match in (
+        ("desired_force", math.nan, "desired_force"),
+        ("desired_force", -1.0, "desired_force"),
+        ("gain", 0.0, "gain"),
+        ("max_shift", math.inf, "max_shift"),
+        ("rate_gain", -0.1, "rate_gain"),
+        ("normal", [0.0, 0.0, -2.0], "normal: expected a unit 3-vector"),
+        ("normal", [0.0, math.nan, -1.0], "normal"),
+    ):
+        with pytest.raises(ai.AdaptiveInteractionError, match=match):
+            setattr(loop, name, value)
+    loop.normal = [0.0, 0.0, -1.0]  # a list of unit length is taken
+    assert isinstance(loop.normal, np.ndarray)
+    loop.desired_force = 1.0
+    wrench = np.array([0.0, 0.0, -0.5, 0.0, 0.0, 0.0])  # n·f = 0.5 N against h_d = 1 N
+    assert loop.update(wrench, np.zeros(6), 0.01) == pytest.approx(loop.gain * 0.5 * 0.01)

@@ -185,3 +185,46 @@ def test_a_callers_configuration_is_placed_every_time() -> None:
 def test_the_tip_and_wrench_refuse_bad_arguments_by_name(call, message: str) -> None:
     with pytest.raises((ai.InvalidArgument, ai.NonFiniteValue), match=message):
         call(ai.PinocchioPlant(_robot(), _surface("plane")))
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "implicit-euler"])
+def test_the_plant_simulates_the_model_it_was_built_with(integrator: str) -> None:
+    """The plant copies the robot's model when it is built, so an edit to the robot's
+    model afterwards reaches none of its parts. It used to reach some: the viscous
+    friction (read through views), not the Coulomb friction (a flag set once) nor, after
+    the first implicit step, the implicit model's gravity (dq 0.4779 against 0.4769)."""
+    robot = _robot(coulomb=(0.0, 0.0))
+    plant = ai.PinocchioPlant(robot, None, integrator=integrator)
+    same = ai.PinocchioPlant(_robot(coulomb=(0.0, 0.0)), None, integrator=integrator)
+    state = (np.array([0.3, 1.2]), np.array([0.4, -0.5]))
+    plant.reset(*state)
+    same.reset(*state)
+    plant.step(np.zeros(2), 1e-3)
+    same.step(np.zeros(2), 1e-3)
+    robot.model.friction[:] = 2.0
+    robot.model.damping[:] = 5.0
+    gravity = robot.model.gravity
+    gravity.linear = np.zeros(3)
+    robot.model.gravity = gravity
+    for _ in range(20):
+        plant.step(np.zeros(2), 1e-3)
+        same.step(np.zeros(2), 1e-3)
+    np.testing.assert_array_equal(plant.dq, same.dq)
+    assert plant.model is not robot.model
+
+
+def test_the_plant_checks_its_settings_when_set() -> None:
+    """``integrator`` and ``substeps`` are checked when set as when the plant is made (a
+    misspelt integrator used to run as RK4, ``substeps = 0`` to divide by zero), and
+    ``with_payload`` keeps a torque limit set on the plant (it used to take the URDF's)."""
+    plant = ai.PinocchioPlant(_robot(), None, torque_saturation=True)
+    with pytest.raises(ai.InvalidArgument, match="integrator.*'implicit_euler'"):
+        plant.integrator = "implicit_euler"
+    with pytest.raises(ai.InvalidArgument, match="substeps"):
+        plant.substeps = 0
+    assert plant.integrator == "rk4" and plant.substeps == 1
+    plant.substeps = 4
+    plant.torque_limit = np.array([1.0, 2.0])
+    loaded = plant.with_payload(0.5)
+    np.testing.assert_array_equal(loaded.torque_limit, [1.0, 2.0])
+    assert loaded.substeps == 4

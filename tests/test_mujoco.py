@@ -277,3 +277,13 @@ def test_simulate_gives_the_controller_the_plants_friction_law() -> None:
     assert min(on_mujoco.metadata["coulomb_velocity"]) < 0.005  # the stiff shoulder joints
     builtin = ai.simulate(base)
     assert builtin.metadata["coulomb_velocity"] == [0.01] * 7
+
+
+def test_substeps_are_checked_when_set_and_kept_by_a_payload(paper_robot: ai.Robot) -> None:
+    """``substeps`` is checked when set as when the plant is made (0 used to divide by zero)
+    and ``with_payload`` keeps the value set (it used to take the constructor's)."""
+    plant = MujocoPlant(paper_robot, None)
+    with pytest.raises(InvalidArgument, match="substeps"):
+        plant.substeps = 0
+    plant.substeps = 3
+    assert plant.with_payload(0.1).substeps == 3

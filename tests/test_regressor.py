@@ -206,3 +206,16 @@ def test_a_one_joint_arm_is_refused_by_name(tmp_path):
         ai.InvalidArgument, match=r"^robot: .*at least 2 degrees of freedom.*nv = 1"
     ):
         ai.Regressor(robot)
+
+
+def test_the_coulomb_scale_is_fixed_when_made() -> None:
+    """The regressor's and the observer's Coulomb columns are scaled by ``coulomb_velocity``
+    when they are made; reassigning it used to be accepted and ignored (the columns stayed
+    at 0.462 where a regressor made with 0.1 gives 0.0500). It is refused."""
+    robot = ai.load_robot("paper_2dof")
+    regressor = ai.Regressor(robot, coulomb_friction=True)
+    observer = ai.MomentumObserver(robot, gain=50.0)
+    for part in (regressor, observer):
+        with pytest.raises(AttributeError, match="coulomb_velocity is fixed"):
+            part.coulomb_velocity = 0.1  # type: ignore[misc]
+        assert part.coulomb_velocity == 0.01

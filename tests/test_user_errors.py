@@ -41,6 +41,27 @@ def test_continuous_joints_need_unit_cos_sin_pairs(robots):
     assert np.all(np.isfinite(ctrl.step(q, zero, q, zero, zero, 1e-3)))
 
 
+def test_continuous_joints_nan_and_plant_reset(robots):
+    """On continuous joints a NaN in ``q`` is named as non-finite (it used to get the
+    "unit (cos, sin) pairs" hint), and the plant's ``reset`` refuses a pair off the unit
+    circle as the controller does (it used to hold it: the tip 9.8 mm off until a step
+    renormalised it)."""
+    kinova = robots["kinova"]
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(kinova))
+    q, zero = kinova.reference_posture.copy(), np.zeros(kinova.nv)
+    bad = q.copy()
+    bad[0] = np.nan
+    with pytest.raises(ai.NonFiniteValue, match="q"):
+        ctrl.step(bad, zero, q, zero, zero, 1e-3)
+    plant = ai.PinocchioPlant(kinova, None)
+    off = q.copy()
+    off[:2] *= 1.1  # the first joint's (cos, sin) at radius 1.1
+    with pytest.raises(ai.InvalidArgument, match="q: expected unit \\(cos, sin\\) pairs"):
+        plant.reset(off)
+    plant.reset(q)
+    np.testing.assert_array_equal(plant.q, q)
+
+
 def test_more_wrench_components_than_joints_are_not_observable(paper_robot):
     """Six components on a 2-DOF arm: at most two are observable at any pose (eq. 18; the
     run used to converge to a wrong wrench, fx 0.857 instead of 1.0). ``S J`` (r, nv) never
@@ -126,3 +147,49 @@ def test_force_loop_and_output_buffer_messages_name_the_real_problem(paper_robot
     out = np.zeros((2, regressor.n_params), order="F")
     with pytest.raises(ai.InvalidArgument, match=r"^out: .* dtype float64, not C-contiguous$"):
         regressor(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), out=out)
+
+
+def _bad_calls(robot: ai.Robot) -> list[tuple[str, object]]:
+    from adaptive_interaction.control import NormalEstimation, NormalEstimator
+
+    plane = ai.ContactPlane([0, 0, -1], [0, 0, 0], 1000.0)
+    estimator = NormalEstimator(NormalEstimation(prior=[0, 0, -1]))
+    push = np.r_[0.0, 0.0, -5.0, 0.0, 0.0, 0.0]
+    path = ai.LinearPath([0, 0, 0], [1, 0, 0], 1.0)
+    return [
+        ("velocity", lambda: estimator.update(push, 1e-3, np.array([0.1, 0.0]))),
+        ("velocity", lambda: estimator.update(push, 1e-3, np.array([np.nan, 0.0, 0.0]))),
+        ("x", lambda: plane.penetration(np.zeros(2))),
+        ("x", lambda: plane.penetration(None)),
+        ("normal", lambda: path.sample_shifted(0.1, np.zeros(2), (0.0, 0.0, 0.0))),
+        ("gain", lambda: ai.MomentumObserver(robot, gain=True)),
+        ("gain", lambda: ai.MomentumObserver(robot, gain="50")),
+        ("safeguards.torque_limit", lambda: ai.Safeguards(torque_limit=True)),
+        ("safeguards.torque_limit", lambda: ai.Safeguards(torque_limit="5")),
+        ("safeguards.parameter_lower", lambda: ai.Safeguards(parameter_lower=[True, False])),
+    ]
+
+
+@pytest.mark.parametrize("index", range(10))
+def test_more_bad_inputs_are_named(paper_robot, index):
+    """Each of these used to raise a bare NumPy or Python error (a shape mismatch, an
+    IndexError, an AttributeError) or be taken (True as a gain of 1, the text "5" as a
+    limit, a NaN velocity ignored): each is now a library error naming the argument."""
+    name, call = _bad_calls(paper_robot)[index]
+    with pytest.raises(ai.AdaptiveInteractionError, match=f"^{name}: expected"):
+        call()
+
+
+def test_lists_are_still_taken_where_vectors_are(paper_robot):
+    """The new checks refuse wrong shapes and kinds, not plain lists of numbers."""
+    from adaptive_interaction.control import NormalEstimation, NormalEstimator
+
+    plane = ai.ContactPlane([0, 0, -1], [0, 0, 0], 1000.0)
+    assert plane.penetration([0.0, 0.0, -0.002]) == pytest.approx(0.002, rel=1e-15)
+    estimator = NormalEstimator(NormalEstimation(prior=[0, 0, -1]))
+    estimator.update(np.r_[0.0, 0.0, -5.0, 0.0, 0.0, 0.0], 1e-3, [0.0, 0.0, 0.0])
+    position, _, _ = ai.LinearPath([0, 0, 0], [1, 0, 0], 1.0).sample_shifted(
+        1.0, [0.0, 0.0, 1.0], (0.01, 0.0, 0.0)
+    )
+    np.testing.assert_allclose(position, [1.0, 0.0, 0.01], atol=1e-15)
+    assert ai.MomentumObserver(paper_robot, gain=[40, 50]) is not None

@@ -58,7 +58,12 @@ def positive_scalar(name: str, value: Any, *, allow_zero: bool = False) -> float
 
 
 def positive_diagonal(name: str, value: ArrayLike, size: int) -> FloatArray:
-    """Return a gain given as a scalar or a diagonal as a positive vector of length ``size``."""
+    """Return a gain given as a scalar or a diagonal as a positive vector of length ``size``
+    (boolean, complex and text values are refused, as by :func:`vector`)."""
+    if isinstance(value, bool) or np.asarray(value).dtype.kind in "cbUS":
+        raise InvalidArgument(
+            name, f"a positive scalar or a vector of length {size}", _describe(value)
+        )
     try:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as error:
@@ -167,6 +172,12 @@ def output_file(name: str, path: Any) -> Path:
         expected = "a file in a folder that can be created"
         raise InvalidArgument(name, expected, f"{path}: {error.strerror}") from error
     return path
+
+
+def read_only(array: FloatArray) -> FloatArray:
+    """``array``, made read-only in place (and returned)."""
+    array.flags.writeable = False
+    return array
 
 
 class SetOnce:

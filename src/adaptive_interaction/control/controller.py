@@ -124,8 +124,7 @@ class AdaptiveInteractionController:
         self._schedule = GainSchedule(gains, nv)
         self._law = EuclideanLaw(gains, p, r)
         self._initial_parameters = _initial_parameters(regressor, initial_parameters)
-        full_wrench = np.zeros(6) if initial_wrench is None else initial_wrench
-        self._initial_wrench = vector("initial_wrench", full_wrench, 6)[self._index_list]
+        self._initial_wrench = _initial_wrench(initial_wrench, self._index_list)
         self._initial_phase = self._phase = Phase.parse(phase)
         self.safeguards = Safeguards() if safeguards is None else safeguards
         initial = np.concatenate((self._initial_parameters, self._initial_wrench))
@@ -302,7 +301,8 @@ class AdaptiveInteractionController:
         self._estimate.reset(self._initial_parameters, self._initial_wrench)
         if self._consistent is not None:
             self._consistent.reset()
-        self._phase = self._initial_phase
+        self._phase, self._last_used_regressor = self._initial_phase, False
+        self._mixing.sigma[:] = 0.0  # (no last step)
         self._refresh_inverse_dynamics()
 
     # ------------------------------------------------------------------ state
@@ -433,6 +433,11 @@ def _checked_parameters(value: ArrayLike, size: int, guard: EstimateGuard | None
     if guard is not None:
         guard.check_inside("theta_hat", theta)
     return theta
+
+
+def _initial_wrench(value: ArrayLike | None, index_list: list[int]) -> FloatArray:
+    """``ĥ(0)``'s estimated components from the full 6-vector (default zero) [N, N m]."""
+    return vector("initial_wrench", np.zeros(6) if value is None else value, 6)[index_list]
 
 
 def _initial_parameters(regressor: Regressor, value: ArrayLike | None) -> FloatArray:

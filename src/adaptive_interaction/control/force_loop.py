@@ -55,12 +55,61 @@ class ForceLoop:
         max_shift: float,
         rate_gain: float = 0.0,
     ) -> None:
-        self.rate_gain = positive_scalar("rate_gain", rate_gain, allow_zero=True)
+        self.rate_gain = rate_gain
         self.normal = unit_vector("normal", normal)
-        self.desired_force = positive_scalar("desired_force", desired_force, allow_zero=True)
-        self.gain = positive_scalar("gain", gain)
-        self.max_shift = positive_scalar("max_shift", max_shift)
+        self.desired_force = desired_force
+        self.gain = gain
+        self.max_shift = max_shift
         self.reset()
+
+    # The settings are checked whenever they are set, as by the constructor.
+    @property
+    def normal(self) -> FloatArray:
+        """``n``, unit (3,): reassigned with a unit vector (within 1e-9)."""
+        return self._normal
+
+    @normal.setter
+    def normal(self, value: FloatArray) -> None:
+        normal = vector("normal", value, 3)
+        if abs(math.sqrt(float(normal @ normal)) - 1.0) > 1e-9:
+            raise InvalidArgument("normal", "a unit 3-vector", normal)
+        self._normal = normal
+
+    @property
+    def desired_force(self) -> float:
+        """``h_d`` [N], >= 0."""
+        return self._desired_force
+
+    @desired_force.setter
+    def desired_force(self, value: float) -> None:
+        self._desired_force = positive_scalar("desired_force", value, allow_zero=True)
+
+    @property
+    def gain(self) -> float:
+        """``k_f`` [m/(N s)], > 0."""
+        return self._gain
+
+    @gain.setter
+    def gain(self, value: float) -> None:
+        self._gain = positive_scalar("gain", value)
+
+    @property
+    def max_shift(self) -> float:
+        """``|δx_n|``'s bound [m], > 0."""
+        return self._max_shift
+
+    @max_shift.setter
+    def max_shift(self, value: float) -> None:
+        self._max_shift = positive_scalar("max_shift", value)
+
+    @property
+    def rate_gain(self) -> float:
+        """``k_v`` [m/N], >= 0."""
+        return self._rate_gain
+
+    @rate_gain.setter
+    def rate_gain(self, value: float) -> None:
+        self._rate_gain = positive_scalar("rate_gain", value, allow_zero=True)
 
     def reset(self, shift: float = 0.0) -> None:
         """Set the shift (default zero) at rest."""
@@ -79,7 +128,7 @@ class ForceLoop:
         error names)."""
         if not (isinstance(wrench, np.ndarray) and wrench.shape == (6,)):
             wrench = vector(name, wrench, 6)
-        n0, n1, n2 = self.normal.tolist()  # Python floats: NumPy scalars cost ~10× more
+        n0, n1, n2 = self._normal.tolist()  # Python floats: NumPy scalars cost ~10× more
         f0, f1, f2, _, _, _ = wrench.tolist()
         return float(n0 * f0 + n1 * f1 + n2 * f2)
 
@@ -102,11 +151,12 @@ class ForceLoop:
         force_rate = self.normal_force(h_hat_rate, "h_hat_rate")
         if not (math.isfinite(force) and math.isfinite(force_rate)):
             raise NonFiniteValue("h_hat", "finite wrenches", f"{h_hat}, rate {h_hat_rate}")
-        rate = self.gain * (self.desired_force - force) - self.rate_gain * force_rate
-        acceleration = -self.gain * force_rate
+        gain, bound = self._gain, self._max_shift
+        rate = gain * (self._desired_force - force) - self._rate_gain * force_rate
+        acceleration = -gain * force_rate
         shift = self.shift + rate * dt
-        if shift > self.max_shift or shift < -self.max_shift:
-            shift = max(-self.max_shift, min(self.max_shift, shift))
+        if shift > bound or shift < -bound:
+            shift = max(-bound, min(bound, shift))
             rate = acceleration = 0.0
         self.shift, self.shift_rate, self.shift_acceleration = shift, rate, acceleration
         return shift

@@ -159,6 +159,7 @@ class ErrorMixing:
             nv = self.nv
             for name, value in (("q", q), ("q_d", q_d)):
                 if not pin.isNormalized(self.model, value, 1e-6):  # cos² + sin² = 1
+                    check_finite((q, dq, q_d, dq_d, ddq_d))  # (a NaN is named as one)
                     raise InvalidArgument(
                         name,
                         "unit (cos, sin) pairs on continuous joints (pinocchio.normalize)",

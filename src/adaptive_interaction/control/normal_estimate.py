@@ -133,7 +133,11 @@ class NormalEstimator:
         settings, n = self.settings, self.normal
         sliding = False
         if velocity is not None:
+            if not (isinstance(velocity, np.ndarray) and velocity.shape == (3,)):
+                velocity = vector("velocity", velocity, 3)
             speed = math.sqrt(float(velocity @ velocity))
+            if not math.isfinite(speed):
+                raise NonFiniteValue("velocity", "a finite tip velocity", f"{velocity}")
             if speed > settings.min_speed:
                 sliding = True
                 direction = velocity / speed

@@ -34,7 +34,7 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 
-from .._validation import FloatArray, two_or_more_dofs, vector, zeroed_buffer
+from .._validation import FloatArray, SetOnce, read_only, two_or_more_dofs, vector, zeroed_buffer
 from ..errors import InvalidArgument
 from ..robot import Robot
 from . import information
@@ -90,6 +90,8 @@ class Regressor:
     robot's URDF values on the dependent columns (so RNEA on that model equals ``Y_b β``).
     """
 
+    coulomb_velocity = SetOnce()  # (the Coulomb columns' scale, made once)
+
     def __init__(
         self,
         robot: Robot,
@@ -128,8 +130,7 @@ class Regressor:
         self._v_plus, self._v_minus = halves[: self._nv], halves[self._nv :]
         self._zero = np.zeros(self._nv)
         #: Gravity [m/s²] (3,), read now: the two copies scale it by 5/4 and 1/4 (eq. 2).
-        self.gravity: FloatArray = np.array(model.gravity.linear, dtype=float)
-        self.gravity.flags.writeable = False
+        self.gravity: FloatArray = read_only(np.array(model.gravity.linear, dtype=float))
         self._model_sum, self._data_sum = _scaled_gravity(model, 1.25)
         self._model_difference, self._data_difference = _scaled_gravity(model, 0.25)
         # Views of the matrices Pinocchio writes in its Data (column-major (nv, n_inertial);

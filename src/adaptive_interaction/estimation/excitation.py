@@ -80,16 +80,25 @@ class ExcitationMonitor:
         for name, value in (("n_params", n_params), ("n_wrench", n_wrench), ("every", every)):
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise InvalidArgument(name, "an integer >= 1", repr(value))
-        self.window = positive_scalar("window", window)
         self.every = every
+        self.window = window
         self._information = np.zeros((n_params, n_params))
         self._wrench_information = np.zeros((n_wrench, n_wrench))
         self._work = np.zeros((n_params, n_params))
         self._wrench_work = np.zeros((n_wrench, n_wrench))
         self._steps = 0
-        self._decay, self._decay_dt = 1.0, 0.0
         self.regressor: Excitation | None = None
         self.wrench: Excitation | None = None
+
+    @property
+    def window(self) -> float:
+        """The window's length [s], > 0 (checked when set; the decay follows it)."""
+        return self._window
+
+    @window.setter
+    def window(self, value: float) -> None:
+        self._window = positive_scalar("window", value)
+        self._decay, self._decay_dt = 1.0, 0.0  # (recomputed at the next step's dt)
 
     def reset(self) -> None:
         """Empty the window."""
@@ -125,7 +134,7 @@ class ExcitationMonitor:
                     name, f"a 2-D array with {rows} rows", getattr(value, "shape", repr(value))
                 )
         if dt != self._decay_dt:
-            self._decay, self._decay_dt = math.exp(-dt / self.window), dt
+            self._decay, self._decay_dt = math.exp(-dt / self._window), dt
         decay = self._decay
         self._information *= decay
         if regressor_transposed is not None:

@@ -51,7 +51,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import FloatArray, positive_diagonal, positive_scalar, vector
+from .._validation import FloatArray, SetOnce, positive_diagonal, positive_scalar, vector
 from ..dynamics.regressor import wrench_indices
 from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..robot import Robot
@@ -102,6 +102,9 @@ class MomentumObserver:
         NonFiniteValue: ``gain`` holds NaN or infinity.
     """
 
+    #: Set once: the Coulomb columns' scale is derived from it when it is made.
+    coulomb_velocity = SetOnce()
+
     def __init__(
         self,
         robot: Robot,
@@ -148,7 +151,7 @@ class MomentumObserver:
         self._tip = tip
         self._gain = positive_diagonal("gain", gain, nv).copy()
         self._max_gain = float(np.max(self._gain))
-        self.coulomb_velocity: float | FloatArray = (
+        self.coulomb_velocity = (
             positive_scalar("coulomb_velocity", coulomb_velocity)
             if np.ndim(coulomb_velocity) == 0
             else positive_diagonal("coulomb_velocity", coulomb_velocity, nv)

@@ -82,6 +82,8 @@ class LinearPath:
         ``shift = (δx_n, δẋ_n, δẍ_n)`` [m, m/s, m/s²] is added to the position, velocity
         and acceleration. The same operations as ``sample(t)[i] + shift[i] * normal`` in
         Python floats (the same numbers; nine NumPy calls cost ~4 µs)."""
+        if not (isinstance(normal, np.ndarray) and normal.shape == (3,)):
+            normal = vector("normal", normal, 3)
         s, ds, dds = quintic_timing((t - self.delay) / self.duration)
         v, a = ds / self.duration, dds / self.duration**2
         ((x0, x1, x2), (d0, d1, d2)), (n0, n1, n2) = self._floats, normal.tolist()

@@ -90,6 +90,10 @@ class PinocchioPlant:
     The state ``q``, ``dq`` is replaced by :meth:`step` and :meth:`reset`, never written in
     place: the tip's placement at the state is cached by identity, so set a state with
     :meth:`reset` rather than by editing ``plant.q`` in place.
+
+    The plant simulates a copy of the robot's model taken when it is built (:attr:`model`):
+    for another model (a payload, other friction), build a new plant (:meth:`with_payload`
+    does); edits to the robot's model do not reach this one.
     """
 
     #: :meth:`step` refuses a step that makes the state non-finite (``simulate`` relies on it).
@@ -106,15 +110,13 @@ class PinocchioPlant:
     ) -> None:
         if not isinstance(robot, Robot):
             raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
-        self.substeps = _substeps(substeps)
-        if integrator not in INTEGRATORS:
-            raise InvalidArgument("integrator", f"one of {INTEGRATORS}", repr(integrator))
+        self.substeps = substeps
         self.integrator = integrator
         self._implicit_model: pin.Model | None = None
         self._implicit_data: pin.Data | None = None
         self.robot = robot
-        self.model: pin.Model = robot.model
-        self.data: pin.Data = robot.model.createData()
+        self.model: pin.Model = robot.model.copy()  # (the plant's own: see the class's note)
+        self.data: pin.Data = self.model.createData()
         self._frame = robot.tip_frame_id
         self._torque = AppliedTorque(
             self.model,
@@ -170,8 +172,13 @@ class PinocchioPlant:
         return self._own_class_dynamics and "acceleration" not in self.__dict__
 
     def reset(self, q: FloatArray, dq: FloatArray | None = None) -> None:
-        """Set the state ``(q, q̇)``."""
-        self.q = vector("q", q, self.model.nq).copy()
+        """Set the state ``(q, q̇)`` (unit (cos, sin) pairs on continuous joints)."""
+        q = vector("q", q, self.model.nq)
+        if not self._vector_q and not pin.isNormalized(self.model, q, 1e-6):
+            raise InvalidArgument(
+                "q", "unit (cos, sin) pairs on continuous joints (pinocchio.normalize)", q
+            )
+        self.q = q.copy()
         self.dq = np.zeros(self.model.nv) if dq is None else vector("dq", dq, self.model.nv).copy()
 
     def _place(self, q: FloatArray) -> None:
@@ -227,6 +234,26 @@ class PinocchioPlant:
         self._placed = q if q is self.q else None  # (the cache is for the state only)
         return J[:3] @ dq
 
+    @property
+    def integrator(self) -> str:
+        """``"rk4"`` or ``"implicit-euler"`` (checked when set)."""
+        return self._integrator
+
+    @integrator.setter
+    def integrator(self, value: str) -> None:
+        if value not in INTEGRATORS:
+            raise InvalidArgument("integrator", f"one of {INTEGRATORS}", repr(value))
+        self._integrator = value
+
+    @property
+    def substeps(self) -> int:
+        """Integrator steps per :meth:`step`, >= 1 (checked when set)."""
+        return self._substeps
+
+    @substeps.setter
+    def substeps(self, value: int) -> None:
+        self._substeps = _substeps(value)
+
     def with_payload(self, mass: float) -> PinocchioPlant:
         """The same plant, in the same state, with a point payload of ``mass`` [kg] at the
         tip (:meth:`~adaptive_interaction.robot.Robot.with_payload`)."""
@@ -238,6 +265,7 @@ class PinocchioPlant:
             self.torque_limit is not None,
             self.substeps,
         )
+        loaded.torque_limit = self.torque_limit  # (a limit set on this plant is kept)
         loaded.reset(self.q, self.dq)
         return loaded
 

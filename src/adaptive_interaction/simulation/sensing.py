@@ -24,9 +24,13 @@ class Sensor:
         self.position_noise = position_noise
         self.velocity_noise = velocity_noise
         self.rng = np.random.default_rng(seed)
-        self.ideal = not (self.resolution or self.position_noise or self.velocity_noise)
         self._noise: BlockDraws[tuple[FloatArray, FloatArray]] | None = None
         self._layout: tuple[int, int, float, float] | None = None
+
+    @property
+    def ideal(self) -> bool:
+        """Whether the measurement is the true state (no quantisation, no noise, now)."""
+        return not (self.resolution or self.position_noise or self.velocity_noise)
 
     def measure(self, q: FloatArray, dq: FloatArray) -> tuple[FloatArray, FloatArray]:
         """The measured ``(q, q̇)`` of the true state (the same arrays when ideal)."""

@@ -113,8 +113,9 @@ class ContactPlane:
     def penetration(self, x: FloatArray) -> float:
         """Signed depth ``n·(x − x0)`` of point ``x`` [m]: > 0 inside the surface."""
         n0, n1, n2, p0, p1, p2 = self._plane
-        values = x.tolist() if isinstance(x, np.ndarray) else x
-        x0, x1, x2 = values[0], values[1], values[2]
+        if not (isinstance(x, np.ndarray) and x.shape == (3,)):
+            x = vector("x", x, 3)
+        x0, x1, x2 = x.tolist()
         return float(n0 * (x0 - p0) + n1 * (x1 - p1) + n2 * (x2 - p2))
 
     @property

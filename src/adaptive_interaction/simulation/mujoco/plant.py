@@ -100,7 +100,6 @@ class MujocoPlant:
             "contact_settings": contact_settings or ContactSettings(),
             "inertias": inertias,
         }
-        self.substeps = int(substeps)
         self.settings: ContactSettings = self.options["contact_settings"]
         self.tool_radius = float(tool_radius)
         self._has_surface = contact is not None
@@ -209,6 +208,16 @@ class MujocoPlant:
     @dq.setter
     def dq(self, value: FloatArray) -> None:
         self.reset(self.q, value)
+
+    @property
+    def substeps(self) -> int:
+        """MuJoCo steps per :meth:`step`, >= 1 (checked when set; :meth:`with_payload`
+        keeps it)."""
+        return int(self.options["substeps"])
+
+    @substeps.setter
+    def substeps(self, value: int) -> None:
+        self.options["substeps"] = integer("substeps", value, minimum=1)
 
     @property
     def contact(self) -> Surface | None:
