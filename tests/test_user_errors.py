@@ -11,6 +11,8 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.cli import main
 
+from . import arms
+
 
 @pytest.mark.parametrize("value", ["10", True, [True, False]])
 def test_gains_refuse_strings_and_booleans(value):
@@ -102,9 +104,23 @@ def test_simulate_refuses_bad_arguments_up_front(keyword, value, message):
 
 
 def test_simulate_names_a_controller_of_another_robot(robots):
+    """Sizes, joints and the tip must be the scenario's (a 2-DOF arm of other links used to
+    run on paper to the end: 181 N for a 0.8 N set point, estimated −60 N). The inertias
+    may differ: a controller's model is its estimate (a payload is accepted)."""
+    paper = ai.scenarios.get("paper")
     panda = ai.AdaptiveInteractionController(ai.Regressor(robots["panda"]))
-    with pytest.raises(ai.InvalidArgument, match=r"robot paper_2dof \(nq = 2, nv = 2\).*nv = 7"):
-        ai.simulate(ai.scenarios.get("paper"), controller=panda)
+    with pytest.raises(ai.InvalidArgument, match=r"robot paper_2dof \(nq = 2, nv = 2.*nv = 7"):
+        ai.simulate(paper, controller=panda)
+    other = ai.AdaptiveInteractionController(ai.Regressor(arms.load("asr-twodofs")))
+    with pytest.raises(ai.InvalidArgument, match=r"controller: .* whose arm differs: joints"):
+        ai.simulate(paper, controller=other)
+    offset = ai.load_robot("paper_2dof", tip_offset=(0.01, 0.0, 0.0))
+    moved = ai.AdaptiveInteractionController(ai.Regressor(offset))
+    with pytest.raises(ai.InvalidArgument, match=r"whose arm differs: tip"):
+        ai.simulate(paper, controller=moved)
+    from adaptive_interaction.simulation.run import _arm_mismatch
+
+    assert _arm_mismatch(paper.robot.with_payload(0.5), paper.robot) == ""
 
 
 @pytest.mark.parametrize("plant", ["pinocchio", "mujoco"])

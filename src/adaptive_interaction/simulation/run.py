@@ -22,6 +22,7 @@ from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument, NotObservable, SimulationDiverged
 from ..estimation import joint_accelerations, offline_fit
 from ..reference import ClosedLoopIK, InverseKinematics, Tracker, two_link_ik
+from ..robot import Robot
 from .faults import Disturbances
 from .log import Log, Recorder
 from .monitors import Monitors
@@ -164,13 +165,35 @@ def _check_arguments(
         raise InvalidArgument(
             "controller", "an AdaptiveInteractionController or None", type(controller).__name__
         )
-    if controller.model.nv != scenario.robot.nv or controller.model.nq != scenario.robot.nq:
+    mismatch = _arm_mismatch(controller.robot, scenario.robot)
+    if mismatch:
         raise InvalidArgument(
             "controller",
             f"a controller of the scenario's robot {scenario.robot.name} "
-            f"(nq = {scenario.robot.nq}, nv = {scenario.robot.nv})",
-            f"one with nq = {controller.model.nq}, nv = {controller.model.nv}",
+            f"(nq = {scenario.robot.nq}, nv = {scenario.robot.nv}, tip {scenario.robot.tip_frame})",
+            f"one whose arm differs: {mismatch}",
         )
+
+
+def _arm_mismatch(robot: Robot, expected: Robot) -> str:
+    """How ``robot``'s kinematics differ from ``expected``'s ("" if they do not): sizes,
+    joint names, joint placements or the tip frame (to 1e-12). Inertias may differ (a
+    controller's model is its estimate)."""
+    model, other = robot.model, expected.model
+    if (model.nq, model.nv) != (other.nq, other.nv):
+        return f"nq = {model.nq}, nv = {model.nv}"
+    if list(model.names) != list(other.names):
+        return f"joints {list(model.names)[1:]}"
+    placements = zip(model.names, model.jointPlacements, other.jointPlacements, strict=True)
+    for name, mine, theirs in placements:
+        if not mine.isApprox(theirs, 1e-12):
+            return f"the placement of joint {name}"
+    tip, other_tip = model.frames[robot.tip_frame_id], other.frames[expected.tip_frame_id]
+    if robot.tip_frame != expected.tip_frame or not tip.placement.isApprox(
+        other_tip.placement, 1e-12
+    ):
+        return f"tip {robot.tip_frame} at {tip.placement.translation}"
+    return ""
 
 
 def simulate(
