@@ -209,3 +209,25 @@ def test_lists_are_still_taken_where_vectors_are(paper_robot):
     )
     np.testing.assert_allclose(position, [1.0, 0.0, 0.01], atol=1e-15)
     assert ai.MomentumObserver(paper_robot, gain=[40, 50]) is not None
+
+
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_a_missing_engine_is_one_clear_error_before_any_run(command):
+    """Without MuJoCo installed, ``--plant mujoco`` is refused in one line with exit 2 and
+    the extra to install, by ``sweep`` as by ``run`` (``sweep`` used to count every run as
+    diverged, print a table of dashes and exit 0). MuJoCo is hidden in a fresh process."""
+    import subprocess
+    import sys
+
+    extra = ["--runs", "2"] if command == "sweep" else []
+    code = (
+        "import sys; sys.modules['mujoco'] = None\n"
+        "from adaptive_interaction.cli import main\n"
+        f"sys.exit(main([{command!r}, 'paper', '--plant', 'mujoco', *{extra!r}]))"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert result.returncode == 2, result.stderr[-1000:]
+    assert 'install the [mujoco] extra (pip install ".[mujoco]"' in result.stderr
+    assert "diverged" not in result.stdout

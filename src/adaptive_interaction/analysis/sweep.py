@@ -33,6 +33,7 @@ from ..dynamics.regressor import Regressor
 from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..simulation import Scenario, simulate
 from ..simulation.faults import Faults, PayloadChange, SurfaceStep
+from ..simulation.run import require_engine
 from ..simulation.scenario_parts import PLANTS
 from .metrics import contact_metrics
 
@@ -381,6 +382,7 @@ def sweep(
             raise InvalidArgument(name, "True or False", repr(flag))
     if plant not in PLANTS:
         raise InvalidArgument("plant", f"one of {PLANTS}", repr(plant))
+    require_engine(plant)  # (else every run would fail on it, each in its own worker)
     if progress is not None and not callable(progress):
         raise InvalidArgument("progress", "a callable progress(done, total)", repr(progress))
     own = executor is None

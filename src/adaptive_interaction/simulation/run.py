@@ -99,10 +99,14 @@ def build_plant(scenario: Scenario) -> Plant:
     )
 
 
-def _mujoco_plant(scenario: Scenario, contact: Surface) -> Plant:
+def require_engine(plant: str) -> None:
+    """Raise :class:`InvalidArgument` (``plant``) if the engine's optional package is not
+    installed (``"mujoco"`` needs the ``[mujoco]`` extra)."""
+    if plant != "mujoco":
+        return
     # A lazy import, on purpose: MuJoCo is an optional extra, and only this engine needs it.
     try:
-        from .mujoco import MujocoPlant
+        from . import mujoco  # noqa: F401
     except ModuleNotFoundError as error:
         if error.name != "mujoco":
             raise
@@ -112,6 +116,12 @@ def _mujoco_plant(scenario: Scenario, contact: Surface) -> Plant:
             '(pip install ".[mujoco]" in the checkout, or pip install mujoco)',
             "mujoco (not installed)",
         ) from error
+
+
+def _mujoco_plant(scenario: Scenario, contact: Surface) -> Plant:
+    require_engine("mujoco")
+    from .mujoco import MujocoPlant
+
     return MujocoPlant(
         scenario.plant_model,
         contact,
