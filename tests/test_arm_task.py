@@ -92,6 +92,23 @@ def test_urdfs_that_used_to_fail_load():
 
 
 # ---------------------------------------------------------------------- the arm's reach
+@pytest.mark.parametrize("name", ["paper_2dof", "ur5"])
+def test_the_task_estimates_the_wrench_the_user_chose(name):
+    """``load_robot(..., wrench=("fz",))``: the task estimates the normal force alone and
+    holds it (5 N to 1e-5 on both; the UR5 used to raise a bare IndexError and the planar
+    arm to estimate fx as well). A choice without the pressed component is refused."""
+    scenario = arm_task(ai.load_robot(name, wrench=("fz",)))
+    log = ai.simulate(scenario)
+    hold = log.t > log.t[-1] - scenario.window
+    normal = scenario.contact.normal
+    for wrench in (log.h, log.h_hat):  # the true force and its estimate
+        force = wrench[hold][:, :3] @ normal
+        np.testing.assert_allclose(force, scenario.desired_force, rtol=1e-5)
+    np.testing.assert_array_equal(log.h_hat[:, :2], 0.0)  # fx, fy are not estimated
+    with pytest.raises(ai.InvalidArgument, match="components including 'fz'"):
+        arm_task(ai.load_robot(name, wrench=("fx",)))
+
+
 def test_the_reach_tells_planar_from_spatial():
     paper = arm_reach(ai.load_robot("paper_2dof"))
     assert (paper.position_rank, paper.plane_axis) == (2, 1)  # moves in x–z

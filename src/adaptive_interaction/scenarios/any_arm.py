@@ -34,7 +34,6 @@ import numpy as np
 
 from .._validation import FloatArray, check_type, positive_scalar, two_or_more_dofs
 from ..control import Gains, Phase
-from ..control.gains import FORCE_BUILD_RATE, SLOPE
 from ..errors import InvalidArgument, NoTaskFound, UnreachableTarget
 from ..reference import TOOL_DOWN, ClosedLoopIK, InverseKinematics, LinearPath
 from ..robot import Robot
@@ -46,12 +45,12 @@ from .table import (
     TABLE_FORCE,
     TABLE_FORCE_BANDWIDTH,
     TABLE_FORCE_RATE,
-    TABLE_GAP,
     TABLE_STIFFNESS,
     TABLE_STROKE,
     TOOL_DOWN_ORIENTATIONS,
     table_scenario,
 )
+from .task_sizing import builds_fast, gap, max_shift, press_depth, task_wrench
 
 #: Fractions of the reach tried as the start's distance from the base, nearest-first order.
 REACH_FRACTIONS = (0.55, 0.5, 0.6, 0.45, 0.65, 0.4, 0.7, 0.35)
@@ -117,16 +116,16 @@ def arm_task(
                 scenario.initial_guess,
                 scenario.path.start,
                 scenario.path.end,
-                _press_depth(desired_force, stiffness) * scenario.contact.normal,
+                press_depth(desired_force, stiffness) * scenario.contact.normal,
             )
             # At 1 kHz only: where that is too slow, the search below finds a start that
             # is fast enough at 1 kHz, or the lowest rate that is.
             q_start, normal = scenario.initial_guess, scenario.contact.normal
-            if _builds_fast(robot, q_start, robot.wrench, stiffness, 2) and resolves_contact(
-                robot, q_start, normal, stiffness, 1000.0
-            ):
+            wrench = task_wrench(robot, 2)
+            fast = builds_fast(robot, q_start, wrench, stiffness, wrench.index("fz"))
+            if fast and resolves_contact(robot, q_start, normal, stiffness, 1000.0):
                 n, start = scenario.contact.normal, scenario.path.start
-                surface = ContactPlane(n, start + _gap(desired_force, stiffness) * n, stiffness)
+                surface = ContactPlane(n, start + gap(desired_force, stiffness) * n, stiffness)
                 # The table tasks' K_h (1e-3) suits their 5000 N/m; another surface gets
                 # the rule's (a 1e5 N/m surface with 1e-3 built the force at 0.1 /s).
                 gains = (
@@ -137,7 +136,7 @@ def arm_task(
                 return scenario.replace(
                     task_duration=task_duration,
                     contact=surface,
-                    max_shift=_max_shift(desired_force, stiffness),
+                    max_shift=max_shift(desired_force, stiffness),
                     gains=gains,
                 )
         except UnreachableTarget:
@@ -199,6 +198,7 @@ def _spatial_choices(robot: Robot) -> Iterator[_TrackerChoice]:
 def _spatial_task(
     robot: Robot, reach: ArmReach, name: str, force: float, stiffness: float, duration: float
 ) -> Scenario:
+    wrench = task_wrench(robot, 2)
     radial = _radial_direction(robot, reach)
     side = np.cross([0.0, 0.0, 1.0], radial)
     stroke = min(TABLE_STROKE, 0.3 * reach.reach)
@@ -207,7 +207,7 @@ def _spatial_task(
         for r in REACH_FRACTIONS
         for h in HEIGHT_FRACTIONS
     ]
-    depth = _press_depth(force, stiffness)
+    depth = press_depth(force, stiffness)
     found = _first_reachable(
         robot,
         reach,
@@ -215,11 +215,11 @@ def _spatial_task(
         starts,
         [0.5 * stroke * side, 0.5 * stroke * radial],  # across the reach, else along it
         lambda begin: np.array([0.0, 0.0, -depth]),
-        lambda q, rate: _builds_fast(robot, q, ("fx", "fy", "fz"), stiffness, 2, rate),
+        lambda q, rate: builds_fast(robot, q, wrench, stiffness, wrench.index("fz"), rate),
         stiffness,
     )
     sizes = (force, stiffness, duration)
-    return _scenario(robot, name, sizes, np.array([0.0, 0.0, -1.0]), ("fx", "fy", "fz"), found)
+    return _scenario(robot, name, sizes, np.array([0.0, 0.0, -1.0]), wrench, found)
 
 
 def _planar_task(
@@ -230,7 +230,8 @@ def _planar_task(
     # Gravity in the plane: a horizontal surface pressed downwards, the slide horizontal.
     # A horizontal plane: a wall across the first in-plane axis, the slide along the other.
     press, slide = (2, axes[0]) if 2 in axes else (axes[0], axes[1])
-    wrench = tuple(("fx", "fy", "fz")[a] for a in axes)
+    wrench = task_wrench(robot, press)
+    pressed = wrench.index(("fx", "fy", "fz")[press])
     stroke = min(TABLE_STROKE, 0.3 * reach.reach)
     half_stroke = np.zeros(3)
     half_stroke[slide] = 0.5 * stroke
@@ -264,7 +265,7 @@ def _planar_task(
         normal[press] = -1.0 if press == 2 else float(np.sign(begin[press] - reach.base[press]))
         return normal
 
-    depth = _press_depth(force, stiffness)
+    depth = press_depth(force, stiffness)
     found = _first_reachable(
         robot,
         reach,
@@ -272,51 +273,11 @@ def _planar_task(
         starts,
         [half_stroke],
         lambda begin: depth * normal_at(begin),
-        lambda q, rate: _builds_fast(robot, q, wrench, stiffness, axes.index(press), rate),
+        lambda q, rate: builds_fast(robot, q, wrench, stiffness, pressed, rate),
         stiffness,
     )
     sizes = (force, stiffness, duration)
     return _scenario(robot, name, sizes, normal_at(found[1]), wrench, found)
-
-
-def _builds_fast(
-    robot: Robot,
-    q: FloatArray,
-    wrench: tuple[str, ...],
-    stiffness: float,
-    component: int,
-    control_rate: float = 1000.0,
-) -> bool:
-    """Whether the gains at ``q`` build the force along ``wrench[component]`` at the rate
-    the rule asks (``Λ / (k K_h)``, 90 % of ``FORCE_BUILD_RATE``): where the joints are
-    strongly coupled, the damping's cap for the coupled loop slows the estimate
-    (:meth:`~adaptive_interaction.control.Gains.for_robot`), and the force loop (19)
-    oscillated (SO-101: 0.19 /s, 15 % hold error)."""
-    gains = Gains.for_robot(
-        robot, q, control_rate=control_rate, wrench=wrench, contact_stiffness=stiffness
-    )
-    k_h = float(np.broadcast_to(gains.k_h, (len(wrench),))[component])
-    return SLOPE / (stiffness * k_h) >= 0.9 * FORCE_BUILD_RATE
-
-
-def _gap(force: float, stiffness: float) -> float:
-    """The start's height above the surface [m]: ``TABLE_GAP``, or three set-point
-    penetrations ``3 h_d / k`` if less. The force loop approaches at ``k_f h_d = 12 h_d / k``
-    [m/s] (its gain scales as ``1 / k``), so this crosses the gap in at most 0.25 s on any
-    surface: with 3 mm, a 1e6 N/m surface was still 2.6 mm away after 7.5 s."""
-    return min(TABLE_GAP, 3.0 * force / stiffness)
-
-
-def _max_shift(force: float, stiffness: float) -> float:
-    """The force loop's shift bound [m]: 2 cm, or twice the gap and the set point's
-    penetration if more (a 100 N/m surface at 5 N needs 5 cm: 2 cm capped it at 1.7 N)."""
-    return max(0.02, 2.0 * (_gap(force, stiffness) + force / stiffness))
-
-
-def _press_depth(force: float, stiffness: float) -> float:
-    """How far past the start the tip goes when pressing [m]: the gap and three times the
-    set point's penetration (the force loop's transient overshoot)."""
-    return _gap(force, stiffness) + 3.0 * force / stiffness
 
 
 def _radial_direction(robot: Robot, reach: ArmReach) -> FloatArray:
@@ -464,7 +425,7 @@ def _scenario(
     the set point [N], the stiffness [N/m] and the task length [s]."""
     force, stiffness, duration = sizes
     options, begin, end, q_start, rate = found
-    surface = ContactPlane(normal, begin + _gap(force, stiffness) * normal, stiffness)
+    surface = ContactPlane(normal, begin + gap(force, stiffness) * normal, stiffness)
     return Scenario.of(
         name=name,
         description=f"{robot.name}: press {force:g} N on a surface and slide",
@@ -480,7 +441,7 @@ def _scenario(
         task_duration=duration,
         force_gain=TABLE_FORCE_BANDWIDTH * TABLE_FORCE_RATE / stiffness,
         force_rate_gain=TABLE_FORCE_RATE / stiffness,
-        max_shift=_max_shift(force, stiffness),
+        max_shift=max_shift(force, stiffness),
         task_phase=Phase.CONTACT,
         initial_guess=q_start,
         integrator="implicit-euler",

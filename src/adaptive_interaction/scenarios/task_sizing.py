@@ -1,0 +1,70 @@
+"""The sizes of the press-and-slide task (:func:`~.any_arm.arm_task`) from the set point
+``h_d`` [N] and the surface's stiffness ``k`` [N/m]: the estimated wrench, the start's gap,
+the shift bound, the press depth, and whether the gains build the force fast enough."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validation import FloatArray
+from ..control import Gains
+from ..control.gains import FORCE_BUILD_RATE, SLOPE
+from ..errors import InvalidArgument
+from ..robot import Robot
+from .table import TABLE_GAP
+
+__all__ = ["builds_fast", "gap", "max_shift", "press_depth", "task_wrench"]
+
+
+def task_wrench(robot: Robot, press: int) -> tuple[str, ...]:
+    """The robot's wrench components (:attr:`Robot.wrench`: the forces its tip moves along,
+    unless the user chose others); they must include the force along the pressed world axis
+    ``press`` (0, 1, 2), which the force loop (19) regulates."""
+    pressed = ("fx", "fy", "fz")[press]
+    if pressed not in robot.wrench:
+        raise InvalidArgument(
+            "wrench",
+            f"components including {pressed!r}: the task presses along {'xyz'[press]}",
+            robot.wrench,
+        )
+    return robot.wrench
+
+
+def builds_fast(
+    robot: Robot,
+    q: FloatArray,
+    wrench: tuple[str, ...],
+    stiffness: float,
+    component: int,
+    control_rate: float = 1000.0,
+) -> bool:
+    """Whether the gains at ``q`` build the force along ``wrench[component]`` at the rate
+    the rule asks (``Λ / (k K_h)``, 90 % of ``FORCE_BUILD_RATE``): where the joints are
+    strongly coupled, the damping's cap for the coupled loop slows the estimate
+    (:meth:`~adaptive_interaction.control.Gains.for_robot`), and the force loop (19)
+    oscillated (SO-101: 0.19 /s, 15 % hold error)."""
+    gains = Gains.for_robot(
+        robot, q, control_rate=control_rate, wrench=wrench, contact_stiffness=stiffness
+    )
+    k_h = float(np.broadcast_to(gains.k_h, (len(wrench),))[component])
+    return SLOPE / (stiffness * k_h) >= 0.9 * FORCE_BUILD_RATE
+
+
+def gap(force: float, stiffness: float) -> float:
+    """The start's height above the surface [m]: ``TABLE_GAP``, or three set-point
+    penetrations ``3 h_d / k`` if less. The force loop approaches at ``k_f h_d = 12 h_d / k``
+    [m/s] (its gain scales as ``1 / k``), so this crosses the gap in at most 0.25 s on any
+    surface: with 3 mm, a 1e6 N/m surface was still 2.6 mm away after 7.5 s."""
+    return min(TABLE_GAP, 3.0 * force / stiffness)
+
+
+def max_shift(force: float, stiffness: float) -> float:
+    """The force loop's shift bound [m]: 2 cm, or twice the gap and the set point's
+    penetration if more (a 100 N/m surface at 5 N needs 5 cm: 2 cm capped it at 1.7 N)."""
+    return max(0.02, 2.0 * (gap(force, stiffness) + force / stiffness))
+
+
+def press_depth(force: float, stiffness: float) -> float:
+    """How far past the start the tip goes when pressing [m]: the gap and three times the
+    set point's penetration (the force loop's transient overshoot)."""
+    return gap(force, stiffness) + 3.0 * force / stiffness
