@@ -15,6 +15,7 @@ import dataclasses
 import json
 import platform
 import time
+import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -29,7 +30,7 @@ from adaptive_interaction.control import AdaptiveInteractionController, Gains, P
 from adaptive_interaction.control.force_loop import ForceLoop
 from adaptive_interaction.control.safeguards import Safeguards
 from adaptive_interaction.dynamics.regressor import Regressor
-from adaptive_interaction.errors import InvalidArgument, UnreachableTarget
+from adaptive_interaction.errors import DivergingDamping, InvalidArgument, UnreachableTarget
 from adaptive_interaction.estimation.observer import MomentumObserver
 from adaptive_interaction.reference import ClosedLoopIK, InverseKinematics
 from adaptive_interaction.robot import Robot, load_robot
@@ -38,6 +39,11 @@ from adaptive_interaction.simulation import simulate
 from adaptive_interaction.simulation.surfaces import ContactPlane
 
 SCHEMA_VERSION = 1
+
+# Every case steps one frozen state, so the gains' values change no cost; Gains()' K_D is not
+# sized to the 7-DOF arms' wrists, which in a closed loop would diverge and which the
+# controller's first step therefore warns about (DivergingDamping). Not a loop: not shown.
+warnings.filterwarnings("ignore", category=DivergingDamping)
 
 
 @dataclass(frozen=True)

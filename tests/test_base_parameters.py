@@ -11,6 +11,10 @@ from adaptive_interaction.dynamics.base_parameters import BaseParameters, random
 
 from .conftest import ROBOT_NAMES, random_state, traced_allocation
 
+#: Single steps with gains chosen for the equations, not for the arm's inertia (the
+#: warning is for closed loops: tests/test_gain_changes.py).
+pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.DivergingDamping")
+
 # Relative tolerance of Y_b β = Y π. The dependencies Y_d = Y_b K hold to rounding (the
 # scaled residual is ~1e-15) except on kinova, where the dropped columns carry the
 # 2e-13 rad tilt of its URDF's joint axes (1e-13 of the torque scale, see

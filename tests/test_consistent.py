@@ -17,6 +17,10 @@ from adaptive_interaction.dynamics.physical import (
 from adaptive_interaction.errors import InvalidArgument
 from adaptive_interaction.scenarios.paper import paper_identification_random
 
+#: Single steps with gains chosen for the equations, not for the arm's inertia (the
+#: warning is for closed loops: tests/test_gain_changes.py).
+pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.DivergingDamping")
+
 
 def _invalid_rows(scenario: ai.simulation.Scenario, log: ai.simulation.Log) -> int:
     """Logged steps whose ``π̂`` is not a physical set of rigid bodies (a pseudo-inertia not

@@ -13,6 +13,10 @@ from adaptive_interaction.dynamics.regressor import wrench_indices
 
 from .conftest import random_state, traced_allocation
 
+#: Single steps with gains chosen for the equations, not for the arm's inertia (the
+#: warning is for closed loops: tests/test_gain_changes.py).
+pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.DivergingDamping")
+
 DT = 1e-3
 
 

@@ -22,6 +22,10 @@ import doubled_model  # noqa: E402  (the benchmarks are not part of the package)
 import floors  # noqa: E402
 import harness  # noqa: E402
 
+#: Single steps with gains chosen for the equations, not for the arm's inertia (the
+#: warning is for closed loops: tests/test_gain_changes.py).
+pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.DivergingDamping")
+
 
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "panda", "xarm7"])
 def test_each_floor_equals_the_library_over_successive_steps(name):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -78,3 +80,71 @@ def test_an_overflowing_torque_is_named_so(paper_robot):
     q = np.array([0.3, -1.2])
     with pytest.warns(RuntimeWarning), pytest.raises(ai.NonFiniteTorque, match="an overflowing"):
         ctrl.step(q, zero, q, zero, zero, 1e-3)
+
+
+def _light_arm(tmp_path) -> ai.Robot:
+    from .small_arms import LIGHT_3R
+
+    urdf = tmp_path / "light3.urdf"
+    urdf.write_text(LIGHT_3R)
+    return ai.load_robot(str(urdf))
+
+
+def test_a_damping_too_heavy_for_the_arm_is_named_at_its_first_step(tmp_path):
+    """Table 3's K_D = 10 N m s/rad on a 0.6 kg 3R arm: λ_max(B⁻¹ K_D) is thousands per
+    second, so at 1 kHz ``σ`` is multiplied by about 1 − λ dt each period and the torque
+    grew 1, 19, 6e3, 4e9 N m (review 9a, on a lighter 2R), with no word. The first step
+    now warns (DivergingDamping, once), naming the gain, the rate and the period it needs;
+    the same K_D at that period, and the arm's own gains (Gains.for_robot), do not warn.
+    A warning, not an error: one step off the loop is still a valid evaluation of (7)."""
+    robot = _light_arm(tmp_path)
+    regressor = ai.Regressor(robot)
+    q, zero = np.array([0.2, 0.6, -0.9]), np.zeros(3)
+    heavy = ai.AdaptiveInteractionController(regressor, gains=ai.Gains.paper())
+    with pytest.warns(ai.DivergingDamping, match=r"gains.k_d = \[10. 10. 10.\] N m s/rad"):
+        heavy.step(q, zero, q + 0.01, zero, zero, 1e-3)
+    from adaptive_interaction.control.gains import DIVERGING_DAMPING_STEP, damping_rate
+
+    rate = damping_rate(robot, q, np.full(3, 10.0))
+    assert rate * 1e-3 > DIVERGING_DAMPING_STEP
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        heavy.step(q, zero, q + 0.01, zero, zero, 1e-3)  # once only
+        fine = ai.AdaptiveInteractionController(regressor, gains=ai.Gains.paper())
+        fine.step(q, zero, q + 0.01, zero, zero, 0.9 * DIVERGING_DAMPING_STEP / rate)
+        default = ai.AdaptiveInteractionController(regressor)  # Gains.for_robot
+        default.step(q, zero, q + 0.01, zero, zero, 1e-3)
+
+
+def test_the_damping_check_follows_new_gains_and_skips_a_bad_first_q(tmp_path):
+    """``set_gains`` checks its K_D again at the next step (here up to a blend's end); a
+    non-finite first ``q`` is named as such, not used for the inertia."""
+    robot = _light_arm(tmp_path)
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(robot))
+    q, zero = np.array([0.2, 0.6, -0.9]), np.zeros(3)
+    with pytest.raises(ai.NonFiniteValue, match="q"):
+        ctrl.step(np.array([np.nan, 0.6, -0.9]), zero, q, zero, zero, 1e-3)
+    ctrl.step(q, zero, q, zero, zero, 1e-3)
+    ctrl.set_gains(ai.Gains.paper(), blend_time=0.5)
+    with pytest.warns(ai.DivergingDamping):
+        ctrl.step(q, zero, q, zero, zero, 1e-3)
+
+
+@pytest.mark.parametrize("name", ai.scenarios.names())
+def test_no_registered_scenario_has_a_diverging_damping(name):
+    """The library's own gains are sized to their arms: the first step of every registered
+    scenario, at its start configuration, does not warn (Table 3's K_D = 10 would on the
+    xArm7 and the Kinova: λ dt = 73 and 13 at their tasks' start)."""
+    from adaptive_interaction.simulation.run import (
+        build_controller,
+        build_tracker,
+        task_start_configuration,
+    )
+
+    scenario = ai.scenarios.get(name)
+    controller = build_controller(scenario)
+    q = task_start_configuration(scenario, build_tracker(scenario))
+    zero = np.zeros(scenario.robot.nv)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ai.DivergingDamping)
+        controller.step(q, zero, q, zero, zero, scenario.dt)

@@ -25,6 +25,10 @@ PROFILE = settings(
     max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
 
+#: Single steps with gains chosen for the equations, not for the arm's inertia (the
+#: warning is for closed loops: tests/test_gain_changes.py).
+pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.DivergingDamping")
+
 
 def _finite(n: int, bound: float) -> st.SearchStrategy[np.ndarray]:
     return hnp.arrays(

@@ -301,6 +301,9 @@ def test_what_the_controller_was_built_from_cannot_be_reassigned(
         ("safeguards", Safeguards(torque_limit=1.0)),
         ("parametrization", "log-cholesky"),
         ("wrench", ("fz",)),
+        ("regressor", ai.Regressor(ai.load_robot("paper_2dof"))),
+        ("robot", ai.load_robot("paper_2dof")),
+        ("nv", 3),
     ):
         with pytest.raises(AttributeError, match=f"AdaptiveInteractionController.{name} is fixed"):
             setattr(ctrl, name, value)
@@ -340,3 +343,16 @@ def test_a_batch_fit_is_projected_onto_the_box(paper_regressor: ai.Regressor) ->
     np.testing.assert_array_equal(_in_box(fit, boxed), np.clip(fit, 0.0, 2.0))
     plain = ai.AdaptiveInteractionController(paper_regressor)
     assert _in_box(fit, plain) is fit
+
+
+def test_an_estimate_set_in_components_not_estimated_is_refused(
+    paper_regressor: ai.Regressor,
+) -> None:
+    """``ĥ`` is set as the full 6-vector; a value in a component the controller does not
+    estimate used to be dropped silently ([1, 2, 3, 4, 5, 6] became [1, 0, 3, 0, 0, 0])."""
+    ctrl = ai.AdaptiveInteractionController(paper_regressor)  # estimates fx, fz
+    with pytest.raises(ai.InvalidArgument, match=r"h_hat: expected zero in the components"):
+        ctrl.h_hat = [1.0, 2.0, 3.0, 0.0, 0.0, 0.0]
+    np.testing.assert_array_equal(ctrl.h_hat, 0.0)
+    ctrl.h_hat = [1.0, 0.0, 3.0, 0.0, 0.0, 0.0]
+    np.testing.assert_array_equal(ctrl.h_hat, [1.0, 0.0, 3.0, 0.0, 0.0, 0.0])

@@ -30,6 +30,7 @@ from .dynamics import (
 )
 from .errors import (
     AdaptiveInteractionError,
+    DivergingDamping,
     FrameNotFound,
     InsufficientExcitation,
     InvalidArgument,
@@ -85,6 +86,7 @@ __all__ = [
     "ContactPlane",
     "ContactSphere",
     "ContactTask",
+    "DivergingDamping",
     "Estimation",
     "Excitation",
     "ExcitationMonitor",

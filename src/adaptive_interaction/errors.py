@@ -152,6 +152,13 @@ class InsufficientExcitation(UserWarning):
     identified parameters may not have converged."""
 
 
+class DivergingDamping(UserWarning):
+    """A warning: at the first step's configuration the damping ``K_D`` is too heavy for
+    the arm's inertia at this control period (``λ_max(B⁻¹ K_D) dt > 2``), so in a closed
+    loop ``σ`` grows each period (:meth:`~adaptive_interaction.control.Gains.for_robot`
+    sizes ``K_D`` to the arm)."""
+
+
 class MimicJointsLocked(UserWarning):
     """A warning: the URDF's mimic joints (coupled to another joint, e.g. a gripper's second
     finger) were locked at their reference value instead of becoming independent actuated

@@ -52,7 +52,7 @@ from ..errors import InvalidArgument, NonFiniteTorque
 from ..robot import Robot
 from .estimate import AugmentedEstimate
 from .frozen_dynamics import FrozenParameterDynamics
-from .gains import Gains, GainSchedule, checked_period
+from .gains import Gains, GainSchedule
 from .laws import EuclideanLaw, LogCholeskyLaw
 from .mixing import BLOCKS, INPUTS, ErrorMixing, check_finite
 from .paths import InverseDynamicsPath, RegressorPath
@@ -94,7 +94,7 @@ class AdaptiveInteractionController:
     docstring for allocation and the step's layout.
     """
 
-    wrench, safeguards, parametrization = SetOnce(), SetOnce(), SetOnce()
+    wrench, safeguards, parametrization, regressor, robot, nv = (SetOnce() for _ in range(6))
 
     def __init__(
         self,
@@ -121,7 +121,7 @@ class AdaptiveInteractionController:
         r = len(self.wrench_indices)
         self._input_shapes = ((model.nq,), (nv,), (model.nq,), (nv,), (nv,))
 
-        self._schedule = GainSchedule(gains, nv)
+        self._schedule = GainSchedule(gains, self.robot)
         self._law = EuclideanLaw(gains, p, r)
         self._initial_parameters = _initial_parameters(regressor, initial_parameters)
         self._initial_wrench = _initial_wrench(initial_wrench, self._index_list)
@@ -236,7 +236,7 @@ class AdaptiveInteractionController:
             self._rebuild_mixing()
         stale = self._id_stale and not regressor_path
         if type(dt) is not float or dt != self._last_dt or stale or not self._period_checked:
-            dt = self._last_dt = checked_period(dt, self._schedule.max_slope)
+            dt = self._last_dt = self._schedule.checked_period(dt, inputs[0])
             self._period_checked = True
             if stale:
                 self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂
@@ -336,7 +336,7 @@ class AdaptiveInteractionController:
 
     @h_hat.setter
     def h_hat(self, value: ArrayLike) -> None:
-        self._estimate.wrench[:] = vector("h_hat", value, 6)[self._index_list]
+        self._estimate.wrench[:] = _estimated_part(value, self._index_list, self.wrench)
 
     @property
     def h_hat_rate(self) -> FloatArray:
@@ -433,6 +433,18 @@ def _checked_parameters(value: ArrayLike, size: int, guard: EstimateGuard | None
     if guard is not None:
         guard.check_inside("theta_hat", theta)
     return theta
+
+
+def _estimated_part(value: ArrayLike, index_list: list[int], names: tuple[str, ...]) -> FloatArray:
+    """``ĥ`` set during a run: the estimated components of a full 6-vector [N, N m], whose
+    others must be zero (they are not estimated: a value there would be dropped)."""
+    full = vector("h_hat", value, 6)
+    others = np.delete(full, index_list)
+    if np.any(others != 0.0):
+        raise InvalidArgument(
+            "h_hat", f"zero in the components not estimated (estimated: {names})", full
+        )
+    return full[index_list]
 
 
 def _initial_wrench(value: ArrayLike | None, index_list: list[int]) -> FloatArray:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -12,11 +13,15 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray, check_type, positive_diagonal, positive_scalar, vector
 from ..dynamics.regressor import Regressor, excited_columns
 from ..dynamics.wrench import wrench_indices
-from ..errors import InvalidArgument, ModelError
+from ..errors import DivergingDamping, InvalidArgument, ModelError
 from ..robot import Robot
 
 #: The largest ``Λ dt`` a control period may have (the sliding surface's discretisation).
 MAX_SLOPE_STEP = 0.5
+#: The ``λ_max(B⁻¹ K_D) dt`` the controller refuses beyond: ``−K_D σ`` is held over the
+#: period, so ``σ`` is multiplied by about ``1 − λ dt`` per step, which diverges beyond 2.
+#: (:meth:`Gains.for_robot` designs for at most :data:`MAX_DAMPING_STEP`, a quarter of it.)
+DIVERGING_DAMPING_STEP = 2.0
 
 #: Rates of the gains derived from a robot (:meth:`Gains.for_robot`) [1/s]: damping
 #: ``K_D / B_jj``, the sliding-surface slope ``Λ``, and the natural frequencies of the
@@ -217,15 +222,15 @@ class GainSchedule:
 
     Args:
         gains: The initial gains.
-        nv: Number of joints.
+        robot: The robot (its joints, and its inertia for the damping's check).
     """
 
-    def __init__(self, gains: Gains, nv: int) -> None:
-        self.nv = nv
+    def __init__(self, gains: Gains, robot: Robot) -> None:
+        self.robot, self.nv = robot, robot.nv
         self.initial = gains
         self.blend: GainBlend | None = None
-        self.k_d: FloatArray = np.zeros(nv)
-        self.lam: FloatArray = np.zeros(nv)
+        self.k_d: FloatArray = np.zeros(self.nv)
+        self.lam: FloatArray = np.zeros(self.nv)
         #: ``max Λ`` [1/s] now and until a running blend ends (Λ moves linearly, so that is
         #: the larger of now and the blend's end): the period's check reads it every step.
         self.max_slope = 0.0
@@ -237,12 +242,43 @@ class GainSchedule:
         k_d = positive_diagonal("gains.k_d", gains.k_d, self.nv)
         lam = positive_diagonal("gains.lam", gains.lam, self.nv)
         self.gains = gains
+        # K_D's largest diagonal until a blend ends (λ_max(B⁻¹ K_D) grows with each K_D_i).
+        self._damping_bound = np.maximum(self.k_d, k_d) if blend_time > 0.0 else k_d
+        self._damping_rate: float | None = None  # λ_max(B⁻¹ K_D) [1/s], at the next step's q
         if blend_time > 0.0:
             self.blend = GainBlend((self.k_d.copy(), self.lam.copy()), (k_d, lam), blend_time)
         else:
             self.blend = None
             self.k_d, self.lam = k_d, lam
         self._update_max_slope()
+
+    def checked_period(self, dt: float, q: FloatArray) -> float:
+        """``dt`` checked against ``Λ`` (:func:`checked_period`) and against the damping:
+        a :class:`DivergingDamping` warning, once, if ``λ_max(B⁻¹ K_D) dt >
+        DIVERGING_DAMPING_STEP`` with ``B`` at the first valid ``q`` (nq,) after the gains
+        are set (a light arm under heavy ``K_D`` diverges in a few steps: the sampled ``σ``
+        is multiplied by ``1 − λ dt`` each period). A warning, not an error: a single step
+        off the loop (a test, an analysis) is still a valid evaluation of (7)."""
+        dt = checked_period(dt, self.max_slope)
+        if self._damping_rate is None:
+            if not _valid_configuration(self.robot.model, q):
+                return dt  # (the step's input checks name it)
+            self._damping_rate = damping_rate(self.robot, q, self._damping_bound)
+            self._damping_warned = False
+        rate = self._damping_rate
+        if rate * dt > DIVERGING_DAMPING_STEP and not self._damping_warned:
+            self._damping_warned = True  # (once per gains and period: a jitter moves dt)
+            warnings.warn(
+                f"gains.k_d = {self._damping_bound} N m s/rad is too heavy for "
+                f"{self.robot.name} at dt = {dt:g} s: λ_max(B⁻¹ K_D) = {rate:.3g} /s at the "
+                f"first step's q, so λ dt = {rate * dt:.3g} > {DIVERGING_DAMPING_STEP:g} and "
+                f"σ grows each period in a closed loop (dt <= "
+                f"{DIVERGING_DAMPING_STEP / rate:.3g} s needed; Gains.for_robot sizes K_D "
+                "to the arm)",
+                DivergingDamping,
+                stacklevel=4,
+            )
+        return dt
 
     def advance(self, dt: float) -> None:
         """Advance a running blend by ``dt`` [s], once ``Λ dt`` is checked at the Λ of that
@@ -332,6 +368,21 @@ def _contact_gains(
     gains = np.where(forces, np.minimum(k_h, np.maximum(bound, mobility / fastest**2)), k_h)
     omega = float(np.sqrt(np.max(mobility / gains)))
     return gains, min(max(DAMPING_RATE, 2.0 * ESTIMATE_DAMPING_RATIO * omega), max_rate)
+
+
+def damping_rate(robot: Robot, q: FloatArray, k_d: FloatArray) -> float:
+    """``λ_max(B(q)⁻¹ K_D)`` [1/s]: the fastest rate at which the damping ``K_D`` (nv,)
+    [N m s/rad] drives ``σ`` at ``q`` (nq,) (:func:`mass_matrix`)."""
+    scale = np.sqrt(k_d)
+    inverse = np.linalg.inv(mass_matrix(robot, q))
+    return float(np.linalg.eigvalsh(scale[:, None] * inverse * scale)[-1])
+
+
+def _valid_configuration(model: pin.Model, q: FloatArray) -> bool:
+    """Whether ``q`` is finite with unit (cos, sin) pairs on continuous joints."""
+    return math.isfinite(float(q @ q)) and (
+        model.nq == model.nv or pin.isNormalized(model, q, 1e-6)
+    )
 
 
 def mass_matrix(robot: Robot, q: FloatArray) -> FloatArray:

@@ -106,7 +106,7 @@ def require_engine(plant: str) -> None:
         return
     # A lazy import, on purpose: MuJoCo is an optional extra, and only this engine needs it.
     try:
-        from . import mujoco  # noqa: F401
+        import mujoco  # noqa: F401
     except ModuleNotFoundError as error:
         if error.name != "mujoco":
             raise
