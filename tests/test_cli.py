@@ -117,3 +117,17 @@ def test_python_dash_m_runs_the_command():
         capture_output=True, text=True, check=False,
     )  # fmt: skip
     assert done.returncode == 0 and done.stdout.startswith("paper ")
+
+
+def test_a_run_that_has_not_settled_says_so(tmp_path, capsys):
+    """A task cut short (0.5 s, before the tip has even pressed) ends 100 % off its set
+    point: the run says it had not settled, where it used to print the metrics alone. A
+    force held within the stiction bound, or within 5 %, gets no note."""
+    from adaptive_interaction.cli.run import _settling_note
+
+    assert main(["run", "--robot", "paper_2dof", "--duration", "0.5", "--out", str(tmp_path)]) == 0
+    assert "note: the force had not settled" in capsys.readouterr().out
+    held = {"desired_force": 5.0, "final_stiction_bound": 0.5}
+    assert _settling_note({**held, "final_force_error": 0.04}) == ""
+    assert _settling_note({**held, "final_force_error": 0.09}) == ""  # 0.45 N <= 0.5 N
+    assert "12.0% of the set point" in _settling_note({**held, "final_force_error": 0.12})

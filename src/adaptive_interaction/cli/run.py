@@ -40,6 +40,25 @@ def _simulate(scenario: Scenario, show_progress: bool, monitor: Any = None) -> L
         bar.close()
 
 
+#: A final force error [× h_d] above which the run is said not to have settled.
+UNSETTLED_FORCE_ERROR = 0.05
+
+
+def _settling_note(metrics: dict[str, Any]) -> str:
+    """A line when the final normal force is off its set point by more than 5 % of ``h_d``
+    and more than joint stiction can hide ("" otherwise): the run ended before the force
+    loop (19) settled (a stiffer surface, a shorter ``--duration``)."""
+    error, force = metrics.get("final_force_error"), metrics.get("desired_force")
+    if error is None or force is None or not error > UNSETTLED_FORCE_ERROR:
+        return ""
+    if error * force <= metrics.get("final_stiction_bound", 0.0):
+        return ""
+    return (
+        f"note: the force had not settled when the run ended (final error {error:.1%} of "
+        "the set point): a longer --duration lets it settle; a stiffer surface settles slower"
+    )
+
+
 def _format(value: object) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
@@ -168,6 +187,8 @@ def run(
             f"  [{label}] final normal force {values['final_normal_force']:.4g} N, "
             f"estimate {values['final_normal_estimate']:.4g} N"
         )
+    if note := _settling_note(metrics):
+        print(note)
     print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
     if scenario.free_motion is not None:  # a two-phase run: the identified model, offline fit
         try:
