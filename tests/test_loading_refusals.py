@@ -29,6 +29,23 @@ def test_load_robot_refusals_name_the_argument(tmp_path):
         ai.load_robot("paper_2dof", srdf=unreadable)
 
 
+def test_rotor_parameters_of_an_unknown_joint_are_named(tmp_path):
+    """Pinocchio's loadRotorParameters skips a joint it does not find, so a typo in the
+    SRDF left that joint's armature at 0 without a word (review 9a): a warning names it (a
+    warning, since a larger robot's SRDF, TALOS's for its arm, names joints the arm lacks)."""
+    srdf = tmp_path / "typo.srdf"
+    srdf.write_text(
+        '<robot name="paper_2dof"><rotor_params>'
+        '<joint name="joint1" mass="0.267" gear_ratio="1.0"/>'
+        '<joint name="jointX" mass="0.267" gear_ratio="1.0"/>'
+        "</rotor_params></robot>"
+    )
+    with pytest.warns(ai.SrdfJointsSkipped, match=r"^srdf: <rotor_params> of typo.srdf .*'jointX'"):
+        robot = ai.load_robot("paper_2dof", srdf=srdf)
+    np.testing.assert_array_equal(robot.model.armature, [0.267, 0.0])  # joint2's is skipped
+    np.testing.assert_array_equal(ai.load_robot("paper_2dof").model.armature, [0.267, 0.267])
+
+
 def test_a_lock_given_as_cos_sin_is_its_angle():
     """``(cos, sin)`` (how ``Robot.locked_joints`` reports a continuous joint) locks at the
     angle ``atan2(sin, cos)``: the same robot as the angle itself."""

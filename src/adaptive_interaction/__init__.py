@@ -42,6 +42,7 @@ from .errors import (
     RobotNotFound,
     ScenarioNotFound,
     SimulationDiverged,
+    SrdfJointsSkipped,
     UnreachableTarget,
 )
 from .estimation import Excitation, ExcitationMonitor, MomentumObserver, stiction_bound
@@ -122,6 +123,7 @@ __all__ = [
     "ScenarioNotFound",
     "Sensing",
     "SimulationDiverged",
+    "SrdfJointsSkipped",
     "Surface",
     "SurfaceStep",
     "SweepResult",

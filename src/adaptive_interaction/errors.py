@@ -159,6 +159,11 @@ class DivergingDamping(UserWarning):
     sizes ``K_D`` to the arm)."""
 
 
+class SrdfJointsSkipped(UserWarning):
+    """A warning: the SRDF's ``<rotor_params>`` name joints the model does not have (a typo,
+    or the SRDF of a larger robot), which Pinocchio skips: their armature is not set."""
+
+
 class MimicJointsLocked(UserWarning):
     """A warning: the URDF's mimic joints (coupled to another joint, e.g. a gripper's second
     finger) were locked at their reference value instead of becoming independent actuated

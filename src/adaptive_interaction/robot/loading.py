@@ -14,15 +14,17 @@ import contextlib
 import os
 import sys
 import tempfile
+import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, vector
-from ..errors import InvalidArgument, ModelError
+from ..errors import InvalidArgument, ModelError, SrdfJointsSkipped
 from .locking import (
     lock_joints,
     lock_request,
@@ -197,6 +199,8 @@ def _reference_posture(
         raise ModelError(f"srdf: no such file {srdf}")
     if srdf_path is not None and srdf_path.is_file():
         text = srdf_path.read_text(errors="replace")
+        if "rotor_params" in text:
+            _check_rotor_joints(model, text, srdf_path)
         try:
             if "rotor_params" in text:
                 pin.loadRotorParameters(model, str(srdf_path), False)
@@ -209,6 +213,28 @@ def _reference_posture(
                 posture = np.array(model.referenceConfigurations[key])
                 break
     return np.asarray(posture, dtype=float)
+
+
+def _check_rotor_joints(model: pin.Model, text: str, path: Path) -> None:
+    """Warn (:class:`SrdfJointsSkipped`) if the SRDF's ``<rotor_params>`` name joints the
+    model does not have: Pinocchio skips them, so a typo left a joint's armature at 0
+    without a word. (A warning: a larger robot's SRDF names joints its arm's URDF lacks.)"""
+    try:
+        root = ElementTree.fromstring(text)
+    except ElementTree.ParseError as error:
+        raise ModelError(f"srdf: cannot read {path}: {error}") from error
+    names = [
+        joint.get("name") for params in root.iter("rotor_params") for joint in params.iter("joint")
+    ]
+    unknown = [name for name in names if name not in model.names]
+    if unknown:
+        warnings.warn(
+            f"srdf: <rotor_params> of {path.name} name joints {unknown} that {model.name} "
+            f"does not have (its joints: {list(model.names)[1:]}): their rotor inertia is "
+            "skipped",
+            SrdfJointsSkipped,
+            stacklevel=4,
+        )
 
 
 def moving_force_axes(model: pin.Model, tip_frame_id: int, posture: ArrayLike) -> tuple[str, ...]:
