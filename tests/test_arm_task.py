@@ -109,6 +109,14 @@ def test_the_task_estimates_the_wrench_the_user_chose(name):
         arm_task(ai.load_robot(name, wrench=("fx",)))
 
 
+@pytest.mark.parametrize("force, stiffness", [(5.0, 5.0), (5000.0, 5000.0)])
+def test_a_press_deeper_than_the_arm_reaches_names_the_surface(force, stiffness):
+    """h_d / k = 1 m on a 0.6 m arm: refused as such, up front (it used to search every
+    start and say "no start pose ... name another --tip-frame, or --lock fewer joints")."""
+    with pytest.raises(ai.InvalidArgument, match=r"^stiffness: expected a surface on which"):
+        arm_task(ai.load_robot("paper_2dof"), desired_force=force, stiffness=stiffness)
+
+
 def test_the_reach_tells_planar_from_spatial():
     paper = arm_reach(ai.load_robot("paper_2dof"))
     assert (paper.position_rank, paper.plane_axis) == (2, 1)  # moves in x–z

@@ -61,6 +61,9 @@ HEIGHT_FRACTIONS = (-0.3, -0.15, 0.0, -0.45, 0.15, 0.3, -0.6)
 LIMIT_MARGIN = 0.05
 #: Contact task length after the stroke's start (wait 1.5 s, slide 3 s, hold 3 s) [s].
 TASK_DURATION = 7.5
+#: The largest press (the gap and three set-point penetrations) a task may need, as a
+#: fraction of the reach: the stroke itself is 0.3 of it, the starts 0.35–0.7 from the base.
+MAX_PRESS_FRACTION = 0.3
 #: Control rates tried, lowest first [Hz] (:func:`_first_reachable`): a stiffer surface
 #: needs a faster loop.
 CONTROL_RATES = (1000.0, 2000.0, 4000.0, 8000.0)
@@ -97,6 +100,14 @@ def arm_task(
     name = name or f"{robot.name}-task"
     two_or_more_dofs(robot.name, robot.nv)  # before the tip check: one joint moves it 1 way
     reach = arm_reach(robot)
+    if press_depth(desired_force, stiffness) > MAX_PRESS_FRACTION * reach.reach:
+        raise InvalidArgument(
+            "stiffness",
+            f"a surface on which h_d = {desired_force:g} N is reached within "
+            f"{MAX_PRESS_FRACTION:g} of the arm's reach ({reach.reach:.3g} m; a stiffer "
+            "surface or a smaller force)",
+            f"{stiffness:g} N/m: a press of {press_depth(desired_force, stiffness):.3g} m",
+        )
     if reach.position_rank < 2:
         raise InvalidArgument(
             "tip_frame",
