@@ -17,6 +17,11 @@ def test_load_robot_refusals_name_the_argument(tmp_path):
         ({"locked_joints": [1]}, ai.InvalidArgument, "locked_joints: expected joint names"),
         ({"locked_joints": 5}, ai.InvalidArgument, "locked_joints: expected a sequence of joint"),
         ({"locked_joints": ["nope"]}, ai.InvalidArgument, "locked_joints: expected joints of"),
+        (
+            {"locked_joints": ["universe"]},  # the model's root is not a joint to lock
+            ai.InvalidArgument,
+            "locked_joints: expected joints of the model ['joint1', 'joint2'], got ['universe']",
+        ),
         ({"srdf": tmp_path / "none.srdf"}, ai.ModelError, "srdf: no such file"),
     ]
     for kwargs, error, start in cases:

@@ -148,9 +148,11 @@ def lock_joints(
         InvalidArgument: A name that is no joint of the model, or a value outside the
             joint's limits.
     """
-    missing = [name for name in locked if not model.existJointName(name)]
+    missing = [n for n in locked if n == "universe" or not model.existJointName(n)]
     if missing:
-        raise InvalidArgument("locked_joints", f"joints of the model {list(model.names)}", missing)
+        raise InvalidArgument(
+            "locked_joints", f"joints of the model {list(model.names)[1:]}", missing
+        )
     posture = np.array(posture, dtype=float)
     ids = [model.getJointId(name) for name in locked]
     keep = np.ones(model.nq, dtype=bool)
