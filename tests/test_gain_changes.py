@@ -148,3 +148,19 @@ def test_no_registered_scenario_has_a_diverging_damping(name):
     with warnings.catch_warnings():
         warnings.simplefilter("error", ai.DivergingDamping)
         controller.step(q, zero, q, zero, zero, scenario.dt)
+
+
+def test_gains_for_a_contact_the_rate_cannot_resolve_warn(tmp_path):
+    """``Gains.for_robot(..., contact_stiffness=k)`` on a light arm, in a user's own loop:
+    at 1e7 N/m the tip's contact rings far faster than a 1 kHz loop samples (ω_c dt > 1),
+    and the torques grew to 3e51 N m before the plant failed (review 9a, 1e6 on a lighter
+    2R), without a word. The gains now warn, naming the rate needed; a surface the loop
+    resolves does not warn, and ``arm_task``, which checks along its own normal, does not."""
+    robot = _light_arm(tmp_path)
+    q = np.array([0.2, 0.6, -0.9])
+    with pytest.warns(ai.UnresolvedContact, match=r"1e\+07 N/m is too stiff for light3 at 1000 Hz"):
+        ai.Gains.for_robot(robot, q, contact_stiffness=1e7)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ai.UnresolvedContact)
+        ai.Gains.for_robot(robot, q, contact_stiffness=1e3)
+        ai.Gains.for_robot(robot, q, contact_stiffness=1e7, control_rate=2e5)

@@ -44,6 +44,7 @@ from .errors import (
     SimulationDiverged,
     SrdfJointsSkipped,
     UnreachableTarget,
+    UnresolvedContact,
 )
 from .estimation import Excitation, ExcitationMonitor, MomentumObserver, stiction_bound
 from .reference import ClosedLoopIK, ExcitingTrajectory, InverseKinematics, LinearPath, Tracker
@@ -129,6 +130,7 @@ __all__ = [
     "SweepResult",
     "Tracker",
     "UnreachableTarget",
+    "UnresolvedContact",
     "Variant",
     "__version__",
     "adaptation_gain",

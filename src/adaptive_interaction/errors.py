@@ -159,6 +159,11 @@ class DivergingDamping(UserWarning):
     sizes ``K_D`` to the arm)."""
 
 
+class UnresolvedContact(UserWarning):
+    """A warning: gains were sized for a contact too stiff for the control rate to resolve
+    (``ω_c dt > 1``): the force cannot be held on it at that rate."""
+
+
 class SrdfJointsSkipped(UserWarning):
     """A warning: the SRDF's ``<rotor_params>`` name joints the model does not have (a typo,
     or the SRDF of a larger robot), which Pinocchio skips: their armature is not set."""

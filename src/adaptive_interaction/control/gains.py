@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray, check_type, positive_diagonal, positive_scalar, vector
 from ..dynamics.regressor import Regressor, excited_columns
 from ..dynamics.wrench import wrench_indices
-from ..errors import DivergingDamping, InvalidArgument, ModelError
+from ..errors import DivergingDamping, InvalidArgument, ModelError, UnresolvedContact
 from ..robot import Robot
 
 #: The largest ``Λ dt`` a control period may have (the sliding surface's discretisation).
@@ -22,6 +22,9 @@ MAX_SLOPE_STEP = 0.5
 #: period, so ``σ`` is multiplied by about ``1 − λ dt`` per step, which diverges beyond 2.
 #: (:meth:`Gains.for_robot` designs for at most :data:`MAX_DAMPING_STEP`, a quarter of it.)
 DIVERGING_DAMPING_STEP = 2.0
+#: The largest ``ω_c dt`` at which a loop resolves a contact of natural frequency
+#: ``ω_c = √(k / m_n)`` (:mod:`adaptive_interaction.scenarios.contact_rate`).
+CONTACT_RESOLUTION = 1.0
 
 #: Rates of the gains derived from a robot (:meth:`Gains.for_robot`) [1/s]: damping
 #: ``K_D / B_jj``, the sliding-surface slope ``Λ``, and the natural frequencies of the
@@ -175,13 +178,11 @@ class Gains:
         k_h: FloatArray | float = largest / WRENCH_RATE**2
         damping_rate = min(DAMPING_RATE, max_rate)
         if contact_stiffness is not None:
+            stiffness = positive_scalar("contact_stiffness", contact_stiffness)
+            _warn_unresolved(robot, M_h, components, stiffness, control_rate)
             mobility = np.maximum(np.diag(M_h), 1e-6 * largest)
             k_h, damping_rate = _contact_gains(
-                mobility,
-                largest / WRENCH_RATE**2,
-                components,
-                positive_scalar("contact_stiffness", contact_stiffness),
-                max_rate,
+                mobility, largest / WRENCH_RATE**2, components, stiffness, max_rate
             )
         return cls(k_d=damping_rate * inertia, lam=SLOPE, k_pi=k_pi, k_h=k_h)
 
@@ -368,6 +369,30 @@ def _contact_gains(
     gains = np.where(forces, np.minimum(k_h, np.maximum(bound, mobility / fastest**2)), k_h)
     omega = float(np.sqrt(np.max(mobility / gains)))
     return gains, min(max(DAMPING_RATE, 2.0 * ESTIMATE_DAMPING_RATIO * omega), max_rate)
+
+
+def _warn_unresolved(
+    robot: Robot, mobility: FloatArray, components: tuple[str, ...], stiffness: float, rate: float
+) -> None:
+    """Warn (:class:`UnresolvedContact`) if the contact's fastest natural frequency along
+    the estimated forces, ``ω_c = √(k λ_max(S J B⁻¹ Jᵀ Sᵀ))``, exceeds
+    ``CONTACT_RESOLUTION · rate``: a loop at ``rate`` [Hz] then samples the contact too
+    coarsely to hold a force on it."""
+    forces = [i for i, name in enumerate(components) if name.startswith("f")]
+    if not forces:
+        return
+    block = mobility[np.ix_(forces, forces)]
+    omega = math.sqrt(stiffness * max(float(np.linalg.eigvalsh(block)[-1]), 0.0))
+    if omega > CONTACT_RESOLUTION * rate:
+        warnings.warn(
+            f"contact_stiffness = {stiffness:g} N/m is too stiff for {robot.name} at "
+            f"{rate:g} Hz: the tip's contact rings at ω_c = {omega:.3g} rad/s, ω_c dt = "
+            f"{omega / rate:.3g} > {CONTACT_RESOLUTION:g}, and a loop that slow cannot hold "
+            f"a force on it (a control_rate of {omega / CONTACT_RESOLUTION:.3g} Hz or more, "
+            "or a softer surface)",
+            UnresolvedContact,
+            stacklevel=3,
+        )
 
 
 def damping_rate(robot: Robot, q: FloatArray, k_d: FloatArray) -> float:

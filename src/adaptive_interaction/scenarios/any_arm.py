@@ -33,7 +33,7 @@ from functools import partial
 import numpy as np
 
 from .._validation import FloatArray, check_type, positive_scalar, two_or_more_dofs
-from ..control import Gains, Phase
+from ..control import Phase
 from ..errors import InvalidArgument, NoTaskFound, UnreachableTarget
 from ..reference import TOOL_DOWN, ClosedLoopIK, InverseKinematics, LinearPath
 from ..robot import Robot
@@ -50,7 +50,7 @@ from .table import (
     TOOL_DOWN_ORIENTATIONS,
     table_scenario,
 )
-from .task_sizing import builds_fast, gap, max_shift, press_depth, task_wrench
+from .task_sizing import builds_fast, gap, max_shift, press_depth, task_gains, task_wrench
 
 #: Fractions of the reach tried as the start's distance from the base, nearest-first order.
 REACH_FRACTIONS = (0.55, 0.5, 0.6, 0.45, 0.65, 0.4, 0.7, 0.35)
@@ -142,7 +142,7 @@ def arm_task(
                 gains = (
                     scenario.gains
                     if stiffness == TABLE_STIFFNESS
-                    else Gains.for_robot(robot, scenario.initial_guess, contact_stiffness=stiffness)
+                    else task_gains(robot, scenario.initial_guess, 1000.0, None, stiffness)
                 )
                 return scenario.replace(
                     task_duration=task_duration,
@@ -442,9 +442,7 @@ def _scenario(
         description=f"{robot.name}: press {force:g} N on a surface and slide",
         robot=robot,
         control_rate=rate,
-        gains=Gains.for_robot(
-            robot, q_start, control_rate=rate, wrench=wrench, contact_stiffness=stiffness
-        ),
+        gains=task_gains(robot, q_start, rate, wrench, stiffness),
         wrench=wrench,
         contact=surface,
         desired_force=force,

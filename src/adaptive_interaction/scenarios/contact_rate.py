@@ -19,11 +19,10 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray
-from ..control.gains import mass_matrix
+from ..control.gains import CONTACT_RESOLUTION, mass_matrix
 from ..robot import Robot
 
-#: Largest ``ω_c dt`` accepted (module docstring).
-CONTACT_RESOLUTION = 1.0
+__all__ = ["CONTACT_RESOLUTION", "contact_frequency", "resolves_contact"]
 
 
 def contact_frequency(robot: Robot, q: FloatArray, normal: FloatArray, stiffness: float) -> float:

@@ -4,16 +4,18 @@ the shift bound, the press depth, and whether the gains build the force fast eno
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from .._validation import FloatArray
 from ..control import Gains
 from ..control.gains import FORCE_BUILD_RATE, SLOPE
-from ..errors import InvalidArgument
+from ..errors import InvalidArgument, UnresolvedContact
 from ..robot import Robot
 from .table import TABLE_GAP
 
-__all__ = ["builds_fast", "gap", "max_shift", "press_depth", "task_wrench"]
+__all__ = ["builds_fast", "gap", "max_shift", "press_depth", "task_gains", "task_wrench"]
 
 
 def task_wrench(robot: Robot, press: int) -> tuple[str, ...]:
@@ -30,6 +32,23 @@ def task_wrench(robot: Robot, press: int) -> tuple[str, ...]:
     return robot.wrench
 
 
+def task_gains(
+    robot: Robot,
+    q: FloatArray,
+    control_rate: float,
+    wrench: tuple[str, ...] | None,
+    stiffness: float,
+) -> Gains:
+    """:meth:`Gains.for_robot` for the task's surface. Its :class:`UnresolvedContact`
+    warning (the contact along any estimated force) is not raised: the task checks the
+    contact along its own normal (:func:`~.contact_rate.resolves_contact`)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UnresolvedContact)
+        return Gains.for_robot(
+            robot, q, control_rate=control_rate, wrench=wrench, contact_stiffness=stiffness
+        )
+
+
 def builds_fast(
     robot: Robot,
     q: FloatArray,
@@ -43,9 +62,7 @@ def builds_fast(
     strongly coupled, the damping's cap for the coupled loop slows the estimate
     (:meth:`~adaptive_interaction.control.Gains.for_robot`), and the force loop (19)
     oscillated (SO-101: 0.19 /s, 15 % hold error)."""
-    gains = Gains.for_robot(
-        robot, q, control_rate=control_rate, wrench=wrench, contact_stiffness=stiffness
-    )
+    gains = task_gains(robot, q, control_rate, wrench, stiffness)
     k_h = float(np.broadcast_to(gains.k_h, (len(wrench),))[component])
     return SLOPE / (stiffness * k_h) >= 0.9 * FORCE_BUILD_RATE
 
