@@ -326,6 +326,9 @@ def test_a_joint_moving_no_mass_is_named(tmp_path):
     with pytest.raises(ai.errors.ModelError, match="joint 'j2' of arm moves no mass"):
         ai.Gains.for_robot(robot)
     assert main(["run", "--robot", str(urdf), "--tip-frame", "l2", "--no-progress"]) == 2
+    plant = ai.PinocchioPlant(robot, None)  # the plant's failure names it too (review 9a)
+    with pytest.raises(ai.SimulationDiverged, match=r"\(joint 'j2' of arm moves no mass"):
+        plant.step(np.ones(2), 1e-3)
 
 
 def test_bad_robot_arguments_are_typed():

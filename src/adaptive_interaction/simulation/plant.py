@@ -21,7 +21,8 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray, integer, positive_scalar, vector
-from ..errors import InvalidArgument, SimulationDiverged
+from ..control.gains import mass_matrix
+from ..errors import InvalidArgument, ModelError, SimulationDiverged
 from ..robot import Robot
 from .applied_torque import AppliedTorque
 from .integrators import StackedRK4, TwoJointRK4, rk4_on_manifold
@@ -298,7 +299,7 @@ class PinocchioPlant:
             self.q, self.dq = before  # (both are >= 0: the sum is finite iff both are)
             raise SimulationDiverged(
                 f"plant: a step of {dt:g} s with torque {tau} made the state non-finite "
-                "(the torque or the step is too large); the state is kept"
+                f"({_cause(self.robot, before[0])}); the state is kept"
             )
 
     def _integrate(self, tau: FloatArray, h: float, substeps: int) -> None:
@@ -341,6 +342,16 @@ class PinocchioPlant:
             dq = dq + h * pin.aba(model, data, q, dq, total)
             q = self._advance(q, dq, h)
         self.q, self.dq = q, dq
+
+
+def _cause(robot: Robot, q: FloatArray) -> str:
+    """Why a step from ``q`` diverged, as far as the model tells: a joint that moves no
+    mass (a singular mass matrix, named), else the torque or the step."""
+    try:
+        mass_matrix(robot, q)
+    except ModelError as error:
+        return str(error).removeprefix("robot: ")
+    return "the torque or the step is too large"
 
 
 def _substeps(value: object) -> int:
