@@ -231,3 +231,16 @@ def test_a_missing_engine_is_one_clear_error_before_any_run(command):
     assert result.returncode == 2, result.stderr[-1000:]
     assert 'install the [mujoco] extra (pip install ".[mujoco]"' in result.stderr
     assert "diverged" not in result.stdout
+
+
+def test_a_log_larger_than_half_the_memory_is_refused_before_the_run(monkeypatch):
+    """The log is preallocated (its rows written in place), so a duration whose log cannot
+    fit is refused before any step: on a machine of 1 MiB, 6.5 s of paper (about 4 MiB of
+    log). (A 1e4 s run reached 7.4 GB in 25 s and was still allocating, review 9a.)"""
+    from adaptive_interaction.simulation import log
+
+    monkeypatch.setattr(log, "_physical_memory", lambda: 2**20)
+    with pytest.raises(ai.InvalidArgument, match=r"^duration: expected a run whose log fits"):
+        ai.simulate(ai.scenarios.get("paper"))
+    monkeypatch.setattr(log, "_physical_memory", lambda: None)  # an OS that does not tell
+    assert log.Recorder(10, {"nq": 2, "nv": 2, "n_params": 24})["q"].shape == (10, 2)

@@ -154,10 +154,8 @@ class Recorder:
     """
 
     def __init__(self, steps: int, sizes: dict[str, int]) -> None:
-        self.arrays: dict[str, np.ndarray] = {}
-        for name, (width, dtype, fill) in COLUMNS.items():
-            shape = (steps,) if width is None else (steps, sizes.get(str(width), width))
-            self.arrays[name] = np.full(shape, fill, dtype=dtype)  # type: ignore[call-overload]
+        _check_fits(steps, _rows(1, sizes))
+        self.arrays: dict[str, np.ndarray] = _rows(steps, sizes)
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.arrays[name]
@@ -165,6 +163,37 @@ class Recorder:
     def finish(self, metadata: dict[str, object]) -> Log:
         """The :class:`Log` of the recorded rows."""
         return Log(**self.arrays, metadata=metadata)
+
+
+def _rows(steps: int, sizes: dict[str, int]) -> dict[str, np.ndarray]:
+    """The log's arrays of ``steps`` rows, filled with each column's default."""
+    arrays: dict[str, np.ndarray] = {}
+    for name, (width, dtype, fill) in COLUMNS.items():
+        shape = (steps,) if width is None else (steps, sizes.get(str(width), width))
+        arrays[name] = np.full(shape, fill, dtype=dtype)  # type: ignore[call-overload]
+    return arrays
+
+
+def _check_fits(steps: int, one_row: dict[str, np.ndarray]) -> None:
+    """Raise :class:`InvalidArgument` (``duration``) if the log of ``steps`` rows (each as
+    ``one_row``) would take more than half of this machine's memory (a 1e5 s run at 1 kHz
+    wants 60 GiB: it used to be allocated, and swap, without a word)."""
+    size = steps * sum(array.nbytes for array in one_row.values())
+    memory = _physical_memory()
+    if memory is not None and size > 0.5 * memory:
+        raise InvalidArgument(
+            "duration",
+            f"a run whose log fits in half this machine's memory ({memory / 2**30:.3g} GiB)",
+            f"{steps} steps: a log of {size / 2**30:.3g} GiB",
+        )
+
+
+def _physical_memory() -> int | None:
+    """This machine's physical memory [bytes], where the OS tells (else ``None``)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        return None
 
 
 def _npz_path(path: Path) -> Path:
