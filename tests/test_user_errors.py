@@ -86,7 +86,10 @@ def test_the_cli_reports_the_tip_and_locked_joints_and_records_last(tmp_path, ca
         "panda_finger_joint1": [0.001],
         "panda_finger_joint2": [0.001],
     }
-    assert "tip frame 'panda_hand_tcp'" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "tip frame 'panda_hand_tcp'" in printed
+    # One value a joint, as the user gives it (it printed (0.001,), review 9a).
+    assert "locked joints {'panda_finger_joint1': 0.001, 'panda_finger_joint2': 0.001}" in printed
 
 
 @pytest.mark.parametrize(

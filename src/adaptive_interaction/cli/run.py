@@ -160,7 +160,8 @@ def run(
         },
         **all_metrics(log, scenario),
     }
-    print(f"{robot.name}: tip frame {robot.tip_frame!r}, locked joints {robot.locked_joints}")
+    locked = {name: v[0] if len(v) == 1 else v for name, v in robot.locked_joints.items()}
+    print(f"{robot.name}: tip frame {robot.tip_frame!r}, locked joints {locked}")
     log.save(out / "log.npz")
     figures = save_figures(log, scenario, out)
     variants = scenarios.variants(scenario)
