@@ -111,10 +111,13 @@ def test_the_task_estimates_the_wrench_the_user_chose(name):
 
 @pytest.mark.parametrize("force, stiffness", [(5.0, 5.0), (5000.0, 5000.0)])
 def test_a_press_deeper_than_the_arm_reaches_names_the_surface(force, stiffness):
-    """h_d / k = 1 m on a 0.6 m arm: refused as such, up front (it used to search every
-    start and say "no start pose ... name another --tip-frame, or --lock fewer joints")."""
+    """h_d / k = 1 m on a 0.6 m arm: where no start reaches the press, the surface is named
+    (it used to say "no start pose ... name another --tip-frame, or --lock fewer joints").
+    A deep press that some start does reach still builds (the UR5 at 10 N on 100 N/m, a
+    0.3 m press: review 9c found an up-front bound refusing it)."""
     with pytest.raises(ai.InvalidArgument, match=r"^stiffness: expected a surface on which"):
         arm_task(ai.load_robot("paper_2dof"), desired_force=force, stiffness=stiffness)
+    assert arm_task(_load("ur5"), desired_force=10.0, stiffness=100.0).contact.stiffness == 100.0
 
 
 def test_the_reach_tells_planar_from_spatial():

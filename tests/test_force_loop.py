@@ -218,11 +218,13 @@ def test_settings_are_checked_when_reassigned() -> None:
         ("gain", 0.0, "gain"),
         ("max_shift", math.inf, "max_shift"),
         ("rate_gain", -0.1, "rate_gain"),
-        ("normal", [0.0, 0.0, -2.0], "normal: expected a unit 3-vector"),
+        ("normal", [0.0, 0.0, -2.0], "normal: expected a finite unit 3-vector"),
         ("normal", [0.0, math.nan, -1.0], "normal"),
     ):
         with pytest.raises(ai.AdaptiveInteractionError, match=match):
             setattr(loop, name, value)
+    with pytest.raises(ai.InvalidArgument, match="normal"):
+        loop.normal = np.array([0.0, math.nan, -1.0])  # (the fast path for arrays too)
     loop.normal = [0.0, 0.0, -1.0]  # a list of unit length is taken
     assert isinstance(loop.normal, np.ndarray)
     loop.desired_force = 1.0

@@ -164,3 +164,40 @@ def test_gains_for_a_contact_the_rate_cannot_resolve_warn(tmp_path):
         warnings.simplefilter("error", ai.UnresolvedContact)
         ai.Gains.for_robot(robot, q, contact_stiffness=1e3)
         ai.Gains.for_robot(robot, q, contact_stiffness=1e7, control_rate=2e5)
+
+
+def test_the_damping_bound_counts_the_slope_and_skips_a_massless_joint(tmp_path):
+    """The boundary is ``(λ + Λ) dt = 2`` (review 9c): K_D giving λ dt = 1.7 warns with
+    Λ dt = 0.4 and not with Λ dt = 0.1. A joint moving no mass (a singular B) has no rate
+    to check: the step runs, as before the check (it raised ModelError for a while)."""
+    from adaptive_interaction.control.gains import damping_rate
+
+    robot = _light_arm(tmp_path)
+    q, zero, dt = np.array([0.2, 0.6, -0.9]), np.zeros(3), 1e-3
+    k_d = 1.7 / dt / damping_rate(robot, q, np.ones(3))  # λ ∝ K_D: λ dt = 1.7
+    for lam, warns in ((400.0, True), (100.0, False)):
+        ctrl = ai.AdaptiveInteractionController(
+            ai.Regressor(robot), gains=ai.Gains(k_d=k_d, lam=lam, k_pi=1.0, k_h=1e-3)
+        )
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            ctrl.step(q, zero, q, zero, zero, dt)
+        assert any(w.category is ai.DivergingDamping for w in caught) == warns, lam
+    urdf = tmp_path / "massless.urdf"
+    text = ai.load_robot("paper_2dof").urdf_path.read_text()
+    start = text.index("<inertial>", text.index('<link name="link2"'))
+    urdf.write_text(text[:start] + text[text.index("</inertial>", start) + 11 :])
+    massless = ai.load_robot(str(urdf))
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(massless), gains=ai.Gains.paper())
+    assert np.all(
+        np.isfinite(
+            ctrl.step(
+                np.array([0.3, 0.2]),
+                np.zeros(2),
+                np.array([0.3, 0.2]),
+                np.zeros(2),
+                np.zeros(2),
+                dt,
+            )
+        )
+    )

@@ -51,6 +51,20 @@ def test_rotor_parameters_of_an_unknown_joint_are_named(tmp_path):
     np.testing.assert_array_equal(ai.load_robot("paper_2dof").model.armature, [0.267, 0.267])
 
 
+def test_an_srdf_pinocchio_reads_but_xml_does_not_still_loads(tmp_path):
+    """The joint-name check parses the SRDF as XML; where that fails (an undeclared
+    ``xacro:`` prefix) it steps aside and Pinocchio reads the file as before (review 9c)."""
+    srdf = tmp_path / "xacro.srdf"
+    srdf.write_text(
+        '<robot name="paper_2dof"><xacro:property name="m" value="1"/><rotor_params>'
+        '<joint name="joint1" mass="0.267" gear_ratio="1.0"/>'
+        '<joint name="joint2" mass="0.267" gear_ratio="1.0"/>'
+        "</rotor_params></robot>"
+    )
+    robot = ai.load_robot("paper_2dof", srdf=srdf)
+    np.testing.assert_array_equal(robot.model.armature, [0.267, 0.267])
+
+
 def test_a_lock_given_as_cos_sin_is_its_angle():
     """``(cos, sin)`` (how ``Robot.locked_joints`` reports a continuous joint) locks at the
     angle ``atan2(sin, cos)``: the same robot as the angle itself."""

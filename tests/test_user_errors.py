@@ -186,10 +186,12 @@ def _bad_calls(robot: ai.Robot) -> list[tuple[str, object]]:
         ("safeguards.torque_limit", lambda: ai.Safeguards(torque_limit=True)),
         ("safeguards.torque_limit", lambda: ai.Safeguards(torque_limit="5")),
         ("safeguards.parameter_lower", lambda: ai.Safeguards(parameter_lower=[True, False])),
+        ("gain", lambda: ai.MomentumObserver(robot, gain=[1.0, [2.0, 3.0]])),  # ragged
+        ("safeguards.parameter_lower", lambda: ai.Safeguards(parameter_lower=[1.0, [2.0]])),
     ]
 
 
-@pytest.mark.parametrize("index", range(10))
+@pytest.mark.parametrize("index", range(12))
 def test_more_bad_inputs_are_named(paper_robot, index):
     """Each of these used to raise a bare NumPy or Python error (a shape mismatch, an
     IndexError, an AttributeError) or be taken (True as a gain of 1, the text "5" as a

@@ -60,11 +60,9 @@ def positive_scalar(name: str, value: Any, *, allow_zero: bool = False) -> float
 def positive_diagonal(name: str, value: ArrayLike, size: int) -> FloatArray:
     """Return a gain given as a scalar or a diagonal as a positive vector of length ``size``
     (boolean, complex and text values are refused, as by :func:`vector`)."""
-    if isinstance(value, bool) or np.asarray(value).dtype.kind in "cbUS":
-        raise InvalidArgument(
-            name, f"a positive scalar or a vector of length {size}", _describe(value)
-        )
     try:
+        if isinstance(value, bool) or np.asarray(value).dtype.kind in "cbUS":
+            raise TypeError(type(value).__name__)
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as error:
         raise InvalidArgument(

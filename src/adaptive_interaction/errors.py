@@ -154,9 +154,9 @@ class InsufficientExcitation(UserWarning):
 
 class DivergingDamping(UserWarning):
     """A warning: at the first step's configuration the damping ``K_D`` is too heavy for
-    the arm's inertia at this control period (``λ_max(B⁻¹ K_D) dt > 2``), so in a closed
-    loop ``σ`` grows each period (:meth:`~adaptive_interaction.control.Gains.for_robot`
-    sizes ``K_D`` to the arm)."""
+    the arm's inertia at this control period (``(λ_max(B⁻¹ K_D) + Λ) dt > 2``), so in a
+    closed loop the errors grow each period
+    (:meth:`~adaptive_interaction.control.Gains.for_robot` sizes ``K_D`` to the arm)."""
 
 
 class UnresolvedContact(UserWarning):

@@ -52,7 +52,7 @@ from ..errors import InvalidArgument, NonFiniteTorque
 from ..robot import Robot
 from .estimate import AugmentedEstimate
 from .frozen_dynamics import FrozenParameterDynamics
-from .gains import Gains, GainSchedule
+from .gains import MAX_SLOPE_STEP, Gains, GainSchedule
 from .laws import EuclideanLaw, LogCholeskyLaw
 from .mixing import BLOCKS, INPUTS, ErrorMixing, check_finite
 from .paths import InverseDynamicsPath, RegressorPath
@@ -60,11 +60,9 @@ from .phase import Phase
 from .safeguards import EstimateGuard, Safeguards
 
 PARAMETRIZATIONS = ("euclidean", "log-cholesky")
+__all__ = ["MAX_SLOPE_STEP", "PARAMETRIZATIONS", "AdaptiveInteractionController"]
 _FLOAT64 = np.dtype(np.float64)
 _WORLD_ALIGNED = pin.LOCAL_WORLD_ALIGNED  # the tip Jacobian's frame (J of eqs. 3 and 15)
-#: Largest ``Λ dt`` a step accepts: the errors' mixing is a first-order discretisation of
-#: ``σ = q̃̇ + Λ q̃``; at ``Λ dt = 1`` one period spans the whole error decay (``dt = 1 s``
-#: with the paper's gains moved ``π̂`` by 2.2 in one step).
 
 
 class AdaptiveInteractionController:

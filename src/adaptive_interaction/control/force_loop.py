@@ -70,9 +70,11 @@ class ForceLoop:
 
     @normal.setter
     def normal(self, value: FloatArray) -> None:
-        normal = vector("normal", value, 3)
-        if abs(math.sqrt(float(normal @ normal)) - 1.0) > 1e-9:
-            raise InvalidArgument("normal", "a unit 3-vector", normal)
+        fast = isinstance(value, np.ndarray) and value.shape == (3,) and value.dtype == np.float64
+        normal = value if fast else vector("normal", value, 3)
+        n0, n1, n2 = normal.tolist()  # (floats: the schedule sets n̂ every period)
+        if not abs(math.sqrt(n0 * n0 + n1 * n1 + n2 * n2) - 1.0) <= 1e-9:  # (NaN fails too)
+            raise InvalidArgument("normal", "a finite unit 3-vector", normal)
         self._normal = normal
 
     @property

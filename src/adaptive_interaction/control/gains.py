@@ -16,11 +16,16 @@ from ..dynamics.wrench import wrench_indices
 from ..errors import DivergingDamping, InvalidArgument, ModelError, UnresolvedContact
 from ..robot import Robot
 
-#: The largest ``Λ dt`` a control period may have (the sliding surface's discretisation).
+#: The largest ``Λ dt`` a control period may have: the errors' mixing is a first-order
+#: discretisation of ``σ = q̃̇ + Λ q̃``; at ``Λ dt = 1`` one period spans the whole error
+#: decay (``dt = 1 s`` with the paper's gains moved ``π̂`` by 2.2 in one step).
 MAX_SLOPE_STEP = 0.5
-#: The ``λ_max(B⁻¹ K_D) dt`` the controller refuses beyond: ``−K_D σ`` is held over the
-#: period, so ``σ`` is multiplied by about ``1 − λ dt`` per step, which diverges beyond 2.
-#: (:meth:`Gains.for_robot` designs for at most :data:`MAX_DAMPING_STEP`, a quarter of it.)
+#: The ``(λ_max(B⁻¹ K_D) + max Λ) dt`` beyond which the loop of (7) diverges: with a
+#: matched model and the torque held over the period, each joint's error obeys
+#: ``ë = −(λ + Λ) ė − λ Λ e`` sampled at ``dt``, whose characteristic polynomial has a
+#: root at ``z = −1`` when ``(λ + Λ) dt = 2`` (review 9c; measured on the paper arm at
+#: ``Λ dt = 0.5``: ``λ dt = 1.4`` stable, 1.55 diverging). (:meth:`Gains.for_robot`
+#: designs for ``λ dt`` at most :data:`MAX_DAMPING_STEP`.)
 DIVERGING_DAMPING_STEP = 2.0
 #: The largest ``ω_c dt`` at which a loop resolves a contact of natural frequency
 #: ``ω_c = √(k / m_n)`` (:mod:`adaptive_interaction.scenarios.contact_rate`).
@@ -255,27 +260,30 @@ class GainSchedule:
 
     def checked_period(self, dt: float, q: FloatArray) -> float:
         """``dt`` checked against ``Λ`` (:func:`checked_period`) and against the damping:
-        a :class:`DivergingDamping` warning, once, if ``λ_max(B⁻¹ K_D) dt >
+        a :class:`DivergingDamping` warning, once, if ``(λ_max(B⁻¹ K_D) + max Λ) dt >
         DIVERGING_DAMPING_STEP`` with ``B`` at the first valid ``q`` (nq,) after the gains
-        are set (a light arm under heavy ``K_D`` diverges in a few steps: the sampled ``σ``
-        is multiplied by ``1 − λ dt`` each period). A warning, not an error: a single step
-        off the loop (a test, an analysis) is still a valid evaluation of (7)."""
+        are set (a light arm under heavy ``K_D`` diverges in a few steps). A warning, not
+        an error: a single step off the loop (a test, an analysis) is still a valid
+        evaluation of (7); and none where ``B`` is singular (a joint moving no mass)."""
         dt = checked_period(dt, self.max_slope)
         if self._damping_rate is None:
             if not _valid_configuration(self.robot.model, q):
                 return dt  # (the step's input checks name it)
-            self._damping_rate = damping_rate(self.robot, q, self._damping_bound)
-            self._damping_warned = False
-        rate = self._damping_rate
+            try:
+                rate = damping_rate(self.robot, q, self._damping_bound)
+            except (ModelError, np.linalg.LinAlgError):
+                rate = 0.0  # (B singular: no rate to check, the plant names the joint)
+            self._damping_rate, self._damping_warned = rate, False
+        rate = self._damping_rate + max(self.max_slope, self.max_slope_end)
         if rate * dt > DIVERGING_DAMPING_STEP and not self._damping_warned:
             self._damping_warned = True  # (once per gains and period: a jitter moves dt)
             warnings.warn(
                 f"gains.k_d = {self._damping_bound} N m s/rad is too heavy for "
-                f"{self.robot.name} at dt = {dt:g} s: λ_max(B⁻¹ K_D) = {rate:.3g} /s at the "
-                f"first step's q, so λ dt = {rate * dt:.3g} > {DIVERGING_DAMPING_STEP:g} and "
-                f"σ grows each period in a closed loop (dt <= "
-                f"{DIVERGING_DAMPING_STEP / rate:.3g} s needed; Gains.for_robot sizes K_D "
-                "to the arm)",
+                f"{self.robot.name} at dt = {dt:g} s: λ_max(B⁻¹ K_D) + Λ = {rate:.3g} /s at "
+                f"the first step's q, so (λ + Λ) dt = {rate * dt:.3g} > "
+                f"{DIVERGING_DAMPING_STEP:g}: the errors grow each period in a closed loop "
+                f"(dt <= {DIVERGING_DAMPING_STEP / rate:.3g} s needed; Gains.for_robot sizes "
+                "K_D to the arm)",
                 DivergingDamping,
                 stacklevel=4,
             )

@@ -76,10 +76,9 @@ class Safeguards:
             value = getattr(self, name)
             if value is None:
                 continue
-            kind = np.asarray(value).dtype.kind  # (True as 1, or the text "5", are refused)
-            try:
-                if isinstance(value, bool) or kind in "cbUS":
-                    raise TypeError(kind)
+            try:  # (True as 1, or the text "5", are refused)
+                if isinstance(value, bool) or np.asarray(value).dtype.kind in "cbUS":
+                    raise TypeError(type(value).__name__)
                 array = np.array(value, dtype=float)
             except (TypeError, ValueError) as error:
                 raise InvalidArgument(f"safeguards.{name}", "a real array", repr(value)) from error

@@ -221,8 +221,8 @@ def _check_rotor_joints(model: pin.Model, text: str, path: Path) -> None:
     without a word. (A warning: a larger robot's SRDF names joints its arm's URDF lacks.)"""
     try:
         root = ElementTree.fromstring(text)
-    except ElementTree.ParseError as error:
-        raise ModelError(f"srdf: cannot read {path}: {error}") from error
+    except ElementTree.ParseError:
+        return  # (XML Pinocchio's parser may still read, e.g. an undeclared xacro: prefix)
     names = [
         joint.get("name") for params in root.iter("rotor_params") for joint in params.iter("joint")
     ]

@@ -61,8 +61,9 @@ HEIGHT_FRACTIONS = (-0.3, -0.15, 0.0, -0.45, 0.15, 0.3, -0.6)
 LIMIT_MARGIN = 0.05
 #: Contact task length after the stroke's start (wait 1.5 s, slide 3 s, hold 3 s) [s].
 TASK_DURATION = 7.5
-#: The largest press (the gap and three set-point penetrations) a task may need, as a
-#: fraction of the reach: the stroke itself is 0.3 of it, the starts 0.35–0.7 from the base.
+#: A press (the gap and three set-point penetrations) deeper than this fraction of the
+#: reach is named as the cause when no start is found (soft surfaces deeper than this do
+#: build on some arms: the UR5 at 10 N on 100 N/m, a 0.3 m press, review 9c).
 MAX_PRESS_FRACTION = 0.3
 #: Control rates tried, lowest first [Hz] (:func:`_first_reachable`): a stiffer surface
 #: needs a faster loop.
@@ -100,14 +101,6 @@ def arm_task(
     name = name or f"{robot.name}-task"
     two_or_more_dofs(robot.name, robot.nv)  # before the tip check: one joint moves it 1 way
     reach = arm_reach(robot)
-    if press_depth(desired_force, stiffness) > MAX_PRESS_FRACTION * reach.reach:
-        raise InvalidArgument(
-            "stiffness",
-            f"a surface on which h_d = {desired_force:g} N is reached within "
-            f"{MAX_PRESS_FRACTION:g} of the arm's reach ({reach.reach:.3g} m; a stiffer "
-            "surface or a smaller force)",
-            f"{stiffness:g} N/m: a press of {press_depth(desired_force, stiffness):.3g} m",
-        )
     if reach.position_rank < 2:
         raise InvalidArgument(
             "tip_frame",
@@ -152,9 +145,28 @@ def arm_task(
                 )
         except UnreachableTarget:
             pass
-    if reach.position_rank == 3:
-        return _spatial_task(robot, reach, name, desired_force, stiffness, task_duration)
-    return _planar_task(robot, reach, name, desired_force, stiffness, task_duration)
+    task = _spatial_task if reach.position_rank == 3 else _planar_task
+    try:
+        return task(robot, reach, name, desired_force, stiffness, task_duration)
+    except NoTaskFound as error:
+        _explain_a_deep_press(reach, desired_force, stiffness, error)
+        raise
+
+
+def _explain_a_deep_press(
+    reach: ArmReach, force: float, stiffness: float, error: NoTaskFound
+) -> None:
+    """Where no start was found and the press is deep against the reach, raise the
+    surface as the cause (:class:`InvalidArgument`, ``stiffness``) instead of the search's
+    "name another tip frame": h_d / k = 1 m on a 0.6 m arm is not a tip problem."""
+    depth = press_depth(force, stiffness)
+    if depth > MAX_PRESS_FRACTION * reach.reach:
+        raise InvalidArgument(
+            "stiffness",
+            f"a surface on which h_d = {force:g} N is reached within the arm's reach "
+            f"({reach.reach:.3g} m; a stiffer surface or a smaller force)",
+            f"{stiffness:g} N/m: a press of {depth:.3g} m, and no start pose reaches it",
+        ) from error
 
 
 # A tracker factory and how it is described to the scenario: (make, scenario options).

@@ -232,7 +232,10 @@ class MujocoPlant:
         mu = self.options["surface_friction"]
         if value is not None and value.friction != mu:
             raise InvalidArgument(
-                "contact", f"a surface of this plant's friction μ = {mu:g}", value.friction
+                "contact",
+                f"a surface of this plant's friction μ = {mu:g} (plant.contact.translated(...) "
+                "keeps it; another μ needs a new plant)",
+                value.friction,
             )
         disable = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         if value is None:
