@@ -274,7 +274,7 @@ class GainSchedule:
             except (ModelError, np.linalg.LinAlgError):
                 rate = 0.0  # (B singular: no rate to check, the plant names the joint)
             self._damping_rate, self._damping_warned = rate, False
-        rate = self._damping_rate + max(self.max_slope, self.max_slope_end)
+        rate = self._damping_rate + self.max_slope  # (max Λ up to a blend's end)
         if rate * dt > DIVERGING_DAMPING_STEP and not self._damping_warned:
             self._damping_warned = True  # (once per gains and period: a jitter moves dt)
             warnings.warn(
