@@ -194,3 +194,20 @@ class SetOnce:
             kind = type(instance).__name__
             raise AttributeError(f"{kind}.{self.name} is fixed when it is made: make a new one")
         setattr(instance, self.slot, value)
+
+
+class PositiveNumber:
+    """An attribute checked by :func:`positive_scalar` whenever it is set (``allow_zero``:
+    >= 0), read back as a float; stored as ``_<name>`` for the owner's hot paths."""
+
+    def __init__(self, *, allow_zero: bool = False) -> None:
+        self.allow_zero = allow_zero
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name, self.slot = name, f"_{name}"
+
+    def __get__(self, instance: object, owner: type | None = None) -> Any:
+        return self if instance is None else getattr(instance, self.slot)
+
+    def __set__(self, instance: object, value: Any) -> None:
+        setattr(instance, self.slot, positive_scalar(self.name, value, allow_zero=self.allow_zero))

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from .._validation import FloatArray, positive_scalar, unit_vector, vector
+from .._validation import FloatArray, PositiveNumber, positive_scalar, unit_vector, vector
 from ..errors import InvalidArgument, NonFiniteValue
 
 
@@ -47,6 +47,17 @@ class ForceLoop:
             only the reference's feed-forward acceleration).
     """
 
+    #: ``h_d`` [N] >= 0, ``k_f`` [m/(N s)] > 0, ``|δx_n|``'s bound [m] > 0, ``k_v`` [m/N] >= 0:
+    #: checked whenever they are set, as by the constructor.
+    desired_force = PositiveNumber(allow_zero=True)
+    gain = PositiveNumber()
+    max_shift = PositiveNumber()
+    rate_gain = PositiveNumber(allow_zero=True)
+    _desired_force: float  # (their stored values, read directly by update)
+    _gain: float
+    _max_shift: float
+    _rate_gain: float
+
     def __init__(
         self,
         normal: FloatArray,
@@ -62,7 +73,6 @@ class ForceLoop:
         self.max_shift = max_shift
         self.reset()
 
-    # The settings are checked whenever they are set, as by the constructor.
     @property
     def normal(self) -> FloatArray:
         """``n``, unit (3,): reassigned with a unit vector (within 1e-9)."""
@@ -76,42 +86,6 @@ class ForceLoop:
         if not abs(math.sqrt(n0 * n0 + n1 * n1 + n2 * n2) - 1.0) <= 1e-9:  # (NaN fails too)
             raise InvalidArgument("normal", "a finite unit 3-vector", normal)
         self._normal = normal
-
-    @property
-    def desired_force(self) -> float:
-        """``h_d`` [N], >= 0."""
-        return self._desired_force
-
-    @desired_force.setter
-    def desired_force(self, value: float) -> None:
-        self._desired_force = positive_scalar("desired_force", value, allow_zero=True)
-
-    @property
-    def gain(self) -> float:
-        """``k_f`` [m/(N s)], > 0."""
-        return self._gain
-
-    @gain.setter
-    def gain(self, value: float) -> None:
-        self._gain = positive_scalar("gain", value)
-
-    @property
-    def max_shift(self) -> float:
-        """``|δx_n|``'s bound [m], > 0."""
-        return self._max_shift
-
-    @max_shift.setter
-    def max_shift(self, value: float) -> None:
-        self._max_shift = positive_scalar("max_shift", value)
-
-    @property
-    def rate_gain(self) -> float:
-        """``k_v`` [m/N], >= 0."""
-        return self._rate_gain
-
-    @rate_gain.setter
-    def rate_gain(self, value: float) -> None:
-        self._rate_gain = positive_scalar("rate_gain", value, allow_zero=True)
 
     def reset(self, shift: float = 0.0) -> None:
         """Set the shift (default zero) at rest."""
