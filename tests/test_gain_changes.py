@@ -120,10 +120,13 @@ def test_the_damping_check_follows_new_gains_and_skips_a_bad_first_q(tmp_path):
     """``set_gains`` checks its K_D again at the next step (here up to a blend's end); a
     non-finite first ``q`` is named as such, not used for the inertia."""
     robot = _light_arm(tmp_path)
-    ctrl = ai.AdaptiveInteractionController(ai.Regressor(robot))
     q, zero = np.array([0.2, 0.6, -0.9]), np.zeros(3)
+    heavy = ai.AdaptiveInteractionController(ai.Regressor(robot), gains=ai.Gains.paper())
     with pytest.raises(ai.NonFiniteValue, match="q"):
-        ctrl.step(np.array([np.nan, 0.6, -0.9]), zero, q, zero, zero, 1e-3)
+        heavy.step(np.array([np.nan, 0.6, -0.9]), zero, q, zero, zero, 1e-3)
+    with pytest.warns(ai.DivergingDamping):  # (a rate taken at the NaN q would be NaN: silent)
+        heavy.step(q, zero, q, zero, zero, 1e-3)
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(robot))
     ctrl.step(q, zero, q, zero, zero, 1e-3)
     ctrl.set_gains(ai.Gains.paper(), blend_time=0.5)
     with pytest.warns(ai.DivergingDamping):

@@ -213,7 +213,10 @@ def test_lists_are_still_taken_where_vectors_are(paper_robot):
         1.0, [0.0, 0.0, 1.0], (0.01, 0.0, 0.0)
     )
     np.testing.assert_allclose(position, [1.0, 0.0, 0.01], atol=1e-15)
-    assert ai.MomentumObserver(paper_robot, gain=[40, 50]) is not None
+    observer = ai.MomentumObserver(paper_robot, gain=[40, 50])  # a list of ints is taken
+    observer.reset(np.zeros(2), np.zeros(2))
+    with pytest.raises(ai.InvalidArgument, match="for gain 50 1/s"):  # read as diag(40, 50)
+        observer.update(np.zeros(2), np.zeros(2), np.zeros(2), 0.041)
 
 
 @pytest.mark.parametrize("command", ["run", "sweep"])

@@ -235,7 +235,7 @@ class AdaptiveInteractionController:
         stale = self._id_stale and not regressor_path
         if type(dt) is not float or dt != self._last_dt or stale or not self._period_checked:
             dt = self._last_dt = self._schedule.checked_period(dt, inputs[0])
-            self._period_checked = True
+            self._period_checked = self._schedule.damping_known  # (else again, at a valid q)
             if stale:
                 self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂
             else:

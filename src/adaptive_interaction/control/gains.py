@@ -258,6 +258,11 @@ class GainSchedule:
             self.k_d, self.lam = k_d, lam
         self._update_max_slope()
 
+    @property
+    def damping_known(self) -> bool:
+        """Whether :meth:`checked_period` has had a valid ``q`` for the damping's rate."""
+        return self._damping_rate is not None
+
     def checked_period(self, dt: float, q: FloatArray) -> float:
         """``dt`` checked against ``Λ`` (:func:`checked_period`) and against the damping:
         a :class:`DivergingDamping` warning, once, if ``(λ_max(B⁻¹ K_D) + max Λ) dt >
