@@ -1,12 +1,16 @@
-"""The plant's integrators: the two-joint float RK4 is the stacked NumPy RK4, number for
-number.
+"""The plant's integrators: the two-joint float RK4 is the stacked NumPy RK4, to rounding.
 
-:class:`TwoJointRK4` claims the same operations in the same order as :class:`StackedRK4`,
-so the tests ask for equality, not closeness: a dropped term or a reordered sum shows as
-a difference in the last bits. The states cover both sides of the surface, the paper's
-plane and a tilted one (whose normal has two components: a transposed Jacobian shows),
-and a different friction per joint; with Coulomb friction 2000 of them (``math.tanh``
-rounds otherwise than NumPy's in a few: that mutation fails only with enough states).
+:class:`TwoJointRK4` takes the same operations in the same order as :class:`StackedRK4`,
+except where NumPy hands a product to BLAS (the stages' weighted sum, ``Jᵀ f``): there the
+kernel the machine picks (FMA or not, its own order of the sums) rounds otherwise, by at
+most one ulp of a term (0.5 ulp of ``max(|x|, 1)`` measured over these states with the
+Haswell kernel; bit-equal with Prescott). So the states are compared to
+:data:`ROUNDING` ``= 8 eps`` of ``max(|x|, 1)``, not bit for bit: a dropped term, a swapped
+joint index or a transposed Jacobian moves them by 1e-9 or more, far outside it; a
+reassociated sum or ``math.tanh`` for NumPy's (one ulp) is within it and is not caught here.
+The states cover both sides of the surface, the paper's plane and a tilted one (whose
+normal has two components: a transposed Jacobian shows), a different friction per joint,
+and Coulomb friction.
 """
 
 from __future__ import annotations
@@ -43,6 +47,17 @@ def _states(count: int, seed: int = 0):
         )
 
 
+#: Tolerance of the float RK4 against the NumPy one, relative to ``max(|x|, 1)`` (the
+#: module docstring: one ulp of BLAS rounding, with margin).
+ROUNDING = 8.0 * np.finfo(float).eps
+
+
+def assert_same_step(actual: tuple, expected: tuple) -> None:
+    """``(q, q̇)`` after one step equal to rounding (:data:`ROUNDING`)."""
+    for value, reference in zip(actual, expected, strict=True):
+        np.testing.assert_allclose(value, reference, rtol=ROUNDING, atol=ROUNDING)
+
+
 #: The paper arm's tip at the start of its contact path [m] (on the paper's plane).
 START_TIP = np.array([0.25, 0.0, -0.297])
 
@@ -67,29 +82,27 @@ def test_two_joint_float_rk4_is_the_stacked_rk4(contact: str, substeps: int) -> 
         inside += bool(np.any(plant.contact_wrench() != 0.0))
         expected = stacked.integrate(q, dq, tau, 1e-3 / substeps, substeps, plant.acceleration)
         plant.step(tau, 1e-3, substeps)
-        np.testing.assert_array_equal(plant.q, expected[0])
-        np.testing.assert_array_equal(plant.dq, expected[1])
+        assert_same_step((plant.q, plant.dq), expected)
     if surface is not None:  # the states cover both sides of the surface
         assert 20 < inside < 180
 
 
 def test_two_joint_float_rk4_with_coulomb_friction_is_the_stacked_rk4() -> None:
-    """The Coulomb term goes through NumPy's tanh in both (``math.tanh`` rounds
-    differently: 5.6e-16 rad after a few steps, review 8)."""
+    """The Coulomb term, at slow joints where ``tanh(q̇ / v_c)`` is away from saturation."""
     plant = ai.PinocchioPlant(_robot(coulomb=(0.3, 0.2)), _surface("tilted"))
     stacked = StackedRK4(2)
     for q, dq, tau in _states(2000, seed=1):
         plant.reset(q, dq * 0.01)  # slow joints: tanh(q̇ / v_c) away from its saturation
         expected = stacked.integrate(plant.q, plant.dq, tau, 1e-3, 1, plant.acceleration)
         plant.step(tau, 1e-3)
-        np.testing.assert_array_equal(plant.q, expected[0])
-        np.testing.assert_array_equal(plant.dq, expected[1])
+        assert_same_step((plant.q, plant.dq), expected)
 
 
 @pytest.mark.parametrize("surface", ["frictional plane", "sphere"])
 def test_other_contacts_take_the_stacked_rk4(surface: str) -> None:
     """A frictional plane or a curved surface is not computed in floats: the plant's
-    step is then the NumPy RK4 itself."""
+    step is then the NumPy RK4 itself: the same operations on one machine, so equal bit
+    for bit."""
     plane = ai.scenarios.get("paper").contact
     contact = (
         dataclasses.replace(plane, friction=0.5)

@@ -94,7 +94,13 @@ def test_the_random_motion_each_cached_one_replaced(name: str) -> None:
     random = random_motion_scenario(name)
     registered = ai.scenarios.get(name)
     assert random.free_motion.duration == record["random_duration"] > 15.0
-    np.testing.assert_array_equal(random.free_motion.posture, registered.free_motion.posture)
+    # The cache holds the posture the IK found where the record was made; here the same
+    # Newton iteration runs on this machine's BLAS kernel. It stops at a residual < 1e-11 m,
+    # so two runs agree to rounding, not bit for bit (3.3e-16 rad measured across kernels):
+    # 1e-12 rad is far below any posture another start or surface would give.
+    np.testing.assert_allclose(
+        random.free_motion.posture, registered.free_motion.posture, rtol=0.0, atol=1e-12
+    )
     assert surface_of(random)[0].tolist() == surface_of(registered)[0].tolist()
     assert random.parametrization == "euclidean" and not random.batch_fit
 

@@ -62,6 +62,18 @@ def colour_pixels(image: np.ndarray, rgb: tuple[float, float, float], tol: float
     return int(np.sum(np.all(np.abs(image[..., :3] - np.array(rgb)) < tol, axis=-1)))
 
 
+def changed_pixels(first: np.ndarray, second: np.ndarray) -> int:
+    """Pixels whose colour differs by more than 0.3 (summed over the channels)."""
+    return int(np.sum(np.abs(first - second).sum(axis=-1) > 0.3))
+
+
+#: Virtual time budgets of the late screenshot [ms], tried in turn (the early one: 1500).
+LATE_BUDGETS = (4500, 9000, 18000)
+#: Changed pixels that show the arm moved: the links sweep a few thousand between the
+#: shots; an idle page changes by antialiasing noise (14 seen).
+MOVED_PIXELS = 500
+
+
 @pytest.fixture(scope="module")
 def paper_log():
     scenario = ai.scenarios.get("paper")
@@ -76,9 +88,15 @@ def test_replay_renders_robot_and_forces_in_a_real_browser(paper_log, tmp_path):
     html = page.read_text()
     assert "<script" in html and "http://" not in html.split("<script", 1)[1][:200]
     early_log = screenshot(page, tmp_path / "early.png", 1500)
-    late_log = screenshot(page, tmp_path / "late.png", 4500)
     early = matplotlib.image.imread(tmp_path / "early.png")
-    late = matplotlib.image.imread(tmp_path / "late.png")
+    # The page's load eats an unknown part of the virtual time budget (more on a loaded
+    # machine), so the late shot is retaken with a longer budget until the arm has moved:
+    # a page that does not animate stays equal to the early shot on every try and fails.
+    for budget in LATE_BUDGETS:
+        late_log = screenshot(page, tmp_path / "late.png", budget)
+        late = matplotlib.image.imread(tmp_path / "late.png")
+        if changed_pixels(early, late) > MOVED_PIXELS:
+            break
     for image in (early, late):
         # The robot's white links, the red true-force and yellow estimated-force arrows
         # (0.8 N drawn 10 cm long) are all on screen; 30 pixels is a few percent of each.
@@ -86,7 +104,7 @@ def test_replay_renders_robot_and_forces_in_a_real_browser(paper_log, tmp_path):
         assert colour_pixels(image, (0.87, 0.13, 0.13)) > 30
         assert colour_pixels(image, (1.0, 0.8, 0.0)) > 30
     # The animation plays: the arm slides along the surface between the two times.
-    assert np.sum(np.abs(early - late).sum(axis=-1) > 0.3) > 500
+    assert changed_pixels(early, late) > MOVED_PIXELS
     for text in (early_log, late_log):
         assert "Uncaught" not in text
 

@@ -99,7 +99,8 @@ def rk4_on_manifold(
 
 class TwoJointRK4:
     """:class:`StackedRK4` for two joints (``nq = nv = 2``, the paper's arm), in Python
-    floats: the same operations in the same order, so the same numbers (tested), at about
+    floats: the same operations in the same order, so the same numbers to one ulp (tested;
+    the stacked RK4's BLAS products round by the machine's kernel, these do not), at about
     half the cost (a NumPy call costs ~0.4 µs on a 2-vector, a float operation ~30 ns).
 
     Args:
