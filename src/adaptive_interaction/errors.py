@@ -152,6 +152,11 @@ class InsufficientExcitation(UserWarning):
     identified parameters may not have converged."""
 
 
+class IdentificationRejected(UserWarning):
+    """A warning: the least-squares fit of the free motion predicted held-out torque no
+    better than the estimate it was to replace, so the run keeps that estimate."""
+
+
 class DivergingDamping(UserWarning):
     """A warning: at the first step's configuration the damping ``K_D`` is too heavy for
     the arm's inertia at this control period (``(λ_max(B⁻¹ K_D) + Λ) dt > 2``), so in a

@@ -41,6 +41,12 @@ class Log:
             [N, N m] (N, 6): ``|ĥ − h|`` cannot be resolved below it by any sensorless
             estimate (:func:`~adaptive_interaction.estimation.stiction_bound`); zero in the
             components that are not estimated and on arms without Coulomb friction.
+        h_model_bound: What the model's uncertainty hides from the estimate per component,
+            world-aligned [N, N m] (N, 6): three standard deviations of ``ĥ − h`` from the
+            identified parameters' covariance and the model error left
+            (:func:`~adaptive_interaction.estimation.model_bounds`), from the step the
+            identification ended (or the first, with a stated ``model_uncertainty``);
+            zero before, where nothing estimates it, and in components not estimated.
         h_observer: The momentum observer's wrench estimate at the step's state (N, 6)
             (NaN without an observer).
         excitation: Windowed excitation of (12) after the step (N, 3): rank, smallest
@@ -67,6 +73,7 @@ class Log:
     shift: FloatArray
     in_contact: np.ndarray
     h_bound: FloatArray
+    h_model_bound: FloatArray
     h_observer: FloatArray
     excitation: FloatArray
     wrench_excitation: FloatArray
@@ -100,7 +107,12 @@ class Log:
             )
         try:
             with np.load(path, allow_pickle=False) as data:
-                arrays = {name: np.array(data[name]) for name in LOG_ARRAYS}
+                arrays = {name: np.array(data[name]) for name in LOG_ARRAYS if name in data}
+                for name in set(LOG_ARRAYS) - set(arrays):  # a column newer than the file
+                    width, dtype, fill = COLUMNS[name]
+                    if not isinstance(width, int):
+                        raise KeyError(name)
+                    arrays[name] = np.full((len(arrays["t"]), width), fill, dtype=dtype)  # type: ignore[call-overload]
                 metadata = json.loads(str(data["metadata"]))
         except (OSError, KeyError, ValueError) as error:
             raise InvalidArgument(
@@ -136,6 +148,7 @@ COLUMNS: dict[str, tuple[int | str | None, object, object]] = {
     "shift": (None, float, 0.0),
     "in_contact": (None, bool, False),
     "h_bound": (6, float, 0.0),
+    "h_model_bound": (6, float, 0.0),
     "h_observer": (6, float, np.nan),
     "excitation": (3, float, np.nan),
     "wrench_excitation": (3, float, np.nan),

@@ -3,6 +3,10 @@
 * the generalized-momentum observer (``scenario.observer_gain``), logged as ``h_observer``;
 * the stiction ambiguity of the wrench estimate (:func:`~adaptive_interaction.estimation.
   stiction_bound`), logged as ``h_bound`` on arms whose model has Coulomb friction;
+* the model bound of the estimate (:func:`~adaptive_interaction.estimation.model_bounds`),
+  logged as ``h_model_bound``: from the identification's covariance once a batch fit is
+  accepted, else from the scenario's stated ``model_uncertainty`` of the initial
+  parameters (on regressors of the full ``π``);
 * the excitation monitor of (12) and (18) (``scenario.excitation_window``), logged as
   ``excitation`` and ``wrench_excitation``, with a warning
   (:class:`~adaptive_interaction.errors.InsufficientExcitation`) as the exciting motion
@@ -18,8 +22,15 @@ import numpy as np
 from .._validation import FloatArray
 from ..control import AdaptiveInteractionController
 from ..dynamics.base_parameters import BaseParameters
-from ..errors import InsufficientExcitation
-from ..estimation import ExcitationMonitor, MomentumObserver, stiction_bound
+from ..errors import IdentificationRejected, InsufficientExcitation
+from ..estimation import (
+    ExcitationMonitor,
+    Identification,
+    MomentumObserver,
+    model_bounds,
+    prior_base_covariance,
+    stiction_bound,
+)
 from ..estimation.stiction import stiction_bounds
 from .log import Recorder
 from .scenario import Scenario
@@ -76,6 +87,37 @@ class Monitors:
             self._recorded = 0
         self._previous_tau = np.zeros(ctrl.nv)
         self._previous_dt = scenario.dt
+        #: ``(Cov(β̂), e_j, first step)`` of the model bound, or ``None`` (no bound).
+        self._model: tuple[FloatArray, FloatArray, int] | None = None
+        if scenario.model_uncertainty > 0.0 and regressor.base is None:
+            self._model = (self._prior_covariance(), np.zeros(ctrl.nv), 0)
+
+    def _prior_covariance(self) -> FloatArray:
+        """``Cov(β)`` of the initial parameters at the scenario's ``model_uncertainty``."""
+        regressor = self.ctrl.regressor
+        return prior_base_covariance(
+            BaseParameters.of(regressor),
+            self.ctrl.theta_hat,
+            regressor.n_inertial,
+            self.scenario.model_uncertainty,
+        )
+
+    def identified(self, identification: Identification, k: int) -> None:
+        """The batch fit at step ``k``: its covariance bounds the estimate from then on; if
+        it was rejected, warn, and the stated prior uncertainty (if any) stays."""
+        if identification.accepted:
+            assert identification.base_covariance is not None
+            self._model = (identification.base_covariance, identification.residual, k)
+            return
+        warnings.warn(
+            IdentificationRejected(
+                f"{self.scenario.name}: the least-squares fit of the free motion predicts "
+                f"held-out torque no better than the current estimate (weighted RMS "
+                f"{identification.held_out_fit:.3g} against {identification.held_out_prior:.3g}"
+                "): the run keeps the current estimate"
+            ),
+            stacklevel=6,
+        )
 
     def record(self, k: int, q: FloatArray, dq: FloatArray, tau: FloatArray, dt: float) -> None:
         """Update on step ``k``'s measurement ``(q, q̇)`` and torque ``tau`` over ``dt``."""
@@ -113,10 +155,13 @@ class Monitors:
         velocities[k] = dq
         self._recorded = k + 1
 
-    def finish(self) -> None:
-        """Write ``h_bound`` of the recorded steps: :func:`~adaptive_interaction.estimation.
-        stiction_bound` evaluated for all of them in one batch (the same products and
-        solves as step by step), or step by step if one ``S J`` is singular."""
+    def finish(self, steps: int) -> None:
+        """Write the bounds of the ``steps`` recorded rows: ``h_bound``
+        (:func:`~adaptive_interaction.estimation.stiction_bound` evaluated for all of them
+        in one batch, the same products and solves as step by step, or step by step if
+        one ``S J`` is singular) and ``h_model_bound``."""
+        if self._model is not None:
+            self._write_model_bounds(steps)
         if not self._stiction or self._recorded == 0:
             return
         n, ctrl = self._recorded, self.ctrl
@@ -134,6 +179,29 @@ class Monitors:
                 ]
             )
         rows[:n, columns] = bounds
+
+    def _write_model_bounds(self, steps: int, chunk: int = 2000) -> None:
+        """``h_model_bound`` from the model's first step on, at the logged state and the
+        reference's velocity and acceleration (``q̇_r``, ``q̈_r`` differ from them by
+        ``Λ q̃``, small where the bound matters: in contact, at rest)."""
+        assert self._model is not None
+        covariance, residual, first = self._model
+        ctrl, rows = self.ctrl, self.recorder
+        regressor = ctrl.regressor
+        base = BaseParameters.of(regressor)
+        columns = list(ctrl.wrench_indices)
+        Y = np.zeros((ctrl.nv, regressor.n_params))
+        for begin in range(first, steps, chunk):
+            stop = min(begin + chunk, steps)
+            jacobians = np.array([ctrl.wrench_jacobian(q) for q in rows["q"][begin:stop]])
+            regressors = np.zeros((stop - begin, ctrl.nv, base.n_base))
+            for i, k in enumerate(range(begin, stop)):
+                regressor.evaluate(
+                    rows["q"][k], rows["dq"][k], rows["dq_d"][k], rows["ddq_d"][k], Y
+                )
+                base.select(Y, out=regressors[i])
+            bounds = model_bounds(jacobians, regressors, covariance, residual)
+            rows["h_model_bound"][begin:stop, columns] = bounds
 
     def identification_ended(self) -> None:
         """Warn if the free phase excited fewer combinations than are identifiable (the base

@@ -20,7 +20,12 @@ from ..control import AdaptiveInteractionController
 from ..dynamics import physical_violations
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument, NotObservable, SimulationDiverged
-from ..estimation import joint_accelerations, offline_fit
+from ..estimation import (
+    Identification,
+    aligned_samples,
+    guarded_identification,
+    identification_cutoff,
+)
 from ..reference import ClosedLoopIK, InverseKinematics, Tracker, two_link_ik
 from ..robot import Robot
 from .faults import Disturbances
@@ -245,37 +250,35 @@ def simulate(
             run.step(k, monitor)
         if progress is not None:
             progress(stop, run.steps)
-    run.monitors.finish()
+    run.monitors.finish(run.steps)
     return run.recorder.finish(_metadata(scenario, ctrl, run))
 
 
-#: Every ``BATCH_DECIMATION``-th control step of the exciting motion enters ``batch_fit``.
-BATCH_DECIMATION = 10
-
-
-def batch_estimate(
+def batch_identification(
     ctrl: AdaptiveInteractionController, rows: dict[str, FloatArray], end: int
-) -> FloatArray:
-    """The physically consistent least-squares ``π̂`` of the first ``end`` rows.
+) -> Identification:
+    """The guarded least-squares identification of the first ``end`` rows.
 
-    ``rows`` holds ``t``, ``tau`` and the *measured* ``q``, ``dq`` (what the controller saw,
-    sensor noise and faults included). ``q̈`` by central differences of ``q̇``, ``τ``
-    averaged over the same two periods (it is held through each), every
-    :data:`BATCH_DECIMATION`-th row; the fit starts
-    from the controller's current ``π̂`` (physical with the log-Cholesky law, else the
-    URDF's values).
+    ``rows`` holds ``t``, ``tau``, the reference ``ddq_d`` and the *measured* ``q``, ``dq``
+    (what the controller saw, sensor noise and faults included). The samples are
+    zero-phase filtered at a cutoff from the reference's spectrum and aligned for the
+    measurement delay the data shows (:func:`~adaptive_interaction.estimation.
+    aligned_samples`); the fit starts from
+    the controller's current ``π̂`` (physical with the log-Cholesky law, else the URDF's
+    values) and replaces it only if it predicts held-out torque better
+    (:func:`~adaptive_interaction.estimation.guarded_identification`).
     """
-    times, dq, tau = rows["t"][:end], rows["dq"][:end], rows["tau"][:end]
-    ddq = joint_accelerations(times, dq)
-    held = tau.copy()
-    held[1:] = 0.5 * (tau[:-1] + tau[1:])
-    keep = np.arange(1, end - 1, BATCH_DECIMATION)
-    regressor = ctrl.regressor
-    prior = ctrl.theta_hat
-    if physical_violations(regressor, prior):
-        prior = regressor.true_parameters()
-    fit = offline_fit(regressor, rows["q"][keep], dq[keep], ddq[keep], held[keep], prior=prior)
-    return fit.parameters
+    times = rows["t"][:end]
+    model, regressor = ctrl.model, ctrl.regressor
+    samples = aligned_samples(
+        regressor,
+        (times, rows["q"][:end], rows["dq"][:end], rows["tau"][:end]),
+        identification_cutoff(times, rows["ddq_d"][:end]),
+        filter_position=model.nq == model.nv,
+    )
+    current = ctrl.theta_hat.copy()
+    start = regressor.true_parameters() if physical_violations(regressor, current) else current
+    return guarded_identification(regressor, samples, current, start=start)
 
 
 def _in_box(parameters: FloatArray, ctrl: AdaptiveInteractionController) -> FloatArray:
@@ -339,7 +342,10 @@ class _Run:
         if self.scenario.batch_fit:
             assert self.measured is not None
             rows = {**self.recorder.arrays, **self.measured}
-            self.ctrl.theta_hat = _in_box(batch_estimate(self.ctrl, rows, self.k), self.ctrl)
+            identification = batch_identification(self.ctrl, rows, self.k)
+            self.monitors.identified(identification, self.k)
+            if identification.accepted:
+                self.ctrl.theta_hat = _in_box(identification.parameters, self.ctrl)
 
     def step(self, k: int, monitor: StepMonitor | None) -> None:
         """Control step ``k``: reference, measurement, torque, plant, row."""

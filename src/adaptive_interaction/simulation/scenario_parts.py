@@ -146,13 +146,18 @@ class Identification:
             load of the configuration where contact starts.
         free_phase: Law during the free-motion phase.
         approach_phase: Law during the approach move and the settling rest (default
-            ``free_phase``). A slow, non-exciting move lets law (8) drift along poorly
-            excited directions; ``Phase.FIXED`` freezes what the exciting motion found.
+            ``Phase.FIXED`` with ``batch_fit``, else ``free_phase``). A slow, non-exciting
+            move lets law (8) drift along poorly excited directions, and with a noisy
+            velocity it drifts everywhere (law (8)'s ``Yᵀ σ`` correlates the noise in
+            ``Y`` with the noise in ``σ``); ``Phase.FIXED`` keeps what the motion found.
         batch_fit: As the exciting motion ends, replace ``π̂`` by the physically
             consistent least-squares fit of the motion's measured ``(q, q̇)`` and applied
-            ``τ`` (:func:`~adaptive_interaction.estimation.offline_fit`, started from the
-            current ``π̂``), computed in the loop from the run's own data; law (8) then
-            continues from it.
+            ``τ``, zero-phase filtered
+            (:func:`~adaptive_interaction.estimation.identification_samples`), if it
+            predicts held-out torque better than the current ``π̂``
+            (:func:`~adaptive_interaction.estimation.guarded_identification`), computed
+            in the loop from the run's own data. Its covariance sets the model bound of
+            the estimate in contact (``log.h_model_bound``).
     """
 
     free_motion: JointTrajectory | None = None
@@ -198,6 +203,12 @@ class Estimation:
             ``excitation`` and ``wrench_excitation``, with a warning as the exciting motion
             ends if it excited too little); ``None``: no monitor.
         min_excitation: The threshold of that warning (normalised eigenvalue, in (0, 1]).
+        model_uncertainty: How well the initial parameters are known: the relative
+            standard deviation of each body's inertial parameters (one common factor per
+            body, as a density error scales its mass and moments together; 0.01: 1 %),
+            >= 0. It sets the model bound of the estimate (``log.h_model_bound``) while no
+            identification has replaced ``π̂``; 0 (the default) states an exact model, as
+            the paper's experiment assumes.
     """
 
     wrench: tuple[str, ...] | None = None
@@ -207,9 +218,11 @@ class Estimation:
     observer_gain: float | None = None
     excitation_window: float | None = None
     min_excitation: float = 1e-8
+    model_uncertainty: float = 0.0
 
     def __post_init__(self) -> None:
         check_type("safeguards", self.safeguards, (Safeguards, type(None)))
+        positive_scalar("model_uncertainty", self.model_uncertainty, allow_zero=True)
         if self.wrench is not None:
             object.__setattr__(self, "wrench", WrenchSelection(self.wrench).names)
         if self.parametrization not in PARAMETRIZATIONS:

@@ -67,9 +67,9 @@ class FreeMotionStage:
             dwell=0.0,
             model=None if scenario.robot.nq == scenario.robot.nv else scenario.robot.model,
         )
-        self.approach_phase = (
-            scenario.free_phase if scenario.approach_phase is None else scenario.approach_phase
-        )
+        self.approach_phase = scenario.approach_phase
+        if self.approach_phase is None:
+            self.approach_phase = Phase.FIXED if scenario.batch_fit else scenario.free_phase
         self.approaching = False
 
     @property

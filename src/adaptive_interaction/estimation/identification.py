@@ -1,0 +1,158 @@
+"""The identification a run trusts: a fit that must beat the prior on data it has not seen.
+
+:func:`guarded_identification` splits conditioned samples
+(:func:`~.conditioning.identification_samples`) into alternating time blocks, fits
+(:func:`~.offline_fit.offline_fit`) on one half and predicts the torque of the other. The
+fit replaces the prior only if its held-out prediction is better (the residual weighted by
+each joint's noise, as the fit itself weights it); the parameters returned are then the
+fit on all samples. Otherwise the prior stays, and the result says so.
+
+It also gives the uncertainty the contact phase inherits (``π̂`` is frozen there, so any
+error of it is read as force): the covariance of the base parameters from the weighted
+least squares, ``Cov(β̂) = (W_bᵀ Σ⁻¹ W_b)⁻¹``, scaled by the samples' correlation (they are
+``stride`` apart, while filtered residuals are independent only ``independent_stride``
+apart), and the held-out residual per joint, the model error that no parameter explains.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._validation import FloatArray
+from ..dynamics import BaseParameters, Regressor
+from .conditioning import IdentificationSamples, identification_samples
+from .offline_fit import OfflineFit, offline_fit, stacked_regressor
+
+#: Alternating blocks of the record: even ones fit, odd ones are held out (and back).
+HOLD_OUT_BLOCKS = 6
+#: The longest measurement delay :func:`aligned_samples` tries [control periods].
+MAX_LAG = 3
+
+
+@dataclass(frozen=True)
+class Identification:
+    """The outcome of :func:`guarded_identification`.
+
+    Attributes:
+        parameters: ``π̂`` to use, shape (n_params,): the fit if accepted, else the prior.
+        accepted: Whether the fit beat the prior on the held-out blocks.
+        held_out_prior: Weighted RMS torque error of the prior on the held-out blocks
+            (1: a joint's noise level).
+        held_out_fit: The same of the fit made without them.
+        base_covariance: ``Cov(β̂)`` of the accepted fit, shape (n_base, n_base)
+            [units of β²]; ``None`` when the prior stays.
+        residual: RMS held-out torque residual per joint [N m], shape (nv,): the
+            accepted fit's, else the prior's.
+    """
+
+    parameters: FloatArray
+    accepted: bool
+    held_out_prior: float
+    held_out_fit: float
+    base_covariance: FloatArray | None
+    residual: FloatArray
+
+
+def guarded_identification(
+    regressor: Regressor,
+    samples: IdentificationSamples,
+    prior: FloatArray,
+    *,
+    start: FloatArray | None = None,
+    base: BaseParameters | None = None,
+) -> Identification:
+    """Fit ``samples``; keep ``prior`` unless the fit predicts held-out torque better.
+
+    Args:
+        regressor: The regressor on the full ``π`` (``base=False``).
+        samples: Conditioned free-motion samples (a few dozen at least: each half fits).
+        prior: The estimate before the fit, shape (n_params,): what stays if the fit
+            does not beat it.
+        start: Where the physical fit starts and what its small prior term pulls
+            towards, physical (default ``prior``).
+        base: The base parameters; default ``BaseParameters.of(regressor)``.
+    """
+    base = BaseParameters.of(regressor) if base is None else base
+    start = prior if start is None else start
+    block = np.minimum(
+        (np.arange(len(samples)) * HOLD_OUT_BLOCKS) // max(len(samples), 1), HOLD_OUT_BLOCKS - 1
+    )
+    folds = [np.flatnonzero(block % 2 == side) for side in (0, 1)]
+    prior_misfits, fit_misfits, weights = [], [], []
+    for train, test in (folds, folds[::-1]):
+        fitted = _fit(regressor, samples.select(train), start, base)
+        W = stacked_regressor(regressor, samples.q[test], samples.dq[test], samples.ddq[test])
+        tau = samples.tau[test]
+        prior_misfits.append((W @ prior).reshape(tau.shape) - tau)
+        fit_misfits.append((W @ fitted.parameters).reshape(tau.shape) - tau)
+        weights.append(np.broadcast_to(1.0 / fitted.joint_noise, tau.shape))
+    weight = np.concatenate(weights)
+    prior_misfit, fit_misfit = np.concatenate(prior_misfits), np.concatenate(fit_misfits)
+    held_out_prior = float(np.sqrt(np.mean((prior_misfit * weight) ** 2)))
+    held_out_fit = float(np.sqrt(np.mean((fit_misfit * weight) ** 2)))
+    if not held_out_fit < held_out_prior:
+        residual = np.sqrt(np.mean(prior_misfit**2, axis=0))
+        return Identification(prior.copy(), False, held_out_prior, held_out_fit, None, residual)
+    fitted = _fit(regressor, samples, start, base)
+    W_b = base.select(stacked_regressor(regressor, samples.q, samples.dq, samples.ddq))
+    W_b = W_b * np.tile(1.0 / fitted.joint_noise, len(samples))[:, None]
+    correlation = samples.independent_stride / samples.stride
+    return Identification(
+        parameters=fitted.parameters,
+        accepted=True,
+        held_out_prior=held_out_prior,
+        held_out_fit=held_out_fit,
+        base_covariance=correlation * np.linalg.pinv(W_b.T @ W_b),
+        residual=np.sqrt(np.mean(fit_misfit**2, axis=0)),
+    )
+
+
+def aligned_samples(
+    regressor: Regressor,
+    record: tuple[ArrayLike, ArrayLike, ArrayLike, ArrayLike],
+    cutoff: float,
+    *,
+    filter_position: bool = True,
+    max_lag: int = MAX_LAG,
+    base: BaseParameters | None = None,
+) -> IdentificationSamples:
+    """:func:`~.conditioning.identification_samples` at the measurement delay the data
+    shows: the lag in ``0 … max_lag`` periods whose base least-squares fit leaves the
+    smallest torque residual (a misaligned sample adds ``dt`` times the motion's rate of
+    change to every row: on the paper arm, one period of delay raises the residual 60×
+    without noise, 3.6× at 1e-3 rad/s of velocity noise).
+
+    Args:
+        regressor: The regressor on the full ``π``.
+        record: ``(t, q, dq, tau)`` as :func:`~.conditioning.identification_samples` takes.
+        cutoff: The filter's cutoff [Hz].
+        filter_position: As :func:`~.conditioning.identification_samples`.
+        max_lag: The longest delay tried [control periods], >= 0.
+        base: The base parameters; default ``BaseParameters.of(regressor)``.
+    """
+    base = BaseParameters.of(regressor) if base is None else base
+    best: tuple[float, IdentificationSamples] | None = None
+    for lag in range(max_lag + 1):
+        samples = identification_samples(*record, cutoff, filter_position=filter_position, lag=lag)
+        W_b = base.select(stacked_regressor(regressor, samples.q, samples.dq, samples.ddq))
+        y = samples.tau.reshape(-1)
+        residual = float(np.linalg.norm(W_b @ np.linalg.lstsq(W_b, y, rcond=None)[0] - y))
+        if best is None or residual < best[0]:
+            best = (residual, samples)
+    assert best is not None
+    return best[1]
+
+
+def _fit(
+    regressor: Regressor,
+    samples: IdentificationSamples,
+    prior: FloatArray,
+    base: BaseParameters,
+) -> OfflineFit:
+    """:func:`~.offline_fit.offline_fit` of ``samples`` from ``prior``."""
+    return offline_fit(
+        regressor, samples.q, samples.dq, samples.ddq, samples.tau, prior=prior, base=base
+    )

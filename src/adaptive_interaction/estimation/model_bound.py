@@ -1,0 +1,83 @@
+"""What an inexact model hides in a sensorless wrench estimate.
+
+In contact ``π̂`` is frozen (law 15), so at a steady state the torque the model gets wrong,
+``Y (π − π̂) = Y_b (β − β̂)``, is balanced by the wrench estimate through ``Jᵀ Sᵀ ĥ``
+(eqs. 3–4): ``ĥ − h ≈ P Y_b (β − β̂)`` with ``P = (S J Jᵀ Sᵀ)⁻¹ S J`` (r × nv), the map of
+:mod:`.stiction`. With ``Cov(β̂) = C`` and a model error ``e_j`` per joint that no parameter
+explains (an independent torque error of RMS ``e_j``), component ``i`` of the estimate errs
+by a standard deviation
+
+    s_i = sqrt(P_i Y_b C Y_bᵀ P_iᵀ + Σ_j P_ij² e_j²)   [N, N m]
+
+and the bound is ``COVERAGE · s_i``. ``C`` comes from the identification's weighted least
+squares (:mod:`.identification`), or, without one, from the accuracy the user states for
+the prior (:func:`prior_base_covariance`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validation import FloatArray
+from ..dynamics import BaseParameters
+
+#: Standard deviations in the bound: 3 (a Gaussian error lies inside it 99.7 % of the time).
+COVERAGE = 3.0
+
+
+def model_bounds(
+    wrench_jacobians: FloatArray,
+    base_regressors: FloatArray,
+    base_covariance: FloatArray,
+    joint_residual: FloatArray,
+) -> FloatArray:
+    """The model bound on ``|ĥ − h|`` per estimated component for ``N`` states.
+
+    Args:
+        wrench_jacobians: ``S J`` at each state, shape (N, r, nv).
+        base_regressors: ``Y_b`` at each state, shape (N, nv, n_base).
+        base_covariance: ``Cov(β̂)``, shape (n_base, n_base).
+        joint_residual: ``e_j`` [N m], shape (nv,).
+
+    Returns:
+        ``COVERAGE · s`` per state and component, shape (N, r) [N, N m] (``inf`` where
+        ``S J`` loses rank).
+    """
+    gram = wrench_jacobians @ wrench_jacobians.transpose(0, 2, 1)
+    rank = np.linalg.matrix_rank(gram)
+    full = rank == gram.shape[-1]
+    bounds = np.full(wrench_jacobians.shape[:2], np.inf)
+    if not np.any(full):
+        return bounds
+    projection = np.linalg.solve(gram[full], wrench_jacobians[full])
+    mapped = projection @ base_regressors[full]
+    parameter_variance = np.einsum("nri,ij,nrj->nr", mapped, base_covariance, mapped)
+    residual_variance = projection**2 @ np.square(joint_residual)
+    bounds[full] = COVERAGE * np.sqrt(np.maximum(parameter_variance + residual_variance, 0.0))
+    return bounds
+
+
+def prior_base_covariance(
+    base: BaseParameters, prior: FloatArray, n_inertial: int, relative: float
+) -> FloatArray:
+    """``Cov(β)`` of a prior whose bodies are each off by one common relative factor.
+
+    A URDF's inertias come from CAD: a body's mass, first and second moments scale together
+    with its density, so each body's ten inertial parameters are modelled as
+    ``π_b (1 + ε_b)`` with ``ε_b`` of standard deviation ``relative``, independent between
+    bodies; friction and rotor inertia as exact. Then ``Cov(π)`` is block diagonal with
+    blocks ``relative² π_b π_bᵀ``, and ``Cov(β) = E Cov(π) Eᵀ``.
+
+    Args:
+        base: The base parameters of the regressor.
+        prior: ``π_0``, shape (n_full,).
+        n_inertial: Number of inertial parameters (10 per body, first in ``π``).
+        relative: Standard deviation of each body's factor, >= 0 (0.01: 1 %).
+    """
+    covariance = np.zeros((base.n_full, base.n_full))
+    for start in range(0, n_inertial, 10):
+        body = prior[start : start + 10]
+        covariance[start : start + 10, start : start + 10] = relative**2 * np.outer(body, body)
+    matrix = base.matrix
+    result: FloatArray = matrix @ covariance @ matrix.T
+    return result
