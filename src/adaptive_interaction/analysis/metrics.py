@@ -30,6 +30,8 @@ METRIC_UNITS: dict[str, str] = {
     "final_estimation_error": "× h_d",
     "final_tangential_estimate": "N",
     "final_stiction_bound": "N",
+    "final_model_bound": "N",
+    "final_error_bound": "N",
     "slide_normal_estimation_error": "× h_d",
     "slide_tangential_estimation_error": "× h_d",
     "final_tangential_estimation_error": "× h_d",
@@ -71,6 +73,8 @@ METRIC_MEANINGS: dict[str, str] = {
     "final_estimation_error": "max |n·ĥ − n·h| / h_d, final window: estimate vs true force",
     "final_tangential_estimate": "max tangential ‖ĥ_t‖, final window (a frictionless truth is 0)",
     "final_stiction_bound": "mean normal force joint stiction can hide (h_bound), final window",
+    "final_model_bound": "mean normal force the model uncertainty can hide (h_model_bound), final",
+    "final_error_bound": "final_stiction_bound + final_model_bound: where n·h lies around n·ĥ",
     "slide_normal_estimation_error": "mean |n·(ĥ − h)| / h_d while the path slides",
     "slide_tangential_estimation_error": "mean ‖(ĥ − h)_t‖ / h_d while the path slides",
     "final_tangential_estimation_error": "max ‖(ĥ − h)_t‖ / h_d, final window",
@@ -145,6 +149,8 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         ``final_estimation_error``: max ``|n·ĥ − n·h|`` relative to ``h_d``;
         ``final_tangential_estimate``: max tangential ``‖ĥ‖``;
         ``final_stiction_bound``: mean normal ``h_bound`` (what joint stiction can hide) [N];
+        ``final_model_bound``: mean normal ``h_model_bound`` (what the model's uncertainty
+        can hide) [N]; ``final_error_bound``: their sum;
         ``slide_normal_estimation_error``, ``slide_tangential_estimation_error``: mean
         ``|n·(ĥ − h)|`` and ``‖(ĥ − h)_t‖`` while the path slides (relative to ``h_d``);
         ``final_tangential_estimation_error``: max ``‖(ĥ − h)_t‖`` over the final window
@@ -174,6 +180,10 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     tangential_offset = _tangential(log.x - log.x_d, normal)
     joint_error = np.abs(joint_errors(log, scenario))
     touching = np.flatnonzero(task & (h_n > 0))
+    stiction, model = (
+        float(np.mean(normal_component(np.abs(bound[final]), np.abs(_rows(normal, final)))))
+        for bound in (log.h_bound, log.h_model_bound)
+    )
     return {
         "final_normal_force": float(h_n[final].mean()),
         "final_normal_estimate": float(h_hat_n[final].mean()),
@@ -183,9 +193,9 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         "final_tangential_estimate": float(
             np.max(tangential_norm(log.h_hat[final], _rows(normal, final)))
         ),
-        "final_stiction_bound": float(
-            np.mean(normal_component(np.abs(log.h_bound[final]), np.abs(_rows(normal, final))))
-        ),
+        "final_stiction_bound": stiction,
+        "final_model_bound": model,
+        "final_error_bound": stiction + model,
         **_sliding_metrics(log, scenario, final, scale),
         "final_joint_error": float(np.max(joint_error[final])),
         "task_joint_error": float(np.max(joint_error[task])),

@@ -37,17 +37,23 @@ def _tangent(scenario: Scenario) -> np.ndarray:
 
 def normal_force_figure(log: Log, scenario: Scenario) -> Figure:
     """Fig. 2: normal contact force, true and estimated (with its stiction band where the
-    arm has Coulomb friction), and the set point; along the true surface's normal at the
-    tip (a curved surface's local one)."""
+    arm has Coulomb friction, and its model bound where one is known), and the set point;
+    along the true surface's normal at the tip (a curved surface's local one)."""
     n = true_normals(log, scenario)
     t = _task_time(log, scenario)
     fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
     ax.plot(t, normal_component(log.h, n), label="true $n^T h$", lw=2)
     estimate = normal_component(log.h_hat, n)
     ax.plot(t, estimate, "--", label=r"estimated $n^T \hat h$", lw=1.6)
-    band = normal_component(np.abs(log.h_bound), np.abs(n))
-    if np.any(band > 0):
-        ax.fill_between(t, estimate - band, estimate + band, alpha=0.15, label="stiction ambiguity")
+    stiction = normal_component(np.abs(log.h_bound), np.abs(n))
+    total = stiction + normal_component(np.abs(log.h_model_bound), np.abs(n))
+    if np.any(stiction > 0):
+        ax.fill_between(
+            t, estimate - stiction, estimate + stiction, alpha=0.2, label="stiction ambiguity"
+        )
+    if np.any(total > stiction):
+        label = "model bound (3σ)" + (" + stiction" if np.any(stiction > 0) else "")
+        ax.fill_between(t, estimate - total, estimate + total, alpha=0.12, label=label)
     ax.axhline(scenario.desired_force, color="k", lw=0.8, ls=":", label="desired $h_d$")
     ax.set(
         xlabel="time from task start [s]",

@@ -194,6 +194,9 @@ def apply_variant(
         "encoder_resolution": 0.0 if no_position_noise else variant.encoder_resolution,
         "position_noise": 0.0 if no_position_noise else variant.position_noise,
         "velocity_noise": variant.velocity_noise,
+        # The accuracy the campaign states for its prior: the standard deviation of the
+        # factor it drew each body's parameters with (uniform in ±model_error).
+        "model_uncertainty": variant.model_error / math.sqrt(3.0),
         "seed": variant.seed,
         "faults": faults,
         "contact_detection": ContactDetection.for_force(scenario.desired_force),
@@ -240,9 +243,12 @@ def run_variant(
         / scenario.desired_force
     )
     touching = np.flatnonzero(log.in_contact & (log.t >= scenario.free_duration))
+    error_bound = metrics["final_error_bound"] / scenario.desired_force
     outcome.update(
         final_force_error=metrics["final_force_error"],
         final_estimate_error=estimate_error,
+        final_error_bound=error_bound,
+        inside_bound=bool(estimate_error <= error_bound),
         max_tracking_error=metrics["task_joint_error"],
         time_to_contact=float(log.t[touching[0]] - scenario.free_duration)
         if touching.size
@@ -280,13 +286,23 @@ class SweepResult:
             "runs": len(self.runs),
             "diverged": self.diverged,
         }
-        for key in (
-            "final_force_error",
-            "final_estimate_error",
-            "max_tracking_error",
-            "time_to_contact",
+        # An unannounced payload picked up mid-task weighs on the estimate as a force does
+        # (no sensorless estimate tells them apart): its runs are also left out once.
+        unloaded = [run for run in finished if run["variant"]["payload"] == 0.0]
+        bounded = [run for run in finished if "inside_bound" in run]
+        summary["inside_bound"] = (
+            sum(run["inside_bound"] for run in bounded) / len(bounded) if bounded else None
+        )
+        for key, runs in (
+            ("final_force_error", finished),
+            ("final_force_error_no_payload", unloaded),
+            ("final_estimate_error", finished),
+            ("final_error_bound", bounded),
+            ("max_tracking_error", finished),
+            ("time_to_contact", finished),
         ):
-            values = np.array([run[key] for run in finished], dtype=float)
+            column = key.removesuffix("_no_payload")
+            values = np.array([run[column] for run in runs], dtype=float)
             values = values[np.isfinite(values)]
             summary[key] = (
                 {
@@ -313,7 +329,13 @@ class SweepResult:
         ]
         units = {
             "final_force_error": ("final force error", 100.0, "%"),
+            "final_force_error_no_payload": (
+                "final force error, runs without a mid-task payload",
+                100.0,
+                "%",
+            ),
             "final_estimate_error": ("final estimation error (tared)", 100.0, "%"),
+            "final_error_bound": ("reported bound (stiction + model)", 100.0, "%"),
             "max_tracking_error": ("max joint tracking error", 1.0, " rad"),
             "time_to_contact": ("time to contact", 1.0, " s"),
         }
@@ -324,6 +346,11 @@ class SweepResult:
                 continue
             cells = " | ".join(f"{factor * stats[p]:.3g}{unit}" for p in ("p50", "p95", "max"))
             lines.append(f"| {label} | {cells} |")
+        inside = summary["inside_bound"]
+        if inside is not None:
+            lines.append(
+                f"| true force inside the reported bound | {100 * inside:.3g} % of runs | | |"
+            )
         return "\n".join(lines)
 
     def save(self, path: str | Path) -> Path:

@@ -19,7 +19,13 @@ The cutoff comes from the motion's own spectrum (:func:`identification_cutoff`):
 multiple :data:`CUTOFF_FACTOR` of the band that holds all but 1e-4 of the energy of the
 reference acceleration. Below it the filter passes the motion unchanged (its gain is
 1 − 1e-9 at a fifth of the cutoff), above it the noise is cut: a white noise keeps a
-fraction ``≈ 2 f_c dt`` of its variance (1.5 % at 7.6 Hz and 1 kHz).
+fraction ``≈ 2 f_c dt`` of its variance (0.7 % at 3.3 Hz and 1 kHz).
+
+What the model makes nonlinear in a fast way is filtered in parallel instead: the smooth
+Coulomb sign ``tanh(q̇ / v_c)`` switches within ``v_c`` (0.01 rad/s) at each reversal, much
+faster than the motion, so its column is computed from the unfiltered velocity and then
+filtered like the torque (on the xArm7, computing it from the filtered velocity left a
+0.14 N m residual and a 1 % force error; in parallel, the residual of the other arms).
 
 The torque is the one held over each control period, so the torque that matches the
 central difference at ``t_k`` is its mean over ``[t_{k−1}, t_{k+1}]``. A measurement that
@@ -43,7 +49,7 @@ from ..errors import InvalidArgument
 FILTER_ORDER = 4
 #: The cutoff as a multiple of the motion's bandwidth: far enough above it that the filter
 #: leaves the motion unchanged (gain 1 − 1e-9 at the bandwidth), as low as that allows to
-#: cut the noise. The options measured are compared in docs/estimation.md.
+#: cut the noise (docs/estimation.md compares 5, 10, 20 and 40).
 CUTOFF_FACTOR = 5.0
 #: The motion's bandwidth holds all but this fraction of its reference acceleration's energy.
 BANDWIDTH_TAIL = 1e-4
@@ -72,6 +78,8 @@ class IdentificationSamples:
             (a cutoff's half period): a fit's covariance from these samples is scaled
             by ``independent_stride / stride``.
         lag: The measurement's delay they were aligned for [control periods].
+        coulomb: The smooth Coulomb sign ``tanh(q̇ / v_c)`` of the unfiltered velocity,
+            then filtered, shape (M, nv); ``None`` when not asked for.
     """
 
     q: FloatArray
@@ -83,6 +91,7 @@ class IdentificationSamples:
     stride: int
     independent_stride: int
     lag: int = 0
+    coulomb: FloatArray | None = None
 
     def __len__(self) -> int:
         return int(self.t.size)
@@ -99,6 +108,7 @@ class IdentificationSamples:
             self.stride,
             self.independent_stride,
             self.lag,
+            None if self.coulomb is None else self.coulomb[rows],
         )
 
 
@@ -144,6 +154,7 @@ def identification_samples(
     *,
     filter_position: bool = True,
     lag: int = 0,
+    coulomb_velocity: float | FloatArray | None = None,
 ) -> IdentificationSamples:
     """Filter, differentiate and thin a recorded motion (module docstring).
 
@@ -157,6 +168,8 @@ def identification_samples(
             ``q`` holds unit complex numbers that a filter would take off the circle).
         lag: Pair the torque of step ``k`` with the measurement of step ``k + lag``
             (a measurement ``lag`` periods late), an integer >= 0.
+        coulomb_velocity: ``v_c`` [rad/s] (a float or (nv,)) of a model with Coulomb
+            friction: also give its smooth sign, filtered in parallel (module docstring).
 
     Raises:
         InvalidArgument: Shapes disagree, the cutoff is out of range, or the record is
@@ -174,36 +187,59 @@ def identification_samples(
     cutoff = positive_scalar("cutoff", cutoff)
     if isinstance(lag, bool) or not isinstance(lag, (int, np.integer)) or not 0 <= lag < n:
         raise InvalidArgument("lag", f"an integer in [0, {n})", repr(lag))
-    if lag:
-        times, T = times[: n - lag], T[: n - lag]
-        Q, V = Q[lag:], V[lag:]
-        n -= lag
-    periods = np.diff(times)
-    dt = float(np.mean(periods)) if n > 1 else 0.0
-    if not dt > 0.0 or cutoff >= 0.25 / dt:
+    if n < 3 or not np.all(np.diff(times) > 0.0):
+        raise InvalidArgument("t", "increasing times, at least 3", times[:5].tolist())
+    # The state of t_k is the measurement of step k + lag.
+    state_times, Q, V = times[: n - lag], Q[lag:], V[lag:]
+    dt = (state_times[-1] - state_times[0]) / (state_times.size - 1)
+    if cutoff >= 0.25 / dt:
         raise InvalidArgument("cutoff", f"a frequency in (0, {0.25 / dt:g}) Hz", cutoff)
     edge = math.ceil(EDGE_PERIODS / (cutoff * dt))
     stride = max(1, math.floor(1.0 / (SAMPLES_PER_PERIOD * cutoff * dt)))
-    if n <= 2 * edge + 2:
-        raise InvalidArgument("t", f"more than {2 * edge + 2} samples at {cutoff:g} Hz", n)
-    # The torque over [t_{k-1}, t_{k+1}]: τ_{k-1} held for the first period, τ_k the second.
-    held = T.copy()
-    held[1:] = T[:-1] * periods[:, None] + T[1:] * np.append(periods[1:], periods[-1])[:, None]
-    held[1:] /= (periods + np.append(periods[1:], periods[-1]))[:, None]
+    if state_times.size <= 2 * edge + 2:
+        raise InvalidArgument(
+            "t", f"more than {2 * edge + 2} samples at {cutoff:g} Hz", state_times.size
+        )
+    # A filter needs even samples: the record on a uniform grid of the mean period (a
+    # jittery rate samples at uneven times; differentiating against them would multiply
+    # the acceleration by the jitter). The torque, held between steps, by its exact mean
+    # over [u_{k-1}, u_{k+1}]: differences of its integral, which is piecewise linear.
+    grid = state_times[0] + dt * np.arange(state_times.size)
+    grid[-1] = min(grid[-1], state_times[-1])
+    position = _interpolated(grid, state_times, Q)
+    velocity = _interpolated(grid, state_times, V)
+    impulse = np.concatenate(
+        [np.zeros((1, T.shape[1])), np.cumsum(T[:-1] * np.diff(times)[:, None], axis=0)]
+    )
+    ends = np.clip(np.concatenate([grid[:1], grid, grid[-1:]]), times[0], times[-1])
+    integral = _interpolated(ends, times, impulse)
+    torque = (integral[2:] - integral[:-2]) / (ends[2:] - ends[:-2])[:, None]
     sections = butter(FILTER_ORDER, cutoff, fs=1.0 / dt, output="sos")
-    velocity = sosfiltfilt(sections, V, axis=0)
-    position = sosfiltfilt(sections, Q, axis=0) if filter_position else Q
-    torque = sosfiltfilt(sections, held, axis=0)
-    acceleration = np.gradient(velocity, times, axis=0)
-    keep = np.arange(edge, n - edge, stride)
+    coulomb = (
+        None
+        if coulomb_velocity is None
+        else sosfiltfilt(sections, np.tanh(velocity / coulomb_velocity), axis=0)
+    )
+    velocity = sosfiltfilt(sections, velocity, axis=0)
+    if filter_position:
+        position = sosfiltfilt(sections, position, axis=0)
+    torque = sosfiltfilt(sections, torque, axis=0)
+    acceleration = np.gradient(velocity, dt, axis=0)
+    keep = np.arange(edge, grid.size - edge, stride)
     return IdentificationSamples(
         q=position[keep],
         dq=velocity[keep],
         ddq=acceleration[keep],
         tau=torque[keep],
-        t=times[keep],
+        t=grid[keep],
         cutoff=cutoff,
         stride=stride,
         independent_stride=max(stride, math.floor(0.5 / (cutoff * dt))),
         lag=int(lag),
+        coulomb=None if coulomb is None else coulomb[keep],
     )
+
+
+def _interpolated(at: FloatArray, times: FloatArray, values: FloatArray) -> FloatArray:
+    """``values`` (N, m) sampled at ``times``, linearly interpolated at ``at`` (M, m)."""
+    return np.column_stack([np.interp(at, times, column) for column in values.T])

@@ -1,11 +1,12 @@
 """The identification a run trusts: a fit that must beat the prior on data it has not seen.
 
 :func:`guarded_identification` splits conditioned samples
-(:func:`~.conditioning.identification_samples`) into alternating time blocks, fits
-(:func:`~.offline_fit.offline_fit`) on one half and predicts the torque of the other. The
-fit replaces the prior only if its held-out prediction is better (the residual weighted by
-each joint's noise, as the fit itself weights it); the parameters returned are then the
-fit on all samples. Otherwise the prior stays, and the result says so.
+(:func:`~.conditioning.identification_samples`) into alternating time blocks, fits the
+base parameters by weighted least squares (:func:`~.offline_fit.weighted_base_fit`) on one
+half and predicts the torque of the other. The fit replaces the prior only if its held-out
+prediction is better (the residual weighted by each joint's noise, as the fit itself
+weights it); the parameters returned are then the physically consistent fit on all samples
+(:func:`~.offline_fit.offline_fit`). Otherwise the prior stays, and the result says so.
 
 It also gives the uncertainty the contact phase inherits (``π̂`` is frozen there, so any
 error of it is read as force): the covariance of the base parameters from the weighted
@@ -24,9 +25,9 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray
 from ..dynamics import BaseParameters, Regressor
 from .conditioning import IdentificationSamples, identification_samples
-from .offline_fit import OfflineFit, offline_fit, stacked_regressor
+from .offline_fit import offline_fit, stacked_regressor, weighted_base_fit
 
-#: Alternating blocks of the record: even ones fit, odd ones are held out (and back).
+#: Alternating time blocks of the record: even ones fit, odd ones are held out (and back).
 HOLD_OUT_BLOCKS = 6
 #: The longest measurement delay :func:`aligned_samples` tries [control periods].
 MAX_LAG = 3
@@ -77,18 +78,18 @@ def guarded_identification(
     """
     base = BaseParameters.of(regressor) if base is None else base
     start = prior if start is None else start
-    block = np.minimum(
-        (np.arange(len(samples)) * HOLD_OUT_BLOCKS) // max(len(samples), 1), HOLD_OUT_BLOCKS - 1
-    )
-    folds = [np.flatnonzero(block % 2 == side) for side in (0, 1)]
+    nv = regressor.model.nv
+    W = stacked_regressor(regressor, samples.q, samples.dq, samples.ddq, samples.coulomb)
+    W_b, tau = base.select(W), samples.tau
+    block = _blocks(samples.t, samples.t)
     prior_misfits, fit_misfits, weights = [], [], []
-    for train, test in (folds, folds[::-1]):
-        fitted = _fit(regressor, samples.select(train), start, base)
-        W = stacked_regressor(regressor, samples.q[test], samples.dq[test], samples.ddq[test])
-        tau = samples.tau[test]
-        prior_misfits.append((W @ prior).reshape(tau.shape) - tau)
-        fit_misfits.append((W @ fitted.parameters).reshape(tau.shape) - tau)
-        weights.append(np.broadcast_to(1.0 / fitted.joint_noise, tau.shape))
+    for side in (0, 1):
+        train, test = block % 2 == side, block % 2 != side
+        beta, sigma = weighted_base_fit(W_b[np.repeat(train, nv)], tau[train])
+        test_rows = np.repeat(test, nv)
+        prior_misfits.append((W[test_rows] @ prior).reshape(-1, nv) - tau[test])
+        fit_misfits.append((W_b[test_rows] @ beta).reshape(-1, nv) - tau[test])
+        weights.append(np.broadcast_to(1.0 / sigma, (int(np.sum(test)), nv)))
     weight = np.concatenate(weights)
     prior_misfit, fit_misfit = np.concatenate(prior_misfits), np.concatenate(fit_misfits)
     held_out_prior = float(np.sqrt(np.mean((prior_misfit * weight) ** 2)))
@@ -96,16 +97,24 @@ def guarded_identification(
     if not held_out_fit < held_out_prior:
         residual = np.sqrt(np.mean(prior_misfit**2, axis=0))
         return Identification(prior.copy(), False, held_out_prior, held_out_fit, None, residual)
-    fitted = _fit(regressor, samples, start, base)
-    W_b = base.select(stacked_regressor(regressor, samples.q, samples.dq, samples.ddq))
-    W_b = W_b * np.tile(1.0 / fitted.joint_noise, len(samples))[:, None]
+    fitted = offline_fit(
+        regressor,
+        samples.q,
+        samples.dq,
+        samples.ddq,
+        tau,
+        prior=start,
+        base=base,
+        coulomb=samples.coulomb,
+    )
+    weighted = W_b * np.tile(1.0 / fitted.joint_noise, len(samples))[:, None]
     correlation = samples.independent_stride / samples.stride
     return Identification(
         parameters=fitted.parameters,
         accepted=True,
         held_out_prior=held_out_prior,
         held_out_fit=held_out_fit,
-        base_covariance=correlation * np.linalg.pinv(W_b.T @ W_b),
+        base_covariance=correlation * np.linalg.pinv(weighted.T @ weighted),
         residual=np.sqrt(np.mean(fit_misfit**2, axis=0)),
     )
 
@@ -123,7 +132,8 @@ def aligned_samples(
     shows: the lag in ``0 … max_lag`` periods whose base least-squares fit leaves the
     smallest torque residual (a misaligned sample adds ``dt`` times the motion's rate of
     change to every row: on the paper arm, one period of delay raises the residual 60×
-    without noise, 3.6× at 1e-3 rad/s of velocity noise).
+    without noise, 3.6× at 1e-3 rad/s of velocity noise). With Coulomb friction in the
+    regressor its column is filtered in parallel (``coulomb_velocity``).
 
     Args:
         regressor: The regressor on the full ``π``.
@@ -134,11 +144,18 @@ def aligned_samples(
         base: The base parameters; default ``BaseParameters.of(regressor)``.
     """
     base = BaseParameters.of(regressor) if base is None else base
+    coulomb_velocity = regressor.coulomb_velocity if regressor.coulomb_friction else None
     best: tuple[float, IdentificationSamples] | None = None
     for lag in range(max_lag + 1):
-        samples = identification_samples(*record, cutoff, filter_position=filter_position, lag=lag)
-        W_b = base.select(stacked_regressor(regressor, samples.q, samples.dq, samples.ddq))
-        y = samples.tau.reshape(-1)
+        samples = identification_samples(
+            *record,
+            cutoff,
+            filter_position=filter_position,
+            lag=lag,
+            coulomb_velocity=coulomb_velocity,
+        )
+        W = stacked_regressor(regressor, samples.q, samples.dq, samples.ddq, samples.coulomb)
+        W_b, y = base.select(W), samples.tau.reshape(-1)
         residual = float(np.linalg.norm(W_b @ np.linalg.lstsq(W_b, y, rcond=None)[0] - y))
         if best is None or residual < best[0]:
             best = (residual, samples)
@@ -146,13 +163,8 @@ def aligned_samples(
     return best[1]
 
 
-def _fit(
-    regressor: Regressor,
-    samples: IdentificationSamples,
-    prior: FloatArray,
-    base: BaseParameters,
-) -> OfflineFit:
-    """:func:`~.offline_fit.offline_fit` of ``samples`` from ``prior``."""
-    return offline_fit(
-        regressor, samples.q, samples.dq, samples.ddq, samples.tau, prior=prior, base=base
-    )
+def _blocks(times: FloatArray, span: FloatArray) -> np.ndarray:
+    """The hold-out block (0 … ``HOLD_OUT_BLOCKS`` − 1) of each time, over ``span``'s range."""
+    start, stop = float(span[0]), float(span[-1])
+    block = np.floor((times - start) / max(stop - start, 1e-300) * HOLD_OUT_BLOCKS)
+    return np.clip(block, 0, HOLD_OUT_BLOCKS - 1).astype(int)

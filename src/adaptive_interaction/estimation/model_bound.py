@@ -9,7 +9,11 @@ by a standard deviation
 
     s_i = sqrt(P_i Y_b C Y_bᵀ P_iᵀ + Σ_j P_ij² e_j²)   [N, N m]
 
-and the bound is ``COVERAGE · s_i``. ``C`` comes from the identification's weighted least
+and the bound is ``COVERAGE · s_i``. After a tare (the estimate zeroed out of contact, at
+a state ``t``: :mod:`~adaptive_interaction.control.contact_detection`), the estimate used is
+``ĥ − b`` with ``b = P_t Y_b,t (β − β̂)``, so ``P Y_b`` becomes ``P Y_b − P_t Y_b,t`` (the
+part of the model error that differs between the two states) and the residual term counts
+both states. ``C`` comes from the identification's weighted least
 squares (:mod:`.identification`), or, without one, from the accuracy the user states for
 the prior (:func:`prior_base_covariance`).
 """
@@ -30,14 +34,17 @@ def model_bounds(
     base_regressors: FloatArray,
     base_covariance: FloatArray,
     joint_residual: FloatArray,
+    tare: tuple[FloatArray, FloatArray] | None = None,
 ) -> FloatArray:
-    """The model bound on ``|ĥ − h|`` per estimated component for ``N`` states.
+    """The model bound on ``|ĥ − h|`` (``|ĥ − b − h|`` after a tare) per estimated
+    component for ``N`` states.
 
     Args:
         wrench_jacobians: ``S J`` at each state, shape (N, r, nv).
         base_regressors: ``Y_b`` at each state, shape (N, nv, n_base).
         base_covariance: ``Cov(β̂)``, shape (n_base, n_base).
         joint_residual: ``e_j`` [N m], shape (nv,).
+        tare: ``(S J, Y_b)`` at the state of the tare, shapes (r, nv), (nv, n_base).
 
     Returns:
         ``COVERAGE · s`` per state and component, shape (N, r) [N, N m] (``inf`` where
@@ -51,8 +58,13 @@ def model_bounds(
         return bounds
     projection = np.linalg.solve(gram[full], wrench_jacobians[full])
     mapped = projection @ base_regressors[full]
-    parameter_variance = np.einsum("nri,ij,nrj->nr", mapped, base_covariance, mapped)
     residual_variance = projection**2 @ np.square(joint_residual)
+    if tare is not None:
+        jacobian, regressor = tare
+        tare_projection = np.linalg.solve(jacobian @ jacobian.T, jacobian)
+        mapped = mapped - tare_projection @ regressor
+        residual_variance = residual_variance + tare_projection**2 @ np.square(joint_residual)
+    parameter_variance = np.einsum("nri,ij,nrj->nr", mapped, base_covariance, mapped)
     bounds[full] = COVERAGE * np.sqrt(np.maximum(parameter_variance + residual_variance, 0.0))
     return bounds
 

@@ -36,7 +36,13 @@ from ..errors import InvalidArgument
 #: Bound on each log-Cholesky coordinate in the physical fit.
 COORDINATE_BOUND = 50.0
 
-__all__ = ["OfflineFit", "joint_accelerations", "offline_fit", "stacked_regressor"]
+__all__ = [
+    "OfflineFit",
+    "joint_accelerations",
+    "offline_fit",
+    "stacked_regressor",
+    "weighted_base_fit",
+]
 
 
 @dataclass(frozen=True)
@@ -70,16 +76,42 @@ def joint_accelerations(t: ArrayLike, dq: ArrayLike) -> FloatArray:
 
 
 def stacked_regressor(
-    regressor: Regressor, q: FloatArray, dq: FloatArray, ddq: FloatArray
+    regressor: Regressor,
+    q: FloatArray,
+    dq: FloatArray,
+    ddq: FloatArray,
+    coulomb: FloatArray | None = None,
 ) -> FloatArray:
-    """``W`` (N nv, n_params): ``Y(q_k, q̇_k, q̇_k, q̈_k)`` stacked, one block per sample."""
+    """``W`` (N nv, n_params): ``Y(q_k, q̇_k, q̇_k, q̈_k)`` stacked, one block per sample;
+    ``coulomb`` (N, nv), if given, replaces the Coulomb columns' smooth sign (a sign
+    filtered in parallel with the torque)."""
     if regressor.base is not None:
         raise InvalidArgument("regressor", "a regressor on the full π (base=False)", "base=True")
     n, nv = len(q), regressor.model.nv
     W = np.zeros((n * nv, regressor.n_params))
     for k in range(n):
         regressor.evaluate(q[k], dq[k], dq[k], ddq[k], W[k * nv : (k + 1) * nv])
+    if coulomb is not None:
+        columns = [i for i, name in enumerate(regressor.parameter_names) if name.endswith(".fc")]
+        W.reshape(n, nv, -1)[:, np.arange(nv), columns] = coulomb
     return W
+
+
+def weighted_base_fit(base_rows: FloatArray, tau: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Step 1 of the module docstring: ``(β̂, σ)`` of the stacked base rows ``W_b``
+    (N nv, n_base) against the torques ``tau`` (N, nv): ordinary least squares, each joint's
+    residual RMS ``σ_j`` (N − n_base / nv degrees of freedom, floored at 1e-6 of its torque
+    RMS: exact simulated data has ``σ ≈ 0``), then least squares weighted by ``1 / σ_j``."""
+    n, nv = tau.shape
+    y = tau.reshape(-1)
+    ols = np.linalg.lstsq(base_rows, y, rcond=None)[0]
+    residual = (base_rows @ ols - y).reshape(n, nv)
+    dof = max(n - base_rows.shape[1] / nv, 1.0)
+    floor = 1e-6 * np.sqrt(np.mean(tau**2, axis=0)) + 1e-12
+    sigma = np.maximum(np.sqrt(np.sum(residual**2, axis=0) / dof), floor)
+    weights = np.tile(1.0 / sigma, n)
+    beta = np.linalg.lstsq(base_rows * weights[:, None], y * weights, rcond=None)[0]
+    return beta, sigma
 
 
 def offline_fit(
@@ -93,6 +125,7 @@ def offline_fit(
     prior_weight: float = 1e-3,
     base: BaseParameters | None = None,
     max_evaluations: int = 300,
+    coulomb: ArrayLike | None = None,
 ) -> OfflineFit:
     """Weighted least squares on the base parameters, then a physical full ``π̂``.
 
@@ -105,6 +138,8 @@ def offline_fit(
         base: The base parameters; default ``BaseParameters.of(regressor)``.
         max_evaluations: Budget of residual evaluations of the physical fit (each costs a
             few ``n_params²`` flops; 300 take about a second on a 7-DOF arm).
+        coulomb: The Coulomb columns' smooth sign per sample, (N, nv), in place of
+            ``tanh(q̇ / v_c)`` (:func:`stacked_regressor`).
 
     Raises:
         InvalidArgument: Shapes disagree, or fewer samples than base parameters.
@@ -125,19 +160,13 @@ def offline_fit(
     base = BaseParameters.of(regressor) if base is None else base
     if n * nv < 2 * base.n_base:
         raise InvalidArgument("q", f"at least {2 * base.n_base // nv + 1} samples", n)
-    W = stacked_regressor(regressor, Q, V, A)
+    signs = None if coulomb is None else np.asarray(coulomb, dtype=float).reshape(n, nv)
+    W = stacked_regressor(regressor, Q, V, A, signs)
     y = T.reshape(-1)
     Wb = base.select(W)
-    # Ordinary least squares, then per-joint noise and the weighted fit.
-    ols = np.linalg.lstsq(Wb, y, rcond=None)[0]
-    residual = (Wb @ ols - y).reshape(n, nv)
-    dof = max(n - base.n_base / nv, 1.0)
-    # Floor: 1e-6 of each joint's torque RMS (exact, simulated data has σ ≈ 0).
-    floor = 1e-6 * np.sqrt(np.mean(T**2, axis=0)) + 1e-12
-    sigma = np.maximum(np.sqrt(np.sum(residual**2, axis=0) / dof), floor)
+    beta, sigma = weighted_base_fit(Wb, T)
     weights = np.tile(1.0 / sigma, n)
     Wbw = Wb * weights[:, None]
-    beta = np.linalg.lstsq(Wbw, y * weights, rcond=None)[0]
     scale = np.linalg.norm(Wbw, axis=0)
     singular = np.linalg.svd(Wbw / np.where(scale > 0, scale, 1.0), compute_uv=False)
     pi = _physical_fit(

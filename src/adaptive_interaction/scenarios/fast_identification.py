@@ -88,6 +88,11 @@ def _identifying(base: Scenario, free: ExcitingTrajectory, rate: float, weighted
     return base.replace(
         free_motion=free,
         parametrization="log-cholesky",
+        # π̂ held while the motion is tracked: the fit at its end identifies. Law (8) run
+        # during it drifted under encoder noise (the noise in Y correlates with the noise
+        # in σ) and, on the xArm7, diverged at 3e-4 rad/s; its online estimate is replaced
+        # by the fit anyway. K_π stays, for a user who runs law (8) instead.
+        free_phase=Phase.FIXED,
         batch_fit=True,
         gains=Gains(k_d=gains.k_d, lam=gains.lam, k_pi=k_pi, k_h=gains.k_h),
     )

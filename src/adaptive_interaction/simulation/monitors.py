@@ -87,6 +87,8 @@ class Monitors:
             self._recorded = 0
         self._previous_tau = np.zeros(ctrl.nv)
         self._previous_dt = scenario.dt
+        free = scenario.free_motion
+        self._free_steps = 0 if free is None else round(free.duration / scenario.dt)
         #: ``(Cov(β̂), e_j, first step)`` of the model bound, or ``None`` (no bound).
         self._model: tuple[FloatArray, FloatArray, int] | None = None
         if scenario.model_uncertainty > 0.0 and regressor.base is None:
@@ -119,8 +121,18 @@ class Monitors:
             stacklevel=6,
         )
 
-    def record(self, k: int, q: FloatArray, dq: FloatArray, tau: FloatArray, dt: float) -> None:
-        """Update on step ``k``'s measurement ``(q, q̇)`` and torque ``tau`` over ``dt``."""
+    def record(
+        self,
+        k: int,
+        q: FloatArray,
+        dq: FloatArray,
+        tau: FloatArray,
+        dt: float,
+        reference: tuple[FloatArray, FloatArray, FloatArray] | None = None,
+    ) -> None:
+        """Update on step ``k``'s measurement ``(q, q̇)`` and torque ``tau`` over ``dt``
+        (``reference``: the step's ``(q_d, q̇_d, q̈_d)``, for the excitation of a free
+        motion the controller tracks without evaluating its regressor, ``Phase.FIXED``)."""
         observer, excitation, rows = self.observer, self.excitation, self.recorder
         if self._stiction:
             self._record_stiction(k, q, dq)
@@ -133,13 +145,25 @@ class Monitors:
             self._previous_tau[:], self._previous_dt = tau, dt
         if excitation is not None:
             ctrl = self.ctrl
-            excitation.update(ctrl.last_regressor_transposed, ctrl.wrench_jacobian(q), dt)
+            regressor_transposed = ctrl.last_regressor_transposed
+            if regressor_transposed is None and reference is not None and k < self._free_steps:
+                regressor_transposed = self._identification_regressor(q, dq, reference)
+            excitation.update(regressor_transposed, ctrl.wrench_jacobian(q), dt)
             for key, report in (
                 ("excitation", excitation.regressor),
                 ("wrench_excitation", excitation.wrench),
             ):
                 assert report is not None
                 rows[key][k] = (report.rank, report.smallest, report.condition)
+
+    def _identification_regressor(
+        self, q: FloatArray, dq: FloatArray, reference: tuple[FloatArray, FloatArray, FloatArray]
+    ) -> FloatArray:
+        """``Y_aᵀ = [Y(q, q̇, q̇_d, q̈_d), Jᵀ Sᵀ]ᵀ`` (p + r, nv): the regressor of the motion
+        (with the reference's rates for ``q̇_r``, ``q̈_r``: they differ by ``Λ q̃``)."""
+        ctrl = self.ctrl
+        _, dq_d, ddq_d = reference
+        return np.vstack([ctrl.regressor(q, dq, dq_d, ddq_d).T, ctrl.wrench_jacobian(q)])
 
     def _record_stiction(self, k: int, q: FloatArray, dq: FloatArray) -> None:
         """The inputs of step ``k``'s ``h_bound``: ``S J`` at the measured ``q``, the
@@ -155,13 +179,14 @@ class Monitors:
         velocities[k] = dq
         self._recorded = k + 1
 
-    def finish(self, steps: int) -> None:
+    def finish(self, steps: int, tare_time: float | None = None) -> None:
         """Write the bounds of the ``steps`` recorded rows: ``h_bound``
         (:func:`~adaptive_interaction.estimation.stiction_bound` evaluated for all of them
         in one batch, the same products and solves as step by step, or step by step if
-        one ``S J`` is singular) and ``h_model_bound``."""
+        one ``S J`` is singular) and ``h_model_bound`` (of ``ĥ − b`` from ``tare_time``
+        [s] on, if contact detection tared the estimate then)."""
         if self._model is not None:
-            self._write_model_bounds(steps)
+            self._write_model_bounds(steps, tare_time)
         if not self._stiction or self._recorded == 0:
             return
         n, ctrl = self._recorded, self.ctrl
@@ -180,28 +205,42 @@ class Monitors:
             )
         rows[:n, columns] = bounds
 
-    def _write_model_bounds(self, steps: int, chunk: int = 2000) -> None:
+    def _write_model_bounds(self, steps: int, tare_time: float | None, chunk: int = 2000) -> None:
         """``h_model_bound`` from the model's first step on, at the logged state and the
         reference's velocity and acceleration (``q̇_r``, ``q̈_r`` differ from them by
         ``Λ q̃``, small where the bound matters: in contact, at rest)."""
         assert self._model is not None
         covariance, residual, first = self._model
         ctrl, rows = self.ctrl, self.recorder
-        regressor = ctrl.regressor
-        base = BaseParameters.of(regressor)
+        base = BaseParameters.of(ctrl.regressor)
         columns = list(ctrl.wrench_indices)
+        tare_step = (
+            steps if tare_time is None else int(np.searchsorted(rows["t"][:steps], tare_time))
+        )
+        tare = None if tare_step >= steps else self._bound_inputs(base, tare_step, tare_step + 1)
+        for begin, stop in _pieces(first, steps, chunk, split=max(tare_step, first)):
+            jacobians, regressors = self._bound_inputs(base, begin, stop)
+            rows["h_model_bound"][begin:stop, columns] = model_bounds(
+                jacobians,
+                regressors,
+                covariance,
+                residual,
+                None if tare is None or begin < tare_step else (tare[0][0], tare[1][0]),
+            )
+
+    def _bound_inputs(
+        self, base: BaseParameters, begin: int, stop: int
+    ) -> tuple[FloatArray, FloatArray]:
+        """``S J`` (n, r, nv) and ``Y_b`` (n, nv, n_base) at the logged rows ``begin:stop``."""
+        ctrl, rows = self.ctrl, self.recorder
+        regressor = ctrl.regressor
+        jacobians = np.array([ctrl.wrench_jacobian(q) for q in rows["q"][begin:stop]])
+        regressors = np.zeros((stop - begin, ctrl.nv, base.n_base))
         Y = np.zeros((ctrl.nv, regressor.n_params))
-        for begin in range(first, steps, chunk):
-            stop = min(begin + chunk, steps)
-            jacobians = np.array([ctrl.wrench_jacobian(q) for q in rows["q"][begin:stop]])
-            regressors = np.zeros((stop - begin, ctrl.nv, base.n_base))
-            for i, k in enumerate(range(begin, stop)):
-                regressor.evaluate(
-                    rows["q"][k], rows["dq"][k], rows["dq_d"][k], rows["ddq_d"][k], Y
-                )
-                base.select(Y, out=regressors[i])
-            bounds = model_bounds(jacobians, regressors, covariance, residual)
-            rows["h_model_bound"][begin:stop, columns] = bounds
+        for i, k in enumerate(range(begin, stop)):
+            regressor.evaluate(rows["q"][k], rows["dq"][k], rows["dq_d"][k], rows["ddq_d"][k], Y)
+            base.select(Y, out=regressors[i])
+        return jacobians, regressors
 
     def identification_ended(self) -> None:
         """Warn if the free phase excited fewer combinations than are identifiable (the base
@@ -226,3 +265,13 @@ class Monitors:
                 ),
                 stacklevel=5,
             )
+
+
+def _pieces(first: int, stop: int, chunk: int, split: int) -> list[tuple[int, int]]:
+    """``[first, stop)`` in pieces of at most ``chunk`` rows, none across ``split``."""
+    split = min(max(split, first), stop)
+    return [
+        (begin, min(begin + chunk, high))
+        for low, high in ((first, split), (split, stop))
+        for begin in range(low, high, chunk)
+    ]

@@ -336,7 +336,8 @@ class PinocchioPlant:
             slope = base.damping
             if self._torque.has_coulomb:
                 scaled = dq / self.coulomb_velocity
-                slope = slope + base.friction / self.coulomb_velocity / np.cosh(scaled) ** 2
+                with np.errstate(over="ignore"):  # past |q̇| ≈ 355 v_c: cosh² is inf, slope 0
+                    slope = slope + base.friction / self.coulomb_velocity / np.cosh(scaled) ** 2
             model.armature = base.armature + h * slope
             total = self._torque.array(q, dq, tau)
             dq = dq + h * pin.aba(model, data, q, dq, total)

@@ -250,7 +250,7 @@ def simulate(
             run.step(k, monitor)
         if progress is not None:
             progress(stop, run.steps)
-    run.monitors.finish(run.steps)
+    run.monitors.finish(run.steps, run.schedule.task.tare_time)
     return run.recorder.finish(_metadata(scenario, ctrl, run))
 
 
@@ -365,7 +365,7 @@ class _Run:
         q_d, dq_d, ddq_d, x_d, shift = self.schedule.reference(k, t, dt, ctrl)
         self.recorder.arrays["theta_hat"][k] = ctrl.theta_hat
         tau = ctrl.step(q_measured, dq_measured, q_d, dq_d, ddq_d, dt)
-        self.monitors.record(k, q_measured, dq_measured, tau, dt)
+        self.monitors.record(k, q_measured, dq_measured, tau, dt, (q_d, dq_d, ddq_d))
         h = plant.contact_wrench(self.h)
         rows = self.recorder.arrays  # the preallocated rows, written in place
         rows["t"][k], rows["q"][k], rows["dq"][k] = t, q, dq

@@ -120,6 +120,8 @@ class ContactTaskStage:
         self.detector = None if detection is None else ContactDetector(self.normal, detection)
         self.started = self.tared = False
         self.start_time = 0.0
+        #: When the estimate was tared [s] (``None``: not, or no contact detection).
+        self.tare_time: float | None = None
 
     def start(self, t: float, ctrl: AdaptiveInteractionController) -> None:
         """Begin the task at time ``t`` [s]."""
@@ -208,6 +210,7 @@ class ContactTaskStage:
         if not self.tared:
             detector.tare(h_hat)
             self.tared = True
+            self.tare_time = self.start_time + task_time
         was_in_contact = detector.in_contact
         if detector.update(h_hat, dt) != was_in_contact:
             ctrl.phase = self.scenario.task_phase if detector.in_contact else settings.free_phase
