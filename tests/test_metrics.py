@@ -64,6 +64,9 @@ def log(scenario: ai.Scenario) -> ai.Log:
     h_hat[N - 1, 0] = 0.005
     r["h_bound"][FINAL, 2] = 0.04
     r["h_bound"][:, 0] = 1.0  # tangential: not part of the normal stiction bound
+    r["h_model_bound"][FINAL, 2] = 0.01
+    r["h_model_bound"][N - 1, 2] = 1.01  # one row of 1.01 N among 1000 in the mean
+    r["h_model_bound"][:, 1] = 1.0  # tangential: not part of the normal model bound
     # Joints: at the posture, errors 1 mrad in the final window (2 mrad once), 50 mrad once
     # early, joint 1 0.01 rad past its limit (π rounded to 3.14159) once.
     r["q"][:] = POSTURE
@@ -92,6 +95,8 @@ def test_contact_metrics_have_their_worked_out_values(scenario: ai.Scenario, log
         "final_estimation_error": 0.08 / 0.8,  # row 5500: 0.82 N estimated, 0.9 N true
         "final_tangential_estimate": 0.005,  # the maximum [N], not relative
         "final_stiction_bound": 0.04,
+        "final_model_bound": 0.01 + 1.0 / 1000,
+        "final_error_bound": 0.04 + 0.01 + 1.0 / 1000,
         "slide_normal_estimation_error": 0.048 / 0.8,
         "slide_tangential_estimation_error": 0.008 / 0.8,
         "final_tangential_estimation_error": 0.005 / 0.8,

@@ -18,15 +18,16 @@ import numpy as np
 
 from ..dynamics import Regressor, physical_violations, write_urdf
 from ..errors import InvalidArgument
-from ..estimation import OfflineFit, joint_accelerations, offline_fit
+from ..estimation import (
+    OfflineFit,
+    identification_cutoff,
+    identification_samples,
+    offline_fit,
+)
 from ..simulation import Log, Scenario
 from .metrics import held_out_trajectory, torque_prediction_error
 
 __all__ = ["offline_identification", "write_identified_urdf"]
-
-#: Every ``DECIMATION``-th control step of the free motion enters the offline fit
-#: (10 ms at 1 kHz: well above the motion's 3.4 rad/s harmonics).
-DECIMATION = 10
 
 
 def _online_estimate(log: Log, scenario: Scenario) -> np.ndarray:
@@ -34,13 +35,13 @@ def _online_estimate(log: Log, scenario: Scenario) -> np.ndarray:
     return np.asarray(log.theta_hat[end])
 
 
-def offline_identification(
-    log: Log, scenario: Scenario, decimation: int = DECIMATION
-) -> tuple[OfflineFit, dict[str, float]]:
+def offline_identification(log: Log, scenario: Scenario) -> tuple[OfflineFit, dict[str, float]]:
     """Fit the free-phase samples offline; held-out torque errors initial / online / offline.
 
-    Accelerations: central differences of ``q̇`` (``τ`` averaged over the same two control
-    periods, since it is held through each). Rows: the exciting motion (``t < T``).
+    Samples: the exciting motion (``t < T``), zero-phase filtered as the in-loop fit takes
+    them (:func:`~adaptive_interaction.estimation.identification_samples`, at
+    :func:`~adaptive_interaction.estimation.identification_cutoff`; the Coulomb sign in
+    parallel), of the logged (true) state.
 
     Returns:
         The :class:`OfflineFit` and ``initial_torque_error``, ``online_torque_error``,
@@ -57,12 +58,25 @@ def offline_identification(
             "scenario", "a two-phase scenario (with a free motion)", scenario.name
         )
     rows = np.flatnonzero(log.t < free.duration)
-    ddq = joint_accelerations(log.t[rows], log.dq[rows])
-    tau = log.tau[rows].copy()
-    tau[1:] = 0.5 * (log.tau[rows[1:] - 1] + log.tau[rows[1:]])
-    keep = np.arange(1, rows.size - 1, decimation)
     regressor = Regressor(scenario.robot)
-    fit = offline_fit(regressor, log.q[rows][keep], log.dq[rows][keep], ddq[keep], tau[keep])
+    t = log.t[rows]
+    samples = identification_samples(
+        t,
+        log.q[rows],
+        log.dq[rows],
+        log.tau[rows],
+        identification_cutoff(t, log.ddq_d[rows]),
+        model=scenario.robot.model,
+        coulomb_velocity=regressor.coulomb_velocity if regressor.coulomb_friction else None,
+    )
+    fit = offline_fit(
+        regressor,
+        samples.q,
+        samples.dq,
+        samples.ddq,
+        samples.tau,
+        coulomb=samples.coulomb,
+    )
     truth = regressor.parameters_of(scenario.plant_model.model)
     held_out = held_out_trajectory(scenario)
     initial = torque_prediction_error(regressor, log.theta_hat[0], truth, held_out)

@@ -35,10 +35,12 @@ the torque of ``t_k``; :func:`~.identification.aligned_samples` finds the lag fr
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike
 from scipy.signal import butter, sosfiltfilt
 
@@ -67,7 +69,7 @@ class IdentificationSamples:
     """Conditioned samples of a recorded motion, ready for a least-squares fit.
 
     Attributes:
-        q: Filtered positions, shape (M, nq) [rad] (as measured when ``nq != nv``).
+        q: Filtered positions, shape (M, nq) [rad].
         dq: Filtered velocities, shape (M, nv) [rad/s].
         ddq: Accelerations from the filtered velocities, shape (M, nv) [rad/s²].
         tau: Filtered torques, shape (M, nv) [N m].
@@ -152,7 +154,7 @@ def identification_samples(
     tau: ArrayLike,
     cutoff: float,
     *,
-    filter_position: bool = True,
+    model: pin.Model | None = None,
     lag: int = 0,
     coulomb_velocity: float | FloatArray | None = None,
 ) -> IdentificationSamples:
@@ -164,8 +166,11 @@ def identification_samples(
         dq: Measured velocities, shape (N, nv) [rad/s].
         tau: The torque commanded at each step and held until the next, (N, nv) [N m].
         cutoff: The low-pass cutoff [Hz], > 0, below a quarter of the sampling rate.
-        filter_position: Filter ``q`` too (``False`` for a model with ``nq != nv``, whose
-            ``q`` holds unit complex numbers that a filter would take off the circle).
+        model: The robot's model, needed when ``nq != nv`` (continuous joints hold
+            ``(cos, sin)`` pairs in ``q``, which neither interpolate nor filter): ``q`` is
+            then filtered as its displacement from the first sample, unwrapped joint by
+            joint (``pin.difference`` of successive samples, summed), and mapped back
+            with ``pin.integrate``.
         lag: Pair the torque of step ``k`` with the measurement of step ``k + lag``
             (a measurement ``lag`` periods late), an integer >= 0.
         coulomb_velocity: ``v_c`` [rad/s] (a float or (nv,)) of a model with Coulomb
@@ -191,6 +196,12 @@ def identification_samples(
         raise InvalidArgument("t", "increasing times, at least 3", times[:5].tolist())
     # The state of t_k is the measurement of step k + lag.
     state_times, Q, V = times[: n - lag], Q[lag:], V[lag:]
+    origin = Q[0].copy()
+    if Q.shape[1] != V.shape[1]:
+        if model is None or model.nq != Q.shape[1] or model.nv != V.shape[1]:
+            raise InvalidArgument("model", f"the model of q (nq = {Q.shape[1]})", repr(model))
+        steps = [pin.difference(model, a, b) for a, b in itertools.pairwise(Q)]
+        Q = np.concatenate([np.zeros((1, V.shape[1])), np.cumsum(steps, axis=0)])
     dt = (state_times[-1] - state_times[0]) / (state_times.size - 1)
     if cutoff >= 0.25 / dt:
         raise InvalidArgument("cutoff", f"a frequency in (0, {0.25 / dt:g}) Hz", cutoff)
@@ -221,13 +232,16 @@ def identification_samples(
         else sosfiltfilt(sections, np.tanh(velocity / coulomb_velocity), axis=0)
     )
     velocity = sosfiltfilt(sections, velocity, axis=0)
-    if filter_position:
-        position = sosfiltfilt(sections, position, axis=0)
+    position = sosfiltfilt(sections, position, axis=0)
     torque = sosfiltfilt(sections, torque, axis=0)
     acceleration = np.gradient(velocity, dt, axis=0)
     keep = np.arange(edge, grid.size - edge, stride)
+    if model is not None and model.nq != model.nv:
+        position = np.array([pin.integrate(model, origin, v) for v in position[keep]])
+    else:
+        position = position[keep]
     return IdentificationSamples(
-        q=position[keep],
+        q=position,
         dq=velocity[keep],
         ddq=acceleration[keep],
         tau=torque[keep],

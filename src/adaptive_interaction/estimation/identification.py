@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray
@@ -124,7 +125,7 @@ def aligned_samples(
     record: tuple[ArrayLike, ArrayLike, ArrayLike, ArrayLike],
     cutoff: float,
     *,
-    filter_position: bool = True,
+    model: pin.Model | None = None,
     max_lag: int = MAX_LAG,
     base: BaseParameters | None = None,
 ) -> IdentificationSamples:
@@ -139,7 +140,7 @@ def aligned_samples(
         regressor: The regressor on the full ``π``.
         record: ``(t, q, dq, tau)`` as :func:`~.conditioning.identification_samples` takes.
         cutoff: The filter's cutoff [Hz].
-        filter_position: As :func:`~.conditioning.identification_samples`.
+        model: As :func:`~.conditioning.identification_samples` (for ``nq != nv``).
         max_lag: The longest delay tried [control periods], >= 0.
         base: The base parameters; default ``BaseParameters.of(regressor)``.
     """
@@ -150,7 +151,7 @@ def aligned_samples(
         samples = identification_samples(
             *record,
             cutoff,
-            filter_position=filter_position,
+            model=model,
             lag=lag,
             coulomb_velocity=coulomb_velocity,
         )

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validation import check_type, positive_scalar
-from ..control import Gains, Phase, adaptation_gain
+from ..control import Gains, Phase, Safeguards, adaptation_gain
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument, UnreachableTarget
 from ..reference import ExcitingTrajectory, optimal_exciting_trajectory
@@ -85,15 +85,18 @@ def _identifying(base: Scenario, free: ExcitingTrajectory, rate: float, weighted
     information = Regressor(robot).information_matrix(samples, weights)
     k_pi = adaptation_gain(information, rate, IDENTIFICATION_REGULARIZATION)
     gains = base.gains
+    # The URDF-sized parameter box and the drives' effort limits, as a cell would run:
+    # under encoder noise law (8) drifts (the noise in Y correlates with the noise in σ),
+    # and on the xArm7 it diverged at t ≈ 7.9 s from 3e-4 rad/s on without the box.
+    safeguards = Safeguards.recommended(
+        Regressor(robot), max_force=10.0 * base.desired_force + 10.0
+    )
     return base.replace(
         free_motion=free,
         parametrization="log-cholesky",
-        # π̂ held while the motion is tracked: the fit at its end identifies. Law (8) run
-        # during it drifted under encoder noise (the noise in Y correlates with the noise
-        # in σ) and, on the xArm7, diverged at 3e-4 rad/s; its online estimate is replaced
-        # by the fit anyway. K_π stays, for a user who runs law (8) instead.
-        free_phase=Phase.FIXED,
         batch_fit=True,
+        safeguards=safeguards,
+        initial_parameters=_inside(safeguards, base.initial_parameters, robot),
         gains=Gains(k_d=gains.k_d, lam=gains.lam, k_pi=k_pi, k_h=gains.k_h),
     )
 
@@ -204,3 +207,10 @@ def _posture_above(
     raise InvalidArgument(
         "task", "a pose above the path's start for the identification motion", str(error)
     )
+
+
+def _inside(safeguards: Safeguards, initial: np.ndarray | None, robot: Robot) -> np.ndarray:
+    """The initial ``π̂`` (default the URDF's) inside the safeguards' parameter box."""
+    start = Regressor(robot).true_parameters() if initial is None else np.asarray(initial)
+    lower, upper = safeguards.parameter_lower, safeguards.parameter_upper
+    return np.clip(start, -np.inf if lower is None else lower, np.inf if upper is None else upper)

@@ -274,7 +274,7 @@ def batch_identification(
         regressor,
         (times, rows["q"][:end], rows["dq"][:end], rows["tau"][:end]),
         identification_cutoff(times, rows["ddq_d"][:end]),
-        filter_position=model.nq == model.nv,
+        model=model,
     )
     current = ctrl.theta_hat.copy()
     start = regressor.true_parameters() if physical_violations(regressor, current) else current
