@@ -82,3 +82,26 @@ def test_the_force_builds_at_its_rate_on_a_stiff_surface() -> None:
         rate * rules.joint_coupling(B) / 1000.0 == pytest.approx(rules.MAX_DAMPING_STEP, rel=1e-9)
     )
     assert rules.damping_rate(robot, q, np.asarray(pressed.k_d)) / 1000.0 <= 0.5 * (1.0 + 1e-12)
+
+
+@pytest.mark.parametrize(
+    ("force", "stiffness", "expected_gap"),
+    [(5.0, 5000.0, 0.003), (5.0, 1e6, 1.5e-5), (0.8, 1000.0, 0.0024)],
+    ids=["gap-capped", "stiff-surface", "paper-like"],
+)
+def test_the_task_sizes_follow_their_rules(force, stiffness, expected_gap) -> None:
+    """The start's gap is 3 mm or three set-point penetrations if less; the press goes
+    the gap plus three penetrations past the start; the shift bound is 2 cm or twice the
+    gap and a penetration if more. Numbers from the rules' docstrings."""
+    from adaptive_interaction.scenarios import task_sizing
+
+    depth = force / stiffness
+    assert task_sizing.gap(force, stiffness) == pytest.approx(expected_gap, rel=1e-12)
+    assert task_sizing.press_depth(force, stiffness) == pytest.approx(
+        expected_gap + 3.0 * depth, rel=1e-12
+    )
+    assert task_sizing.max_shift(force, stiffness) == pytest.approx(
+        max(0.02, 2.0 * (expected_gap + depth)), rel=1e-12
+    )
+    # A soft surface: the shift bound grows past 2 cm (100 N/m at 5 N needs 5 cm).
+    assert task_sizing.max_shift(5.0, 100.0) == pytest.approx(2.0 * (0.003 + 0.05))
