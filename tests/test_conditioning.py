@@ -180,17 +180,19 @@ def test_the_fit_does_not_replace_an_exact_prior() -> None:
 
 
 def test_model_bounds_by_hand() -> None:
-    """One joint, one component: ``P = 1/J``, ``s² = (Y/J)² C + (e/J)²``; after a tare at
-    the same state only the residual terms of both states remain."""
+    """One joint, one component: ``P = 1/J``, ``s² = (Y/J)² C``; after a tare at the same
+    state nothing is left (the tare took the same error out)."""
     J = np.array([[[2.0]]])
     Y = np.array([[[3.0, 0.0]]])
     C = np.diag([0.04, 1.0])
-    e = np.array([0.5])
-    expected = 3.0 * np.sqrt((3.0 / 2.0) ** 2 * 0.04 + (0.5 / 2.0) ** 2)
-    np.testing.assert_allclose(model_bounds(J, Y, C, e), [[expected]], rtol=1e-14)
-    tared = model_bounds(J, Y, C, e, tare=(J[0], Y[0]))
-    np.testing.assert_allclose(tared, [[3.0 * np.sqrt(2.0) * 0.25]], rtol=1e-14)
-    assert np.isinf(model_bounds(np.zeros((1, 1, 1)), Y, C, e)).all()
+    expected = 3.0 * np.sqrt((3.0 / 2.0) ** 2 * 0.04)
+    np.testing.assert_allclose(model_bounds(J, Y, C), [[expected]], rtol=1e-14)
+    np.testing.assert_allclose(model_bounds(J, Y, C, tare=(J[0], Y[0])), [[0.0]], atol=1e-15)
+    other = np.array([[1.0, 0.0]])  # a tare where the first parameter weighs a third
+    np.testing.assert_allclose(
+        model_bounds(J, Y, C, tare=(J[0], other)), [[3.0 * 0.5 * 0.2 * 2.0]], rtol=1e-14
+    )
+    assert np.isinf(model_bounds(np.zeros((1, 1, 1)), Y, C)).all()
 
 
 def test_the_prior_covariance_scales_each_body_together() -> None:

@@ -21,12 +21,13 @@ from adaptive_interaction.analysis.metrics import contact_metrics, normal_compon
 
 
 def final_means(log: ai.Log, scenario: ai.Scenario) -> tuple[float, float]:
-    """Mean true normal force and mean ``|n·(ĥ − h)|`` over the last second [N]."""
+    """Mean true normal force and ``|mean n·(ĥ − h)|`` over the last second [N] (the bias
+    of the estimate, which its model bound bounds; its noise averages out)."""
     final = log.t >= log.t[-1] - 1.0
     normal = scenario.contact.normal
     true = normal_component(log.h[final], normal)
     estimate = normal_component(log.h_hat[final], normal)
-    return float(np.mean(true)), float(np.mean(np.abs(estimate - true)))
+    return float(np.mean(true)), abs(float(np.mean(estimate - true)))
 
 
 @pytest.mark.slow

@@ -238,17 +238,17 @@ def run_variant(
     tare = np.asarray(log.metadata.get("tare") or np.zeros(6), dtype=float)
     normal = scenario.contact.normal
     final = log.t >= log.t[-1] - scenario.window
-    estimate_error = float(
-        np.mean(np.abs((log.h_hat[final, :3] - tare[:3] - log.h[final, :3]) @ normal))
-        / scenario.desired_force
-    )
+    normal_error = (log.h_hat[final, :3] - tare[:3] - log.h[final, :3]) @ normal
+    estimate_error = float(np.mean(np.abs(normal_error)) / scenario.desired_force)
+    # The bound is of the estimate's bias: the mean over the window against it.
+    bias = abs(float(np.mean(normal_error))) / scenario.desired_force
     touching = np.flatnonzero(log.in_contact & (log.t >= scenario.free_duration))
     error_bound = metrics["final_error_bound"] / scenario.desired_force
     outcome.update(
         final_force_error=metrics["final_force_error"],
         final_estimate_error=estimate_error,
         final_error_bound=error_bound,
-        inside_bound=bool(estimate_error <= error_bound),
+        inside_bound=bool(bias <= error_bound),
         max_tracking_error=metrics["task_joint_error"],
         time_to_contact=float(log.t[touching[0]] - scenario.free_duration)
         if touching.size

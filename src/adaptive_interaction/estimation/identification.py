@@ -10,9 +10,10 @@ weights it); the parameters returned are then the physically consistent fit on a
 
 It also gives the uncertainty the contact phase inherits (``π̂`` is frozen there, so any
 error of it is read as force): the covariance of the base parameters from the weighted
-least squares, ``Cov(β̂) = (W_bᵀ Σ⁻¹ W_b)⁻¹``, scaled by the samples' correlation (they are
-``stride`` apart, while filtered residuals are independent only ``independent_stride``
-apart), and the held-out residual per joint, the model error that no parameter explains.
+least squares, ``Cov(β̂) = (W_bᵀ Σ⁻¹ W_b)⁻¹`` with ``Σ`` each joint's residual variance
+(noise and any model error no parameter explains), scaled by the samples' correlation
+(they are ``stride`` apart, while filtered residuals are independent only
+``independent_stride`` apart).
 """
 
 from __future__ import annotations

@@ -3,19 +3,22 @@
 In contact ``π̂`` is frozen (law 15), so at a steady state the torque the model gets wrong,
 ``Y (π − π̂) = Y_b (β − β̂)``, is balanced by the wrench estimate through ``Jᵀ Sᵀ ĥ``
 (eqs. 3–4): ``ĥ − h ≈ P Y_b (β − β̂)`` with ``P = (S J Jᵀ Sᵀ)⁻¹ S J`` (r × nv), the map of
-:mod:`.stiction`. With ``Cov(β̂) = C`` and a model error ``e_j`` per joint that no parameter
-explains (an independent torque error of RMS ``e_j``), component ``i`` of the estimate errs
-by a standard deviation
+:mod:`.stiction`. With ``Cov(β̂) = C``, component ``i`` of the estimate errs by a standard
+deviation
 
-    s_i = sqrt(P_i Y_b C Y_bᵀ P_iᵀ + Σ_j P_ij² e_j²)   [N, N m]
+    s_i = sqrt(P_i Y_b C Y_bᵀ P_iᵀ)   [N, N m]
 
-and the bound is ``COVERAGE · s_i``. After a tare (the estimate zeroed out of contact, at
-a state ``t``: :mod:`~adaptive_interaction.control.contact_detection`), the estimate used is
-``ĥ − b`` with ``b = P_t Y_b,t (β − β̂)``, so ``P Y_b`` becomes ``P Y_b − P_t Y_b,t`` (the
-part of the model error that differs between the two states) and the residual term counts
-both states. ``C`` comes from the identification's weighted least
-squares (:mod:`.identification`), or, without one, from the accuracy the user states for
-the prior (:func:`prior_base_covariance`).
+and the bound is ``COVERAGE · s_i``. ``C`` comes from the identification's weighted least
+squares (:mod:`.identification`), whose noise model is each joint's residual variance: a
+model error that no parameter explains widens it. Without a fit it comes from the accuracy
+the user states for the prior (:func:`prior_base_covariance`). After a tare (the estimate
+zeroed out of contact, at a state ``t``: :mod:`~adaptive_interaction.control.
+contact_detection`), the estimate used is ``ĥ − b`` with ``b = P_t Y_b,t (β − β̂)``, so
+``P Y_b`` becomes ``P Y_b − P_t Y_b,t``: the part of the model error that differs between
+the two states.
+
+The bound is of the estimate's bias, not of its noise: it is compared with the error of a
+mean over a window (the metrics' final second), where the noise of ``ĥ`` averages out.
 """
 
 from __future__ import annotations
@@ -33,7 +36,6 @@ def model_bounds(
     wrench_jacobians: FloatArray,
     base_regressors: FloatArray,
     base_covariance: FloatArray,
-    joint_residual: FloatArray,
     tare: tuple[FloatArray, FloatArray] | None = None,
 ) -> FloatArray:
     """The model bound on ``|ĥ − h|`` (``|ĥ − b − h|`` after a tare) per estimated
@@ -43,7 +45,6 @@ def model_bounds(
         wrench_jacobians: ``S J`` at each state, shape (N, r, nv).
         base_regressors: ``Y_b`` at each state, shape (N, nv, n_base).
         base_covariance: ``Cov(β̂)``, shape (n_base, n_base).
-        joint_residual: ``e_j`` [N m], shape (nv,).
         tare: ``(S J, Y_b)`` at the state of the tare, shapes (r, nv), (nv, n_base).
 
     Returns:
@@ -58,14 +59,11 @@ def model_bounds(
         return bounds
     projection = np.linalg.solve(gram[full], wrench_jacobians[full])
     mapped = projection @ base_regressors[full]
-    residual_variance = projection**2 @ np.square(joint_residual)
     if tare is not None:
         jacobian, regressor = tare
-        tare_projection = np.linalg.solve(jacobian @ jacobian.T, jacobian)
-        mapped = mapped - tare_projection @ regressor
-        residual_variance = residual_variance + tare_projection**2 @ np.square(joint_residual)
-    parameter_variance = np.einsum("nri,ij,nrj->nr", mapped, base_covariance, mapped)
-    bounds[full] = COVERAGE * np.sqrt(np.maximum(parameter_variance + residual_variance, 0.0))
+        mapped = mapped - np.linalg.solve(jacobian @ jacobian.T, jacobian) @ regressor
+    variance = np.einsum("nri,ij,nrj->nr", mapped, base_covariance, mapped)
+    bounds[full] = COVERAGE * np.sqrt(np.maximum(variance, 0.0))
     return bounds
 
 

@@ -89,10 +89,10 @@ class Monitors:
         self._previous_dt = scenario.dt
         free = scenario.free_motion
         self._free_steps = 0 if free is None else round(free.duration / scenario.dt)
-        #: ``(Cov(β̂), e_j, first step)`` of the model bound, or ``None`` (no bound).
-        self._model: tuple[FloatArray, FloatArray, int] | None = None
+        #: ``(Cov(β̂), first step)`` of the model bound, or ``None`` (no bound).
+        self._model: tuple[FloatArray, int] | None = None
         if scenario.model_uncertainty > 0.0 and regressor.base is None:
-            self._model = (self._prior_covariance(), np.zeros(ctrl.nv), 0)
+            self._model = (self._prior_covariance(), 0)
 
     def _prior_covariance(self) -> FloatArray:
         """``Cov(β)`` of the initial parameters at the scenario's ``model_uncertainty``."""
@@ -109,7 +109,7 @@ class Monitors:
         it was rejected, warn, and the stated prior uncertainty (if any) stays."""
         if identification.accepted:
             assert identification.base_covariance is not None
-            self._model = (identification.base_covariance, identification.residual, k)
+            self._model = (identification.base_covariance, k)
             return
         warnings.warn(
             IdentificationRejected(
@@ -210,7 +210,7 @@ class Monitors:
         reference's velocity and acceleration (``q̇_r``, ``q̈_r`` differ from them by
         ``Λ q̃``, small where the bound matters: in contact, at rest)."""
         assert self._model is not None
-        covariance, residual, first = self._model
+        covariance, first = self._model
         ctrl, rows = self.ctrl, self.recorder
         base = BaseParameters.of(ctrl.regressor)
         columns = list(ctrl.wrench_indices)
@@ -224,7 +224,6 @@ class Monitors:
                 jacobians,
                 regressors,
                 covariance,
-                residual,
                 None if tare is None or begin < tare_step else (tare[0][0], tare[1][0]),
             )
 
