@@ -31,6 +31,7 @@ METRIC_UNITS: dict[str, str] = {
     "final_tangential_estimate": "N",
     "final_stiction_bound": "N",
     "final_model_bound": "N",
+    "final_noise_bound": "N",
     "final_error_bound": "N",
     "slide_normal_estimation_error": "× h_d",
     "slide_tangential_estimation_error": "× h_d",
@@ -74,7 +75,8 @@ METRIC_MEANINGS: dict[str, str] = {
     "final_tangential_estimate": "max tangential ‖ĥ_t‖, final window (a frictionless truth is 0)",
     "final_stiction_bound": "mean normal force joint stiction can hide (h_bound), final window",
     "final_model_bound": "mean normal force the model uncertainty can hide (h_model_bound), final",
-    "final_error_bound": "final_stiction_bound + final_model_bound: where n·h lies around n·ĥ",
+    "final_noise_bound": "3 standard errors of the final window's mean n·ĥ (10 block means)",
+    "final_error_bound": "stiction + model + noise bounds: where mean n·h lies around mean n·ĥ",
     "slide_normal_estimation_error": "mean |n·(ĥ − h)| / h_d while the path slides",
     "slide_tangential_estimation_error": "mean ‖(ĥ − h)_t‖ / h_d while the path slides",
     "final_tangential_estimation_error": "max ‖(ĥ − h)_t‖ / h_d, final window",
@@ -139,6 +141,22 @@ def tangential_norm(wrench: FloatArray, normal: FloatArray) -> FloatArray:
     return np.linalg.norm(_tangential(wrench[:, :3], normal), axis=1)
 
 
+#: Blocks of a window whose means give :func:`window_mean_bound` its spread.
+NOISE_BLOCKS = 10
+
+
+def window_mean_bound(values: FloatArray) -> float:
+    """Three standard errors of the mean of a noisy, correlated series [its unit]: the
+    spread of the means of :data:`NOISE_BLOCKS` consecutive blocks over ``√blocks``
+    (batch means: blocks longer than the noise's correlation are about independent, which
+    the 0.1 s blocks of a 1 s window are for an estimate that settles in 0.07 s)."""
+    blocks = np.array_split(np.asarray(values, dtype=float), NOISE_BLOCKS)
+    means = np.array([block.mean() for block in blocks if block.size])
+    if means.size < 2:
+        return 0.0
+    return float(3.0 * np.std(means, ddof=1) / np.sqrt(means.size))
+
+
 def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     """Force, estimation and tracking metrics of a contact task.
 
@@ -150,7 +168,9 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         ``final_tangential_estimate``: max tangential ``‖ĥ‖``;
         ``final_stiction_bound``: mean normal ``h_bound`` (what joint stiction can hide) [N];
         ``final_model_bound``: mean normal ``h_model_bound`` (what the model's uncertainty
-        can hide) [N]; ``final_error_bound``: their sum;
+        can hide) [N]; ``final_noise_bound``: :func:`window_mean_bound` of ``n·ĥ`` [N];
+        ``final_error_bound``: the three summed, where the window's mean true force lies
+        around the mean estimate;
         ``slide_normal_estimation_error``, ``slide_tangential_estimation_error``: mean
         ``|n·(ĥ − h)|`` and ``‖(ĥ − h)_t‖`` while the path slides (relative to ``h_d``);
         ``final_tangential_estimation_error``: max ``‖(ĥ − h)_t‖`` over the final window
@@ -184,6 +204,7 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         float(np.mean(normal_component(np.abs(bound[final]), np.abs(_rows(normal, final)))))
         for bound in (log.h_bound, log.h_model_bound)
     )
+    noise = window_mean_bound(h_hat_n[final])
     return {
         "final_normal_force": float(h_n[final].mean()),
         "final_normal_estimate": float(h_hat_n[final].mean()),
@@ -195,7 +216,8 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         ),
         "final_stiction_bound": stiction,
         "final_model_bound": model,
-        "final_error_bound": stiction + model,
+        "final_noise_bound": noise,
+        "final_error_bound": stiction + model + noise,
         **_sliding_metrics(log, scenario, final, scale),
         "final_joint_error": float(np.max(joint_error[final])),
         "task_joint_error": float(np.max(joint_error[task])),

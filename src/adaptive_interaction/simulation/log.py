@@ -44,8 +44,10 @@ class Log:
         h_model_bound: What the model's uncertainty hides from the estimate per component,
             world-aligned [N, N m] (N, 6): three standard deviations of ``ĥ − h`` from the
             identified parameters' covariance and the model error left
-            (:func:`~adaptive_interaction.estimation.model_bounds`), from the step the
-            identification ended (or the first, with a stated ``model_uncertainty``);
+            (:func:`~adaptive_interaction.estimation.model_bounds`), plus what the
+            encoder's resolution hides (the model evaluated half a step off), from the
+            step the identification ended (or the first, with a stated
+            ``model_uncertainty`` or a quantised encoder);
             zero before, where nothing estimates it, and in components not estimated.
         h_observer: The momentum observer's wrench estimate at the step's state (N, 6)
             (NaN without an observer).

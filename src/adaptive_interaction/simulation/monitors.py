@@ -18,6 +18,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+import pinocchio as pin
 
 from .._validation import FloatArray
 from ..control import AdaptiveInteractionController
@@ -91,8 +92,11 @@ class Monitors:
         self._free_steps = 0 if free is None else round(free.duration / scenario.dt)
         #: ``(Cov(β̂), first step)`` of the model bound, or ``None`` (no bound).
         self._model: tuple[FloatArray, int] | None = None
-        if scenario.model_uncertainty > 0.0 and regressor.base is None:
+        if regressor.base is None and scenario.model_uncertainty > 0.0:
             self._model = (self._prior_covariance(), 0)
+        elif regressor.base is None and scenario.encoder_resolution > 0.0:
+            size = BaseParameters.of(regressor).n_base
+            self._model = (np.zeros((size, size)), 0)  # the resolution's term alone
 
     def _prior_covariance(self) -> FloatArray:
         """``Cov(β)`` of the initial parameters at the scenario's ``model_uncertainty``."""
@@ -225,7 +229,31 @@ class Monitors:
                 regressors,
                 covariance,
                 None if tare is None or begin < tare_step else (tare[0][0], tare[1][0]),
-            )
+            ) + self._resolution_bounds(jacobians, begin, stop)
+
+    def _resolution_bounds(self, jacobians: FloatArray, begin: int, stop: int) -> FloatArray:
+        """What the encoder's resolution hides, at the rows ``begin:stop`` (n, r): the
+        model's gravity is evaluated at a ``q`` off by up to half a step ``δ`` per joint,
+        which the estimate reads as a wrench, ``|ĥ_i − h_i| ≤ Σ_j |(P ∂g/∂q)_ij| δ / 2``
+        (with ``P`` of :func:`~adaptive_interaction.estimation.model_bounds`). The static
+        error of a joint at rest, where the bound matters; zero without quantisation."""
+        resolution = self.scenario.encoder_resolution
+        if resolution == 0.0:
+            return np.zeros(jacobians.shape[:2])
+        model = self.ctrl.model
+        data = model.createData()
+        gradients = np.array(
+            [
+                pin.computeGeneralizedGravityDerivatives(model, data, q)
+                for q in self.recorder["q"][begin:stop]
+            ]
+        )
+        try:
+            projection = np.linalg.solve(jacobians @ jacobians.transpose(0, 2, 1), jacobians)
+        except np.linalg.LinAlgError:  # S J loses rank at some row: nothing is bounded there
+            return np.full(jacobians.shape[:2], np.inf)
+        result: FloatArray = np.abs(projection @ gradients).sum(axis=2) * (0.5 * resolution)
+        return result
 
     def _bound_inputs(
         self, base: BaseParameters, begin: int, stop: int
