@@ -42,8 +42,8 @@ def final_means(log: ai.Log, scenario: ai.Scenario) -> tuple[float, float]:
     ids=["noise-1e-3", "noise-2e-3", "resolution-1e-4", "noise-resolution-delay"],
 )
 def test_paper_adaptive_holds_the_force_under_real_sensors(sensing: dict) -> None:
-    """Measured: 0.49 %, 1.0 %, 0.14 %, 0.26 % off (84 %, 0.5 %, 5.5 % before the fit
-    was filtered, aligned and guarded)."""
+    """Measured: 0.48 %, 1.0 %, 0.14 %, 0.26 % off (84 % at 1e-3 rad/s and 5.5 % with the
+    delay before the fit was filtered and aligned)."""
     sensing = dict(sensing)
     delay = sensing.pop("measurement_delay", 0)
     scenario = ai.scenarios.get("paper-adaptive").replace(**sensing)
@@ -63,8 +63,9 @@ def test_paper_adaptive_holds_the_force_under_real_sensors(sensing: dict) -> Non
 @pytest.mark.slow
 @pytest.mark.parametrize("arm", ["panda", "ur5", "kinova", "xarm7"])
 def test_every_table_arm_holds_the_force_at_1e_3(arm: str) -> None:
-    """Measured: Panda 0.03 %, UR5 0.00 %, Kinova 0.03 %, xArm7 0.11 % off (the xArm7's
-    law (8) diverged during the motion before it was held there)."""
+    """Measured: Panda 0.03 %, UR5 0.00 %, Kinova 0.03 %, xArm7 0.26 % off (the xArm7's
+    law (8) diverged during the motion before the scenarios ran inside the parameter
+    box)."""
     scenario = ai.scenarios.get(f"{arm}-table-adaptive").replace(velocity_noise=1e-3)
     log = ai.simulate(scenario)
     force, estimate_error = final_means(log, scenario)
