@@ -200,8 +200,7 @@ def identification_samples(
     if Q.shape[1] != V.shape[1]:
         if model is None or model.nq != Q.shape[1] or model.nv != V.shape[1]:
             raise InvalidArgument("model", f"the model of q (nq = {Q.shape[1]})", repr(model))
-        steps = [pin.difference(model, a, b) for a, b in itertools.pairwise(Q)]
-        Q = np.concatenate([np.zeros((1, V.shape[1])), np.cumsum(steps, axis=0)])
+        Q = _unwrapped(model, Q)
     dt = (state_times[-1] - state_times[0]) / (state_times.size - 1)
     if cutoff >= 0.25 / dt:
         raise InvalidArgument("cutoff", f"a frequency in (0, {0.25 / dt:g}) Hz", cutoff)
@@ -213,18 +212,12 @@ def identification_samples(
         )
     # A filter needs even samples: the record on a uniform grid of the mean period (a
     # jittery rate samples at uneven times; differentiating against them would multiply
-    # the acceleration by the jitter). The torque, held between steps, by its exact mean
-    # over [u_{k-1}, u_{k+1}]: differences of its integral, which is piecewise linear.
+    # the acceleration by the jitter).
     grid = state_times[0] + dt * np.arange(state_times.size)
     grid[-1] = min(grid[-1], state_times[-1])
     position = _interpolated(grid, state_times, Q)
     velocity = _interpolated(grid, state_times, V)
-    impulse = np.concatenate(
-        [np.zeros((1, T.shape[1])), np.cumsum(T[:-1] * np.diff(times)[:, None], axis=0)]
-    )
-    ends = np.clip(np.concatenate([grid[:1], grid, grid[-1:]]), times[0], times[-1])
-    integral = _interpolated(ends, times, impulse)
-    torque = (integral[2:] - integral[:-2]) / (ends[2:] - ends[:-2])[:, None]
+    torque = _held_means(grid, times, T)
     sections = butter(FILTER_ORDER, cutoff, fs=1.0 / dt, output="sos")
     coulomb = (
         None
@@ -252,6 +245,25 @@ def identification_samples(
         lag=int(lag),
         coulomb=None if coulomb is None else coulomb[keep],
     )
+
+
+def _unwrapped(model: pin.Model, q: FloatArray) -> FloatArray:
+    """Configurations (N, nq) as displacements (N, nv) from the first, summed step by step
+    (``pin.difference`` of successive samples: a continuous joint's angle unwrapped)."""
+    steps = [pin.difference(model, a, b) for a, b in itertools.pairwise(q)]
+    return np.concatenate([np.zeros((1, model.nv)), np.cumsum(steps, axis=0)])
+
+
+def _held_means(grid: FloatArray, times: FloatArray, torque: FloatArray) -> FloatArray:
+    """The torque held from each ``times[k]`` to the next, as its exact mean over
+    ``[u_{k−1}, u_{k+1}]`` of each grid point ``u_k`` (M, nv): differences of its
+    integral, which is piecewise linear (one-sided at the ends)."""
+    impulse = np.concatenate(
+        [np.zeros((1, torque.shape[1])), np.cumsum(torque[:-1] * np.diff(times)[:, None], axis=0)]
+    )
+    ends = np.clip(np.concatenate([grid[:1], grid, grid[-1:]]), times[0], times[-1])
+    integral = _interpolated(ends, times, impulse)
+    return (integral[2:] - integral[:-2]) / (ends[2:] - ends[:-2])[:, None]
 
 
 def _interpolated(at: FloatArray, times: FloatArray, values: FloatArray) -> FloatArray:
