@@ -363,3 +363,31 @@ def test_plant_tip_position_at_the_state_or_a_given_q() -> None:
     np.testing.assert_allclose(first, plant.tip_position(q0), atol=0)
     first[:] = 9.0
     assert not np.any(plant.tip_position() == 9.0)
+
+
+def test_the_sweep_summary_counts_the_runs_inside_their_bound() -> None:
+    """Of four finished runs three lie inside their bound; of the two without a mid-task
+    payload, one. A diverged run counts in neither."""
+
+    def run(payload: float, inside: bool, error: float) -> dict:
+        return {
+            "variant": {"payload": payload},
+            "diverged": False,
+            "final_force_error": error,
+            "final_estimate_error": error,
+            "final_error_bound": 0.1,
+            "inside_bound": inside,
+            "max_tracking_error": 1e-3,
+            "time_to_contact": 1.0,
+        }
+
+    runs = [run(0.0, True, 0.01), run(0.0, False, 0.2), run(0.1, True, 0.1), run(0.2, True, 0.05)]
+    runs.append({"variant": {"payload": 0.0}, "diverged": True, "reason": "x"})
+    result = SweepResult(scenario="paper", seed=0, safeguards=True, runs=runs)
+    summary = result.summary()
+    assert summary["inside_bound"] == 0.75 and summary["inside_bound_no_payload"] == 0.5
+    assert summary["final_force_error_no_payload"]["max"] == 0.2
+    assert summary["final_force_error"]["max"] == 0.2
+    table = result.table()
+    assert "| true force inside the reported bound | 75 % of runs |" in table
+    assert "| the same, runs without a mid-task payload | 50 % of runs |" in table

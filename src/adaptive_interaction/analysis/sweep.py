@@ -290,9 +290,11 @@ class SweepResult:
         # (no sensorless estimate tells them apart): its runs are also left out once.
         unloaded = [run for run in finished if run["variant"]["payload"] == 0.0]
         bounded = [run for run in finished if "inside_bound" in run]
-        summary["inside_bound"] = (
-            sum(run["inside_bound"] for run in bounded) / len(bounded) if bounded else None
-        )
+        for key, runs in (
+            ("inside_bound", bounded),
+            ("inside_bound_no_payload", [run for run in bounded if run in unloaded]),
+        ):
+            summary[key] = sum(run["inside_bound"] for run in runs) / len(runs) if runs else None
         for key, runs in (
             ("final_force_error", finished),
             ("final_force_error_no_payload", unloaded),
@@ -335,7 +337,7 @@ class SweepResult:
                 "%",
             ),
             "final_estimate_error": ("final estimation error (tared)", 100.0, "%"),
-            "final_error_bound": ("reported bound (stiction + model)", 100.0, "%"),
+            "final_error_bound": ("reported bound (stiction + model + noise)", 100.0, "%"),
             "max_tracking_error": ("max joint tracking error", 1.0, " rad"),
             "time_to_contact": ("time to contact", 1.0, " s"),
         }
@@ -346,11 +348,12 @@ class SweepResult:
                 continue
             cells = " | ".join(f"{factor * stats[p]:.3g}{unit}" for p in ("p50", "p95", "max"))
             lines.append(f"| {label} | {cells} |")
-        inside = summary["inside_bound"]
-        if inside is not None:
-            lines.append(
-                f"| true force inside the reported bound | {100 * inside:.3g} % of runs | | |"
-            )
+        for key, label in (
+            ("inside_bound", "true force inside the reported bound"),
+            ("inside_bound_no_payload", "the same, runs without a mid-task payload"),
+        ):
+            if summary[key] is not None:
+                lines.append(f"| {label} | {100 * summary[key]:.3g} % of runs | | |")
         return "\n".join(lines)
 
     def save(self, path: str | Path) -> Path:
