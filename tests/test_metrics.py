@@ -96,8 +96,9 @@ def test_contact_metrics_have_their_worked_out_values(scenario: ai.Scenario, log
         "final_tangential_estimate": 0.005,  # the maximum [N], not relative
         "final_stiction_bound": 0.04,
         "final_model_bound": 0.01 + 1.0 / 1000,
-        "final_noise_bound": 0.0,  # 0.82 and 0.78 in turn: every block's mean is 0.8
-        "final_error_bound": 0.04 + 0.01 + 1.0 / 1000,
+        # 0.82 and 0.78 in turn: ρ_1 = −1, so only the lag-0 term, 3 · 0.02 / √1000.
+        "final_noise_bound": 3.0 * 0.02 / np.sqrt(1000),
+        "final_error_bound": 0.04 + 0.01 + 1.0 / 1000 + 3.0 * 0.02 / np.sqrt(1000),
         "slide_normal_estimation_error": 0.048 / 0.8,
         "slide_tangential_estimation_error": 0.008 / 0.8,
         "final_tangential_estimation_error": 0.005 / 0.8,

@@ -75,7 +75,7 @@ METRIC_MEANINGS: dict[str, str] = {
     "final_tangential_estimate": "max tangential ‖ĥ_t‖, final window (a frictionless truth is 0)",
     "final_stiction_bound": "mean normal force joint stiction can hide (h_bound), final window",
     "final_model_bound": "mean normal force the model uncertainty can hide (h_model_bound), final",
-    "final_noise_bound": "3 standard errors of the final window's mean n·ĥ (10 block means)",
+    "final_noise_bound": "3 standard errors of the final window's mean n·ĥ (its autocorrelation)",
     "final_error_bound": "stiction + model + noise bounds: where mean n·h lies around mean n·ĥ",
     "slide_normal_estimation_error": "mean |n·(ĥ − h)| / h_d while the path slides",
     "slide_tangential_estimation_error": "mean ‖(ĥ − h)_t‖ / h_d while the path slides",
@@ -141,20 +141,28 @@ def tangential_norm(wrench: FloatArray, normal: FloatArray) -> FloatArray:
     return np.linalg.norm(_tangential(wrench[:, :3], normal), axis=1)
 
 
-#: Blocks of a window whose means give :func:`window_mean_bound` its spread.
-NOISE_BLOCKS = 10
-
-
 def window_mean_bound(values: FloatArray) -> float:
-    """Three standard errors of the mean of a noisy, correlated series [its unit]: the
-    spread of the means of :data:`NOISE_BLOCKS` consecutive blocks over ``√blocks``
-    (batch means: blocks longer than the noise's correlation are about independent, which
-    the 0.1 s blocks of a 1 s window are for an estimate that settles in 0.07 s)."""
-    blocks = np.array_split(np.asarray(values, dtype=float), NOISE_BLOCKS)
-    means = np.array([block.mean() for block in blocks if block.size])
-    if means.size < 2:
+    """Three standard errors of the mean of a noisy, correlated series [its unit].
+
+    ``Var(mean) = (σ² / N) (1 + 2 Σ_k (1 − k/N) ρ_k)``, the autocorrelation ``ρ_k`` of the
+    series (its mean removed) summed until it first drops below zero (the initial positive
+    sequence): an estimate filters its noise, so successive samples are far from
+    independent (the paper arm's force loop settles in 0.25 s, a quarter of the window).
+    """
+    series = np.asarray(values, dtype=float)
+    n = series.size
+    if n < 2:
         return 0.0
-    return float(3.0 * np.std(means, ddof=1) / np.sqrt(means.size))
+    centred = series - series.mean()
+    variance = float(centred @ centred) / n
+    if variance == 0.0:
+        return 0.0
+    spectrum = np.fft.rfft(centred, 2 * n)
+    correlation = np.fft.irfft(spectrum * np.conj(spectrum))[:n] / (variance * n)
+    negative = np.flatnonzero(correlation < 0.0)
+    lags = np.arange(1, negative[0] if negative.size else n)
+    factor = 1.0 + 2.0 * float(np.sum((1.0 - lags / n) * correlation[lags]))
+    return float(3.0 * np.sqrt(variance * max(factor, 1.0) / n))
 
 
 def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
