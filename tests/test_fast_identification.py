@@ -115,8 +115,9 @@ def test_identification_first_checks_its_task() -> None:
 def test_identification_first_on_a_users_light_arm(tmp_path) -> None:
     """Review 6 found no documented way to identify one's own arm. ``identification_first``
     on ``arm_task`` of a light 3R (0.6 kg of links) with an unknown 0.1 kg payload: the
-    motion designed for it, then the task. Measured: held-out torque error 1.75e4× smaller,
-    force and estimate within 8e-7 of h_d, joint error 3e-9 rad. Bounds: issue #16's."""
+    motion designed for it, then the task. Measured: held-out torque error 3.5e4× smaller,
+    force within 1.6e-5 of h_d and estimate within 7e-7, joint error 3e-9 rad. Bounds:
+    issue #16's."""
     (tmp_path / "light3.urdf").write_text(LIGHT_3R)
     task = ai.scenarios.arm_task(ai.load_robot(tmp_path / "light3.urdf"))
     scenario = ai.scenarios.identification_first(task, payload=0.1, payload_center=(0, 0, 0.02))
@@ -125,10 +126,12 @@ def test_identification_first_on_a_users_light_arm(tmp_path) -> None:
     log = ai.simulate(scenario)
     m = all_metrics(log, scenario)
     assert_identification_must_shows(m)
-    # docs/your-arm.md quotes this run: "1.75e4 times smaller", "within 8e-7".
+    # docs/your-arm.md quotes this run: "3.5e4 times smaller", "1.6e-5", "7e-7".
     text = (Path(__file__).resolve().parents[1] / "docs" / "your-arm.md").read_text()
-    assert "came out 1.75e4 times smaller" in text and "within 8e-7 of the set point" in text
-    assert _rounds_to(m["torque_error_reduction"], "1.75e4")
-    assert max(m["final_force_error"], m["final_estimate_error"]) < 8e-7
+    assert "came out 3.5e4 times smaller" in text and "within\n1.6e-5 of the set point" in text
+    assert "its estimate within 7e-7" in text
+    assert _rounds_to(m["torque_error_reduction"], "3.5e4")
+    assert _rounds_to(m["final_force_error"], "1.6e-5")
+    assert _rounds_to(m["final_estimate_error"], "7e-7")
     again = ai.scenarios.identification_first(task, payload=0.1, motion=scenario.free_motion)
     assert again.free_motion is scenario.free_motion  # reused, not designed again

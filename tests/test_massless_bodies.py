@@ -107,9 +107,9 @@ def test_identification_first_on_an_arm_with_a_massless_link(regressor, tmp_path
     np.testing.assert_array_equal(log.theta_hat[:, 10:20], 0.0)
     # docs/your-arm.md quotes this run.
     text = (Path(__file__).resolve().parents[1] / "docs" / "your-arm.md").read_text()
-    assert "2.0e4 times smaller and the force within\n8.3e-6 of the set point" in text
-    assert f"{m['torque_error_reduction']:.1e}".startswith("2.0e+04")
-    assert f"{m['final_force_error']:.1e}" == "8.3e-06"
+    assert "9.6e4 times smaller and the force within\n2.5e-6 of the set point" in text
+    assert f"{m['torque_error_reduction']:.1e}".startswith("9.6e+04")
+    assert f"{m['final_force_error']:.1e}" == "2.5e-06"
 
 
 @pytest.mark.slow

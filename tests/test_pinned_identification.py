@@ -64,21 +64,21 @@ def test_law_8_and_skipping_identification_stay_biased(runs) -> None:
 @pytest.mark.parametrize(
     ("doc", "text", "number", "run", "key", "factor"),
     [
-        ("README.md", "1.04× smaller, against 926× with", "1.04", "paper-adaptive-law8",
+        ("README.md", "1.04× smaller, against 2.0e5× with", "1.04", "paper-adaptive-law8",
          "torque_error_reduction", 1),
-        ("README.md", "1.04× smaller, against 926× with", "926", "paper-adaptive",
+        ("README.md", "1.04× smaller, against 2.0e5× with", "2.0e5", "paper-adaptive",
          "torque_error_reduction", 1),
-        ("docs/api.md", "1.04×, against 926× with", "926", "paper-adaptive",
+        ("docs/api.md", "1.04×, against 2.0e5× with", "2.0e5", "paper-adaptive",
          "torque_error_reduction", 1),
-        ("docs/results.md", "2.26 → 0.0024 N·m (926× smaller) | 0.804 N | 0.800 N | 0.51 %",
-         "0.51", "paper-adaptive", "final_estimation_error", 100),
-        ("docs/results.md", "2.26 → 0.0024 N·m (926× smaller) | 0.804 N", "0.804",
+        ("docs/results.md", "1.1e-5 N·m (2.0e5× smaller) | 0.800 N | 0.800 N | 0.0635 %",
+         "0.0635", "paper-adaptive", "final_estimation_error", 100),
+        ("docs/results.md", "1.1e-5 N·m (2.0e5× smaller) | 0.800 N", "0.800",
          "paper-adaptive", "final_normal_force", 1),
-        ("docs/results.md", "2.26 → 0.0024 N·m (926× smaller) | 0.804 N | 0.800 N", "0.800",
+        ("docs/results.md", "1.1e-5 N·m (2.0e5× smaller) | 0.800 N | 0.800 N", "0.800",
          "paper-adaptive", "final_normal_estimate", 1),
-        ("docs/results.md", "2.26 → 0.0024 N·m", "0.0024", "paper-adaptive",
+        ("docs/results.md", "2.26 → 1.1e-5 N·m", "1.1e-5", "paper-adaptive",
          "identified_torque_error", 1),
-        ("docs/results.md", "2.26 → 0.0024 N·m", "2.26", "paper-adaptive",
+        ("docs/results.md", "2.26 → 1.1e-5 N·m", "2.26", "paper-adaptive",
          "initial_torque_error", 1),
         ("docs/results.md", "2.26 → 2.16 N·m (1.04×) | 5.14 N | 0.80 N | 543 %", "5.14",
          "paper-adaptive-law8", "final_normal_force", 1),
@@ -88,13 +88,13 @@ def test_law_8_and_skipping_identification_stay_biased(runs) -> None:
          "identified_torque_error", 1),
         ("docs/results.md", "| n/a | 5.62 N |", "5.62", "paper-skip-identification",
          "final_normal_force", 1),
-        ("docs/results.md", "within 0.50 % of the set point", "0.50", "paper-adaptive",
+        ("docs/results.md", "within 0.17 % of the set point", "0.17", "paper-adaptive",
          "final_force_error", 100),
         ("docs/results.md", "random motion: 99× smaller", "99", "random motion",
          "torque_error_reduction", 1),
         ("docs/results.md", "estimate within 1.1 % of the true force", "1.1", "random motion",
          "final_estimation_error", 100),
-        ("docs/robustness.md", "(`paper-adaptive`: 0.51 %)", "0.51", "paper-adaptive",
+        ("docs/robustness.md", "(`paper-adaptive`: 0.0635 %)", "0.0635", "paper-adaptive",
          "final_estimation_error", 100),
     ],
 )  # fmt: skip
@@ -102,6 +102,7 @@ def test_quoted_identification_numbers(runs, doc, text, number, run, key, factor
     """The measured value rounds to the quoted number (half a unit of its last digit)."""
     assert text in (ROOT / doc).read_text(), f"{doc} no longer says {text!r}"
     assert number in text
-    decimals = len(number.partition(".")[2])
+    mantissa, _, exponent = number.partition("e")
+    decimals = len(mantissa.partition(".")[2]) - int(exponent or 0)
     measured = runs[run][key] * factor
     assert abs(measured - float(number)) <= 0.5 * 10.0**-decimals * (1 + 1e-9), measured

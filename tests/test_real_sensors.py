@@ -75,10 +75,13 @@ def test_every_table_arm_holds_the_force_at_1e_3(arm: str) -> None:
 
 @pytest.mark.slow
 def test_a_fit_that_does_not_predict_better_is_refused() -> None:
-    """No payload: the URDF the controller starts from is exact, so a fit of noisy data
-    cannot predict held-out torque better. The run warns and keeps the URDF's π̂."""
+    """No payload and π̂ held during the motion: the URDF the controller starts from is
+    exact, so a fit of noisy data cannot predict held-out torque better. The run warns
+    and keeps the URDF's π̂."""
     scenario = ai.scenarios.get("paper-adaptive")
-    scenario = scenario.replace(plant_robot=scenario.robot, velocity_noise=1e-3)
+    scenario = scenario.replace(
+        plant_robot=scenario.robot, velocity_noise=1e-3, free_phase=ai.Phase.FIXED
+    )
     with pytest.warns(ai.errors.IdentificationRejected, match="keeps the current estimate"):
         log = ai.simulate(scenario)
     np.testing.assert_array_equal(log.theta_hat[-1], log.theta_hat[0])

@@ -141,7 +141,8 @@ def test_free_phase_never_touches_the_surface(identification_runs):
     for scenario, log, metrics in identification_runs.values():
         if scenario.free_motion is not None:
             assert metrics["free_phase_contact_force"] == 0.0
-            assert set(log.phase) == {scenario.free_phase.value, "contact"}
+            held = {"fixed"} if scenario.batch_fit else set()  # the approach after a fit
+            assert set(log.phase) == {scenario.free_phase.value, "contact"} | held
 
 
 @pytest.mark.slow
