@@ -25,7 +25,7 @@ def test_run_paper_writes_figures_metrics_and_log(tmp_path, capsys):
         assert (out / f"{name}.png").stat().st_size > 10_000
     assert ai.Log.load(out / "log.npz").t.shape[0] == 6000
     printed = {line.split()[0]: line.split()[1:] for line in capsys.readouterr().out.splitlines()}
-    # Each metric with its unit (review 6: a ratio to h_d beside newtons read as a force).
+    # Each metric with its unit (a ratio to h_d beside newtons would read as a force).
     assert printed["final_normal_force"][1:] == ["N"]
     assert printed["task_peak_force"][1:] == ["×", "h_d"]
     assert printed["final_joint_error"][1:] == ["rad|m"]
@@ -94,7 +94,7 @@ def test_user_errors_are_one_line_and_exit_2(tmp_path, capfd):
         (["run", "--robot", str(broken), "--out", str(tmp_path), "--no-progress"], "urdf:"),
         (["run", "--robot", str(tmp_path / "missing.urdf"), "--no-progress"], "robot:"),
         (["run", "paper", "--speed", "0", "--no-progress"], "--speed:"),
-        # Review 7: --speed 1 without --viz was accepted (only != 1 was refused); the
+        # --speed 1 without --viz is refused too (not only != 1); the
         # --robot numbers are checked before the task's sizing, by their flags.
         (["run", "paper", "--speed", "1", "--no-progress"], "--speed: expected --viz"),
         (["run", "paper", "--speed", "0", "--viz", "--no-progress"], "--speed: expected a finite"),
@@ -111,7 +111,7 @@ def test_user_errors_are_one_line_and_exit_2(tmp_path, capfd):
 
 
 def test_python_dash_m_runs_the_command():
-    """Review 7b: ``python -m adaptive_interaction.cli`` broke when cli.py became a package."""
+    """``python -m adaptive_interaction.cli`` runs the command (the cli is a package)."""
     done = subprocess.run(
         [sys.executable, "-m", "adaptive_interaction.cli", "scenarios"],
         capture_output=True, text=True, check=False,

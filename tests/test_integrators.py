@@ -174,8 +174,8 @@ def test_the_coulomb_velocity_can_be_set_and_is_checked() -> None:
 
 def test_a_callers_configuration_is_placed_every_time() -> None:
     """``tip_position(q)`` and ``contact_wrench(q=q)`` at a caller's array edited in place
-    between the calls: each is the tip of the array's values now (review 8b: the cache
-    compared identity)."""
+    between the calls: each is the tip of the array's values now (a cache keyed on the
+    array's identity would give the old tip)."""
     plant = ai.PinocchioPlant(_robot(), _surface("plane"))
     fresh = ai.PinocchioPlant(_robot(), _surface("plane"))
     q = np.array([0.3, 1.2])

@@ -23,7 +23,7 @@ MAX_SLOPE_STEP = 0.5
 #: The ``(λ_max(B⁻¹ K_D) + max Λ) dt`` beyond which the loop of (7) diverges: with a
 #: matched model and the torque held over the period, each joint's error obeys
 #: ``ë = −(λ + Λ) ė − λ Λ e`` sampled at ``dt``, whose characteristic polynomial has a
-#: root at ``z = −1`` when ``(λ + Λ) dt = 2`` (review 9c; measured on the paper arm at
+#: root at ``z = −1`` when ``(λ + Λ) dt = 2`` (measured on the paper arm at
 #: ``Λ dt = 0.5``: ``λ dt = 1.4`` stable, 1.55 diverging). (:meth:`Gains.for_robot`
 #: designs for ``λ dt`` at most :data:`MAX_DAMPING_STEP`.)
 DIVERGING_DAMPING_STEP = 2.0

@@ -63,7 +63,7 @@ LIMIT_MARGIN = 0.05
 TASK_DURATION = 7.5
 #: A press (the gap and three set-point penetrations) deeper than this fraction of the
 #: reach is named as the cause when no start is found (soft surfaces deeper than this do
-#: build on some arms: the UR5 at 10 N on 100 N/m, a 0.3 m press, review 9c).
+#: build on some arms: the UR5 at 10 N on 100 N/m, a 0.3 m press).
 MAX_PRESS_FRACTION = 0.3
 #: Control rates tried, lowest first [Hz] (:func:`_first_reachable`): a stiffer surface
 #: needs a faster loop.
