@@ -332,17 +332,15 @@ def test_a_batch_fit_is_projected_onto_the_box(paper_regressor: ai.Regressor) ->
     """simulate's batch fit replaces ``π̂`` through the setter, so it is first projected onto
     the safeguards' box, as law (8) would project it at its next step: entries outside are
     clipped to the bound, the others kept."""
-    from adaptive_interaction.simulation.run import _in_box
-
     lower, upper = np.zeros(paper_regressor.n_params), np.full(paper_regressor.n_params, 2.0)
     boxed = ai.AdaptiveInteractionController(
         paper_regressor, safeguards=Safeguards(parameter_lower=lower, parameter_upper=upper),
         initial_parameters=np.ones(paper_regressor.n_params),
     )  # fmt: skip
     fit = np.linspace(-1.0, 3.0, paper_regressor.n_params)
-    np.testing.assert_array_equal(_in_box(fit, boxed), np.clip(fit, 0.0, 2.0))
+    np.testing.assert_array_equal(boxed.safeguards.in_box(fit), np.clip(fit, 0.0, 2.0))
     plain = ai.AdaptiveInteractionController(paper_regressor)
-    assert _in_box(fit, plain) is fit
+    np.testing.assert_array_equal(plain.safeguards.in_box(fit), fit)  # no box: unchanged
 
 
 def test_an_estimate_set_in_components_not_estimated_is_refused(

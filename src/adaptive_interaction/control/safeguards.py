@@ -115,6 +115,13 @@ class Safeguards:
             )
         )
 
+    def in_box(self, parameters: ArrayLike) -> FloatArray:
+        """``parameters`` (n_params,) projected onto the parameter box (as law (8) would
+        at its next step; unchanged without a box)."""
+        low = -np.inf if self.parameter_lower is None else self.parameter_lower
+        high = np.inf if self.parameter_upper is None else self.parameter_upper
+        return np.minimum(np.maximum(np.asarray(parameters, dtype=float), low), high)
+
     @classmethod
     def recommended(
         cls,

@@ -47,8 +47,6 @@ class Identification:
         held_out_fit: The same of the fit made without them.
         base_covariance: ``Cov(β̂)`` of the accepted fit, shape (n_base, n_base)
             [units of β²]; ``None`` when the prior stays.
-        residual: RMS held-out torque residual per joint [N m], shape (nv,): the
-            accepted fit's, else the prior's.
     """
 
     parameters: FloatArray
@@ -56,7 +54,6 @@ class Identification:
     held_out_prior: float
     held_out_fit: float
     base_covariance: FloatArray | None
-    residual: FloatArray
 
 
 def guarded_identification(
@@ -97,8 +94,7 @@ def guarded_identification(
     held_out_prior = float(np.sqrt(np.mean((prior_misfit * weight) ** 2)))
     held_out_fit = float(np.sqrt(np.mean((fit_misfit * weight) ** 2)))
     if not held_out_fit < held_out_prior:
-        residual = np.sqrt(np.mean(prior_misfit**2, axis=0))
-        return Identification(prior.copy(), False, held_out_prior, held_out_fit, None, residual)
+        return Identification(prior.copy(), False, held_out_prior, held_out_fit, None)
     fitted = offline_fit(
         regressor,
         samples.q,
@@ -117,7 +113,6 @@ def guarded_identification(
         held_out_prior=held_out_prior,
         held_out_fit=held_out_fit,
         base_covariance=correlation * np.linalg.pinv(weighted.T @ weighted),
-        residual=np.sqrt(np.mean(fit_misfit**2, axis=0)),
     )
 
 

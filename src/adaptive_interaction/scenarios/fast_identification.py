@@ -96,7 +96,11 @@ def _identifying(base: Scenario, free: ExcitingTrajectory, rate: float, weighted
         parametrization="log-cholesky",
         batch_fit=True,
         safeguards=safeguards,
-        initial_parameters=_inside(safeguards, base.initial_parameters, robot),
+        initial_parameters=safeguards.in_box(
+            Regressor(robot).true_parameters()
+            if base.initial_parameters is None
+            else base.initial_parameters
+        ),
         gains=Gains(k_d=gains.k_d, lam=gains.lam, k_pi=k_pi, k_h=gains.k_h),
     )
 
@@ -207,10 +211,3 @@ def _posture_above(
     raise InvalidArgument(
         "task", "a pose above the path's start for the identification motion", str(error)
     )
-
-
-def _inside(safeguards: Safeguards, initial: np.ndarray | None, robot: Robot) -> np.ndarray:
-    """The initial ``π̂`` (default the URDF's) inside the safeguards' parameter box."""
-    start = Regressor(robot).true_parameters() if initial is None else np.asarray(initial)
-    lower, upper = safeguards.parameter_lower, safeguards.parameter_upper
-    return np.clip(start, -np.inf if lower is None else lower, np.inf if upper is None else upper)

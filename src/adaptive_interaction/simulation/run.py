@@ -281,18 +281,6 @@ def batch_identification(
     return guarded_identification(regressor, samples, current, start=start)
 
 
-def _in_box(parameters: FloatArray, ctrl: AdaptiveInteractionController) -> FloatArray:
-    """``parameters`` projected onto the controller's safeguard box (as law (8) would at
-    its next step), so the batch fit is a ``π̂`` the controller accepts."""
-    settings = ctrl.safeguards
-    lower, upper = settings.parameter_lower, settings.parameter_upper
-    if lower is None and upper is None:
-        return parameters
-    low = -np.inf if lower is None else lower
-    high = np.inf if upper is None else upper
-    return np.minimum(np.maximum(parameters, low), high)
-
-
 class _Run:
     """The state of one closed-loop run and its control step."""
 
@@ -345,7 +333,8 @@ class _Run:
             identification = batch_identification(self.ctrl, rows, self.k)
             self.monitors.identified(identification, self.k)
             if identification.accepted:
-                self.ctrl.theta_hat = _in_box(identification.parameters, self.ctrl)
+                # (in the box, as law (8) would keep it: a π̂ the controller accepts)
+                self.ctrl.theta_hat = self.ctrl.safeguards.in_box(identification.parameters)
 
     def step(self, k: int, monitor: StepMonitor | None) -> None:
         """Control step ``k``: reference, measurement, torque, plant, row."""
