@@ -147,6 +147,38 @@ class SimulationDiverged(AdaptiveInteractionError, ArithmeticError):
     """The simulated plant state became non-finite."""
 
 
+class RobotUnreachable(AdaptiveInteractionError, ConnectionError):
+    """A robot's host does not answer, or refuses the connection.
+
+    Attributes:
+        host: The host that was tried.
+    """
+
+    def __init__(self, host: str, reason: str) -> None:
+        self.host = host
+        super().__init__(f"host: could not connect to the robot at {host!r}: {reason}")
+
+
+class SafetyStop(AdaptiveInteractionError, RuntimeError):
+    """A live run's guard stopped the robot (a joint too fast, the tip out of its box)."""
+
+
+class LiveRunFailed(AdaptiveInteractionError, RuntimeError):
+    """A live run ended before its last cycle; the robot was stopped and the log kept.
+
+    Attributes:
+        log_path: Where the log of every cycle up to the failure is.
+        cycles: How many cycles it holds.
+    """
+
+    def __init__(self, message: str, log_path: object, cycles: int) -> None:
+        self.log_path = log_path
+        self.cycles = cycles
+        super().__init__(
+            f"{message}; the robot was stopped; the log of {cycles} cycles is in {log_path}"
+        )
+
+
 class InsufficientExcitation(UserWarning):
     """A warning: the free phase ended with weak persistent excitation (eq. 12), so the
     identified parameters may not have converged."""

@@ -97,10 +97,14 @@ class Log:
     @classmethod
     def load(cls, path: str | Path) -> Log:
         """Read a log written by :meth:`save` (given the path passed to it or the one it
-        returned)."""
+        returned), or the folder a live run streamed its log to."""
         if not isinstance(path, (str, os.PathLike)) or not str(path):
             raise InvalidArgument("path", "a log written by Log.save (a file path)", repr(path))
         path = Path(path).expanduser()
+        if path.is_dir():  # a live run's log, streamed to disk (:mod:`.log_stream`)
+            from .log_stream import load_stream
+
+            return load_stream(path)
         if not path.exists() and _npz_path(path).exists():
             path = _npz_path(path)
         if path.is_file() and _magic(path) != b"PK":  # not a zip (NumPy would speak of pickles)

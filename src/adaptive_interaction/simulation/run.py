@@ -251,7 +251,7 @@ def simulate(
         if progress is not None:
             progress(stop, run.steps)
     run.monitors.finish(run.steps, run.schedule.task.tare_time)
-    return run.recorder.finish(_metadata(scenario, ctrl, run))
+    return run.recorder.finish(run_metadata(scenario, ctrl, run.schedule))
 
 
 def batch_identification(
@@ -380,10 +380,11 @@ class _Run:
             )
 
 
-def _metadata(
-    scenario: Scenario, ctrl: AdaptiveInteractionController, run: _Run
+def run_metadata(
+    scenario: Scenario, ctrl: AdaptiveInteractionController, schedule: PhaseSchedule
 ) -> dict[str, object]:
-    detector = run.schedule.task.detector
+    """The metadata of a run's log: the scenario, the arm, the contact, the estimate's tare."""
+    detector = schedule.task.detector
     return {
         "scenario": scenario.name,
         "robot": scenario.robot.name,

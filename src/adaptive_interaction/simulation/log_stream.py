@@ -1,0 +1,154 @@
+"""A log that streams to disk as the run goes: fixed-size records appended to one file.
+
+A live run may last an hour (3.6 million cycles): its rows cannot wait in memory. Each cycle
+fills one record of a NumPy structured dtype in a preallocated chunk; a full chunk is
+appended to ``rows.bin`` with one write, and ``header.json`` beside it holds the dtype, the
+sizes and the run's metadata. The format appends (no index to rewrite), loses at most the
+unwritten chunk if the process itself is killed, and is read back by memory-mapping the
+file: :func:`load_stream` gives the same :class:`~adaptive_interaction.simulation.Log` as
+a simulated run, whose columns are views of the mapped file (memory stays flat however
+long the run was). NumPy alone reads it; nothing else is needed.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from ..errors import InvalidArgument
+from .log import COLUMNS, LOG_ARRAYS, Log
+
+#: The file of the records and the one of their description, inside a stream's folder.
+ROWS, HEADER = "rows.bin", "header.json"
+#: Columns a live run records beyond :class:`~adaptive_interaction.simulation.Log`'s: the
+#: torque sent (after the robot's gravity, saturation and rate limit) [N m], the one the
+#: robot reported applying [N m], the robot's gravity compensation [N m], the robot's clock
+#: [s], the step's compute time [s] and the robot-time gap since the previous cycle [s].
+LIVE_COLUMNS: dict[str, tuple[int | str | None, object, object]] = {
+    "command": ("nv", float, 0.0),
+    "commanded": ("nv", float, 0.0),
+    "gravity": ("nv", float, 0.0),
+    "robot_time": (None, float, 0.0),
+    "compute_time": (None, float, 0.0),
+    "gap": (None, float, 0.0),
+}
+
+
+def record_dtype(sizes: dict[str, int]) -> np.dtype[Any]:
+    """One cycle's record: every :class:`Log` column and :data:`LIVE_COLUMNS`."""
+    fields = []
+    for name, (width, dtype, _) in {**COLUMNS, **LIVE_COLUMNS}.items():
+        shape = () if width is None else (sizes.get(str(width), width),)
+        fields.append((name, np.dtype(dtype), shape))  # type: ignore[call-overload]
+    return np.dtype(fields)
+
+
+class LogStream:
+    """Records written one cycle at a time, appended to ``folder`` a chunk at a time.
+
+    Args:
+        folder: Where ``rows.bin`` and ``header.json`` go (created; must not hold a stream).
+        sizes: The widths named in the columns (``nq``, ``nv``, ``n_params``).
+        metadata: The run's metadata (JSON-serialisable), written in the header.
+        chunk: Records per write.
+    """
+
+    def __init__(
+        self,
+        folder: str | Path,
+        sizes: dict[str, int],
+        metadata: dict[str, object],
+        chunk: int = 1000,
+    ) -> None:
+        self.folder = Path(folder).expanduser()
+        self.folder.mkdir(parents=True, exist_ok=True)
+        if (self.folder / ROWS).exists():
+            raise InvalidArgument("folder", "a folder without a log stream", str(self.folder))
+        self.dtype = record_dtype(sizes)
+        self.metadata = dict(metadata)
+        self.sizes = dict(sizes)
+        self._write_header()
+        self.rows = np.zeros(chunk, dtype=self.dtype)
+        #: The record of the current cycle (a view into the chunk).
+        self.filled = 0
+        self.written = 0
+        self._file = (self.folder / ROWS).open("ab")
+        for name, (_, _, fill) in {**COLUMNS, **LIVE_COLUMNS}.items():
+            self.rows[name] = fill
+
+    @property
+    def cycles(self) -> int:
+        """Records taken so far (written or waiting in the chunk)."""
+        return self.written + self.filled
+
+    def next_row(self) -> int:
+        """The index in :attr:`rows` of the next cycle's record (flushing a full chunk)."""
+        if self.filled == len(self.rows):
+            self.flush()
+        index = self.filled
+        self.filled += 1
+        return index
+
+    def flush(self) -> None:
+        """Append the filled records to the file."""
+        if self.filled:
+            self.rows[: self.filled].tofile(self._file)
+            self._file.flush()
+            self.written += self.filled
+            self.filled = 0
+
+    def close(self, metadata: dict[str, object] | None = None) -> Path:
+        """Flush, close, and rewrite the header with ``metadata`` added; return the folder."""
+        if not self._file.closed:
+            self.flush()
+            self._file.close()
+        if metadata:
+            self.metadata.update(metadata)
+        self._write_header()
+        return self.folder
+
+    def _write_header(self) -> None:
+        header = {
+            "format": "adaptive-interaction log stream 1",
+            "sizes": self.sizes,
+            "dtype": self.dtype.descr,
+            "metadata": self.metadata,
+        }
+        (self.folder / HEADER).write_text(json.dumps(header, indent=1))
+
+
+def open_records(folder: str | Path, mode: Literal["r", "r+"] = "r") -> tuple[Any, dict[str, Any]]:
+    """The records of a stream (memory-mapped, ``mode`` ``"r"`` or ``"r+"``) and its header.
+
+    A record cut short by a killed process is left out."""
+    folder = Path(folder).expanduser()
+    try:
+        header = json.loads((folder / HEADER).read_text())
+        dtype = np.dtype([tuple(field) for field in header["dtype"]])
+    except (OSError, KeyError, ValueError, TypeError) as error:
+        raise InvalidArgument(
+            "path", "a log stream folder (header.json, rows.bin)", f"{folder}: {error}"
+        ) from error
+    rows = folder / ROWS
+    count = rows.stat().st_size // dtype.itemsize if rows.exists() else 0
+    if count == 0:
+        return np.zeros(0, dtype=dtype), header
+    return np.memmap(rows, dtype=dtype, mode=mode, shape=(count,)), header
+
+
+def load_stream(folder: str | Path) -> Log:
+    """The :class:`~adaptive_interaction.simulation.Log` of a stream (its columns views of
+    the memory-mapped file; the live columns are in ``metadata["live"]`` as their names,
+    read with :func:`live_columns`)."""
+    records, header = open_records(folder)
+    arrays = {name: records[name] for name in LOG_ARRAYS}
+    return Log(**arrays, metadata={**header["metadata"], "live": list(LIVE_COLUMNS)})
+
+
+def live_columns(folder: str | Path) -> dict[str, np.ndarray]:
+    """The columns of :data:`LIVE_COLUMNS` of a stream (views of the mapped file)."""
+    records, _ = open_records(folder)
+    return {name: records[name] for name in LIVE_COLUMNS}
