@@ -13,6 +13,7 @@ from .. import scenarios
 from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..simulation import Scenario
 from .bench import run_bench
+from .franka import run_franka
 from .parser import build_parser
 from .run import run, user_robot_scenario
 from .sweep import run_sweep
@@ -39,6 +40,18 @@ def _main(arguments: list[str]) -> int:
         if args.command == "scenarios":
             for name, description in scenarios.describe().items():
                 print(f"{name:28s} {description}")
+            return 0
+        if args.command == "franka":
+            _check_franka(args)
+            run_franka(
+                None if args.sim else args.host,
+                args.out,
+                urdf=args.urdf,
+                force=args.force,
+                stiffness=args.stiffness,
+                duration=args.duration,
+                show_progress=not args.no_progress,
+            )
             return 0
         if args.command == "sweep":
             return run_sweep(
@@ -88,6 +101,18 @@ def _main(arguments: list[str]) -> int:
         return 0
     except AdaptiveInteractionError as error:
         return _user_error(error)
+
+
+def _check_franka(args: argparse.Namespace) -> None:
+    """``franka``: a host xor ``--sim``; the task's numbers > 0."""
+    if args.sim == (args.host is not None):
+        raise InvalidArgument(
+            "host", "a robot's address, or --sim (not both)", args.host if args.sim else "neither"
+        )
+    for flag in ("force", "stiffness", "duration"):
+        value = getattr(args, flag)
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise InvalidArgument(f"--{flag}", "a number > 0", value)
 
 
 def _check_run_numbers(args: argparse.Namespace) -> None:

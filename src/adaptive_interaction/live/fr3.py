@@ -22,8 +22,13 @@ from ..robot import Robot, load_robot
 from ..scenarios.any_arm import arm_task
 from ..simulation import Scenario
 
-#: The Franka Hand's TCP in the flange frame [m] (libfranka's default ``F_T_NE``).
+#: The Franka Hand's TCP in the flange frame [m] (libfranka's default ``F_T_NE``: between
+#: the fingers, not where they touch a surface).
 HAND_TCP = (0.0, 0.0, 0.1034)
+#: The Franka Hand's fingertips in the flange frame [m]: the lowest point of the fingers'
+#: collision meshes in franky-sim's model, 8.9 mm below the TCP; the point that touches a
+#: table when the hand presses straight down (the default contact point).
+FINGERTIPS = (0.0, 0.0, 0.1123)
 #: How far our model may be from libfranka's at connect time, per quantity, as a fraction
 #: of that quantity's largest entry (a real robot's model is not its URDF: a few % apart).
 MODEL_TOLERANCE = 0.05
@@ -57,7 +62,7 @@ def franka_robot(
     urdf: str | Path,
     end_effector: EndEffector | None = None,
     flange: str | None = None,
-    tcp: tuple[float, float, float] = HAND_TCP,
+    tcp: tuple[float, float, float] = FINGERTIPS,
     joint_friction: FloatArray | None = None,
 ) -> Robot:
     """A Franka's model for the controller.
@@ -66,7 +71,7 @@ def franka_robot(
         urdf: The robot's URDF (7 joints).
         end_effector: Added at the flange (the hand); ``None``: nothing added.
         flange: The flange frame; default the frame whose name ends with ``link8``.
-        tcp: The tool point in the flange frame [m] (the contact frame).
+        tcp: The contact point in the flange frame [m] (the contact frame).
         joint_friction: Coulomb (dry) friction per joint [N m] (7,), for the stiction bound
             and the controller's friction model; default the URDF's.
     """

@@ -1,0 +1,130 @@
+"""One Franka session end to end: connect, check the model, build the task, run, score.
+
+:func:`franka_session` is what ``adaptive-interaction franka`` runs: against a real robot
+at ``host``, or (``sim=True``) against :class:`~.franka_sim.SimulatedFranka` started here
+with a table under the tool, whose true contact force is written into the log's ``h``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .._validation import FloatArray
+from ..simulation import Scenario
+from ..simulation.log_stream import open_records
+from ..simulation.run import build_tracker, task_start_configuration
+from .fr3 import EndEffector, check_against_libfranka, franka_robot, franka_task
+from .franka import FrankaConnection
+from .franka_sim import SimulatedFranka, fr3_urdf, simulated_joint_friction
+from .loop import LiveLoop, LiveResult
+
+#: With ``sim``: the arm starts this far above the task's start [m].
+SIM_START_HEIGHT = 0.05
+
+
+@dataclass(frozen=True)
+class Session:
+    """A finished session: the run, its scenario, and the true force where one is known."""
+
+    result: LiveResult
+    scenario: Scenario
+    simulated: bool
+
+
+def franka_session(
+    host: str | None,
+    out: Path,
+    *,
+    urdf: str | Path | None = None,
+    desired_force: float = 5.0,
+    stiffness: float = 5000.0,
+    duration: float | None = None,
+    joint_friction: FloatArray | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> Session:
+    """Press on a table with a Franka and log it to ``out / "log"``.
+
+    Args:
+        host: The robot's address; ``None``: start the simulated FR3 here.
+        out: The output folder.
+        urdf: The robot's URDF; default (and with ``host=None``) franky-sim's FR3.
+        desired_force: ``h_d`` [N].
+        stiffness: A guess of the table's stiffness [N/m] (sizes the force loop).
+        duration: The contact task's length [s].
+        joint_friction: The joints' dry friction [N m] (7,) for the stiction bound; default
+            the simulator's with ``host=None``, else the URDF's.
+    """
+    simulated = host is None
+    if urdf is None:
+        urdf = fr3_urdf()
+    if joint_friction is None and simulated:
+        joint_friction = simulated_joint_friction()
+    # The task is sized on the arm before anything connects (it takes seconds).
+    shape = franka_robot(urdf, joint_friction=joint_friction)
+    task = franka_task(shape, desired_force, stiffness, duration)
+    if not simulated:
+        assert host is not None
+        return _run(FrankaConnection(host), urdf, joint_friction, task, out, progress, None)
+    tracker = build_tracker(task)
+    start = tracker.solve(
+        task_start_configuration(task, tracker),
+        task.path.start - SIM_START_HEIGHT * task.task.known_normal,
+    )
+    with SimulatedFranka(start, table_top=_table_center(task)) as sim:
+        return _run(FrankaConnection(sim.host), urdf, joint_friction, task, out, progress, sim)
+
+
+def _run(
+    connection: FrankaConnection,
+    urdf: str | Path,
+    joint_friction: FloatArray | None,
+    shaped: Scenario,
+    out: Path,
+    progress: Callable[[int, int], None] | None,
+    sim: SimulatedFranka | None,
+) -> Session:
+    """The model with the robot's end effector, checked; the task on it; the run."""
+    try:
+        state = connection.read_state()
+        robot = franka_robot(urdf, EndEffector.of_state(state), joint_friction=joint_friction)
+        check_against_libfranka(robot, np.array(state.q), *connection.libfranka_model(state))
+        task = franka_task(
+            robot, shaped.desired_force, shaped.contact.stiffness, shaped.task.task_duration
+        )
+        loop = LiveLoop(task, connection, out / "log", metadata={"host": connection.host})
+    except BaseException:
+        connection.close()
+        raise
+    try:
+        result = loop.run(progress)
+    finally:
+        if sim is not None:
+            write_true_force(loop.stream.folder, sim.contact_force())
+    return Session(result, task, sim is not None)
+
+
+def write_true_force(folder: Path, truth: FloatArray) -> None:
+    """Write the simulator's contact force (rows ``(robot time, force (3,))``) into the
+    log's ``h``, matched by robot time (the state's time stamp is the server's step)."""
+    records, _ = open_records(folder, "r+")
+    if len(records) == 0 or len(truth) == 0:
+        return
+    times = records["robot_time"]
+    index = np.clip(np.searchsorted(truth[:, 0], times - 1e-9), 0, len(truth) - 1)
+    matched = np.abs(truth[index, 0] - times) < 5e-4
+    h = np.array(records["h"])
+    h[:, :3] = np.where(matched[:, None], truth[index, 1:], np.nan)
+    records["h"] = h
+    records.flush()
+
+
+def _table_center(task: Scenario) -> FloatArray:
+    """The table's top under the task's path: the path's mean point, at the surface."""
+    points = np.array([task.path.sample(t)[0] for t in np.linspace(0.0, task.duration, 50)])
+    center = points.mean(axis=0)
+    normal = task.task.known_normal
+    return center - float((center - task.contact.point) @ normal) * normal
