@@ -1,0 +1,106 @@
+"""The controller on a Franka's torque loop: libfranka's own client (pylibfranka) against
+franky-sim, a server of the libfranka protocol over MuJoCo's FR3 (dry friction, damping,
+armature; gravity added by the robot), in a child process over loopback.
+
+Each test runs seconds of robot time; none asserts on wall-clock speed (the server steps
+at 1 kHz of wall clock when the machine keeps up, and the loop follows the robot's clock).
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pylibfranka")
+pytest.importorskip("franky_sim")
+
+from adaptive_interaction.cli.main import main  # noqa: E402
+from adaptive_interaction.errors import LiveRunFailed, RobotUnreachable  # noqa: E402
+from adaptive_interaction.live import FrankaConnection, LiveLoop, SimulatedFranka  # noqa: E402
+from adaptive_interaction.live.fr3 import EndEffector, franka_robot, franka_task  # noqa: E402
+from adaptive_interaction.live.franka_sim import fr3_urdf, simulated_joint_friction  # noqa: E402
+from adaptive_interaction.live.session import _table_center  # noqa: E402
+from adaptive_interaction.simulation import Log  # noqa: E402
+from adaptive_interaction.simulation.run import build_tracker, task_start_configuration  # noqa: E402
+
+pytestmark = pytest.mark.slow
+
+#: franky-sim's default end effector (the hand, as its state reports it).
+HAND = EndEffector(0.73, np.array([-0.01, 0.0, 0.03]), np.diag([0.001, 0.0025, 0.0017]))
+
+
+def test_a_10_newton_press_from_above_the_table(tmp_path: Path) -> None:
+    """``franka --sim --force 10``: the arm starts 5 cm above the table, presses 10 N with
+    no force sensor, slides, holds. Over the last 2 s (the hold): the true contact force
+    (MuJoCo's, read in the server) within 5 % of h_d (the joints' dry friction, 1.14 N m
+    on joints 1-4, hides up to the stiction bound from any sensorless estimate, and the
+    force loop regulates the estimate); the estimate within the reported stiction bound
+    + 1 % of h_d at every step; the joints still (error < 1e-3 rad: no limit cycle)."""
+    out = tmp_path / "franka"
+    code = main(
+        [
+            "franka",
+            "--sim",
+            "--force",
+            "10",
+            "--stiffness",
+            "20000",
+            "--out",
+            str(out),
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    log = Log.load(out / "log")
+    assert len(log.t) == metrics["timing"]["cycles"] == 7500
+    hold = log.t > log.t[-1] - 2.0
+    normal = np.asarray(log.metadata["contact_normal"])
+    true_force = log.h[hold, :3] @ normal
+    assert np.all(np.isfinite(true_force))  # every cycle matched to the server's record
+    assert abs(true_force.mean() - 10.0) < 0.05 * 10.0
+    error = np.abs((log.h_hat[hold, :3] - log.h[hold, :3]) @ normal)
+    bound = np.abs(log.h_bound[hold, :3] @ np.abs(normal))
+    assert np.all(error <= bound + 0.01 * 10.0)
+    assert np.abs(log.q[hold] - log.q_d[hold]).max() < 1e-3
+    assert (out / "cycle_time.png").stat().st_size > 10_000
+    assert metrics["timing"]["compute_max"] > 0.0
+
+
+def test_a_server_killed_mid_hold_ends_the_run_with_its_log(tmp_path: Path) -> None:
+    """The robot's process dies 2.5 s of wall clock into the run: the loop stops with a typed
+    error within a second and a half (libfranka's UDP receive times out after 1 s), and the
+    log on disk holds every cycle up to the fault and loads."""
+    robot = franka_robot(fr3_urdf(), HAND, joint_friction=simulated_joint_friction())
+    task = franka_task(robot, 10.0, 20000.0, 4.0)
+    tracker = build_tracker(task)
+    with SimulatedFranka(task_start_configuration(task, tracker), _table_center(task)) as sim:
+        loop = LiveLoop(task, FrankaConnection(sim.host), tmp_path / "log")
+        killed: dict[str, float] = {}
+
+        def kill() -> None:
+            time.sleep(2.5)
+            killed["at"] = time.monotonic()
+            sim.kill()
+
+        threading.Thread(target=kill, daemon=True).start()
+        with pytest.raises(LiveRunFailed) as failure:
+            loop.run()
+        assert time.monotonic() - killed["at"] < 1.5
+    assert failure.value.cycles > 0 and "Timeout" in str(failure.value)
+    log = Log.load(failure.value.log_path)
+    assert len(log.t) == failure.value.cycles
+    assert log.metadata["completed"] is False
+    assert np.all(np.diff(log.t) > 0)  # every cycle, in order, up to the fault
+
+
+def test_an_unreachable_host_is_refused_within_5_seconds() -> None:
+    started = time.monotonic()
+    with pytest.raises(RobotUnreachable, match="127.0.0.9"):
+        FrankaConnection("127.0.0.9")
+    assert time.monotonic() - started < 5.0
