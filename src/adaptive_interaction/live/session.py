@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -89,7 +90,7 @@ def _run(
 ) -> Session:
     """The model with the robot's end effector, checked; the task on it; the run."""
     try:
-        state = connection.read_state()
+        state: Any = connection.read_state()
         robot = franka_robot(urdf, EndEffector.of_state(state), joint_friction=joint_friction)
         check_against_libfranka(robot, np.array(state.q), *connection.libfranka_model(state))
         task = franka_task(

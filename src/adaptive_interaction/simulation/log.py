@@ -11,6 +11,7 @@ import json
 import os
 from dataclasses import dataclass, field, fields
 from pathlib import Path
+from typing import Any, Literal
 
 import numpy as np
 
@@ -102,8 +103,6 @@ class Log:
             raise InvalidArgument("path", "a log written by Log.save (a file path)", repr(path))
         path = Path(path).expanduser()
         if path.is_dir():  # a live run's log, streamed to disk (:mod:`.log_stream`)
-            from .log_stream import load_stream
-
             return load_stream(path)
         if not path.exists() and _npz_path(path).exists():
             path = _npz_path(path)
@@ -160,6 +159,22 @@ COLUMNS: dict[str, tuple[int | str | None, object, object]] = {
     "wrench_excitation": (3, float, np.nan),
     "n_hat": (3, float, np.nan),
 }
+#: The file of a streamed log's records and the one of their description, in its folder.
+ROWS, HEADER = "rows.bin", "header.json"
+#: Columns a live run records beyond :class:`~adaptive_interaction.simulation.Log`'s: the
+#: torque sent (after the robot's gravity, saturation and rate limit) [N m], the one the
+#: robot reported applying [N m], the robot's gravity compensation [N m], the robot's clock
+#: [s], the step's compute time [s] and the robot-time gap since the previous cycle [s].
+LIVE_COLUMNS: dict[str, tuple[int | str | None, object, object]] = {
+    "command": ("nv", float, 0.0),
+    "commanded": ("nv", float, 0.0),
+    "gravity": ("nv", float, 0.0),
+    "robot_time": (None, float, 0.0),
+    "compute_time": (None, float, 0.0),
+    "gap": (None, float, 0.0),
+}
+
+
 if tuple(COLUMNS) != LOG_ARRAYS:  # pragma: no cover - a schema edit in one place only
     raise AssertionError(f"COLUMNS {tuple(COLUMNS)} != Log's arrays {LOG_ARRAYS}")
 
@@ -224,3 +239,37 @@ def _magic(path: Path) -> bytes:
     """The first two bytes of a file (``PK`` for the zip archive of an ``.npz``)."""
     with path.open("rb") as file:
         return file.read(2)
+
+
+def open_records(folder: str | Path, mode: Literal["r", "r+"] = "r") -> tuple[Any, dict[str, Any]]:
+    """The records of a stream (memory-mapped, ``mode`` ``"r"`` or ``"r+"``) and its header.
+
+    A record cut short by a killed process is left out."""
+    folder = Path(folder).expanduser()
+    try:
+        header = json.loads((folder / HEADER).read_text())
+        dtype = np.dtype([tuple(field) for field in header["dtype"]])
+    except (OSError, KeyError, ValueError, TypeError) as error:
+        raise InvalidArgument(
+            "path", "a log stream folder (header.json, rows.bin)", f"{folder}: {error}"
+        ) from error
+    rows = folder / ROWS
+    count = rows.stat().st_size // dtype.itemsize if rows.exists() else 0
+    if count == 0:
+        return np.zeros(0, dtype=dtype), header
+    return np.memmap(rows, dtype=dtype, mode=mode, shape=(count,)), header
+
+
+def load_stream(folder: str | Path) -> Log:
+    """The :class:`~adaptive_interaction.simulation.Log` of a stream (its columns views of
+    the memory-mapped file; the live columns are in ``metadata["live"]`` as their names,
+    read with :func:`live_columns`)."""
+    records, header = open_records(folder)
+    arrays = {name: records[name] for name in LOG_ARRAYS}
+    return Log(**arrays, metadata={**header["metadata"], "live": list(LIVE_COLUMNS)})
+
+
+def live_columns(folder: str | Path) -> dict[str, np.ndarray]:
+    """The columns of :data:`LIVE_COLUMNS` of a stream (views of the mapped file)."""
+    records, _ = open_records(folder)
+    return {name: records[name] for name in LIVE_COLUMNS}

@@ -14,27 +14,14 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
 from ..errors import InvalidArgument
-from .log import COLUMNS, LOG_ARRAYS, Log
+from .log import COLUMNS, HEADER, LIVE_COLUMNS, ROWS, live_columns, open_records
 
-#: The file of the records and the one of their description, inside a stream's folder.
-ROWS, HEADER = "rows.bin", "header.json"
-#: Columns a live run records beyond :class:`~adaptive_interaction.simulation.Log`'s: the
-#: torque sent (after the robot's gravity, saturation and rate limit) [N m], the one the
-#: robot reported applying [N m], the robot's gravity compensation [N m], the robot's clock
-#: [s], the step's compute time [s] and the robot-time gap since the previous cycle [s].
-LIVE_COLUMNS: dict[str, tuple[int | str | None, object, object]] = {
-    "command": ("nv", float, 0.0),
-    "commanded": ("nv", float, 0.0),
-    "gravity": ("nv", float, 0.0),
-    "robot_time": (None, float, 0.0),
-    "compute_time": (None, float, 0.0),
-    "gap": (None, float, 0.0),
-}
+__all__ = ["HEADER", "LIVE_COLUMNS", "ROWS", "LogStream", "live_columns", "open_records"]
 
 
 def record_dtype(sizes: dict[str, int]) -> np.dtype[Any]:
@@ -118,37 +105,3 @@ class LogStream:
             "metadata": self.metadata,
         }
         (self.folder / HEADER).write_text(json.dumps(header, indent=1))
-
-
-def open_records(folder: str | Path, mode: Literal["r", "r+"] = "r") -> tuple[Any, dict[str, Any]]:
-    """The records of a stream (memory-mapped, ``mode`` ``"r"`` or ``"r+"``) and its header.
-
-    A record cut short by a killed process is left out."""
-    folder = Path(folder).expanduser()
-    try:
-        header = json.loads((folder / HEADER).read_text())
-        dtype = np.dtype([tuple(field) for field in header["dtype"]])
-    except (OSError, KeyError, ValueError, TypeError) as error:
-        raise InvalidArgument(
-            "path", "a log stream folder (header.json, rows.bin)", f"{folder}: {error}"
-        ) from error
-    rows = folder / ROWS
-    count = rows.stat().st_size // dtype.itemsize if rows.exists() else 0
-    if count == 0:
-        return np.zeros(0, dtype=dtype), header
-    return np.memmap(rows, dtype=dtype, mode=mode, shape=(count,)), header
-
-
-def load_stream(folder: str | Path) -> Log:
-    """The :class:`~adaptive_interaction.simulation.Log` of a stream (its columns views of
-    the memory-mapped file; the live columns are in ``metadata["live"]`` as their names,
-    read with :func:`live_columns`)."""
-    records, header = open_records(folder)
-    arrays = {name: records[name] for name in LOG_ARRAYS}
-    return Log(**arrays, metadata={**header["metadata"], "live": list(LIVE_COLUMNS)})
-
-
-def live_columns(folder: str | Path) -> dict[str, np.ndarray]:
-    """The columns of :data:`LIVE_COLUMNS` of a stream (views of the mapped file)."""
-    records, _ = open_records(folder)
-    return {name: records[name] for name in LIVE_COLUMNS}
