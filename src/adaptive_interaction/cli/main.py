@@ -38,21 +38,10 @@ def _main(arguments: list[str]) -> int:
     args = build_parser().parse_args(arguments)
     try:
         if args.command == "scenarios":
-            for name, description in scenarios.describe().items():
-                print(f"{name:28s} {description}")
+            print("\n".join(f"{n:28s} {d}" for n, d in scenarios.describe().items()))
             return 0
         if args.command == "franka":
-            _check_franka(args)
-            run_franka(
-                None if args.sim else args.host,
-                args.out,
-                urdf=args.urdf,
-                force=args.force,
-                stiffness=args.stiffness,
-                duration=args.duration,
-                show_progress=not args.no_progress,
-            )
-            return 0
+            return _franka(args)
         if args.command == "sweep":
             return run_sweep(
                 args.scenario,
@@ -103,8 +92,8 @@ def _main(arguments: list[str]) -> int:
         return _user_error(error)
 
 
-def _check_franka(args: argparse.Namespace) -> None:
-    """``franka``: a host xor ``--sim``; the task's numbers > 0."""
+def _franka(args: argparse.Namespace) -> int:
+    """``franka``: a host xor ``--sim``; the task's numbers > 0; then the session."""
     if args.sim == (args.host is not None):
         raise InvalidArgument(
             "host", "a robot's address, or --sim (not both)", args.host if args.sim else "neither"
@@ -113,6 +102,16 @@ def _check_franka(args: argparse.Namespace) -> None:
         value = getattr(args, flag)
         if value is not None and not (math.isfinite(value) and value > 0):
             raise InvalidArgument(f"--{flag}", "a number > 0", value)
+    run_franka(
+        None if args.sim else args.host,
+        args.out,
+        urdf=args.urdf,
+        force=args.force,
+        stiffness=args.stiffness,
+        duration=args.duration,
+        show_progress=not args.no_progress,
+    )
+    return 0
 
 
 def _check_run_numbers(args: argparse.Namespace) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from ..simulation.scenario_parts import PLANTS
 
@@ -80,25 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="write replay.html: an offline meshcat replay of the run",
     )
-    franka = commands.add_parser(
-        "franka",
-        help="the table task on a Franka over libfranka (the [franka] extra); "
-        "--sim: on the simulated FR3 behind the same protocol",
-    )
-    franka.add_argument("host", nargs="?", help="the robot's address (not with --sim)")
-    franka.add_argument(
-        "--sim", action="store_true", help="start franky-sim's FR3 here, a table under the tool"
-    )
-    franka.add_argument("--urdf", type=Path, help="the robot's URDF (default: the FR3's)")
-    franka.add_argument("--force", type=float, default=5.0, help="set force [N] (5)")
-    franka.add_argument(
-        "--stiffness", type=float, default=5000.0, help="surface stiffness guess [N/m] (5000)"
-    )
-    franka.add_argument("--duration", type=float, help="contact task [s] (7.5)")
-    franka.add_argument(
-        "--out", type=Path, default=Path("out/franka"), help="output folder (default: out/franka)"
-    )
-    franka.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    _add_franka_parser(commands)
     commands.add_parser("scenarios", help="list the registered scenarios")
     commands.add_parser(
         "bench",
@@ -127,6 +109,29 @@ def build_parser() -> argparse.ArgumentParser:
     sweep_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     _add_plant_option(sweep_parser, "pinocchio")
     return parser
+
+
+def _add_franka_parser(commands: Any) -> None:
+    """``franka HOST | --sim`` and its task options."""
+    franka = commands.add_parser(
+        "franka",
+        help="the table task on a Franka over libfranka (the [franka] extra); "
+        "--sim: on the simulated FR3 behind the same protocol",
+    )
+    franka.add_argument("host", nargs="?", help="the robot's address (not with --sim)")
+    franka.add_argument(
+        "--sim", action="store_true", help="start franky-sim's FR3 here, a table under the tool"
+    )
+    franka.add_argument("--urdf", type=Path, help="the robot's URDF (default: the FR3's)")
+    franka.add_argument("--force", type=float, default=5.0, help="set force [N] (5)")
+    franka.add_argument(
+        "--stiffness", type=float, default=5000.0, help="surface stiffness guess [N/m] (5000)"
+    )
+    franka.add_argument("--duration", type=float, help="contact task [s] (7.5)")
+    franka.add_argument(
+        "--out", type=Path, default=Path("out/franka"), help="output folder (default: out/franka)"
+    )
+    franka.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
 def _add_plant_option(parser: argparse.ArgumentParser, default: str | None) -> None:

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import FloatArray
+from ..errors import UnreachableTarget
 from ..simulation import Scenario
 from ..simulation.log_stream import open_records
 from ..simulation.run import build_tracker, task_start_configuration
@@ -23,8 +24,8 @@ from .franka import FrankaConnection
 from .franka_sim import SimulatedFranka, fr3_urdf, simulated_joint_friction
 from .loop import LiveLoop, LiveResult
 
-#: With ``sim``: the arm starts this far above the task's start [m].
-SIM_START_HEIGHT = 0.05
+#: With ``sim``: the arm starts this far above the task's start [m], the first reachable.
+SIM_START_HEIGHTS = (0.05, 0.03, 0.015)
 
 
 @dataclass(frozen=True)
@@ -70,12 +71,7 @@ def franka_session(
     if not simulated:
         assert host is not None
         return _run(FrankaConnection(host), urdf, joint_friction, task, out, progress, None)
-    tracker = build_tracker(task)
-    start = tracker.solve(
-        task_start_configuration(task, tracker),
-        task.path.start - SIM_START_HEIGHT * task.task.known_normal,
-    )
-    with SimulatedFranka(start, table_top=_table_center(task)) as sim:
+    with SimulatedFranka(_start_above(task), table_top=_table_center(task)) as sim:
         return _run(FrankaConnection(sim.host), urdf, joint_friction, task, out, progress, sim)
 
 
@@ -121,6 +117,19 @@ def write_true_force(folder: Path, truth: FloatArray) -> None:
     h[:, :3] = np.where(matched[:, None], truth[index, 1:], np.nan)
     records["h"] = h
     records.flush()
+
+
+def _start_above(task: Scenario) -> FloatArray:
+    """A configuration above the task's start (the first of :data:`SIM_START_HEIGHTS` the
+    tool reaches held down; the start itself if none)."""
+    tracker = build_tracker(task)
+    start = task_start_configuration(task, tracker)
+    for height in SIM_START_HEIGHTS:
+        try:
+            return tracker.solve(start, task.path.start - height * task.task.known_normal)
+        except UnreachableTarget:
+            continue
+    return start
 
 
 def _table_center(task: Scenario) -> FloatArray:
