@@ -67,16 +67,17 @@ class Guards:
     max_joint_velocity: float | FloatArray = 1.0
     workspace: tuple[FloatArray, FloatArray] | None = None
 
-    def check(self, dq: FloatArray, tip: FloatArray, time: float) -> None:
+    def check(self, dq: FloatArray, tip: FloatArray, time: float, box: bool = True) -> None:
         """Raise :class:`~adaptive_interaction.errors.SafetyStop` if a guard is crossed at
-        the robot time ``time`` [s] by the joint velocity ``dq`` (nv,) or the tip ``tip`` (3,)."""
+        the robot time ``time`` [s] by the joint velocity ``dq`` (nv,) or (``box``) the tip
+        ``tip`` (3,)."""
         if np.any(np.abs(dq) > self.max_joint_velocity):
             joint = int(np.argmax(np.abs(dq) - self.max_joint_velocity))
             raise SafetyStop(
                 f"at t = {time:.3f} s joint {joint + 1} moves at {dq[joint]:.3g} rad/s, over the "
                 f"guard's {np.broadcast_to(self.max_joint_velocity, dq.shape)[joint]:.3g} rad/s"
             )
-        if self.workspace is not None:
+        if box and self.workspace is not None:
             low, high = self.workspace
             if np.any(tip < low) or np.any(tip > high):
                 raise SafetyStop(

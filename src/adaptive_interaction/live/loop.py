@@ -253,8 +253,8 @@ class LiveLoop:
         model, data = self._model, self._data
         pin.forwardKinematics(model, data, state.q)
         tip = pin.updateFramePlacement(model, data, self._tip).translation
-        if t is not None:
-            self.guards.check(state.dq, tip, t)
+        # (the move to the start begins wherever the arm stands: no box before the task)
+        self.guards.check(state.dq, tip, state.time if t is None else t, box=t is not None)
         np.subtract(tau, state.gravity, out=self._torque)
         self.connection.write(self.limits.apply(self._torque, self._command))
         return tip
