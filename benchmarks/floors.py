@@ -404,7 +404,10 @@ def millisecond_parts(name: str = "paper", steps: int = 2500) -> dict[str, Calla
         run.step(k, None)
     plant, dt = run.plant, scenario.dt
     q, dq = plant.q.copy(), plant.dq.copy()
-    q_d, dq_d, ddq_d, _, _ = run.schedule.reference(steps, run.t, dt, ctrl)
+    command = run.schedule.reference(steps, run.t, dt, ctrl.h_hat, ctrl.h_hat_rate)
+    if command.phase is not None:
+        ctrl.phase = command.phase
+    q_d, dq_d, ddq_d = command[:3]
     tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, dt).copy()
     model, data, frame = plant.model, plant.model.createData(), plant._frame
     jacobian, aba, world = pin.computeFrameJacobian, pin.aba, pin.LOCAL_WORLD_ALIGNED

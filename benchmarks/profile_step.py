@@ -104,7 +104,10 @@ def loop_breakdown(name: str, steps: int = 2000) -> list[tuple[str, float, float
     plant, dt = run.plant, scenario.dt
     for k in range(steps):
         t0 = clock()
-        q_d, dq_d, ddq_d, _, _ = run.schedule.reference(k, run.t, dt, ctrl)
+        command = run.schedule.reference(k, run.t, dt, ctrl.h_hat, ctrl.h_hat_rate)
+        if command.phase is not None:
+            ctrl.phase = command.phase
+        q_d, dq_d, ddq_d = command[:3]
         t1 = clock()
         q, dq = plant.q, plant.dq
         tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, dt).copy()

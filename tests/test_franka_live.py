@@ -23,7 +23,7 @@ from adaptive_interaction.cli.main import main
 from adaptive_interaction.errors import LiveRunFailed, RobotUnreachable
 from adaptive_interaction.live import FrankaConnection, LiveLoop, SimulatedFranka
 from adaptive_interaction.live.fr3 import EndEffector, franka_robot, franka_task
-from adaptive_interaction.live.franka_sim import fr3_urdf, simulated_joint_friction
+from adaptive_interaction.live.franka_sim import fr3_urdf, simulated_joint_dynamics
 from adaptive_interaction.live.session import _table_center
 from adaptive_interaction.simulation import Log
 from adaptive_interaction.simulation.run import build_tracker, task_start_configuration
@@ -35,15 +35,14 @@ HAND = EndEffector(0.73, np.array([-0.01, 0.0, 0.03]), np.diag([0.001, 0.0025, 0
 
 
 def test_a_10_newton_press_from_above_the_table(tmp_path: Path) -> None:
-    """``franka --sim --force 10``: the arm starts 5 cm above the table, presses 10 N with
-    no force sensor, slides, holds. Over the last 2 s (the hold): the true contact force
-    (MuJoCo's, read in the server) within 5 % of h_d (the joints' dry friction, 1.14 N m
-    on joints 1-4, hides up to the stiction bound from any sensorless estimate, and the
-    force loop regulates the estimate); the estimate within the reported stiction bound
-    + 1 % of h_d at every step; joints 1-6 still (error < 1e-3 rad: no limit cycle). Joint 7,
-    the flange's spin, which carries no contact load, is left out: with its armature
-    (0.074 kg m²) unknown to the model its gains are sized for the hand's inertia alone,
-    and it stick-slips on its 0.25 N m of dry friction (1e-3 to 1.7e-2 rad, measured)."""
+    """``franka --sim --force 10``: the arm starts 5 cm above the table, tares the
+    estimate 1 cm above it, approaches, presses 10 N with no force sensor, slides, holds.
+    Over the last 2 s (the hold): the true contact force (MuJoCo's, read in the server)
+    within 5 % of h_d (the joints' dry friction, 1.14 N m on joints 1-4, hides up to the
+    stiction bound from any sensorless estimate, and the force loop regulates the tared
+    estimate); that estimate within the reported stiction bound + 1 % of h_d at every step;
+    the joints still (error < 1e-3 rad: no limit cycle; joint 7, the lightest, stick-slips
+    by 1e-2 rad when its gains ignore its rotor inertia)."""
     out = tmp_path / "franka"
     code = main(
         [
@@ -61,16 +60,17 @@ def test_a_10_newton_press_from_above_the_table(tmp_path: Path) -> None:
     assert code == 0
     metrics = json.loads((out / "metrics.json").read_text())
     log = Log.load(out / "log")
-    assert len(log.t) == metrics["timing"]["cycles"] == 7500
+    assert len(log.t) == metrics["timing"]["cycles"] == 9000  # the 9 s task at 1 kHz
     hold = log.t > log.t[-1] - 2.0
     normal = np.asarray(log.metadata["contact_normal"])
     true_force = log.h[hold, :3] @ normal
     assert np.all(np.isfinite(true_force))  # every cycle matched to the server's record
     assert abs(true_force.mean() - 10.0) < 0.05 * 10.0
-    error = np.abs((log.h_hat[hold, :3] - log.h[hold, :3]) @ normal)
+    tare = np.asarray(log.metadata["tare"][:3])  # the bias ĥ read in free space, then held
+    error = np.abs((log.h_hat[hold, :3] - tare - log.h[hold, :3]) @ normal)
     bound = np.abs(log.h_bound[hold, :3] @ np.abs(normal))
     assert np.all(error <= bound + 0.01 * 10.0)
-    assert np.abs(log.q[hold, :6] - log.q_d[hold, :6]).max() < 1e-3
+    assert np.abs(log.q[hold] - log.q_d[hold]).max() < 1e-3
     assert (out / "cycle_time.png").stat().st_size > 10_000
     assert metrics["timing"]["compute_max"] > 0.0
 
@@ -79,7 +79,7 @@ def test_a_server_killed_mid_hold_ends_the_run_with_its_log(tmp_path: Path) -> N
     """The robot's process dies 2.5 s of wall clock into the run: the loop stops with a typed
     error within a second and a half (libfranka's UDP receive times out after 1 s), and the
     log on disk holds every cycle up to the fault and loads."""
-    robot = franka_robot(fr3_urdf(), HAND, joint_friction=simulated_joint_friction())
+    robot = franka_robot(fr3_urdf(), HAND, joints=simulated_joint_dynamics())
     task = franka_task(robot, 10.0, 20000.0, 4.0)
     tracker = build_tracker(task)
     with SimulatedFranka(task_start_configuration(task, tracker), _table_center(task)) as sim:

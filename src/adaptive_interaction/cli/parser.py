@@ -127,7 +127,7 @@ def _add_franka_parser(commands: Any) -> None:
     franka.add_argument(
         "--stiffness", type=float, default=5000.0, help="surface stiffness guess [N/m] (5000)"
     )
-    franka.add_argument("--duration", type=float, help="contact task [s] (7.5)")
+    franka.add_argument("--duration", type=float, help="contact task [s] (9)")
     franka.add_argument(
         "--out", type=Path, default=Path("out/franka"), help="output folder (default: out/franka)"
     )

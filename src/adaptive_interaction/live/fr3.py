@@ -9,6 +9,7 @@ time. :func:`franka_task` is ``run --robot``'s table task on it.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -17,10 +18,13 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray
+from ..control import ContactDetection
 from ..errors import PlantMismatch
 from ..robot import Robot, load_robot
 from ..scenarios.any_arm import arm_task
+from ..scenarios.task_sizing import task_gains
 from ..simulation import Scenario
+from .franka_sim import JointDynamics
 
 #: The Franka Hand's TCP in the flange frame [m] (libfranka's default ``F_T_NE``: between
 #: the fingers, not where they touch a surface).
@@ -29,6 +33,9 @@ HAND_TCP = (0.0, 0.0, 0.1034)
 #: collision meshes in franky-sim's model, 8.9 mm below the TCP; the point that touches a
 #: table when the hand presses straight down (the default contact point).
 FINGERTIPS = (0.0, 0.0, 0.1123)
+#: The live task's start above the table [m], approach speed [m/s], and length [s] (the
+#: tare, the approach, the path's 1.5 s rest and 3 s slide, then 2 s of hold).
+START_CLEARANCE, APPROACH_SPEED, TASK_DURATION = 0.01, 0.01, 9.0
 #: How far our model may be from libfranka's at connect time, per quantity, as a fraction
 #: of that quantity's largest entry (a real robot's model is not its URDF: a few % apart).
 MODEL_TOLERANCE = 0.05
@@ -63,7 +70,7 @@ def franka_robot(
     end_effector: EndEffector | None = None,
     flange: str | None = None,
     tcp: tuple[float, float, float] = FINGERTIPS,
-    joint_friction: FloatArray | None = None,
+    joints: JointDynamics | None = None,
 ) -> Robot:
     """A Franka's model for the controller.
 
@@ -72,8 +79,9 @@ def franka_robot(
         end_effector: Added at the flange (the hand); ``None``: nothing added.
         flange: The flange frame; default the frame whose name ends with ``link8``.
         tcp: The contact point in the flange frame [m] (the contact frame).
-        joint_friction: Coulomb (dry) friction per joint [N m] (7,), for the stiction bound
-            and the controller's friction model; default the URDF's.
+        joints: The joints' dry friction (the stiction bound, the controller's friction
+            model), damping and rotor inertia (the gains are sized on it); default the
+            URDF's.
     """
     robot = load_robot(urdf)
     if flange is None:
@@ -81,8 +89,10 @@ def franka_robot(
     robot = robot.with_tip_frame(flange)
     if end_effector is not None and end_effector.mass > 0.0:
         robot = robot.with_payload(end_effector.mass, end_effector.center, end_effector.inertia)
-    if joint_friction is not None:
-        robot.model.friction[:] = joint_friction
+    if joints is not None:
+        robot.model.friction[:] = joints.friction
+        robot.model.damping[:] = joints.damping
+        robot.model.armature[:] = joints.armature
     return load_robot_tool(robot, tcp)
 
 
@@ -105,12 +115,40 @@ def load_robot_tool(robot: Robot, tcp: tuple[float, float, float]) -> Robot:
 
 
 def franka_task(
-    robot: Robot, desired_force: float, stiffness: float, duration: float | None = None
+    robot: Robot, desired_force: float, stiffness: float, duration: float = TASK_DURATION
 ) -> Scenario:
     """The table task for the Franka (``run --robot``'s, :func:`~adaptive_interaction.
     scenarios.any_arm.arm_task`): press ``desired_force`` [N] on a table of stiffness about
-    ``stiffness`` [N/m] below the tool, slide, hold."""
-    return arm_task(robot, f"{robot.name}-live", desired_force, stiffness, duration)
+    ``stiffness`` [N/m] below the tool, slide, hold; ``duration`` [s] from the task's start.
+
+    The task starts :data:`START_CLEARANCE` above the table and detects the contact
+    (:class:`~adaptive_interaction.control.ContactDetection`): it holds still while ``ĥ``
+    settles and tares it (what the model does not know of the arm, such as the fingers
+    the robot's own gravity model leaves out, is read as a force until tared: 0.23 N on
+    the simulated FR3, 4.6 % of a 5 N set point), approaches at :data:`APPROACH_SPEED`,
+    and switches to the contact law on touch.
+
+    The task's place is sized on the arm without its rotor inertia and viscous friction,
+    the gains on the whole model: with the rotors the sizing picks a table at 0.71 m reached
+    stretched out, whose first cycles saturate joint 2; without them, the gains of joint 7
+    (the flange's spin) are sized for the hand's inertia alone, 35 times too soft, and it
+    stick-slips on its dry friction."""
+    bare = robot.model.copy()
+    bare.armature[:] = 0.0
+    bare.damping[:] = 0.0
+    task = arm_task(
+        dataclasses.replace(robot, model=bare),
+        f"{robot.name}-live",
+        desired_force,
+        stiffness,
+        duration,
+    )
+    assert task.initial_guess is not None
+    gains = task_gains(robot, task.initial_guess, 1.0 / task.dt, task.wrench, stiffness)
+    detection = ContactDetection.for_force(
+        desired_force, start_clearance=START_CLEARANCE, approach_speed=APPROACH_SPEED
+    )
+    return task.replace(robot=robot, gains=gains, contact_detection=detection)
 
 
 def check_against_libfranka(

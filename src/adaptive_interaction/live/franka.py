@@ -97,6 +97,11 @@ class FrankaConnection:
         """The robot's full libfranka state, outside a control loop."""
         return self._with_gravity(self.robot.read_once())
 
+    @property
+    def raw_state(self) -> Any:
+        """libfranka's full state of the last :meth:`read` (its model's argument)."""
+        return self._last
+
     def start(self) -> RobotState:
         """Enter torque control; the first state."""
         self._control = self.robot.start_torque_control()

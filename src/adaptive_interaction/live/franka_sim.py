@@ -15,6 +15,7 @@ from __future__ import annotations
 import multiprocessing
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 
@@ -44,9 +45,24 @@ def fr3_urdf() -> Path:
     return Path(franky_sim.__file__).parent / "assets" / "fr3_clean.urdf"
 
 
-def simulated_joint_friction() -> FloatArray:
-    """The dry friction of the simulated FR3's joints [N m] (7,): MuJoCo's ``frictionloss``
-    of franky-sim's model (what a datasheet would give for a real arm)."""
+@dataclass(frozen=True)
+class JointDynamics:
+    """What a URDF does not carry of a joint: its friction and its rotor's inertia.
+
+    Attributes:
+        friction: Dry (Coulomb) friction [N m] (nv,).
+        damping: Viscous friction [N m s/rad] (nv,).
+        armature: Rotor inertia reflected at the joint [kg m²] (nv,).
+    """
+
+    friction: FloatArray
+    damping: FloatArray
+    armature: FloatArray
+
+
+def simulated_joint_dynamics() -> JointDynamics:
+    """The simulated FR3's joints: MuJoCo's ``frictionloss``, ``damping`` and ``armature``
+    in franky-sim's model (what a datasheet gives for a real arm)."""
     import xml.etree.ElementTree as ET
 
     import mujoco
@@ -61,7 +77,12 @@ def simulated_joint_friction() -> FloatArray:
     joints = [
         mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"fr3_joint{i}") for i in range(1, 8)
     ]
-    return np.array([model.dof_frictionloss[model.jnt_dofadr[j]] for j in joints])
+    dofs = [int(model.jnt_dofadr[j]) for j in joints]
+    return JointDynamics(
+        model.dof_frictionloss[dofs].copy(),
+        model.dof_damping[dofs].copy(),
+        model.dof_armature[dofs].copy(),
+    )
 
 
 class SimulatedFranka:

@@ -122,7 +122,7 @@ class LiveLoop:
         ctrl.check_observability(q_task)
         check_normal_is_estimated(ctrl.wrench, scenario.task.known_normal)
         self.ctrl, self.tracker = ctrl, tracker
-        self.schedule = PhaseSchedule(scenario, tracker, q_task, self._identification_ended)
+        self.schedule = PhaseSchedule(scenario, tracker, q_task)
         self.limits = CommandLimits(connection.torque_limit, rate, connection.period)
         self.guards = guards or Guards.around(
             np.vstack([scenario.path.sample(t)[0] for t in np.linspace(0, scenario.duration, 50)]),
@@ -210,7 +210,12 @@ class LiveLoop:
             t, gap = state.time - begin, state.time - previous
             dt = self._period(gap)
             schedule.observe(state.q, state.dq)
-            q_d, dq_d, ddq_d, x_d, shift = schedule.reference(k, t, dt, ctrl)
+            command = schedule.reference(k, t, dt, ctrl.h_hat, ctrl.h_hat_rate)
+            if command.phase is not None:
+                ctrl.phase = command.phase
+            # The fit of a two-phase run waits for this cycle's write (it takes longer).
+            self._fit_pending = command.identification_ended and self._fit_rows is not None
+            q_d, dq_d, ddq_d, x_d, shift = command[:5]
             i = self.stream.next_row()
             columns["theta_hat"][i] = ctrl.theta_hat
             tau = ctrl.step(state.q, state.dq, q_d, dq_d, ddq_d, dt)
@@ -268,10 +273,6 @@ class LiveLoop:
             )
         return gap if gap > 0.0 else period
 
-    def _identification_ended(self) -> None:
-        """As the exciting motion ends: the fit runs after this cycle's write."""
-        self._fit_pending = self._fit_rows is not None
-
     def _identify(self, state: RobotState) -> RobotState:
         """End the motion (the robot holds itself), fit, and resume torque control."""
         self._fit_pending = False
@@ -299,8 +300,14 @@ class LiveLoop:
 
     def _close(self, metadata: dict[str, object]) -> Path:
         """Flush the stream and fill the columns computed after the run (``h_bound``)."""
+        detector = self.schedule.task.detector
         path = self.stream.close(
-            {**metadata, "cycles": self.stream.cycles, "homing_cycles": self.homing_cycles}
+            {
+                **metadata,
+                "cycles": self.stream.cycles,
+                "homing_cycles": self.homing_cycles,
+                "tare": [] if detector is None else detector.bias.tolist(),
+            }
         )
         # The log is on disk already: a bound that cannot be computed leaves it at zero.
         with contextlib.suppress(np.linalg.LinAlgError, ValueError):

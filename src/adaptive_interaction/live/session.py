@@ -19,9 +19,9 @@ from ..errors import UnreachableTarget
 from ..simulation import Scenario
 from ..simulation.log_stream import open_records
 from ..simulation.run import build_tracker, task_start_configuration
-from .fr3 import EndEffector, check_against_libfranka, franka_robot, franka_task
+from .fr3 import TASK_DURATION, EndEffector, check_against_libfranka, franka_robot, franka_task
 from .franka import FrankaConnection
-from .franka_sim import SimulatedFranka, fr3_urdf, simulated_joint_friction
+from .franka_sim import JointDynamics, SimulatedFranka, fr3_urdf, simulated_joint_dynamics
 from .loop import LiveLoop, LiveResult
 
 #: With ``sim``: the arm starts this far above the task's start [m], the first reachable.
@@ -45,7 +45,7 @@ def franka_session(
     desired_force: float = 5.0,
     stiffness: float = 5000.0,
     duration: float | None = None,
-    joint_friction: FloatArray | None = None,
+    joints: JointDynamics | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> Session:
     """Press on a table with a Franka and log it to ``out / "log"``.
@@ -56,29 +56,30 @@ def franka_session(
         urdf: The robot's URDF; default (and with ``host=None``) franky-sim's FR3.
         desired_force: ``h_d`` [N].
         stiffness: A guess of the table's stiffness [N/m] (sizes the force loop).
-        duration: The contact task's length [s].
-        joint_friction: The joints' dry friction [N m] (7,) for the stiction bound; default
-            the simulator's with ``host=None``, else the URDF's.
+        duration: The contact task's length [s] (default :data:`~.fr3.TASK_DURATION`).
+        joints: The joints' dry friction, damping and rotor inertia; default the
+            simulator's with ``host=None``, else the URDF's.
     """
     simulated = host is None
+    duration = TASK_DURATION if duration is None else duration
     if urdf is None:
         urdf = fr3_urdf()
-    if joint_friction is None and simulated:
-        joint_friction = simulated_joint_friction()
+    if joints is None and simulated:
+        joints = simulated_joint_dynamics()
     # The task is sized on the arm before anything connects (it takes seconds).
-    shape = franka_robot(urdf, joint_friction=joint_friction)
+    shape = franka_robot(urdf, joints=joints)
     task = franka_task(shape, desired_force, stiffness, duration)
     if not simulated:
         assert host is not None
-        return _run(FrankaConnection(host), urdf, joint_friction, task, out, progress, None)
+        return _run(FrankaConnection(host), urdf, joints, task, out, progress, None)
     with SimulatedFranka(_start_above(task), table_top=_table_center(task)) as sim:
-        return _run(FrankaConnection(sim.host), urdf, joint_friction, task, out, progress, sim)
+        return _run(FrankaConnection(sim.host), urdf, joints, task, out, progress, sim)
 
 
 def _run(
     connection: FrankaConnection,
     urdf: str | Path,
-    joint_friction: FloatArray | None,
+    joints: JointDynamics | None,
     shaped: Scenario,
     out: Path,
     progress: Callable[[int, int], None] | None,
@@ -87,7 +88,7 @@ def _run(
     """The model with the robot's end effector, checked; the task on it; the run."""
     try:
         state: Any = connection.read_state()
-        robot = franka_robot(urdf, EndEffector.of_state(state), joint_friction=joint_friction)
+        robot = franka_robot(urdf, EndEffector.of_state(state), joints=joints)
         check_against_libfranka(robot, np.array(state.q), *connection.libfranka_model(state))
         task = franka_task(
             robot, shaped.desired_force, shaped.contact.stiffness, shaped.task.task_duration

@@ -297,7 +297,7 @@ class _Run:
         sizes = {"nq": scenario.robot.nq, "nv": scenario.robot.nv, "n_params": ctrl.n_params}
         self.recorder = Recorder(self.steps, sizes)
         self.monitors = Monitors(scenario, ctrl, self.recorder)
-        self.schedule = PhaseSchedule(scenario, tracker, q_task, self._identification_ended)
+        self.schedule = PhaseSchedule(scenario, tracker, q_task)
         plant.reset(self.schedule.initial_configuration)
         self.plant = plant
         self.sensor = Sensor(
@@ -351,7 +351,12 @@ class _Run:
         if self.measured is not None:
             self.measured["q"][k], self.measured["dq"][k] = q_measured, dq_measured
         self.schedule.observe(q_measured, dq_measured)
-        q_d, dq_d, ddq_d, x_d, shift = self.schedule.reference(k, t, dt, ctrl)
+        command = self.schedule.reference(k, t, dt, ctrl.h_hat, ctrl.h_hat_rate)
+        if command.phase is not None:
+            ctrl.phase = command.phase
+        if command.identification_ended:
+            self._identification_ended()
+        q_d, dq_d, ddq_d, x_d, shift = command[:5]
         self.recorder.arrays["theta_hat"][k] = ctrl.theta_hat
         tau = ctrl.step(q_measured, dq_measured, q_d, dq_d, ddq_d, dt)
         self.monitors.record(k, q_measured, dq_measured, tau, dt, (q_d, dq_d, ddq_d))

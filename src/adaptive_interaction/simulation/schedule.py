@@ -10,19 +10,20 @@ contact. With ``normal_estimation`` the normal is estimated online from ``ĥ``
 (:class:`~adaptive_interaction.control.NormalEstimator`), the force loop acts along ``n̂``
 and the path is projected on the estimated tangent plane
 (:class:`~adaptive_interaction.reference.TangentPlanePath`). :class:`PhaseSchedule` joins
-the stages and gives each control step its reference.
+the stages and gives each control step its :class:`StepCommand`: the reference, the force
+loop's shift, and the law to switch the controller to; the loop that owns the controller
+applies it (the schedule reads the estimate it is given and sets nothing).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray
 from ..control import (
-    AdaptiveInteractionController,
     ContactDetector,
     ForceLoop,
     NormalEstimator,
@@ -35,6 +36,27 @@ from .scenario import Scenario
 StepReference = tuple[FloatArray, FloatArray, FloatArray, FloatArray, float]
 
 
+class StepCommand(NamedTuple):
+    """What the schedule commands for one control step.
+
+    Attributes:
+        q_d, dq_d, ddq_d: The joint reference [rad, rad/s, rad/s²] (nq,), (nv,), (nv,).
+        x_d: The tip's reference [m] (3,).
+        shift: The force loop's shift ``δx_n`` (19) [m].
+        phase: The law to switch the controller to before this step (``None``: keep it).
+        identification_ended: The exciting motion ended with the previous step (a batch
+            fit of the rows so far, if the run does one, belongs before this step).
+    """
+
+    q_d: FloatArray
+    dq_d: FloatArray
+    ddq_d: FloatArray
+    x_d: FloatArray
+    shift: float
+    phase: Phase | None = None
+    identification_ended: bool = False
+
+
 class FreeMotionStage:
     """The exciting motion, then a joint move through a pre-contact pose to the task start.
 
@@ -45,19 +67,12 @@ class FreeMotionStage:
         scenario: The experiment (its ``free_motion`` is not ``None``).
         tracker: The task's inverse kinematics (for the pre-contact pose).
         q_task: The configuration at the start of the contact path (nq,).
-        on_identified: Called once, as the exciting motion ends.
     """
 
-    def __init__(
-        self,
-        scenario: Scenario,
-        tracker: Tracker,
-        q_task: FloatArray,
-        on_identified: Callable[[], None],
-    ) -> None:
+    def __init__(self, scenario: Scenario, tracker: Tracker, q_task: FloatArray) -> None:
         free = scenario.free_motion
         assert free is not None
-        self.free, self.tracker, self.on_identified = free, tracker, on_identified
+        self.free, self.tracker = free, tracker
         pre_contact = tracker.solve(
             q_task, scenario.path.start - scenario.approach_clearance * scenario.task.known_normal
         )
@@ -77,17 +92,24 @@ class FreeMotionStage:
         """Where the run starts (nq,)."""
         return self.free.posture.copy()
 
-    def reference(self, t: float, ctrl: AdaptiveInteractionController) -> StepReference:
-        """The reference at time ``t`` [s]; switches the controller to the approach law."""
+    def reference(self, t: float) -> StepCommand:
+        """The command at time ``t`` [s]: the exciting motion, then the approach (whose
+        first step switches to the approach law and ends the identification)."""
         if t < self.free.duration:
             q_d, dq_d, ddq_d = self.free.sample(t)
-        else:
-            if not self.approaching:
-                ctrl.phase = self.approach_phase
-                self.approaching = True
-                self.on_identified()
-            q_d, dq_d, ddq_d = self.approach.sample(t - self.free.duration)
-        return q_d, dq_d, ddq_d, self.tracker.tip_position(q_d), 0.0
+            return StepCommand(q_d, dq_d, ddq_d, self.tracker.tip_position(q_d), 0.0)
+        first = not self.approaching
+        self.approaching = True
+        q_d, dq_d, ddq_d = self.approach.sample(t - self.free.duration)
+        return StepCommand(
+            q_d,
+            dq_d,
+            ddq_d,
+            self.tracker.tip_position(q_d),
+            0.0,
+            self.approach_phase if first else None,
+            first,
+        )
 
 
 class ContactTaskStage:
@@ -123,11 +145,10 @@ class ContactTaskStage:
         #: When the estimate was tared [s] (``None``: not, or no contact detection).
         self.tare_time: float | None = None
 
-    def start(self, t: float, ctrl: AdaptiveInteractionController) -> None:
-        """Begin the task at time ``t`` [s]."""
+    def start(self, t: float) -> Phase:
+        """Begin the task at time ``t`` [s]; the law it starts in."""
         detection = self.detection
         self.start_time = t
-        ctrl.phase = self.scenario.task_phase if detection is None else detection.free_phase
         self.loop.reset(0.0 if detection is None else -detection.start_clearance)
         if self.detector is not None:
             self.detector.reset()
@@ -137,6 +158,7 @@ class ContactTaskStage:
             self.estimator.reset()
             self.loop.normal = self.estimator.normal
             self.surface_path.reset(self.scenario.path.start, self.loop.normal, self.loop.shift)
+        return self.scenario.task_phase if detection is None else detection.free_phase
 
     def observe(self, q: FloatArray, dq: FloatArray) -> None:
         """Take the measured state (nq,), (nv,): the tip's velocity, for the normal
@@ -158,28 +180,32 @@ class ContactTaskStage:
         """Whether the controller considers itself in contact."""
         return True if self.detector is None else self.detector.in_contact
 
-    def reference(self, t: float, dt: float, ctrl: AdaptiveInteractionController) -> StepReference:
-        """The reference at time ``t`` [s] for a period ``dt`` [s]."""
+    def reference(
+        self, t: float, dt: float, h_hat: FloatArray, h_hat_rate: FloatArray
+    ) -> tuple[StepReference, Phase | None]:
+        """The reference at time ``t`` [s] for a period ``dt`` [s], from the estimate
+        ``ĥ`` (6,) [N, N m] and its rate (6,) [N/s, N m/s]; the law contact detection
+        switches to (``None``: no switch)."""
         if self.surface_path is not None:
-            return self._surface_reference(t, dt, ctrl)
-        task_time, shift = self._shift(t - self.start_time, dt, ctrl)
+            return self._surface_reference(t, dt, h_hat, h_hat_rate)
+        task_time, shift, phase = self._shift(t - self.start_time, dt, h_hat, h_hat_rate)
         self.started = True
         loop = self.loop
         x_d, velocity, acceleration = self.path.sample_shifted(
             task_time, self.normal, (shift, loop.shift_rate, loop.shift_acceleration)
         )
         q_d, dq_d, ddq_d = self.tracker.track(x_d, velocity, acceleration, dt, t)
-        return q_d, dq_d, ddq_d, x_d, shift
+        return (q_d, dq_d, ddq_d, x_d, shift), phase
 
     def _surface_reference(
-        self, t: float, dt: float, ctrl: AdaptiveInteractionController
-    ) -> StepReference:
+        self, t: float, dt: float, h_hat: FloatArray, h_hat_rate: FloatArray
+    ) -> tuple[StepReference, Phase | None]:
         """The reference on an unknown surface: ``n̂`` from ``ĥ``, the force loop along it,
         the path's motion on the estimated tangent plane."""
         assert self.estimator is not None and self.surface_path is not None
         if self.started:
-            self.loop.normal = self.estimator.update(ctrl.h_hat, dt, self.tip_velocity)
-        task_time, shift = self._shift(t - self.start_time, dt, ctrl)
+            self.loop.normal = self.estimator.update(h_hat, dt, self.tip_velocity)
+        task_time, shift, phase = self._shift(t - self.start_time, dt, h_hat, h_hat_rate)
         self.started = True
         loop = self.loop
         x_d, velocity, acceleration = self.surface_path.reference(
@@ -189,59 +215,47 @@ class ContactTaskStage:
             dt,
         )
         q_d, dq_d, ddq_d = self.tracker.track(x_d, velocity, acceleration, dt, t)
-        return q_d, dq_d, ddq_d, x_d, shift
+        return (q_d, dq_d, ddq_d, x_d, shift), phase
 
     def _shift(
-        self,
-        task_time: float,
-        dt: float,
-        ctrl: AdaptiveInteractionController,
-    ) -> tuple[float, float]:
-        """The path time and the force loop's shift ``δx_n`` (eq. 19), with the tare, the
-        guarded approach and the phase switches of contact detection."""
+        self, task_time: float, dt: float, h_hat: FloatArray, h_hat_rate: FloatArray
+    ) -> tuple[float, float, Phase | None]:
+        """The path time, the force loop's shift ``δx_n`` (eq. 19) and the phase switch,
+        with the tare, the guarded approach and the switches of contact detection."""
         loop, detector = self.loop, self.detector
         if detector is None:
-            shift = loop.update(ctrl.h_hat, ctrl.h_hat_rate, dt) if self.started else 0.0
-            return task_time, shift
+            shift = loop.update(h_hat, h_hat_rate, dt) if self.started else 0.0
+            return task_time, shift, None
         settings = detector.settings
         if not self.started or task_time < settings.tare_time:
-            return 0.0, loop.shift  # tare: hold still while ĥ settles on the model's bias
-        h_hat = ctrl.h_hat  # (a copy: read once)
+            return 0.0, loop.shift, None  # tare: hold still while ĥ settles on the bias
         if not self.tared:
             detector.tare(h_hat)
             self.tared = True
             self.tare_time = self.start_time + task_time
         was_in_contact = detector.in_contact
+        phase = None
         if detector.update(h_hat, dt) != was_in_contact:
-            ctrl.phase = self.scenario.task_phase if detector.in_contact else settings.free_phase
+            phase = self.scenario.task_phase if detector.in_contact else settings.free_phase
         if detector.in_contact:
-            shift = loop.update(detector.tared(h_hat), ctrl.h_hat_rate, dt)
+            shift = loop.update(detector.tared(h_hat), h_hat_rate, dt)
         else:
             shift = loop.approach(settings.approach_speed, dt)
-        return task_time - settings.tare_time, shift
+        return task_time - settings.tare_time, shift, phase
 
 
 class PhaseSchedule:
-    """The stages of a run in order, and each control step's reference.
+    """The stages of a run in order, and each control step's :class:`StepCommand`.
 
     Args:
         scenario: The experiment.
         tracker: The task's inverse kinematics.
         q_task: The configuration at the start of the contact path (nq,).
-        on_identified: Called once, as the exciting motion ends.
     """
 
-    def __init__(
-        self,
-        scenario: Scenario,
-        tracker: Tracker,
-        q_task: FloatArray,
-        on_identified: Callable[[], None],
-    ) -> None:
+    def __init__(self, scenario: Scenario, tracker: Tracker, q_task: FloatArray) -> None:
         self.free = (
-            None
-            if scenario.free_motion is None
-            else FreeMotionStage(scenario, tracker, q_task, on_identified)
+            None if scenario.free_motion is None else FreeMotionStage(scenario, tracker, q_task)
         )
         self.task = ContactTaskStage(scenario, tracker, q_task)
         self.free_steps = round(scenario.free_duration / scenario.dt)
@@ -250,14 +264,15 @@ class PhaseSchedule:
         )
 
     def reference(
-        self, k: int, t: float, dt: float, ctrl: AdaptiveInteractionController
-    ) -> StepReference:
-        """The reference of control step ``k`` at time ``t`` [s], period ``dt`` [s]."""
+        self, k: int, t: float, dt: float, h_hat: FloatArray, h_hat_rate: FloatArray
+    ) -> StepCommand:
+        """The command of control step ``k`` at time ``t`` [s], period ``dt`` [s], given
+        the controller's estimate ``ĥ`` (6,) and its rate ``ĥ̇`` (6,) after the last step."""
         if k < self.free_steps and self.free is not None:
-            return self.free.reference(t, ctrl)
-        if k == self.free_steps:
-            self.task.start(t, ctrl)
-        return self.task.reference(t, dt, ctrl)
+            return self.free.reference(t)
+        start = self.task.start(t) if k == self.free_steps else None
+        reference, switch = self.task.reference(t, dt, h_hat, h_hat_rate)
+        return StepCommand(*reference, switch if switch is not None else start)
 
     @property
     def normal(self) -> FloatArray:
