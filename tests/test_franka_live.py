@@ -8,9 +8,13 @@ at 1 kHz of wall clock when the machine keeps up, and the loop follows the robot
 
 from __future__ import annotations
 
+import faulthandler
 import json
+import multiprocessing
+import sys
 import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +33,27 @@ from adaptive_interaction.simulation import Log
 from adaptive_interaction.simulation.run import build_tracker, task_start_configuration
 
 pytestmark = pytest.mark.slow
+#: Wall-clock limit of one test [s]: a run that hangs past it is a failure, not a stuck CI.
+WATCHDOG = 240.0
+
+
+@pytest.fixture(autouse=True)
+def watchdog() -> Iterator[None]:
+    """Past :data:`WATCHDOG`, print every thread's stack and kill the simulator's process:
+    libfranka's receive then times out within a second and the test fails with it."""
+    done = threading.Event()
+
+    def guard() -> None:
+        if done.wait(WATCHDOG):
+            return
+        faulthandler.dump_traceback(file=sys.stderr)
+        for child in multiprocessing.active_children():
+            child.kill()
+
+    threading.Thread(target=guard, daemon=True).start()
+    yield
+    done.set()
+
 
 #: franky-sim's default end effector (the hand, as its state reports it).
 HAND = EndEffector(0.73, np.array([-0.01, 0.0, 0.03]), np.diag([0.001, 0.0025, 0.0017]))
@@ -60,7 +85,12 @@ def test_a_10_newton_press_from_above_the_table(tmp_path: Path) -> None:
     assert code == 0
     metrics = json.loads((out / "metrics.json").read_text())
     log = Log.load(out / "log")
-    assert len(log.t) == metrics["timing"]["cycles"] == 9000  # the 9 s task at 1 kHz
+    # Every cycle of the 9 s task's robot time (1 kHz, less the ones the robot missed; one
+    # fewer if the last cycle's period, the robot-time gap before it, was a missed one).
+    timing = metrics["timing"]
+    assert len(log.t) == timing["cycles"]
+    assert 9000 - timing["missed"] - 1 <= len(log.t) <= 9000 - timing["missed"]
+    assert 9.0 - 2e-3 <= log.t[-1] + 1e-3 <= 9.0 + 2e-3
     hold = log.t > log.t[-1] - 2.0
     normal = np.asarray(log.metadata["contact_normal"])
     true_force = log.h[hold, :3] @ normal
