@@ -110,3 +110,13 @@ def test_the_model_check_names_the_worst_entry() -> None:
     wrong[worst] *= 1.1
     with pytest.raises(PlantMismatch, match=rf"gravity .* entry \({worst},\)"):
         check_against_libfranka(robot, q, mass, wrong, jacobian)
+
+
+def test_a_live_loop_refuses_what_is_not_a_scenario_or_a_connection(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import adaptive_interaction as ai
+    from adaptive_interaction.live import LiveLoop
+
+    with pytest.raises(InvalidArgument, match="scenario"):
+        LiveLoop("paper", object(), tmp_path)  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgument, match=r"connection: expected a Connection \(with start"):
+        LiveLoop(ai.scenarios.get("paper"), object(), tmp_path)  # type: ignore[arg-type]

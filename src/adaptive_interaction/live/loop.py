@@ -32,9 +32,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .._validation import FloatArray
+from .._validation import FloatArray, check_type
 from ..control import AdaptiveInteractionController, Phase
-from ..errors import AdaptiveInteractionError, LiveRunFailed, SafetyStop
+from ..errors import AdaptiveInteractionError, InvalidArgument, LiveRunFailed, SafetyStop
 from ..estimation.stiction import stiction_bounds
 from ..reference import RestToRestTour
 from ..simulation import Scenario
@@ -52,10 +52,12 @@ from .connection import Connection, RobotState
 from .limits import FRANKA_TORQUE_RATE, CommandLimits, Guards
 from .timing import TimingReport, command_lags
 
-#: Joint speed of the move to the experiment's start [rad/s] (the largest joint's).
+#: Peak joint speed of the move to the experiment's start [rad/s] (the farthest joint's).
 HOMING_SPEED = 0.25
-#: Shortest move to the start [s].
-HOMING_MIN_DURATION = 1.0
+#: Shortest move to the start [s]; the rest before it and after it [s].
+HOMING_MIN_DURATION, HOMING_REST = 1.0, 0.5
+#: A quintic rest-to-rest move's peak speed over its mean.
+QUINTIC_PEAK = 1.875
 #: A cycle that took longer than this many periods of robot time ends the run: the robot
 #: went away (libfranka's own reflex stops a real one after a few missed commands).
 MAX_GAP_PERIODS = 100
@@ -113,6 +115,12 @@ class LiveLoop:
         rate: float = FRANKA_TORQUE_RATE,
         metadata: dict[str, object] | None = None,
     ) -> None:
+        check_type("scenario", scenario, Scenario)
+        for name in ("start", "read", "write", "finish", "close"):
+            if not callable(getattr(connection, name, None)):
+                raise InvalidArgument(
+                    "connection", f"a Connection (with {name}())", type(connection).__name__
+                )
         self.scenario, self.connection = scenario, connection
         ctrl = build_controller(scenario)
         ctrl.reset()
@@ -185,11 +193,13 @@ class LiveLoop:
         """The frozen-estimate joint move from the measured ``q`` to the experiment's start."""
         start = self.schedule.initial_configuration
         distance = float(np.max(np.abs(start - state.q)))
-        duration = max(HOMING_MIN_DURATION, 1.5 * distance / HOMING_SPEED)
-        tour = RestToRestTour(np.array([state.q.copy(), start]), move_duration=duration, dwell=0.5)
+        duration = max(HOMING_MIN_DURATION, QUINTIC_PEAK * distance / HOMING_SPEED)
+        tour = RestToRestTour(
+            np.array([state.q.copy(), start]), move_duration=duration, dwell=HOMING_REST
+        )
         phase, self.ctrl.phase = self.ctrl.phase, Phase.FIXED
         begin, previous = state.time, state.time
-        while state.time - begin < duration + 0.5:
+        while state.time - begin < duration + 2 * HOMING_REST:  # rest, move, rest
             dt = self._period(state.time - previous)
             q_d, dq_d, ddq_d = tour.sample(state.time - begin)
             tau = self.ctrl.step(state.q, state.dq, q_d, dq_d, ddq_d, dt)
