@@ -24,6 +24,7 @@ from __future__ import annotations
 import contextlib
 import gc
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -34,9 +35,15 @@ import pinocchio as pin
 
 from .._validation import FloatArray, check_type
 from ..control import AdaptiveInteractionController, Phase
-from ..errors import AdaptiveInteractionError, InvalidArgument, LiveRunFailed, SafetyStop
+from ..errors import (
+    AdaptiveInteractionError,
+    IdentificationRejected,
+    InvalidArgument,
+    LiveRunFailed,
+    SafetyStop,
+)
 from ..estimation.stiction import stiction_bounds
-from ..reference import RestToRestTour
+from ..reference import RestToRestTour, Tracker
 from ..simulation import Scenario
 from ..simulation.log_stream import LogStream, open_records
 from ..simulation.run import (
@@ -56,6 +63,8 @@ from .timing import TimingReport, command_lags
 HOMING_SPEED = 0.25
 #: Shortest move to the start [s]; the rest before it and after it [s].
 HOMING_MIN_DURATION, HOMING_REST = 1.0, 0.5
+#: The default guards: the margin around the task [m], the joint speed [rad/s].
+GUARD_MARGIN, GUARD_JOINT_SPEED = 0.15, 1.0
 #: A quintic rest-to-rest move's peak speed over its mean.
 QUINTIC_PEAK = 1.875
 #: A cycle that took longer than this many periods of robot time ends the run: the robot
@@ -76,6 +85,23 @@ class LiveResult:
     log_path: Path
     timing: TimingReport
     cycles: int
+
+
+def default_guards(schedule: PhaseSchedule, scenario: Scenario, tracker: Tracker) -> Guards:
+    """The box 0.15 m around every point the tip is to pass (the path; the free motion and
+    the approach after it), and a joint speed of 1 rad/s or 1.25 times the free stage's
+    fastest, whichever is more."""
+    times = np.linspace(0.0, scenario.duration, 200)
+    points = [scenario.path.sample(t)[0] for t in times]
+    speed = GUARD_JOINT_SPEED
+    stage = schedule.free
+    if stage is not None:
+        approach = 2.0 * stage.approach.move_duration
+        samples = [stage.free.sample(t) for t in np.linspace(0.0, stage.free.duration, 400)]
+        samples += [stage.approach.sample(t) for t in np.linspace(0.0, approach, 200)]
+        points += [tracker.tip_position(q) for q, _, _ in samples]
+        speed = max(speed, 1.25 * max(float(np.abs(dq).max()) for _, dq, _ in samples))
+    return Guards.around(np.array(points), GUARD_MARGIN, speed)
 
 
 @contextmanager
@@ -132,11 +158,7 @@ class LiveLoop:
         self.ctrl, self.tracker = ctrl, tracker
         self.schedule = PhaseSchedule(scenario, tracker, q_task)
         self.limits = CommandLimits(connection.torque_limit, rate, connection.period)
-        self.guards = guards or Guards.around(
-            np.vstack([scenario.path.sample(t)[0] for t in np.linspace(0, scenario.duration, 50)]),
-            0.15,
-            1.0,
-        )
+        self.guards = guards or default_guards(self.schedule, scenario, tracker)
         robot = scenario.robot
         self._model, self._data, self._tip = (
             robot.model,
@@ -297,7 +319,21 @@ class LiveLoop:
         identification = batch_identification(self.ctrl, rows, self.k)
         if identification.accepted:
             self.ctrl.theta_hat = self.ctrl.safeguards.in_box(identification.parameters)
-        self.stream.metadata["identification_accepted"] = bool(identification.accepted)
+        else:
+            warnings.warn(
+                IdentificationRejected(
+                    f"{self.scenario.name}: the least-squares fit of the free motion predicts "
+                    "held-out torque no better than the current estimate (weighted RMS "
+                    f"{identification.held_out_fit:.3g} against "
+                    f"{identification.held_out_prior:.3g}): the run keeps the current estimate"
+                ),
+                stacklevel=2,
+            )
+        self.stream.metadata["identification"] = {
+            "accepted": bool(identification.accepted),
+            "held_out_prior": identification.held_out_prior,
+            "held_out_fit": identification.held_out_fit,
+        }
         state = self.connection.start()
         self.limits.reset(state.commanded - state.gravity)
         return state
