@@ -24,6 +24,8 @@ def run_franka(
     force: float = 5.0,
     stiffness: float = 5000.0,
     duration: float | None = None,
+    identify: bool = False,
+    payload: float = 0.0,
     show_progress: bool = True,
 ) -> dict[str, Any]:
     """Run the session (:func:`~adaptive_interaction.live.session.franka_session`), then
@@ -46,6 +48,8 @@ def run_franka(
             desired_force=force,
             stiffness=stiffness,
             duration=duration,
+            identify=identify,
+            payload=payload,
             progress=update,
         )
     finally:

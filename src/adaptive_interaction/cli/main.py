@@ -98,6 +98,8 @@ def _franka(args: argparse.Namespace) -> int:
         raise InvalidArgument(
             "host", "a robot's address, or --sim (not both)", args.host if args.sim else "neither"
         )
+    if args.payload and not args.sim:
+        raise InvalidArgument("--payload", "to go with --sim", f"--payload {args.payload}")
     for flag in ("force", "stiffness", "duration"):
         value = getattr(args, flag)
         if value is not None and not (math.isfinite(value) and value > 0):
@@ -109,6 +111,8 @@ def _franka(args: argparse.Namespace) -> int:
         force=args.force,
         stiffness=args.stiffness,
         duration=args.duration,
+        identify=args.identify,
+        payload=args.payload,
         show_progress=not args.no_progress,
     )
     return 0

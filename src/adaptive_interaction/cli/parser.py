@@ -129,6 +129,14 @@ def _add_franka_parser(commands: Any) -> None:
     )
     franka.add_argument("--duration", type=float, help="contact task [s] (9)")
     franka.add_argument(
+        "--identify",
+        action="store_true",
+        help="identify the arm and its load in 15 s of motion first (designing it: 1-2 min)",
+    )
+    franka.add_argument(
+        "--payload", type=float, default=0.0, help="with --sim: an unknown mass under the hand [kg]"
+    )
+    franka.add_argument(
         "--out", type=Path, default=Path("out/franka"), help="output folder (default: out/franka)"
     )
     franka.add_argument("--no-progress", action="store_true", help="hide the progress bar")

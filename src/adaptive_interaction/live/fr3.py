@@ -20,11 +20,15 @@ import pinocchio as pin
 from .._validation import FloatArray
 from ..control import ContactDetection
 from ..errors import PlantMismatch
+from ..reference.optimal_exciting import optimal_exciting_trajectory
 from ..robot import Robot, load_robot
 from ..scenarios.any_arm import arm_task
+from ..scenarios.excitation_cache import OPTIMAL_HARMONICS
+from ..scenarios.fast_identification import identification_first
 from ..scenarios.task_sizing import task_gains
 from ..simulation import Scenario
 from .franka_sim import JointDynamics
+from .loop import QUINTIC_PEAK
 
 #: The Franka Hand's TCP in the flange frame [m] (libfranka's default ``F_T_NE``: between
 #: the fingers, not where they touch a surface).
@@ -36,6 +40,13 @@ FINGERTIPS = (0.0, 0.0, 0.1123)
 #: The live task's start above the table [m], approach speed [m/s], and length [s] (the
 #: tare, the approach, the path's 1.5 s rest and 3 s slide, then 2 s of hold).
 START_CLEARANCE, APPROACH_SPEED, TASK_DURATION = 0.01, 0.01, 9.0
+#: Where the FR3's identification motion is designed about [rad]: the middle of its
+#: workspace, every joint at least 0.3 rad inside its limits (above a low table the arm is
+#: folded near its limits and no motion about that pose meets them).
+IDENTIFICATION_POSTURE = (0.0, -0.3, 0.0, -2.0, 0.0, 1.9, 0.785)
+#: The identification motion's length [s], and the approach's peak joint speed after it
+#: [rad/s].
+IDENTIFICATION_DURATION, APPROACH_JOINT_SPEED = 15.0, 0.5
 #: How far our model may be from libfranka's at connect time, per quantity, as a fraction
 #: of that quantity's largest entry (a real robot's model is not its URDF: a few % apart).
 MODEL_TOLERANCE = 0.05
@@ -187,3 +198,26 @@ def check_against_libfranka(
                 f"{ours[index]:.4g} against libfranka's {theirs[index]:.4g} (more than "
                 f"{tolerance:.0%} of the largest, {scale:.4g}): wrong URDF, end effector or TCP?"
             )
+
+
+def identified_first(task: Scenario, seed: int = 0) -> Scenario:
+    """``task`` with 15 s of identification first (:func:`~adaptive_interaction.scenarios.
+    fast_identification.identification_first`), the motion designed about
+    :data:`IDENTIFICATION_POSTURE` (:func:`~adaptive_interaction.reference.
+    optimal_exciting_trajectory`: a minute or two), the approach to the task timed for a
+    peak joint speed of :data:`APPROACH_JOINT_SPEED`."""
+    surface = (np.asarray(task.contact.point, dtype=float), np.asarray(task.contact.normal))
+    motion, _ = optimal_exciting_trajectory(
+        task.robot,
+        np.array(IDENTIFICATION_POSTURE),
+        IDENTIFICATION_DURATION,
+        harmonics=OPTIMAL_HARMONICS,
+        base_frequency=4.0 * np.pi / IDENTIFICATION_DURATION,
+        surface=surface,
+        seed=seed,
+    )
+    assert task.initial_guess is not None
+    distance = float(np.max(np.abs(motion.final_posture - task.initial_guess)))
+    # Two quintic moves (through the pre-contact pose) share the approach's duration.
+    approach = max(3.0, 2.0 * QUINTIC_PEAK * distance / APPROACH_JOINT_SPEED)
+    return identification_first(task, motion=motion).replace(approach_duration=approach)

@@ -19,7 +19,14 @@ from ..errors import UnreachableTarget
 from ..simulation import Scenario
 from ..simulation.log_stream import open_records
 from ..simulation.run import build_tracker, task_start_configuration
-from .fr3 import TASK_DURATION, EndEffector, check_against_libfranka, franka_robot, franka_task
+from .fr3 import (
+    TASK_DURATION,
+    EndEffector,
+    check_against_libfranka,
+    franka_robot,
+    franka_task,
+    identified_first,
+)
 from .franka import FrankaConnection
 from .franka_sim import JointDynamics, SimulatedFranka, fr3_urdf, simulated_joint_dynamics
 from .loop import LiveLoop, LiveResult
@@ -46,6 +53,8 @@ def franka_session(
     stiffness: float = 5000.0,
     duration: float | None = None,
     joints: JointDynamics | None = None,
+    identify: bool = False,
+    payload: float = 0.0,
     progress: Callable[[int, int], None] | None = None,
 ) -> Session:
     """Press on a table with a Franka and log it to ``out / "log"``.
@@ -59,6 +68,10 @@ def franka_session(
         duration: The contact task's length [s] (default :data:`~.fr3.TASK_DURATION`).
         joints: The joints' dry friction, damping and rotor inertia; default the
             simulator's with ``host=None``, else the URDF's.
+        identify: Identify the arm and its load in 15 s of motion first
+            (:func:`~.fr3.identified_first`; designing the motion takes a minute or two).
+        payload: With ``host=None``: a mass under the hand [kg] that neither the robot's
+            model nor the controller's knows.
     """
     simulated = host is None
     duration = TASK_DURATION if duration is None else duration
@@ -71,9 +84,10 @@ def franka_session(
     task = franka_task(shape, desired_force, stiffness, duration)
     if not simulated:
         assert host is not None
-        return _run(FrankaConnection(host), urdf, joints, task, out, progress, None)
-    with SimulatedFranka(_start_above(task), table_top=_table_center(task)) as sim:
-        return _run(FrankaConnection(sim.host), urdf, joints, task, out, progress, sim)
+        return _run(FrankaConnection(host), urdf, joints, task, identify, out, progress, None)
+    table = _table_center(task)
+    with SimulatedFranka(_start_above(task), table_top=table, payload=payload) as sim:
+        return _run(FrankaConnection(sim.host), urdf, joints, task, identify, out, progress, sim)
 
 
 def _run(
@@ -81,6 +95,7 @@ def _run(
     urdf: str | Path,
     joints: JointDynamics | None,
     shaped: Scenario,
+    identify: bool,
     out: Path,
     progress: Callable[[int, int], None] | None,
     sim: SimulatedFranka | None,
@@ -93,6 +108,8 @@ def _run(
         task = franka_task(
             robot, shaped.desired_force, shaped.contact.stiffness, shaped.task.task_duration
         )
+        if identify:
+            task = identified_first(task)
         loop = LiveLoop(task, connection, out / "log", metadata={"host": connection.host})
     except BaseException:
         connection.close()
