@@ -120,3 +120,19 @@ def test_a_live_loop_refuses_what_is_not_a_scenario_or_a_connection(tmp_path) ->
         LiveLoop("paper", object(), tmp_path)  # type: ignore[arg-type]
     with pytest.raises(InvalidArgument, match=r"connection: expected a Connection \(with start"):
         LiveLoop(ai.scenarios.get("paper"), object(), tmp_path)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("arguments", "named"),
+    [
+        (["franka"], "host"),
+        (["franka", "127.0.0.9", "--sim"], "host"),
+        (["franka", "127.0.0.9", "--payload", "0.5"], "--payload"),
+        (["franka", "--sim", "--force", "-1"], "--force"),
+    ],
+)
+def test_the_franka_command_refuses_what_does_not_go_together(arguments, named, capsys) -> None:  # type: ignore[no-untyped-def]
+    from adaptive_interaction.cli.main import main
+
+    assert main(arguments) != 0
+    assert named in capsys.readouterr().err

@@ -46,15 +46,8 @@ from ..estimation.stiction import stiction_bounds
 from ..reference import RestToRestTour, Tracker
 from ..simulation import Scenario
 from ..simulation.log_stream import LogStream, open_records
-from ..simulation.run import (
-    batch_identification,
-    build_controller,
-    build_tracker,
-    check_normal_is_estimated,
-    run_metadata,
-    task_start_configuration,
-)
-from ..simulation.schedule import PhaseSchedule, initial_phase
+from ..simulation.run import batch_identification, build_controller, prepare, run_metadata
+from ..simulation.schedule import PhaseSchedule
 from .connection import Connection, RobotState
 from .limits import FRANKA_TORQUE_RATE, CommandLimits, Guards
 from .timing import TimingReport, command_lags
@@ -149,12 +142,7 @@ class LiveLoop:
                 )
         self.scenario, self.connection = scenario, connection
         ctrl = build_controller(scenario)
-        ctrl.reset()
-        ctrl.phase = initial_phase(scenario)
-        tracker = build_tracker(scenario)
-        q_task = task_start_configuration(scenario, tracker)
-        ctrl.check_observability(q_task)
-        check_normal_is_estimated(ctrl.wrench, scenario.task.known_normal)
+        tracker, q_task = prepare(scenario, ctrl)
         self.ctrl, self.tracker = ctrl, tracker
         self.schedule = PhaseSchedule(scenario, tracker, q_task)
         self.limits = CommandLimits(connection.torque_limit, rate, connection.period)

@@ -211,6 +211,19 @@ def _arm_mismatch(robot: Robot, expected: Robot) -> str:
     return ""
 
 
+def prepare(scenario: Scenario, ctrl: AdaptiveInteractionController) -> tuple[Tracker, FloatArray]:
+    """Before a run: the controller reset to the scenario's first law; the tracker and the
+    task's start configuration (nq,), where the estimated wrench must be observable (18)
+    and contain the contact normal."""
+    ctrl.reset()
+    ctrl.phase = initial_phase(scenario)
+    tracker = build_tracker(scenario)
+    q_task = task_start_configuration(scenario, tracker)
+    ctrl.check_observability(q_task)
+    check_normal_is_estimated(ctrl.wrench, scenario.task.known_normal)
+    return tracker, q_task
+
+
 def simulate(
     scenario: Scenario,
     progress: ProgressCallback | None = None,
@@ -237,12 +250,7 @@ def simulate(
     ctrl = (
         build_controller(scenario, coulomb_velocity_of(plant)) if controller is None else controller
     )
-    ctrl.reset()
-    ctrl.phase = initial_phase(scenario)
-    tracker = build_tracker(scenario)
-    q_task = task_start_configuration(scenario, tracker)
-    ctrl.check_observability(q_task)
-    check_normal_is_estimated(ctrl.wrench, scenario.task.known_normal)
+    tracker, q_task = prepare(scenario, ctrl)
     run = _Run(scenario, ctrl, tracker, q_task, plant)
     for start in range(0, run.steps, PROGRESS_EVERY):  # no per-step test for progress
         stop = min(start + PROGRESS_EVERY, run.steps)
