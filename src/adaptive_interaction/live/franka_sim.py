@@ -13,6 +13,7 @@ sensorless run can be scored against the truth.
 from __future__ import annotations
 
 import multiprocessing
+import queue
 import tempfile
 import time
 from dataclasses import dataclass
@@ -26,8 +27,9 @@ from ..errors import InvalidArgument, RobotUnreachable
 
 #: How long the server may take to build its scene and bind [s].
 START_TIMEOUT = 60.0
-#: The loopback address the simulated robot listens on.
-SIM_HOST = "127.0.0.2"
+#: The loopback addresses the simulated robot may listen on (the first free one: two
+#: simulated robots, e.g. in two test workers, each get their own).
+SIM_HOSTS = tuple(f"127.0.0.{i}" for i in range(2, 64))
 #: The contact-force record's columns: robot time [s], then the force on the table [N] (3,).
 TRUTH_WIDTH = 4
 
@@ -86,7 +88,7 @@ def simulated_joint_dynamics() -> JointDynamics:
 
 
 class SimulatedFranka:
-    """franky-sim's FR3 in a child process, with a table, serving on :data:`SIM_HOST`.
+    """franky-sim's FR3 in a child process, with a table, serving on a free loopback address.
 
     Args:
         initial_q: The arm's configuration at start (7,) [rad].
@@ -95,7 +97,8 @@ class SimulatedFranka:
         payload: A mass fixed under the hand [kg] (0: none), that the robot's own model
             does not know.
         realtime: The server's pace: ``True`` 1 kHz of wall clock, as the robot.
-        host: The loopback address to serve on.
+        hosts: The loopback addresses it may serve on (it takes the first free one,
+            :attr:`host` once started).
     """
 
     def __init__(
@@ -105,25 +108,26 @@ class SimulatedFranka:
         table_size: tuple[float, float] = (0.3, 0.3),
         payload: float = 0.0,
         realtime: bool = True,
-        host: str = SIM_HOST,
+        hosts: tuple[str, ...] = SIM_HOSTS,
     ) -> None:
         fr3_urdf()  # franky-sim is installed (else a clear error, before a child starts)
-        self.host = host
+        #: The address it serves on (known once started).
+        self.host = hosts[0]
         self._folder = Path(tempfile.mkdtemp(prefix="franky-sim-"))
         self.truth_path = self._folder / "contact_force.bin"
         context = multiprocessing.get_context("spawn")
-        self._ready, self._stop = context.Event(), context.Event()
+        self._bound, self._stop = context.Queue(), context.Event()
         table = None if table_top is None else (np.asarray(table_top, float).tolist(), table_size)
         self.process = context.Process(
             target=_serve,
             args=(
-                host,
+                list(hosts),
                 list(map(float, initial_q)),
                 table,
                 payload,
                 realtime,
                 self.truth_path,
-                self._ready,
+                self._bound,
                 self._stop,
             ),
             daemon=True,
@@ -146,7 +150,12 @@ class SimulatedFranka:
         """Start the server and wait until it listens."""
         self.process.start()
         deadline = time.monotonic() + START_TIMEOUT
-        while not self._ready.wait(0.1):
+        while True:
+            try:
+                self.host = self._bound.get(timeout=0.1)
+                return
+            except queue.Empty:
+                pass
             if not self.process.is_alive() or time.monotonic() > deadline:
                 code = self.process.exitcode
                 self.stop()
@@ -181,13 +190,13 @@ class SimulatedFranka:
 
 
 def _serve(  # pragma: no cover - runs in the child process
-    host: str,
+    hosts: list[str],
     initial_q: list[float],
     table: tuple[list[float], tuple[float, float]] | None,
     payload: float,
     realtime: bool,
     truth_path: Path,
-    ready: object,
+    bound: object,
     stop: object,
 ) -> None:
     """The server process: build the scene, serve, record the table's contact force."""
@@ -204,7 +213,7 @@ def _serve(  # pragma: no cover - runs in the child process
             ET.SubElement(
                 body, "geom", name="table_top", type="box", size=f"{half_x} {half_y} 0.02"
             )
-        sim.add_robot(initial_q=initial_q)
+        robot = sim.add_robot(initial_q=initial_q)
         if payload > 0.0:
             hand = sim.worldbody.find(".//body[@name='robot0_fr3_hand']")
             if hand is None:
@@ -219,13 +228,13 @@ def _serve(  # pragma: no cover - runs in the child process
                 contype="0",
                 conaffinity="0",
             )
-        with franky_sim.SimulationServer(sim, hostname_candidates=[host]) as server:
+        with franky_sim.SimulationServer(sim, hostname_candidates=hosts) as server:
             model, data = sim.model, sim.data
             table_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "table_top")
             robot_server = server.robot_servers[0]
             force, row = np.zeros(6), np.zeros(TRUTH_WIDTH)
             message_id, connected = 0, False
-            ready.set()  # type: ignore[attr-defined]
+            bound.put(robot.hostname)  # type: ignore[attr-defined]
             with truth_path.open("ab") as truth:
                 while not stop.is_set():  # type: ignore[attr-defined]
                     server.run_once(realtime)
