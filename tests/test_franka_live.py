@@ -28,7 +28,7 @@ from adaptive_interaction.errors import LiveRunFailed, RobotUnreachable
 from adaptive_interaction.live import FrankaConnection, LiveLoop, SimulatedFranka
 from adaptive_interaction.live.fr3 import EndEffector, franka_robot, franka_task
 from adaptive_interaction.live.franka_sim import fr3_urdf, simulated_joint_dynamics
-from adaptive_interaction.live.session import _table_center
+from adaptive_interaction.live.session import table_center
 from adaptive_interaction.simulation import Log
 from adaptive_interaction.simulation.run import build_tracker, task_start_configuration
 
@@ -112,7 +112,7 @@ def test_a_server_killed_mid_hold_ends_the_run_with_its_log(tmp_path: Path) -> N
     robot = franka_robot(fr3_urdf(), HAND, joints=simulated_joint_dynamics())
     task = franka_task(robot, 10.0, 20000.0, 4.0)
     tracker = build_tracker(task)
-    with SimulatedFranka(task_start_configuration(task, tracker), _table_center(task)) as sim:
+    with SimulatedFranka(task_start_configuration(task, tracker), table_center(task)) as sim:
         loop = LiveLoop(task, FrankaConnection(sim.host), tmp_path / "log")
         killed: dict[str, float] = {}
 

@@ -25,6 +25,7 @@ def _write(folder: Path, rows: int, chunk: int = 1000) -> LogStream:
         columns["theta_hat"][i] = np.arange(5) + k
         columns["phase"][i] = "contact" if k % 2 else "free"
         columns["compute_time"][i] = 1e-6 * k
+        stream.commit()
     return stream
 
 
@@ -52,6 +53,22 @@ def test_a_record_cut_short_by_a_killed_process_is_left_out(tmp_path: Path) -> N
     assert len(log.t) == 9 and log.q[8, 0] == 8.0
 
 
+def test_a_record_not_committed_is_not_written(tmp_path: Path) -> None:
+    """A cycle that fails halfway (its record begun, never committed) leaves no row."""
+    stream = _write(tmp_path / "log", 5)
+    stream.rows["t"][stream.next_row()] = 99.0  # begun, then the cycle fails
+    stream.close()
+    log = Log.load(tmp_path / "log")
+    assert len(log.t) == 5 and 99.0 not in log.t
+
+
+def test_a_folder_without_records_is_refused(tmp_path: Path) -> None:
+    _write(tmp_path / "log", 3).close()
+    (tmp_path / "log" / ROWS).unlink()
+    with pytest.raises(InvalidArgument, match="rows.bin"):
+        Log.load(tmp_path / "log")
+
+
 def test_an_existing_stream_is_not_overwritten(tmp_path: Path) -> None:
     _write(tmp_path / "log", 3).close()
     with pytest.raises(InvalidArgument, match="folder"):
@@ -66,6 +83,7 @@ def test_memory_stays_flat_however_many_cycles(tmp_path: Path) -> None:
     tracemalloc.start()
     for k in range(100_000):
         column[stream.next_row()] = (k, k)
+        stream.commit()
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     stream.close()

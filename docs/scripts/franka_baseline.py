@@ -20,7 +20,7 @@ import numpy as np
 from adaptive_interaction.live import FrankaConnection, SimulatedFranka
 from adaptive_interaction.live.fr3 import franka_robot, franka_task
 from adaptive_interaction.live.franka_sim import fr3_urdf, simulated_joint_dynamics
-from adaptive_interaction.live.session import _start_above, _table_center
+from adaptive_interaction.live.session import start_above, table_center
 
 #: Cartesian stiffness of the tangential directions [N/m] and of the orientation [N m/rad].
 STIFFNESS, ROTATIONAL_STIFFNESS = 1500.0, 60.0
@@ -35,7 +35,7 @@ def press(force: float) -> tuple[float, float]:
     robot = franka_robot(fr3_urdf(), joints=simulated_joint_dynamics())
     task = franka_task(robot, force, 20000.0)
     normal = task.task.known_normal
-    with SimulatedFranka(_start_above(task), table_top=_table_center(task)) as sim:
+    with SimulatedFranka(start_above(task), table_top=table_center(task)) as sim:
         connection = FrankaConnection(sim.host)
         state = connection.start()
         model = connection.model

@@ -26,6 +26,7 @@ def run_franka(
     duration: float | None = None,
     identify: bool = False,
     payload: float = 0.0,
+    realtime: bool = False,
     show_progress: bool = True,
 ) -> dict[str, Any]:
     """Run the session (:func:`~adaptive_interaction.live.session.franka_session`), then
@@ -50,6 +51,7 @@ def run_franka(
             duration=duration,
             identify=identify,
             payload=payload,
+            realtime=realtime,
             progress=update,
         )
     finally:

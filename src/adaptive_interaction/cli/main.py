@@ -100,6 +100,10 @@ def _franka(args: argparse.Namespace) -> int:
         )
     if args.payload and not args.sim:
         raise InvalidArgument("--payload", "to go with --sim", f"--payload {args.payload}")
+    if args.realtime and args.sim:
+        raise InvalidArgument(
+            "--realtime", "a robot's host (the simulator is not real-time)", "--sim"
+        )
     for flag in ("force", "stiffness", "duration"):
         value = getattr(args, flag)
         if value is not None and not (math.isfinite(value) and value > 0):
@@ -113,6 +117,7 @@ def _franka(args: argparse.Namespace) -> int:
         duration=args.duration,
         identify=args.identify,
         payload=args.payload,
+        realtime=args.realtime,
         show_progress=not args.no_progress,
     )
     return 0

@@ -134,6 +134,9 @@ def _add_franka_parser(commands: Any) -> None:
         help="identify the arm and its load in 15 s of motion first (designing it: 1-2 min)",
     )
     franka.add_argument(
+        "--realtime", action="store_true", help="require a real-time kernel (a robot only)"
+    )
+    franka.add_argument(
         "--payload", type=float, default=0.0, help="with --sim: an unknown mass under the hand [kg]"
     )
     franka.add_argument(

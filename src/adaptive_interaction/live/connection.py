@@ -26,8 +26,9 @@ class RobotState:
         dq: Joint velocities [rad/s] (nv,).
         gravity: The torque the robot adds to every command by itself [N m] (nv,): a Franka
             compensates gravity with its own model; zero for a robot that does not.
-        commanded: The torque the robot reports it is applying from the commands [N m]
-            (nv,) (libfranka's ``tau_J_d``: what reached it, so the command lag shows).
+        commanded: The last command the robot reports receiving [N m] (nv,), without the
+            gravity it adds (libfranka's ``tau_J_d``: the command lag shows in it, and the
+            rate limit starts from it).
     """
 
     nv: int

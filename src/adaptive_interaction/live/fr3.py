@@ -68,11 +68,13 @@ class EndEffector:
 
     @classmethod
     def of_state(cls, state: Any) -> EndEffector:
-        """From a libfranka ``RobotState`` (``m_ee``, ``F_x_Cee``, column-major ``I_ee``)."""
+        """From a libfranka ``RobotState``: the total the robot's model compensates, the
+        end effector and any load set on it (``m_total``, ``F_x_Ctotal``, column-major
+        ``I_total``)."""
         return cls(
-            float(state.m_ee),
-            np.array(state.F_x_Cee, dtype=float),
-            np.array(state.I_ee, dtype=float).reshape(3, 3, order="F"),
+            float(state.m_total),
+            np.array(state.F_x_Ctotal, dtype=float),
+            np.array(state.I_total, dtype=float).reshape(3, 3, order="F"),
         )
 
 

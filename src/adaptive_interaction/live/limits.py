@@ -41,8 +41,9 @@ class CommandLimits:
         self._high = np.zeros(self.torque_limit.size)
 
     def reset(self, previous: FloatArray) -> None:
-        """Start from the command the robot applies now (nv,) [N m]."""
-        self.previous[:] = previous
+        """Start from the command the robot applies now (nv,) [N m] (saturated)."""
+        np.clip(vector("previous", previous, self.previous.size), -self.torque_limit,
+                self.torque_limit, out=self.previous)  # fmt: skip
 
     def apply(self, torque: FloatArray, out: FloatArray) -> FloatArray:
         """The limited command of ``torque`` (nv,) [N m], written into ``out`` (nv,)."""
@@ -50,6 +51,7 @@ class CommandLimits:
         np.subtract(self.previous, self.step, out=self._low)
         np.add(self.previous, self.step, out=self._high)
         np.clip(out, self._low, self._high, out=out)
+        np.clip(out, -self.torque_limit, self.torque_limit, out=out)  # (a start beyond them)
         self.previous[:] = out
         return out
 

@@ -42,7 +42,7 @@ from ..errors import (
     LiveRunFailed,
     SafetyStop,
 )
-from ..estimation.stiction import stiction_bounds
+from ..estimation.stiction import stiction_bound, stiction_bounds
 from ..reference import RestToRestTour, Tracker
 from ..simulation import Scenario
 from ..simulation.log_stream import LogStream, open_records
@@ -140,6 +140,16 @@ class LiveLoop:
                 raise InvalidArgument(
                     "connection", f"a Connection (with {name}())", type(connection).__name__
                 )
+        if abs(scenario.dt - connection.period) > 1e-12:
+            raise InvalidArgument(
+                "scenario", f"a control period of the robot's {connection.period:g} s",
+                f"dt = {scenario.dt:g} s",
+            )  # fmt: skip
+        if np.shape(connection.torque_limit) != (scenario.robot.nv,):
+            raise InvalidArgument(
+                "connection", f"torque limits for the {scenario.robot.nv} joints of "
+                f"{scenario.robot.name}", np.shape(connection.torque_limit),
+            )  # fmt: skip
         self.scenario, self.connection = scenario, connection
         ctrl = build_controller(scenario)
         tracker, q_task = prepare(scenario, ctrl)
@@ -158,6 +168,7 @@ class LiveLoop:
         meta = {**run_metadata(scenario, ctrl, self.schedule), "plant": "live", **(metadata or {})}
         self.stream = LogStream(folder, sizes, meta)
         self._columns = {name: self.stream.rows[name] for name in self.stream.dtype.names or ()}
+        self._columns["h"][:] = np.nan  # no true force on a robot (a simulator's is merged in)
         free = scenario.free_motion
         self._fit_rows = (
             {key: np.zeros((self.steps, robot.nv)) for key in ("q", "dq", "tau", "ddq_d")}
@@ -176,7 +187,7 @@ class LiveLoop:
         try:
             with _no_collection():
                 state = self.connection.start()
-                self.limits.reset(state.commanded - state.gravity)
+                self.limits.reset(state.commanded)
                 self._home(state)
                 self._experiment(progress)
                 self.connection.finish()
@@ -224,7 +235,7 @@ class LiveLoop:
         """The scenario's cycles, until its duration of robot time has passed."""
         state, schedule, ctrl, columns = self._state, self.schedule, self.ctrl, self._columns
         begin, previous = state.time, state.time
-        duration, k = self.scenario.duration, 0
+        duration, k, period = self.scenario.duration, 0, self.connection.period
         while True:
             started = time.perf_counter()
             t, gap = state.time - begin, state.time - previous
@@ -249,6 +260,7 @@ class LiveLoop:
             columns["x"][i], columns["x_d"][i], columns["shift"][i] = tip, x_d, shift
             columns["h_hat"][i], columns["n_hat"][i] = ctrl.h_hat, schedule.normal
             columns["in_contact"][i], columns["phase"][i] = schedule.in_contact(k), ctrl.phase.value
+            self.stream.commit()  # (a full chunk goes to disk now: after the command's write)
             if self._fit_rows is not None and k < self.steps:
                 rows = self._fit_rows
                 rows["q"][k], rows["dq"][k], rows["tau"][k], rows["ddq_d"][k] = (
@@ -264,8 +276,11 @@ class LiveLoop:
             if t + dt >= duration - 0.5 * self.scenario.dt:
                 break
             if self._fit_pending:
+                # The first state after the pause is the next cycle's, one period on in the
+                # experiment's time: the pause is not the experiment's.
                 state = self._identify(state)
-                begin += state.time - previous - dt  # the pause is not the experiment's time
+                begin, previous = state.time - (t + period), state.time - period
+                continue
             previous = state.time
             state = self.connection.read()
         if progress is not None:
@@ -285,9 +300,10 @@ class LiveLoop:
         return tip
 
     def _period(self, gap: float) -> float:
-        """The step's period [s]: the robot-time gap (its own period before the first)."""
+        """The step's period [s]: the robot-time gap (its own period on the first cycle,
+        whose gap is 0)."""
         period = self.connection.period
-        if gap > MAX_GAP_PERIODS * period:
+        if gap > MAX_GAP_PERIODS * period or gap < 0.0:
             raise AdaptiveInteractionError(
                 f"the robot's clock jumped {gap:.3f} s between two states: it stopped serving"
             )
@@ -300,11 +316,10 @@ class LiveLoop:
         self.stream.flush()
         assert self._fit_rows is not None
         records, _ = open_records(self.stream.folder)
-        rows = {
-            **{key: value[: self.k] for key, value in self._fit_rows.items()},
-            "t": records["t"],
-        }
-        identification = batch_identification(self.ctrl, rows, self.k)
+        # The rows of the motion: not this cycle's, the approach's first (as simulate).
+        end = self.k - 1
+        rows = {**{key: value[:end] for key, value in self._fit_rows.items()}, "t": records["t"]}
+        identification = batch_identification(self.ctrl, rows, end)
         if identification.accepted:
             self.ctrl.theta_hat = self.ctrl.safeguards.in_box(identification.parameters)
         else:
@@ -323,7 +338,8 @@ class LiveLoop:
             "held_out_fit": identification.held_out_fit,
         }
         state = self.connection.start()
-        self.limits.reset(state.commanded - state.gravity)
+        self.limits.reset(state.commanded)
+        gc.collect()  # the fit's garbage, while the loop is paused
         return state
 
     def _stop_robot(self) -> None:
@@ -366,8 +382,13 @@ def _write_stiction_bounds(
         frictions = np.broadcast_to(friction, rows["dq"].shape)
         try:
             bounds = stiction_bounds(jacobians, frictions, rows["dq"], scale)
-        except np.linalg.LinAlgError:
-            continue
+        except np.linalg.LinAlgError:  # one S J singular: row by row (inf at that one)
+            bounds = np.array(
+                [
+                    stiction_bound(J, f, v, scale)
+                    for J, f, v in zip(jacobians, frictions, rows["dq"], strict=True)
+                ]
+            )
         values = rows["h_bound"]
         values[:, columns] = bounds
         records["h_bound"][begin : begin + chunk] = values
@@ -378,8 +399,9 @@ def run_live(
     scenario: Scenario,
     connection: Connection,
     folder: str | Path,
-    **options: object,
+    guards: Guards | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> LiveResult:
-    """Run ``scenario`` on ``connection``, streaming the log to ``folder``
-    (:class:`LiveLoop`; ``options`` are its keyword arguments)."""
-    return LiveLoop(scenario, connection, folder, **options).run()  # type: ignore[arg-type]
+    """Run ``scenario`` on ``connection``, streaming the log to ``folder`` (:class:`LiveLoop`
+    with its default rate limit)."""
+    return LiveLoop(scenario, connection, folder, guards).run(progress)

@@ -7,6 +7,7 @@ with a table under the tool, whose true contact force is written into the log's 
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import FloatArray
-from ..errors import UnreachableTarget
+from ..errors import InvalidArgument, UnreachableTarget
 from ..simulation import Scenario
 from ..simulation.log_stream import open_records
 from ..simulation.run import build_tracker, task_start_configuration
@@ -55,6 +56,7 @@ def franka_session(
     joints: JointDynamics | None = None,
     identify: bool = False,
     payload: float = 0.0,
+    realtime: bool = False,
     progress: Callable[[int, int], None] | None = None,
 ) -> Session:
     """Press on a table with a Franka and log it to ``out / "log"``.
@@ -72,6 +74,7 @@ def franka_session(
             (:func:`~.fr3.identified_first`; designing the motion takes a minute or two).
         payload: With ``host=None``: a mass under the hand [kg] that neither the robot's
             model nor the controller's knows.
+        realtime: Require a real-time kernel (libfranka's ``kEnforce``; a robot only).
     """
     simulated = host is None
     duration = TASK_DURATION if duration is None else duration
@@ -84,9 +87,10 @@ def franka_session(
     task = franka_task(shape, desired_force, stiffness, duration)
     if not simulated:
         assert host is not None
-        return _run(FrankaConnection(host), urdf, joints, task, identify, out, progress, None)
-    table = _table_center(task)
-    with SimulatedFranka(_start_above(task), table_top=table, payload=payload) as sim:
+        connection = FrankaConnection(host, realtime=realtime)
+        return _run(connection, urdf, joints, task, identify, out, progress, None)
+    table = table_center(task)
+    with SimulatedFranka(start_above(task), table_top=table, payload=payload) as sim:
         return _run(FrankaConnection(sim.host), urdf, joints, task, identify, out, progress, sim)
 
 
@@ -117,8 +121,9 @@ def _run(
     try:
         result = loop.run(progress)
     finally:
-        if sim is not None:
-            write_true_force(loop.stream.folder, sim.contact_force())
+        if sim is not None:  # (after a failure too: never in the failure's way)
+            with contextlib.suppress(OSError, ValueError, InvalidArgument):
+                write_true_force(loop.stream.folder, sim.contact_force())
     return Session(result, task, sim is not None)
 
 
@@ -137,7 +142,7 @@ def write_true_force(folder: Path, truth: FloatArray) -> None:
     records.flush()
 
 
-def _start_above(task: Scenario) -> FloatArray:
+def start_above(task: Scenario) -> FloatArray:
     """A configuration above the task's start (the first of :data:`SIM_START_HEIGHTS` the
     tool reaches held down; the start itself if none)."""
     tracker = build_tracker(task)
@@ -150,7 +155,7 @@ def _start_above(task: Scenario) -> FloatArray:
     return start
 
 
-def _table_center(task: Scenario) -> FloatArray:
+def table_center(task: Scenario) -> FloatArray:
     """The table's top under the task's path: the path's mean point, at the surface."""
     points = np.array([task.path.sample(t)[0] for t in np.linspace(0.0, task.duration, 50)])
     center = points.mean(axis=0)

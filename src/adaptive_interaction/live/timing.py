@@ -78,20 +78,26 @@ class TimingReport:
         )
 
 
-def command_lags(sent: FloatArray, applied: FloatArray, window: int = 5) -> FloatArray:
+def command_lags(
+    sent: FloatArray, applied: FloatArray, window: int = 5, chunk: int = 100_000
+) -> FloatArray:
     """How many cycles old the command the robot reports applying is, per cycle (n,):
     the ``j ≤ window`` whose sent command ``sent[k − j]`` (n, nv) is nearest the reported
     ``applied[k]`` (n, nv) [N m] (``nan`` for the first cycles and where none is within
-    1e-6 N m: the robot reports no commanded torque, or clips it)."""
-    sent, applied = np.asarray(sent, dtype=float), np.asarray(applied, dtype=float)
+    1e-6 N m: the robot reports no command, or clips it). ``chunk`` rows at a time (an
+    hour's log is millions)."""
     n = len(sent)
     lags = np.full(n, np.nan)
-    if n <= window:
-        return lags
-    errors = np.stack(
-        [np.abs(applied[window:] - sent[window - j : n - j]).max(axis=1) for j in range(window + 1)]
-    )
-    best = errors.argmin(axis=0)
-    found = errors[best, np.arange(n - window)] < 1e-6
-    lags[window:] = np.where(found, best, np.nan)
+    for begin in range(window, n, chunk):
+        stop = min(begin + chunk, n)
+        reported = np.asarray(applied[begin:stop], dtype=float)
+        errors = np.stack(
+            [
+                np.abs(reported - np.asarray(sent[begin - j : stop - j], dtype=float)).max(axis=1)
+                for j in range(window + 1)
+            ]
+        )
+        best = errors.argmin(axis=0)
+        found = errors[best, np.arange(stop - begin)] < 1e-6
+        lags[begin:stop] = np.where(found, best, np.nan)
     return lags

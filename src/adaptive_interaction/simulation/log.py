@@ -254,7 +254,11 @@ def open_records(folder: str | Path, mode: Literal["r", "r+"] = "r") -> tuple[An
             "path", "a log stream folder (header.json, rows.bin)", f"{folder}: {error}"
         ) from error
     rows = folder / ROWS
-    count = rows.stat().st_size // dtype.itemsize if rows.exists() else 0
+    if not rows.exists():
+        raise InvalidArgument(
+            "path", "a log stream folder (header.json, rows.bin)", f"{folder}: no {ROWS}"
+        )
+    count = rows.stat().st_size // dtype.itemsize
     if count == 0:
         return np.zeros(0, dtype=dtype), header
     return np.memmap(rows, dtype=dtype, mode=mode, shape=(count,)), header
@@ -265,8 +269,14 @@ def load_stream(folder: str | Path) -> Log:
     the memory-mapped file; the live columns are in ``metadata["live"]`` as their names,
     read with :func:`live_columns`)."""
     records, header = open_records(folder)
-    arrays = {name: records[name] for name in LOG_ARRAYS}
-    return Log(**arrays, metadata={**header["metadata"], "live": list(LIVE_COLUMNS)})
+    try:
+        arrays = {name: records[name] for name in LOG_ARRAYS}
+        metadata = {**header["metadata"], "live": list(LIVE_COLUMNS)}
+    except (KeyError, ValueError, TypeError) as error:
+        raise InvalidArgument(
+            "path", "a log stream folder (header.json, rows.bin)", f"{folder}: {error!r}"
+        ) from error
+    return Log(**arrays, metadata=metadata)
 
 
 def live_columns(folder: str | Path) -> dict[str, np.ndarray]:

@@ -13,6 +13,7 @@ long the run was). NumPy alone reads it; nothing else is needed.
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -72,12 +73,15 @@ class LogStream:
         return self.written + self.filled
 
     def next_row(self) -> int:
-        """The index in :attr:`rows` of the next cycle's record (flushing a full chunk)."""
+        """The index in :attr:`rows` of the record being written; :meth:`commit` counts it
+        (a cycle that fails halfway leaves no record)."""
+        return self.filled
+
+    def commit(self) -> None:
+        """Count the record written at :meth:`next_row`'s index; append a full chunk."""
+        self.filled += 1
         if self.filled == len(self.rows):
             self.flush()
-        index = self.filled
-        self.filled += 1
-        return index
 
     def flush(self) -> None:
         """Append the filled records to the file."""
@@ -104,4 +108,7 @@ class LogStream:
             "dtype": self.dtype.descr,
             "metadata": self.metadata,
         }
-        (self.folder / HEADER).write_text(json.dumps(header, indent=1))
+        # Written beside, then moved over: a kill mid-write leaves the old header, never half.
+        partial = self.folder / (HEADER + ".partial")
+        partial.write_text(json.dumps(header, indent=1))
+        os.replace(partial, self.folder / HEADER)
