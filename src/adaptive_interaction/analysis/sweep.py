@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import math
+import multiprocessing
 from collections.abc import Callable
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
@@ -416,7 +417,15 @@ def sweep(
     if progress is not None and not callable(progress):
         raise InvalidArgument("progress", "a callable progress(done, total)", repr(progress))
     own = executor is None
-    pool = ProcessPoolExecutor(max_workers=max_workers) if own else executor
+    # Fresh interpreters, not forks: a fork of a process with threads (a BLAS pool, a
+    # robot client's) can inherit a lock held mid-call and hang in the child.
+    pool = (
+        ProcessPoolExecutor(
+            max_workers=max_workers, mp_context=multiprocessing.get_context("spawn")
+        )
+        if own
+        else executor
+    )
     assert pool is not None
     try:
         futures: dict[Future[dict[str, Any]], int] = {
