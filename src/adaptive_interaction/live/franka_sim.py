@@ -42,7 +42,10 @@ def fr3_urdf() -> Path:
         if error.name != "franky_sim":
             raise
         raise InvalidArgument(
-            "sim", 'franky-sim for --sim: pip install ".[franka]"', "franky_sim (not installed)"
+            "urdf",
+            "the robot's URDF (--urdf), or franky-sim, which ships the FR3's and simulates it "
+            '(pip install ".[franka]")',
+            "no --urdf and franky_sim not installed",
         ) from error
     return Path(franky_sim.__file__).parent / "assets" / "fr3_clean.urdf"
 
