@@ -11,6 +11,7 @@ from __future__ import annotations
 import faulthandler
 import json
 import multiprocessing
+import os
 import sys
 import threading
 import time
@@ -109,6 +110,7 @@ def test_a_server_killed_mid_hold_ends_the_run_with_its_log(tmp_path: Path) -> N
     """The robot's process dies 2.5 s of wall clock into the run: the loop stops with a typed
     error within a second and a half (libfranka's UDP receive times out after 1 s), and the
     log on disk holds every cycle up to the fault and loads."""
+    policy = os.sched_getscheduler(0)
     robot = franka_robot(fr3_urdf(), HAND, joints=simulated_joint_dynamics())
     task = franka_task(robot, 10.0, 20000.0, 4.0)
     tracker = build_tracker(task)
@@ -130,6 +132,9 @@ def test_a_server_killed_mid_hold_ends_the_run_with_its_log(tmp_path: Path) -> N
     assert len(log.t) == failure.value.cycles
     assert log.metadata["completed"] is False
     assert np.all(np.diff(log.t) > 0)  # every cycle, in order, up to the fault
+    # libfranka raised this thread to SCHED_FIFO 99 (as root): given back, or every later
+    # process inherits it (a BLAS pool then spins forever on a 2-core machine).
+    assert os.sched_getscheduler(0) == policy
 
 
 def test_an_unreachable_host_is_refused_within_5_seconds() -> None:

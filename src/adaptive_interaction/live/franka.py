@@ -16,6 +16,7 @@ the run's report; on the bench use a real-time kernel and ``realtime=True``).
 from __future__ import annotations
 
 import contextlib
+import os
 import socket
 from typing import Any
 
@@ -82,8 +83,15 @@ class FrankaConnection:
         self.host = host
         probe(host, timeout=timeout)
         config = franka.RealtimeConfig.kEnforce if realtime else franka.RealtimeConfig.kIgnore
+        # libfranka raises the calling thread to SCHED_FIFO 99 where it may (as root), even
+        # with kIgnore; every process started after inherits it, and a BLAS pool spinning
+        # at that priority on a small machine never lets its own threads run. Without
+        # ``realtime`` the policy is given back at once; with it, at close.
+        self._scheduler = (os.sched_getscheduler(0), os.sched_getparam(0))
+        self._realtime = realtime
         try:
             self.robot = franka.Robot(host, config)
+            self._restore_scheduler(realtime)
             self.model = self.robot.load_model()
         except (franka.NetworkException, franka.FrankaException, RuntimeError) as error:
             raise RobotUnreachable(host, str(error)) from error
@@ -105,6 +113,7 @@ class FrankaConnection:
     def start(self) -> RobotState:
         """Enter torque control; the first state."""
         self._control = self.robot.start_torque_control()
+        self._restore_scheduler(self._realtime)
         self._finished = False
         return self.read()
 
@@ -136,12 +145,21 @@ class FrankaConnection:
         self._control.writeOnce(command)
 
     def close(self) -> None:
-        """Release the control and the connection."""
+        """Release the control and the connection; the thread's scheduling as it was."""
+        self._restore_scheduler(False)
         self._control = None
         robot, self.robot = getattr(self, "robot", None), None
         if robot is not None:
             with contextlib.suppress(Exception):  # after a fault there is nothing left to stop
                 robot.stop()
+
+    def _restore_scheduler(self, keep: bool) -> None:
+        """The thread's scheduling policy as before the connection (unless ``keep``)."""
+        if keep:
+            return
+        policy, parameters = self._scheduler
+        with contextlib.suppress(OSError):
+            os.sched_setscheduler(0, policy, parameters)
 
     def libfranka_model(self, state: object) -> tuple[FloatArray, FloatArray, FloatArray]:
         """libfranka's mass matrix (7, 7), gravity (7,) and zero Jacobian (6, 7) at a state
