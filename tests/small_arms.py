@@ -1,4 +1,4 @@
-"""Small arms written as URDF text for the tests: the kinds of arm review 6 brought (light,
+"""Small arms written as URDF text for the tests: the kinds of arm users bring (light,
 redundant planar, a short slider, a pan-tilt, a massless link, a Cartesian pair of sliders)."""
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ LIGHT_3R = """<?xml version="1.0"?>
 
 
 def planar_3r(middle_mass: float | None = 0.05) -> str:
-    """A planar 3R in the xz plane (0.3, middle, 0.2 kg links; review 6's arm); the middle
+    """A planar 3R in the xz plane (0.3, middle, 0.2 kg links: a light arm); the middle
     link without an ``<inertial>`` when ``middle_mass`` is ``None``."""
     middle = (
         ""

@@ -114,7 +114,7 @@ def test_a_press_deeper_than_the_arm_reaches_names_the_surface(force, stiffness)
     """h_d / k = 1 m on a 0.6 m arm: where no start reaches the press, the surface is named
     (it used to say "no start pose ... name another --tip-frame, or --lock fewer joints").
     A deep press that some start does reach still builds (the UR5 at 10 N on 100 N/m, a
-    0.3 m press: review 9c found an up-front bound refusing it)."""
+    0.3 m press: an up-front bound would refuse it)."""
     with pytest.raises(ai.InvalidArgument, match=r"^stiffness: expected a surface on which"):
         arm_task(ai.load_robot("paper_2dof"), desired_force=force, stiffness=stiffness)
     assert arm_task(_load("ur5"), desired_force=10.0, stiffness=100.0).contact.stiffness == 100.0
@@ -329,7 +329,7 @@ def test_a_joint_moving_no_mass_is_named(tmp_path):
     with pytest.raises(ai.errors.ModelError, match="joint 'j2' of arm moves no mass"):
         ai.Gains.for_robot(robot)
     assert main(["run", "--robot", str(urdf), "--tip-frame", "l2", "--no-progress"]) == 2
-    plant = ai.PinocchioPlant(robot, None)  # the plant's failure names it too (review 9a)
+    plant = ai.PinocchioPlant(robot, None)  # the plant's failure names it too
     with pytest.raises(ai.SimulationDiverged, match=r"\(joint 'j2' of arm moves no mass"):
         plant.step(np.ones(2), 1e-3)
 
@@ -437,7 +437,7 @@ def test_clik_tracks_the_plane_of_a_redundant_planar_arm(tmp_path):
 
 @pytest.mark.slow
 def test_a_redundant_planar_arm_gets_the_task(tmp_path):
-    """Review 6: ``arm_task`` on a planar 3R used to fail inside its square position IK.
+    """``arm_task`` on a planar 3R used to fail inside its square position IK.
     It now tracks the plane by CLIK. Measured: force and estimate error 9e-7 of h_d, joint
     error 7e-9 rad (at 4 kHz: the light arm on the 5000 N/m table); bounds 3×."""
     (tmp_path / "planar3r.urdf").write_text(planar_3r())
@@ -466,7 +466,7 @@ def test_the_contact_frequency_of_a_cartesian_arm_is_its_mass_spring(tmp_path):
 
 
 def test_a_surface_no_control_rate_resolves_is_refused(tmp_path):
-    """Review 6: a 1e9 N/m surface under a 0.6 kg arm gave a run that "succeeded" with
+    """a 1e9 N/m surface under a 0.6 kg arm gave a run that "succeeded" with
     1e5 times the set point. Its contact frequency at every start is above what an 8 kHz
     loop samples, so the task is refused, naming the stiffest surface it would accept."""
     (tmp_path / "light3.urdf").write_text(LIGHT_3R)
@@ -490,7 +490,7 @@ def test_a_stiff_surface_under_a_light_arm_holds(tmp_path):
 
 @pytest.mark.slow
 def test_a_short_slider_keeps_most_of_its_travel(tmp_path):
-    """Review 6: an RP arm with 0.2 m of slider travel got no start pose: the 0.05 margin
+    """an RP arm with 0.2 m of slider travel got no start pose: the 0.05 margin
     off each limit (meant as radians) left 0.1 m for a 0.15 m stroke. The margin is now
     at most a tenth of a joint's range. Measured: force error 7e-7 of h_d; bound 3×."""
     (tmp_path / "rp.urdf").write_text(RP_SHORT_SLIDER)
@@ -500,7 +500,7 @@ def test_a_short_slider_keeps_most_of_its_travel(tmp_path):
 
 
 def test_a_pan_tilt_is_refused_for_what_it_is(tmp_path):
-    """Review 6: a pan-tilt (its tip on a sphere) was refused as an arm "moving in the
+    """a pan-tilt (its tip on a sphere) was refused as an arm "moving in the
     plane with normal ...". The message now says what was expected and what the tip does."""
     (tmp_path / "pantilt.urdf").write_text(PAN_TILT)
     with pytest.raises(ai.errors.InvalidArgument, match="tip moves in 2 directions only.*pan-tilt"):
@@ -508,7 +508,7 @@ def test_a_pan_tilt_is_refused_for_what_it_is(tmp_path):
 
 
 def test_a_urdfs_default_wrench_is_what_its_tip_can_push(tmp_path):
-    """Review 6: a URDF's default wrench was always (fx, fy, fz), so the default controller
+    """a URDF's default wrench was always (fx, fy, fz), so the default controller
     on a 2-joint arm failed its own check_observability. The default is now the forces
     along the world axes the joints move the tip in."""
     for name, urdf, expected in (

@@ -235,8 +235,8 @@ def test_messages_name_the_argument_what_was_expected_and_what_came(make, messag
 
 
 def test_a_reassigned_normal_is_the_one_the_detector_reads() -> None:
-    """The normal force is computed from ``detector.normal`` at each update (review 8: a
-    cached copy ignored a reassigned normal)."""
+    """The normal force is computed from ``detector.normal`` at each update (a cached copy
+    would ignore a reassigned normal)."""
     detector = ContactDetector(np.array([0.0, 0.0, -1.0]), ContactDetection.for_force(10.0))
     detector.normal = np.array([0.0, 0.0, 1.0])
     push = np.array([0.0, 0.0, 6.0, 0.0, 0.0, 0.0])  # 6 N along the new normal

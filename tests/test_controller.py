@@ -170,7 +170,7 @@ class TestBadInput:
     def test_non_finite_input_is_named_before_any_numpy_warning(
         self, paper_robot, args, phase, bad
     ):
-        """Review 7: NumPy's RuntimeWarnings came first, and under ``python -W error`` (or
+        """NumPy's RuntimeWarnings came first, and under ``python -W error`` (or
         pytest's ``filterwarnings = error``) one of them was what the user got instead of
         ``NonFiniteValue``. The input is now checked before any product."""
         ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), phase=phase)
@@ -186,7 +186,7 @@ class TestBadInput:
     def test_a_huge_input_is_the_same_typed_error_under_any_warnings_filter(
         self, paper_robot, args, phase, guarded, filter_
     ):
-        """Review 7b: 1e300 rad/s² gave NonFiniteTorque under ``-W error`` but, with the
+        """1e300 rad/s² gave NonFiniteTorque under ``-W error`` but, with the
         recommended safeguards, a clipped torque [200, 200] and a NumPy warning otherwise.
         An input whose square overflows (|x| >= 1e154) is now refused by name, the same
         way whatever the filter and the safeguards, estimates kept."""

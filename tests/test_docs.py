@@ -215,7 +215,7 @@ def test_the_sensor_noise_spread_over_seeds_is_what_results_md_quotes():
 
 def test_the_metrics_table_is_the_metrics_module():
     """docs/api.md's metrics table lists every metric with the unit and meaning
-    ``METRIC_UNITS`` and ``METRIC_MEANINGS`` give (review 7: the estimate/estimation pair was
+    ``METRIC_UNITS`` and ``METRIC_MEANINGS`` give (the estimate/estimation pair was
     defined only in a docstring), and every metric ``all_metrics`` returns has a row (run
     on a curved-surface scenario and a two-phase one, shortened)."""
     from adaptive_interaction.analysis.metrics import METRIC_MEANINGS, METRIC_UNITS
@@ -234,7 +234,7 @@ def test_the_metrics_table_is_the_metrics_module():
 
 
 def test_the_layout_names_every_module():
-    """docs/api.md's layout names every module of the package (review 7 found ten missing)."""
+    """docs/api.md's layout names every module of the package ."""
     text = (ROOT / "docs" / "api.md").read_text()
     layout = text[text.index("## Layout") :]
     package = ROOT / "src" / "adaptive_interaction"

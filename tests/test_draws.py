@@ -66,7 +66,7 @@ def test_noise_switched_on_mid_run_is_drawn_from_then_on() -> None:
 
 
 def test_a_noise_level_changed_mid_run_takes_effect_at_once() -> None:
-    """Not after the block drawn at the old level (review 8b: 500 readings at 1e-3)."""
+    """Not after the block drawn at the old level (500 readings at 1e-3)."""
     sensor = Sensor(0.0, 1e-3, 0.0, seed=8)
     q, dq = np.zeros(2), np.zeros(2)
     sensor.measure(q, dq)

@@ -113,7 +113,7 @@ def test_identification_first_checks_its_task() -> None:
 
 @pytest.mark.slow
 def test_identification_first_on_a_users_light_arm(tmp_path) -> None:
-    """Review 6 found no documented way to identify one's own arm. ``identification_first``
+    """A documented way to identify one's own arm: ``identification_first``
     on ``arm_task`` of a light 3R (0.6 kg of links) with an unknown 0.1 kg payload: the
     motion designed for it, then the task. Measured: held-out torque error 3.5e4× smaller,
     force within 1.6e-5 of h_d and estimate within 7e-7, joint error 3e-9 rad. Bounds:

@@ -73,7 +73,7 @@ def test_an_overflowing_torque_is_named_so(paper_robot):
     """A finite torque whose sum of squares overflows is refused as overflowing, not called
     non-finite (contact phase: no adaptation, the torque is Y π̂ + Jᵀ ĥ + ...). The inputs
     are ordinary; the estimate ĥ = 1e200 N is what overflows (an input of that size is
-    refused by name before, since review 7b)."""
+    refused by name before)."""
     ctrl, zero = _controller(paper_robot), np.zeros(2)
     ctrl.phase = "contact"
     ctrl.h_hat = np.array([1e200, 0.0, 1e200, 0.0, 0.0, 0.0])
@@ -93,7 +93,7 @@ def _light_arm(tmp_path) -> ai.Robot:
 def test_a_damping_too_heavy_for_the_arm_is_named_at_its_first_step(tmp_path):
     """Table 3's K_D = 10 N m s/rad on a 0.6 kg 3R arm: λ_max(B⁻¹ K_D) is thousands per
     second, so at 1 kHz ``σ`` is multiplied by about 1 − λ dt each period and the torque
-    grew 1, 19, 6e3, 4e9 N m (review 9a, on a lighter 2R), with no word. The first step
+    grew 1, 19, 6e3, 4e9 N m (on a lighter 2R), with no word. The first step
     now warns (DivergingDamping, once), naming the gain, the rate and the period it needs;
     the same K_D at that period, and the arm's own gains (Gains.for_robot), do not warn.
     A warning, not an error: one step off the loop is still a valid evaluation of (7)."""
@@ -156,7 +156,7 @@ def test_no_registered_scenario_has_a_diverging_damping(name):
 def test_gains_for_a_contact_the_rate_cannot_resolve_warn(tmp_path):
     """``Gains.for_robot(..., contact_stiffness=k)`` on a light arm, in a user's own loop:
     at 1e7 N/m the tip's contact rings far faster than a 1 kHz loop samples (ω_c dt > 1),
-    and the torques grew to 3e51 N m before the plant failed (review 9a, 1e6 on a lighter
+    and the torques grew to 3e51 N m before the plant failed (1e6 on a lighter
     2R), without a word. The gains now warn, naming the rate needed; a surface the loop
     resolves does not warn, and ``arm_task``, which checks along its own normal, does not."""
     robot = _light_arm(tmp_path)
@@ -170,7 +170,7 @@ def test_gains_for_a_contact_the_rate_cannot_resolve_warn(tmp_path):
 
 
 def test_the_damping_bound_counts_the_slope_and_skips_a_massless_joint(tmp_path):
-    """The boundary is ``(λ + Λ) dt = 2`` (review 9c): K_D giving λ dt = 1.7 warns with
+    """The boundary is ``(λ + Λ) dt = 2``: K_D giving λ dt = 1.7 warns with
     Λ dt = 0.4 and not with Λ dt = 0.1. A joint moving no mass (a singular B) has no rate
     to check: the step runs, as before the check (it raised ModelError for a while)."""
     from adaptive_interaction.control.gains import damping_rate

@@ -36,7 +36,7 @@ def test_load_robot_refusals_name_the_argument(tmp_path):
 
 def test_rotor_parameters_of_an_unknown_joint_are_named(tmp_path):
     """Pinocchio's loadRotorParameters skips a joint it does not find, so a typo in the
-    SRDF left that joint's armature at 0 without a word (review 9a): a warning names it (a
+    SRDF left that joint's armature at 0 without a word: a warning names it (a
     warning, since a larger robot's SRDF, TALOS's for its arm, names joints the arm lacks)."""
     srdf = tmp_path / "typo.srdf"
     srdf.write_text(
@@ -53,7 +53,7 @@ def test_rotor_parameters_of_an_unknown_joint_are_named(tmp_path):
 
 def test_an_srdf_pinocchio_reads_but_xml_does_not_still_loads(tmp_path):
     """The joint-name check parses the SRDF as XML; where that fails (an undeclared
-    ``xacro:`` prefix) it steps aside and Pinocchio reads the file as before (review 9c)."""
+    ``xacro:`` prefix) it steps aside and Pinocchio reads the file as before."""
     srdf = tmp_path / "xacro.srdf"
     srdf.write_text(
         '<robot name="paper_2dof"><xacro:property name="m" value="1"/><rotor_params>'

@@ -1,5 +1,5 @@
 """Massless links (no ``<inertial>``) in the log-Cholesky map, the physical check and the
-log-Cholesky law (review 6: both refused such an arm, "l2: mass 0 kg is not > 0").
+log-Cholesky law (without care both refuse such an arm, "l2: mass 0 kg is not > 0").
 
 The arm: a planar 3R whose middle link has no ``<inertial>`` (its joints 0.05 m apart, as
 in a compact wrist). A massless body has no log-Cholesky coordinates (its pseudo-inertia

@@ -20,7 +20,7 @@ def _torques_around_a_glitch(robot: ai.Robot, safeguards: ai.Safeguards | None) 
 
 
 def test_one_glitch_wrecks_the_default_and_not_the_recommended(tmp_path) -> None:
-    """Review 6's light arm at rest: gravity needs 0.34 N m. One q̇ = 1e6 rad/s sample makes
+    """A light arm at rest: gravity needs 0.34 N m. One q̇ = 1e6 rad/s sample makes
     the default's estimates absurd: the torque after it is about 2e6 N m. The recommended
     safeguards' torque limit holds adaptation, and the torque after the glitch is the one
     before to rounding (the same state, estimates unchanged)."""

@@ -115,7 +115,7 @@ def test_log_save_without_npz_in_a_new_folder_loads_back_from_either_path(paper_
         log.save("")  # (it wrote "..npz" and raised a raw ValueError)
     with pytest.raises(ai.InvalidArgument, match=r"^path: expected a log written by Log.save"):
         ai.Log.load(b"run.npz")  # (a raw TypeError)
-    (tmp_path / "metrics.json").write_text("{}")  # review 7: NumPy's message spoke of pickles
+    (tmp_path / "metrics.json").write_text("{}")  # NumPy's message spoke of pickles
     with pytest.raises(ai.InvalidArgument, match=r"metrics.json: not an .npz archive$"):
         ai.Log.load(tmp_path / "metrics.json")
 
@@ -238,7 +238,7 @@ def test_noise_settings_are_validated():
 
 
 def test_log_save_expands_the_home_folder(paper_run, tmp_path, monkeypatch):
-    """Review 7b: ``save("~/x/run.npz")`` made a folder named "~" in the working directory."""
+    """``save("~/x/run.npz")`` made a folder named "~" in the working directory."""
     _, log = paper_run
     monkeypatch.setenv("HOME", str(tmp_path / "home"))
     monkeypatch.chdir(tmp_path)
@@ -249,7 +249,7 @@ def test_log_save_expands_the_home_folder(paper_run, tmp_path, monkeypatch):
 
 
 def test_a_run_of_no_control_step_is_refused_by_name():
-    """Review 7b: a task shorter than one control period ran zero steps and the metrics
+    """a task shorter than one control period ran zero steps and the metrics
     failed with an IndexError; the scenario now refuses it."""
     with pytest.raises(ai.InvalidArgument, match=r"^task_duration: expected a run of at least"):
         ai.scenarios.get("paper").replace(task_duration=1e-4)

@@ -1,5 +1,5 @@
-"""The stick figure drawn for an arm whose URDF has no visual geometry (review 6: such an
-arm replayed with no robot at all)."""
+"""The stick figure drawn for an arm whose URDF has no visual geometry (without it such an
+arm would replay with no robot at all)."""
 
 from __future__ import annotations
 
@@ -84,9 +84,9 @@ def test_the_view_of_an_arm_without_visuals_draws_its_skeleton(light_arm):
 
 
 def test_a_users_urdf_named_like_a_bundled_robot_draws_itself(tmp_path):
-    """Review 7b: the viewer chose the visuals by the robot's name, so a user's
-    ``ur5.urdf`` (a 3R without visuals) was drawn from the registry's UR5 and refused
-    ("has other joints"). It now draws its own file: here its skeleton."""
+    """The viewer draws a user's URDF from its own file, not from the registry's robot of
+    the same name: a user's ``ur5.urdf`` (a 3R without visuals) gets its own skeleton,
+    not the registry's UR5 (which would be refused: "has other joints")."""
     path = tmp_path / "ur5.urdf"
     path.write_text(LIGHT_3R)
     robot = ai.load_robot(path)

@@ -242,7 +242,7 @@ def test_full_wrench_estimation_on_a_redundant_arm():
 
 
 def test_the_committed_panda_figures_come_from_todays_run(table_run):
-    """The README shows docs/figures/panda-table/ (review 7: its metrics.json and figures
+    """The README shows docs/figures/panda-table/ (its metrics.json and figures
     were from an older controller, 0.26 % against today's 2e-6). The committed metrics are
     this run's, to 1e-6 relative (the run is deterministic; the slack is for another BLAS
     summing in another order). Regenerate with ``adaptive-interaction run panda-table --out

@@ -119,7 +119,7 @@ def test_wrong_inputs_are_refused(tmp_path: Path) -> None:
 
 
 def test_a_massless_link_round_trips_without_an_inertial(tmp_path: Path) -> None:
-    """Review 6: an arm with a link without ``<inertial>`` could not be exported (its ten
+    """an arm with a link without ``<inertial>`` could not be exported (its ten
     zeros are not a rigid body). All-zero bodies are written as they load, without one;
     a body that is zero in mass only is still refused, by name."""
     (tmp_path / "arm.urdf").write_text(planar_3r(middle_mass=None))

@@ -88,7 +88,7 @@ def test_the_cli_reports_the_tip_and_locked_joints_and_records_last(tmp_path, ca
     }
     printed = capsys.readouterr().out
     assert "tip frame 'panda_hand_tcp'" in printed
-    # One value a joint, as the user gives it (it printed (0.001,), review 9a).
+    # One value a joint, as the user gives it (not a one-element tuple such as (0.001,)).
     assert "locked joints {'panda_finger_joint1': 0.001, 'panda_finger_joint2': 0.001}" in printed
 
 
@@ -129,8 +129,8 @@ def test_simulate_names_a_controller_of_another_robot(robots):
 @pytest.mark.parametrize("plant", ["pinocchio", "mujoco"])
 @pytest.mark.parametrize("bad", [np.nan, np.inf])
 def test_a_plant_refuses_a_non_finite_torque_and_keeps_its_state(paper_robot, plant, bad):
-    """Review 7: ``PinocchioPlant.step`` took a NaN torque and its state became NaN (the
-    next controller step then blamed ``q``). Both plants now refuse it by name."""
+    """Both plants refuse a non-finite torque by name and keep their state (taken, it
+    would make the state NaN, and the next controller step would blame ``q``)."""
     contact = ai.ContactPlane((0.0, 0.0, -1.0), (0.0, 0.0, -1.0), 1000.0)
     if plant == "pinocchio":
         simulated = ai.PinocchioPlant(paper_robot, contact)
@@ -143,7 +143,7 @@ def test_a_plant_refuses_a_non_finite_torque_and_keeps_its_state(paper_robot, pl
         simulated.step(np.array([bad, 0.0]), 1e-3)
     np.testing.assert_array_equal(simulated.q, [0.3, -1.2])
     np.testing.assert_array_equal(simulated.dq, [0.0, 0.0])
-    # Review 7b: a finite torque too large for the step made the state NaN silently.
+    # a finite torque too large for the step made the state NaN silently.
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # (the overflow's own warning)
         with pytest.raises(ai.SimulationDiverged, match="state non-finite .* the state is kept"):
@@ -155,7 +155,7 @@ def test_a_plant_refuses_a_non_finite_torque_and_keeps_its_state(paper_robot, pl
 
 
 def test_force_loop_and_output_buffer_messages_name_the_real_problem(paper_robot):
-    """Review 7: ``ForceLoop.update`` named a wrong-shape ``h_hat`` "wrench", and an
+    """``ForceLoop.update`` named a wrong-shape ``h_hat`` "wrench", and an
     F-ordered ``out`` was refused with the very shape and dtype it expected."""
     loop = ai.ForceLoop(np.array([0.0, 0.0, -1.0]), 1.0, 0.001, 0.02)
     with pytest.raises(ai.InvalidArgument, match=r"^h_hat: expected a vector of shape \(6,\)"):
@@ -244,7 +244,7 @@ def test_a_missing_engine_is_one_clear_error_before_any_run(command):
 def test_a_log_larger_than_half_the_memory_is_refused_before_the_run(monkeypatch):
     """The log is preallocated (its rows written in place), so a duration whose log cannot
     fit is refused before any step: on a machine of 1 MiB, 6.5 s of paper (about 4 MiB of
-    log). (A 1e4 s run reached 7.4 GB in 25 s and was still allocating, review 9a.)"""
+    log). (A 1e4 s run reached 7.4 GB in 25 s and was still allocating.)"""
     from adaptive_interaction.simulation import log
 
     monkeypatch.setattr(log, "_physical_memory", lambda: 2**20)

@@ -193,7 +193,7 @@ def test_show_replays_every_row_into_the_view_and_draws_the_last(paper_log):
 
 
 def test_the_view_checks_what_it_is_given(paper_log, tmp_path, capsys):
-    """Review 6: a wrong shape reached Pinocchio's C++ check, NaN and an unknown phase were
+    """a wrong shape reached Pinocchio's C++ check, NaN and an unknown phase were
     drawn, and a closed view kept accepting updates. Each is now a typed error naming the
     argument, and a log of another robot is refused before a server starts."""
     scenario, log = paper_log
@@ -228,5 +228,5 @@ def test_the_view_checks_what_it_is_given(paper_log, tmp_path, capsys):
     # A missing folder is created (as Log.save and write_urdf do): the replay is not lost.
     viz.record(log.slice(log.t >= 5.9), scenario, tmp_path / "missing" / "replay.html")
     assert (tmp_path / "missing" / "replay.html").stat().st_size > 0
-    # The temporary server's URL is dead once record returns: not printed (review 6).
+    # The temporary server's URL is dead once record returns: not printed.
     assert "http" not in capsys.readouterr().out
