@@ -233,7 +233,12 @@ def test_fig4_names_each_joint_in_its_unit_and_zooms_on_the_task():
     two_phase = ai.scenarios.get("paper-adaptive").replace(free_motion=free, task_duration=0.05)
     figure = joint_error_figure(ai.simulate(two_phase), two_phase)
     assert len(figure.axes) == 2
-    assert figure.axes[1].get_lines()[0].get_xdata()[0] >= two_phase.free_duration - 1e-9
+    # Time from the task's start, as the other figures: the task panel starts at 0, the
+    # whole run's panel at minus the free phase.
+    assert figure.axes[1].get_lines()[0].get_xdata()[0] == pytest.approx(0.0, abs=1e-9)
+    assert figure.axes[0].get_lines()[0].get_xdata()[0] == pytest.approx(
+        -two_phase.free_duration, abs=1e-9
+    )
 
 
 @pytest.mark.slow

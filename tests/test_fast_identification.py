@@ -1,4 +1,4 @@
-"""The registered two-phase scenarios, identified in 15 s: issue #16's must-shows."""
+"""The registered two-phase scenarios: identified in 15 s, then the contact task."""
 
 from __future__ import annotations
 
@@ -36,10 +36,10 @@ def fast_run(request):
 
 
 @pytest.mark.slow
-def test_identified_in_15_s_then_the_contact_task_meets_issue_16(fast_run) -> None:
+def test_identified_in_15_s_then_the_contact_task_holds(fast_run) -> None:
     """Measured (docs/estimation.md): held-out torque error 239-7313x below the URDF's,
     final force and estimate within 0.6 % of h_d, joint error <= 1.8e-5 rad, tangential
-    estimate <= 0.013 N. The bounds are the issue's; test_pinned_identification.py pins
+    estimate <= 0.013 N. The bounds are the targets; test_pinned_identification.py pins
     the paper arm's run closer."""
     scenario, log, m = fast_run
     assert m["free_phase_contact_force"] == 0.0 and m["joint_limit_violation"] == 0.0
@@ -60,11 +60,15 @@ def test_identified_in_15_s_then_the_contact_task_meets_issue_16(fast_run) -> No
 def test_the_motion_excites_every_identifiable_combination(fast_run) -> None:
     """The excitation monitor as the 15 s motion ends: every base parameter and every
     estimated wrench component (paper arm 9 + 2, Panda 50 + 3)."""
-    scenario, log, _ = fast_run
+    scenario, log, m = fast_run
     end = round(scenario.free_motion.duration / scenario.dt) - 1
     n_base = ai.BaseParameters.of(ai.Regressor(scenario.robot)).n_base
     n_wrench = len(ai.simulation.build_controller(scenario).wrench_indices)
     assert log.excitation[end, 0] == n_base + n_wrench
+    # What excitation.png's two ranks show and metrics.json counts: the parameters alone
+    # (along the reference) and the wrench components beside them.
+    assert log.wrench_excitation[end, 0] == n_wrench
+    assert m["excited_combinations"] == n_base
 
 
 def _rounds_to(measured: float, quoted: str) -> bool:

@@ -115,6 +115,25 @@ def test_the_angle_figure_is_written(runs, tmp_path) -> None:
     assert tmp_path / "normal_angle_error.png" in paths
 
 
+def test_fig5_plots_the_depth_below_the_curved_surface(runs) -> None:
+    """On the sphere Fig. 5's depth is the sphere's own penetration, the number
+    ``final_penetration`` reports (the plane through the apex would put the tip about
+    10 mm deep at the arc's ends, where it is 1 mm in)."""
+    from adaptive_interaction.analysis.plots import trajectory_figure
+
+    scenario, log = _run(runs, "panda-sphere", "pinocchio")
+    figure = trajectory_figure(log, scenario)
+    plotted = figure.axes[0].lines[0].get_ydata()  # the tip's depth [mm], over the task
+    task = log.t - scenario.free_duration >= 0
+    sphere = 1e3 * np.array([scenario.contact.penetration(x) for x in log.x[task]])
+    np.testing.assert_allclose(plotted, sphere, rtol=0, atol=1e-12)
+    final = log.t >= log.t[-1] - scenario.window + 0.5 * scenario.dt
+    penetration = all_metrics(log, scenario)["final_penetration"]
+    assert np.mean(plotted[final[task]]) == pytest.approx(1e3 * penetration, rel=1e-9)
+    plane = 1e3 * (log.x[task] - scenario.contact.point) @ scenario.contact.normal
+    assert np.max(np.abs(plane - sphere)) > 5.0  # the plane's depth was this far off
+
+
 @pytest.mark.slow
 def test_a_surface_never_touched_keeps_the_prior() -> None:
     """The documented fallback: the slope moved 10 cm deeper (it rises 5.4 cm along the

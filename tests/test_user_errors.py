@@ -1,4 +1,4 @@
-"""Smaller gaps of #12: each bad input is refused with the argument named."""
+"""Bad inputs, each refused with the argument named."""
 
 from __future__ import annotations
 
@@ -252,3 +252,17 @@ def test_a_log_larger_than_half_the_memory_is_refused_before_the_run(monkeypatch
         ai.simulate(ai.scenarios.get("paper"))
     monkeypatch.setattr(log, "_physical_memory", lambda: None)  # an OS that does not tell
     assert log.Recorder(10, {"nq": 2, "nv": 2, "n_params": 24})["q"].shape == (10, 2)
+
+
+@pytest.mark.parametrize("mass", ["-0.3", "nan", "heavy"])
+def test_a_link_with_a_negative_or_unreadable_mass_is_refused_by_name(tmp_path, mass):
+    """Pinocchio builds a model from a negative ``<mass>`` (with a centre of mass at 1e31 m);
+    the loader refuses it and names the link, not "moves no mass" later."""
+    from .small_arms import planar_3r
+
+    text = planar_3r(middle_mass=0.05).replace('<mass value="0.05"/>', f'<mass value="{mass}"/>')
+    assert f'"{mass}"' in text
+    path = tmp_path / "arm.urdf"
+    path.write_text(text)
+    with pytest.raises(ai.ModelError, match=rf"link 'l2' of arm.urdf has mass '{mass}' kg"):
+        ai.load_robot(path)

@@ -67,6 +67,9 @@ def changed_pixels(first: np.ndarray, second: np.ndarray) -> int:
     return int(np.sum(np.abs(first - second).sum(axis=-1) > 0.3))
 
 
+#: The legend's box at the page's top left, (rows, columns) [px] of the 800x600 shot,
+#: with a margin (it is about 110 px by 190 px).
+LEGEND_BOX = (170, 280)
 #: Virtual time budgets of the late screenshot [ms], tried in turn (the early one: 1500).
 LATE_BUDGETS = (4500, 9000, 18000)
 #: Changed pixels that show the arm moved: the links sweep a few thousand between the
@@ -86,6 +89,13 @@ def test_replay_renders_robot_and_forces_in_a_real_browser(paper_log, tmp_path):
     # (the page's load time eats an unknown part of the virtual time budget).
     page = viz.record(log.slice(log.t >= 1.5), scenario, tmp_path / "replay.html")
     html = page.read_text()
+    legend = html.split('id="replay-legend"', 1)[1].split("</body>", 1)[0]
+    for colour, meaning in (
+        (viz.TRUE_FORCE_COLOR, "true contact force"),
+        (viz.ESTIMATED_FORCE_COLOR, "estimated force"),
+        (viz.PHASE_COLORS["contact"], "tip: contact phase"),
+    ):
+        assert f"#{colour:06x}" in legend and meaning in legend
     assert "<script" in html and "http://" not in html.split("<script", 1)[1][:200]
     early_log = screenshot(page, tmp_path / "early.png", 1500)
     early = matplotlib.image.imread(tmp_path / "early.png")
@@ -98,6 +108,9 @@ def test_replay_renders_robot_and_forces_in_a_real_browser(paper_log, tmp_path):
         if changed_pixels(early, late) > MOVED_PIXELS:
             break
     for image in (early, late):
+        # The legend's box (top left, fixed) holds a swatch of each colour: blanked, so
+        # that the counts below see the scene alone.
+        image[: LEGEND_BOX[0], : LEGEND_BOX[1]] = 0.0
         # The robot's white links, the red true-force and yellow estimated-force arrows
         # (0.8 N drawn 10 cm long) are all on screen; 30 pixels is a few percent of each.
         assert colour_pixels(image, (1.0, 1.0, 1.0), 0.1) > 500
@@ -230,3 +243,24 @@ def test_the_view_checks_what_it_is_given(paper_log, tmp_path, capsys):
     assert (tmp_path / "missing" / "replay.html").stat().st_size > 0
     # The temporary server's URL is dead once record returns: not printed.
     assert "http" not in capsys.readouterr().out
+
+
+def test_a_missing_mesh_draws_a_stick_figure_with_a_warning(tmp_path):
+    """A URDF whose one mesh file is missing still loads for the dynamics; the viewer
+    (checked by ``run --record`` before the run) warns, names the file and draws the
+    stick figure instead of failing after the run."""
+    from adaptive_interaction.robot.registry import resolve
+
+    source = resolve("ur5", None)[1]
+    text = source.read_text().replace("package://example-robot-data/robots", str(source.parents[2]))
+    text = text.replace("meshes/ur5/visual/base.dae", "meshes/ur5/visual/NOPE.dae", 1)
+    assert "NOPE.dae" in text
+    path = tmp_path / "ur5_nope.urdf"
+    path.write_text(text)
+    robot = ai.load_robot(path)
+    with pytest.raises(ai.errors.MeshesMissing, match="NOPE.dae"):
+        ai.load_robot(path, load_visuals=True)
+    with pytest.warns(ai.errors.StickFigureDrawn, match="stick figure.*NOPE.dae"):
+        drawn = viz.drawable(robot)
+    assert drawn.visual_model is not None and drawn.visual_model.ngeoms >= robot.nv
+    assert ai.load_robot("ur5", load_visuals=True).visual_model.ngeoms > 0  # the real meshes

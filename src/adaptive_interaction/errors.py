@@ -96,6 +96,11 @@ class ModelError(AdaptiveInteractionError, ValueError):
     """A URDF/SRDF file could not be read or describes an unusable model."""
 
 
+class MeshesMissing(ModelError):
+    """The URDF's visual meshes cannot be loaded (a file missing or unreadable); the
+    dynamics do not need them, the viewer falls back to a stick figure."""
+
+
 class PlantMismatch(ModelError):
     """A simulated plant's model of the arm differs from the Pinocchio model it copies
     (e.g. MuJoCo's mass matrix or bias forces); the message names the worst entry."""
@@ -210,6 +215,11 @@ class DivergingDamping(UserWarning):
 class UnresolvedContact(UserWarning):
     """A warning: gains were sized for a contact too stiff for the control rate to resolve
     (``ω_c dt > 1``): the force cannot be held on it at that rate."""
+
+
+class StickFigureDrawn(UserWarning):
+    """A warning: the viewer draws the arm as a stick figure because its URDF's meshes
+    cannot be loaded (it names the first missing file)."""
 
 
 class SrdfJointsSkipped(UserWarning):

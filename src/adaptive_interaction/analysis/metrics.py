@@ -15,7 +15,7 @@ from .._validation import FloatArray
 from ..dynamics.regressor import Regressor, excited_columns
 from ..errors import InvalidArgument
 from ..reference import ExcitingTrajectory
-from ..simulation import ContactPlane, Log, Scenario
+from ..simulation import ContactPlane, Log, Scenario, Surface
 from .surface_metrics import surface_metrics
 
 #: The unit of each metric as ``run`` prints it: ``"× h_d"`` is a ratio to the set point,
@@ -116,6 +116,14 @@ def _along(vectors: FloatArray, normal: FloatArray) -> FloatArray:
     return np.einsum("ij,ij->i", vectors, normal) if normal.ndim == 2 else vectors @ normal
 
 
+def depths(contact: Surface, points: FloatArray) -> FloatArray:
+    """Signed depth of each point below the undeformed surface (T,) [m], > 0 inside: a
+    plane's in one product, a curved surface's point by point (its own ``penetration``)."""
+    if isinstance(contact, ContactPlane):
+        return np.asarray((points - contact.point) @ contact.normal)
+    return np.array([contact.penetration(x) for x in points])
+
+
 def true_normals(log: Log, scenario: Scenario) -> FloatArray:
     """The true surface's normal at the tip of each row: (3,) for a plane (the same
     everywhere), (N, 3) for a curved surface (its local normal at ``x``), so the contact
@@ -199,11 +207,7 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     h_hat_n = normal_component(log.h_hat, normal)
     scale = desired if desired > 0 else 1.0
     contact = scenario.contact
-    penetration = (
-        (log.x - contact.point) @ contact.normal
-        if isinstance(contact, ContactPlane)
-        else np.array([contact.penetration(x) for x in log.x])
-    )
+    penetration = depths(contact, log.x)
     expected_depth = scenario.contact.equilibrium_depth(desired)
     tangential_offset = _tangential(log.x - log.x_d, normal)
     joint_error = np.abs(joint_errors(log, scenario))

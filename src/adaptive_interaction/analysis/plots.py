@@ -13,8 +13,11 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .._validation import output_file
+from ..dynamics.base_parameters import BaseParameters
+from ..dynamics.layout import body_names
+from ..dynamics.regressor import Regressor
 from ..simulation import Log, Scenario
-from .metrics import joint_errors, normal_component, true_normals
+from .metrics import depths, joint_errors, normal_component, true_normals
 from .surface_metrics import normal_angle_error
 
 
@@ -86,19 +89,14 @@ def tangential_force_figure(log: Log, scenario: Scenario) -> Figure:
 
 def _joint_units(scenario: Scenario) -> list[str]:
     """Each velocity coordinate's unit: [m] for a prismatic joint, else [rad]."""
-    model = scenario.robot.model
-    units = ["rad"] * model.nv
-    for j in range(1, model.njoints):
-        joint = model.joints[j]
-        if "Prismatic" in joint.shortname() or joint.shortname().startswith("JointModelP"):
-            units[joint.idx_v : joint.idx_v + joint.nv] = ["m"] * joint.nv
-    return units
+    return ["m" if linear else "rad" for linear in scenario.robot.prismatic]
 
 
 def joint_error_figure(log: Log, scenario: Scenario) -> Figure:
     """Fig. 4: joint tracking errors ``q_d − q`` (each joint in its unit: [rad], or [m] for
-    a prismatic joint). A run with a free phase gets a second panel with the contact task
-    alone, which would otherwise be squeezed into the end of a long identification."""
+    a prismatic joint), against the time from the task's start as the other figures. A run
+    with a free phase (at negative times) gets a second panel with the contact task alone,
+    which would otherwise be squeezed into the end of a long identification."""
     two_phase = scenario.free_duration > 0
     fig, axes = plt.subplots(
         2 if two_phase else 1, 1, figsize=(7, 6.0 if two_phase else 3.6), layout="constrained"
@@ -109,20 +107,20 @@ def joint_error_figure(log: Log, scenario: Scenario) -> Figure:
     names = scenario.robot.joint_names
     task = log.t >= scenario.free_duration - 0.5 * scenario.dt
     selections: list[np.ndarray] = [np.ones(log.t.shape, dtype=bool), task]
+    t = _task_time(log, scenario)  # as Figs. 2, 3 and 5: an identification is at t < 0
     for panel, rows in zip(panels, selections[: len(panels)], strict=True):
         for j in range(error.shape[1]):
             label = f"{names[j] if j < len(names) else j + 1} [{units[j]}]"
-            panel.plot(log.t[rows], error[rows, j], label=label)
+            panel.plot(t[rows], error[rows, j], label=label)
         panel.grid(alpha=0.3)
+        panel.set(xlabel="time from task start [s]")
     unit = "rad" if set(units) == {"rad"} else "rad or m"
     panels[0].set(
-        xlabel="time from the run's start [s]",
-        ylabel=rf"$\tilde q$ [{unit}]",
-        title=f"{scenario.name}: joint tracking errors (Fig. 4)",
+        ylabel=rf"$\tilde q$ [{unit}]", title=f"{scenario.name}: joint tracking errors (Fig. 4)"
     )
     if two_phase:
-        panels[0].axvline(scenario.free_duration, color="k", lw=0.8, ls=":", label="task starts")
-        panels[1].set(xlabel="time [s]", ylabel=rf"$\tilde q$ [{unit}]", title="contact task")
+        panels[0].axvline(0.0, color="k", lw=0.8, ls=":", label="task starts")
+        panels[1].set(ylabel=rf"$\tilde q$ [{unit}]", title="contact task")
     # Outside the axes, on the right: with 8 to 13 joints a legend inside hid the curves.
     fig.legend(
         *panels[0].get_legend_handles_labels(),
@@ -134,14 +132,14 @@ def joint_error_figure(log: Log, scenario: Scenario) -> Figure:
 
 
 def trajectory_figure(log: Log, scenario: Scenario) -> Figure:
-    """Fig. 5: tip motion, normal (with the force-loop correction) and tangential."""
-    n = scenario.contact.normal
+    """Fig. 5: tip motion, normal (the depth below the undeformed surface, a curved one's
+    own; the reference with the force-loop correction) and tangential."""
     tangent = _tangent(scenario)
     t = _task_time(log, scenario)
     task = t >= 0
     x0 = scenario.contact.point
-    depth = (log.x - x0) @ n
-    depth_d = (log.x_d - x0) @ n
+    depth = depths(scenario.contact, log.x)
+    depth_d = depths(scenario.contact, log.x_d)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5.4), sharex=True, layout="constrained")
     top.plot(t[task], 1e3 * depth[task], label="tip", lw=2)
     top.plot(t[task], 1e3 * depth_d[task], "--", label="reference incl. force loop", lw=1.6)
@@ -196,25 +194,30 @@ def comparison_figure(runs: dict[str, tuple[Log, Scenario]]) -> Figure:
 
 
 def excitation_figure(log: Log, scenario: Scenario) -> Figure:
-    """The excitation monitor: smallest normalised eigenvalue and condition number of the
-    windowed (12) and (18), and the rank of (12), against time (needs
-    ``excitation_window``)."""
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
-    top.semilogy(log.t, log.excitation[:, 1], "C0", label="(12) smallest eigenvalue")
-    top.semilogy(log.t, log.wrench_excitation[:, 1], "C1", label="(18) smallest eigenvalue")
-    top.semilogy(log.t, log.excitation[:, 2], "C0--", lw=0.8, label="(12) condition")
+    """The excitation monitor against time (needs ``excitation_window``): the smallest
+    normalised eigenvalue and the condition number of the windowed (12), over ``Y_a``'s
+    columns (the parameters and the wrench), and the smallest eigenvalue of (18), over the
+    wrench's alone; below, the rank of each. The rank of (12) counts the wrench components
+    too: ``excited_combinations`` in ``metrics.json`` counts the parameters' alone."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8.5, 5), sharex=True, layout="constrained")
+    t = _task_time(log, scenario)
+    top.semilogy(t, log.excitation[:, 1], "C0", label=r"(12), $Y_a$: smallest eigenvalue")
+    top.semilogy(t, log.excitation[:, 2], "C0--", lw=0.8, label=r"(12), $Y_a$: condition")
+    top.semilogy(t, log.wrench_excitation[:, 1], "C1", label=r"(18), $S J$: smallest eigenvalue")
     top.set_ylabel("normalised")
-    top.legend(fontsize=8)
     top.grid(alpha=0.3)
-    bottom.plot(log.t, log.excitation[:, 0], "C0")
-    bottom.set_ylabel("excited combinations (12)")
-    bottom.set_xlabel("t [s]")
+    bottom.plot(t, log.excitation[:, 0], "C0", label=r"(12): parameters + wrench")
+    bottom.plot(t, log.wrench_excitation[:, 0], "C1", label="(18): wrench components")
+    bottom.set(ylabel="excited combinations", xlabel="time from task start [s]")
     bottom.grid(alpha=0.3)
     if scenario.free_motion is not None:
         for axis in (top, bottom):
-            axis.axvline(scenario.free_motion.duration, color="0.5", ls=":", lw=1)
+            end = scenario.free_motion.duration - scenario.free_duration
+            axis.axvline(end, color="0.5", ls=":", lw=1, label="free motion ends")
+    # Outside the axes: inside, the legend covered the curves.
+    for axis in (top, bottom):
+        axis.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)
     fig.suptitle(f"{scenario.name}: persistent excitation (window {scenario.excitation_window} s)")
-    fig.tight_layout()
     return fig
 
 
@@ -239,6 +242,39 @@ def normal_angle_figure(log: Log, scenario: Scenario) -> Figure:
     return fig
 
 
+def parameters_figure(log: Log, scenario: Scenario) -> Figure:
+    """``π̂(t)`` against the plant's true parameters (its payload included): each body's
+    mass [kg] (the truth dashed, in the same colour), and below the relative error
+    ``|β̂ − β| / |β|`` of each base parameter ``β = E π`` (the combinations a motion can
+    identify; the other parameters no motion shows), with their median and maximum; a
+    ``|β|`` under 1e-3 of the largest is measured against that."""
+    regressor = Regressor(scenario.robot)
+    truth = regressor.parameters_of(scenario.plant_model.model)
+    t = _task_time(log, scenario)
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8.5, 6), sharex=True, layout="constrained")
+    for b, name in enumerate(body_names(scenario.robot.model)):
+        (line,) = top.plot(t, log.theta_hat[:, 10 * b], lw=1.4, label=name)
+        top.axhline(truth[10 * b], color=line.get_color(), ls="--", lw=0.8)
+    top.set(ylabel="mass [kg]", title=f"{scenario.name}: estimated parameters (dashed: true)")
+    top.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize="small")
+    top.grid(alpha=0.3)
+    matrix = BaseParameters.of(regressor).matrix
+    beta = matrix @ truth
+    scale = np.maximum(np.abs(beta), 1e-3 * np.max(np.abs(beta)))
+    error = np.maximum(np.abs(log.theta_hat @ matrix.T - beta) / scale, 1e-12)
+    bottom.semilogy(t, error, color="0.6", lw=0.5)
+    bottom.semilogy(t, np.median(error, axis=1), "C0", lw=1.8, label="median")
+    bottom.semilogy(t, np.max(error, axis=1), "C3", lw=1.4, label="largest")
+    bottom.set(
+        xlabel="time from task start [s]",
+        ylabel=r"$|\hat\beta - \beta| / |\beta|$",
+        title=f"the {matrix.shape[0]} base parameters",
+    )
+    bottom.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize="small")
+    bottom.grid(alpha=0.3, which="both")
+    return fig
+
+
 FIGURES = {
     "fig2_normal_force": normal_force_figure,
     "fig3_tangential_force": tangential_force_figure,
@@ -249,8 +285,8 @@ FIGURES = {
 
 def save_figures(log: Log, scenario: Scenario, directory: str | Path) -> list[Path]:
     """Write Figs. 2–5 of a run (and the excitation figure when the run has a monitor, the
-    normal's angle error when it estimates the normal) as PNG files into ``directory``;
-    return their paths."""
+    normal's angle error when it estimates the normal, the parameters against the truth
+    when ``π̂`` changed) as PNG files into ``directory``; return their paths."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -259,6 +295,8 @@ def save_figures(log: Log, scenario: Scenario, directory: str | Path) -> list[Pa
         figures["excitation"] = excitation_figure
     if scenario.normal_estimation is not None:
         figures["normal_angle_error"] = normal_angle_figure
+    if np.any(log.theta_hat[-1] != log.theta_hat[0]):  # the run adapted or fitted π̂
+        figures["parameters"] = parameters_figure
     for name, make in figures.items():
         fig = make(log, scenario)
         path = directory / f"{name}.png"

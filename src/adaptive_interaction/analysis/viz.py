@@ -18,6 +18,7 @@ import contextlib
 import dataclasses
 import io
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray, output_file, positive_scalar, vector
-from ..errors import AdaptiveInteractionError, InvalidArgument
+from ..errors import AdaptiveInteractionError, InvalidArgument, MeshesMissing, StickFigureDrawn
 from ..robot import Robot, load_robot, robot_names
 from ..robot.registry import resolve
 from ..simulation import Log, Scenario
@@ -54,15 +55,21 @@ def _meshcat() -> Any:
     return meshcat
 
 
-def _visual_robot(robot: Robot) -> Robot:
+def drawable(robot: Robot) -> Robot:
     """The robot with its visual geometry loaded (meshes resolved); a stick figure
-    (:func:`~.skeleton.skeleton_geometry`) for a URDF without visuals."""
+    (:func:`~.skeleton.skeleton_geometry`) for a URDF without visuals, or with a warning
+    (:class:`~adaptive_interaction.errors.StickFigureDrawn`) for one whose meshes cannot be
+    loaded. Call it before a long run to check what the replay will draw."""
     if robot.visual_model is not None:
         return _or_skeleton(robot)
     source = _urdf_source(robot)
     if source is None:
         raise AdaptiveInteractionError(f"viz: robot {robot.name!r} has no URDF to draw")
-    loaded = load_robot(source, tip_frame=robot.tip_frame, load_visuals=True)
+    try:
+        loaded = load_robot(source, tip_frame=robot.tip_frame, load_visuals=True)
+    except MeshesMissing as missing:
+        warnings.warn(f"viz: drawing a stick figure: {missing}", StickFigureDrawn, stacklevel=3)
+        return _or_skeleton(robot)
     if loaded.nq != robot.nq:
         raise AdaptiveInteractionError(f"viz: the URDF of {robot.name!r} has other joints")
     return _or_skeleton(dataclasses.replace(robot, visual_model=loaded.visual_model))
@@ -140,7 +147,7 @@ class SceneView:
         meshcat = _meshcat()
         from pinocchio.visualize import MeshcatVisualizer
 
-        self.robot = _visual_robot(robot)
+        self.robot = drawable(robot)
         self.scenario = scenario
         self.period = 1.0 / positive_scalar("rate", rate)
         if force_scale is None:
@@ -341,7 +348,7 @@ class SceneView:
         meshcat = _meshcat()
         animation = meshcat.animation.Animation(default_framerate=fps)
         model, visual = self.robot.model, self.robot.visual_model
-        assert visual is not None  # loaded by _visual_robot
+        assert visual is not None  # loaded by drawable
         geometry_data = pin.GeometryData(visual)
         data = self._data
         period = float(np.median(np.diff(log.t))) if len(log.t) > 1 else 1e-3
@@ -399,10 +406,15 @@ def show(
     return view
 
 
-def record(log: Log, scenario: Scenario, path: str | Path, fps: float = 30.0) -> Path:
-    """Write ``path``: a self-contained HTML replay of the run (opens offline, no server).
+def record(
+    log: Log, scenario: Scenario, path: str | Path, fps: float = 30.0, robot: Robot | None = None
+) -> Path:
+    """Write ``path``: a self-contained HTML replay of the run (opens offline, no server),
+    with a legend of its colours.
 
     A temporary meshcat server on 127.0.0.1 assembles the scene and is stopped afterwards.
+    ``robot``: the arm as drawn (:func:`drawable`, e.g. checked before the run); default
+    ``scenario.robot``.
     """
     path = output_file("path", path)
     nq = scenario.robot.model.nq
@@ -412,15 +424,43 @@ def record(log: Log, scenario: Scenario, path: str | Path, fps: float = 30.0) ->
         )
     # The temporary server's "open the visualizer at URL" line is not for the user: the
     # server is gone when this returns.
-    with contextlib.redirect_stdout(io.StringIO()), SceneView(scenario.robot, scenario) as view:
+    drawn = scenario.robot if robot is None else robot
+    with contextlib.redirect_stdout(io.StringIO()), SceneView(drawn, scenario) as view:
         view.update(log.q[0], log.h[0], log.h_hat[0], str(log.phase[0]), force=True)
         view.animate(log, fps=fps)
-        html = view.viewer.static_html()
+        html = _with_legend(view.viewer.static_html(), view.force_scale)
     try:
         path.write_text(html)
     except OSError as error:
         raise InvalidArgument("path", "a writable file", f"{path}: {error.strerror}") from error
     return path
+
+
+def _color(value: int) -> str:
+    return f"#{value:06x}"
+
+
+def _with_legend(html: str, force_scale: float) -> str:
+    """``html`` with a fixed box, top left, naming each colour of the scene."""
+    entries = [
+        (TRUE_FORCE_COLOR, f"true contact force ({1e3 * force_scale:.3g} mm/N)"),
+        (ESTIMATED_FORCE_COLOR, f"estimated force ({1e3 * force_scale:.3g} mm/N)"),
+        (PATH_COLOR, "desired path"),
+        (TRAIL_COLOR, "tip trail"),
+        *((color, f"tip: {phase} phase") for phase, color in PHASE_COLORS.items()),
+    ]
+    rows = "".join(
+        f'<div><span style="display:inline-block;width:12px;height:12px;margin-right:6px;'
+        f'background:{_color(color)};border:1px solid #666"></span>{text}</div>'
+        for color, text in entries
+    )
+    legend = (
+        '<div id="replay-legend" style="position:fixed;top:8px;left:8px;z-index:10;'
+        "background:rgba(255,255,255,0.85);padding:6px 8px;font:12px sans-serif;"
+        f'border-radius:4px">{rows}</div>'
+    )
+    head, body_end, tail = html.rpartition("</body>")
+    return f"{head}{legend}{body_end}{tail}" if body_end else html + legend
 
 
 def live_monitor(view: SceneView, speed: float = 1.0) -> Any:

@@ -150,6 +150,11 @@ def run(
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
+    drawn = None
+    if record:  # what the replay draws, checked before the run (a missing mesh warns here)
+        from ..analysis.viz import drawable
+
+        drawn = drawable(scenario.robot)
     if viz:
         from ..analysis.viz import SceneView, live_monitor
 
@@ -212,7 +217,7 @@ def run(
     if record:  # last: the results are on disk before anything optional can fail
         from ..analysis.viz import record as record_replay
 
-        print(f"wrote {record_replay(log, scenario, out / 'replay.html')}")
+        print(f"wrote {record_replay(log, scenario, out / 'replay.html', robot=drawn)}")
     return metrics
 
 

@@ -24,6 +24,7 @@ proportional to it).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -55,19 +56,30 @@ __all__ = [
 
 #: Samples on which :func:`optimal_exciting_trajectory` checks its result's bounds.
 CHECK_SAMPLES = 3000
+#: The largest position margin, as a fraction of the joint's range.
+MARGIN_OF_RANGE = 0.2
 
 
 @dataclass(frozen=True)
 class ExcitationLimits:
     """Bounds an exciting motion must respect at every instant.
 
+    Each bound is in the joint's own unit: a revolute joint's in [rad], a prismatic
+    joint's in [m] (the ``prismatic_*`` fields: 0.1 rad of margin is 57 mm at half a metre,
+    so a slide gets 1 cm; its speed and acceleration caps are a light linear axis's).
+    A margin larger than a fifth of the joint's range is cut to that, so that a short
+    joint keeps room to move.
+
     Attributes:
-        position_margin: Clearance from each joint's position limits [rad or m].
+        position_margin: Clearance from each revolute joint's position limits [rad].
         velocity_fraction: ``|q̇_j| <= fraction · velocityLimit_j`` (the URDF's).
         velocity_cap: ... and ``<= velocity_cap`` [rad/s] (URDFs list motor maxima).
         acceleration: ``|q̈_j| <= acceleration`` [rad/s²].
         torque_fraction: ``|τ_j| <= fraction · effortLimit_j`` (inverse dynamics).
         clearance: Smallest distance of the tip from the surface [m] (when one is given).
+        prismatic_margin: Clearance from a prismatic joint's limits [m].
+        prismatic_velocity_cap: A prismatic joint's speed cap [m/s].
+        prismatic_acceleration: A prismatic joint's acceleration bound [m/s²].
     """
 
     position_margin: float = 0.1
@@ -76,6 +88,30 @@ class ExcitationLimits:
     acceleration: float = 8.0
     torque_fraction: float = 0.8
     clearance: float = 0.03
+    prismatic_margin: float = 0.01
+    prismatic_velocity_cap: float = 0.5
+    prismatic_acceleration: float = 2.0
+
+    def __post_init__(self) -> None:
+        for name, value in dataclasses.asdict(self).items():
+            if name == "torque_fraction" or name == "velocity_fraction":
+                if not (isinstance(value, (int, float)) and 0.0 < value <= 1.0):
+                    raise InvalidArgument(name, "a fraction in (0, 1]", value)
+            else:
+                positive_scalar(name, value)
+
+    def per_joint(self, robot: Robot) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(margin, velocity cap, acceleration)`` of each velocity coordinate, shapes
+        (nv,) each, in its unit ([rad], [rad/s], [rad/s²] or [m], [m/s], [m/s²])."""
+        linear = robot.prismatic
+        margin = np.where(linear, self.prismatic_margin, self.position_margin)
+        model = robot.model
+        for i, v in _limited_coordinates(model):
+            span = model.upperPositionLimit[i] - model.lowerPositionLimit[i]
+            margin[v] = min(margin[v], MARGIN_OF_RANGE * span)
+        velocity = np.where(linear, self.prismatic_velocity_cap, self.velocity_cap)
+        acceleration = np.where(linear, self.prismatic_acceleration, self.acceleration)
+        return margin, velocity, acceleration
 
 
 @dataclass(frozen=True)
@@ -176,7 +212,8 @@ def limit_margins(
     q = np.array([s[0] for s in states])
     dq = np.abs(np.array([s[1] for s in states]))
     ddq_all = np.array([s[2] for s in states])
-    velocity = np.minimum(limits.velocity_fraction * model.velocityLimit, limits.velocity_cap)
+    margin, velocity_cap, acceleration = limits.per_joint(robot)
+    velocity = np.minimum(limits.velocity_fraction * model.velocityLimit, velocity_cap)
     effort = limits.torque_fraction * np.asarray(model.effortLimit)
     torque = np.abs(
         np.array([pin.rnea(model, data, s[0], s[1], s[2]) for s in states])
@@ -188,11 +225,11 @@ def limit_margins(
         gap = np.minimum(
             q[:, i] - model.lowerPositionLimit[i], model.upperPositionLimit[i] - q[:, i]
         )
-        position[v] = (gap.min() - limits.position_margin) / limits.position_margin
+        position[v] = (gap.min() - margin[v]) / margin[v]
     out = {
         "position": position,
         "velocity": 1.0 - dq.max(axis=0) / velocity,
-        "acceleration": 1.0 - np.abs(ddq_all).max(axis=0) / limits.acceleration,
+        "acceleration": 1.0 - np.abs(ddq_all).max(axis=0) / acceleration,
         "torque": 1.0 - torque.max(axis=0) / np.where(effort > 0, effort, np.inf),
         "clearance": np.ones(1),
     }
@@ -275,7 +312,11 @@ def optimal_exciting_trajectory(
         return cache[key]
 
     rng = np.random.default_rng(seed)
-    candidates = [_scaled_start(rng, shape, evaluate) for _ in range(starts)]
+    try:
+        candidates = [_scaled_start(rng, shape, evaluate) for _ in range(starts)]
+    except _NoRoom:
+        at_rest = limit_margins(robot, build(np.zeros(2 * robot.nv * harmonics)), limits, surface)
+        raise InvalidArgument("limits", *_tightest(robot, q0, at_rest, limits)) from None
     x0 = min(candidates, key=lambda x: evaluate(x)[0])
     result = minimize(
         lambda x: evaluate(x)[0],
@@ -315,5 +356,39 @@ def _scaled_start(
         middle = 0.5 * (low + high)
         low, high = (middle, high) if feasible(middle) else (low, middle)
     if low == 0.0:
-        raise InvalidArgument("limits", "bounds some small motion about the posture meets", 0.0)
+        raise _NoRoom
     return low * direction
+
+
+class _NoRoom(Exception):
+    """No motion about the posture, however small, meets every bound."""
+
+
+def _tightest(
+    robot: Robot, q0: FloatArray, at_rest: dict[str, FloatArray], limits: ExcitationLimits
+) -> tuple[str, str]:
+    """``(expected, got)`` of the refusal: the bound the posture itself breaks, by name."""
+    key = min(at_rest, key=lambda k: float(np.min(at_rest[k])))
+    v = int(np.argmin(at_rest[key]))
+    name = robot.joint_names[v] if key != "clearance" else ""
+    unit = "m" if key != "clearance" and robot.prismatic[v] else "rad"
+    expected = "bounds some small motion about the posture meets"
+    if key == "position":
+        margin = limits.per_joint(robot)[0][v]
+        model = robot.model
+        i = next(i for i, w in _limited_coordinates(model) if w == v)
+        return expected, (
+            f"joint {name!r} at {q0[i]:.4g} {unit}, within its margin {margin:.3g} {unit} of "
+            f"its limits [{model.lowerPositionLimit[i]:.4g}, {model.upperPositionLimit[i]:.4g}]"
+            f" {unit}: move the posture, or lower the margin"
+        )
+    if key == "torque":
+        effort = robot.model.effortLimit[v]
+        force = "N" if unit == "m" else "N m"
+        return expected, (
+            f"joint {name!r} needs over {limits.torque_fraction:.0%} of its effort limit "
+            f"{effort:.4g} {force} to hold the posture"
+        )
+    if key == "clearance":
+        return expected, f"the tip within {limits.clearance:g} m of the surface at the posture"
+    return expected, f"joint {name!r}'s {key} bound is broken at rest ({at_rest[key][v]:.3g})"

@@ -24,7 +24,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, vector
-from ..errors import InvalidArgument, ModelError, SrdfJointsSkipped
+from ..errors import InvalidArgument, MeshesMissing, ModelError, SrdfJointsSkipped
 from .locking import (
     lock_joints,
     lock_request,
@@ -163,19 +163,14 @@ def _build(
     try:
         with _native_stderr_captured() as native_messages:
             model = pin.buildModelFromUrdf(str(urdf))
-        visual = (
-            pin.buildGeomFromUrdf(
-                model, str(urdf), pin.GeometryType.VISUAL, package_dirs=package_dirs
-            )
-            if load_visuals
-            else None
-        )
     except (RuntimeError, ValueError) as error:
         detail = next((line.strip() for line in native_messages if line.strip()), "")
         detail = f" ({detail})" if detail else ""
         raise ModelError(f"urdf: cannot build a model from {urdf}: {error}{detail}") from error
+    visual = _visuals(model, urdf, package_dirs) if load_visuals else None
     if model.nv == 0:
         raise ModelError(f"urdf: {urdf} has no moving joint")
+    _check_masses(urdf)
     floating = [
         model.names[j]
         for j in range(1, model.njoints)
@@ -187,6 +182,44 @@ def _build(
             "actuates every joint, so give the arm a fixed base (a fixed joint to the world)"
         )
     return model, visual
+
+
+def _visuals(model: pin.Model, urdf: Path, package_dirs: list[str]) -> pin.GeometryModel:
+    """The URDF's visual geometry; :class:`MeshesMissing` names the first mesh that cannot
+    be loaded (the message of the mesh loader, whose first line is its source file)."""
+    try:
+        with _native_stderr_captured():
+            return pin.buildGeomFromUrdf(
+                model, str(urdf), pin.GeometryType.VISUAL, package_dirs=package_dirs
+            )
+    except (RuntimeError, ValueError) as error:
+        lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+        what = next((line for line in lines if "resource" in line or "Mesh" in line), lines[-1])
+        what = what.removeprefix("message:").strip()
+        raise MeshesMissing(f"urdf: the meshes of {urdf.name} cannot be loaded: {what}") from error
+
+
+def _check_masses(urdf: Path) -> None:
+    """Refuse a link whose ``<inertial><mass value>`` is negative or not a finite number
+    (Pinocchio builds such a model; its dynamics are then meaningless), naming the link."""
+    try:
+        links = ElementTree.parse(urdf).getroot().iter("link")
+    except (ElementTree.ParseError, OSError):  # Pinocchio parsed it: nothing to add
+        return
+    for link in links:
+        mass = link.find("inertial/mass")
+        if mass is None:
+            continue
+        text = mass.get("value", "")
+        try:
+            value = float(text)
+        except ValueError:
+            value = float("nan")
+        if not (np.isfinite(value) and value >= 0.0):
+            raise ModelError(
+                f"urdf: link {link.get('name')!r} of {urdf.name} has mass {text!r} kg: "
+                "expected a finite mass >= 0 (a negative mass has no physical meaning)"
+            )
 
 
 def _reference_posture(

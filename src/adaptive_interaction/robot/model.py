@@ -71,6 +71,34 @@ class Robot:
         """Names of the moving joints, in model order (without ``universe``)."""
         return tuple(self.model.names[1:])
 
+    @property
+    def prismatic(self) -> np.ndarray:
+        """Which velocity coordinates are a prismatic joint's, shape (nv,) (bool): their
+        positions are in [m], their torques in [N]; every other coordinate's in [rad]."""
+        out = np.zeros(self.model.nv, dtype=bool)
+        for joint in self.model.joints[1:]:
+            kind = joint.shortname()
+            if kind.startswith("JointModelP") and "Planar" not in kind:
+                out[joint.idx_v : joint.idx_v + joint.nv] = True
+        return out
+
+    def with_mass_scale(self, scale: float) -> Robot:
+        """Return a copy whose every body is ``scale`` times as heavy (its mass and
+        rotational inertia, the centre of mass kept: a density error), as the URDF of a
+        real arm is off; the copy owns a new model.
+
+        Args:
+            scale: The factor, > 0.
+        """
+        scale = positive_scalar("scale", scale)
+        model = self.model.copy()
+        for j in range(1, model.njoints):
+            inertia = model.inertias[j]
+            model.inertias[j] = pin.Inertia(
+                scale * inertia.mass, inertia.lever, scale * inertia.inertia
+            )
+        return dataclasses.replace(self, model=model, name=f"{self.name}*{scale:g}")
+
     def with_tip_frame(self, tip_frame: str) -> Robot:
         """Return the same robot with another tip frame."""
         return dataclasses.replace(
