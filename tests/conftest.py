@@ -69,3 +69,20 @@ def traced_allocation(step: Callable[[int], object], steps: int = 50) -> tuple[i
 def paper_regressor(paper_robot: ai.Robot) -> ai.Regressor:
     """The paper arm's regressor (no friction columns: its URDF has none)."""
     return ai.Regressor(paper_robot)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def motion_cache_folder(tmp_path_factory: pytest.TempPathFactory):
+    """Designed motions are cached in a folder of the test session, not the user's home:
+    no test reads a motion another session designed."""
+    import os
+
+    from adaptive_interaction.scenarios.motion_cache import CACHE_VARIABLE
+
+    previous = os.environ.get(CACHE_VARIABLE)
+    os.environ[CACHE_VARIABLE] = str(tmp_path_factory.mktemp("motions"))
+    yield
+    if previous is None:
+        os.environ.pop(CACHE_VARIABLE, None)
+    else:
+        os.environ[CACHE_VARIABLE] = previous

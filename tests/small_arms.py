@@ -114,3 +114,28 @@ PAN_TILT = """<?xml version="1.0"?>
     <origin xyz="0.3 0 0"/></joint>
 </robot>
 """
+
+
+#: A planar RPR in the xz plane: a shoulder, a 0.25 m slide along the upper arm, a wrist.
+PLANAR_RPR = """<?xml version="1.0"?>
+<robot name="planar_rpr">
+  <link name="base"/>
+  <link name="upper"><inertial><origin xyz="0.15 0 0"/><mass value="1.0"/>
+    <inertia ixx="1e-3" iyy="8e-3" izz="8e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="slider"><inertial><origin xyz="0.05 0 0"/><mass value="0.5"/>
+    <inertia ixx="1e-4" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="hand"><inertial><origin xyz="0.07 0 0"/><mass value="0.3"/>
+    <inertia ixx="1e-4" iyy="6e-4" izz="6e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tool"/>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
+    <axis xyz="0 -1 0"/><limit lower="-3" upper="3" effort="40" velocity="3"/></joint>
+  <joint name="slide" type="prismatic"><parent link="upper"/><child link="slider"/>
+    <origin xyz="0.3 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="0.0" upper="0.25" effort="40" velocity="0.5"/></joint>
+  <joint name="wrist" type="revolute"><parent link="slider"/><child link="hand"/>
+    <origin xyz="0.1 0 0"/><axis xyz="0 -1 0"/>
+    <limit lower="-2.5" upper="2.5" effort="10" velocity="3"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="hand"/><child link="tool"/>
+    <origin xyz="0.15 0 0"/></joint>
+</robot>
+"""

@@ -239,15 +239,17 @@ def _variant_faults(scenario: Scenario, variant: Variant, drive_gains: FloatArra
 
 
 def run_variant(
-    scenario_name: str, variant: Variant, safeguards: bool = True, plant: str | None = None
+    scenario: str | Scenario, variant: Variant, safeguards: bool = True, plant: str | None = None
 ) -> dict[str, Any]:
-    """Run one variant of a registered scenario on the engine ``plant`` (default the
-    scenario's); return its outcome (a JSON-able dict).
+    """Run one variant of a scenario (a registered name, or a :class:`Scenario`: one's own
+    arm's) on the engine ``plant`` (default the scenario's); return its outcome (a
+    JSON-able dict).
 
-    A top-level function of names and plain data, so that it can be shipped to a process
-    pool or a cluster worker (which rebuilds the scenario from the registry).
+    A top-level function of a name or a picklable scenario and plain data, so that it can
+    be shipped to a process pool or a cluster worker.
     """
-    scenario = apply_variant(scenarios.get(scenario_name), variant, safeguards, plant)
+    base = scenarios.get(scenario) if isinstance(scenario, str) else scenario
+    scenario = apply_variant(base, variant, safeguards, plant)
     outcome: dict[str, Any] = {"variant": asdict(variant), "diverged": False, "reason": ""}
     try:
         log = simulate(scenario)
@@ -390,7 +392,7 @@ class SweepResult:
 
 
 def sweep(
-    scenario: str,
+    scenario: str | Scenario,
     runs: int,
     seed: int = 0,
     safeguards: bool = True,
@@ -404,7 +406,9 @@ def sweep(
     """Run ``runs`` randomised variants of a registered scenario.
 
     Args:
-        scenario: A registered scenario name (:func:`adaptive_interaction.scenarios.names`).
+        scenario: A registered scenario name (:func:`adaptive_interaction.scenarios.names`)
+            or a :class:`Scenario` (one's own arm's: ``scenarios.arm_task``,
+            ``scenarios.identification_first``), shipped to each worker.
         runs: Number of variants, >= 1.
         seed: Campaign seed (variant ``i`` is drawn from ``(seed, i)``).
         safeguards: Run with :func:`default_safeguards` (else the paper's laws as printed).
@@ -422,9 +426,10 @@ def sweep(
     Returns:
         The :class:`SweepResult`.
     """
-    if not isinstance(scenario, str):
-        raise InvalidArgument("scenario", "a registered scenario name", repr(scenario))
-    scenarios.get(scenario)  # unknown names fail here, before any worker starts
+    if not isinstance(scenario, (str, Scenario)):
+        expected = "a registered scenario name or a Scenario"
+        raise InvalidArgument("scenario", expected, type(scenario).__name__)
+    title = scenarios.get(scenario).name if isinstance(scenario, str) else scenario.name
     if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
         raise InvalidArgument("runs", "an integer >= 1", repr(runs))
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
@@ -472,4 +477,4 @@ def sweep(
         if own:
             pool.shutdown(cancel_futures=True)
     finished = [o for o in outcomes if o is not None]
-    return SweepResult(scenario, seed, safeguards, finished, stress, plant)
+    return SweepResult(title, seed, safeguards, finished, stress, plant)

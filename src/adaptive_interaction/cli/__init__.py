@@ -8,7 +8,8 @@ One module per subcommand (``run``, ``sweep``, ``bench``), the parser and the en
 
 from __future__ import annotations
 
+from .arm import user_robot_scenario
 from .main import main
-from .run import run, user_robot_scenario
+from .run import run
 
 __all__ = ["main", "run", "user_robot_scenario"]

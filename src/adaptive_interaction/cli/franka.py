@@ -13,7 +13,8 @@ import numpy as np
 from ..analysis.metrics import METRIC_UNITS, all_metrics
 from ..errors import AdaptiveInteractionError
 from ..simulation import Log
-from .run import _format, _progress_bar
+from .progress import progress_bar
+from .run import _format
 
 
 def run_franka(
@@ -40,7 +41,7 @@ def run_franka(
         raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
     where = "the simulated FR3 (franky-sim, started here)" if host is None else host
     print(f"franka: {where}; pressing {force:g} N, the log streams to {out / 'log'}", flush=True)
-    bar, update = _progress_bar("franka", show_progress)
+    bar, update = progress_bar("franka", show_progress)
     try:
         session = franka_session(
             host,

@@ -13,10 +13,11 @@ from pathlib import Path
 from .. import scenarios
 from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..simulation import DriveError, Scenario
+from .arm import ArmOptions, user_robot_scenario
 from .bench import run_bench
 from .franka import run_franka
 from .parser import build_parser
-from .run import run, user_robot_scenario
+from .run import run
 from .sweep import run_sweep
 
 
@@ -45,7 +46,7 @@ def _main(arguments: list[str]) -> int:
             return _franka(args)
         if args.command == "sweep":
             return run_sweep(
-                args.scenario,
+                _target(args, default=None, show_progress=not args.no_progress),
                 args.runs,
                 args.seed,
                 not args.no_safeguards,
@@ -61,11 +62,32 @@ def _main(arguments: list[str]) -> int:
         return _user_error(error)
 
 
-def _run(args: argparse.Namespace) -> int:
-    """``run``: the options checked, the scenario (or ``--robot``'s task) built, run."""
-    for option in ("tip_frame", "tip_offset", "force", "stiffness", "duration", "lock"):
+#: ``--robot``'s options (their ``argparse`` names), refused without it.
+ROBOT_OPTIONS = (
+    "tip_frame",
+    "tip_offset",
+    "force",
+    "stiffness",
+    "duration",
+    "lock",
+    "payload",
+    "payload_center",
+    "mass_scale",
+    "identify",
+    "identify_duration",
+    "identify_limits",
+)
+
+
+def _target(args: argparse.Namespace, default: str | None, show_progress: bool) -> str | Scenario:
+    """The scenario name, or ``--robot``'s task (its options checked first: the sizing
+    and the motion's design take seconds to minutes)."""
+    for option in ROBOT_OPTIONS:
         if getattr(args, option) not in (None, []) and args.robot is None:
-            flag = "--" + option.replace("_", "-")
+            flag = "--" + {
+                "payload_center": "payload-com",
+                "identify_limits": "identify-limit",
+            }.get(option, option.replace("_", "-"))
             raise InvalidArgument(flag, "to go with --robot", "no --robot")
     if args.robot is not None and args.scenario is not None:
         raise InvalidArgument(
@@ -73,18 +95,29 @@ def _run(args: argparse.Namespace) -> int:
             "no SCENARIO with it (--robot runs the contact task sized to your arm)",
             f"--robot {args.robot} and {args.scenario}",
         )
+    if args.payload_center is not None and not args.payload:
+        raise InvalidArgument("--payload-com", "to go with --payload", "no --payload")
+    for flag, value, allow_zero in (
+        ("--payload", args.payload, True),
+        ("--mass-scale", args.mass_scale, False),
+        ("--identify-duration", args.identify_duration, False),
+    ):
+        if value is not None and not (0 < value < math.inf or (allow_zero and value == 0)):
+            raise InvalidArgument(flag, f"a finite number {'>=' if allow_zero else '>'} 0", value)
+    if args.identify is False and args.identify_duration is not None:
+        raise InvalidArgument("--identify-duration", "no --no-identify with it", "both")
+    if args.robot is None:
+        name: str | None = default if args.scenario is None else args.scenario
+        if name is None:
+            raise InvalidArgument("scenario", "a scenario name, or --robot PATH", "neither")
+        return name
+    return user_robot_scenario(ArmOptions.of(args), show_progress)
+
+
+def _run(args: argparse.Namespace) -> int:
+    """``run``: the options checked, the scenario (or ``--robot``'s task) built, run."""
     _check_run_numbers(args)  # before the task's sizing, which takes seconds
-    target: str | Scenario = "paper" if args.scenario is None else args.scenario
-    if args.robot is not None:
-        target = user_robot_scenario(
-            args.robot,
-            args.tip_frame,
-            lock=args.lock,
-            tip_offset=args.tip_offset,
-            force=args.force,
-            stiffness=args.stiffness,
-            duration=args.duration,
-        )
+    target = _target(args, default="paper", show_progress=not args.no_progress)
     target = _with_drives(target, args.drive_error, args.torque_accuracy)
     name = target if isinstance(target, str) else target.name
     out = args.out if args.out is not None else Path("out") / name

@@ -20,8 +20,8 @@ def _add_robot_options(run_parser: argparse.ArgumentParser) -> None:
     """``run --robot`` and the options that size its task."""
     run_parser.add_argument(
         "--robot",
-        help="your arm: a URDF path (or a robot name); runs "
-        "the default table task on it instead of SCENARIO",
+        help="your arm: a URDF path (or a robot name); the table task sized to it "
+        "instead of SCENARIO",
     )
     run_parser.add_argument(
         "--tip-frame", help="tool frame of --robot (default: the tool frame at its moving end)"
@@ -45,6 +45,46 @@ def _add_robot_options(run_parser: argparse.ArgumentParser) -> None:
         "--stiffness", type=float, help="with --robot: surface stiffness [N/m] (5000)"
     )
     run_parser.add_argument("--duration", type=float, help="with --robot: contact task [s] (7.5)")
+    run_parser.add_argument(
+        "--payload",
+        type=float,
+        help="with --robot: a mass at the tool the URDF does not have [kg] (identified first)",
+    )
+    run_parser.add_argument(
+        "--payload-com",
+        dest="payload_center",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "Z"),
+        help="with --payload: its centre of mass in the tip frame [m] (0 0 0)",
+    )
+    run_parser.add_argument(
+        "--mass-scale",
+        type=float,
+        help="with --robot: the arm's every body this many times as heavy as its URDF says "
+        "(identified first)",
+    )
+    run_parser.add_argument(
+        "--identify",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="with --robot: identify the arm in a designed motion first (default: whenever "
+        "--payload or --mass-scale makes the model wrong; the motion is cached per arm)",
+    )
+    run_parser.add_argument(
+        "--identify-duration",
+        type=float,
+        help="with --identify: the identification motion's length [s] (15)",
+    )
+    run_parser.add_argument(
+        "--identify-limit",
+        dest="identify_limits",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="with --identify: a bound of the motion, e.g. position_margin=0.2 [rad], "
+        "prismatic_margin=0.02 [m], torque_fraction=0.6 (repeatable)",
+    )
 
 
 def _add_drive_options(run_parser: argparse.ArgumentParser) -> None:
@@ -114,7 +154,9 @@ def _add_sweep_parser(commands: Any) -> None:
     sweep_parser = commands.add_parser(
         "sweep", help="robustness campaign: N randomised variants (faults, model errors, gains)"
     )
-    sweep_parser.add_argument("scenario", help="scenario name; see 'scenarios'")
+    sweep_parser.add_argument(
+        "scenario", nargs="?", default=None, help="scenario name; see 'scenarios'"
+    )
     sweep_parser.add_argument(
         "--runs", type=int, default=200, help="number of variants (default: 200)"
     )
@@ -136,6 +178,7 @@ def _add_sweep_parser(commands: Any) -> None:
     )
     sweep_parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     _add_plant_option(sweep_parser, "pinocchio")
+    _add_robot_options(sweep_parser)
 
 
 def _add_franka_parser(commands: Any) -> None:

@@ -4,36 +4,18 @@ and log, an optional live view and replay."""
 from __future__ import annotations
 
 import json
-import sys
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
-
 from .. import scenarios
 from ..analysis.metrics import METRIC_UNITS, all_metrics
-from ..errors import AdaptiveInteractionError, InvalidArgument
-from ..robot import load_robot
+from ..errors import AdaptiveInteractionError
 from ..simulation import Log, Scenario, simulate
-
-
-def _progress_bar(label: str, enabled: bool) -> tuple[Any, Any]:
-    # No bar into a redirected stream: a log file would get one line per refresh.
-    enabled = enabled and sys.stderr.isatty()
-    bar = tqdm(total=0, desc=label, unit="step", disable=not enabled, leave=False, file=sys.stderr)
-
-    def update(done: int, total: int) -> None:
-        if bar.total != total:
-            bar.total = total
-        bar.n = done
-        bar.refresh()
-
-    return bar, update
+from .progress import progress_bar
 
 
 def _simulate(scenario: Scenario, show_progress: bool, monitor: Any = None) -> Log:
-    bar, update = _progress_bar(scenario.name, show_progress)
+    bar, update = progress_bar(scenario.name, show_progress)
     try:
         return simulate(scenario, progress=update, monitor=monitor)
     finally:
@@ -72,55 +54,6 @@ def _settling_note(metrics: dict[str, Any]) -> str:
 
 def _format(value: object) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
-
-
-def user_robot_scenario(
-    robot: str,
-    tip_frame: str | None,
-    *,
-    lock: Sequence[str] = (),
-    tip_offset: Sequence[float] | None = None,
-    force: float | None = None,
-    stiffness: float | None = None,
-    duration: float | None = None,
-) -> Scenario:
-    """The contact task for a user's arm (a URDF path or a robot name), sized to it
-    (:func:`~adaptive_interaction.scenarios.any_arm.arm_task`). The joints that do not move
-    the tip are locked at their reference value; ``lock`` adds ``JOINT=VALUE`` locks."""
-    arm = load_robot(
-        robot,
-        tip_frame=tip_frame,
-        locked_joints=_lock_values(lock),
-        lock_off_chain=True,
-        tip_offset=tip_offset,
-    )
-    print(  # the search takes seconds (up to a minute on odd arms): say what runs
-        f"{arm.name}: sizing the task (tip frame {arm.tip_frame!r}, {arm.nv} joint"
-        f"{'' if arm.nv == 1 else 's'})...",
-        file=sys.stderr,
-        flush=True,
-    )
-    return scenarios.arm_task(
-        arm,
-        name=f"{arm.name}-task",
-        desired_force=scenarios.TABLE_FORCE if force is None else force,
-        stiffness=scenarios.TABLE_STIFFNESS if stiffness is None else stiffness,
-        duration=duration,
-    )
-
-
-def _lock_values(locks: Sequence[str]) -> dict[str, float | None]:
-    """``["JOINT=VALUE", ...]`` (``JOINT`` alone: its reference value) as a lock request."""
-    request: dict[str, float | None] = {}
-    for item in locks:
-        name, _, value = item.partition("=")
-        if name in request:
-            raise InvalidArgument("--lock", f"each joint once ({name} is given twice)", item)
-        try:
-            request[name] = float(value) if value else None
-        except ValueError:
-            raise InvalidArgument("--lock", "JOINT=VALUE with a number [rad or m]", item) from None
-    return request
 
 
 def run(

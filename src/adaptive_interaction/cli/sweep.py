@@ -9,10 +9,11 @@ from tqdm import tqdm
 
 from .. import scenarios
 from ..errors import AdaptiveInteractionError, InvalidArgument
+from ..simulation import Scenario
 
 
 def run_sweep(
-    scenario: str,
+    scenario: str | Scenario,
     runs: int,
     seed: int,
     safeguards: bool,
@@ -33,14 +34,14 @@ def run_sweep(
         raise InvalidArgument("--workers", "an integer >= 1", workers)
     if drive_error is not None and not 0.0 <= drive_error < 0.5:
         raise InvalidArgument("--drive-error", "a fraction in [0, 0.5)", drive_error)
-    scenarios.get(scenario)
+    name = scenarios.get(scenario).name if isinstance(scenario, str) else scenario.name
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
     bar = tqdm(
         total=runs,
-        desc=f"sweep {scenario}",
+        desc=f"sweep {name}",
         unit="run",
         disable=not (show_progress and sys.stderr.isatty()),
         file=sys.stderr,
@@ -66,9 +67,9 @@ def run_sweep(
         bar.close()
     label = ("safeguards" if safeguards else "no-safeguards") + ("-stress" if stress else "")
     label += "" if plant == "pinocchio" else f"-{plant}"
-    path = result.save(out / f"sweep-{scenario}-{label}.json")
+    path = result.save(out / f"sweep-{name}-{label}.json")
     table = result.table()
-    (out / f"sweep-{scenario}-{label}.md").write_text(table + "\n")
+    (out / f"sweep-{name}-{label}.md").write_text(table + "\n")
     print(table)
     print(f"wrote {path}")
     return 0

@@ -256,6 +256,7 @@ def optimal_exciting_trajectory(
     seed: int = 0,
     starts: int = 20,
     max_iterations: int = 60,
+    progress: Callable[[int, int], None] | None = None,
 ) -> tuple[ExcitingTrajectory, ExcitationQuality]:
     """The windowed Fourier motion about ``posture`` that minimises ``cond(M̄)``.
 
@@ -272,6 +273,8 @@ def optimal_exciting_trajectory(
         starts: Number of random coefficient sets scaled to the bounds; SLSQP starts from
             the best of them.
         max_iterations: SLSQP iterations (one run, from the best start).
+        progress: Called as ``progress(done, total)`` after each start and each SLSQP
+            iteration (``total = starts + max_iterations``; SLSQP may stop earlier).
 
     Returns:
         The motion and its :class:`ExcitationQuality` (on 400 samples). The SLSQP result
@@ -312,19 +315,32 @@ def optimal_exciting_trajectory(
         return cache[key]
 
     rng = np.random.default_rng(seed)
+    total = starts + max_iterations
+    report = progress if progress is not None else (lambda done, total: None)
+    candidates = []
     try:
-        candidates = [_scaled_start(rng, shape, evaluate) for _ in range(starts)]
+        for start in range(starts):
+            candidates.append(_scaled_start(rng, shape, evaluate))
+            report(start + 1, total)
     except _NoRoom:
         at_rest = limit_margins(robot, build(np.zeros(2 * robot.nv * harmonics)), limits, surface)
         raise InvalidArgument("limits", *_tightest(robot, q0, at_rest, limits)) from None
     x0 = min(candidates, key=lambda x: evaluate(x)[0])
+    iterations = [starts]
+
+    def iterated(_: FloatArray) -> None:
+        iterations[0] += 1
+        report(iterations[0], total)
+
     result = minimize(
         lambda x: evaluate(x)[0],
         x0,
         method="SLSQP",
         constraints=[{"type": "ineq", "fun": lambda x: evaluate(x)[1]}],
         options={"maxiter": max_iterations, "eps": 1e-5},
+        callback=iterated,
     )
+    report(total, total)
     best = result.x if np.all(evaluate(result.x)[1] >= 0.0) else x0
     # The bounds hold at the optimisation samples; shrink until they hold on a fine grid.
     for _ in range(50):

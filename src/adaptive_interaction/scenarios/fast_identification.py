@@ -22,6 +22,8 @@ user's, from :func:`~.any_arm.arm_task`), designing its optimal motion on the sp
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -29,12 +31,13 @@ from .._validation import check_type, positive_scalar
 from ..control import Gains, Phase, Safeguards, adaptation_gain
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument, UnreachableTarget
-from ..reference import ExcitingTrajectory, optimal_exciting_trajectory
+from ..reference import ExcitationLimits, ExcitingTrajectory
 from ..robot import Robot
 from ..simulation import Scenario
 from ..simulation.run import build_tracker
 from ..simulation.surfaces import ContactPlane
 from .excitation_cache import OPTIMAL_HARMONICS, cached_trajectory
+from .motion_cache import designed_motion
 from .reach import arm_reach
 
 #: Samples of the motion for the information matrix of ``K_π``.
@@ -124,6 +127,8 @@ def identification_first(
     duration: float = 15.0,
     seed: int = 0,
     motion: ExcitingTrajectory | None = None,
+    limits: ExcitationLimits | None = None,
+    cache: bool = True,
 ) -> Scenario:
     """``task`` with an identification phase first: issue #16's method on any arm.
 
@@ -135,10 +140,11 @@ def identification_first(
     the arm reaches it). The free phase runs the log-Cholesky law (8) with ``ĥ`` held
     (``Phase.IDENTIFY``), ``K_π`` at :data:`FIRST_ADAPTATION_RATE`, then ``π̂`` becomes the
     physical least-squares fit of the recorded motion; then the approach (3 s), a 1 s rest
-    and ``task``. Designing the motion is the slow part: 2.5 minutes on a light 3-joint arm
-    on a loaded 2-core machine (the optimiser's 20 starts and 60 SLSQP iterations); keep
-    the returned scenario's ``free_motion`` and pass it back as ``motion`` to skip it.
-    Every moving body needs a mass (the log-Cholesky law adapts its logarithm).
+    and ``task``. Designing the motion is the slow part (one to three minutes: the
+    optimiser's 20 starts and 60 SLSQP iterations); it is cached by the arm's model and
+    the design's inputs (:mod:`.motion_cache`), so the next call on the same arm and task
+    takes none of it. Every moving body needs a mass (the log-Cholesky law adapts its
+    logarithm).
 
     Args:
         task: A contact task on a :class:`~adaptive_interaction.simulation.ContactPlane`
@@ -147,8 +153,13 @@ def identification_first(
         payload_center: Its centre in the tool frame [m], shape (3,).
         duration: Length of the identification motion [s], > 0.
         seed: Seed of the optimiser's random starts.
-        motion: An exciting motion to use instead of designing one (``duration`` and
-            ``seed`` are then unused).
+        motion: An exciting motion to use instead of designing one (``duration``,
+            ``seed``, ``limits`` and ``cache`` are then unused); see :func:`first_motion`.
+        limits: The motion's bounds (default
+            :class:`~adaptive_interaction.reference.ExcitationLimits`, each joint's in its
+            unit: [rad] or [m]).
+        cache: Keep the designed motion in :func:`.motion_cache.cache_folder` and read it
+            back on the next call with the same inputs.
 
     Raises:
         InvalidArgument: Not a plane task, or no identification posture is reachable.
@@ -160,7 +171,9 @@ def identification_first(
     if task.initial_guess is None:
         raise InvalidArgument("task", "a task with an initial_guess", "None")
     check_type("motion", motion, (ExcitingTrajectory, type(None)))
-    free = _designed_motion(task, task.initial_guess, duration, seed) if motion is None else motion
+    if motion is None:
+        motion, _ = first_motion(task, duration, seed=seed, limits=limits, cache=cache)
+    free = motion
     plant = task.plant_model
     if payload > 0.0:
         plant = plant.with_payload(payload, center=payload_center)
@@ -177,23 +190,40 @@ def identification_first(
     )
 
 
-def _designed_motion(
-    task: Scenario, guess: np.ndarray, duration: float, seed: int
-) -> ExcitingTrajectory:
-    """The optimal exciting motion about a pose above ``task``'s path start."""
+def first_motion(
+    task: Scenario,
+    duration: float = 15.0,
+    *,
+    seed: int = 0,
+    limits: ExcitationLimits | None = None,
+    cache: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[ExcitingTrajectory, bool]:
+    """The identification motion :func:`identification_first` runs before ``task``, and
+    whether it came from the cache: the optimal exciting motion about a pose above the
+    path's start (:func:`~.motion_cache.designed_motion`; ``progress(done, total)`` while
+    it is designed)."""
+    check_type("task", task, Scenario)
+    check_type("task.contact", task.contact, ContactPlane)
+    check_type("limits", limits, (ExcitationLimits, type(None)))
+    duration = positive_scalar("duration", duration)
+    if task.initial_guess is None:
+        raise InvalidArgument("task", "a task with an initial_guess", "None")
     robot = task.robot
     normal = np.asarray(task.contact.normal, dtype=float)
     height = min(FIRST_CLEARANCE, FIRST_CLEARANCE_OF_REACH * arm_reach(robot).reach)
-    free, _ = optimal_exciting_trajectory(
+    return designed_motion(
         robot,
-        _posture_above(task, guess, normal, height),
+        _posture_above(task, task.initial_guess, normal, height),
         duration,
         harmonics=OPTIMAL_HARMONICS,
         base_frequency=4.0 * np.pi / duration,  # two periods in the window, as the cache
+        limits=limits,
         surface=(np.asarray(task.contact.point, dtype=float), normal),
         seed=seed,
+        cache=cache,
+        progress=progress,
     )
-    return free
 
 
 def _posture_above(

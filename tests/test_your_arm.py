@@ -1,0 +1,179 @@
+"""One's own arm with what it really carries: ``run --robot PATH --payload KG`` (and a mass
+error) identifies first, on any joint type, with the designed motion cached per arm, and
+campaigns run on it (``sweep --robot``, ``ai.sweep(scenario)``)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import adaptive_interaction as ai
+from adaptive_interaction.cli import main
+from adaptive_interaction.reference import ExcitationLimits
+from adaptive_interaction.reference.optimal_exciting import optimal_exciting_trajectory
+from adaptive_interaction.scenarios import motion_cache
+
+from .small_arms import LIGHT_3R, PLANAR_RPR, RP_SHORT_SLIDER
+
+
+@pytest.fixture
+def rp_slider(tmp_path) -> ai.Robot:
+    path = tmp_path / "rp_short.urdf"
+    path.write_text(RP_SHORT_SLIDER)
+    return ai.load_robot(path)
+
+
+def test_each_joint_s_bounds_are_in_its_own_unit(rp_slider):
+    """The slide's margin is 1 cm, not the revolute 0.1 rad read as 10 cm (which left its
+    0.2 m of travel no room); its speed and acceleration caps are a linear axis's."""
+    margin, velocity, acceleration = ExcitationLimits().per_joint(rp_slider)
+    assert rp_slider.prismatic.tolist() == [False, True]
+    np.testing.assert_array_equal(margin, [0.1, 0.01])
+    np.testing.assert_array_equal(velocity, [2.0, 0.5])
+    np.testing.assert_array_equal(acceleration, [8.0, 2.0])
+    # A margin beyond a fifth of the range is cut to it, so a short joint keeps room.
+    wide = ExcitationLimits(prismatic_margin=0.1).per_joint(rp_slider)[0]
+    assert wide[1] == pytest.approx(0.2 * 0.2, rel=1e-12)
+
+
+def test_a_motion_about_the_slide_s_middle_is_designed(rp_slider):
+    """Mid-travel (0.1 m of 0.2): the old margin of 0.1 m refused any motion here."""
+    motion, quality = optimal_exciting_trajectory(
+        rp_slider, np.array([0.3, 0.1]), 2.0, harmonics=2, starts=2, max_iterations=3
+    )
+    assert np.max(np.abs(motion.amplitudes[1])) > 0.0 and quality.n_base > 0
+
+
+def test_the_joint_that_leaves_no_room_is_named(rp_slider):
+    with pytest.raises(
+        ai.InvalidArgument,
+        match=r"joint 'slide' at 0.196 m, within its margin 0.01 m of its limits \[0, 0.2\] m",
+    ):
+        optimal_exciting_trajectory(
+            rp_slider, np.array([0.3, 0.196]), 2.0, harmonics=2, starts=2, max_iterations=3
+        )
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("position_margin", 0.0), ("prismatic_margin", -1.0), ("torque_fraction", 1.5)],
+)
+def test_limits_are_checked_by_name(field, value):
+    with pytest.raises(ai.InvalidArgument, match=field):
+        ExcitationLimits(**{field: value})
+
+
+def test_the_design_reports_its_progress(rp_slider):
+    calls: list[tuple[int, int]] = []
+    optimal_exciting_trajectory(
+        rp_slider,
+        np.array([0.3, 0.1]),
+        2.0,
+        harmonics=2,
+        starts=2,
+        max_iterations=3,
+        progress=lambda done, total: calls.append((done, total)),
+    )
+    assert calls[0] == (1, 5) and calls[-1] == (5, 5)
+    assert [done for done, _ in calls] == sorted(done for done, _ in calls)
+
+
+def test_a_designed_motion_is_read_back_bit_for_bit(rp_slider, tmp_path, monkeypatch):
+    monkeypatch.setenv(motion_cache.CACHE_VARIABLE, str(tmp_path / "cache"))
+    inputs = dict(harmonics=2, base_frequency=2.0, surface=None, seed=0)
+    first, hit = motion_cache.designed_motion(rp_slider, [0.3, 0.1], 2.0, **inputs)
+    assert not hit and len(list((tmp_path / "cache").glob("*.json"))) == 1
+    again, hit = motion_cache.designed_motion(rp_slider, [0.3, 0.1], 2.0, **inputs)
+    assert hit
+    for field in ("posture", "amplitudes", "frequencies", "phases"):
+        np.testing.assert_array_equal(getattr(again, field), getattr(first, field))
+    assert again.duration == first.duration
+    # Another posture, limit or model is another design.
+    key = motion_cache.motion_key
+    limits = ExcitationLimits()
+    base = key(rp_slider, [0.3, 0.1], 2.0, limits=limits, **inputs)
+    assert key(rp_slider, [0.3, 0.1 + 1e-13], 2.0, limits=limits, **inputs) == base
+    assert key(rp_slider, [0.3, 0.11], 2.0, limits=limits, **inputs) != base
+    other = ExcitationLimits(prismatic_margin=0.02)
+    assert key(rp_slider, [0.3, 0.1], 2.0, limits=other, **inputs) != base
+    heavier = rp_slider.with_payload(0.1)
+    assert key(heavier, [0.3, 0.1], 2.0, limits=limits, **inputs) != base
+    # A file cut short is designed again, not read.
+    next((tmp_path / "cache").glob("*.json")).write_text('{"posture": [0.3')
+    _, hit = motion_cache.designed_motion(rp_slider, [0.3, 0.1], 2.0, **inputs)
+    assert not hit
+
+
+def test_with_mass_scale_is_a_density_error(rp_slider):
+    heavier = rp_slider.with_mass_scale(1.2)
+    for original, scaled in zip(rp_slider.model.inertias, heavier.model.inertias, strict=True):
+        assert scaled.mass == pytest.approx(1.2 * original.mass, rel=1e-15)
+        np.testing.assert_allclose(scaled.lever, original.lever, rtol=0, atol=0)
+        np.testing.assert_allclose(scaled.inertia, 1.2 * original.inertia, rtol=1e-15)
+    assert rp_slider.model.inertias[1].mass == 1.0  # the original is unchanged
+    with pytest.raises(ai.InvalidArgument, match="scale"):
+        rp_slider.with_mass_scale(0.0)
+
+
+@pytest.mark.parametrize(
+    ("arguments", "flag"),
+    [
+        (["run", "--payload", "0.3"], "--payload: expected to go with --robot"),
+        (["run", "--robot", "ur5", "--payload", "-1"], "--payload: expected a finite number >= 0"),
+        (
+            ["run", "--robot", "ur5", "--mass-scale", "0"],
+            "--mass-scale: expected a finite number > 0",
+        ),
+        (
+            ["run", "--robot", "ur5", "--payload-com", "0", "0", "1"],
+            "--payload-com: expected to go with --payload",
+        ),
+        (
+            ["run", "--robot", "ur5", "--identify-limit", "speed=1"],
+            "--identify-limit: expected KEY=VALUE",
+        ),
+        (["run", "--robot", "ur5", "--identify-duration", "0"], "--identify-duration: expected"),
+        (
+            ["run", "--robot", "ur5", "--no-identify", "--identify-duration", "5"],
+            "--identify-duration",
+        ),
+        (["sweep", "--runs", "2"], "scenario: expected a scenario name, or --robot PATH"),
+        (["sweep", "paper", "--payload", "0.3"], "--payload: expected to go with --robot"),
+    ],
+)
+def test_the_arm_options_are_refused_by_flag_before_the_sizing(arguments, flag, capsys):
+    assert main([*arguments, "--no-progress"]) == 2
+    assert flag in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_run_robot_payload_identifies_first_and_the_second_run_reads_the_cache(tmp_path, capsys):
+    """A light 3R with an unknown 0.3 kg at the tool (half its links' mass): the first run
+    designs the motion, the second reads it; both hold the true force; without
+    identification the same arm presses harder, as the estimate reads the payload's weight
+    as force."""
+    urdf = tmp_path / "light3.urdf"
+    urdf.write_text(LIGHT_3R)
+    common = ["run", "--robot", str(urdf), "--payload", "0.3", "--duration", "4", "--no-progress"]
+    assert main([*common, "--out", str(tmp_path / "first")]) == 0
+    first = capsys.readouterr()
+    assert "identification motion designed (cached for the next run)" in first.err
+    assert main([*common, "--out", str(tmp_path / "second")]) == 0
+    assert "identification motion from the cache" in capsys.readouterr().err
+    assert main([*common, "--no-identify", "--out", str(tmp_path / "plain")]) == 0
+    assert "is not identified (--no-identify)" in capsys.readouterr().err
+    metrics = {
+        run: json.loads((tmp_path / run / "metrics.json").read_text())
+        for run in ("first", "second", "plain")
+    }
+    assert metrics["first"]["final_normal_force"] == metrics["second"]["final_normal_force"]
+    # 2 % of h_d: the issue's bound on a light arm; the fit leaves ~1e-5 (measured 1e-5).
+    assert metrics["first"]["final_force_error"] < 0.02
+    assert metrics["first"]["scenario"].endswith("-identified")
+    # The payload's weight along the normal (0.3 kg · 9.81 m/s² = 2.9 N against 5 N) is
+    # what the unidentified run presses too hard by, to the tenth.
+    plain = metrics["plain"]
+    assert plain["final_normal_force"] - 5.0 == pytest.approx(0.3 * 9.81, rel=0.1)
+    assert plain["final_normal_estimate"] == pytest.approx(5.0, rel=0.01)
