@@ -139,3 +139,36 @@ PLANAR_RPR = """<?xml version="1.0"?>
     <origin xyz="0.15 0 0"/></joint>
 </robot>
 """
+
+
+#: A SCARA: two revolute joints about z, a 0.2 m quill down, a wrist about z, and a tool
+#: tilted 20° about x, 6 cm off the flange (the unknown-tool case: a tool the task's
+#: normal does not line up with).
+SCARA_TILTED_TOOL = """<?xml version="1.0"?>
+<robot name="scara_tilted">
+  <link name="base"/>
+  <link name="arm1"><inertial><origin xyz="0.15 0 0"/><mass value="2.0"/>
+    <inertia ixx="2e-3" iyy="1.5e-2" izz="1.5e-2" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="arm2"><inertial><origin xyz="0.12 0 0"/><mass value="1.2"/>
+    <inertia ixx="1e-3" iyy="6e-3" izz="6e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="quill"><inertial><origin xyz="0 0 -0.1"/><mass value="0.4"/>
+    <inertia ixx="1.5e-3" iyy="1.5e-3" izz="5e-5" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="flange"><inertial><origin xyz="0.01 0 -0.02"/><mass value="0.2"/>
+    <inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="arm1"/>
+    <origin xyz="0 0 0.4"/><axis xyz="0 0 1"/>
+    <limit lower="-2.5" upper="2.5" effort="60" velocity="3"/></joint>
+  <joint name="j2" type="revolute"><parent link="arm1"/><child link="arm2"/>
+    <origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-2.5" upper="2.5" effort="30" velocity="3"/></joint>
+  <joint name="quill" type="prismatic"><parent link="arm2"/><child link="quill"/>
+    <origin xyz="0.25 0 0"/><axis xyz="0 0 -1"/>
+    <limit lower="0.0" upper="0.2" effort="100" velocity="0.5"/></joint>
+  <joint name="j4" type="revolute"><parent link="quill"/><child link="flange"/>
+    <origin xyz="0 0 -0.2"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="5" velocity="5"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="flange"/><child link="tool"/>
+    <origin xyz="0.02 0 -0.06" rpy="0.349 0 0"/></joint>
+</robot>
+"""

@@ -5,6 +5,8 @@ Tolerances are the issue's acceptance targets, relative to the set point h_d.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -102,3 +104,48 @@ def test_a_frictional_contact_plane_keeps_its_friction(plant):
             built.contact.friction if plant == "pinocchio" else built.options["surface_friction"]
         )
         assert friction == 0.3
+
+
+def _stiff_light_arm(tmp_path) -> ai.Robot:
+    """LIGHT_3R with 1.5 N m s/rad of viscous friction on its 0.1 kg last link: about
+    λ_max(B⁻¹ F) = 4.5e3 /s, beyond RK4's stability at 1 ms (as Tiago's wrist, 4.4e3 /s)."""
+    from .small_arms import LIGHT_3R
+
+    text = LIGHT_3R.replace(
+        '<limit lower="-2.5" upper="2.5" effort="5" velocity="5"/></joint>\n'
+        '  <joint name="tool_joint"',
+        '<limit lower="-2.5" upper="2.5" effort="5" velocity="5"/>'
+        '<dynamics damping="1.5"/></joint>\n  <joint name="tool_joint"',
+    )
+    assert 'damping="1.5"' in text
+    path = tmp_path / "stiff3.urdf"
+    path.write_text(text)
+    return ai.load_robot(path)
+
+
+def test_friction_too_stiff_for_rk4_is_warned_with_what_works(tmp_path):
+    """The warning's claims hold: RK4 at one step diverges, the substeps it names and the
+    implicit integrator hold the arm at rest (no warning either)."""
+    import re
+
+    from adaptive_interaction.simulation.plant import RK4_STABLE_STEP, friction_rate
+
+    robot = _stiff_light_arm(tmp_path)
+    q0 = np.array([0.0, 0.5, 0.5])
+    rate, index = friction_rate(robot, q0)
+    assert rate * 1e-3 > RK4_STABLE_STEP and robot.joint_names[index] == "j3"
+    plant = ai.simulation.PinocchioPlant(robot, None)
+    plant.reset(q0)
+    stiff = pytest.warns(ai.errors.StiffPlant, match=r"joint 'j3' \(1.5 N m s/rad\)")
+    with stiff as record, pytest.raises(ai.errors.SimulationDiverged):
+        for _ in range(500):
+            plant.step(np.zeros(3), 1e-3)
+    substeps = int(re.search(r"substeps >= (\d+)", str(record[0].message)).group(1))
+    for options in ({"substeps": substeps}, {"integrator": "implicit-euler"}):
+        plant = ai.simulation.PinocchioPlant(robot, None, **options)
+        plant.reset(q0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", ai.errors.StiffPlant)
+            for _ in range(500):
+                plant.step(np.zeros(3), 1e-3)
+        assert np.all(np.isfinite(plant.q)) and np.max(np.abs(plant.dq)) < 50.0

@@ -15,7 +15,7 @@ from adaptive_interaction.reference import ExcitationLimits
 from adaptive_interaction.reference.optimal_exciting import optimal_exciting_trajectory
 from adaptive_interaction.scenarios import motion_cache
 
-from .small_arms import LIGHT_3R, PLANAR_RPR, RP_SHORT_SLIDER
+from .small_arms import LIGHT_3R, RP_SHORT_SLIDER
 
 
 @pytest.fixture
@@ -177,3 +177,57 @@ def test_run_robot_payload_identifies_first_and_the_second_run_reads_the_cache(t
     plain = metrics["plain"]
     assert plain["final_normal_force"] - 5.0 == pytest.approx(0.3 * 9.81, rel=0.1)
     assert plain["final_normal_estimate"] == pytest.approx(5.0, rel=0.01)
+
+
+def test_the_default_tip_is_the_tool_before_a_gripper_s_joint():
+    """Z1's chain ends in a gripper jaw (``jointGripper``): the default tip is the
+    gripper's fixed part, and the jaw's joint is locked off the chain; a finger robot,
+    whose every joint is a finger's, keeps its fingertip."""
+    from .arms import source
+
+    z1 = ai.load_robot(source("z1"), lock_off_chain=True)
+    assert z1.tip_frame == "gripperStator" and z1.nv == 6
+    assert "jointGripper" in z1.locked_joints
+    assert ai.load_robot(source("so100"), lock_off_chain=True).tip_frame == "gripper"
+    assert ai.load_robot(source("finger-edu")).tip_frame == "finger_tip_link"
+
+
+def test_a_posture_the_drives_cannot_hold_is_refused_by_joint(tmp_path):
+    """The light 3R with a 0.1 N m shoulder: holding it out takes more than 80 % of that,
+    so no identification motion fits; the refusal names the joint and its torque."""
+    text = LIGHT_3R.replace(
+        '<origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>\n    <limit lower="-2.5" upper="2.5" '
+        'effort="5"',
+        '<origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>\n    <limit lower="-2.5" upper="2.5" '
+        'effort="0.1"',
+    )
+    assert 'effort="0.1"' in text
+    urdf = tmp_path / "weak3.urdf"
+    urdf.write_text(text)
+    task = ai.scenarios.arm_task(ai.load_robot(urdf), desired_force=1.0)
+    with pytest.raises(
+        ai.InvalidArgument, match=r"joint 'j2' needs .* of its URDF effort limit 0.1"
+    ):
+        ai.scenarios.fast_identification.first_motion(task, cache=False)
+
+
+def test_the_log_cholesky_law_holds_a_zero_friction_at_zero(tmp_path):
+    """Coulomb friction on one joint only (Tiago's torso has none): the law's map takes
+    max(θ, 0) for those entries (a logarithm of 0 does not exist) and π̂ stays physical."""
+    from .step_inputs import step_inputs
+
+    text = LIGHT_3R.replace(
+        '<axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="5" velocity="5"/></joint>',
+        '<axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="5" velocity="5"/>'
+        '<dynamics friction="0.1"/></joint>',
+    )
+    urdf = tmp_path / "dry3.urdf"
+    urdf.write_text(text)
+    regressor = ai.Regressor(ai.load_robot(urdf))
+    assert regressor.coulomb_friction
+    ctrl = ai.AdaptiveInteractionController(regressor, parametrization="log-cholesky")
+    for k in range(100):
+        ctrl.step(*step_inputs(3, seed=k), 1e-3)
+        assert ai.physical_violations(regressor, ctrl.theta_hat) == []
+    friction = ctrl.theta_hat[regressor.coulomb_offset : regressor.coulomb_offset + 3]
+    assert friction[0] > 0.0 and np.all(friction[1:] >= 0.0)

@@ -212,6 +212,12 @@ class DivergingDamping(UserWarning):
     (:meth:`~adaptive_interaction.control.Gains.for_robot` sizes ``K_D`` to the arm)."""
 
 
+class StiffPlant(UserWarning):
+    """A warning: the URDF's viscous friction is too stiff for the built-in plant's RK4 at
+    its step (``λ_max(B⁻¹ F) h`` beyond RK4's stability interval), so the simulation would
+    diverge; it names the joint, and the integrator or the substeps that work."""
+
+
 class UnresolvedContact(UserWarning):
     """A warning: gains were sized for a contact too stiff for the control rate to resolve
     (``ω_c dt > 1``): the force cannot be held on it at that rate."""

@@ -16,6 +16,7 @@ import numpy as np
 
 from .._validation import FloatArray, positive_diagonal
 from ..dynamics.log_cholesky import LogCholeskyMap
+from ..dynamics.physical import nonnegative_indices
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument
 from .gains import Gains
@@ -122,7 +123,12 @@ class LogCholeskyLaw:
                 "'log-cholesky'",
             )
         p = regressor.n_params
-        self.map = LogCholeskyMap(regressor)
+        # A friction or rotor inertia the URDF sets to 0 (Tiago's torso) has no logarithm:
+        # then those entries are max(θ, 0), which holds 0 and adapts once θ > 0.
+        nonnegative = np.asarray(initial_parameters, dtype=float)[nonnegative_indices(regressor)]
+        self.map = LogCholeskyMap(
+            regressor, nonnegative="clip" if np.any(nonnegative == 0) else "log"
+        )
         self.initial = self.map.to_coordinates(initial_parameters)
         self.theta = self.initial.copy()
         #: ``π(θ)`` of the current ``θ``, as :meth:`LogCholeskyMap.write_parameters` gives it

@@ -112,8 +112,10 @@ def load_robot(
     posture = _reference_posture(model, srdf, srdf_path)
     tip = tip_frame if tip_frame is not None else (spec.tip_frame if spec else None)
     if lock_off_chain:
-        chain_tip = frame_id(model, tip if tip is not None else default_tip(model, urdf))
-        locked |= off_chain_joints(model, chain_tip, locked)
+        # The tip chosen on the whole tree: once a gripper's joint is locked, its jaw would
+        # look like the chain's end.
+        tip = tip if tip is not None else default_tip(model, urdf)
+        locked |= off_chain_joints(model, frame_id(model, tip), locked)
     locked_values: dict[str, tuple[float, ...]] = {}
     if locked:
         model, visual, posture, locked_values = lock_joints(

@@ -13,6 +13,11 @@ from .model import frame_id
 
 #: Names a URDF's tool frame usually has, in order of preference (lower case, substrings).
 TOOL_FRAME_NAMES = ("tcp", "tool0", "tool", "end_effector", "eef", "ee_link", "tip")
+#: Names of a gripper's own joint (lower case, substrings): a last joint so named, on an
+#: arm whose other joints are not, moves a jaw, not the tool.
+GRIPPER_JOINT_NAMES = ("gripper", "jaw", "finger")
+#: Names of a gripper's moving parts (lower case, substrings), never its tool frame.
+JAW_NAMES = ("jaw", "finger", "mover")
 
 
 def default_tip(model: pin.Model, urdf: Path) -> str:
@@ -20,7 +25,11 @@ def default_tip(model: pin.Model, urdf: Path) -> str:
 
     Among the frames at the last joint that no other frame hangs from (the ends of its
     fixed links: a tool flange, finger pads), the first whose name looks like a tool frame
-    (:data:`TOOL_FRAME_NAMES`), else the last one.
+    (:data:`TOOL_FRAME_NAMES`), else the last one. Where that last joint is a gripper's
+    (its name in :data:`GRIPPER_JOINT_NAMES`: Z1's ``jointGripper`` after ``joint6``),
+    the tool is the gripper's fixed part: the same choice among the frames at the last
+    joint before the gripper's (Z1: ``gripperStator``); name the jaw's frame as the
+    tip to press with it.
 
     Raises:
         InvalidArgument: The model is a tree with several moving ends (legs, several
@@ -42,12 +51,33 @@ def default_tip(model: pin.Model, urdf: Path) -> str:
             f"ends, e.g. {names}",
             "none",
         )
-    candidates = ends[leaves[0]] or [model.frames[model.nframes - 1].name]
+    leaf = leaves[0]
+    candidates = ends[leaf] or [model.frames[model.nframes - 1].name]
+    parent = leaf
+    while parent > 0 and _is_gripper(model.names[parent]):  # up the gripper's own joints
+        parent = int(model.parents[parent])
+    if parent != leaf and parent > 0:
+        # The ends of the parent's fixed links, the gripper's joint and jaw left out.
+        fixed = [
+            i
+            for i, f in enumerate(model.frames)
+            if f.parentJoint == parent and f.type != pin.FrameType.JOINT
+        ]
+        hung_here = {model.frames[i].parentFrame for i in fixed}
+        candidates = [
+            model.frames[i].name
+            for i in fixed
+            if i not in hung_here and not any(p in model.frames[i].name.lower() for p in JAW_NAMES)
+        ] or candidates
     for pattern in TOOL_FRAME_NAMES:
         named = [name for name in candidates if pattern in name.lower()]
         if named:
             return named[0]
     return candidates[-1]
+
+
+def _is_gripper(joint_name: str) -> bool:
+    return any(pattern in joint_name.lower() for pattern in GRIPPER_JOINT_NAMES)
 
 
 def add_tool_point(model: pin.Model, tip_frame: str, offset: FloatArray) -> str:

@@ -25,6 +25,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import check_type, positive_scalar
@@ -214,7 +215,7 @@ def first_motion(
     height = min(FIRST_CLEARANCE, FIRST_CLEARANCE_OF_REACH * arm_reach(robot).reach)
     return designed_motion(
         robot,
-        _posture_above(task, task.initial_guess, normal, height),
+        _posture_above(task, task.initial_guess, normal, height, limits or ExcitationLimits()),
         duration,
         harmonics=OPTIMAL_HARMONICS,
         base_frequency=4.0 * np.pi / duration,  # two periods in the window, as the cache
@@ -226,18 +227,72 @@ def first_motion(
     )
 
 
+#: Tries of the identification posture: the height halved each time.
+POSTURE_TRIES = 4
+
+
 def _posture_above(
-    task: Scenario, guess: np.ndarray, normal: np.ndarray, height: float
+    task: Scenario, guess: np.ndarray, normal: np.ndarray, height: float, limits: ExcitationLimits
 ) -> np.ndarray:
-    """A configuration with the tip ``height`` above the path's start (halved, down to a
-    quarter, until the task's own IK reaches it from ``guess``)."""
+    """A configuration with the tip ``height`` above the path's start, halved (down to an
+    eighth) until the task's own IK reaches it from ``guess`` with every joint inside its
+    limits less the motion's margin (a slide near its end has no room to move)."""
     tracker = build_tracker(task)
-    error: UnreachableTarget | None = None
-    for _ in range(3):
+    margin = limits.per_joint(task.robot)[0]
+    model = task.robot.model
+    reason = ""
+    for _ in range(POSTURE_TRIES):
         try:
-            return tracker.solve(guess, task.path.start - height * normal)
+            q = tracker.solve(guess, task.path.start - height * normal)
         except UnreachableTarget as unreachable:
-            error, height = unreachable, 0.5 * height
+            reason, height = str(unreachable), 0.5 * height
+            continue
+        tight = _joint_without_room(task.robot, q, margin)
+        weak = _joint_too_weak(task.robot, q, limits.torque_fraction)
+        if tight is None and weak is None:
+            return q
+        if tight is not None:
+            j, i = tight
+            reason = (
+                f"joint {task.robot.joint_names[j]!r} at {q[i]:.4g}, within {margin[j]:.3g} of "
+                f"its limits [{model.lowerPositionLimit[i]:.4g}, "
+                f"{model.upperPositionLimit[i]:.4g}] {'m' if task.robot.prismatic[j] else 'rad'}"
+            )
+        else:
+            j, holding = weak  # type: ignore[misc]
+            reason = (
+                f"joint {task.robot.joint_names[j]!r} needs {holding:.3g} of its URDF effort "
+                f"limit {model.effortLimit[j]:.3g} to hold the arm there, over the "
+                f"{limits.torque_fraction:.0%} the motion may use (a real arm may have a "
+                "gravity spring its URDF lacks: Baxter's and PR2's shoulders)"
+            )
+        height *= 0.5
     raise InvalidArgument(
-        "task", "a pose above the path's start for the identification motion", str(error)
+        "task", "a pose above the path's start for the identification motion", reason
     )
+
+
+def _joint_too_weak(robot: Robot, q: np.ndarray, fraction: float) -> tuple[int, float] | None:
+    """``(velocity index, holding torque)`` of the first joint whose holding torque at
+    ``q`` exceeds ``fraction`` of its URDF effort limit (no motion would fit), or ``None``."""
+    model = robot.model
+    holding = np.abs(pin.computeGeneralizedGravity(model, model.createData(), q))
+    effort = np.asarray(model.effortLimit, dtype=float)
+    over = np.flatnonzero((effort > 0) & (holding > fraction * effort))
+    return (int(over[0]), float(holding[over[0]])) if over.size else None
+
+
+def _joint_without_room(robot: Robot, q: np.ndarray, margin: np.ndarray) -> tuple[int, int] | None:
+    """``(velocity index, position index)`` of the first joint of ``q`` within ``margin``
+    (nv,) of a position limit, or ``None``."""
+    model = robot.model
+    for joint in model.joints[1:]:
+        i, j = joint.idx_q, joint.idx_v
+        lower, upper = model.lowerPositionLimit[i], model.upperPositionLimit[i]
+        if (
+            joint.nq == 1
+            and np.isfinite(upper)
+            and not lower + margin[j] < q[i] < upper - margin[j]
+        ):
+            return j, i
+    return None

@@ -15,6 +15,7 @@ continuous joints), or semi-implicit Euler steps. Everything is deterministic.
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -22,13 +23,16 @@ import pinocchio as pin
 
 from .._validation import FloatArray, integer, positive_scalar, vector
 from ..control.gains import mass_matrix
-from ..errors import InvalidArgument, ModelError, SimulationDiverged
+from ..errors import InvalidArgument, ModelError, SimulationDiverged, StiffPlant
 from ..robot import Robot
 from .applied_torque import AppliedTorque
 from .integrators import StackedRK4, TwoJointRK4, rk4_on_manifold
 from .surfaces import Surface
 
 INTEGRATORS = ("rk4", "implicit-euler")
+#: RK4's stability interval on the negative real axis: a mode decaying at ``λ`` [1/s] is
+#: integrated stably with the step ``h`` only while ``λ h <= 2.785``.
+RK4_STABLE_STEP = 2.785
 #: Velocity scale of the built-in plant's smooth Coulomb law ``F_c tanh(q̇ / v_c)`` [rad/s].
 COULOMB_VELOCITY = 0.01
 
@@ -113,6 +117,7 @@ class PinocchioPlant:
             raise InvalidArgument("robot", "an adaptive_interaction.Robot", type(robot).__name__)
         self.substeps = substeps
         self.integrator = integrator
+        self._stiffness_checked = False  # (the friction's stiffness, at the first step)
         self._implicit_model: pin.Model | None = None
         self._implicit_data: pin.Data | None = None
         self.robot = robot
@@ -293,6 +298,9 @@ class PinocchioPlant:
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
         substeps = self.substeps if substeps is None else _substeps(substeps)
+        if not self._stiffness_checked:
+            self._stiffness_checked = True
+            _warn_stiff(self.robot, self.q, dt, substeps, self._integrator)
         before = self.q, self.dq
         self._integrate(tau, dt / substeps, substeps)
         if not math.isfinite(float(self.q.dot(self.q)) + float(self.dq.dot(self.dq))):
@@ -353,6 +361,48 @@ def _cause(robot: Robot, q: FloatArray) -> str:
     except ModelError as error:
         return str(error).removeprefix("robot: ")
     return "the torque or the step is too large"
+
+
+def friction_rate(robot: Robot, q: FloatArray) -> tuple[float, int]:
+    """``λ_max(B(q)⁻¹ F)`` [1/s], the fastest decay the viscous friction ``F`` (the URDF's
+    ``damping``) imposes at ``q``, and the velocity index of the joint its mode moves most.
+
+    Raises:
+        ModelError: ``B`` is singular (a joint moving no mass, named).
+    """
+    damping = np.asarray(robot.model.damping, dtype=float)
+    if not np.any(damping > 0):
+        return 0.0, 0
+    scale = np.sqrt(np.maximum(damping, 0.0))
+    inverse = np.linalg.inv(mass_matrix(robot, q))
+    eigenvalues, vectors = np.linalg.eigh(scale[:, None] * inverse * scale)
+    return float(eigenvalues[-1]), int(np.argmax(np.abs(vectors[:, -1])))
+
+
+def _warn_stiff(robot: Robot, q: FloatArray, dt: float, substeps: int, integrator: str) -> None:
+    """:class:`StiffPlant` when RK4's step ``dt / substeps`` is beyond its stability
+    interval for the URDF's friction at ``q`` (nothing for the implicit integrator, which
+    is stable whatever the friction, or where ``B`` is singular: the step names that)."""
+    if integrator != "rk4":
+        return
+    try:
+        rate, index = friction_rate(robot, q)
+    except (ModelError, np.linalg.LinAlgError):
+        return
+    h = dt / substeps
+    if rate * h <= RK4_STABLE_STEP:
+        return
+    joint = robot.joint_names[index] if index < len(robot.joint_names) else str(index)
+    unit = "N s/m" if robot.prismatic[index] else "N m s/rad"
+    warnings.warn(
+        f"plant: the viscous friction of {robot.name}'s joint {joint!r} "
+        f"({robot.model.damping[index]:g} {unit}) is too stiff for RK4 at a step of {h:g} s: "
+        f"λ_max(B⁻¹ F) h = {rate * h:.3g} > {RK4_STABLE_STEP} and the simulation diverges; "
+        f"integrator='implicit-euler' is stable for any friction, or substeps >= "
+        f"{math.ceil(rate * dt / (0.9 * RK4_STABLE_STEP))}",
+        StiffPlant,
+        stacklevel=3,
+    )
 
 
 def _substeps(value: object) -> int:
