@@ -229,5 +229,6 @@ def test_the_log_cholesky_law_holds_a_zero_friction_at_zero(tmp_path):
     for k in range(100):
         ctrl.step(*step_inputs(3, seed=k), 1e-3)
         assert ai.physical_violations(regressor, ctrl.theta_hat) == []
-    friction = ctrl.theta_hat[regressor.coulomb_offset : regressor.coulomb_offset + 3]
+    names = list(regressor.parameter_names)
+    friction = ctrl.theta_hat[[names.index(f"{joint}.fc") for joint in ("j1", "j2", "j3")]]
     assert friction[0] > 0.0 and np.all(friction[1:] >= 0.0)
