@@ -16,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 import adaptive_interaction as ai
+from adaptive_interaction.simulation.plant import friction_rate
 
 robot = ai.load_robot("ur5")
 model, data = robot.model, robot.model.createData()
@@ -37,6 +38,16 @@ def reference(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return Q0 + AMPLITUDE * s, AMPLITUDE * OMEGA * c, -AMPLITUDE * OMEGA**2 * s
 
 
+# The explicit velocity step below is stable while DT · λ_max(B⁻¹ F) < 2. Another URDF's
+# friction can be stiffer (Tiago's wrist: 4.4 at 1 kHz): this loop then diverges, and the
+# library's plant, which takes the friction implicitly, is the one to use.
+rate, joint = friction_rate(robot, Q0)
+if rate * DT >= 2.0:
+    raise SystemExit(
+        f"{robot.name}: joint {robot.joint_names[joint]!r}'s viscous friction is too stiff "
+        f"for this loop's explicit step (DT λ_max(B⁻¹ F) = {rate * DT:.3g} >= 2); use "
+        "ai.simulation.PinocchioPlant(robot, None, integrator='implicit-euler')"
+    )
 q, dq = Q0.copy(), AMPLITUDE * OMEGA  # start on the reference: q_d(0), q̇_d(0)
 ctrl.check_observability(Q0)  # condition (18): raises ai.NotObservable if S J loses rank
 errors = []

@@ -93,8 +93,9 @@ def test_the_log_cholesky_law_adapts_the_others_and_keeps_the_massless_body_at_z
 def test_identification_first_on_an_arm_with_a_massless_link(regressor, tmp_path):
     """``identification_first`` on ``arm_task`` of that arm with an unknown 0.1 kg payload
     (it used to be refused: the log-Cholesky law needed a mass on every body). Measured:
-    held-out torque error 2.0e4× smaller, force 8.3e-6 and estimate 9.5e-7 of h_d, the
-    massless body exactly zero at every logged step. Bounds: issue #16's must-shows."""
+    held-out torque error 1.2e6× smaller, force 1.1e-6 and estimate 9.5e-7 of h_d (the plant
+    on RK4), the massless body exactly zero at every logged step. Bounds: the
+    identification targets (tests/must_shows.py)."""
     from pathlib import Path
 
     from adaptive_interaction.analysis.metrics import all_metrics
@@ -107,9 +108,9 @@ def test_identification_first_on_an_arm_with_a_massless_link(regressor, tmp_path
     np.testing.assert_array_equal(log.theta_hat[:, 10:20], 0.0)
     # docs/your-arm.md quotes this run.
     text = (Path(__file__).resolve().parents[1] / "docs" / "your-arm.md").read_text()
-    assert "9.6e4 times smaller and the force within\n2.5e-6 of the set point" in text
-    assert f"{m['torque_error_reduction']:.1e}".startswith("9.6e+04")
-    assert f"{m['final_force_error']:.1e}" == "2.5e-06"
+    assert "1.2e6 times smaller and the force within\n1.1e-6 of the set point" in text
+    assert f"{m['torque_error_reduction']:.1e}".startswith("1.2e+06")
+    assert f"{m['final_force_error']:.1e}" == "1.1e-06"
 
 
 @pytest.mark.slow

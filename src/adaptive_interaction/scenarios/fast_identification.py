@@ -35,6 +35,7 @@ from ..errors import InvalidArgument, UnreachableTarget
 from ..reference import ExcitationLimits, ExcitingTrajectory
 from ..robot import Robot
 from ..simulation import Scenario
+from ..simulation.plant import accurate_integrator
 from ..simulation.run import build_tracker
 from ..simulation.surfaces import ContactPlane
 from .excitation_cache import OPTIMAL_HARMONICS, cached_trajectory
@@ -141,11 +142,12 @@ def identification_first(
     the arm reaches it). The free phase runs the log-Cholesky law (8) with ``ĥ`` held
     (``Phase.IDENTIFY``), ``K_π`` at :data:`FIRST_ADAPTATION_RATE`, then ``π̂`` becomes the
     physical least-squares fit of the recorded motion; then the approach (3 s), a 1 s rest
-    and ``task``. Designing the motion is the slow part (one to three minutes: the
-    optimiser's 20 starts and 60 SLSQP iterations); it is cached by the arm's model and
-    the design's inputs (:mod:`.motion_cache`), so the next call on the same arm and task
-    takes none of it. Every moving body needs a mass (the log-Cholesky law adapts its
-    logarithm).
+    and ``task``. The simulated arm is integrated by RK4 where its friction allows it in
+    a few substeps (:func:`~adaptive_interaction.simulation.plant.accurate_integrator`).
+    Designing the motion is the slow part (one to three minutes: the optimiser's 20
+    starts and 60 SLSQP iterations); it is cached by the arm's model and the design's
+    inputs (:mod:`.motion_cache`), so the next call on the same arm and task takes none
+    of it. Every moving body needs a mass (the log-Cholesky law adapts its logarithm).
 
     Args:
         task: A contact task on a :class:`~adaptive_interaction.simulation.ContactPlane`
@@ -185,6 +187,11 @@ def identification_first(
         free_phase=Phase.IDENTIFY,
         excitation_window=min(FIRST_EXCITATION_WINDOW, free.duration),
     )
+    # The fit needs the simulated arm to follow the continuous dynamics: RK4 where the
+    # friction allows it in a few substeps (semi-implicit Euler biases the fit).
+    integration = accurate_integrator(plant, free.posture, task.dt)
+    if integration is not None:
+        base = base.replace(integrator=integration[0], physics_substeps=integration[1])
     return _identifying(base, free, FIRST_ADAPTATION_RATE, weighted=True).replace(
         name=f"{task.name}-identified",
         description=f"{task.description}; identified first ({free.duration:g} s of motion)",

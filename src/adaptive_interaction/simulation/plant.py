@@ -363,20 +363,48 @@ def _cause(robot: Robot, q: FloatArray) -> str:
     return "the torque or the step is too large"
 
 
-def friction_rate(robot: Robot, q: FloatArray) -> tuple[float, int]:
+def friction_rate(
+    robot: Robot, q: FloatArray, coulomb_velocity: float | None = None
+) -> tuple[float, int]:
     """``λ_max(B(q)⁻¹ F)`` [1/s], the fastest decay the viscous friction ``F`` (the URDF's
     ``damping``) imposes at ``q``, and the velocity index of the joint its mode moves most.
+    With ``coulomb_velocity`` [rad/s], ``F`` also holds the slope ``F_c / v_c`` of the
+    smooth Coulomb law at rest (the stiffest it gets).
 
     Raises:
         ModelError: ``B`` is singular (a joint moving no mass, named).
     """
     damping = np.asarray(robot.model.damping, dtype=float)
+    if coulomb_velocity is not None:
+        damping = damping + np.asarray(robot.model.friction, dtype=float) / coulomb_velocity
     if not np.any(damping > 0):
         return 0.0, 0
     scale = np.sqrt(np.maximum(damping, 0.0))
     inverse = np.linalg.inv(mass_matrix(robot, q))
     eigenvalues, vectors = np.linalg.eigh(scale[:, None] * inverse * scale)
     return float(eigenvalues[-1]), int(np.argmax(np.abs(vectors[:, -1])))
+
+
+#: The most RK4 substeps :func:`accurate_integrator` takes before it keeps semi-implicit
+#: Euler (stable for any friction, but first-order: it biases a batch fit).
+MAX_RK4_SUBSTEPS = 16
+
+
+def accurate_integrator(robot: Robot, q: FloatArray, dt: float) -> tuple[str, int] | None:
+    """``("rk4", substeps)`` that integrate ``robot``'s friction at ``q`` stably at the
+    period ``dt`` [s] (its viscous and its smooth Coulomb law at rest: 90 % of RK4's
+    interval), or ``None`` where that takes more than :data:`MAX_RK4_SUBSTEPS`.
+
+    A batch fit of the simulated motion needs the plant to follow the model's continuous
+    dynamics: on a Kinova with an unknown 0.3 kg, semi-implicit Euler at 4 substeps left
+    the fit 3.7 times better than the URDF (16 substeps: 15 times), RK4 at one step 2.4e5.
+    """
+    try:
+        rate, _ = friction_rate(robot, q, COULOMB_VELOCITY)
+    except (ModelError, np.linalg.LinAlgError):
+        return None
+    substeps = max(1, math.ceil(rate * dt / (0.9 * RK4_STABLE_STEP)))
+    return ("rk4", substeps) if substeps <= MAX_RK4_SUBSTEPS else None
 
 
 def _warn_stiff(robot: Robot, q: FloatArray, dt: float, substeps: int, integrator: str) -> None:

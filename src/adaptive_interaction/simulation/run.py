@@ -302,16 +302,15 @@ def batch_identification(
 
 
 def boxed_fit(ctrl: AdaptiveInteractionController, parameters: FloatArray) -> FloatArray:
-    """A fit's ``π̂`` in the controller's parameter box, as law (8) would keep it. With
-    the log-Cholesky law, whose ``π̂`` must stay physical, and where projecting the fit
-    onto the box breaks that (a body's pseudo-inertia no longer positive definite), the
-    point toward the fit from the current ``π̂`` that the box allows instead
-    (:meth:`~adaptive_interaction.control.Safeguards.toward`)."""
-    safeguards = ctrl.safeguards
-    boxed = safeguards.in_box(parameters)
-    if ctrl.parametrization == "log-cholesky" and physical_violations(ctrl.regressor, boxed):
-        boxed = safeguards.toward(ctrl.theta_hat, parameters)
-    return boxed
+    """A fit's ``π̂`` in the controller's parameter box, as law (8) would keep it: the
+    point toward the fit from the current ``π̂`` that the box allows
+    (:meth:`~adaptive_interaction.control.Safeguards.toward`; the fit itself where it is
+    inside). Projecting the fit onto the box instead moves the parameters it leaves the
+    box by without those they are correlated with: on Tiago the torso's Coulomb friction
+    clamped to the box's 1 N took the held-out torque error from 0.63 to 4.1 N m (the
+    step toward: 0.16), and with the log-Cholesky law it can break a body's
+    pseudo-inertia; the step keeps ``π̂`` physical where both ends are."""
+    return ctrl.safeguards.toward(ctrl.theta_hat, parameters)
 
 
 class _Run:
