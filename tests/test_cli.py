@@ -135,3 +135,13 @@ def test_a_run_that_has_not_settled_says_so(tmp_path, capsys):
     sensed = {**held, "final_force_error": 0.2, "final_normal_estimate": 5.0}
     assert "inside the estimate's error bar" in _settling_note({**sensed, "final_error_bound": 1.5})
     assert "beyond the estimate's error bar" in _settling_note({**sensed, "final_error_bound": 0.5})
+    # The estimate off the set point by more than 5 %: the loop had not settled, whatever
+    # stiction hides (Z1's 13 % went unsaid).
+    moving = {**held, "final_force_error": 0.09, "final_normal_estimate": 5.6}
+    assert "had not settled" in _settling_note(moving) and "the estimate 12.0%" in (
+        _settling_note(moving)
+    )
+    # Stiction beyond the set point (Allegro's ±300 N against 5 N) is said, on its own line.
+    stuck = {**held, "final_stiction_bound": 300.0, "final_force_error": 0.5}
+    notes = _settling_note({**stuck, "final_normal_estimate": 5.0}).splitlines()
+    assert len(notes) == 1 and "stiction leaves the estimate 300 N uncertain" in notes[0]

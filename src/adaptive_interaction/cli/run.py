@@ -27,28 +27,52 @@ UNSETTLED_FORCE_ERROR = 0.05
 
 
 def _settling_note(metrics: dict[str, Any]) -> str:
-    """A line when the final normal force is off its set point by more than 5 % of ``h_d``
-    and more than joint stiction can hide ("" otherwise). If the estimate, which the force
-    loop (19) regulates, is off too, the run ended before the loop settled (a stiffer
-    surface, a shorter ``--duration``); if it holds the set point, the true force is off
-    by what the estimate cannot see (inside its error bar when that covers it)."""
+    """The notes a run's end deserves, one per line ("" when none applies):
+
+    * joint stiction hides more than the set point (``final_stiction_bound`` > ``h_d``):
+      the estimate cannot tell the pressed force to better than that;
+    * the loop had not settled: the estimate, which the force loop (19) regulates, is off
+      the set point by more than 5 % of ``h_d`` (a stiffer surface, a shorter
+      ``--duration``; without the estimate in the metrics, the true force off by more than
+      5 % and more than stiction can hide);
+    * the estimate holds the set point but the true force is off by more than 5 % and more
+      than stiction hides: what the estimate cannot see, inside its error bar or beyond.
+    """
     error, force = metrics.get("final_force_error"), metrics.get("desired_force")
-    if error is None or force is None or not error > UNSETTLED_FORCE_ERROR:
+    if error is None or force is None:
         return ""
-    if error * force <= metrics.get("final_stiction_bound", 0.0):
-        return ""
+    notes = []
+    stiction = metrics.get("final_stiction_bound", 0.0)
+    if stiction > force:
+        notes.append(
+            f"note: joint stiction leaves the estimate {stiction:.3g} N uncertain, more than "
+            f"the set point {force:g} N: the force it regulates can be that far from the one "
+            "pressed (the URDF's Coulomb friction; a larger set point or a joint torque "
+            "sensor would tell them apart)"
+        )
     estimate = metrics.get("final_normal_estimate")
-    if estimate is not None and abs(estimate - force) <= UNSETTLED_FORCE_ERROR * force:
+    off = error > UNSETTLED_FORCE_ERROR and error * force > stiction
+    if estimate is not None and abs(estimate - force) > UNSETTLED_FORCE_ERROR * force:
+        notes.append(_unsettled(error, abs(estimate - force) / force))
+    elif estimate is None and off:
+        notes.append(_unsettled(error, None))
+    elif off:
         bound = metrics.get("final_error_bound", 0.0)
         inside = "inside" if error * force <= bound else "beyond"
-        return (
+        notes.append(
             f"note: the estimate holds the set point but the true force is {error:.1%} of "
             f"it off, {inside} the estimate's error bar ({bound:.3g} N: stiction, model, "
             "drives and noise): see the warnings before the task"
         )
+    return "\n".join(notes)
+
+
+def _unsettled(error: float, estimate_error: float | None) -> str:
+    estimate = "" if estimate_error is None else f", the estimate {estimate_error:.1%}"
     return (
         f"note: the force had not settled when the run ended (final error {error:.1%} of "
-        "the set point): a longer --duration lets it settle; a stiffer surface settles slower"
+        f"the set point{estimate}): a longer --duration lets it settle; a stiffer surface "
+        "settles slower"
     )
 
 
