@@ -30,14 +30,16 @@ from ..errors import AdaptiveInteractionError, InvalidArgument, MeshesMissing, S
 from ..robot import Robot, load_robot, robot_names
 from ..robot.registry import resolve
 from ..simulation import Log, Scenario
+from .scene_legend import (
+    ESTIMATED_FORCE_COLOR,
+    PATH_COLOR,
+    PHASE_COLORS,
+    TRAIL_COLOR,
+    TRUE_FORCE_COLOR,
+    with_legend,
+)
 from .skeleton import skeleton_geometry
 
-#: Colour of the tip marker per controller phase (RGB hex).
-PHASE_COLORS = {"free": 0x00CCCC, "contact": 0xAA44FF, "identify": 0x22AA44, "fixed": 0x888888}
-TRUE_FORCE_COLOR = 0xDD2222
-ESTIMATED_FORCE_COLOR = 0xFFCC00
-TRAIL_COLOR = 0xFFFFFF
-PATH_COLOR = 0x000000
 #: The true and the estimated force arrows are drawn this far and twice as far from the tip
 #: [m], along the path, so that both stay visible when they agree and neither hides inside
 #: the last link.
@@ -428,39 +430,12 @@ def record(
     with contextlib.redirect_stdout(io.StringIO()), SceneView(drawn, scenario) as view:
         view.update(log.q[0], log.h[0], log.h_hat[0], str(log.phase[0]), force=True)
         view.animate(log, fps=fps)
-        html = _with_legend(view.viewer.static_html(), view.force_scale)
+        html = with_legend(view.viewer.static_html(), view.force_scale)
     try:
         path.write_text(html)
     except OSError as error:
         raise InvalidArgument("path", "a writable file", f"{path}: {error.strerror}") from error
     return path
-
-
-def _color(value: int) -> str:
-    return f"#{value:06x}"
-
-
-def _with_legend(html: str, force_scale: float) -> str:
-    """``html`` with a fixed box, top left, naming each colour of the scene."""
-    entries = [
-        (TRUE_FORCE_COLOR, f"true contact force ({1e3 * force_scale:.3g} mm/N)"),
-        (ESTIMATED_FORCE_COLOR, f"estimated force ({1e3 * force_scale:.3g} mm/N)"),
-        (PATH_COLOR, "desired path"),
-        (TRAIL_COLOR, "tip trail"),
-        *((color, f"tip: {phase} phase") for phase, color in PHASE_COLORS.items()),
-    ]
-    rows = "".join(
-        f'<div><span style="display:inline-block;width:12px;height:12px;margin-right:6px;'
-        f'background:{_color(color)};border:1px solid #666"></span>{text}</div>'
-        for color, text in entries
-    )
-    legend = (
-        '<div id="replay-legend" style="position:fixed;top:8px;left:8px;z-index:10;'
-        "background:rgba(255,255,255,0.85);padding:6px 8px;font:12px sans-serif;"
-        f'border-radius:4px">{rows}</div>'
-    )
-    head, body_end, tail = html.rpartition("</body>")
-    return f"{head}{legend}{body_end}{tail}" if body_end else html + legend
 
 
 def live_monitor(view: SceneView, speed: float = 1.0) -> Any:

@@ -45,6 +45,12 @@ def _add_robot_options(run_parser: argparse.ArgumentParser) -> None:
         "--stiffness", type=float, help="with --robot: surface stiffness [N/m] (5000)"
     )
     run_parser.add_argument("--duration", type=float, help="with --robot: contact task [s] (7.5)")
+    _add_model_error_options(run_parser)
+
+
+def _add_model_error_options(run_parser: argparse.ArgumentParser) -> None:
+    """``--robot``'s arm as it really is (``--payload``, ``--mass-scale``) and the
+    identification that answers it (``--identify`` and its motion's options)."""
     run_parser.add_argument(
         "--payload",
         type=float,

@@ -112,17 +112,8 @@ def run(
         from ..analysis.viz import drawable
 
         drawn = drawable(scenario.robot)
-    if viz:
-        from ..analysis.viz import SceneView, live_monitor
-
-        view = SceneView(scenario.robot, scenario)
-        print(f"meshcat viewer: {view.url}  (streaming at {speed:g}× real time)", flush=True)
-        try:
-            log = _simulate(scenario, show_progress, live_monitor(view, speed))
-        finally:
-            view.close()
-    else:
-        log = _simulate(scenario, show_progress)
+    log = _simulate_viewed(scenario, show_progress, speed) if viz else None
+    log = _simulate(scenario, show_progress) if log is None else log
     robot = scenario.robot
     metrics = {
         "plant": scenario.plant,
@@ -176,6 +167,18 @@ def run(
 
         print(f"wrote {record_replay(log, scenario, out / 'replay.html', robot=drawn)}")
     return metrics
+
+
+def _simulate_viewed(scenario: Scenario, show_progress: bool, speed: float) -> Log:
+    """The run streamed to a meshcat viewer at ``speed`` times real time (its URL printed)."""
+    from ..analysis.viz import SceneView, live_monitor
+
+    view = SceneView(scenario.robot, scenario)
+    print(f"meshcat viewer: {view.url}  (streaming at {speed:g}× real time)", flush=True)
+    try:
+        return _simulate(scenario, show_progress, live_monitor(view, speed))
+    finally:
+        view.close()
 
 
 def _identified_model(log: Log, scenario: Scenario, out: Path) -> dict[str, Any]:

@@ -314,18 +314,13 @@ def optimal_exciting_trajectory(
             cache[key] = (cost, np.concatenate(list(margins.values())))
         return cache[key]
 
-    rng = np.random.default_rng(seed)
     total = starts + max_iterations
     report = progress if progress is not None else (lambda done, total: None)
-    candidates = []
     try:
-        for start in range(starts):
-            candidates.append(_scaled_start(rng, shape, evaluate))
-            report(start + 1, total)
+        x0 = _best_start(np.random.default_rng(seed), shape, evaluate, starts, total, report)
     except _NoRoom:
         at_rest = limit_margins(robot, build(np.zeros(2 * robot.nv * harmonics)), limits, surface)
         raise InvalidArgument("limits", *_tightest(robot, q0, at_rest, limits)) from None
-    x0 = min(candidates, key=lambda x: evaluate(x)[0])
     iterations = [starts]
 
     def iterated(_: FloatArray) -> None:
@@ -350,6 +345,22 @@ def optimal_exciting_trajectory(
             break
         best = 0.98 * best
     return trajectory, excitation_quality(base, trajectory)
+
+
+def _best_start(
+    rng: np.random.Generator,
+    shape: tuple[int, int],
+    evaluate: Callable[[FloatArray], tuple[float, FloatArray]],
+    starts: int,
+    total: int,
+    report: Callable[[int, int], None],
+) -> FloatArray:
+    """The best of ``starts`` random starts (:func:`_scaled_start`), each reported."""
+    candidates = []
+    for start in range(starts):
+        candidates.append(_scaled_start(rng, shape, evaluate))
+        report(start + 1, total)
+    return min(candidates, key=lambda x: evaluate(x)[0])
 
 
 def _scaled_start(
