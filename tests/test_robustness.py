@@ -253,6 +253,14 @@ def test_sweep_runs_through_any_executor() -> None:
     assert isinstance(result, SweepResult) and len(result.runs) == 2
     direct = run_variant("paper", Variant.draw(1, 5), safeguards=True)
     assert result.runs[1]["final_force_error"] == direct["final_force_error"]
+    assert direct["warnings"] == []  # (nothing to warn of in this variant)
+    # K_D 200 times the paper's is too heavy for the arm at 1 kHz: the run says so in its
+    # outcome, not on the console.
+    paper = ai.scenarios.get("paper")
+    g = paper.gains
+    heavy = ai.Gains(k_d=200 * np.asarray(g.k_d), lam=g.lam, k_pi=g.k_pi, k_h=g.k_h)
+    outcome = run_variant(paper.replace(gains=heavy, task_duration=0.3), Variant.draw(1, 5))
+    assert any(text.startswith("DivergingDamping: ") for text in outcome["warnings"])
     summary = result.summary()
     assert summary["runs"] == 2 and summary["diverged"] == result.diverged
     assert "| final force error |" in result.table()
@@ -391,3 +399,10 @@ def test_the_sweep_summary_counts_the_runs_inside_their_bound() -> None:
     table = result.table()
     assert "| true force inside the reported bound | 75 % of runs |" in table
     assert "| the same, runs without a mid-task payload | 50 % of runs |" in table
+    assert summary["warned_runs"] == {} and "Runs warned" not in table
+    # A worker's warnings are kept in its outcome and counted once per run and kind.
+    runs[0]["warnings"] = ["InfeasibleForce: a", "InfeasibleForce: b", "IdentificationRejected: c"]
+    runs[1]["warnings"] = ["InfeasibleForce: a"]
+    warned = SweepResult(scenario="paper", seed=0, safeguards=True, runs=runs)
+    assert warned.summary()["warned_runs"] == {"IdentificationRejected": 1, "InfeasibleForce": 2}
+    assert "InfeasibleForce in 2" in warned.table()

@@ -117,6 +117,27 @@ def test_with_mass_scale_is_a_density_error(rp_slider):
         rp_slider.with_mass_scale(0.0)
 
 
+def test_a_urdf_without_limits_is_an_unlimited_joint():
+    """The double pendulum's URDF writes ``lower=upper=0``, ``velocity=0``, ``effort=0``:
+    no limits (the task treats them so); the motion's bounds then are the caps alone, not
+    a zero margin and a zero speed (which divided by zero)."""
+    from adaptive_interaction.reference.optimal_exciting import limit_margins
+
+    from .arms import load
+
+    robot = load("double-pendulum-simple")
+    np.testing.assert_array_equal(robot.model.upperPositionLimit, 0.0)
+    margin = ExcitationLimits().per_joint(robot)[0]
+    np.testing.assert_array_equal(margin, 0.1)
+    motion = ai.ExcitingTrajectory.random(
+        robot.reference_posture, duration=2.0, amplitude=0.3, base_frequency=1.0, seed=0
+    )
+    with np.errstate(all="raise"):
+        margins = limit_margins(robot, motion, ExcitationLimits())
+    assert np.all(margins["position"] == 1.0) and np.all(np.isfinite(margins["velocity"]))
+    assert np.all(margins["velocity"] < 1.0)  # the 2 rad/s cap, not an infinite margin
+
+
 @pytest.mark.parametrize(
     ("arguments", "flag"),
     [
@@ -128,19 +149,43 @@ def test_with_mass_scale_is_a_density_error(rp_slider):
         ),
         (
             ["run", "--robot", "ur5", "--payload-com", "0", "0", "1"],
-            "--payload-com: expected to go with --payload",
+            "--payload-com: expected to go with a --payload > 0, got no --payload",
         ),
         (
-            ["run", "--robot", "ur5", "--identify-limit", "speed=1"],
+            ["run", "--robot", "ur5", "--payload", "0.1", "--identify-limit", "speed=1"],
             "--identify-limit: expected KEY=VALUE",
         ),
-        (["run", "--robot", "ur5", "--identify-duration", "0"], "--identify-duration: expected"),
+        (
+            ["run", "--robot", "ur5", "--payload", "0.1", "--identify-duration", "0"],
+            "--identify-duration: expected a finite",
+        ),
         (
             ["run", "--robot", "ur5", "--no-identify", "--identify-duration", "5"],
             "--identify-duration",
         ),
         (["sweep", "--runs", "2"], "scenario: expected a scenario name, or --robot PATH"),
         (["sweep", "paper", "--payload", "0.3"], "--payload: expected to go with --robot"),
+        (["sweep", "--robot", "ur5", "--runs", "0"], "--runs: expected an integer >= 1"),
+        (
+            ["run", "--robot", "ur5", "--identify-duration", "5"],
+            "--identify-duration: expected an identification",
+        ),
+        (
+            ["run", "--robot", "ur5", "--identify-limit", "clearance=0.1"],
+            "--identify-limit: expected an identification",
+        ),
+        (
+            ["run", "--robot", "ur5", "--payload", "0", "--payload-com", "0", "0", "1"],
+            "got --payload 0",
+        ),
+        (
+            ["run", "--robot", "ur5", "--payload", "0.1", "--payload-com", "0", "0", "nan"],
+            "--payload-com: expected three finite",
+        ),
+        (
+            ["run", "--robot", "ur5", "--payload", "0.1", "--identify-limit", "position_margin=-1"],
+            "--identify-limit: expected position_margin a number > 0",
+        ),
     ],
 )
 def test_the_arm_options_are_refused_by_flag_before_the_sizing(arguments, flag, capsys):

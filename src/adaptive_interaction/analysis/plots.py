@@ -255,7 +255,10 @@ def parameters_figure(log: Log, scenario: Scenario) -> Figure:
     for b, name in enumerate(body_names(scenario.robot.model)):
         (line,) = top.plot(t, log.theta_hat[:, 10 * b], lw=1.4, label=name)
         top.axhline(truth[10 * b], color=line.get_color(), ls="--", lw=0.8)
-    top.set(ylabel="mass [kg]", title=f"{scenario.name}: estimated parameters (dashed: true)")
+    top.set(
+        ylabel="mass [kg]",
+        title=f"{scenario.name}: estimated masses (dashed: true; not each one identifiable)",
+    )
     top.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize="small")
     top.grid(alpha=0.3)
     matrix = BaseParameters.of(regressor).matrix
@@ -268,7 +271,7 @@ def parameters_figure(log: Log, scenario: Scenario) -> Figure:
     bottom.set(
         xlabel="time from task start [s]",
         ylabel=r"$|\hat\beta - \beta| / |\beta|$",
-        title=f"the {matrix.shape[0]} base parameters",
+        title=f"the {matrix.shape[0]} base parameters: what a motion determines",
     )
     bottom.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize="small")
     bottom.grid(alpha=0.3, which="both")

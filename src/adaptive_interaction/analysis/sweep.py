@@ -20,6 +20,7 @@ from __future__ import annotations
 import json
 import math
 import multiprocessing
+import warnings
 from collections.abc import Callable
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
@@ -251,10 +252,17 @@ def run_variant(
     base = scenarios.get(scenario) if isinstance(scenario, str) else scenario
     scenario = apply_variant(base, variant, safeguards, plant)
     outcome: dict[str, Any] = {"variant": asdict(variant), "diverged": False, "reason": ""}
-    try:
-        log = simulate(scenario)
-    except AdaptiveInteractionError as error:
-        outcome.update(diverged=True, reason=f"{type(error).__name__}: {error}")
+    # A worker's warnings go into its outcome (a pool would print them raw, with the
+    # worker's source lines, once per run), each kind and text once.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            log = simulate(scenario)
+        except AdaptiveInteractionError as error:
+            outcome.update(diverged=True, reason=f"{type(error).__name__}: {error}")
+            log = None
+    outcome["warnings"] = list(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
+    if log is None:
         return outcome
     top_speed = float(np.max(np.abs(log.dq)))
     if not math.isfinite(top_speed) or top_speed > SPEED_BOUND:
@@ -342,6 +350,11 @@ class SweepResult:
                 if values.size
                 else None
             )
+        warned: dict[str, int] = {}
+        for run in self.runs:
+            for kind in {text.split(":", 1)[0] for text in run.get("warnings", [])}:
+                warned[kind] = warned.get(kind, 0) + 1
+        summary["warned_runs"] = dict(sorted(warned.items()))
         return summary
 
     def table(self) -> str:
@@ -365,7 +378,7 @@ class SweepResult:
             ),
             "final_estimate_error": ("final estimation error (tared)", 100.0, "%"),
             "final_error_bound": ("reported bound (stiction + model + noise)", 100.0, "%"),
-            "max_tracking_error": ("max joint tracking error", 1.0, " rad"),
+            "max_tracking_error": ("max joint tracking error", 1.0, " rad|m"),
             "time_to_contact": ("time to contact", 1.0, " s"),
         }
         for key, (label, factor, unit) in units.items():
@@ -381,6 +394,9 @@ class SweepResult:
         ):
             if summary[key] is not None:
                 lines.append(f"| {label} | {100 * summary[key]:.3g} % of runs | | |")
+        if summary["warned_runs"]:
+            counts = ", ".join(f"{kind} in {n}" for kind, n in summary["warned_runs"].items())
+            lines += ["", f"Runs warned (each run's warnings are in the JSON): {counts}."]
         return "\n".join(lines)
 
     def save(self, path: str | Path) -> Path:

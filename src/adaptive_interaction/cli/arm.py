@@ -65,7 +65,7 @@ def user_robot_scenario(options: ArmOptions, show_progress: bool = True) -> Scen
     The joints that do not move the tip are locked at their reference value; ``lock``
     adds ``JOINT=VALUE`` locks."""
     identify = options.model_is_wrong if options.identify is None else options.identify
-    limits = _limits(options.identify_limits)  # refused before the seconds of sizing
+    limits = excitation_limits(options.identify_limits)  # before the seconds of sizing
     arm = load_robot(
         options.robot,
         tip_frame=options.tip_frame,
@@ -119,8 +119,9 @@ def _plant(arm: Robot, options: ArmOptions) -> Robot:
     return plant
 
 
-def _limits(items: Sequence[str]) -> ExcitationLimits | None:
-    """``["KEY=VALUE", ...]`` as :class:`ExcitationLimits` (``None``: the defaults)."""
+def excitation_limits(items: Sequence[str]) -> ExcitationLimits | None:
+    """``["KEY=VALUE", ...]`` (``--identify-limit``) as :class:`ExcitationLimits`
+    (``None``: the defaults); a bad key or value is refused by the flag."""
     if not items:
         return None
     values: dict[str, float] = {}
@@ -132,7 +133,13 @@ def _limits(items: Sequence[str]) -> ExcitationLimits | None:
             values[key] = float(value)
         except ValueError:
             raise InvalidArgument("--identify-limit", "KEY=VALUE with a number", item) from None
-    return ExcitationLimits(**values)
+    try:
+        return ExcitationLimits(**values)
+    except InvalidArgument as error:
+        expected = f"{error.argument} {error.expected}"
+        raise InvalidArgument(
+            "--identify-limit", expected, f"{error.argument}={error.received}"
+        ) from None
 
 
 def _lock_values(locks: Sequence[str]) -> dict[str, float | None]:

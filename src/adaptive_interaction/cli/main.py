@@ -13,12 +13,12 @@ from pathlib import Path
 from .. import scenarios
 from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..simulation import DriveError, Scenario
-from .arm import ArmOptions, user_robot_scenario
+from .arm import ArmOptions, excitation_limits, user_robot_scenario
 from .bench import run_bench
 from .franka import run_franka
 from .parser import build_parser
 from .run import run
-from .sweep import run_sweep
+from .sweep import check_sweep_numbers, run_sweep
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -45,6 +45,7 @@ def _main(arguments: list[str]) -> int:
         if args.command == "franka":
             return _franka(args)
         if args.command == "sweep":
+            check_sweep_numbers(args.runs, args.seed, args.workers, args.drive_error)
             return run_sweep(
                 _target(args, default=None, show_progress=not args.no_progress),
                 args.runs,
@@ -82,21 +83,33 @@ ROBOT_OPTIONS = (
 def _target(args: argparse.Namespace, default: str | None, show_progress: bool) -> str | Scenario:
     """The scenario name, or ``--robot``'s task (its options checked first: the sizing
     and the motion's design take seconds to minutes)."""
+    _check_arm_options(args)
+    if args.robot is None:
+        name: str | None = default if args.scenario is None else args.scenario
+        if name is None:
+            raise InvalidArgument("scenario", "a scenario name, or --robot PATH", "neither")
+        return name
+    return user_robot_scenario(ArmOptions.of(args), show_progress)
+
+
+def _check_arm_options(args: argparse.Namespace) -> None:
+    """``--robot``'s options: each refused by its flag without ``--robot``, or without the
+    identification it sets up, or with a value out of range."""
     for option in ROBOT_OPTIONS:
         if getattr(args, option) not in (None, []) and args.robot is None:
-            flag = "--" + {
-                "payload_center": "payload-com",
-                "identify_limits": "identify-limit",
-            }.get(option, option.replace("_", "-"))
-            raise InvalidArgument(flag, "to go with --robot", "no --robot")
+            raise InvalidArgument(_flag(option), "to go with --robot", "no --robot")
     if args.robot is not None and args.scenario is not None:
         raise InvalidArgument(
             "--robot",
             "no SCENARIO with it (--robot runs the contact task sized to your arm)",
             f"--robot {args.robot} and {args.scenario}",
         )
-    if args.payload_center is not None and not args.payload:
-        raise InvalidArgument("--payload-com", "to go with --payload", "no --payload")
+    if args.payload_center is not None:
+        if not args.payload:
+            got = "no --payload" if args.payload is None else f"--payload {args.payload:g}"
+            raise InvalidArgument("--payload-com", "to go with a --payload > 0", got)
+        if not all(math.isfinite(v) for v in args.payload_center):
+            raise InvalidArgument("--payload-com", "three finite numbers [m]", args.payload_center)
     for flag, value, allow_zero in (
         ("--payload", args.payload, True),
         ("--mass-scale", args.mass_scale, False),
@@ -104,14 +117,20 @@ def _target(args: argparse.Namespace, default: str | None, show_progress: bool) 
     ):
         if value is not None and not (0 < value < math.inf or (allow_zero and value == 0)):
             raise InvalidArgument(flag, f"a finite number {'>=' if allow_zero else '>'} 0", value)
-    if args.identify is False and args.identify_duration is not None:
-        raise InvalidArgument("--identify-duration", "no --no-identify with it", "both")
-    if args.robot is None:
-        name: str | None = default if args.scenario is None else args.scenario
-        if name is None:
-            raise InvalidArgument("scenario", "a scenario name, or --robot PATH", "neither")
-        return name
-    return user_robot_scenario(ArmOptions.of(args), show_progress)
+    wrong = bool(args.payload) or args.mass_scale not in (None, 1.0)
+    if args.robot is not None and not (wrong if args.identify is None else args.identify):
+        for option in ("identify_duration", "identify_limits"):
+            if getattr(args, option) not in (None, []):
+                expected = "an identification (--identify, --payload or --mass-scale) with it"
+                got = "--no-identify" if args.identify is False else "none"
+                raise InvalidArgument(_flag(option), expected, got)
+    excitation_limits(args.identify_limits)
+
+
+def _flag(option: str) -> str:
+    """The command-line flag of an ``argparse`` destination."""
+    renamed = {"payload_center": "payload-com", "identify_limits": "identify-limit"}
+    return "--" + renamed.get(option, option.replace("_", "-"))
 
 
 def _run(args: argparse.Namespace) -> int:

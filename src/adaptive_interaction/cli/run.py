@@ -60,9 +60,10 @@ def _settling_note(metrics: dict[str, Any]) -> str:
         bound = metrics.get("final_error_bound", 0.0)
         inside = "inside" if error * force <= bound else "beyond"
         notes.append(
-            f"note: the estimate holds the set point but the true force is {error:.1%} of "
-            f"it off, {inside} the estimate's error bar ({bound:.3g} N: stiction, model, "
-            "drives and noise): see the warnings before the task"
+            f"note: the estimate holds the set point but the true force is off it by "
+            f"{error:.1%} of it ({error * force:.3g} N), {inside} the estimate's error bar "
+            f"({bound:.3g} N: stiction, model, drives and noise): see the warnings before "
+            "the task"
         )
     return "\n".join(notes)
 

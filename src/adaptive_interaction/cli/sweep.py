@@ -12,6 +12,21 @@ from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..simulation import Scenario
 
 
+def check_sweep_numbers(
+    runs: int, seed: int, workers: int | None, drive_error: float | None
+) -> None:
+    """The campaign's numbers, each refused by its flag (before a ``--robot`` task is
+    sized, which takes seconds)."""
+    if runs < 1:
+        raise InvalidArgument("--runs", "an integer >= 1", runs)
+    if seed < 0:
+        raise InvalidArgument("--seed", "an integer >= 0", seed)
+    if workers is not None and workers < 1:
+        raise InvalidArgument("--workers", "an integer >= 1", workers)
+    if drive_error is not None and not 0.0 <= drive_error < 0.5:
+        raise InvalidArgument("--drive-error", "a fraction in [0, 0.5)", drive_error)
+
+
 def run_sweep(
     scenario: str | Scenario,
     runs: int,
@@ -26,14 +41,7 @@ def run_sweep(
 ) -> int:
     from ..analysis.sweep import sweep
 
-    if runs < 1:
-        raise InvalidArgument("--runs", "an integer >= 1", runs)
-    if seed < 0:
-        raise InvalidArgument("--seed", "an integer >= 0", seed)
-    if workers is not None and workers < 1:
-        raise InvalidArgument("--workers", "an integer >= 1", workers)
-    if drive_error is not None and not 0.0 <= drive_error < 0.5:
-        raise InvalidArgument("--drive-error", "a fraction in [0, 0.5)", drive_error)
+    check_sweep_numbers(runs, seed, workers, drive_error)
     name = scenarios.get(scenario).name if isinstance(scenario, str) else scenario.name
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -38,6 +38,7 @@ from .._validation import FloatArray, positive_scalar, vector
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument
 from ..robot import Robot
+from ..robot.model import limited_coordinates
 from .exciting import ExcitingTrajectory
 
 #: One sample ``(q, q̇, q̈)`` of a motion.
@@ -72,7 +73,8 @@ class ExcitationLimits:
 
     Attributes:
         position_margin: Clearance from each revolute joint's position limits [rad].
-        velocity_fraction: ``|q̇_j| <= fraction · velocityLimit_j`` (the URDF's).
+        velocity_fraction: ``|q̇_j| <= fraction · velocityLimit_j`` (the URDF's; a limit of
+            0, a URDF without one, leaves the cap alone).
         velocity_cap: ... and ``<= velocity_cap`` [rad/s] (URDFs list motor maxima).
         acceleration: ``|q̈_j| <= acceleration`` [rad/s²].
         torque_fraction: ``|τ_j| <= fraction · effortLimit_j`` (inverse dynamics).
@@ -183,14 +185,15 @@ def excitation_quality(
 
 
 def _limited_coordinates(model: pin.Model) -> list[tuple[int, int]]:
-    """``(idx_q, idx_v)`` of each one-coordinate joint with finite position limits."""
-    out = []
-    for j in range(1, model.njoints):
-        joint = model.joints[j]
-        i = joint.idx_q
-        if joint.nq == 1 and np.isfinite(model.upperPositionLimit[i]):
-            out.append((i, joint.idx_v))
-    return out
+    """``(idx_q, idx_v)`` of each one-coordinate joint with a position limit (a finite,
+    non-empty range: a URDF's 0..0 is none, :func:`~adaptive_interaction.robot.model.
+    limited_coordinates`)."""
+    limited = limited_coordinates(model)
+    return [
+        (joint.idx_q, joint.idx_v)
+        for joint in model.joints[1:]
+        if joint.nq == 1 and limited[joint.idx_q]
+    ]
 
 
 def limit_margins(
@@ -213,7 +216,9 @@ def limit_margins(
     dq = np.abs(np.array([s[1] for s in states]))
     ddq_all = np.array([s[2] for s in states])
     margin, velocity_cap, acceleration = limits.per_joint(robot)
-    velocity = np.minimum(limits.velocity_fraction * model.velocityLimit, velocity_cap)
+    urdf_speed = np.asarray(model.velocityLimit, dtype=float)  # (0: a URDF without one)
+    speed = np.where(urdf_speed > 0, limits.velocity_fraction * urdf_speed, np.inf)
+    velocity = np.minimum(speed, velocity_cap)
     effort = limits.torque_fraction * np.asarray(model.effortLimit)
     torque = np.abs(
         np.array([pin.rnea(model, data, s[0], s[1], s[2]) for s in states])
@@ -400,10 +405,11 @@ def _tightest(
     name = robot.joint_names[v] if key != "clearance" else ""
     unit = "m" if key != "clearance" and robot.prismatic[v] else "rad"
     expected = "bounds some small motion about the posture meets"
-    if key == "position":
+    limited = {w: i for i, w in _limited_coordinates(robot.model)}
+    if key == "position" and v in limited:
         margin = limits.per_joint(robot)[0][v]
         model = robot.model
-        i = next(i for i, w in _limited_coordinates(model) if w == v)
+        i = limited[v]
         return expected, (
             f"joint {name!r} at {q0[i]:.4g} {unit}, within its margin {margin:.3g} {unit} of "
             f"its limits [{model.lowerPositionLimit[i]:.4g}, {model.upperPositionLimit[i]:.4g}]"

@@ -140,6 +140,22 @@ class Robot:
         return dataclasses.replace(self, model=model, name=f"{self.name}+payload")
 
 
+def limited_coordinates(model: pin.Model) -> np.ndarray:
+    """Which configuration coordinates (nq,) have a position limit: those of one-coordinate
+    joints with a non-empty, finite range (a continuous joint's cos and sin have none, nor
+    has a URDF's empty 0..0 range)."""
+    limited = np.zeros(model.nq, dtype=bool)
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.nq == 1:
+            lower, upper = (
+                model.lowerPositionLimit[joint.idx_q],
+                model.upperPositionLimit[joint.idx_q],
+            )
+            limited[joint.idx_q] = lower < upper < 1e9
+    return limited
+
+
 def frame_id(model: pin.Model, name: str) -> int:
     """Index of frame ``name`` in ``model``; raises :class:`FrameNotFound` listing frames."""
     matches = [i for i, frame in enumerate(model.frames) if frame.name == name]

@@ -37,10 +37,11 @@ from ..control import Phase
 from ..errors import InvalidArgument, NoTaskFound, UnreachableTarget
 from ..reference import TOOL_DOWN, ClosedLoopIK, InverseKinematics, LinearPath
 from ..robot import Robot
+from ..robot.model import limited_coordinates
 from ..simulation import Scenario
 from ..simulation.surfaces import ContactPlane
 from .contact_rate import CONTACT_RESOLUTION, contact_frequency, resolves_contact
-from .reach import ArmReach, arm_reach, limited_coordinates
+from .reach import ArmReach, arm_reach
 from .table import (
     TABLE_FORCE,
     TABLE_FORCE_BANDWIDTH,

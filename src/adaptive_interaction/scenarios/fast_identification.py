@@ -1,4 +1,4 @@
-"""The registered two-phase scenarios identify in 15 s (issue #16).
+"""The registered two-phase scenarios identify in 15 s; any arm's task can do the same.
 
 :func:`fast_identification` takes a two-phase scenario built on a random exciting motion
 (:func:`~.paper.paper_identification_random`,
@@ -28,12 +28,13 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import check_type, positive_scalar
+from .._validation import check_type, positive_scalar, vector
 from ..control import Gains, Phase, Safeguards, adaptation_gain
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument, UnreachableTarget
 from ..reference import ExcitationLimits, ExcitingTrajectory
 from ..robot import Robot
+from ..robot.model import limited_coordinates
 from ..simulation import Scenario
 from ..simulation.plant import accurate_integrator
 from ..simulation.run import build_tracker
@@ -132,7 +133,7 @@ def identification_first(
     limits: ExcitationLimits | None = None,
     cache: bool = True,
 ) -> Scenario:
-    """``task`` with an identification phase first: issue #16's method on any arm.
+    """``task`` with an identification phase first: ``paper-adaptive``'s method on any arm.
 
     The motion is designed for the arm now
     (:func:`~adaptive_interaction.reference.optimal_exciting_trajectory`: ``duration``
@@ -144,10 +145,10 @@ def identification_first(
     physical least-squares fit of the recorded motion; then the approach (3 s), a 1 s rest
     and ``task``. The simulated arm is integrated by RK4 where its friction allows it in
     a few substeps (:func:`~adaptive_interaction.simulation.plant.accurate_integrator`).
-    Designing the motion is the slow part (one to three minutes: the optimiser's 20
+    Designing the motion is the slow part (10 s to 3 minutes, 3 to 8 joints: the optimiser's 20
     starts and 60 SLSQP iterations); it is cached by the arm's model and the design's
     inputs (:mod:`.motion_cache`), so the next call on the same arm and task takes none
-    of it. Every moving body needs a mass (the log-Cholesky law adapts its logarithm).
+    of it. A body without a mass (a link with no ``<inertial>``) is held at zero.
 
     Args:
         task: A contact task on a :class:`~adaptive_interaction.simulation.ContactPlane`
@@ -179,7 +180,7 @@ def identification_first(
     free = motion
     plant = task.plant_model
     if payload > 0.0:
-        plant = plant.with_payload(payload, center=payload_center)
+        plant = plant.with_payload(payload, center=vector("payload_center", payload_center, 3))
     base = task.replace(
         plant_robot=plant,
         approach_duration=3.0,
@@ -293,13 +294,10 @@ def _joint_without_room(robot: Robot, q: np.ndarray, margin: np.ndarray) -> tupl
     """``(velocity index, position index)`` of the first joint of ``q`` within ``margin``
     (nv,) of a position limit, or ``None``."""
     model = robot.model
+    limited = limited_coordinates(model)  # (a URDF's empty 0..0 range is no limit)
     for joint in model.joints[1:]:
         i, j = joint.idx_q, joint.idx_v
         lower, upper = model.lowerPositionLimit[i], model.upperPositionLimit[i]
-        if (
-            joint.nq == 1
-            and np.isfinite(upper)
-            and not lower + margin[j] < q[i] < upper - margin[j]
-        ):
+        if joint.nq == 1 and limited[i] and not lower + margin[j] < q[i] < upper - margin[j]:
             return j, i
     return None

@@ -12,6 +12,7 @@ import pinocchio as pin
 from .._validation import FloatArray
 from ..errors import InvalidArgument
 from ..robot import Robot
+from ..robot.model import limited_coordinates
 
 
 @dataclass(frozen=True)
@@ -76,22 +77,6 @@ def arm_reach(robot: Robot, samples: int = 300, seed: int = 0) -> ArmReach:
                 "2-joint arm such as a pan-tilt whose tip moves on a sphere)",
             )
     return ArmReach(rank, plane_axis, base, reach, np.array(configurations), np.array(tips))
-
-
-def limited_coordinates(model: pin.Model) -> np.ndarray:
-    """Which configuration coordinates (nq,) have a position limit: those of one-coordinate
-    joints with a non-empty, finite range (a continuous joint's cos and sin have none, nor
-    has a URDF's empty 0..0 range)."""
-    limited = np.zeros(model.nq, dtype=bool)
-    for j in range(1, model.njoints):
-        joint = model.joints[j]
-        if joint.nq == 1:
-            lower, upper = (
-                model.lowerPositionLimit[joint.idx_q],
-                model.upperPositionLimit[joint.idx_q],
-            )
-            limited[joint.idx_q] = lower < upper < 1e9
-    return limited
 
 
 def _configuration(model: pin.Model, angles: FloatArray) -> FloatArray:

@@ -21,6 +21,7 @@ from ..dynamics.base_parameters import BaseParameters
 from ..errors import DriveGainsUnidentified, IdentificationRejected, InfeasibleForce
 from ..estimation import Identification, model_bounds, prior_base_covariance
 from ..estimation.drive_gains import augmented_covariance
+from ..estimation.identification import DRIVE_IDENTIFIED
 from .log import Recorder
 from .scenario import Scenario
 
@@ -84,8 +85,8 @@ class ModelBoundMonitor:
                     f"deviations {np.array2string(deviation, precision=3)}, against a stated "
                     f"torque_accuracy of {self.scenario.torque_accuracy:.3g} (identified: "
                     "each known to half of it and within 4 times it of 1). The run keeps "
-                    "the drives as exact and bounds the estimate by that accuracy; a richer "
-                    "or longer motion, with less noise, identifies them"
+                    "the drives as exact and bounds the estimate by that accuracy; "
+                    + _drive_advice(deviation, gains, self.scenario.torque_accuracy)
                 ),
                 stacklevel=7,
             )
@@ -227,9 +228,10 @@ class ModelBoundMonitor:
                     f"{scenario.model_uncertainty:.3g}), over {FEASIBLE_FRACTION:.0%} of the "
                     f"set point {scenario.desired_force:.3g} N: the estimate cannot be "
                     "trusted to hold it. A larger force, a lighter arm, a joint torque "
-                    "sensor or calibrated drives (a smaller torque_accuracy), or the drives "
-                    "identified in a free motion first (batch_fit: the <arm>-adaptive "
-                    "scenarios) would make it feasible"
+                    "sensor or calibrated drives (a smaller torque_accuracy), or the arm and "
+                    "its drives identified in a free motion first (run --identify; "
+                    "scenarios.identification_first, the <arm>-adaptive scenarios) would "
+                    "make it feasible"
                 ),
                 stacklevel=stacklevel,
             )
@@ -244,3 +246,15 @@ def _pieces(first: int, stop: int, chunk: int, split: int) -> list[tuple[int, in
         for low, high in ((first, split), (split, stop))
         for begin in range(low, high, chunk)
     ]
+
+
+def _drive_advice(deviation: FloatArray, gains: FloatArray, accuracy: float) -> str:
+    """What would identify the drives: a better motion where the gains are uncertain; where
+    they are precise but implausible, nothing the motion does (the parameters absorbed a
+    scale of some joints that no motion shows)."""
+    if np.all(deviation <= DRIVE_IDENTIFIED * accuracy):
+        return (
+            "the fitted gains are precise but implausible: the inertial parameters absorb "
+            "them (a scale the motion cannot show), so only calibrated drives would tell"
+        )
+    return "a richer or longer motion, with less noise, identifies them"

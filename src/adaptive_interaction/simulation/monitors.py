@@ -183,13 +183,19 @@ class Monitors:
             else BaseParameters.of(regressor).n_base
         ) + len(self.ctrl.wrench_indices)
         if report.rank < identifiable or report.smallest < scenario.min_excitation:
+            weak = (
+                f"only {report.rank} of the {identifiable} identifiable combinations "
+                "(parameters and wrench) excited"
+                if report.rank < identifiable
+                else f"the smallest normalised eigenvalue {report.smallest:.3g} under the "
+                f"threshold {scenario.min_excitation:g}"
+            )
             warnings.warn(
                 InsufficientExcitation(
                     f"{scenario.name}: the free phase ends with weak excitation (eq. 12): "
-                    f"{report.rank} of {identifiable} identifiable combinations excited, "
-                    f"smallest normalised eigenvalue {report.smallest:.3g} (threshold "
-                    f"{scenario.min_excitation:g}); the identified parameters may not have "
-                    "converged: lengthen or enrich the motion"
+                    f"{weak}, over its last {scenario.excitation_window:g} s; the parameters "
+                    "along the others may not have converged (the batch fit, if any, "
+                    "uses the whole motion): a longer motion (--identify-duration) sees more"
                 ),
                 stacklevel=5,
             )
