@@ -378,7 +378,7 @@ class SweepResult:
             ),
             "final_estimate_error": ("final estimation error (tared)", 100.0, "%"),
             "final_error_bound": ("reported bound (stiction + model + noise)", 100.0, "%"),
-            "max_tracking_error": ("max joint tracking error", 1.0, " rad|m"),
+            "max_tracking_error": ("max joint tracking error", 1.0, " rad or m"),
             "time_to_contact": ("time to contact", 1.0, " s"),
         }
         for key, (label, factor, unit) in units.items():
