@@ -330,11 +330,11 @@ class LiveLoop:
         end = self.k - 1
         rows = {**{key: value[:end] for key, value in self._fit_rows.items()}, "t": records["t"]}
         accuracy = self.scenario.torque_accuracy
-        identification = batch_identification(self.ctrl, rows, end, accuracy)
+        identification, samples = batch_identification(self.ctrl, rows, end, accuracy)
         if identification.drive_gains is not None:
             self.drives = DriveCompensation(identification.drive_gains)
         if identification.accepted:
-            self.ctrl.theta_hat = boxed_fit(self.ctrl, identification.parameters)
+            self.ctrl.theta_hat = boxed_fit(self.ctrl, identification, samples)
         else:
             warnings.warn(
                 IdentificationRejected(

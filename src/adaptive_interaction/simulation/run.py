@@ -22,10 +22,12 @@ from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument, NotObservable, SimulationDiverged
 from ..estimation import (
     Identification,
+    IdentificationSamples,
     aligned_samples,
     guarded_identification,
     identification_cutoff,
 )
+from ..estimation.offline_fit import stacked_regressor
 from ..reference import ClosedLoopIK, InverseKinematics, Tracker, two_link_ik
 from ..robot import Robot
 from .faults import Disturbances
@@ -272,8 +274,9 @@ def batch_identification(
     rows: dict[str, FloatArray],
     end: int,
     torque_accuracy: float = 0.0,
-) -> Identification:
-    """The guarded least-squares identification of the first ``end`` rows.
+) -> tuple[Identification, IdentificationSamples]:
+    """The guarded least-squares identification of the first ``end`` rows, and the
+    conditioned samples it fitted.
 
     ``rows`` holds ``t``, ``tau``, the reference ``ddq_d`` and the *measured* ``q``, ``dq``
     (what the controller saw, sensor noise and faults included). The samples are
@@ -296,21 +299,46 @@ def batch_identification(
     )
     current = ctrl.theta_hat.copy()
     start = regressor.true_parameters() if physical_violations(regressor, current) else current
-    return guarded_identification(
+    identification = guarded_identification(
         regressor, samples, current, start=start, torque_accuracy=torque_accuracy
     )
+    return identification, samples
 
 
-def boxed_fit(ctrl: AdaptiveInteractionController, parameters: FloatArray) -> FloatArray:
-    """A fit's ``π̂`` in the controller's parameter box, as law (8) would keep it: the
-    point toward the fit from the current ``π̂`` that the box allows
-    (:meth:`~adaptive_interaction.control.Safeguards.toward`; the fit itself where it is
-    inside). Projecting the fit onto the box instead moves the parameters it leaves the
-    box by without those they are correlated with: on Tiago the torso's Coulomb friction
-    clamped to the box's 1 N took the held-out torque error from 0.63 to 4.1 N m (the
-    step toward: 0.16), and with the log-Cholesky law it can break a body's
-    pseudo-inertia; the step keeps ``π̂`` physical where both ends are."""
-    return ctrl.safeguards.toward(ctrl.theta_hat, parameters)
+def boxed_fit(
+    ctrl: AdaptiveInteractionController,
+    identification: Identification,
+    samples: IdentificationSamples,
+) -> FloatArray:
+    """An accepted fit's ``π̂`` in the controller's parameter box, as law (8) would keep it.
+
+    Where the fit leaves the box there are two ways back: its projection onto the box,
+    and the point toward it from the current ``π̂`` that the box allows
+    (:meth:`~adaptive_interaction.control.Safeguards.toward`, physical where both ends
+    are). The projection moves the parameters it clips without those they are correlated
+    with (Tiago's torso Coulomb friction clamped to the box's 1 N: held-out torque error
+    0.63 to 4.1 N m, the step: 0.16); the step stops at the first face it meets (the
+    xArm7 under 1e-3 rad/s: 3.3 N off the 5 N set point, the projection: 0.26 %). Of the
+    two inside the box (and physical with the log-Cholesky law), the one that predicts
+    the fitted samples' torque better is kept.
+    """
+    safeguards, fit = ctrl.safeguards, identification.parameters
+    projected = safeguards.in_box(fit)
+    if np.array_equal(projected, fit):
+        return projected
+    candidates = [safeguards.toward(ctrl.theta_hat, fit), projected]
+    candidates = [
+        c
+        for c in candidates
+        if np.array_equal(safeguards.in_box(c), c)
+        and not (ctrl.parametrization == "log-cholesky" and physical_violations(ctrl.regressor, c))
+    ]
+    if not candidates:
+        return safeguards.in_box(ctrl.theta_hat)
+    W = stacked_regressor(ctrl.regressor, samples.q, samples.dq, samples.ddq, samples.coulomb)
+    gains = identification.drive_gains
+    tau = (samples.tau if gains is None else samples.tau * gains).ravel()
+    return min(candidates, key=lambda c: float(np.sum((W @ c - tau) ** 2)))
 
 
 class _Run:
@@ -371,13 +399,13 @@ class _Run:
             assert self.measured is not None
             rows = {**self.recorder.arrays, **self.measured}
             accuracy = self.scenario.torque_accuracy
-            identification = batch_identification(self.ctrl, rows, self.k, accuracy)
+            identification, samples = batch_identification(self.ctrl, rows, self.k, accuracy)
             self.monitors.identified(identification, self.k)
             if identification.drive_gains is not None:
                 self.drives = DriveCompensation(identification.drive_gains)
                 self.drive_deviation = identification.drive_deviation
             if identification.accepted:
-                self.ctrl.theta_hat = boxed_fit(self.ctrl, identification.parameters)
+                self.ctrl.theta_hat = boxed_fit(self.ctrl, identification, samples)
         tared = self.schedule.task.detector is not None
         self.monitors.model_bound.check_sensing(self.q_task, tared, stacklevel=6)
 
