@@ -194,11 +194,16 @@ def test_the_arm_options_are_refused_by_flag_before_the_sizing(arguments, flag, 
 
 
 @pytest.mark.slow
-def test_run_robot_payload_identifies_first_and_the_second_run_reads_the_cache(tmp_path, capsys):
+def test_run_robot_payload_identifies_first_and_the_second_run_reads_the_cache(
+    tmp_path, capsys, monkeypatch
+):
     """A light 3R with an unknown 0.3 kg at the tool (half its links' mass): the first run
     designs the motion, the second reads it; both hold the true force; without
     identification the same arm presses harder, as the estimate reads the payload's weight
     as force."""
+    # A cache of its own: the session's may hold this arm's motion already (the key is
+    # the arm, the task and the design, not the simulated payload).
+    monkeypatch.setenv(motion_cache.CACHE_VARIABLE, str(tmp_path / "motions"))
     urdf = tmp_path / "light3.urdf"
     urdf.write_text(LIGHT_3R)
     common = ["run", "--robot", str(urdf), "--payload", "0.3", "--duration", "4", "--no-progress"]
