@@ -4,14 +4,14 @@ Examples:
     python benchmarks/bench_step.py                       # standard arms, table on stdout
     python benchmarks/bench_step.py --chains --plot docs/figures/step_cost_vs_joints.png
     python benchmarks/bench_step.py --save after.json --compare before.json
-    python benchmarks/bench_step.py --scenes panda xarm7 --campaign 200   # issue #14's rows
+    python benchmarks/bench_step.py --scenes panda xarm7 --campaign 200   # the targets' rows
 
 Timings are medians / p95 / p99 of per-call times over batches (see
 ``benchmarks/harness.py``); ratios are to one ``computeJointTorqueRegressor`` call
-on the same robot and state, measured in the same process. The table ends with issue
-#14's rows (public regressor call, free, contact, log-Cholesky and safeguarded steps) against
-their targets, the paper scenario's real-time factor and, with ``--campaign``, the wall time
-of a campaign of paper variants on two processes.
+on the same robot and state, measured in the same process. The table ends with the
+rows that have a speed target (public regressor call, free, contact, log-Cholesky and
+safeguarded steps) against their targets, the paper scenario's real-time factor and, with
+``--campaign``, the wall time of a campaign of paper variants on two processes.
 """
 
 from __future__ import annotations

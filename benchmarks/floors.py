@@ -1,4 +1,4 @@
-"""The floor of each issue-#14 row in Python: the fewest calls the equations need, inlined.
+"""The floor of each target row in Python: the fewest calls the equations need, inlined.
 
 Examples:
     python benchmarks/floors.py                  # Panda and xArm7, 9 runs of 300 batches
@@ -48,7 +48,7 @@ from adaptive_interaction.simulation.run import (
     task_start_configuration,
 )
 
-#: Issue #14's targets (ratio to one regressor call) of the three rows measured here.
+#: The targets (ratio to one regressor call) of the three rows measured here.
 TARGETS = {"regressor": 2.5, "step free": 3.5, "step contact": 2.2}
 
 DT = 1e-3  # [s] the control period of the steps

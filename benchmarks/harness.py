@@ -266,7 +266,7 @@ def campaign_time(name: str = "paper", runs: int = 200, workers: int = 2) -> dic
     }
 
 
-#: The rows of issue #14's table: case, target ratio to one ``computeJointTorqueRegressor``.
+#: The rows with a speed target: case, target ratio to one ``computeJointTorqueRegressor``.
 TARGETS: tuple[tuple[str, float], ...] = (
     ("regressor (Slotine-Li)", 2.5),
     ("step free (law 8)", 3.5),

@@ -1,4 +1,4 @@
-"""The deliberate bugs of issue #17, planted one at a time in a copy of ``src/``, each run
+"""Deliberate bugs, planted one at a time in a copy of ``src/``, each run
 against the test named to kill it (``python mutation/named.py``; not part of CI)."""
 
 import os

@@ -1,4 +1,4 @@
-"""Issue #16's must-shows of a two-phase run (identification, then the contact task), shared
+"""The must-shows of a two-phase run (identification, then the contact task), shared
 by the tests that run ``identification_first`` on a user's arm."""
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
-"""The default controller on arms no scenario was tuned for (#12, item 1).
+"""The default controller on arms no scenario was tuned for.
 
-The paper's Table 3 (``K_D = 10``) diverged within 4–17 steps on every light arm tried:
-``K_D dt / B`` was far above 2 on 1e-3 kg m² wrists. The default gains now scale with the
+The paper's Table 3 (``K_D = 10``) diverges within 4–17 steps on every light arm tried:
+``K_D dt / B`` is far above 2 on 1e-3 kg m² wrists. The default gains scale with the
 robot's inertia (:meth:`ai.Gains.for_robot`), so every arm below tracks a smooth joint
-sinusoid from rest on the built-in plant for 2 s. Bound: 5e-3 rad (the issue's); measured
+sinusoid from rest on the built-in plant for 2 s. Bound: 5e-3 rad (the target); measured
 1e-4 to 3e-4 rad on all of them, the discretisation error of a 1 kHz loop.
 """
 
@@ -91,9 +91,9 @@ def test_gains_for_a_slow_loop_are_refused(robots):
 
 
 def test_a_link_without_mass_works_in_every_phase(tmp_path):
-    """A moving link with no ``<inertial>`` (mass 0) used to give NaN at step 0 in the
-    phases that put π̂ into a Pinocchio model (contact, fixed): its inertia is now built
-    with m = 0 instead of dividing by it."""
+    """A moving link with no ``<inertial>`` (mass 0) gives no NaN at step 0 in the
+    phases that put π̂ into a Pinocchio model (contact, fixed): its inertia is built with
+    m = 0 instead of dividing by it."""
     inertial = (
         '<inertial><origin xyz="0.2 0 0"/><mass value="{m}"/><inertia ixx="0.01" iyy="0.01" '
         'izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>'

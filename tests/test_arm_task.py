@@ -1,7 +1,7 @@
-"""Your own arm, loaded by path and given a contact task sized to it (#12).
+"""Your own arm, loaded by path and given a contact task sized to it.
 
 Loading: locks with values, the rest of a robot locked around one arm (Baxter, PR2), a tool
-point where the link has no frame (the double pendulum), the URDFs that used to fail (the
+point where the link has no frame (the double pendulum), URDFs a plain loader fails on (the
 SO-100's joint and link both named ``gripper``; TALOS's ``<mimic>`` on fixed joints).
 The task: :func:`ai.scenarios.arm_task` on arms of 2 to 8 joints, planar and spatial, the
 orientation held as far as the joints allow.
@@ -95,8 +95,8 @@ def test_urdfs_that_used_to_fail_load():
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5"])
 def test_the_task_estimates_the_wrench_the_user_chose(name):
     """``load_robot(..., wrench=("fz",))``: the task estimates the normal force alone and
-    holds it (5 N to 1e-5 on both; the UR5 used to raise a bare IndexError and the planar
-    arm to estimate fx as well). A choice without the pressed component is refused."""
+    holds it (5 N to 1e-5 on both; no bare IndexError on the UR5, and no fx estimated on the
+    planar arm). A choice without the pressed component is refused."""
     scenario = arm_task(ai.load_robot(name, wrench=("fz",)))
     log = ai.simulate(scenario)
     hold = log.t > log.t[-1] - scenario.window
@@ -112,7 +112,7 @@ def test_the_task_estimates_the_wrench_the_user_chose(name):
 @pytest.mark.parametrize("force, stiffness", [(5.0, 5.0), (5000.0, 5000.0)])
 def test_a_press_deeper_than_the_arm_reaches_names_the_surface(force, stiffness):
     """h_d / k = 1 m on a 0.6 m arm: where no start reaches the press, the surface is named
-    (it used to say "no start pose ... name another --tip-frame, or --lock fewer joints").
+    (not "no start pose ... name another --tip-frame, or --lock fewer joints").
     A deep press that some start does reach still builds (the UR5 at 10 N on 100 N/m, a
     0.3 m press: an up-front bound would refuse it)."""
     with pytest.raises(ai.InvalidArgument, match=r"^stiffness: expected a surface on which"):
@@ -157,7 +157,7 @@ def test_a_five_dof_arm_holds_the_tool_axis_and_leaves_its_spin_free():
 def test_run_robot_holds_the_force_on_every_arm(arm, tmp_path):
     """``run --robot URDF --tip-frame TOOL`` on every arm of the catalogue (2 to 8 joints,
     planar and spatial, by path as a user would): the contact task sized to the arm holds
-    the force and its estimate within 2 % of h_d over the last second (the issue's bound;
+    the force and its estimate within 2 % of h_d over the last second (the target;
     measured below 0.05 % on all of them), inside the joint limits."""
     out = tmp_path / arm
     assert main(["run", *cli_options(arm), "--out", str(out), "--no-progress"]) == 0
@@ -249,10 +249,11 @@ def test_the_sized_task_holds_on_mujoco(arm):
     checked). Without joint friction: force and estimate within 2 % of h_d (measured below
     0.01 %). With the URDF's dry friction (Z1, xArm7, TALOS: MuJoCo's frictionloss), a
     joint at rest holds any torque within ±F_c, which no sensorless estimate can tell from a
-    contact force (#13): the estimate stays within the stiction bound h_bound + 1 % of h_d
+    contact force: the estimate stays within the stiction bound h_bound + 1 % of h_d
     at every step of the last second, the joints hold (below 1e-3 rad), and with MuJoCo's
-    own friction law in the controller's smooth sign the mean error is at most #13's 3 %
-    of h_d (measured 0.63 % TALOS, 0.06 % Z1, 1.25 % xArm7; 6.1 % on the xArm7 before)."""
+    own friction law in the controller's smooth sign the mean error is at most the target's
+    3 % of h_d (measured 0.63 % TALOS, 0.06 % Z1, 1.25 % xArm7; 6.1 % on the xArm7 without
+    MuJoCo's friction law in the sign)."""
     robot = load(arm)
     scenario = arm_task(robot).replace(plant="mujoco")
     log = ai.simulate(scenario)
@@ -290,10 +291,11 @@ def test_the_task_holds_on_any_surface_and_set_point(force, stiffness):
     assert metrics["final_estimate_error"] < 0.02, metrics
 
 
-# ---------------------------------------------------------------------- refusals (review)
+# ------------------------------------------------------------------------------ refusals
 def test_locks_add_to_a_named_robots_own_and_load_back():
-    """A lock given for the Panda keeps its fingers locked (they used to be replaced, and
-    the fingers moved); a robot's reported locks load again (values as 1-tuples)."""
+    """A lock given for the Panda keeps its fingers locked (added to, not replacing, the
+    robot's own locks, which would let the fingers move); a robot's reported locks load
+    again (values as 1-tuples)."""
     panda = ai.load_robot("panda", locked_joints={"panda_joint7": 0.5})
     assert panda.nv == 6 and "panda_finger_joint1" in panda.locked_joints
     ur5 = ai.load_robot("ur5", locked_joints={"wrist_3_joint": 0.3})
@@ -365,7 +367,7 @@ def test_mujoco_runs_a_moving_link_without_an_inertial(tmp_path):
     """MuJoCo's compiler needs a positive mass on every moving body; Pinocchio does not.
     A link without ``<inertial>`` gets a 1e-6 kg placeholder to compile, then the model's
     zero is written back: the compiled mass of l2 is exactly 0 and the plant's build-time
-    check (mass matrix and bias forces against Pinocchio's) passes. It used to be refused.
+    check (mass matrix and bias forces against Pinocchio's) passes.
     An explicit zero mass is still refused in one line, naming the arm."""
     from adaptive_interaction.simulation.mujoco import MujocoPlant
 
@@ -402,7 +404,7 @@ def test_mujoco_runs_a_moving_link_without_an_inertial(tmp_path):
 
 
 def test_the_peak_force_of_the_task_is_reported():
-    """A bouncing contact (the review's human model peaked at 230 N against 5 N) shows in
+    """A bouncing contact (the whole-body ``human.urdf`` peaked at 230 N against 5 N) shows in
     ``task_peak_force``, relative to h_d; on the paper's run the approach overshoots by a
     few percent (measured 1.033) and never falls below the final force."""
     scenario = ai.scenarios.get("paper")
@@ -442,8 +444,8 @@ def test_clik_tracks_the_plane_of_a_redundant_planar_arm(tmp_path):
 
 @pytest.mark.slow
 def test_a_redundant_planar_arm_gets_the_task(tmp_path):
-    """``arm_task`` on a planar 3R used to fail inside its square position IK.
-    It now tracks the plane by CLIK. Measured: force and estimate error 9e-7 of h_d, joint
+    """``arm_task`` on a planar 3R, where a square position IK does not apply, tracks
+    the plane by CLIK. Measured: force and estimate error 9e-7 of h_d, joint
     error 7e-9 rad (at 4 kHz: the light arm on the 5000 N/m table); bounds 3×."""
     (tmp_path / "planar3r.urdf").write_text(planar_3r())
     scenario = arm_task(ai.load_robot(tmp_path / "planar3r.urdf"))
@@ -481,9 +483,9 @@ def test_a_surface_no_control_rate_resolves_is_refused(tmp_path):
 
 @pytest.mark.slow
 def test_a_stiff_surface_under_a_light_arm_holds(tmp_path):
-    """The same arm on 1e7 N/m: the search now keeps only starts whose contact the rate
-    resolves. Before, it took one at ω_c dt = 2 (8 kHz) and the force ended 37 % off;
-    measured now 0.12 %. Bound: the 2 % of the other surfaces' test."""
+    """The same arm on 1e7 N/m: the search keeps only starts whose contact the rate
+    resolves (a start at ω_c dt = 2, 8 kHz, ends the force 37 % off); measured 0.12 %.
+    Bound: the 2 % of the other surfaces' test."""
     (tmp_path / "light3.urdf").write_text(LIGHT_3R)
     scenario = arm_task(ai.load_robot(tmp_path / "light3.urdf"), stiffness=1e7)
     assert resolves_contact(
@@ -495,9 +497,9 @@ def test_a_stiff_surface_under_a_light_arm_holds(tmp_path):
 
 @pytest.mark.slow
 def test_a_short_slider_keeps_most_of_its_travel(tmp_path):
-    """an RP arm with 0.2 m of slider travel got no start pose: the 0.05 margin
-    off each limit (meant as radians) left 0.1 m for a 0.15 m stroke. The margin is now
-    at most a tenth of a joint's range. Measured: force error 7e-7 of h_d; bound 3×."""
+    """An RP arm with 0.2 m of slider travel gets a start pose: the margin off each limit
+    is at most a tenth of a joint's range (a 0.05 margin, meant as radians, would leave
+    0.1 m for a 0.15 m stroke). Measured: force error 7e-7 of h_d; bound 3×."""
     (tmp_path / "rp.urdf").write_text(RP_SHORT_SLIDER)
     scenario = arm_task(ai.load_robot(tmp_path / "rp.urdf"))
     m = all_metrics(ai.simulate(scenario), scenario)
@@ -505,17 +507,17 @@ def test_a_short_slider_keeps_most_of_its_travel(tmp_path):
 
 
 def test_a_pan_tilt_is_refused_for_what_it_is(tmp_path):
-    """a pan-tilt (its tip on a sphere) was refused as an arm "moving in the
-    plane with normal ...". The message now says what was expected and what the tip does."""
+    """A pan-tilt (its tip on a sphere) is refused with a message saying what was
+    expected and what the tip does (not as an arm "moving in the plane with normal ...")."""
     (tmp_path / "pantilt.urdf").write_text(PAN_TILT)
     with pytest.raises(ai.errors.InvalidArgument, match="tip moves in 2 directions only.*pan-tilt"):
         arm_task(ai.load_robot(tmp_path / "pantilt.urdf"))
 
 
 def test_a_urdfs_default_wrench_is_what_its_tip_can_push(tmp_path):
-    """a URDF's default wrench was always (fx, fy, fz), so the default controller
-    on a 2-joint arm failed its own check_observability. The default is now the forces
-    along the world axes the joints move the tip in."""
+    """A URDF's default wrench is the forces along the world axes the joints move the
+    tip in, so the default controller on a 2-joint arm passes its own check_observability
+    (with (fx, fy, fz) it would not)."""
     for name, urdf, expected in (
         ("xz", CARTESIAN_XZ, ("fx", "fz")),
         ("p3", planar_3r(), ("fx", "fz")),

@@ -121,7 +121,7 @@ def test_python_dash_m_runs_the_command():
 
 def test_a_run_that_has_not_settled_says_so(tmp_path, capsys):
     """A task cut short (0.5 s, before the tip has even pressed) ends 100 % off its set
-    point: the run says it had not settled, where it used to print the metrics alone. A
+    point: beside the metrics, the run says it had not settled. A
     force held within the stiction bound, or within 5 %, gets no note."""
     from adaptive_interaction.cli.run import _settling_note
 

@@ -20,7 +20,7 @@ def paper_run() -> tuple[ai.simulation.Log, ai.simulation.Scenario]:
 def test_observer_recovers_the_force_on_the_exact_model(
     paper_run: tuple[ai.simulation.Log, ai.simulation.Scenario],
 ) -> None:
-    """#7's target: within 1 % of the true force at steady state (exact model, paper)."""
+    """The target: within 1 % of the true force at steady state (exact model, paper)."""
     log, scenario = paper_run
     metrics = estimator_metrics(log, scenario, "h_observer")
     assert metrics["steady_state_error"] < 0.01

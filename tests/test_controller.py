@@ -170,9 +170,9 @@ class TestBadInput:
     def test_non_finite_input_is_named_before_any_numpy_warning(
         self, paper_robot, args, phase, bad
     ):
-        """NumPy's RuntimeWarnings came first, and under ``python -W error`` (or
-        pytest's ``filterwarnings = error``) one of them was what the user got instead of
-        ``NonFiniteValue``. The input is now checked before any product."""
+        """The input is checked before any product, so no NumPy RuntimeWarning comes
+        first: under ``python -W error`` (or pytest's ``filterwarnings = error``) one of
+        them would be what the user gets instead of ``NonFiniteValue``."""
         ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), phase=phase)
         args[1] = np.array([bad, 0.0])
         with warnings.catch_warnings():
@@ -186,10 +186,10 @@ class TestBadInput:
     def test_a_huge_input_is_the_same_typed_error_under_any_warnings_filter(
         self, paper_robot, args, phase, guarded, filter_
     ):
-        """1e300 rad/s² gave NonFiniteTorque under ``-W error`` but, with the
-        recommended safeguards, a clipped torque [200, 200] and a NumPy warning otherwise.
-        An input whose square overflows (|x| >= 1e154) is now refused by name, the same
-        way whatever the filter and the safeguards, estimates kept."""
+        """An input whose square overflows (|x| >= 1e154) is refused by name, the same
+        way whatever the filter and the safeguards, estimates kept (unchecked, 1e300 rad/s²
+        gives NonFiniteTorque under ``-W error`` but, with the recommended safeguards, a
+        clipped torque [200, 200] and a NumPy warning otherwise)."""
         regressor = ai.Regressor(paper_robot)
         safeguards = ai.Safeguards.recommended(regressor) if guarded else None
         ctrl = ai.AdaptiveInteractionController(regressor, phase=phase, safeguards=safeguards)

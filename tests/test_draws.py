@@ -78,7 +78,7 @@ def test_a_noise_level_changed_mid_run_takes_effect_at_once() -> None:
 
 def test_an_ideal_sensor_given_noise_mid_run_measures_with_it() -> None:
     """A sensor made without noise or quantisation, then given them, measures with them
-    (it used to stay ideal: whether it was is now read at each measurement)."""
+    (whether it is ideal is read at each measurement, not kept from its making)."""
     sensor = Sensor(0.0, 0.0, 0.0, seed=2)
     q, dq = np.array([0.3037, -1.1012]), np.array([0.2, 0.1])
     assert sensor.measure(q, dq)[0] is q

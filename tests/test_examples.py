@@ -14,7 +14,7 @@ steady joint error of about ``|Jᵀ h| / (K_D Λ)``, with Table 3's ``K_D Λ = 1
 
 With the estimate converged, the measured final errors are 1.1e-5 rad (paper) and 5.4e-6
 rad (UR5). The bounds sit 20-30x below the unestimated error, so a broken estimate, wrong
-signs in the plant or a diverging loop fail them, with ~10x margin above what runs today.
+signs in the plant or a diverging loop fail them, with ~10x margin above what the runs measure.
 """
 
 from __future__ import annotations

@@ -110,7 +110,7 @@ def test_reset_empties_the_window() -> None:
 def test_a_new_window_sets_the_decay() -> None:
     """A window reassigned between steps decays by ``e^{−dt/T}`` at the new ``T``: after
     one step at a 1 ms window an old integral keeps e^{−1} of itself, as a monitor made
-    with that window does (the decay used to be cached on ``dt`` alone: 0.192 either way)."""
+    with that window does (a decay cached on ``dt`` alone would give 0.192 either way)."""
     Y_aT, JS = np.ones((2, 1)), np.ones((1, 1))
     monitor = ExcitationMonitor(2, 1, window=0.5, every=1)
     monitor.update(Y_aT, JS, 1e-3)

@@ -1,6 +1,6 @@
 """benchmarks/floors.py's inlined sequences compute the library's results bit for bit.
 
-The floors are the evidence that issue #14's targets sit below what Python can do with the
+The floors are the evidence that the step rows' targets sit below what Python can do with the
 same equations; that evidence holds only if each floor does the library's whole arithmetic
 (no term left out). Exact equality is the right tolerance: the floors call the same
 Pinocchio functions and NumPy operations in the same order on the same buffers' values.

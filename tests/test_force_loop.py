@@ -208,9 +208,9 @@ def test_messages_say_what_was_expected_and_what_came() -> None:
 
 def test_settings_are_checked_when_reassigned() -> None:
     """The schedule reassigns ``normal`` every period on an unknown surface, and a user may
-    reassign any setting between updates: each is checked as by the constructor. A NaN set
-    point used to make the shift NaN silently, a normal of length 2 doubled ``n·h``, a list
-    raised a bare AttributeError."""
+    reassign any setting between updates: each is checked as by the constructor. Unchecked, a NaN
+    set point would make the shift NaN silently, a normal of length 2 double ``n·h``, a list
+    raise a bare AttributeError."""
     loop = _loop()
     for name, value, match in (
         ("desired_force", math.nan, "desired_force"),

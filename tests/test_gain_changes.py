@@ -28,8 +28,8 @@ def test_a_new_slope_is_checked_against_the_period(paper_robot):
 def test_a_blend_toward_a_too_steep_slope_is_refused_at_once(paper_robot, blend_time):
     """A blend reaches its end's Λ, so ``Λ dt ≤ 0.5`` is checked against the end from the
     first step (at 100 Hz, Λ = 200 /s gives Λ dt = 2): a blended change is refused as the
-    direct one is, and the refused steps leave the blend at its start. (It used to check
-    only the first step's Λ, 2 % of the way, and then ran at Λ dt = 2.)"""
+    direct one is, and the refused steps leave the blend at its start. (Checking only
+    the first step's Λ, 2 % of the way, would let it run at Λ dt = 2.)"""
     ctrl, zero, dt = _controller(paper_robot), np.zeros(2), 0.01
     ctrl.step(zero, zero, zero, zero, zero, dt)
     ctrl.set_gains(ai.Gains(lam=200.0), blend_time=blend_time)
@@ -73,7 +73,7 @@ def test_an_overflowing_torque_is_named_so(paper_robot):
     """A finite torque whose sum of squares overflows is refused as overflowing, not called
     non-finite (contact phase: no adaptation, the torque is Y π̂ + Jᵀ ĥ + ...). The inputs
     are ordinary; the estimate ĥ = 1e200 N is what overflows (an input of that size is
-    refused by name before)."""
+    refused by name earlier, in the input checks)."""
     ctrl, zero = _controller(paper_robot), np.zeros(2)
     ctrl.phase = "contact"
     ctrl.h_hat = np.array([1e200, 0.0, 1e200, 0.0, 0.0, 0.0])
@@ -93,8 +93,8 @@ def _light_arm(tmp_path) -> ai.Robot:
 def test_a_damping_too_heavy_for_the_arm_is_named_at_its_first_step(tmp_path):
     """Table 3's K_D = 10 N m s/rad on a 0.6 kg 3R arm: λ_max(B⁻¹ K_D) is thousands per
     second, so at 1 kHz ``σ`` is multiplied by about 1 − λ dt each period and the torque
-    grew 1, 19, 6e3, 4e9 N m (on a lighter 2R), with no word. The first step
-    now warns (DivergingDamping, once), naming the gain, the rate and the period it needs;
+    grows 1, 19, 6e3, 4e9 N m (on a lighter 2R). The first step
+    warns (DivergingDamping, once), naming the gain, the rate and the period it needs;
     the same K_D at that period, and the arm's own gains (Gains.for_robot), do not warn.
     A warning, not an error: one step off the loop is still a valid evaluation of (7)."""
     robot = _light_arm(tmp_path)
@@ -156,8 +156,8 @@ def test_no_registered_scenario_has_a_diverging_damping(name):
 def test_gains_for_a_contact_the_rate_cannot_resolve_warn(tmp_path):
     """``Gains.for_robot(..., contact_stiffness=k)`` on a light arm, in a user's own loop:
     at 1e7 N/m the tip's contact rings far faster than a 1 kHz loop samples (ω_c dt > 1),
-    and the torques grew to 3e51 N m before the plant failed (1e6 on a lighter
-    2R), without a word. The gains now warn, naming the rate needed; a surface the loop
+    and the torques grow to 3e51 N m before the plant fails (1e6 on a lighter
+    2R). The gains warn, naming the rate needed; a surface the loop
     resolves does not warn, and ``arm_task``, which checks along its own normal, does not."""
     robot = _light_arm(tmp_path)
     q = np.array([0.2, 0.6, -0.9])

@@ -68,7 +68,7 @@ def test_the_force_builds_at_its_rate_on_a_stiff_surface() -> None:
     assert np.all(build >= 2.0 * (1.0 - 1e-12))  # FORCE_BUILD_RATE: 2 /s
     assert np.min(build) == pytest.approx(2.0, rel=1e-9)  # it binds
     assert np.all(k_h[forces] < float(np.max(plain.k_h)))  # tighter than the plain rule
-    # The σ–h̃ loop, now faster, stays damped (ζ = 0.7) and within the damping cap.
+    # The σ–h̃ loop, faster than the plain rule's, stays damped (ζ = 0.7) and within the damping cap.
     B = rules.mass_matrix(robot, q)
     model = robot.model
     jacobian = pin.computeFrameJacobian(

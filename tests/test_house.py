@@ -1,4 +1,4 @@
-"""The shape of the package: size limits and one-way imports (issue #11).
+"""The shape of the package: size limits and one-way imports.
 
 Limits, from the project's design: a module at most 500 lines, a class at most 300, a
 function at most 80 lines of code after its docstring; no import cycle between modules.

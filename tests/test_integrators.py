@@ -203,9 +203,9 @@ def test_the_tip_and_wrench_refuse_bad_arguments_by_name(call, message: str) -> 
 @pytest.mark.parametrize("integrator", ["rk4", "implicit-euler"])
 def test_the_plant_simulates_the_model_it_was_built_with(integrator: str) -> None:
     """The plant copies the robot's model when it is built, so an edit to the robot's
-    model afterwards reaches none of its parts. It used to reach some: the viscous
-    friction (read through views), not the Coulomb friction (a flag set once) nor, after
-    the first implicit step, the implicit model's gravity (dq 0.4779 against 0.4769)."""
+    model afterwards reaches none of its parts. Without the copy it would reach some: the
+    viscous friction (read through views), not the Coulomb friction (a flag set once) nor,
+    after the first implicit step, the implicit model's gravity (dq 0.4779 against 0.4769)."""
     robot = _robot(coulomb=(0.0, 0.0))
     plant = ai.PinocchioPlant(robot, None, integrator=integrator)
     same = ai.PinocchioPlant(_robot(coulomb=(0.0, 0.0)), None, integrator=integrator)
@@ -228,8 +228,8 @@ def test_the_plant_simulates_the_model_it_was_built_with(integrator: str) -> Non
 
 def test_the_plant_checks_its_settings_when_set() -> None:
     """``integrator`` and ``substeps`` are checked when set as when the plant is made (a
-    misspelt integrator used to run as RK4, ``substeps = 0`` to divide by zero), and
-    ``with_payload`` keeps a torque limit set on the plant (it used to take the URDF's)."""
+    misspelt integrator would run as RK4, ``substeps = 0`` divide by zero), and
+    ``with_payload`` keeps a torque limit set on the plant, not the URDF's."""
     plant = ai.PinocchioPlant(_robot(), None, torque_saturation=True)
     with pytest.raises(ai.InvalidArgument, match="integrator.*'implicit_euler'"):
         plant.integrator = "implicit_euler"

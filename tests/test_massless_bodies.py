@@ -92,7 +92,7 @@ def test_the_log_cholesky_law_adapts_the_others_and_keeps_the_massless_body_at_z
 @pytest.mark.slow
 def test_identification_first_on_an_arm_with_a_massless_link(regressor, tmp_path):
     """``identification_first`` on ``arm_task`` of that arm with an unknown 0.1 kg payload
-    (it used to be refused: the log-Cholesky law needed a mass on every body). Measured:
+    (accepted: the log-Cholesky law holds the massless body at zero). Measured:
     held-out torque error 1.2e6× smaller, force 1.1e-6 and estimate 9.5e-7 of h_d (the plant
     on RK4), the massless body exactly zero at every logged step. Bounds: the
     identification targets (tests/must_shows.py)."""

@@ -1,9 +1,10 @@
-"""The MuJoCo plant (issue #13): the same arm, an independent engine.
+"""The MuJoCo plant: the same arm, an independent engine.
 
 Tolerances: the build-time check compares two exact evaluations of the same rigid-body
 model (~1e-15 measured, 1e-9 allowed); the contact wrench and MuJoCo's contact joint torque
 are two readings of one constraint force (round-off); the static stiffness is exact by
-construction up to MuJoCo's impedance floor (1 %); the closed-loop numbers are issue #13's.
+construction up to MuJoCo's impedance floor (1 %); the closed-loop numbers are the plant's
+acceptance targets (1 % and 2 % of h_d, 1e-3 rad).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ mujoco = pytest.importorskip("mujoco")
 from adaptive_interaction.simulation.mujoco import MujocoPlant  # noqa: E402
 
 CHECKED_ROBOTS = ("paper_2dof", "panda", "ur5", "xarm7", "kinova")
-#: Scenarios whose URDFs have no dry joint friction: the acceptance of issue #13.
+#: Scenarios whose URDFs have no dry joint friction: the closed-loop acceptance set.
 ACCEPTANCE = ("paper", "panda-table", "ur5-table", "kinova-table")
 
 
@@ -128,8 +129,8 @@ def test_wrench_convention_matches_mujocos_contact_torque(
 def test_the_surface_friction_is_the_plants_and_reported_so(paper_robot: ai.Robot) -> None:
     """MuJoCo's pair friction is set when the plant is built: by default from the contact's
     ``friction``, else from ``surface_friction``, which ``contact`` then reports. A surface
-    of another μ is refused, where it used to be reported but not simulated (pair friction
-    1e-5 for a surface of μ = 0.5)."""
+    of another μ is refused: it would be reported but not simulated (the pair friction
+    staying 1e-5 for a surface of μ = 0.5)."""
     point = np.array([0.3, 0.0, -0.3])
     plane = ai.ContactPlane([0.0, 0.0, -1.0], point, 5000.0, friction=0.5)
     plant = MujocoPlant(paper_robot, plane)
@@ -185,7 +186,7 @@ def test_the_package_does_not_import_mujoco() -> None:
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
-# ---------------------------------------------------------------- issue #13's acceptance
+# ------------------------------------------------------------- the closed-loop acceptance
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ACCEPTANCE)
 def test_closed_loop_on_mujoco(scenarios: dict[str, ai.Scenario], name: str) -> None:
@@ -280,8 +281,8 @@ def test_simulate_gives_the_controller_the_plants_friction_law() -> None:
 
 
 def test_substeps_are_checked_when_set_and_kept_by_a_payload(paper_robot: ai.Robot) -> None:
-    """``substeps`` is checked when set as when the plant is made (0 used to divide by zero)
-    and ``with_payload`` keeps the value set (it used to take the constructor's)."""
+    """``substeps`` is checked when set as when the plant is made (0 would divide by zero)
+    and ``with_payload`` keeps the value set, not the constructor's."""
     plant = MujocoPlant(paper_robot, None)
     with pytest.raises(InvalidArgument, match="substeps"):
         plant.substeps = 0

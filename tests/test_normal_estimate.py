@@ -1,4 +1,4 @@
-"""The online normal estimate and the path on the estimated tangent plane (issue #15 item 2).
+"""The online normal estimate and the path on the estimated tangent plane.
 
 Tolerances: the filter's contraction ``tan ∠⁺ <= (1 − α) tan ∠`` is an inequality of the
 law (round-off only); the friction removal is exact when the velocity is orthogonal to the

@@ -81,7 +81,7 @@ def test_two_phase_run_writes_the_identified_model(tmp_path) -> None:
     metrics = json.loads((out / "metrics.json").read_text())
     offline = metrics["offline_identification"]
     assert offline["urdf_estimate"] == "online"
-    # Issue #16: held-out torque error at least 20x below the initial model's, both ways.
+    # The target: held-out torque error at least 20x below the initial model's, both ways.
     assert offline["online_reduction"] > 20.0 and offline["offline_reduction"] > 20.0
     scenario = ai.scenarios.get("paper-adaptive")
     log = ai.Log.load(out / "log.npz")

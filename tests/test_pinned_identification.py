@@ -1,11 +1,11 @@
 """The two-phase paper scenarios (identify, then contact) pinned to what they achieve, and
 the numbers README.md and docs/results.md quote from them.
 
-Deterministic runs, measured on main after issue #16 made ``paper-adaptive`` the 15 s
-optimal motion with the log-Cholesky law and the least-squares fit (2026-12-15); each bound
-is 3× the measured value (or a third of it for a reduction), so a 3× regression fails. The
-random-motion identification it replaced (``paper_identification_random``) is run once for
-the numbers the docs still compare with.
+Deterministic runs of ``paper-adaptive`` (the 15 s optimal motion with the log-Cholesky
+law and the least-squares fit); each bound is 3× the measured value (or a third of it for a
+reduction), so a 3× regression fails. The random-motion identification
+(``paper_identification_random``: 120 s of random motion, the Euclidean law) is run once
+for the numbers the docs compare the optimal motion with.
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ def test_paper_adaptive_is_pinned(runs) -> None:
 
 
 def test_random_motion_identification_is_pinned(runs) -> None:
-    """The 120 s random motion and the Euclidean law, as before issue #16."""
+    """The 120 s random motion and the Euclidean law (``paper_identification_random``)."""
     m = runs["random motion"]
     assert m["torque_error_reduction"] > 33.0  # measured 99.35; a third
     assert m["final_estimation_error"] < 0.033  # measured 0.0110; 3× margin

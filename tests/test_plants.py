@@ -1,6 +1,6 @@
-"""The built-in plant and MuJoCo side by side: friction, surfaces and stiffness (#13).
+"""The built-in plant and MuJoCo side by side: friction, surfaces and stiffness.
 
-Tolerances are the issue's acceptance targets, relative to the set point h_d.
+Tolerances are the plants' acceptance targets, relative to the set point h_d.
 """
 
 from __future__ import annotations
@@ -89,7 +89,7 @@ def test_dry_joint_friction_mean_error_within_3_percent(xarm7_on_mujoco):
 @pytest.mark.parametrize("plant", PLANTS)
 def test_a_frictional_contact_plane_keeps_its_friction(plant):
     """One source of truth for the surface's μ: the scenario's option, else the plane's own,
-    on both plants and under a stiffness fault (it used to be dropped there)."""
+    on both plants and under a stiffness fault (which keeps it)."""
     from adaptive_interaction.simulation import build_plant
 
     base = ai.scenarios.get("panda-table")

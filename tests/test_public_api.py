@@ -1,5 +1,5 @@
-"""The public API is a contract: every name the package exported before the redesign of
-issue #11 still imports from `adaptive_interaction`, and everything in `__all__` exists."""
+"""The public API is a contract: every name the package exported at commit 9366155, before
+its redesign, still imports from `adaptive_interaction`, and everything in `__all__` exists."""
 
 from __future__ import annotations
 

@@ -143,7 +143,7 @@ def test_exciting_trajectory_rejects_a_posture_at_a_limit() -> None:
 
 def test_exact_ik_steps_continuous_joints_on_their_circle():
     """The continuous double pendulum (nq = 4, nv = 2): exact position IK reaches a target
-    to its tolerance with unit (cos, sin) pairs (it used to refuse nq != nv)."""
+    to its tolerance with unit (cos, sin) pairs (nq != nv is not refused)."""
     import warnings
 
     from adaptive_interaction.robot import example_robot_data_root

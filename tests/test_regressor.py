@@ -200,7 +200,7 @@ def test_coulomb_velocity_per_joint(robots):
 
 def test_a_one_joint_arm_is_refused_by_name(tmp_path):
     """Pinocchio returns a 1-DOF model's regressor as a vector: refused up front, naming the
-    argument (it used to fail inside NumPy with a broadcasting error)."""
+    argument (not inside NumPy with a broadcasting error)."""
     robot = one_joint_arm(tmp_path)
     with pytest.raises(
         ai.InvalidArgument, match=r"^robot: .*at least 2 degrees of freedom.*nv = 1"
@@ -210,8 +210,8 @@ def test_a_one_joint_arm_is_refused_by_name(tmp_path):
 
 def test_the_coulomb_scale_is_fixed_when_made() -> None:
     """The regressor's and the observer's Coulomb columns are scaled by ``coulomb_velocity``
-    when they are made; reassigning it used to be accepted and ignored (the columns stayed
-    at 0.462 where a regressor made with 0.1 gives 0.0500). It is refused."""
+    when they are made; reassigning it is refused, not accepted and ignored (the columns
+    would stay at 0.462 where a regressor made with 0.1 gives 0.0500)."""
     robot = ai.load_robot("paper_2dof")
     regressor = ai.Regressor(robot, coulomb_friction=True)
     observer = ai.MomentumObserver(robot, gain=50.0)

@@ -88,7 +88,7 @@ def _normal(log: ai.simulation.Log, scenario: ai.simulation.Scenario) -> tuple[n
 def test_loss_and_return_of_contact_switch_phases(paper: ai.simulation.Scenario) -> None:
     """The surface retreats 3 mm (3.75× the 0.8 mm equilibrium depth) for 0.5 s: the tip
     loses contact, the detector switches back to the approach, and contact is found again;
-    the force then returns to within 5 % of h_d (the paper-scenario tolerance of #6). The
+    the force then returns to within 5 % of h_d (the paper scenario's tolerance). The
     task is lengthened to 10 s: tare (1 s), approach (3 mm at 2 mm/s) and re-approach."""
     scenario = paper.replace(
         task_duration=10.0,
@@ -304,7 +304,7 @@ def test_a_scenario_is_checked_at_its_longest_jittered_period() -> None:
     """Rate jitter j lengthens a period to dt (1 + j); the controller refuses Λ dt > 0.5 and
     the observer K_O dt > 2 at that step, so the scenario refuses them when it is made
     instead of a run stopping midway (K_O = 1900 /s at 1 kHz, j = 0.5: K_O dt = 2.85 at the
-    longest period; accepted without jitter, and it used to be accepted with it)."""
+    longest period; accepted without jitter, refused with it)."""
     paper = ai.scenarios.get("paper")
     jittery = Faults(rate_jitter=0.5)
     paper.replace(observer_gain=1900.0)

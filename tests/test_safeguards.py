@@ -313,8 +313,8 @@ def test_what_the_controller_was_built_from_cannot_be_reassigned(
 
 def test_a_theta_hat_set_outside_the_box_is_refused(paper_regressor: ai.Regressor) -> None:
     """The constructor refuses a ``π̂(0)`` outside the box; the setter does too, naming the
-    entries, and keeps ``π̂`` (it used to accept ``link1.m = −5`` against a lower bound of
-    7.9 kg, and the contact phase, which does not project, kept it for the whole run)."""
+    entries, and keeps ``π̂`` (accepted, ``link1.m = −5`` against a lower bound of 7.9 kg
+    would stay for the whole run in the contact phase, which does not project)."""
     settings = Safeguards.recommended(paper_regressor)
     ctrl = ai.AdaptiveInteractionController(paper_regressor, safeguards=settings, phase="contact")
     before = ctrl.theta_hat
@@ -347,7 +347,7 @@ def test_an_estimate_set_in_components_not_estimated_is_refused(
     paper_regressor: ai.Regressor,
 ) -> None:
     """``ĥ`` is set as the full 6-vector; a value in a component the controller does not
-    estimate used to be dropped silently ([1, 2, 3, 4, 5, 6] became [1, 0, 3, 0, 0, 0])."""
+    estimate is refused, not dropped silently ([1, 2, 3, 4, 5, 6] read as [1, 0, 3, 0, 0, 0])."""
     ctrl = ai.AdaptiveInteractionController(paper_regressor)  # estimates fx, fz
     with pytest.raises(ai.InvalidArgument, match=r"h_hat: expected zero in the components"):
         ctrl.h_hat = [1.0, 2.0, 3.0, 0.0, 0.0, 0.0]

@@ -249,7 +249,7 @@ def test_log_save_expands_the_home_folder(paper_run, tmp_path, monkeypatch):
 
 
 def test_a_run_of_no_control_step_is_refused_by_name():
-    """a task shorter than one control period ran zero steps and the metrics
-    failed with an IndexError; the scenario now refuses it."""
+    """A task shorter than one control period is refused by the scenario (it would run
+    zero steps and the metrics fail with an IndexError)."""
     with pytest.raises(ai.InvalidArgument, match=r"^task_duration: expected a run of at least"):
         ai.scenarios.get("paper").replace(task_duration=1e-4)

@@ -1,6 +1,6 @@
 """The interaction experiment on 6- and 7-DOF arms, same code path as the paper's arm.
 
-Targets (issue "Any URDF arm"): over the last second, true and estimated normal force
+Targets (any URDF arm): over the last second, true and estimated normal force
 within 2 % of the set point, tangential estimate below 2 % of it, tangential path within
 1 mm of the reference, joint errors below 1e-3 rad, no joint outside its limits.
 """
@@ -208,7 +208,7 @@ def test_user_urdf_from_the_command_line(tmp_path, capsys):
     assert code == 0
     metrics = (out / "metrics.json").read_text()
     assert '"scenario": "ur10_robot-task"' in metrics
-    # A planar arm gets a task too (#12): exact IK on its plane, the in-plane forces.
+    # A planar arm gets a task too: exact IK on its plane, the in-plane forces.
     planar = ["run", "--robot", "paper_2dof", "--duration", "0.2", "--no-progress"]
     assert main([*planar, "--out", str(tmp_path / "planar")]) == 0
     assert '"name": "paper_2dof"' in (tmp_path / "planar" / "metrics.json").read_text()
@@ -242,8 +242,7 @@ def test_full_wrench_estimation_on_a_redundant_arm():
 
 
 def test_the_committed_panda_figures_come_from_todays_run(table_run):
-    """The README shows docs/figures/panda-table/ (its metrics.json and figures
-    were from an older controller, 0.26 % against today's 2e-6). The committed metrics are
+    """The README shows docs/figures/panda-table/: its committed metrics are
     this run's, to 1e-6 relative (the run is deterministic; the slack is for another BLAS
     summing in another order). Regenerate with ``adaptive-interaction run panda-table --out
     docs/figures/panda-table`` (then delete its log.npz)."""

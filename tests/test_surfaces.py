@@ -1,4 +1,4 @@
-"""Surfaces beyond the horizontal plane (issue #15 item 1): any plane, a sphere, a cylinder.
+"""Surfaces beyond the horizontal plane: any plane, a sphere, a cylinder.
 
 Tolerances: the geometric quantities are closed-form (round-off, 1e-12); the two plants
 agree on the wrench to MuJoCo's impedance floor (1 %, as in ``test_mujoco.py``) and the

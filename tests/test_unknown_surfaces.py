@@ -1,9 +1,9 @@
-"""Unknown and curved surfaces, end to end (issue #15): the three scenarios on both plants.
+"""Unknown and curved surfaces, end to end: the three scenarios on both plants.
 
-Targets are the issue's, over the last second: the force along the true local normal
+Targets, over the last second: the force along the true local normal
 within 2 % of ``h_d``, ``∠(n̂, n)`` at most 2°, the tangential path error (defined in
 :mod:`adaptive_interaction.analysis.surface_metrics`) at most 1 mm. Measured (both plants)
-they are far inside: below 0.02 %, 0.011° and 0.021 mm; the targets are the issue's and
+they are far inside: below 0.02 %, 0.011° and 0.021 mm; the targets are the task's and
 are not tightened to the measurement. The geometric checks of the metrics are closed-form
 (round-off).
 """
@@ -87,7 +87,7 @@ FRICTION = 0.3
 @pytest.mark.parametrize("name", ["panda-unknown-table", "panda-sphere"])
 def test_friction_updates_only_while_sliding(name: str, plant: str) -> None:
     """With μ = 0.3 and ``hold_without_motion`` the friction along the measured velocity
-    is removed while the tip slides and the estimate is held at rest: the issue's targets
+    is removed while the tip slides and the estimate is held at rest: the targets above
     hold (measured: 0.6 %, 1.2°, 0.22 mm at worst)."""
     if plant == "mujoco":
         pytest.importorskip("mujoco")
@@ -151,7 +151,7 @@ def test_a_surface_never_touched_keeps_the_prior() -> None:
 
 
 def test_known_normal_is_logged() -> None:
-    """Without an estimate ``log.n_hat`` is the normal the scenario gives (today's)."""
+    """Without an estimate ``log.n_hat`` is the normal the scenario gives."""
     scenario = ai.scenarios.get("paper").replace(task_duration=0.05)
     log = ai.simulate(scenario)
     np.testing.assert_array_equal(log.n_hat, np.tile(scenario.contact.normal, (len(log.t), 1)))
@@ -188,9 +188,9 @@ def test_a_prior_pointing_out_of_the_surface_is_refused() -> None:
 
 @pytest.mark.slow
 def test_the_contact_metrics_of_a_curved_surface_use_its_local_normal(runs) -> None:
-    """On the sphere the plane metrics used the apex normal: ``final_force_error`` read
-    2.9 % and ``penetration_error`` 876 % while the force along the local normal held to
-    2e-5. They now take the true surface's normal at the tip, so the two agree (to the
+    """On the sphere the metrics take the true surface's normal at the tip, not the apex
+    normal (with which ``final_force_error`` reads 2.9 % and ``penetration_error`` 876 %
+    while the force along the local normal holds to 2e-5), so the two agree (to the
     rounding of one projection) and the penetration is the sphere's own."""
     from adaptive_interaction.analysis.metrics import all_metrics
 

@@ -51,7 +51,7 @@ def _round_trip(robot: ai.Robot, pi: np.ndarray, path: Path) -> tuple[ai.Robot, 
 def _assert_same(pi: np.ndarray, back: np.ndarray) -> None:
     # Floats are written with 17 digits; m c and the inertia about the joint origin are
     # rebuilt from (m, c, I_c) in a few flops: rounding is ~1e-15 of the largest entry,
-    # the bound is 1e-9 relative.
+    # the bound is 1e-9 relative.
     np.testing.assert_allclose(back, pi, rtol=1e-9, atol=1e-9 * np.max(np.abs(pi)))
 
 

@@ -44,9 +44,9 @@ def test_continuous_joints_need_unit_cos_sin_pairs(robots):
 
 
 def test_continuous_joints_nan_and_plant_reset(robots):
-    """On continuous joints a NaN in ``q`` is named as non-finite (it used to get the
+    """On continuous joints a NaN in ``q`` is named as non-finite (not with the
     "unit (cos, sin) pairs" hint), and the plant's ``reset`` refuses a pair off the unit
-    circle as the controller does (it used to hold it: the tip 9.8 mm off until a step
+    circle as the controller does (held, it would put the tip 9.8 mm off until a step
     renormalised it)."""
     kinova = robots["kinova"]
     ctrl = ai.AdaptiveInteractionController(ai.Regressor(kinova))
@@ -65,9 +65,9 @@ def test_continuous_joints_nan_and_plant_reset(robots):
 
 
 def test_more_wrench_components_than_joints_are_not_observable(paper_robot):
-    """Six components on a 2-DOF arm: at most two are observable at any pose (eq. 18; the
-    run used to converge to a wrong wrench, fx 0.857 instead of 1.0). ``S J`` (r, nv) never
-    has rank above nv, so the constructor refuses them (it used to wait for
+    """Six components on a 2-DOF arm: at most two are observable at any pose (eq. 18; a
+    run with them converges to a wrong wrench, fx 0.857 instead of 1.0). ``S J`` (r, nv) never
+    has rank above nv, so the constructor refuses them (without waiting for
     ``check_observability``); two components on two joints are accepted."""
     regressor = ai.Regressor(paper_robot)
     with pytest.raises(ai.NotObservable, match="6 components .* 2 joints: at most 2 are obs"):
@@ -101,13 +101,13 @@ def test_the_cli_reports_the_tip_and_locked_joints_and_records_last(tmp_path, ca
     ],
 )
 def test_simulate_refuses_bad_arguments_up_front(keyword, value, message):
-    """Typed and before the first step (``progress=3`` used to fail 100 steps in)."""
+    """Typed and before the first step (``progress=3`` would otherwise fail 100 steps in)."""
     with pytest.raises(ai.InvalidArgument, match=message):
         ai.simulate(ai.scenarios.get("paper"), **{keyword: value})
 
 
 def test_simulate_names_a_controller_of_another_robot(robots):
-    """Sizes, joints and the tip must be the scenario's (a 2-DOF arm of other links used to
+    """Sizes, joints and the tip must be the scenario's (a 2-DOF arm of other links would
     run on paper to the end: 181 N for a 0.8 N set point, estimated −60 N). The inertias
     may differ: a controller's model is its estimate (a payload is accepted)."""
     paper = ai.scenarios.get("paper")
@@ -155,8 +155,9 @@ def test_a_plant_refuses_a_non_finite_torque_and_keeps_its_state(paper_robot, pl
 
 
 def test_force_loop_and_output_buffer_messages_name_the_real_problem(paper_robot):
-    """``ForceLoop.update`` named a wrong-shape ``h_hat`` "wrench", and an
-    F-ordered ``out`` was refused with the very shape and dtype it expected."""
+    """``ForceLoop.update`` names a wrong-shape ``h_hat`` by its own name (not "wrench"),
+    and an F-ordered ``out`` is refused for not being C-contiguous, not with the very shape
+    and dtype it has."""
     loop = ai.ForceLoop(np.array([0.0, 0.0, -1.0]), 1.0, 0.001, 0.02)
     with pytest.raises(ai.InvalidArgument, match=r"^h_hat: expected a vector of shape \(6,\)"):
         loop.update(np.zeros(3), np.zeros(6), 1e-3)
@@ -193,9 +194,9 @@ def _bad_calls(robot: ai.Robot) -> list[tuple[str, object]]:
 
 @pytest.mark.parametrize("index", range(12))
 def test_more_bad_inputs_are_named(paper_robot, index):
-    """Each of these used to raise a bare NumPy or Python error (a shape mismatch, an
-    IndexError, an AttributeError) or be taken (True as a gain of 1, the text "5" as a
-    limit, a NaN velocity ignored): each is now a library error naming the argument."""
+    """Each of these is a library error naming the argument, not a bare NumPy or Python
+    error (a shape mismatch, an IndexError, an AttributeError) nor a value taken (True as a
+    gain of 1, the text "5" as a limit, a NaN velocity ignored)."""
     name, call = _bad_calls(paper_robot)[index]
     with pytest.raises(ai.AdaptiveInteractionError, match=f"^{name}: expected"):
         call()
@@ -222,8 +223,8 @@ def test_lists_are_still_taken_where_vectors_are(paper_robot):
 @pytest.mark.parametrize("command", ["run", "sweep"])
 def test_a_missing_engine_is_one_clear_error_before_any_run(command):
     """Without MuJoCo installed, ``--plant mujoco`` is refused in one line with exit 2 and
-    the extra to install, by ``sweep`` as by ``run`` (``sweep`` used to count every run as
-    diverged, print a table of dashes and exit 0). MuJoCo is hidden in a fresh process."""
+    the extra to install, by ``sweep`` as by ``run`` (not every run counted as diverged, a
+    table of dashes and exit 0). MuJoCo is hidden in a fresh process."""
     import subprocess
     import sys
 

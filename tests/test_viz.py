@@ -206,9 +206,9 @@ def test_show_replays_every_row_into_the_view_and_draws_the_last(paper_log):
 
 
 def test_the_view_checks_what_it_is_given(paper_log, tmp_path, capsys):
-    """a wrong shape reached Pinocchio's C++ check, NaN and an unknown phase were
-    drawn, and a closed view kept accepting updates. Each is now a typed error naming the
-    argument, and a log of another robot is refused before a server starts."""
+    """A wrong shape, NaN, an unknown phase and an update to a closed view are each a
+    typed error naming the argument (not Pinocchio's C++ check, a drawing, or an update
+    accepted), and a log of another robot is refused before a server starts."""
     scenario, log = paper_log
     view = viz.SceneView(scenario.robot, scenario)
     try:

@@ -61,7 +61,7 @@ def test_offline_identification_needs_a_free_motion():
 
 def test_controller_refuses_a_string_wrench_before_the_default_gains():
     """``wrench="fz"`` is one name, not a sequence: refused by name with the tuple it
-    meant, before the default gains iterate it (they used to split it into "f", "z")."""
+    meant, before the default gains iterate it (which would split it into "f", "z")."""
     regressor = ai.Regressor(ai.load_robot("paper_2dof"))
     with pytest.raises(ai.InvalidArgument, match=r"wrench: .*one component: \('fz',\)"):
         ai.AdaptiveInteractionController(regressor, wrench="fz")

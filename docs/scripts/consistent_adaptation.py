@@ -1,6 +1,6 @@
 """Euclidean law (8) against log-Cholesky (physically consistent) adaptation.
 
-For each two-phase scenario, on the random exciting motion it ran before issue #16
+For each two-phase scenario, on a random exciting motion
 (``excitation_design.random_motion_scenario``: 120 s on the paper arm, 60 s on the large
 arms, no least-squares fit), runs both laws and reports how many logged estimates are not
 a physical set of rigid bodies (a pseudo-inertia not positive definite, or a negative

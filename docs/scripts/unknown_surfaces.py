@@ -1,4 +1,4 @@
-"""The unknown-surface scenarios (issue #15) on both plants: numbers and figures.
+"""The unknown-surface scenarios on both plants: numbers and figures.
 
 Runs ``paper-unknown-slope``, ``panda-unknown-table`` and ``panda-sphere`` on the built-in
 plant and on MuJoCo, writes ``docs/figures/unknown-surfaces/<name>.png`` (the normal's

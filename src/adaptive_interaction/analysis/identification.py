@@ -1,4 +1,4 @@
-"""The online estimate beside an offline fit of the same free-phase data (issue #16).
+"""The online estimate beside an offline fit of the same free-phase data.
 
 The free phase of a two-phase run records ``(q, q̇, τ)`` while law (8) adapts ``π̂``.
 :func:`offline_identification` fits the same samples offline

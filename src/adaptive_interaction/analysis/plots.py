@@ -222,7 +222,7 @@ def excitation_figure(log: Log, scenario: Scenario) -> Figure:
 
 
 def normal_angle_figure(log: Log, scenario: Scenario) -> Figure:
-    """The normal estimate (issue #15): the angle between ``n̂`` and the true surface's
+    """The normal estimate: the angle between ``n̂`` and the true surface's
     normal at the tip, against time, with the 2° target."""
     t = _task_time(log, scenario)
     angle = np.degrees(normal_angle_error(scenario.contact, log.x, log.n_hat))

@@ -1,4 +1,4 @@
-"""How well a run followed a surface it was not told: force, normal estimate, path (#15).
+"""How well a run followed a surface it was not told: force, normal estimate, path.
 
 Everything is measured against the *true* surface's local geometry (its
 :meth:`~adaptive_interaction.simulation.Surface.normal_at`), not the nominal normal that

@@ -1,4 +1,4 @@
-"""Online estimate ``n̂`` of the contact normal from the estimated wrench ``ĥ`` (issue #15).
+"""Online estimate ``n̂`` of the contact normal from the estimated wrench ``ĥ``.
 
 Without friction the environment's reaction is along the normal (eq. 6: ``h = k d n``), so
 the estimated force ``f̂ = ĥ[:3]`` points along ``n`` once ``ĥ`` has converged. With Coulomb

@@ -279,8 +279,8 @@ def moving_force_axes(model: pin.Model, tip_frame_id: int, posture: ArrayLike) -
     An axis is kept where its row of the tip's translation Jacobian is nonzero at the
     posture or at any of four configurations about it (0.3 rad or m away, a fixed seed),
     so that a singular posture does not hide it. A force along an axis the tip cannot move
-    in is never observable (eq. 18): the default controller used to refuse a planar arm's
-    own default in ``check_observability``.
+    in is never observable (eq. 18): with all three axes, ``check_observability`` would
+    refuse a planar arm's own default controller.
     """
     data = model.createData()
     rng = np.random.default_rng(0)

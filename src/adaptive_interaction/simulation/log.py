@@ -211,7 +211,7 @@ def _rows(steps: int, sizes: dict[str, int]) -> dict[str, np.ndarray]:
 def _check_fits(steps: int, one_row: dict[str, np.ndarray]) -> None:
     """Raise :class:`InvalidArgument` (``duration``) if the log of ``steps`` rows (each as
     ``one_row``) would take more than half of this machine's memory (a 1e5 s run at 1 kHz
-    wants 60 GiB: it used to be allocated, and swap, without a word)."""
+    wants 60 GiB: unchecked, it would be allocated, and swap, without a word)."""
     size = steps * sum(array.nbytes for array in one_row.values())
     memory = _physical_memory()
     if memory is not None and size > 0.5 * memory:

@@ -414,7 +414,7 @@ class _Run:
         ctrl, t = self.ctrl, self.t
         self.k = k
         dt = self.disturbances.period(self.dt) if self.jitter else self.dt
-        if self.moves_plant:  # (each skipped call saves ~0.3 µs a step)
+        if self.moves_plant:  # (only these faults need the call: ~0.3 µs a step)
             self.plant = self.disturbances.plant_at(t, self.plant)
         plant = self.plant
         q, dq = plant.q, plant.dq
