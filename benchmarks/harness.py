@@ -355,7 +355,7 @@ def target_table(report: dict[str, Any]) -> list[str]:
     """The rows of :data:`TARGETS` per scene: median and p95 [µs], ratio, target, met."""
     rows = {(t["scene"], t["case"]): t for t in report["timings"]}
     scenes = list(dict.fromkeys(t["scene"] for t in report["timings"]))
-    lines = ["", "issue #14 targets (ratio to one computeJointTorqueRegressor):"]
+    lines = ["", "speed targets (ratio to one computeJointTorqueRegressor):"]
     for scene in scenes:
         for case, target in TARGETS:
             t = rows.get((scene, case))
