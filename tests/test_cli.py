@@ -127,6 +127,23 @@ def test_a_run_that_has_not_settled_says_so(tmp_path, capsys):
 
     assert main(["run", "--robot", "paper_2dof", "--duration", "0.5", "--out", str(tmp_path)]) == 0
     assert "note: the force had not settled" in capsys.readouterr().out
+    # --duration is advised where the run takes it (--robot's task), not for a registered one.
+    assert "--duration" in _settling_note(
+        {"arm": {}, "desired_force": 5.0, "final_force_error": 1.0, "final_normal_estimate": 0}
+    )
+    assert "--duration" not in _settling_note(
+        {"desired_force": 5.0, "final_force_error": 1.0, "final_normal_estimate": 0.0}
+    )
+    # No contact while the estimate reads a force (drives 2 % off on the paper arm: 0 N
+    # pressed, 4.86 N estimated): a biased estimate, which no longer run settles.
+    biased = {"desired_force": 0.8, "final_force_error": 1.0, "final_normal_force": 0.0}
+    note = _settling_note({**biased, "arm": {}, "final_normal_estimate": 4.864})
+    assert (
+        note.startswith(
+            "note: the tool is not pressing (true force 0 N) while the estimate reads 4.86 N"
+        )
+        and "had not settled" not in note
+    )
     held = {"desired_force": 5.0, "final_stiction_bound": 0.5}
     assert _settling_note({**held, "final_force_error": 0.04}) == ""
     assert _settling_note({**held, "final_force_error": 0.09}) == ""  # 0.45 N <= 0.5 N
@@ -145,3 +162,47 @@ def test_a_run_that_has_not_settled_says_so(tmp_path, capsys):
     stuck = {**held, "final_stiction_bound": 300.0, "final_force_error": 0.5}
     notes = _settling_note({**stuck, "final_normal_estimate": 5.0}).splitlines()
     assert len(notes) == 1 and "stiction leaves the estimate 300 N uncertain" in notes[0]
+
+
+def test_a_torque_beyond_the_urdf_effort_limit_is_said(tmp_path, capsys):
+    """The simulation delivers any torque; a real drive saturates at its effort limit. A
+    shoulder limited to 0.05 N m holding a 0.6 kg arm is commanded many times that, and
+    the run says so, naming the joint and the limit (``peak_effort_fraction`` in the
+    metrics); with the URDF's own 5 N m, nothing is said."""
+    from .small_arms import LIGHT_3R
+
+    weak = tmp_path / "weak.urdf"
+    weak.write_text(LIGHT_3R.replace('effort="5"', 'effort="0.05"', 2))
+    out = tmp_path / "run"
+    assert main(["run", "--robot", str(weak), "--duration", "0.5", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "note: joint 'j2' was commanded" in printed and "effort limit (0.05)" in printed
+    share = json.loads((out / "metrics.json").read_text())["peak_effort_fraction"]
+    assert share > 1.0
+    strong = tmp_path / "strong.urdf"
+    strong.write_text(LIGHT_3R)
+    assert main(["run", "--robot", str(strong), "--duration", "0.5", "--out", str(out)]) == 0
+    assert "was commanded" not in capsys.readouterr().out
+
+
+def test_franka_with_a_missing_urdf_is_refused_by_name(tmp_path, capsys):
+    """``franka --sim --urdf /nope.urdf``: the path is checked before anything starts (it
+    failed on importing MuJoCo, where the extra was missing, with a traceback)."""
+    missing = tmp_path / "nope.urdf"
+    code = main(["franka", "--sim", "--urdf", str(missing), "--out", str(tmp_path / "run")])
+    assert code == 2
+    assert f"urdf: expected an existing URDF file, got {missing}" in capsys.readouterr().err
+
+
+def test_a_tip_frame_on_the_first_link_says_which_joints_were_locked(tmp_path, capsys):
+    """``--tip-frame l1`` on a 3R: ``run --robot`` locks the joints off the tip's chain,
+    leaving one; the refusal says so (it said only ``nv = 1``)."""
+    from .small_arms import LIGHT_3R
+
+    urdf = tmp_path / "light3.urdf"
+    urdf.write_text(LIGHT_3R)
+    assert main(["run", "--robot", str(urdf), "--tip-frame", "l1", "--out", str(tmp_path)]) == 2
+    assert (
+        "robot: expected an arm with at least 2 degrees of freedom, got light3 with nv = 1: "
+        "the joints ['j2', 'j3'] are locked (off the chain of the tip frame 'l1', or as asked)"
+    ) in capsys.readouterr().err

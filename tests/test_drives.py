@@ -205,9 +205,10 @@ def test_drive_compensation_divides_by_the_gains() -> None:
 
 def test_the_paper_arm_warns_that_its_set_point_cannot_be_sensed() -> None:
     """A 14 kg elbow motor and a 0.8 N set point: at the default accuracy the drives' error
-    bar is tens of newtons, and the run says so before the task, naming both numbers."""
+    bar is tens of newtons, and the run says so before the task, naming both numbers and,
+    as the run has no free phase, an identification first among the remedies."""
     scenario = ai.scenarios.get("paper").replace(task_duration=0.05)
-    with pytest.warns(InfeasibleForce, match=r"error bar on the normal force is .* N.*0\.8 N"):
+    with pytest.warns(InfeasibleForce, match=r"normal force is .* N.*0\.8 N.*run --identify"):
         ai.simulate(scenario)
     with warnings.catch_warnings():
         warnings.simplefilter("error", InfeasibleForce)

@@ -87,3 +87,24 @@ def test_no_parameter_figure_when_the_parameters_never_move(tmp_path):
         paths = plots.save_figures(ai.simulate(scenario), scenario, tmp_path)
     assert tmp_path / "parameters.png" not in paths
     assert tmp_path / "excitation.png" in paths
+
+
+def test_fig2_fits_the_forces_and_says_where_a_band_is_cut():
+    """The paper arm's drives' bound is ±tens of newtons about a 0.8 N set point: the axis
+    fits the forces (not the band, which flattened the curves into a line) and the band's
+    label gives its width."""
+    scenario = ai.scenarios.get("paper").replace(task_duration=1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ai.errors.InfeasibleForce)
+        log = ai.simulate(scenario)
+    figure = plots.normal_force_figure(log, scenario)
+    low, high = figure.axes[0].get_ylim()
+    forces = [line.get_ydata() for line in figure.axes[0].lines[:2]]
+    span = max(float(np.max(f)) for f in forces) - min(0.0, *(float(np.min(f)) for f in forces))
+    assert high - low < 1.5 * max(span, scenario.desired_force)  # not the ±40 N band
+    labels = figure.axes[0].get_legend_handles_labels()[1]
+    assert any(
+        label.startswith("model and drives bound (3σ) (±") and "cut by the axes" in label
+        for label in labels
+    ), labels
+    plots.plt.close(figure)

@@ -277,7 +277,9 @@ def test_guard_acts_on_theta_before_the_trust_region(regressor, paper_robot):
     rho, dt = 5.0, 1e-3
     law = LogCholeskyLaw(regressor, pi0, inverse_gain)
     gain = _expected_gain(law, inverse_gain)
-    theta1 = law.initial + 0.2 * np.random.default_rng(11).normal(size=p)
+    offset = 0.2 * np.random.default_rng(11).normal(size=p)
+    offset[0 : 10 * law.map.n_bodies : 10] = 0.0  # the log-masses kept: K_θ stays at θ(0)
+    theta1 = law.initial + offset
     law.set_parameters(law.map.to_parameters(theta1))
     theta1 = law.theta.copy()
     leaky = guard(leakage=rho)
@@ -286,6 +288,33 @@ def test_guard_acts_on_theta_before_the_trust_region(regressor, paper_robot):
     step = _expected_step(law, gain, theta1, gradient) - rho * dt * (theta1 - law.initial)
     assert np.max(np.abs(step)) < LOG_CHOLESKY_TRUST
     np.testing.assert_allclose(law.theta - theta1, step, rtol=LC_RTOL, atol=1e-15)
+
+
+def test_log_cholesky_rate_follows_a_body_whose_mass_grows_eightfold(regressor):
+    """A payload the model lacks makes a body many times heavier: with ``K_θ`` fixed at
+    ``π̂(0)`` the mass's rate would grow as ``(m / m₀)²`` (``π ∝ e^{2α}``), 200× here.
+    Linearised again whenever ``α`` has moved 0.3, it stays within ``e^{4 · 0.35} = 4.06``
+    of the Euclidean law's ``K_π⁻¹ g`` (0.3 between linearisations, plus at most one
+    trust-region step of 0.05), and above the ``e^{−4 · 0.35}`` it would fall to as the
+    body grows lighter."""
+    p = regressor.n_params
+    pi0 = regressor.true_parameters()
+    inverse_gain = np.eye(p) * 1e-2
+    mass = regressor.parameter_names.index("link2.m")
+    out, current = np.zeros(p), pi0.copy()
+    for sign in (1.0, -1.0):
+        law = LogCholeskyLaw(regressor, current, inverse_gain)
+        gradient = np.zeros(p)
+        gradient[mass] = sign
+        euclidean = (inverse_gain @ gradient)[mass]
+        ratios, start = [], current[mass]
+        while current[mass] / start < 8.0 and start / current[mass] < 8.0:
+            law.advance(current, gradient, out, None, np.ones(2), 1e-3)
+            law.commit()
+            current = current + out
+            ratios.append(out[mass] / euclidean)
+        assert len(ratios) > 100  # the mass moved by many steps, not one
+        assert np.exp(-4 * 0.35) < min(ratios) and max(ratios) < np.exp(4 * 0.35)
 
 
 def test_log_cholesky_law_refuses_a_base_regressor(paper_robot):

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
 import adaptive_interaction as ai
+
+from .small_arms import LIGHT_3R
 
 
 def test_load_robot_refusals_name_the_argument(tmp_path):
@@ -23,6 +27,7 @@ def test_load_robot_refusals_name_the_argument(tmp_path):
             "locked_joints: expected joints of the model ['joint1', 'joint2'], got ['universe']",
         ),
         ({"srdf": tmp_path / "none.srdf"}, ai.ModelError, "srdf: no such file"),
+        ({"tip_frame": 3}, ai.InvalidArgument, "tip_frame: expected a str, got int"),
     ]
     for kwargs, error, start in cases:
         with pytest.raises(error) as info:
@@ -76,3 +81,34 @@ def test_a_lock_given_as_cos_sin_is_its_angle():
         by_pair.locked_joints["panda_joint7"], by_angle.locked_joints["panda_joint7"], rtol=1e-15
     )
     np.testing.assert_allclose(by_pair.locked_joints["panda_joint7"], [angle], rtol=1e-15)
+
+
+def test_swapped_joint_limits_are_refused_by_name(tmp_path):
+    """``lower > upper`` (swapped in the URDF) is no range at all: the sampling of random
+    configurations failed on it deep inside NumPy; loading refuses it, naming the joint."""
+    urdf = tmp_path / "swapped.urdf"
+    urdf.write_text(LIGHT_3R.replace('lower="-2.5" upper="2.5"', 'lower="1.5" upper="-1.5"', 1))
+    with pytest.raises(ai.ModelError) as info:
+        ai.load_robot(urdf)
+    assert str(info.value) == (
+        "urdf: joint 'j2' of swapped.urdf has limits lower=1.5 > upper=-1.5: expected "
+        "lower <= upper (swapped?)"
+    )
+
+
+def test_an_inertia_no_rigid_body_has_is_named_at_load(tmp_path):
+    """``ixx > iyy + izz`` breaks the triangle inequality of principal moments: Pinocchio
+    simulates it, the physical identification refuses it much later (after designing a
+    motion); loading warns at once, naming the link. A point mass lumped with fixed links
+    (±1e-20 kg m² of rounding, iCub's legs) is not warned about."""
+    bad = tmp_path / "bad_inertia.urdf"
+    bad.write_text(LIGHT_3R.replace('ixx="1e-4" iyy="7e-4"', 'ixx="2e-3" iyy="7e-4"', 1))
+    with pytest.warns(ai.errors.NonPhysicalInertia, match=r"^urdf: link 'l2' of bad_inertia"):
+        ai.load_robot(bad)
+    point = tmp_path / "point_mass.urdf"
+    point.write_text(
+        LIGHT_3R.replace('ixx="1e-4" iyy="7e-4" izz="7e-4"', 'ixx="-1e-20" iyy="0" izz="0"', 1)
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ai.errors.NonPhysicalInertia)
+        ai.load_robot(point)

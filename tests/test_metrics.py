@@ -69,6 +69,7 @@ def log(scenario: ai.Scenario) -> ai.Log:
     r["h_model_bound"][:, 1] = 1.0  # tangential: not part of the normal model bound
     # Joints: at the posture, errors 1 mrad in the final window (2 mrad once), 50 mrad once
     # early, joint 1 0.01 rad past its limit (π rounded to 3.14159) once.
+    r["tau"][3000] = (-300.0, 50.0)  # joint1 1.5 times its 200 N m limit; joint2 inside
     r["q"][:] = POSTURE
     r["q_d"][:] = POSTURE
     r["q_d"][FINAL] += 0.001
@@ -110,6 +111,7 @@ def test_contact_metrics_have_their_worked_out_values(scenario: ai.Scenario, log
         "task_tangential_path_error": 0.0003,
         "time_to_contact": 0.25,
         "joint_limit_violation": 0.01,
+        "peak_effort_fraction": 300.0 / 200.0,  # joint1's 300 N m once, on a 200 N m limit
         "task_peak_force": 1.2 / 0.8,
         "free_phase_contact_force": 0.0,
     }

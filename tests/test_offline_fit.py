@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
+from adaptive_interaction.analysis.identification import offline_identification
 from adaptive_interaction.analysis.metrics import torque_prediction_error
 from adaptive_interaction.dynamics import BaseParameters
 from adaptive_interaction.estimation import joint_accelerations, offline_fit
@@ -72,19 +73,25 @@ def test_wrong_shapes_are_refused() -> None:
 @pytest.mark.slow
 def test_two_phase_run_writes_the_identified_model(tmp_path) -> None:
     """``run paper-adaptive``: the offline fit beside the online estimate, and
-    ``identified.urdf`` whose parameters are the online estimate (physical by construction
-    with the log-Cholesky law)."""
+    ``identified.urdf`` whose parameters are the one of the two (both physical) that
+    predicts the held-out torque better."""
     from adaptive_interaction.cli import main
 
     out = tmp_path / "run"
     assert main(["run", "paper-adaptive", "--out", str(out), "--no-progress"]) == 0
     metrics = json.loads((out / "metrics.json").read_text())
     offline = metrics["offline_identification"]
-    assert offline["urdf_estimate"] == "online"
+    better = min(("online", "offline"), key=lambda k: offline[f"{k}_torque_error"])
+    assert offline["urdf_estimate"] == better
     # The target: held-out torque error at least 20x below the initial model's, both ways.
     assert offline["online_reduction"] > 20.0 and offline["offline_reduction"] > 20.0
     scenario = ai.scenarios.get("paper-adaptive")
     log = ai.Log.load(out / "log.npz")
     end = round(scenario.free_duration / scenario.dt) - 1
     loaded = ai.Regressor(ai.load_robot(out / "identified.urdf")).true_parameters()
-    np.testing.assert_allclose(loaded, log.theta_hat[end], rtol=1e-9, atol=1e-12)
+    written = (
+        log.theta_hat[end]
+        if better == "online"
+        else offline_identification(log, scenario)[0].parameters
+    )
+    np.testing.assert_allclose(loaded, written, rtol=1e-9, atol=1e-12)

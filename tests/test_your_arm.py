@@ -242,21 +242,35 @@ def test_the_default_tip_is_the_tool_before_a_gripper_s_joint():
     assert ai.load_robot(source("finger-edu")).tip_frame == "finger_tip_link"
 
 
-def test_a_posture_the_drives_cannot_hold_is_refused_by_joint(tmp_path):
-    """The light 3R with a 0.1 N m shoulder: holding it out takes more than 80 % of that,
-    so no identification motion fits; the refusal names the joint and its torque."""
+def _weak_shoulder(tmp_path, effort: str) -> ai.Robot:
+    """The light 3R with its shoulder ``j2`` limited to ``effort`` [N m]."""
     text = LIGHT_3R.replace(
         '<origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>\n    <limit lower="-2.5" upper="2.5" '
         'effort="5"',
         '<origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>\n    <limit lower="-2.5" upper="2.5" '
-        'effort="0.1"',
+        f'effort="{effort}"',
     )
-    assert 'effort="0.1"' in text
-    urdf = tmp_path / "weak3.urdf"
+    assert f'effort="{effort}"' in text
+    urdf = tmp_path / f"weak{effort}.urdf"
     urdf.write_text(text)
-    task = ai.scenarios.arm_task(ai.load_robot(urdf), desired_force=1.0)
+    return ai.load_robot(urdf)
+
+
+@pytest.mark.slow
+def test_a_posture_the_drives_cannot_hold_is_refused_by_joint(tmp_path):
+    """The light 3R with a 0.1 N m shoulder: the task starts where it holds the arm, and
+    the identification posture above it too (found, with the motion's 80 % share). With
+    1 mN m no pose above any start holds it: the refusal names the joint and its torque."""
+    import pinocchio as pin
+
+    weak = _weak_shoulder(tmp_path, "0.1")
+    task = ai.scenarios.arm_task(weak, desired_force=1.0)
+    motion, _ = ai.scenarios.fast_identification.first_motion(task, cache=False)
+    holding = pin.computeGeneralizedGravity(weak.model, weak.model.createData(), motion.posture)
+    assert abs(holding[1]) <= 0.8 * 0.1
+    task = ai.scenarios.arm_task(_weak_shoulder(tmp_path, "0.001"), desired_force=1.0)
     with pytest.raises(
-        ai.InvalidArgument, match=r"joint 'j2' needs .* of its URDF effort limit 0.1"
+        ai.InvalidArgument, match=r"joint 'j2' needs .* of its URDF effort limit 0.001"
     ):
         ai.scenarios.fast_identification.first_motion(task, cache=False)
 
@@ -282,3 +296,53 @@ def test_the_log_cholesky_law_holds_a_zero_friction_at_zero(tmp_path):
     names = list(regressor.parameter_names)
     friction = ctrl.theta_hat[[names.index(f"{joint}.fc") for joint in ("j1", "j2", "j3")]]
     assert friction[0] > 0.0 and np.all(friction[1:] >= 0.0)
+
+
+def test_the_task_starts_where_the_drives_hold_the_arm(monkeypatch):
+    """Baxter's URDF lacks its shoulder's gravity spring: at the first start the search
+    finds without the rule, the shoulder needs 99 % of its 50 N m to hold the arm out,
+    which leaves no torque to move it by. The task starts where every drive holds the arm
+    with at most 60 % of its limit (measured: 54 %)."""
+    from adaptive_interaction.scenarios import any_arm
+    from adaptive_interaction.scenarios.task_sizing import HOLDING_FRACTION, holds_itself
+
+    from .arms import load
+
+    baxter = load("baxter-right-arm")
+    task = ai.scenarios.arm_task(baxter)
+    assert task.initial_guess is not None and holds_itself(baxter, task.initial_guess)
+    assert HOLDING_FRACTION == 0.6
+    monkeypatch.setattr(any_arm, "holds_itself", lambda robot, q: True)  # the rule dropped
+    unruled = ai.scenarios.arm_task(baxter)
+    assert unruled.initial_guess is not None and not holds_itself(baxter, unruled.initial_guess)
+
+
+def test_pr2_without_its_counterbalance_is_refused_by_its_elbow():
+    """PR2's URDF lacks its shoulder's counterbalance: the starts its shoulder holds hang
+    the arm with the elbow straight, and none of the postures above them, nor the ones a
+    quarter and half of the way to the base, leaves the elbow its 0.1 rad to move."""
+    from .arms import load
+
+    task = ai.scenarios.arm_task(load("pr2-right-arm"))
+    with pytest.raises(ai.InvalidArgument) as info:
+        ai.scenarios.fast_identification.first_motion(task, cache=False)
+    assert "a pose above the path's start for the identification motion" in str(info.value)
+    assert "r_elbow_flex_joint" in str(info.value) or "not reachable" in str(info.value)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arm", ["baxter-right-arm", "finger-edu"])
+def test_an_unknown_payload_is_identified_on_arms_the_urdf_barely_holds(arm):
+    """0.3 kg the model lacks, both arms without dry friction, so the identified run holds
+    the force within 1e-4 of the set point (measured 2e-5 on Baxter, 2e-6 on finger_edu):
+    Baxter's task starts where its shoulder holds the arm; finger_edu's 0.3 kg is 88 % of
+    its own mass (its tip body 8 times heavier), where the log-Cholesky law linearised at
+    the URDF alone adapted 70 times faster than designed and diverged."""
+    from adaptive_interaction.analysis.metrics import contact_metrics
+
+    from .arms import load
+
+    task = ai.scenarios.arm_task(load(arm))
+    scenario = ai.scenarios.identification_first(task, payload=0.3)
+    log = ai.simulate(scenario)
+    assert contact_metrics(log, scenario)["final_force_error"] < 1e-4

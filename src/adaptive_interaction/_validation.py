@@ -135,12 +135,14 @@ def integer(name: str, value: Any, *, minimum: int = 0) -> int:
 
 
 def check_type(name: str, value: object, kind: type | tuple[type, ...]) -> None:
-    """Raise :class:`InvalidArgument` unless ``value`` is a ``kind`` (the first, if several)."""
+    """Raise :class:`InvalidArgument` unless ``value`` is a ``kind`` (the first, if several:
+    ``"an adaptive_interaction Robot"``, ``"a str"``)."""
     if not isinstance(value, kind):
         expected = kind[0] if isinstance(kind, tuple) else kind
-        raise InvalidArgument(
-            name, f"an adaptive_interaction {expected.__name__}", type(value).__name__
-        )
+        ours = expected.__module__.split(".")[0] == "adaptive_interaction"
+        article = "an" if ours or expected.__name__[0] in "aeiouAEIOU" else "a"
+        owner = "adaptive_interaction " if ours else ""
+        raise InvalidArgument(name, f"{article} {owner}{expected.__name__}", type(value).__name__)
 
 
 def two_or_more_dofs(robot_name: str, nv: int) -> None:

@@ -233,6 +233,13 @@ class SrdfJointsSkipped(UserWarning):
     or the SRDF of a larger robot), which Pinocchio skips: their armature is not set."""
 
 
+class NonPhysicalInertia(UserWarning):
+    """A warning: a URDF link's inertia is no rigid body's (not positive semi-definite, or
+    its principal moments break the triangle inequality ``I₁ + I₂ >= I₃``). Pinocchio
+    simulates it, but a physically consistent identification (the log-Cholesky law) refuses
+    it; it names the link and its principal moments."""
+
+
 class MimicJointsLocked(UserWarning):
     """A warning: the URDF's mimic joints (coupled to another joint, e.g. a gripper's second
     finger) were locked at their reference value instead of becoming independent actuated

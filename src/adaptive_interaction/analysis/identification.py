@@ -6,8 +6,9 @@ The free phase of a two-phase run records ``(q, q̇, τ)`` while law (8) adapts 
 parameters, then a physically consistent ``π̂``) and compares, on the held-out motion of
 :func:`~.metrics.identification_metrics`, the RMS torque error of the initial model (the
 URDF), the online estimate at the end of the free phase and the offline fit.
-:func:`write_identified_urdf` exports the online estimate (physical with the log-Cholesky
-law) or, when that is not physical, the offline one.
+:func:`write_identified_urdf` exports whichever of the two is physical and predicts the
+held-out torque better (the offline fit was 470× better than law (8)'s estimate on an
+SO-100 carrying 0.3 kg; on ``paper-adaptive`` the two agree to 2e-5).
 """
 
 from __future__ import annotations
@@ -93,18 +94,25 @@ def offline_identification(log: Log, scenario: Scenario) -> tuple[OfflineFit, di
 
 
 def write_identified_urdf(
-    log: Log, scenario: Scenario, path: Path, fit: OfflineFit | None = None
+    log: Log,
+    scenario: Scenario,
+    path: Path,
+    fit: tuple[OfflineFit, dict[str, float]] | None = None,
 ) -> tuple[Path, str]:
     """Write the identified model of a two-phase run to ``path`` (URDF + SRDF).
 
-    The online estimate at the end of the free phase is written when it is physical;
-    otherwise the offline fit (``fit``, computed when not given). Returns the path and
-    which estimate was written (``"online"`` or ``"offline"``).
+    Of the online estimate at the end of the free phase and the offline fit, the one with
+    the smaller held-out torque error among the physical ones (the offline fit when
+    neither is). ``fit`` is :func:`offline_identification`'s result, computed when not
+    given. Returns the path and which estimate was written (``"online"`` or
+    ``"offline"``).
     """
     regressor = Regressor(scenario.robot)
-    online = _online_estimate(log, scenario)
-    if not physical_violations(regressor, online):
-        return write_urdf(scenario.robot, online, path, regressor=regressor), "online"
-    if fit is None:
-        fit, _ = offline_identification(log, scenario)
-    return write_urdf(scenario.robot, fit.parameters, path, regressor=regressor), "offline"
+    offline, numbers = offline_identification(log, scenario) if fit is None else fit
+    candidates = {
+        "online": (_online_estimate(log, scenario), numbers["online_torque_error"]),
+        "offline": (offline.parameters, numbers["offline_torque_error"]),
+    }
+    physical = [k for k, (pi, _) in candidates.items() if not physical_violations(regressor, pi)]
+    which = min(physical, key=lambda k: candidates[k][1]) if physical else "offline"
+    return write_urdf(scenario.robot, candidates[which][0], path, regressor=regressor), which

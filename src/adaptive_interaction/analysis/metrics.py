@@ -44,6 +44,7 @@ METRIC_UNITS: dict[str, str] = {
     "task_tangential_path_error": "m",
     "time_to_contact": "s",
     "joint_limit_violation": "rad|m",
+    "peak_effort_fraction": "× effort limit",
     "task_peak_force": "× h_d",
     "free_phase_contact_force": "N",
     "initial_torque_error": "N m",
@@ -88,6 +89,8 @@ METRIC_MEANINGS: dict[str, str] = {
     "task_tangential_path_error": "max tangential distance of the tip from its reference, task",
     "time_to_contact": "from the task start to the first contact",
     "joint_limit_violation": "how far any joint went past its limit (0: never)",
+    "peak_effort_fraction": "largest joint torque over its URDF effort limit (> 1: a real "
+    "drive saturates)",
     "task_peak_force": "max n·h over the task / h_d (overshoot, bounces)",
     "free_phase_contact_force": "max ‖f‖ during the free phase (should be 0)",
     "initial_torque_error": "RMS torque error of the URDF's π on a held-out motion",
@@ -196,6 +199,7 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         ``task_tangential_path_error``: max tangential distance of the tip from its reference;
         ``time_to_contact``: from the task start to the first contact;
         ``joint_limit_violation``: how far the arm went past a joint limit (0: never) [rad];
+        ``peak_effort_fraction``: :func:`peak_effort_fraction`'s share;
         ``free_phase_contact_force``: max ``‖f‖`` during the free phase (should be 0);
         ``task_peak_force``: max ``n·h`` over the task, relative to ``h_d`` (an overshoot or
         a bouncing contact shows here, not in the final window).
@@ -245,6 +249,7 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         if touching.size
         else float("nan"),
         "joint_limit_violation": joint_limit_violation(log, scenario),
+        "peak_effort_fraction": peak_effort_fraction(log, scenario)[0],
         "task_peak_force": float(np.max(h_n[task], initial=0.0)) / scale,
         "free_phase_contact_force": float(
             np.max(np.linalg.norm(log.h[~task, :3], axis=1)) if np.any(~task) else 0.0
@@ -277,6 +282,19 @@ def joint_limit_violation(log: Log, scenario: Scenario) -> float:
             continue
         worst = max(worst, float(np.max(lower - log.q[:, i])), float(np.max(log.q[:, i] - upper)))
     return max(worst, 0.0)
+
+
+def peak_effort_fraction(log: Log, scenario: Scenario) -> tuple[float, str]:
+    """The largest ``|τ_j| / effortLimit_j`` of the run (the commanded torque; joints with a
+    URDF limit of 0 have none) and the joint it was on (``""`` if no joint has a limit).
+    Above 1, a real drive saturates where the simulation delivered the torque."""
+    effort = np.asarray(scenario.robot.model.effortLimit, dtype=float)
+    limited = effort > 0
+    if not np.any(limited) or log.tau.size == 0:
+        return 0.0, ""
+    share = np.max(np.abs(log.tau[:, limited]), axis=0) / effort[limited]
+    j = int(np.argmax(share))
+    return float(share[j]), scenario.robot.joint_names[int(np.flatnonzero(limited)[j])]
 
 
 def torque_prediction_error(

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from .._validation import output_file
+from .._validation import FloatArray, output_file
 from ..dynamics.base_parameters import BaseParameters
 from ..dynamics.layout import body_names
 from ..dynamics.regressor import Regressor
@@ -45,19 +45,29 @@ def normal_force_figure(log: Log, scenario: Scenario) -> Figure:
     n = true_normals(log, scenario)
     t = _task_time(log, scenario)
     fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
-    ax.plot(t, normal_component(log.h, n), label="true $n^T h$", lw=2)
+    true = normal_component(log.h, n)
+    ax.plot(t, true, label="true $n^T h$", lw=2)
     estimate = normal_component(log.h_hat, n)
     ax.plot(t, estimate, "--", label=r"estimated $n^T \hat h$", lw=1.6)
+    # The axes fit the forces; a band wider than them (the drives' bound on the paper
+    # arm: ±43 N about 0.8 N) is cut, and its label says how wide it is.
+    low, high = _force_range(true, estimate, scenario.desired_force)
     stiction = normal_component(np.abs(log.h_bound), np.abs(n))
     total = stiction + normal_component(np.abs(log.h_model_bound), np.abs(n))
     if np.any(stiction > 0):
         ax.fill_between(
-            t, estimate - stiction, estimate + stiction, alpha=0.2, label="stiction ambiguity"
+            t,
+            estimate - stiction,
+            estimate + stiction,
+            alpha=0.2,
+            label="stiction ambiguity" + _cut(estimate, stiction, low, high),
         )
     if np.any(total > stiction):
-        label = "model bound (3σ)" + (" + stiction" if np.any(stiction > 0) else "")
+        label = "model and drives bound (3σ)" + (" + stiction" if np.any(stiction > 0) else "")
+        label += _cut(estimate, total, low, high)
         ax.fill_between(t, estimate - total, estimate + total, alpha=0.12, label=label)
     ax.axhline(scenario.desired_force, color="k", lw=0.8, ls=":", label="desired $h_d$")
+    ax.set_ylim(low, high)
     ax.set(
         xlabel="time from task start [s]",
         ylabel="normal force [N]",
@@ -67,6 +77,23 @@ def normal_force_figure(log: Log, scenario: Scenario) -> Figure:
     ax.legend(loc="lower right")
     ax.grid(alpha=0.3)
     return fig
+
+
+def _force_range(true: FloatArray, estimate: FloatArray, desired: float) -> tuple[float, float]:
+    """Fig. 2's force axis [N]: the true and estimated forces, 0 and the set point, with a
+    tenth of their span (at least a tenth of the set point) on either side."""
+    finite = np.concatenate([true[np.isfinite(true)], estimate[np.isfinite(estimate)]])
+    low = min(0.0, desired, float(finite.min()) if finite.size else 0.0)
+    high = max(0.0, desired, float(finite.max()) if finite.size else desired)
+    pad = max(0.1 * (high - low), 0.1 * abs(desired), 1e-9)
+    return low - pad, high + pad
+
+
+def _cut(estimate: FloatArray, width: FloatArray, low: float, high: float) -> str:
+    """`` (±W N, cut by the axes)`` when the band ``estimate ± width`` leaves them."""
+    if np.any(estimate - width < low) or np.any(estimate + width > high):
+        return f" (±{float(np.max(width)):.3g} N, cut by the axes)"
+    return ""
 
 
 def tangential_force_figure(log: Log, scenario: Scenario) -> Figure:

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import scenarios
-from ..analysis.metrics import METRIC_UNITS, all_metrics
+from ..analysis.metrics import METRIC_UNITS, all_metrics, peak_effort_fraction
 from ..errors import AdaptiveInteractionError
 from ..simulation import Log, Scenario, simulate
 from .progress import progress_bar
@@ -36,7 +36,11 @@ def _settling_note(metrics: dict[str, Any]) -> str:
       ``--duration``; without the estimate in the metrics, the true force off by more than
       5 % and more than stiction can hide);
     * the estimate holds the set point but the true force is off by more than 5 % and more
-      than stiction hides: what the estimate cannot see, inside its error bar or beyond.
+      than stiction hides: what the estimate cannot see, inside its error bar or beyond;
+    * the tool is not pressing at all (true force under 5 % of ``h_d``) while the estimate
+      reads a force: the estimate is biased, and a longer run would not help.
+
+    ``--duration`` is advised only where the run takes it (``--robot``: an ``arm`` entry).
     """
     error, force = metrics.get("final_force_error"), metrics.get("desired_force")
     if error is None or force is None:
@@ -51,11 +55,25 @@ def _settling_note(metrics: dict[str, Any]) -> str:
             "sensor would tell them apart)"
         )
     estimate = metrics.get("final_normal_estimate")
+    pressed = metrics.get("final_normal_force")
     off = error > UNSETTLED_FORCE_ERROR and error * force > stiction
-    if estimate is not None and abs(estimate - force) > UNSETTLED_FORCE_ERROR * force:
-        notes.append(_unsettled(error, abs(estimate - force) / force))
+    longer = "arm" in metrics
+    if (
+        estimate is not None
+        and pressed is not None
+        and abs(pressed) < UNSETTLED_FORCE_ERROR * force < abs(estimate)
+    ):
+        notes.append(
+            f"note: the tool is not pressing (true force {pressed:.3g} N) while the estimate "
+            f"reads {estimate:.3g} N: the estimate is biased by more than the set point (a "
+            "model, drive or payload error the controller does not know: see the warnings "
+            "before the task, and the error bar final_error_bound); a longer run would not "
+            "help"
+        )
+    elif estimate is not None and abs(estimate - force) > UNSETTLED_FORCE_ERROR * force:
+        notes.append(_unsettled(error, abs(estimate - force) / force, longer))
     elif estimate is None and off:
-        notes.append(_unsettled(error, None))
+        notes.append(_unsettled(error, None, longer))
     elif off:
         bound = metrics.get("final_error_bound", 0.0)
         inside = "inside" if error * force <= bound else "beyond"
@@ -68,12 +86,12 @@ def _settling_note(metrics: dict[str, Any]) -> str:
     return "\n".join(notes)
 
 
-def _unsettled(error: float, estimate_error: float | None) -> str:
+def _unsettled(error: float, estimate_error: float | None, longer: bool) -> str:
     estimate = "" if estimate_error is None else f", the estimate {estimate_error:.1%}"
+    advice = "a longer --duration lets it settle; " if longer else ""
     return (
         f"note: the force had not settled when the run ended (final error {error:.1%} of "
-        f"the set point{estimate}): a longer --duration lets it settle; a stiffer surface "
-        "settles slower"
+        f"the set point{estimate}): {advice}a stiffer surface settles slower"
     )
 
 
@@ -92,9 +110,10 @@ def run(
 ) -> dict[str, Any]:
     """Run a scenario and its comparison variants; write figures, metrics and logs.
 
-    ``plant`` (``"pinocchio"`` or ``"mujoco"``) overrides the scenario's engine, for the
-    variants too; ``metrics.json`` records the engine as ``"plant"``. A two-phase run
-    (with a free motion) also fits its free phase offline (``offline_identification`` in
+    ``plant`` (``"pinocchio"`` or ``"mujoco"``) overrides the scenario's engine; the
+    variants run on the scenario's engine, faults and stated torque accuracy;
+    ``metrics.json`` records the engine as ``"plant"``. A two-phase run (with a free
+    motion) also fits its free phase offline (``offline_identification`` in
     ``metrics.json``) and writes ``identified.urdf`` (+ ``.srdf``) next to the figures.
     """
     # Imported here: matplotlib is only needed by this command.
@@ -129,9 +148,13 @@ def run(
     print(f"{robot.name}: tip frame {robot.tip_frame!r}, locked joints {locked}")
     log.save(out / "log.npz")
     figures = save_figures(log, scenario, out)
-    variants = scenarios.variants(scenario)
-    if plant is not None:
-        variants = {label: v.replace(plant=plant) for label, v in variants.items()}
+    # The comparison runs face what this run faced: its engine, drives and stated accuracy.
+    conditions = {
+        "plant": scenario.plant,
+        "faults": scenario.faults,
+        "torque_accuracy": scenario.torque_accuracy,
+    }
+    variants = {label: v.replace(**conditions) for label, v in scenarios.variants(scenario).items()}
     if variants:
         runs = {"this run": (log, scenario)}
         metrics["variants"] = {}
@@ -155,6 +178,13 @@ def run(
         )
     if note := _settling_note(metrics):
         print(note)
+    share, joint = peak_effort_fraction(log, scenario)
+    if share > 1.0:
+        print(
+            f"note: joint {joint!r} was commanded {share:.3g} times its URDF effort limit "
+            f"({scenario.robot.model.effortLimit[scenario.robot.joint_names.index(joint)]:.3g}"
+            "): a real drive saturates there (the simulation delivered the torque)"
+        )
     print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
     if scenario.free_motion is not None:  # a two-phase run: the identified model, offline fit
         try:
@@ -186,7 +216,8 @@ def _identified_model(log: Log, scenario: Scenario, out: Path) -> dict[str, Any]
     """Fit the free phase offline, write ``identified.urdf``; the online/offline numbers."""
     from ..analysis.identification import offline_identification, write_identified_urdf
 
-    fit, numbers = offline_identification(log, scenario)
+    fit = offline_identification(log, scenario)
+    numbers = fit[1]
     path, which = write_identified_urdf(log, scenario, out / "identified.urdf", fit)
     print(
         f"  held-out torque error: initial {numbers['initial_torque_error']:.4g} N m, online "

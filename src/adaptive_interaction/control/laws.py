@@ -12,6 +12,8 @@ estimate in place; nothing is allocated per step.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .._validation import FloatArray, positive_diagonal
@@ -34,6 +36,13 @@ LOG_CHOLESKY_TRUST = 0.05
 #: 1e-4 let the xArm7's and Kinova's identification diverge within 0.3 s; 1e-3 and 1e-2
 #: both ran.
 LOG_CHOLESKY_FLOOR = 1e-3
+#: Largest move of a body's log-mass ``α`` (``m = e^{2α}``) from where ``K_θ`` was
+#: linearised before it is linearised again (:class:`LogCholeskyLaw`). All ten of a body's
+#: parameters scale as ``e^{2α}``, so ``π``'s rate under a fixed ``K_θ`` grows as
+#: ``e^{4Δα}``: 0.3 keeps it within 3.3× of ``K_π``'s. With ``K_θ`` fixed at ``π̂(0)``, a
+#: finger learning a payload 88 % of its own mass (its tip body 8× heavier, ``Δα = 1.07``)
+#: adapted 70× faster than designed and diverged within 2 s.
+LOG_CHOLESKY_RELINEARIZATION = 0.3
 
 
 class EuclideanLaw:
@@ -97,11 +106,12 @@ class LogCholeskyLaw:
 
     Each body's 10 parameters are adapted in log-Cholesky coordinates ``θ`` (friction and
     rotor inertia as ``log``), with ``K_θ = J₀ᵀ K_π J₀ + μ I`` (``J₀ = ∂π/∂θ`` at
-    ``π̂(0)``, so both laws start with similar rates; the floor ``μ`` bounds the rate of
-    coordinates that barely move ``π``), a trust region of :data:`LOG_CHOLESKY_TRUST` per
-    coordinate and step, and the estimate held on an ``exp`` overflow. The Lyapunov
-    argument (9)–(10) is not claimed for this law (``V``'s parameter term is not quadratic
-    in ``θ``).
+    ``π̂(0)``, so both laws start with similar rates, and again wherever a body's log-mass
+    has moved :data:`LOG_CHOLESKY_RELINEARIZATION` from there, so that they keep them; the
+    floor ``μ`` bounds the rate of coordinates that barely move ``π``), a trust region of
+    :data:`LOG_CHOLESKY_TRUST` per coordinate and step, and the estimate held on an
+    ``exp`` overflow. The Lyapunov argument (9)–(10) is not claimed for this law (``V``'s
+    parameter term is not quadratic in ``θ``).
 
     Args:
         regressor: The full (not base) regressor.
@@ -148,32 +158,59 @@ class LogCholeskyLaw:
         self._abs = np.zeros(p)
         self._finite = np.zeros(p, dtype=bool)
         self._advanced = False
+        self._largest_step = 0.0
+        #: Where ``K_θ`` was linearised, and a bound on how far ``α`` has moved since.
+        self._log_masses = 10 * np.setdiff1d(np.arange(self.map.n_bodies), self.map.massless)
+        self._linearized = self.initial.copy()
+        self._moved = 0.0
         self.set_gain(inverse_parameter_gain)
 
     def set_gain(self, inverse_parameter_gain: FloatArray) -> None:
-        """``K_θ = J₀ᵀ K_π J₀ + μ I`` with ``μ = 1e-3 λ_max(J₀ᵀ K_π J₀)``.
+        """``K_θ = J₀ᵀ K_π J₀ + μ I`` with ``μ = 1e-3 λ_max(J₀ᵀ K_π J₀)``, ``J₀`` at the
+        point of linearisation (``θ(0)``, then wherever a log-mass has moved
+        :data:`LOG_CHOLESKY_RELINEARIZATION` from the last).
 
         The floor bounds the adaptation rate of coordinates that barely move ``π`` (a thin
         link's log-inertia about its axis, where ``J₀``'s column is ~0): without it their
         rate ``∝ 1/‖J₀ e_i‖²`` is enormous and the loop diverges.
         """
-        jacobian = self.map.jacobian(self.initial)
+        self._inverse_parameter_gain = inverse_parameter_gain
+        jacobian = self.map.jacobian(self._linearized)
         k_theta = jacobian.T @ np.linalg.solve(inverse_parameter_gain, jacobian)
         k_theta = 0.5 * (k_theta + k_theta.T)
         mu = LOG_CHOLESKY_FLOOR * float(np.linalg.eigvalsh(k_theta)[-1])
         self._gain = np.linalg.inv(k_theta + mu * np.eye(len(self.initial)))
 
+    def _linearize_where_moved(self) -> None:
+        """Linearise ``K_θ`` again at ``θ`` if a body's log-mass has moved
+        :data:`LOG_CHOLESKY_RELINEARIZATION` from the last point (the bound ``_moved``, the
+        sum of the steps' largest entries, spares the distance on most steps)."""
+        if self._moved <= LOG_CHOLESKY_RELINEARIZATION:
+            return
+        masses = self._log_masses
+        self._moved = float(np.max(np.abs(self.theta[masses] - self._linearized[masses])))
+        if self._moved > LOG_CHOLESKY_RELINEARIZATION:
+            self._linearized = self.theta.copy()
+            self._moved = 0.0
+            self.set_gain(self._inverse_parameter_gain)
+
     def reset(self) -> None:
-        """Back to ``θ(0)``."""
+        """Back to ``θ(0)``, ``K_θ`` linearised there."""
         self.theta = self.initial.copy()
         self.map.write_parameters(self.theta, self._theta_parameters)
         self._loaded = True
+        if self._moved > 0.0 or np.any(self._linearized != self.initial):
+            self._linearized = self.initial.copy()
+            self._moved = 0.0
+            self.set_gain(self._inverse_parameter_gain)
 
     def set_parameters(self, parameters: FloatArray) -> None:
         """Restart from ``π̂ = parameters`` (shape (p,))."""
         self.theta = self.map.to_coordinates(parameters)
         self.map.write_parameters(self.theta, self._theta_parameters)
         self._loaded = True
+        self._moved = math.inf  # measure the distance
+        self._linearize_where_moved()
 
     def advance(
         self,
@@ -199,6 +236,8 @@ class LogCholeskyLaw:
         largest = float(np.abs(step, out=self._abs).max())
         if largest > LOG_CHOLESKY_TRUST:  # a trust region on the log coordinates
             step *= LOG_CHOLESKY_TRUST / largest
+            largest = LOG_CHOLESKY_TRUST
+        self._largest_step = largest
         np.add(self.theta, step, out=self._theta_next)
         self.map.write_parameters(self._theta_next, self.parameters)
         self._overflow = not np.isfinite(self.parameters, out=self._finite).all()
@@ -219,4 +258,6 @@ class LogCholeskyLaw:
             if not self._overflow:  # π(θ⁺) was computed (the map's last evaluation)
                 self.parameters, self._theta_parameters = self._theta_parameters, self.parameters
                 self._loaded = True
+                self._moved += self._largest_step
+                self._linearize_where_moved()
             self._advanced = False

@@ -70,9 +70,17 @@ def simulated_joint_dynamics() -> JointDynamics:
     in franky-sim's model (what a datasheet gives for a real arm)."""
     import xml.etree.ElementTree as ET
 
-    import mujoco
-
-    assets = fr3_urdf().parent
+    assets = fr3_urdf().parent  # (franky-sim first: it brings MuJoCo)
+    try:
+        import mujoco
+    except ModuleNotFoundError as error:
+        if error.name != "mujoco":
+            raise
+        raise InvalidArgument(
+            "host",
+            'a robot\'s address, or MuJoCo for the simulated FR3 (pip install ".[franka]")',
+            "no host and mujoco not installed",
+        ) from error
     scene = ET.parse(assets / "fr3.xml").getroot()
     compiler = scene.find("compiler")
     if compiler is None:

@@ -80,6 +80,8 @@ def franka_session(
     duration = TASK_DURATION if duration is None else duration
     if urdf is None:
         urdf = fr3_urdf()
+    elif not Path(urdf).is_file():
+        raise InvalidArgument("urdf", "an existing URDF file", str(urdf))
     if joints is None and simulated:
         joints = simulated_joint_dynamics()
     # The task is sized on the arm before anything connects (it takes seconds).

@@ -67,6 +67,31 @@ class ExcitingTrajectory:
         )
         return q, dw * f + w * df, ddw * f + 2.0 * dw * df + w * ddf
 
+    def samples(self, times: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(q, q̇, q̈)`` at each of ``times`` [s] (shape (n,)), shapes (n, nq), (n, nv),
+        (n, nv): :meth:`sample` in one pass (to rounding: NumPy's vector ``sin`` may differ
+        from ``math.sin`` in the last bit)."""
+        T = self.duration
+        tc = np.clip(np.asarray(times, dtype=float), 0.0, T)
+        c = math.pi / T
+        s_, c_ = np.sin(c * tc), np.cos(c * tc)
+        w = s_**4
+        dw = 4.0 * s_**3 * c_ * c
+        ddw = (12.0 * s_**2 * c_**2 - 4.0 * s_**4) * c * c
+        arg = self.frequencies * tc[:, None, None] + self.phases  # (n, nv, K)
+        sin_, cos_ = np.sin(arg), np.cos(arg)
+        f = np.sum(self.amplitudes * sin_, axis=2)
+        df = np.sum(self.amplitudes * self.frequencies * cos_, axis=2)
+        ddf = -np.sum(self.amplitudes * self.frequencies**2 * sin_, axis=2)
+        offset = w[:, None] * f
+        if self.model is None:
+            q = self.posture + offset
+        else:
+            q = np.array([pin.integrate(self.model, self.posture, o) for o in offset])
+        dq = dw[:, None] * f + w[:, None] * df
+        ddq = ddw[:, None] * f + 2.0 * dw[:, None] * df + w[:, None] * ddf
+        return q, dq, ddq
+
     @classmethod
     def random(
         cls,

@@ -157,11 +157,14 @@ def fourier_trajectory(
 
 
 def _samples(trajectory: ExcitingTrajectory, count: int) -> list[State]:
+    """``(q, q̇, q̈)`` at ``count`` interior instants, evenly spaced."""
     times = np.linspace(0.0, trajectory.duration, count + 2)[1:-1]
-    return [trajectory.sample(float(t)) for t in times]
+    return list(zip(*trajectory.samples(times), strict=True))
 
 
 def _normalised_spectrum(regressor: Regressor, samples: list[State]) -> FloatArray:
+    """Eigenvalues of ``M̄`` along ``samples`` (ascending): the information matrix (12)
+    normalised to a unit diagonal."""
     M = regressor.information_matrix(samples)
     d = np.sqrt(np.maximum(np.diag(M), 1e-300))
     return np.asarray(np.linalg.eigvalsh(M / np.outer(d, d)))
@@ -210,8 +213,17 @@ def limit_margins(
     less the margin, over the margin) and ``"clearance"`` (shape (1,): tip distance from
     ``surface = (point, normal)`` (normal into the surface) less the clearance, over it).
     """
+    return _margins(robot, _samples(trajectory, samples), limits, surface)
+
+
+def _margins(
+    robot: Robot,
+    states: list[State],
+    limits: ExcitationLimits,
+    surface: tuple[ArrayLike, ArrayLike] | None,
+) -> dict[str, FloatArray]:
+    """:func:`limit_margins` at the sampled ``states``."""
     model, data = robot.model, robot.model.createData()
-    states = _samples(trajectory, samples)
     q = np.array([s[0] for s in states])
     dq = np.abs(np.array([s[1] for s in states]))
     ddq_all = np.array([s[2] for s in states])
@@ -242,7 +254,8 @@ def limit_margins(
         point, normal = vector("point", surface[0], 3), vector("normal", surface[1], 3)
         heights = []
         for state in states:
-            pin.framesForwardKinematics(model, data, state[0])
+            pin.forwardKinematics(model, data, state[0])
+            pin.updateFramePlacement(model, data, robot.tip_frame_id)
             heights.append(-float(normal @ (data.oMf[robot.tip_frame_id].translation - point)))
         out["clearance"] = np.array([(min(heights) - limits.clearance) / limits.clearance])
     return out
@@ -310,9 +323,9 @@ def optimal_exciting_trajectory(
     def evaluate(x: FloatArray) -> tuple[float, FloatArray]:
         key = x.tobytes()
         if key not in cache:
-            trajectory = build(x)
-            margins = limit_margins(robot, trajectory, limits, surface, samples)
-            eigenvalues = _normalised_spectrum(base, _samples(trajectory, samples))
+            states = _samples(build(x), samples)
+            margins = _margins(robot, states, limits, surface)
+            eigenvalues = _normalised_spectrum(base, states)
             cost = math.log(eigenvalues[-1] / max(eigenvalues[0], 1e-300))
             if len(cache) > 256:
                 cache.clear()

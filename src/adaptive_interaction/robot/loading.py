@@ -23,8 +23,14 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import FloatArray, vector
-from ..errors import InvalidArgument, MeshesMissing, ModelError, SrdfJointsSkipped
+from .._validation import FloatArray, check_type, vector
+from ..errors import (
+    InvalidArgument,
+    MeshesMissing,
+    ModelError,
+    NonPhysicalInertia,
+    SrdfJointsSkipped,
+)
 from .locking import (
     lock_joints,
     lock_request,
@@ -102,6 +108,7 @@ def load_robot(
         InvalidArgument: A locked joint that is not in the model or a value out of its
             limits; a tree with several moving ends and no ``tip_frame``.
     """
+    check_type("tip_frame", tip_frame, (str, type(None)))
     spec, urdf, package_dirs, srdf_path, name = resolve(name_or_path, srdf)
     # A named robot's own locks (the Panda's fingers) stay; the caller's add to them or
     # override their values.
@@ -173,6 +180,8 @@ def _build(
     if model.nv == 0:
         raise ModelError(f"urdf: {urdf} has no moving joint")
     _check_masses(urdf)
+    _check_limits(model, urdf)
+    _warn_non_physical_inertias(model, urdf)
     floating = [
         model.names[j]
         for j in range(1, model.njoints)
@@ -221,6 +230,47 @@ def _check_masses(urdf: Path) -> None:
             raise ModelError(
                 f"urdf: link {link.get('name')!r} of {urdf.name} has mass {text!r} kg: "
                 "expected a finite mass >= 0 (a negative mass has no physical meaning)"
+            )
+
+
+def _check_limits(model: pin.Model, urdf: Path) -> None:
+    """Refuse a joint whose lower position limit is above its upper one, naming it (a
+    swapped ``lower``/``upper``; a URDF's ``0..0`` is no limit, and fine)."""
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        for i in range(joint.idx_q, joint.idx_q + joint.nq):
+            lower, upper = model.lowerPositionLimit[i], model.upperPositionLimit[i]
+            if lower > upper:
+                raise ModelError(
+                    f"urdf: joint {model.names[j]!r} of {urdf.name} has limits lower={lower:g}"
+                    f" > upper={upper:g}: expected lower <= upper (swapped?)"
+                )
+
+
+#: Slack of the checks on principal moments, relative to the largest moment or to the
+#: body's mass times (1 mm)², whichever is larger (a URDF's rounding: a point mass lumped
+#: with fixed links comes out at ±1e-20 kg m²).
+INERTIA_TOLERANCE = 1e-9
+
+
+def _warn_non_physical_inertias(model: pin.Model, urdf: Path) -> None:
+    """Warn (:class:`NonPhysicalInertia`) once per joint whose body (the links it moves
+    rigidly, lumped by Pinocchio) has an inertia no rigid body has."""
+    for j in range(1, model.njoints):
+        inertia = model.inertias[j]
+        if inertia.mass <= 0.0:
+            continue
+        moments = np.linalg.eigvalsh(inertia.inertia)  # ascending
+        slack = INERTIA_TOLERANCE * max(float(moments[-1]), inertia.mass * 1e-6)
+        if moments[0] < -slack or moments[0] + moments[1] < moments[2] - slack:
+            links = [f.name for f in model.frames if f.parentJoint == j and f.type == pin.BODY]
+            warnings.warn(
+                f"urdf: link {links[0] if links else model.names[j]!r} of {urdf.name} has an "
+                f"inertia no rigid body has (principal moments {np.round(moments, 9).tolist()} "
+                "kg m²: expected >= 0 with I1 + I2 >= I3); identification with physical "
+                "parameters will refuse it",
+                NonPhysicalInertia,
+                stacklevel=4,
             )
 
 

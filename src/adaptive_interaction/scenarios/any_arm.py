@@ -18,7 +18,9 @@ from that:
 The surface, the start and the stroke scale with the reach ``R`` (the farthest tip distance
 from the first joint over random configurations inside the limits): starts at 0.35–0.7 R
 from the base, a stroke of ``min(TABLE_STROKE, 0.3 R)``, each start kept only if the whole
-stroke is reachable inside the joint limits with what is held. Gains:
+stroke is reachable inside the joint limits with what is held, and those where every drive
+holds the arm with at most 60 % of its URDF effort limit tried first
+(:func:`~.task_sizing.holds_itself`; the registered table's fixed start too). Gains:
 :meth:`~adaptive_interaction.control.Gains.for_robot` at the start pose with the surface's
 stiffness (every loop at the same rate on any arm, and the force built at 2 /s however
 much stiffer the surface is than the arm).
@@ -51,7 +53,15 @@ from .table import (
     TOOL_DOWN_ORIENTATIONS,
     table_scenario,
 )
-from .task_sizing import builds_fast, gap, max_shift, press_depth, task_gains, task_wrench
+from .task_sizing import (
+    builds_fast,
+    gap,
+    holds_itself,
+    max_shift,
+    press_depth,
+    task_gains,
+    task_wrench,
+)
 
 #: Fractions of the reach tried as the start's distance from the base, nearest-first order.
 REACH_FRACTIONS = (0.55, 0.5, 0.6, 0.45, 0.65, 0.4, 0.7, 0.35)
@@ -100,6 +110,13 @@ def arm_task(
     positive_scalar("stiffness", stiffness)
     task_duration = TASK_DURATION if duration is None else positive_scalar("duration", duration)
     name = name or f"{robot.name}-task"
+    if robot.nv < 2 and robot.locked_joints:  # the tip's chain is shorter than the arm
+        raise InvalidArgument(
+            "robot",
+            "an arm with at least 2 degrees of freedom",
+            f"{robot.name} with nv = {robot.nv}: the joints {sorted(robot.locked_joints)} are "
+            f"locked (off the chain of the tip frame {robot.tip_frame!r}, or as asked)",
+        )
     two_or_more_dofs(robot.name, robot.nv)  # before the tip check: one joint moves it 1 way
     reach = arm_reach(robot)
     if reach.position_rank < 2:
@@ -128,7 +145,8 @@ def arm_task(
             q_start, normal = scenario.initial_guess, scenario.contact.normal
             wrench = task_wrench(robot, 2)
             fast = builds_fast(robot, q_start, wrench, stiffness, wrench.index("fz"))
-            if fast and resolves_contact(robot, q_start, normal, stiffness, 1000.0):
+            holds = holds_itself(robot, q_start)
+            if fast and holds and resolves_contact(robot, q_start, normal, stiffness, 1000.0):
                 n, start = scenario.contact.normal, scenario.path.start
                 surface = ContactPlane(n, start + gap(desired_force, stiffness) * n, stiffness)
                 # The table tasks' K_h (1e-3) suits their 5000 N/m; another surface gets
@@ -324,9 +342,11 @@ def _first_reachable(
     stiffness: float,
 ) -> tuple[dict[str, object], FloatArray, FloatArray, FloatArray, float]:
     """The first (tracker, start, stroke direction) from which the stroke
-    ``start ± half_stroke`` fits (:func:`_stroke_fits`), first among the starts
-    ``preferred(q, rate)`` at the lowest control rate of :data:`CONTROL_RATES` [Hz] where one
-    is, then the first that fits at all (at the highest rate); returns the tracker's options,
+    ``start ± half_stroke`` fits (:func:`_stroke_fits`), first among the starts where the
+    drives hold the arm (:func:`~.task_sizing.holds_itself`) and ``preferred(q, rate)``, at
+    the lowest control rate of :data:`CONTROL_RATES` [Hz] where one is, then the same
+    without the holding, then the first that fits at all (at the highest rate); returns the
+    tracker's options,
     the stroke's ends, the configuration at its beginning and the control rate.
     ``press(begin)`` is the tip's travel into the surface.
 
@@ -353,7 +373,8 @@ def _first_reachable(
     last_error: UnreachableTarget | None = None
     tried = 0
     softest = math.inf  # the lowest contact frequency among the starts [rad/s]
-    for rate in (*CONTROL_RATES, None):  # None: the fallback, any start that fits
+    passes = [(rate, hold) for hold in (True, False) for rate in CONTROL_RATES]
+    for rate, hold in (*passes, (None, False)):  # None: the fallback, any start that fits
         top = CONTROL_RATES[-1] if rate is None else rate
         for index, (c, begin, end) in enumerate(keys):
             if index in failed:
@@ -372,6 +393,8 @@ def _first_reachable(
                 if omega > CONTACT_RESOLUTION * top:
                     continue
                 if rate is not None and not preferred(q_begin, rate):
+                    continue
+                if hold and not holds_itself(robot, q_begin):
                     continue
                 tried += 1
                 q = _stroke_fits(robot, ik, make, guess, begin, end, press(begin))

@@ -140,13 +140,14 @@ def identification_first(
     seconds, 4 harmonics, the default :class:`~adaptive_interaction.reference.ExcitationLimits`,
     the tip at least 3 cm off the surface) about a pose above the path's start (at most
     :data:`FIRST_CLEARANCE`, or :data:`FIRST_CLEARANCE_OF_REACH` of the reach, halved until
-    the arm reaches it). The free phase runs the log-Cholesky law (8) with ``ĥ`` held
+    the arm reaches it, then nearer the base: :data:`POSTURE_PULLS`). The free phase runs
+    the log-Cholesky law (8) with ``ĥ`` held
     (``Phase.IDENTIFY``), ``K_π`` at :data:`FIRST_ADAPTATION_RATE`, then ``π̂`` becomes the
     physical least-squares fit of the recorded motion; then the approach (3 s), a 1 s rest
     and ``task``. The simulated arm is integrated by RK4 where its friction allows it in
     a few substeps (:func:`~adaptive_interaction.simulation.plant.accurate_integrator`).
-    Designing the motion is the slow part (10 s to 3 minutes, 3 to 8 joints: the optimiser's 20
-    starts and 60 SLSQP iterations); it is cached by the arm's model and the design's
+    Designing the motion is the slow part (about 10 s on 3 joints, 35 s on 7: the
+    optimiser's 20 starts and 60 SLSQP iterations); it is cached by the arm's model and the design's
     inputs (:mod:`.motion_cache`), so the next call on the same arm and task takes none
     of it. A body without a mass (a link with no ``<inertial>``) is held at zero.
 
@@ -219,11 +220,12 @@ def first_motion(
     if task.initial_guess is None:
         raise InvalidArgument("task", "a task with an initial_guess", "None")
     robot = task.robot
+    reach = arm_reach(robot)
+    height = min(FIRST_CLEARANCE, FIRST_CLEARANCE_OF_REACH * reach.reach)
     normal = np.asarray(task.contact.normal, dtype=float)
-    height = min(FIRST_CLEARANCE, FIRST_CLEARANCE_OF_REACH * arm_reach(robot).reach)
     return designed_motion(
         robot,
-        _posture_above(task, task.initial_guess, normal, height, limits or ExcitationLimits()),
+        _posture_above(task, reach.base, height, limits or ExcitationLimits()),
         duration,
         harmonics=OPTIMAL_HARMONICS,
         base_frequency=4.0 * np.pi / duration,  # two periods in the window, as the cache
@@ -235,49 +237,71 @@ def first_motion(
     )
 
 
-#: Tries of the identification posture: the height halved each time.
+#: Tries of the identification posture's height: halved each time.
 POSTURE_TRIES = 4
+#: Fractions of the way from the path's start toward the base (across the surface's
+#: normal) tried for the identification posture, after the start itself: an arm stretched
+#: out to the start (PR2's elbow 0.06 rad from straight) or barely holding itself there
+#: bends and holds more easily nearer its base.
+POSTURE_PULLS = (0.0, 0.25, 0.5)
 
 
 def _posture_above(
-    task: Scenario, guess: np.ndarray, normal: np.ndarray, height: float, limits: ExcitationLimits
+    task: Scenario, base: np.ndarray, height: float, limits: ExcitationLimits
 ) -> np.ndarray:
-    """A configuration with the tip ``height`` above the path's start, halved (down to an
-    eighth) until the task's own IK reaches it from ``guess`` with every joint inside its
-    limits less the motion's margin (a slide near its end has no room to move)."""
+    """A configuration with the tip above the path's start, ``height`` off the surface,
+    halved (down to an eighth), then the same nearer the arm's ``base`` [m], shape (3,)
+    (:data:`POSTURE_PULLS`), until the task's own IK reaches it from the task's initial
+    guess with every joint inside its limits less the motion's margin (a slide near its
+    end has no room to move) and every drive holding the arm there with its share of the
+    effort."""
     tracker = build_tracker(task)
-    margin = limits.per_joint(task.robot)[0]
-    model = task.robot.model
+    assert task.initial_guess is not None
+    normal = np.asarray(task.contact.normal, dtype=float)
+    toward_base = base - task.path.start
+    toward_base -= (toward_base @ normal) * normal  # along the surface
     reason = ""
-    for _ in range(POSTURE_TRIES):
-        try:
-            q = tracker.solve(guess, task.path.start - height * normal)
-        except UnreachableTarget as unreachable:
-            reason, height = str(unreachable), 0.5 * height
-            continue
-        tight = _joint_without_room(task.robot, q, margin)
-        weak = _joint_too_weak(task.robot, q, limits.torque_fraction)
-        if tight is None and weak is None:
-            return q
-        if tight is not None:
-            j, i = tight
-            reason = (
-                f"joint {task.robot.joint_names[j]!r} at {q[i]:.4g}, within {margin[j]:.3g} of "
-                f"its limits [{model.lowerPositionLimit[i]:.4g}, "
-                f"{model.upperPositionLimit[i]:.4g}] {'m' if task.robot.prismatic[j] else 'rad'}"
-            )
-        else:
-            j, holding = weak  # type: ignore[misc]
-            reason = (
-                f"joint {task.robot.joint_names[j]!r} needs {holding:.3g} of its URDF effort "
-                f"limit {model.effortLimit[j]:.3g} to hold the arm there, over the "
-                f"{limits.torque_fraction:.0%} the motion may use (a real arm may have a "
-                "gravity spring its URDF lacks: Baxter's and PR2's shoulders)"
-            )
-        height *= 0.5
+    for pull in POSTURE_PULLS:
+        start = task.path.start + pull * toward_base
+        for k in range(POSTURE_TRIES):
+            target = start - height * 0.5**k * normal
+            try:
+                q = tracker.solve(task.initial_guess, target)
+            except UnreachableTarget as unreachable:
+                reason = str(unreachable)
+                continue
+            reason = _no_room_or_weak(task.robot, q, limits)
+            if not reason:
+                return q
     raise InvalidArgument(
         "task", "a pose above the path's start for the identification motion", reason
     )
+
+
+def _no_room_or_weak(robot: Robot, q: np.ndarray, limits: ExcitationLimits) -> str:
+    """Why the identification motion cannot start at ``q`` (a joint within the motion's
+    margin of a limit, or one that needs over its share of effort to hold the arm), or
+    ``""``."""
+    model = robot.model
+    margin = limits.per_joint(robot)[0]
+    tight = _joint_without_room(robot, q, margin)
+    if tight is not None:
+        j, i = tight
+        return (
+            f"joint {robot.joint_names[j]!r} at {q[i]:.4g}, within {margin[j]:.3g} of "
+            f"its limits [{model.lowerPositionLimit[i]:.4g}, "
+            f"{model.upperPositionLimit[i]:.4g}] {'m' if robot.prismatic[j] else 'rad'}"
+        )
+    weak = _joint_too_weak(robot, q, limits.torque_fraction)
+    if weak is not None:
+        j, holding = weak
+        return (
+            f"joint {robot.joint_names[j]!r} needs {holding:.3g} of its URDF effort "
+            f"limit {model.effortLimit[j]:.3g} to hold the arm there, over the "
+            f"{limits.torque_fraction:.0%} the motion may use (a real arm may have a "
+            "gravity spring its URDF lacks)"
+        )
+    return ""
 
 
 def _joint_too_weak(robot: Robot, q: np.ndarray, fraction: float) -> tuple[int, float] | None:

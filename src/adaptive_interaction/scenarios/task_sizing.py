@@ -1,12 +1,14 @@
 """The sizes of the press-and-slide task (:func:`~.any_arm.arm_task`) from the set point
 ``h_d`` [N] and the surface's stiffness ``k`` [N/m]: the estimated wrench, the start's gap,
-the shift bound, the press depth, and whether the gains build the force fast enough."""
+the shift bound, the press depth, whether the gains build the force fast enough, and
+whether the drives hold the arm at the start."""
 
 from __future__ import annotations
 
 import warnings
 
 import numpy as np
+import pinocchio as pin
 
 from .._validation import FloatArray
 from ..control import Gains
@@ -15,7 +17,21 @@ from ..errors import InvalidArgument, UnresolvedContact
 from ..robot import Robot
 from .table import TABLE_GAP
 
-__all__ = ["builds_fast", "gap", "max_shift", "press_depth", "task_gains", "task_wrench"]
+__all__ = [
+    "builds_fast",
+    "gap",
+    "holds_itself",
+    "max_shift",
+    "press_depth",
+    "task_gains",
+    "task_wrench",
+]
+
+#: Largest share of a joint's URDF effort limit that holding the arm at the task's start
+#: may take: the identification motion may use 80 % of it
+#: (:attr:`~adaptive_interaction.reference.ExcitationLimits.torque_fraction`), so a quarter
+#: of that stays free to move the arm about the pose.
+HOLDING_FRACTION = 0.6
 
 
 def task_wrench(robot: Robot, press: int) -> tuple[str, ...]:
@@ -65,6 +81,17 @@ def builds_fast(
     gains = task_gains(robot, q, control_rate, wrench, stiffness)
     k_h = float(np.broadcast_to(gains.k_h, (len(wrench),))[component])
     return SLOPE / (stiffness * k_h) >= 0.9 * FORCE_BUILD_RATE
+
+
+def holds_itself(robot: Robot, q: FloatArray) -> bool:
+    """Whether every joint holds the arm at ``q`` against gravity with at most
+    :data:`HOLDING_FRACTION` of its URDF effort limit (a limit of 0 is none). Baxter's and
+    PR2's shoulders carry a gravity spring their URDFs lack: held straight out, they need
+    all of their limit."""
+    model = robot.model
+    holding = np.abs(pin.computeGeneralizedGravity(model, model.createData(), q))
+    effort = np.asarray(model.effortLimit, dtype=float)
+    return bool(np.all((effort <= 0) | (holding <= HOLDING_FRACTION * effort)))
 
 
 def gap(force: float, stiffness: float) -> float:

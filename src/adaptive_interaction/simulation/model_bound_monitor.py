@@ -219,6 +219,12 @@ class ModelBoundMonitor:
         components[list(ctrl.wrench_indices)] = bounds
         bound = float(np.abs(components[:3]) @ np.abs(normal[:3]))
         if bound > FEASIBLE_FRACTION * scenario.desired_force:
+            identify = (
+                ""
+                if scenario.free_motion is not None  # identified already: not advice
+                else ", or the arm and its drives identified in a free motion first (run "
+                "--identify; scenarios.identification_first, the <arm>-adaptive scenarios)"
+            )
             warnings.warn(
                 InfeasibleForce(
                     f"{scenario.name}: at the contact pose the estimate's error bar on the "
@@ -228,10 +234,8 @@ class ModelBoundMonitor:
                     f"{scenario.model_uncertainty:.3g}), over {FEASIBLE_FRACTION:.0%} of the "
                     f"set point {scenario.desired_force:.3g} N: the estimate cannot be "
                     "trusted to hold it. A larger force, a lighter arm, a joint torque "
-                    "sensor or calibrated drives (a smaller torque_accuracy), or the arm and "
-                    "its drives identified in a free motion first (run --identify; "
-                    "scenarios.identification_first, the <arm>-adaptive scenarios) would "
-                    "make it feasible"
+                    f"sensor or calibrated drives (a smaller torque_accuracy){identify} "
+                    "would make it feasible"
                 ),
                 stacklevel=stacklevel,
             )
