@@ -37,7 +37,7 @@ def fast_run(request):
 
 @pytest.mark.slow
 def test_identified_in_15_s_then_the_contact_task_holds(fast_run) -> None:
-    """Measured (docs/estimation.md): held-out torque error 239-7313x below the URDF's,
+    """Measured (docs/estimation.md): held-out torque error 198-3392x below the URDF's,
     final force and estimate within 0.6 % of h_d, joint error <= 1.8e-5 rad, tangential
     estimate <= 0.013 N. The bounds are the targets; test_pinned_identification.py pins
     the paper arm's run closer."""
@@ -120,7 +120,7 @@ def test_identification_first_on_a_users_light_arm(tmp_path) -> None:
     """A documented way to identify one's own arm: ``identification_first``
     on ``arm_task`` of a light 3R (0.6 kg of links) with an unknown 0.1 kg payload: the
     motion designed for it, then the task (the plant on RK4). Measured: held-out torque
-    error 2.7e5× smaller, force within 1.6e-6 of h_d and estimate within 7e-7, joint error
+    error 2.4e5× smaller, force within 1.5e-6 of h_d and estimate within 7e-7, joint error
     3e-9 rad. Bounds: the identification targets (tests/must_shows.py)."""
     (tmp_path / "light3.urdf").write_text(LIGHT_3R)
     task = ai.scenarios.arm_task(ai.load_robot(tmp_path / "light3.urdf"))
@@ -130,12 +130,12 @@ def test_identification_first_on_a_users_light_arm(tmp_path) -> None:
     log = ai.simulate(scenario)
     m = all_metrics(log, scenario)
     assert_identification_must_shows(m)
-    # docs/your-arm.md quotes this run: "2.7e5 times smaller", "1.6e-6", "7e-7".
+    # docs/your-arm.md quotes this run: "2.4e5 times smaller", "1.5e-6", "7e-7".
     text = (Path(__file__).resolve().parents[1] / "docs" / "your-arm.md").read_text()
-    assert "came out 2.7e5 times smaller" in text and "within\n1.6e-6 of the set point" in text
+    assert "came out 2.4e5 times smaller" in text and "within\n1.5e-6 of the set point" in text
     assert "its estimate within 7e-7" in text
-    assert _rounds_to(m["torque_error_reduction"], "2.7e5")
-    assert _rounds_to(m["final_force_error"], "1.6e-6")
+    assert _rounds_to(m["torque_error_reduction"], "2.4e5")
+    assert _rounds_to(m["final_force_error"], "1.5e-6")
     assert _rounds_to(m["final_estimate_error"], "7e-7")
     again = ai.scenarios.identification_first(task, payload=0.1, motion=scenario.free_motion)
     assert again.free_motion is scenario.free_motion  # reused, not designed again
