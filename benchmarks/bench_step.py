@@ -84,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
         type=int,
         default=0,
         metavar="RUNS",
-        help="also time a campaign of RUNS paper variants on 2 processes (200: the campaign target)",
+        help="also time a campaign of RUNS paper variants on 2 processes (200: the target's)",
     )
     parser.add_argument("--save", type=Path, help="write the report as JSON")
     parser.add_argument("--compare", type=Path, help="a previous JSON report to compare with")

@@ -6,6 +6,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 import adaptive_interaction as ai
 from adaptive_interaction.cli import main
 
@@ -206,3 +208,26 @@ def test_a_tip_frame_on_the_first_link_says_which_joints_were_locked(tmp_path, c
         "robot: expected an arm with at least 2 degrees of freedom, got light3 with nv = 1: "
         "the joints ['j2', 'j3'] are locked (off the chain of the tip frame 'l1', or as asked)"
     ) in capsys.readouterr().err
+
+
+def test_a_run_that_diverges_keeps_its_rows(tmp_path):
+    """K_D 10⁴ times the paper's on its 1 ms step diverges within 6 ms: the error carries
+    the rows before the failing step (all finite), and ``run`` writes them to its folder
+    and names the file (the folder stayed empty)."""
+    import warnings
+
+    import numpy as np
+
+    from adaptive_interaction.cli.run import _simulate
+
+    paper = ai.scenarios.get("paper")
+    gains = paper.gains
+    wild = paper.replace(gains=ai.Gains(k_d=1e5, lam=gains.lam, k_pi=gains.k_pi, k_h=gains.k_h))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with pytest.raises(ai.errors.SimulationDiverged) as info:
+            _simulate(wild, False, out=tmp_path)
+    saved = ai.Log.load(tmp_path / "log.npz")
+    assert 0 < len(saved.t) < 10 and np.all(np.isfinite(saved.q))
+    assert f"rows before it: {tmp_path / 'log.npz'}" in str(info.value)
+    assert len(info.value.__cause__.log.t) == len(saved.t)

@@ -9,6 +9,7 @@ what was received.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import Any
 
 
 class AdaptiveInteractionError(Exception):
@@ -149,7 +150,15 @@ class NotObservable(AdaptiveInteractionError, ValueError):
 
 
 class SimulationDiverged(AdaptiveInteractionError, ArithmeticError):
-    """The simulated plant state became non-finite."""
+    """The simulated plant state became non-finite.
+
+    Attributes:
+        log: Raised by :func:`~adaptive_interaction.simulate`: the
+            :class:`~adaptive_interaction.Log` of the rows before the failing step
+            (``None`` otherwise).
+    """
+
+    log: Any = None
 
 
 class RobotUnreachable(AdaptiveInteractionError, ConnectionError):

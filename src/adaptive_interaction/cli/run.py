@@ -9,15 +9,26 @@ from typing import Any
 
 from .. import scenarios
 from ..analysis.metrics import METRIC_UNITS, all_metrics, peak_effort_fraction
-from ..errors import AdaptiveInteractionError
+from ..errors import AdaptiveInteractionError, SimulationDiverged
 from ..simulation import Log, Scenario, simulate
 from .progress import progress_bar
 
 
-def _simulate(scenario: Scenario, show_progress: bool, monitor: Any = None) -> Log:
+def _simulate(
+    scenario: Scenario, show_progress: bool, monitor: Any = None, out: Path | None = None
+) -> Log:
+    """The run, with a progress bar; a run that diverges leaves its rows in
+    ``out / "log.npz"`` and says so in its error."""
     bar, update = progress_bar(scenario.name, show_progress)
     try:
         return simulate(scenario, progress=update, monitor=monitor)
+    except SimulationDiverged as error:
+        if out is None or error.log is None:
+            raise
+        error.log.save(out / "log.npz")
+        raise SimulationDiverged(
+            f"{error} (the {len(error.log.t)} rows before it: {out / 'log.npz'})"
+        ) from error
     finally:
         bar.close()
 
@@ -133,7 +144,7 @@ def run(
 
         drawn = drawable(scenario.robot)
     log = _simulate_viewed(scenario, show_progress, speed) if viz else None
-    log = _simulate(scenario, show_progress) if log is None else log
+    log = _simulate(scenario, show_progress, out=out) if log is None else log
     robot = scenario.robot
     metrics = {
         "plant": scenario.plant,

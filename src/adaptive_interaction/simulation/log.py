@@ -194,9 +194,12 @@ class Recorder:
     def __getitem__(self, name: str) -> np.ndarray:
         return self.arrays[name]
 
-    def finish(self, metadata: dict[str, object]) -> Log:
-        """The :class:`Log` of the recorded rows."""
-        return Log(**self.arrays, metadata=metadata)
+    def finish(self, metadata: dict[str, object], rows: int | None = None) -> Log:
+        """The :class:`Log` of the recorded rows (the first ``rows`` of them: a run that
+        stopped early)."""
+        if rows is None:
+            return Log(**self.arrays, metadata=metadata)
+        return Log(**{k: v[:rows] for k, v in self.arrays.items()}, metadata=metadata)
 
 
 def _rows(steps: int, sizes: dict[str, int]) -> dict[str, np.ndarray]:

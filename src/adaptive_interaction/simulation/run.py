@@ -245,6 +245,10 @@ def simulate(
 
     Returns:
         The :class:`~.log.Log` of the run (one row per control step).
+
+    Raises:
+        SimulationDiverged: The state or the torque became non-finite; its ``log`` holds
+            the rows recorded before the failing step.
     """
     _check_arguments(scenario, progress, controller, monitor)
     plant = build_plant(scenario)
@@ -254,12 +258,17 @@ def simulate(
     )
     tracker, q_task = prepare(scenario, ctrl)
     run = _Run(scenario, ctrl, tracker, q_task, plant)
-    for start in range(0, run.steps, PROGRESS_EVERY):  # no per-step test for progress
-        stop = min(start + PROGRESS_EVERY, run.steps)
-        for k in range(start, stop):
-            run.step(k, monitor)
-        if progress is not None:
-            progress(stop, run.steps)
+    k = 0
+    try:
+        for start in range(0, run.steps, PROGRESS_EVERY):  # no per-step test for progress
+            stop = min(start + PROGRESS_EVERY, run.steps)
+            for k in range(start, stop):
+                run.step(k, monitor)
+            if progress is not None:
+                progress(stop, run.steps)
+    except SimulationDiverged as error:  # the rows before it, kept for a look
+        error.log = run.recorder.finish({"scenario": scenario.name, "failed_at": k}, k)
+        raise
     run.monitors.finish(run.steps, run.schedule.task.tare_time)
     metadata = run_metadata(scenario, ctrl, run.schedule)
     # The drives' gains the run identified and compensated (None: taken as exact).
