@@ -298,6 +298,7 @@ def test_the_log_cholesky_law_holds_a_zero_friction_at_zero(tmp_path):
     assert friction[0] > 0.0 and np.all(friction[1:] >= 0.0)
 
 
+@pytest.mark.slow
 def test_the_task_starts_where_the_drives_hold_the_arm(monkeypatch):
     """Baxter's URDF lacks its shoulder's gravity spring: at the first start the search
     finds without the rule, the shoulder needs 99 % of its 50 N m to hold the arm out,
@@ -317,6 +318,7 @@ def test_the_task_starts_where_the_drives_hold_the_arm(monkeypatch):
     assert unruled.initial_guess is not None and not holds_itself(baxter, unruled.initial_guess)
 
 
+@pytest.mark.slow
 def test_pr2_without_its_counterbalance_is_refused_by_its_elbow():
     """PR2's URDF lacks its shoulder's counterbalance: the starts its shoulder holds hang
     the arm with the elbow straight, and none of the postures above them, nor the ones a

@@ -159,24 +159,9 @@ def run(
     print(f"{robot.name}: tip frame {robot.tip_frame!r}, locked joints {locked}")
     log.save(out / "log.npz")
     figures = save_figures(log, scenario, out)
-    # The comparison runs face what this run faced: its engine, drives and stated accuracy.
-    conditions = {
-        "plant": scenario.plant,
-        "faults": scenario.faults,
-        "torque_accuracy": scenario.torque_accuracy,
-    }
-    variants = {label: v.replace(**conditions) for label, v in scenarios.variants(scenario).items()}
-    if variants:
-        runs = {"this run": (log, scenario)}
-        metrics["variants"] = {}
-        for label, variant in variants.items():
-            variant_log = _simulate(variant, show_progress)
-            runs[label] = (variant_log, variant)
-            metrics["variants"][label] = {
-                "plant": variant.plant,
-                **all_metrics(variant_log, variant),
-            }
-        figures.append(save_comparison(runs, out / "comparison_normal_force.png"))
+    comparison = _comparison_runs(log, scenario, metrics, show_progress)
+    if comparison is not None:
+        figures.append(save_comparison(comparison, out / "comparison_normal_force.png"))
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     print(f"{scenario.name}: {scenario.description}")
     for key, value in metrics.items():
@@ -187,15 +172,9 @@ def run(
             f"  [{label}] final normal force {values['final_normal_force']:.4g} N, "
             f"estimate {values['final_normal_estimate']:.4g} N"
         )
-    if note := _settling_note(metrics):
-        print(note)
-    share, joint = peak_effort_fraction(log, scenario)
-    if share > 1.0:
-        print(
-            f"note: joint {joint!r} was commanded {share:.3g} times its URDF effort limit "
-            f"({scenario.robot.model.effortLimit[scenario.robot.joint_names.index(joint)]:.3g}"
-            "): a real drive saturates there (the simulation delivered the torque)"
-        )
+    for note in (_settling_note(metrics), _effort_note(log, scenario)):
+        if note:
+            print(note)
     print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
     if scenario.free_motion is not None:  # a two-phase run: the identified model, offline fit
         try:
@@ -209,6 +188,41 @@ def run(
 
         print(f"wrote {record_replay(log, scenario, out / 'replay.html', robot=drawn)}")
     return metrics
+
+
+def _comparison_runs(
+    log: Log, scenario: Scenario, metrics: dict[str, Any], show_progress: bool
+) -> dict[str, tuple[Log, Scenario]] | None:
+    """The scenario's comparison runs beside this one (``None`` without any), their
+    metrics added under ``metrics["variants"]``. They face what this run faced: its
+    engine, drives and stated accuracy."""
+    conditions = {
+        "plant": scenario.plant,
+        "faults": scenario.faults,
+        "torque_accuracy": scenario.torque_accuracy,
+    }
+    variants = {label: v.replace(**conditions) for label, v in scenarios.variants(scenario).items()}
+    if not variants:
+        return None
+    runs = {"this run": (log, scenario)}
+    metrics["variants"] = {}
+    for label, variant in variants.items():
+        variant_log = _simulate(variant, show_progress)
+        runs[label] = (variant_log, variant)
+        metrics["variants"][label] = {"plant": variant.plant, **all_metrics(variant_log, variant)}
+    return runs
+
+
+def _effort_note(log: Log, scenario: Scenario) -> str:
+    """A note when a joint was commanded more than its URDF effort limit ("" otherwise)."""
+    share, joint = peak_effort_fraction(log, scenario)
+    if share <= 1.0:
+        return ""
+    limit = scenario.robot.model.effortLimit[scenario.robot.joint_names.index(joint)]
+    return (
+        f"note: joint {joint!r} was commanded {share:.3g} times its URDF effort limit "
+        f"({limit:.3g}): a real drive saturates there (the simulation delivered the torque)"
+    )
 
 
 def _simulate_viewed(scenario: Scenario, show_progress: bool, speed: float) -> Log:

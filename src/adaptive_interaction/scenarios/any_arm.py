@@ -110,14 +110,7 @@ def arm_task(
     positive_scalar("stiffness", stiffness)
     task_duration = TASK_DURATION if duration is None else positive_scalar("duration", duration)
     name = name or f"{robot.name}-task"
-    if robot.nv < 2 and robot.locked_joints:  # the tip's chain is shorter than the arm
-        raise InvalidArgument(
-            "robot",
-            "an arm with at least 2 degrees of freedom",
-            f"{robot.name} with nv = {robot.nv}: the joints {sorted(robot.locked_joints)} are "
-            f"locked (off the chain of the tip frame {robot.tip_frame!r}, or as asked)",
-        )
-    two_or_more_dofs(robot.name, robot.nv)  # before the tip check: one joint moves it 1 way
+    _two_or_more_unlocked(robot)  # before the tip check: one joint moves it 1 way
     reach = arm_reach(robot)
     if reach.position_rank < 2:
         raise InvalidArgument(
@@ -170,6 +163,19 @@ def arm_task(
     except NoTaskFound as error:
         _explain_a_deep_press(reach, desired_force, stiffness, error)
         raise
+
+
+def _two_or_more_unlocked(robot: Robot) -> None:
+    """Refuse fewer than 2 joints, naming the locked ones where there are (the joints off
+    the tip frame's chain, locked by ``run --robot``)."""
+    if robot.nv < 2 and robot.locked_joints:
+        raise InvalidArgument(
+            "robot",
+            "an arm with at least 2 degrees of freedom",
+            f"{robot.name} with nv = {robot.nv}: the joints {sorted(robot.locked_joints)} are "
+            f"locked (off the chain of the tip frame {robot.tip_frame!r}, or as asked)",
+        )
+    two_or_more_dofs(robot.name, robot.nv)
 
 
 def _explain_a_deep_press(
