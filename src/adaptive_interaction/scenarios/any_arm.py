@@ -55,6 +55,7 @@ from .table import (
 )
 from .task_sizing import (
     builds_fast,
+    explain_a_deep_press,
     gap,
     holds_itself,
     max_shift,
@@ -72,10 +73,6 @@ HEIGHT_FRACTIONS = (-0.3, -0.15, 0.0, -0.45, 0.15, 0.3, -0.6)
 LIMIT_MARGIN = 0.05
 #: Contact task length after the stroke's start (wait 1.5 s, slide 3 s, hold 3 s) [s].
 TASK_DURATION = 7.5
-#: A press (the gap and three set-point penetrations) deeper than this fraction of the
-#: reach is named as the cause when no start is found (soft surfaces deeper than this do
-#: build on some arms: the UR5 at 10 N on 100 N/m, a 0.3 m press).
-MAX_PRESS_FRACTION = 0.3
 #: Control rates tried, lowest first [Hz] (:func:`_first_reachable`): a stiffer surface
 #: needs a faster loop.
 CONTROL_RATES = (1000.0, 2000.0, 4000.0, 8000.0)
@@ -161,7 +158,7 @@ def arm_task(
     try:
         return task(robot, reach, name, desired_force, stiffness, task_duration)
     except NoTaskFound as error:
-        _explain_a_deep_press(reach, desired_force, stiffness, error)
+        explain_a_deep_press(reach, desired_force, stiffness, error)
         raise
 
 
@@ -176,22 +173,6 @@ def _two_or_more_unlocked(robot: Robot) -> None:
             f"locked (off the chain of the tip frame {robot.tip_frame!r}, or as asked)",
         )
     two_or_more_dofs(robot.name, robot.nv)
-
-
-def _explain_a_deep_press(
-    reach: ArmReach, force: float, stiffness: float, error: NoTaskFound
-) -> None:
-    """Where no start was found and the press is deep against the reach, raise the
-    surface as the cause (:class:`InvalidArgument`, ``stiffness``) instead of the search's
-    "name another tip frame": h_d / k = 1 m on a 0.6 m arm is not a tip problem."""
-    depth = press_depth(force, stiffness)
-    if depth > MAX_PRESS_FRACTION * reach.reach:
-        raise InvalidArgument(
-            "stiffness",
-            f"a surface on which h_d = {force:g} N is reached within the arm's reach "
-            f"({reach.reach:.3g} m; a stiffer surface or a smaller force)",
-            f"{stiffness:g} N/m: a press of {depth:.3g} m, and no start pose reaches it",
-        ) from error
 
 
 # A tracker factory and how it is described to the scenario: (make, scenario options).

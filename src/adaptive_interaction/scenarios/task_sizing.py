@@ -13,12 +13,14 @@ import pinocchio as pin
 from .._validation import FloatArray
 from ..control import Gains
 from ..control.gains import FORCE_BUILD_RATE, SLOPE
-from ..errors import InvalidArgument, UnresolvedContact
+from ..errors import InvalidArgument, NoTaskFound, UnresolvedContact
 from ..robot import Robot
+from .reach import ArmReach
 from .table import TABLE_GAP
 
 __all__ = [
     "builds_fast",
+    "explain_a_deep_press",
     "gap",
     "holds_itself",
     "max_shift",
@@ -112,3 +114,25 @@ def press_depth(force: float, stiffness: float) -> float:
     """How far past the start the tip goes when pressing [m]: the gap and three times the
     set point's penetration (the force loop's transient overshoot)."""
     return gap(force, stiffness) + 3.0 * force / stiffness
+
+
+#: A press (the gap and three set-point penetrations) deeper than this fraction of the
+#: reach is named as the cause when no start is found (soft surfaces deeper than this do
+#: build on some arms: the UR5 at 10 N on 100 N/m, a 0.3 m press).
+MAX_PRESS_FRACTION = 0.3
+
+
+def explain_a_deep_press(
+    reach: ArmReach, force: float, stiffness: float, error: NoTaskFound
+) -> None:
+    """Where no start was found and the press is deep against the reach, raise the
+    surface as the cause (:class:`InvalidArgument`, ``stiffness``) instead of the search's
+    "name another tip frame": h_d / k = 1 m on a 0.6 m arm is not a tip problem."""
+    depth = press_depth(force, stiffness)
+    if depth > MAX_PRESS_FRACTION * reach.reach:
+        raise InvalidArgument(
+            "stiffness",
+            f"a surface on which h_d = {force:g} N is reached within the arm's reach "
+            f"({reach.reach:.3g} m; a stiffer surface or a smaller force)",
+            f"{stiffness:g} N/m: a press of {depth:.3g} m, and no start pose reaches it",
+        ) from error
