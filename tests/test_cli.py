@@ -93,8 +93,14 @@ def test_user_errors_are_one_line_and_exit_2(tmp_path, capfd):
         (["sweep", "paper", "--runs", "0"], "--runs:"),
         (["sweep", "paper", "--runs", "1", "--seed", "-3"], "--seed:"),
         (["sweep", "paper", "--runs", "1", "--workers", "0"], "--workers:"),
-        (["run", "--robot", str(broken), "--out", str(tmp_path), "--no-progress"], "urdf:"),
-        (["run", "--robot", str(tmp_path / "missing.urdf"), "--no-progress"], "robot:"),
+        # A refusal of what a flag set starts with the flag (the Python argument after it).
+        (
+            ["run", "--robot", str(broken), "--out", str(tmp_path), "--no-progress"],
+            "--robot (urdf): cannot build",
+        ),
+        (["run", "--robot", str(tmp_path / "missing.urdf"), "--no-progress"], "--robot (robot):"),
+        (["run", "--robot", "paper_2dof", "--tip-frame", "x"], "--tip-frame (tip_frame): no frame"),
+        (["run", "paper", "--drive-error", "-2"], "--drive-error: expected a relative error"),
         (["run", "paper", "--speed", "0", "--no-progress"], "--speed:"),
         # --speed 1 without --viz is refused too (not only != 1); the
         # --robot numbers are checked before the task's sizing, by their flags.
@@ -205,7 +211,8 @@ def test_a_tip_frame_on_the_first_link_says_which_joints_were_locked(tmp_path, c
     urdf.write_text(LIGHT_3R)
     assert main(["run", "--robot", str(urdf), "--tip-frame", "l1", "--out", str(tmp_path)]) == 2
     assert (
-        "robot: expected an arm with at least 2 degrees of freedom, got light3 with nv = 1: "
+        "--robot (robot): expected an arm with at least 2 degrees of freedom, got light3 with "
+        "nv = 1: "
         "the joints ['j2', 'j3'] are locked (off the chain of the tip frame 'l1', or as asked)"
     ) in capsys.readouterr().err
 

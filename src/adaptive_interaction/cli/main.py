@@ -60,7 +60,7 @@ def _main(arguments: list[str]) -> int:
             )
         return _run(args)
     except AdaptiveInteractionError as error:
-        return _user_error(error)
+        return _user_error(error, args.command)
 
 
 #: ``--robot``'s options (their ``argparse`` names), refused without it.
@@ -203,6 +203,9 @@ def _with_drives(
             raise InvalidArgument("--drive-error", expected, drive_error) from None
         nv = scenario.robot.nv
         if len(values) == 1:
+            if not -1.0 < values[0] < 1.0:
+                expected = "a relative error E in (-1, 1): the drives deliver 1 + E, 1 - E, ..."
+                raise InvalidArgument("--drive-error", expected, drive_error)
             drives = DriveError.alternating(values[0], nv)
         elif len(values) == nv:
             drives = DriveError(gains=tuple(values))
@@ -238,7 +241,23 @@ def _one_line_warning(
     return f"adaptive-interaction: warning: {message}\n"
 
 
-def _user_error(error: AdaptiveInteractionError) -> int:
-    """One line on stderr, exit status 2."""
-    print(f"adaptive-interaction: error: {error}", file=sys.stderr)
+#: The Python argument a refusal names, as the flag that set it (``run``, ``sweep``).
+FLAG_OF_ARGUMENT = {
+    "robot": "--robot",
+    "urdf": "--robot",
+    "tip_frame": "--tip-frame",
+    "tip_offset": "--tip-offset",
+    "locked_joints": "--lock",
+}
+
+
+def _user_error(error: AdaptiveInteractionError, command: str | None = None) -> int:
+    """One line on stderr, exit status 2; a refusal of an argument the ``run`` or ``sweep``
+    command set by a flag starts with that flag (``--tip-frame (tip_frame): …``)."""
+    message = str(error)
+    argument = getattr(error, "argument", None) or message.partition(":")[0]
+    flag = FLAG_OF_ARGUMENT.get(argument) if command in ("run", "sweep") else None
+    if flag is not None and message.startswith(f"{argument}:"):
+        message = f"{flag} ({argument}){message[len(argument) :]}"
+    print(f"adaptive-interaction: error: {message}", file=sys.stderr)
     return 2
