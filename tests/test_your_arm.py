@@ -329,7 +329,8 @@ def test_pr2_without_its_counterbalance_is_refused_by_its_elbow():
     with pytest.raises(ai.InvalidArgument) as info:
         ai.scenarios.fast_identification.first_motion(task, cache=False)
     assert "a pose above the path's start for the identification motion" in str(info.value)
-    assert "r_elbow_flex_joint" in str(info.value) or "not reachable" in str(info.value)
+    assert "got joint 'r_elbow_flex_joint' at" in str(info.value)  # at the path's start
+    assert "; and 25%, 50% of the way to the base: " in str(info.value)
 
 
 @pytest.mark.slow

@@ -147,8 +147,8 @@ def identification_first(
     and ``task``. The simulated arm is integrated by RK4 where its friction allows it in
     a few substeps (:func:`~adaptive_interaction.simulation.plant.accurate_integrator`).
     Designing the motion is the slow part (about 10 s on 3 joints, 35 s on 7: the
-    optimiser's 20 starts and 60 SLSQP iterations); it is cached by the arm's model and the design's
-    inputs (:mod:`.motion_cache`), so the next call on the same arm and task takes none
+    optimiser's 20 starts and 60 SLSQP iterations); it is cached by the arm's model and the
+    design's inputs (:mod:`.motion_cache`), so the next call on the same arm and task takes none
     of it. A body without a mass (a link with no ``<inertial>``) is held at zero.
 
     Args:
@@ -260,7 +260,7 @@ def _posture_above(
     normal = np.asarray(task.contact.normal, dtype=float)
     toward_base = base - task.path.start
     toward_base -= (toward_base @ normal) * normal  # along the surface
-    reason = ""
+    reasons = []  # the last try's reason at each pull
     for pull in POSTURE_PULLS:
         start = task.path.start + pull * toward_base
         for k in range(POSTURE_TRIES):
@@ -273,8 +273,12 @@ def _posture_above(
             reason = _no_room_or_weak(task.robot, q, limits)
             if not reason:
                 return q
+        reasons.append(reason)
+    nearer = ", ".join(f"{pull:.0%}" for pull in POSTURE_PULLS[1:])
     raise InvalidArgument(
-        "task", "a pose above the path's start for the identification motion", reason
+        "task",
+        "a pose above the path's start for the identification motion",
+        f"{reasons[0]}; and {nearer} of the way to the base: {reasons[-1]}",
     )
 
 
