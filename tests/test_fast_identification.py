@@ -37,7 +37,7 @@ def fast_run(request):
 
 @pytest.mark.slow
 def test_identified_in_15_s_then_the_contact_task_holds(fast_run) -> None:
-    """Measured (docs/estimation.md): held-out torque error 198-3392x below the URDF's,
+    """Measured (docs/estimation.md): held-out torque error 239-7313x below the URDF's,
     final force and estimate within 0.6 % of h_d, joint error <= 1.8e-5 rad, tangential
     estimate <= 0.013 N. The bounds are the targets; test_pinned_identification.py pins
     the paper arm's run closer."""

@@ -13,6 +13,7 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.control.laws import (
     LOG_CHOLESKY_FLOOR,
+    LOG_CHOLESKY_RELINEARIZATION,
     LOG_CHOLESKY_TRUST,
     EuclideanLaw,
     LogCholeskyLaw,
@@ -293,7 +294,8 @@ def test_guard_acts_on_theta_before_the_trust_region(regressor, paper_robot):
 def test_log_cholesky_rate_follows_a_body_whose_mass_grows_eightfold(regressor):
     """A payload the model lacks makes a body many times heavier: with ``K_θ`` fixed at
     ``π̂(0)`` the mass's rate would grow as ``(m / m₀)²`` (``π ∝ e^{2α}``), 200× here.
-    Linearised again whenever ``α`` has moved 0.3, it stays within ``e^{4 · 0.35} = 4.06``
+    Linearised again whenever ``α`` has moved 0.3 (the identification of one's own arm runs
+    it so), it stays within ``e^{4 · 0.35} = 4.06``
     of the Euclidean law's ``K_π⁻¹ g`` (0.3 between linearisations, plus at most one
     trust-region step of 0.05), and above the ``e^{−4 · 0.35}`` it would fall to as the
     body grows lighter."""
@@ -303,7 +305,7 @@ def test_log_cholesky_rate_follows_a_body_whose_mass_grows_eightfold(regressor):
     mass = regressor.parameter_names.index("link2.m")
     out, current = np.zeros(p), pi0.copy()
     for sign in (1.0, -1.0):
-        law = LogCholeskyLaw(regressor, current, inverse_gain)
+        law = LogCholeskyLaw(regressor, current, inverse_gain, LOG_CHOLESKY_RELINEARIZATION)
         gradient = np.zeros(p)
         gradient[mass] = sign
         euclidean = (inverse_gain @ gradient)[mass]

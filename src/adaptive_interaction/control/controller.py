@@ -81,15 +81,13 @@ class AdaptiveInteractionController:
         phase: Initial phase, ``"free"``, ``"contact"``, ``"fixed"`` or ``"identify"``.
         safeguards: :class:`~.safeguards.Safeguards` (projection, dead zone, leakage,
             torque saturation); default none, the paper's laws as printed.
-        parametrization: How law (8) moves ``π̂``: ``"euclidean"`` (the paper's
-            ``π̂̇ = K_π⁻¹ Yᵀ σ``) or ``"log-cholesky"``, physically consistent
-            (:class:`~.laws.LogCholeskyLaw`; the parameter box of ``safeguards`` is not
-            applied, the map is the constraint, though ``initial_parameters`` must lie in
-            it; needs the full, not base, regressor).
+        parametrization: How law (8) moves ``π̂``: ``"euclidean"`` (``π̂̇ = K_π⁻¹ Yᵀ σ``)
+            or ``"log-cholesky"`` (:class:`~.laws.LogCholeskyLaw`, physical; not boxed by
+            ``safeguards``, ``initial_parameters`` in the box; the full regressor).
+        relinearization: The log-Cholesky law's (``None``: ``K_θ`` fixed at ``π̂(0)``).
 
-    Switching phase is bumpless (the torque (7) has the same form in every phase and the
-    estimates carry over); :meth:`set_gains` can blend ``K_D`` and ``Λ``. See the module
-    docstring for allocation and the step's layout.
+    Switching phase is bumpless (the torque (7) has one form in every phase, the estimates
+    carry over); :meth:`set_gains` blends ``K_D`` and ``Λ``. The module docstring: layout.
     """
 
     wrench, safeguards, parametrization, regressor, robot, nv = (SetOnce() for _ in range(6))
@@ -104,6 +102,7 @@ class AdaptiveInteractionController:
         phase: Phase | str = Phase.FREE,
         safeguards: Safeguards | None = None,
         parametrization: str = "euclidean",
+        relinearization: float | None = None,
     ) -> None:
         _check_arguments(regressor, gains, safeguards, parametrization)
         self.regressor, self.robot = regressor, regressor.robot
@@ -129,8 +128,9 @@ class AdaptiveInteractionController:
         guard = EstimateGuard(self.safeguards, regressor.parameter_names, self.wrench, nv, initial)
         self._guard = guard if self.safeguards.active else None
         self.parametrization = parametrization
+        inverse_gain = self._law.inverse_parameter_gain
         self._consistent = (
-            LogCholeskyLaw(regressor, self._initial_parameters, self._law.inverse_parameter_gain)
+            LogCholeskyLaw(regressor, self._initial_parameters, inverse_gain, relinearization)
             if parametrization == "log-cholesky"
             else None
         )

@@ -36,8 +36,10 @@ LOG_CHOLESKY_TRUST = 0.05
 #: 1e-4 let the xArm7's and Kinova's identification diverge within 0.3 s; 1e-3 and 1e-2
 #: both ran.
 LOG_CHOLESKY_FLOOR = 1e-3
-#: Largest move of a body's log-mass ``α`` (``m = e^{2α}``) from where ``K_θ`` was
-#: linearised before it is linearised again (:class:`LogCholeskyLaw`). All ten of a body's
+#: A choice of ``relinearization`` for :class:`LogCholeskyLaw` (the identification of
+#: one's own arm, ``identification_first``, runs it): the largest move of a body's log-mass
+#: ``α`` (``m = e^{2α}``) from where ``K_θ`` was linearised before it is linearised again.
+#: All ten of a body's
 #: parameters scale as ``e^{2α}``, so ``π``'s rate under a fixed ``K_θ`` grows as
 #: ``e^{4Δα}``: 0.3 keeps it within 3.3× of ``K_π``'s. With ``K_θ`` fixed at ``π̂(0)``, a
 #: finger learning a payload 88 % of its own mass (its tip body 8× heavier, ``Δα = 1.07``)
@@ -106,8 +108,8 @@ class LogCholeskyLaw:
 
     Each body's 10 parameters are adapted in log-Cholesky coordinates ``θ`` (friction and
     rotor inertia as ``log``), with ``K_θ = J₀ᵀ K_π J₀ + μ I`` (``J₀ = ∂π/∂θ`` at
-    ``π̂(0)``, so both laws start with similar rates, and again wherever a body's log-mass
-    has moved :data:`LOG_CHOLESKY_RELINEARIZATION` from there, so that they keep them; the
+    ``π̂(0)``, so both laws start with similar rates, and with ``relinearization`` again
+    wherever a body's log-mass has moved that much from there, so that they keep them; the
     floor ``μ`` bounds the rate of coordinates that barely move ``π``), a trust region of
     :data:`LOG_CHOLESKY_TRUST` per coordinate and step, and the estimate held on an
     ``exp`` overflow. The Lyapunov argument (9)–(10) is not claimed for this law (``V``'s
@@ -117,6 +119,8 @@ class LogCholeskyLaw:
         regressor: The full (not base) regressor.
         initial_parameters: ``π̂(0)``, shape (p,), physically consistent.
         inverse_parameter_gain: ``K_π⁻¹``, shape (p, p).
+        relinearization: Linearise ``K_θ`` again where a body's log-mass has moved this
+            much (e.g. :data:`LOG_CHOLESKY_RELINEARIZATION`); ``None``: never.
     """
 
     def __init__(
@@ -124,6 +128,7 @@ class LogCholeskyLaw:
         regressor: Regressor,
         initial_parameters: FloatArray,
         inverse_parameter_gain: FloatArray,
+        relinearization: float | None = None,
     ) -> None:
         if regressor.base is not None:
             raise InvalidArgument(
@@ -163,12 +168,13 @@ class LogCholeskyLaw:
         self._log_masses = 10 * np.setdiff1d(np.arange(self.map.n_bodies), self.map.massless)
         self._linearized = self.initial.copy()
         self._moved = 0.0
+        self._relinearization = math.inf if relinearization is None else relinearization
         self.set_gain(inverse_parameter_gain)
 
     def set_gain(self, inverse_parameter_gain: FloatArray) -> None:
         """``K_θ = J₀ᵀ K_π J₀ + μ I`` with ``μ = 1e-3 λ_max(J₀ᵀ K_π J₀)``, ``J₀`` at the
         point of linearisation (``θ(0)``, then wherever a log-mass has moved
-        :data:`LOG_CHOLESKY_RELINEARIZATION` from the last).
+        ``relinearization`` from the last).
 
         The floor bounds the adaptation rate of coordinates that barely move ``π`` (a thin
         link's log-inertia about its axis, where ``J₀``'s column is ~0): without it their
@@ -183,13 +189,13 @@ class LogCholeskyLaw:
 
     def _linearize_where_moved(self) -> None:
         """Linearise ``K_θ`` again at ``θ`` if a body's log-mass has moved
-        :data:`LOG_CHOLESKY_RELINEARIZATION` from the last point (the bound ``_moved``, the
+        ``relinearization`` from the last point (the bound ``_moved``, the
         sum of the steps' largest entries, spares the distance on most steps)."""
-        if self._moved <= LOG_CHOLESKY_RELINEARIZATION:
+        if self._moved <= self._relinearization:
             return
         masses = self._log_masses
         self._moved = float(np.max(np.abs(self.theta[masses] - self._linearized[masses])))
-        if self._moved > LOG_CHOLESKY_RELINEARIZATION:
+        if self._moved > self._relinearization:
             self._linearized = self.theta.copy()
             self._moved = 0.0
             self.set_gain(self._inverse_parameter_gain)

@@ -30,6 +30,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import check_type, positive_scalar, vector
 from ..control import Gains, Phase, Safeguards, adaptation_gain
+from ..control.laws import LOG_CHOLESKY_RELINEARIZATION
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument, UnreachableTarget
 from ..reference import ExcitationLimits, ExcitingTrajectory
@@ -195,6 +196,9 @@ def identification_first(
     if integration is not None:
         base = base.replace(integrator=integration[0], physics_substeps=integration[1])
     return _identifying(base, free, FIRST_ADAPTATION_RATE, weighted=True).replace(
+        # An unknown payload may make a body many times heavier (finger_edu: 8 times): the
+        # law keeps its designed rate as the masses move.
+        log_cholesky_relinearization=LOG_CHOLESKY_RELINEARIZATION,
         name=f"{task.name}-identified",
         description=f"{task.description}; identified first ({free.duration:g} s of motion)",
     )

@@ -60,6 +60,7 @@ def build_controller(
         phase=initial_phase(scenario),
         safeguards=scenario.safeguards,
         parametrization=scenario.parametrization,
+        relinearization=scenario.log_cholesky_relinearization,
     )
 
 

@@ -197,6 +197,8 @@ class Estimation:
         initial_parameters: ``π̂(0)``; default the URDF's parameters of the robot.
         parametrization: The controller's law for ``π̂``: ``"euclidean"`` (the paper's) or
             ``"log-cholesky"`` (physically consistent).
+        log_cholesky_relinearization: The log-Cholesky law's gain linearised again where
+            a body's log-mass has moved this much (> 0); ``None``: fixed at ``π̂(0)``.
         safeguards: Estimator safeguards of the controller (default none).
         observer_gain: Run a generalized-momentum observer (gain ``K_O`` [1/s]) beside the
             controller, logged as ``h_observer``; ``None``: no observer.
@@ -223,6 +225,7 @@ class Estimation:
     wrench: tuple[str, ...] | None = None
     initial_parameters: FloatArray | None = None
     parametrization: str = "euclidean"
+    log_cholesky_relinearization: float | None = None
     safeguards: Safeguards | None = None
     observer_gain: float | None = None
     excitation_window: float | None = None
@@ -240,7 +243,7 @@ class Estimation:
             raise InvalidArgument(
                 "parametrization", f"one of {PARAMETRIZATIONS}", repr(self.parametrization)
             )
-        for name in ("observer_gain", "excitation_window"):
+        for name in ("observer_gain", "excitation_window", "log_cholesky_relinearization"):
             if getattr(self, name) is not None:
                 positive_scalar(name, getattr(self, name))
         if not 0.0 < positive_scalar("min_excitation", self.min_excitation) <= 1.0:
