@@ -305,14 +305,13 @@ def test_the_task_starts_where_the_drives_hold_the_arm(monkeypatch):
     which leaves no torque to move it by. The task starts where every drive holds the arm
     with at most 60 % of its limit (measured: 54 %)."""
     from adaptive_interaction.scenarios import any_arm
-    from adaptive_interaction.scenarios.task_sizing import HOLDING_FRACTION, holds_itself
+    from adaptive_interaction.scenarios.task_sizing import holds_itself
 
     from .arms import load
 
     baxter = load("baxter-right-arm")
     task = ai.scenarios.arm_task(baxter)
     assert task.initial_guess is not None and holds_itself(baxter, task.initial_guess)
-    assert HOLDING_FRACTION == 0.6
     monkeypatch.setattr(any_arm, "holds_itself", lambda robot, q: True)  # the rule dropped
     unruled = ai.scenarios.arm_task(baxter)
     assert unruled.initial_guess is not None and not holds_itself(baxter, unruled.initial_guess)

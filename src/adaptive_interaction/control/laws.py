@@ -205,9 +205,9 @@ class LogCholeskyLaw:
         self.theta = self.initial.copy()
         self.map.write_parameters(self.theta, self._theta_parameters)
         self._loaded = True
-        if self._moved > 0.0 or np.any(self._linearized != self.initial):
+        self._moved = 0.0
+        if not np.array_equal(self._linearized, self.initial):
             self._linearized = self.initial.copy()
-            self._moved = 0.0
             self.set_gain(self._inverse_parameter_gain)
 
     def set_parameters(self, parameters: FloatArray) -> None:
@@ -265,5 +265,6 @@ class LogCholeskyLaw:
                 self.parameters, self._theta_parameters = self._theta_parameters, self.parameters
                 self._loaded = True
                 self._moved += self._largest_step
-                self._linearize_where_moved()
+                if self._moved > self._relinearization:
+                    self._linearize_where_moved()
             self._advanced = False
