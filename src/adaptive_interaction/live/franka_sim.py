@@ -127,7 +127,10 @@ class SimulatedFranka:
         self._folder = Path(tempfile.mkdtemp(prefix="franky-sim-"))
         self.truth_path = self._folder / "contact_force.bin"
         context = multiprocessing.get_context("spawn")
-        self._bound, self._stop = context.Queue(), context.Event()
+        # The stop flag is a lock-free shared byte, not an ``Event``: an ``Event``'s reads take
+        # a lock, and a server killed while holding it (:meth:`kill`, or a crash) would leave
+        # :meth:`stop` waiting on that lock forever.
+        self._bound, self._stop = context.Queue(), context.RawValue("b", 0)
         table = None if table_top is None else (np.asarray(table_top, float).tolist(), table_size)
         self.process = context.Process(
             target=_serve,
@@ -179,7 +182,7 @@ class SimulatedFranka:
 
     def stop(self) -> None:
         """Stop the server (and its process)."""
-        self._stop.set()
+        self._stop.value = 1
         if self.process.pid is not None:
             self.process.join(5.0)
             if self.process.is_alive():
@@ -247,7 +250,7 @@ def _serve(  # pragma: no cover - runs in the child process
             message_id, connected = 0, False
             bound.put(robot.hostname)  # type: ignore[attr-defined]
             with truth_path.open("ab") as truth:
-                while not stop.is_set():  # type: ignore[attr-defined]
+                while not stop.value:  # type: ignore[attr-defined]
                     server.run_once(realtime)
                     if robot_server.udp_connected != connected:
                         connected, message_id = robot_server.udp_connected, 0
