@@ -49,7 +49,7 @@ if rate * DT >= 2.0:
         "ai.simulation.PinocchioPlant(robot, None, integrator='implicit-euler')"
     )
 q, dq = Q0.copy(), AMPLITUDE * OMEGA  # start on the reference: q_d(0), q̇_d(0)
-ctrl.check_observability(Q0)  # condition (18): raises ai.NotObservable if S J loses rank
+ctrl.check_observability(Q0)  # condition (18): raises ai.errors.NotObservable if S J loses rank
 errors = []
 for k in range(round(DURATION / DT)):
     t = k * DT

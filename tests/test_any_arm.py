@@ -48,7 +48,7 @@ def _track(robot: ai.Robot, seconds: float = 2.0, dt: float = 1e-3) -> float:
         q0 = np.clip(q0, lower + 0.5, upper - 0.5)
     # Implicit in the joint friction: the xArm7's 10 N m s on light wrists would make an
     # explicit plant diverge by itself at 1 kHz.
-    plant = ai.PinocchioPlant(robot, None, integrator="implicit-euler")
+    plant = ai.simulation.PinocchioPlant(robot, None, integrator="implicit-euler")
     plant.reset(q0)
     amplitude, omega, ones = 0.2, np.pi, np.ones(robot.nv)
     for k in range(round(seconds / dt)):

@@ -222,8 +222,8 @@ def test_fig4_names_each_joint_in_its_unit_and_zooms_on_the_task():
     labels = [line.get_label() for line in figure.axes[0].get_lines()]
     assert labels[0] == "torso_lift_joint [m]" and labels[1].endswith("[rad]")
     assert len(figure.axes) == 1
-    free = ai.ExcitingTrajectory.random(
-        np.array(ai.scenarios.PAPER_FREE_POSTURE),
+    free = ai.reference.ExcitingTrajectory.random(
+        np.array(ai.scenarios.paper.PAPER_FREE_POSTURE),
         duration=0.1,
         amplitude=0.1,
         base_frequency=1.0,
@@ -336,7 +336,7 @@ def test_a_joint_moving_no_mass_is_named(tmp_path):
     with pytest.raises(ai.errors.ModelError, match="joint 'j2' of arm moves no mass"):
         ai.Gains.for_robot(robot)
     assert main(["run", "--robot", str(urdf), "--tip-frame", "l2", "--no-progress"]) == 2
-    plant = ai.PinocchioPlant(robot, None)  # the plant's failure names it too
+    plant = ai.simulation.PinocchioPlant(robot, None)  # the plant's failure names it too
     with pytest.raises(ai.SimulationDiverged, match=r"\(joint 'j2' of arm moves no mass"):
         plant.step(np.ones(2), 1e-3)
 
@@ -419,7 +419,7 @@ def test_an_unobservable_wrench_names_the_unseen_component():
     """The paper arm stretched (q = 0) cannot feel a force along its links (x): the refusal
     names fx instead of suggesting "forces only" for a wrench that is only forces."""
     ctrl = ai.AdaptiveInteractionController(ai.Regressor(ai.load_robot("paper_2dof")))
-    with pytest.raises(ai.NotObservable, match="mostly along fx\\); drop fx"):
+    with pytest.raises(ai.errors.NotObservable, match="mostly along fx\\); drop fx"):
         ctrl.check_observability(np.zeros(2))
 
 

@@ -13,7 +13,7 @@ from .conftest import ROBOT_NAMES, random_state, traced_allocation
 
 #: Single steps with gains chosen for the equations, not for the arm's inertia (the
 #: warning is for closed loops: tests/test_gain_changes.py).
-pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.DivergingDamping")
+pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.errors.DivergingDamping")
 
 # Relative tolerance of Y_b β = Y π. The dependencies Y_d = Y_b K hold to rounding (the
 # scaled residual is ~1e-15) except on kinova, where the dropped columns carry the

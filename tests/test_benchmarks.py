@@ -94,7 +94,7 @@ def test_cli_bench_outside_a_checkout_is_a_user_error(tmp_path, capfd, monkeypat
     assert error.count("\n") == 1 and "benchmarks/bench_step.py" in error
 
 
-@pytest.mark.filterwarnings("ignore::adaptive_interaction.DivergingDamping")  # one state
+@pytest.mark.filterwarnings("ignore::adaptive_interaction.errors.DivergingDamping")  # one state
 def test_naive_baseline_computes_the_same_torque(robots):
     """The baseline is a fair one: same torque as the library's free-phase step."""
     for name in ("paper_2dof", "panda", "xarm7"):

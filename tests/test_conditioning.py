@@ -159,7 +159,7 @@ def test_the_fit_replaces_a_wrong_prior_within_its_covariance() -> None:
     prior = regressor.true_parameters()
     result = guarded_identification(regressor, samples, prior)
     assert result.accepted and result.held_out_fit < 0.1 * result.held_out_prior
-    base = ai.BaseParameters.of(regressor)
+    base = ai.dynamics.BaseParameters.of(regressor)
     error = base.matrix @ (result.parameters - truth)
     deviation = np.sqrt(np.diag(result.base_covariance))
     assert np.all(np.abs(error) <= 4.0 * deviation + 1e-9 * np.abs(base.matrix @ truth))
@@ -199,7 +199,7 @@ def test_the_prior_covariance_scales_each_body_together() -> None:
     """Body factors of deviation ε: ``Cov(π_b) = ε² π_b π_bᵀ``, so a torque ``Y π`` from
     one body has deviation ``ε |Y_b π_b|``."""
     regressor = ai.Regressor(ai.load_robot("paper_2dof"))
-    base = ai.BaseParameters.of(regressor)
+    base = ai.dynamics.BaseParameters.of(regressor)
     prior = regressor.true_parameters()
     covariance = prior_base_covariance(base, prior, regressor.n_inertial, 0.01)
     Y = regressor(np.array([0.3, -1.2]), np.zeros(2), np.zeros(2), np.zeros(2))

@@ -19,7 +19,7 @@ from adaptive_interaction.scenarios.paper import paper_identification_random
 
 #: Single steps with gains chosen for the equations, not for the arm's inertia (the
 #: warning is for closed loops: tests/test_gain_changes.py).
-pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.DivergingDamping")
+pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.errors.DivergingDamping")
 
 
 def _invalid_rows(scenario: ai.simulation.Scenario, log: ai.simulation.Log) -> int:

@@ -15,7 +15,7 @@ from .conftest import random_state, traced_allocation
 
 #: Single steps with gains chosen for the equations, not for the arm's inertia (the
 #: warning is for closed loops: tests/test_gain_changes.py).
-pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.DivergingDamping")
+pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.errors.DivergingDamping")
 
 DT = 1e-3
 
@@ -253,9 +253,9 @@ class TestBadInput:
 
 def test_adaptation_gain_makes_excited_directions_isotropic(paper_robot):
     reg = ai.Regressor(paper_robot)
-    trajectory = ai.ExcitingTrajectory.random(np.array([0.7, -1.6]), 20.0, seed=1)
+    trajectory = ai.reference.ExcitingTrajectory.random(np.array([0.7, -1.6]), 20.0, seed=1)
     M = reg.information_matrix(trajectory.sample(t) for t in np.linspace(0, 20, 400))
-    K = ai.adaptation_gain(M, rate=15.0, regularization=1e-6)
+    K = ai.control.adaptation_gain(M, rate=15.0, regularization=1e-6)
     np.linalg.cholesky(K)  # symmetric positive definite: the Lyapunov argument holds
     rates = np.sort(np.linalg.eigvals(np.linalg.solve(K, M)).real)
     excited = rates[rates > 1.0]
@@ -284,7 +284,7 @@ def test_observability_of_the_wrench_components(paper_robot):
     planar.check_observability(q)
     sideways = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), wrench=("fx", "fy"))
     assert sideways.observability(q) < 1e-12
-    with pytest.raises(ai.NotObservable, match=r"^wrench: the components \['fx', 'fy'\]"):
+    with pytest.raises(ai.errors.NotObservable, match=r"^wrench: the components \['fx', 'fy'\]"):
         sideways.check_observability(q)
     # Stretched out, the arm cannot push along its own axis either (a singularity).
     assert planar.observability(np.array([0.0, 0.0])) < 1e-12
@@ -350,7 +350,9 @@ def test_excitation_report_separates_rest_from_exciting_motion(paper_robot):
 
     reg = ai.Regressor(paper_robot)
     rest = [(np.array([0.7, -1.6]), np.zeros(2), np.zeros(2))] * 50
-    moving = ai.ExcitingTrajectory.random(np.array([0.7, -1.6]), 20.0, amplitude=0.8, seed=1)
+    moving = ai.reference.ExcitingTrajectory.random(
+        np.array([0.7, -1.6]), 20.0, amplitude=0.8, seed=1
+    )
     samples = [moving.sample(t) for t in np.linspace(0, 20, 400)]
     still, excited = excitation(reg, rest), excitation(reg, samples)
     assert still["excited_combinations"] == 2  # one pose: its two gravity torques only

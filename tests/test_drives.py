@@ -72,7 +72,7 @@ def test_drive_error_sizes_are_checked_against_the_arm() -> None:
     with pytest.raises(InvalidArgument, match="drive_error.gains.*1 or 2 entries"):
         ai.simulate(scenario.replace(task_duration=0.01))
     with pytest.raises(InvalidArgument, match="faults.drive_error"):
-        ai.Faults(drive_error=(1.02, 0.98))  # type: ignore[arg-type]
+        ai.simulation.Faults(drive_error=(1.02, 0.98))  # type: ignore[arg-type]
 
 
 def test_delivered_torque_follows_gain_and_ripple() -> None:
@@ -107,7 +107,7 @@ def test_the_plant_moves_under_the_delivered_torque(engine: str) -> None:
     for k in range(len(log.t) - 1):
         plant.step(drives.delivered(log.tau[k], log.q[k]), log.t[k + 1] - log.t[k])
         np.testing.assert_allclose(plant.q, log.q[k + 1], rtol=0, atol=1e-12)
-    exact = ai.simulate(scenario.replace(faults=ai.Faults()))
+    exact = ai.simulate(scenario.replace(faults=ai.simulation.Faults()))
     assert np.max(np.abs(exact.q[-1] - log.q[-1])) > 1e-6  # the fault acts
 
 

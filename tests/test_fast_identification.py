@@ -50,7 +50,7 @@ def test_identified_in_15_s_then_the_contact_task_holds(fast_run) -> None:
     regressor = ai.Regressor(scenario.robot)
     # Physical at every logged step (log-Cholesky law, then the physical fit).
     for row in log.theta_hat[:: max(1, len(log.t) // 200)]:
-        assert ai.physical_violations(regressor, row) == []
+        assert ai.dynamics.physical_violations(regressor, row) == []
     _, numbers = offline_identification(log, scenario)
     assert numbers["offline_reduction"] >= 20.0
     assert np.isfinite(numbers["online_torque_error"])
@@ -62,7 +62,7 @@ def test_the_motion_excites_every_identifiable_combination(fast_run) -> None:
     estimated wrench component (paper arm 9 + 2, Panda 50 + 3)."""
     scenario, log, m = fast_run
     end = round(scenario.free_motion.duration / scenario.dt) - 1
-    n_base = ai.BaseParameters.of(ai.Regressor(scenario.robot)).n_base
+    n_base = ai.dynamics.BaseParameters.of(ai.Regressor(scenario.robot)).n_base
     n_wrench = len(ai.simulation.build_controller(scenario).wrench_indices)
     assert log.excitation[end, 0] == n_base + n_wrench
     # What excitation.png's two ranks show and metrics.json counts: the parameters alone

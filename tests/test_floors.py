@@ -24,7 +24,7 @@ import harness  # noqa: E402
 
 #: Single steps with gains chosen for the equations, not for the arm's inertia (the
 #: warning is for closed loops: tests/test_gain_changes.py).
-pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.DivergingDamping")
+pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.errors.DivergingDamping")
 
 
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "panda", "xarm7"])

@@ -101,7 +101,7 @@ def test_a_damping_too_heavy_for_the_arm_is_named_at_its_first_step(tmp_path):
     regressor = ai.Regressor(robot)
     q, zero = np.array([0.2, 0.6, -0.9]), np.zeros(3)
     heavy = ai.AdaptiveInteractionController(regressor, gains=ai.Gains.paper())
-    with pytest.warns(ai.DivergingDamping, match=r"gains.k_d = \[10. 10. 10.\] N m s/rad"):
+    with pytest.warns(ai.errors.DivergingDamping, match=r"gains.k_d = \[10. 10. 10.\] N m s/rad"):
         heavy.step(q, zero, q + 0.01, zero, zero, 1e-3)
     from adaptive_interaction.control.gains import DIVERGING_DAMPING_STEP, damping_rate
 
@@ -124,12 +124,14 @@ def test_the_damping_check_follows_new_gains_and_skips_a_bad_first_q(tmp_path):
     heavy = ai.AdaptiveInteractionController(ai.Regressor(robot), gains=ai.Gains.paper())
     with pytest.raises(ai.NonFiniteValue, match="q"):
         heavy.step(np.array([np.nan, 0.6, -0.9]), zero, q, zero, zero, 1e-3)
-    with pytest.warns(ai.DivergingDamping):  # (a rate taken at the NaN q would be NaN: silent)
+    with pytest.warns(
+        ai.errors.DivergingDamping
+    ):  # (a rate taken at the NaN q would be NaN: silent)
         heavy.step(q, zero, q, zero, zero, 1e-3)
     ctrl = ai.AdaptiveInteractionController(ai.Regressor(robot))
     ctrl.step(q, zero, q, zero, zero, 1e-3)
     ctrl.set_gains(ai.Gains.paper(), blend_time=0.5)
-    with pytest.warns(ai.DivergingDamping):
+    with pytest.warns(ai.errors.DivergingDamping):
         ctrl.step(q, zero, q, zero, zero, 1e-3)
 
 
@@ -149,7 +151,7 @@ def test_no_registered_scenario_has_a_diverging_damping(name):
     q = task_start_configuration(scenario, build_tracker(scenario))
     zero = np.zeros(scenario.robot.nv)
     with warnings.catch_warnings():
-        warnings.simplefilter("error", ai.DivergingDamping)
+        warnings.simplefilter("error", ai.errors.DivergingDamping)
         controller.step(q, zero, q, zero, zero, scenario.dt)
 
 
@@ -161,10 +163,12 @@ def test_gains_for_a_contact_the_rate_cannot_resolve_warn(tmp_path):
     resolves does not warn, and ``arm_task``, which checks along its own normal, does not."""
     robot = _light_arm(tmp_path)
     q = np.array([0.2, 0.6, -0.9])
-    with pytest.warns(ai.UnresolvedContact, match=r"1e\+07 N/m is too stiff for light3 at 1000 Hz"):
+    with pytest.warns(
+        ai.errors.UnresolvedContact, match=r"1e\+07 N/m is too stiff for light3 at 1000 Hz"
+    ):
         ai.Gains.for_robot(robot, q, contact_stiffness=1e7)
     with warnings.catch_warnings():
-        warnings.simplefilter("error", ai.UnresolvedContact)
+        warnings.simplefilter("error", ai.errors.UnresolvedContact)
         ai.Gains.for_robot(robot, q, contact_stiffness=1e3)
         ai.Gains.for_robot(robot, q, contact_stiffness=1e7, control_rate=2e5)
 
@@ -185,7 +189,7 @@ def test_the_damping_bound_counts_the_slope_and_skips_a_massless_joint(tmp_path)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             ctrl.step(q, zero, q, zero, zero, dt)
-        assert any(w.category is ai.DivergingDamping for w in caught) == warns, lam
+        assert any(w.category is ai.errors.DivergingDamping for w in caught) == warns, lam
     urdf = tmp_path / "massless.urdf"
     text = ai.load_robot("paper_2dof").urdf_path.read_text()
     start = text.index("<inertial>", text.index('<link name="link2"'))

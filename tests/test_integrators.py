@@ -62,11 +62,11 @@ def assert_same_step(actual: tuple, expected: tuple) -> None:
 START_TIP = np.array([0.25, 0.0, -0.297])
 
 
-def _surface(kind: str) -> ai.ContactPlane | None:
+def _surface(kind: str) -> ai.simulation.ContactPlane | None:
     plane = ai.scenarios.get("paper").contact
     if kind == "tilted":  # the paper's plane turned by 0.4 rad about y, through the start
         normal = np.array([np.sin(0.4), 0.0, -np.cos(0.4)])
-        return ai.ContactPlane(normal, START_TIP, plane.stiffness)
+        return ai.simulation.ContactPlane(normal, START_TIP, plane.stiffness)
     return plane if kind == "plane" else None
 
 
@@ -74,7 +74,7 @@ def _surface(kind: str) -> ai.ContactPlane | None:
 @pytest.mark.parametrize("substeps", [1, 3])
 def test_two_joint_float_rk4_is_the_stacked_rk4(contact: str, substeps: int) -> None:
     surface = _surface(contact)
-    plant = ai.PinocchioPlant(_robot(), surface)
+    plant = ai.simulation.PinocchioPlant(_robot(), surface)
     stacked = StackedRK4(2)
     inside = 0
     for q, dq, tau in _states(200):
@@ -89,7 +89,7 @@ def test_two_joint_float_rk4_is_the_stacked_rk4(contact: str, substeps: int) -> 
 
 def test_two_joint_float_rk4_with_coulomb_friction_is_the_stacked_rk4() -> None:
     """The Coulomb term, at slow joints where ``tanh(q̇ / v_c)`` is away from saturation."""
-    plant = ai.PinocchioPlant(_robot(coulomb=(0.3, 0.2)), _surface("tilted"))
+    plant = ai.simulation.PinocchioPlant(_robot(coulomb=(0.3, 0.2)), _surface("tilted"))
     stacked = StackedRK4(2)
     for q, dq, tau in _states(2000, seed=1):
         plant.reset(q, dq * 0.01)  # slow joints: tanh(q̇ / v_c) away from its saturation
@@ -107,9 +107,11 @@ def test_other_contacts_take_the_stacked_rk4(surface: str) -> None:
     contact = (
         dataclasses.replace(plane, friction=0.5)
         if surface == "frictional plane"
-        else ai.ContactSphere(START_TIP - np.array([0.0, 0.0, 0.5]), 0.5, plane.stiffness)
+        else ai.simulation.ContactSphere(
+            START_TIP - np.array([0.0, 0.0, 0.5]), 0.5, plane.stiffness
+        )
     )
-    plant = ai.PinocchioPlant(_robot(), contact)
+    plant = ai.simulation.PinocchioPlant(_robot(), contact)
     stacked = StackedRK4(2)
     inside = 0
     for q, dq, tau in _states(40, seed=2):
@@ -128,9 +130,9 @@ def test_the_tip_is_placed_again_after_a_step(integrator: str, arm: str) -> None
     """The stages' Jacobian calls move ``data.oMf``: a tip asked for at the same array
     before and after a step, or after a refused step, is the tip of that configuration."""
     robot = ai.load_robot(arm)
-    plane = ai.ContactPlane([0.0, 0.0, -1.0], [0.0, 0.0, 10.0], 1000.0)  # always inside
-    plant = ai.PinocchioPlant(robot, plane, integrator=integrator, substeps=3)
-    fresh = ai.PinocchioPlant(robot, plane)
+    plane = ai.simulation.ContactPlane([0.0, 0.0, -1.0], [0.0, 0.0, 10.0], 1000.0)  # always inside
+    plant = ai.simulation.PinocchioPlant(robot, plane, integrator=integrator, substeps=3)
+    fresh = ai.simulation.PinocchioPlant(robot, plane)
     q = robot.reference_posture.copy()
     plant.reset(q)
     before = plant.tip_position(q)
@@ -145,7 +147,7 @@ def test_the_tip_is_placed_again_after_a_step(integrator: str, arm: str) -> None
 
 def test_an_instance_acceleration_is_integrated() -> None:
     """``plant.acceleration = f`` on a two-joint arm: the step goes through ``f``."""
-    plant = ai.PinocchioPlant(_robot(), _surface("plane"))
+    plant = ai.simulation.PinocchioPlant(_robot(), _surface("plane"))
     calls = []
     own = plant.acceleration
 
@@ -160,9 +162,9 @@ def test_an_instance_acceleration_is_integrated() -> None:
 
 
 def test_the_coulomb_velocity_can_be_set_and_is_checked() -> None:
-    plant = ai.PinocchioPlant(_robot(coulomb=(0.3, 0.2)), None)
+    plant = ai.simulation.PinocchioPlant(_robot(coulomb=(0.3, 0.2)), None)
     plant.reset(np.array([0.3, 1.2]), np.array([0.01, -0.02]))
-    slow = ai.PinocchioPlant(_robot(coulomb=(0.3, 0.2)), None, coulomb_velocity=0.1)
+    slow = ai.simulation.PinocchioPlant(_robot(coulomb=(0.3, 0.2)), None, coulomb_velocity=0.1)
     slow.reset(plant.q, plant.dq)
     plant.coulomb_velocity = 0.1
     plant.step(np.zeros(2), 1e-3)
@@ -176,8 +178,8 @@ def test_a_callers_configuration_is_placed_every_time() -> None:
     """``tip_position(q)`` and ``contact_wrench(q=q)`` at a caller's array edited in place
     between the calls: each is the tip of the array's values now (a cache keyed on the
     array's identity would give the old tip)."""
-    plant = ai.PinocchioPlant(_robot(), _surface("plane"))
-    fresh = ai.PinocchioPlant(_robot(), _surface("plane"))
+    plant = ai.simulation.PinocchioPlant(_robot(), _surface("plane"))
+    fresh = ai.simulation.PinocchioPlant(_robot(), _surface("plane"))
     q = np.array([0.3, 1.2])
     plant.tip_position(q)
     plant.contact_wrench(q=q)
@@ -197,7 +199,7 @@ def test_a_callers_configuration_is_placed_every_time() -> None:
 )
 def test_the_tip_and_wrench_refuse_bad_arguments_by_name(call, message: str) -> None:
     with pytest.raises((ai.InvalidArgument, ai.NonFiniteValue), match=message):
-        call(ai.PinocchioPlant(_robot(), _surface("plane")))
+        call(ai.simulation.PinocchioPlant(_robot(), _surface("plane")))
 
 
 @pytest.mark.parametrize("integrator", ["rk4", "implicit-euler"])
@@ -207,8 +209,8 @@ def test_the_plant_simulates_the_model_it_was_built_with(integrator: str) -> Non
     viscous friction (read through views), not the Coulomb friction (a flag set once) nor,
     after the first implicit step, the implicit model's gravity (dq 0.4779 against 0.4769)."""
     robot = _robot(coulomb=(0.0, 0.0))
-    plant = ai.PinocchioPlant(robot, None, integrator=integrator)
-    same = ai.PinocchioPlant(_robot(coulomb=(0.0, 0.0)), None, integrator=integrator)
+    plant = ai.simulation.PinocchioPlant(robot, None, integrator=integrator)
+    same = ai.simulation.PinocchioPlant(_robot(coulomb=(0.0, 0.0)), None, integrator=integrator)
     state = (np.array([0.3, 1.2]), np.array([0.4, -0.5]))
     plant.reset(*state)
     same.reset(*state)
@@ -230,7 +232,7 @@ def test_the_plant_checks_its_settings_when_set() -> None:
     """``integrator`` and ``substeps`` are checked when set as when the plant is made (a
     misspelt integrator would run as RK4, ``substeps = 0`` divide by zero), and
     ``with_payload`` keeps a torque limit set on the plant, not the URDF's."""
-    plant = ai.PinocchioPlant(_robot(), None, torque_saturation=True)
+    plant = ai.simulation.PinocchioPlant(_robot(), None, torque_saturation=True)
     with pytest.raises(ai.InvalidArgument, match="integrator.*'implicit_euler'"):
         plant.integrator = "implicit_euler"
     with pytest.raises(ai.InvalidArgument, match="substeps"):

@@ -31,31 +31,31 @@ FD_STEP, FD_TOL = 1e-6, 1e-6
 )
 def test_axes_are_checked(paper_robot, axes, message):
     with pytest.raises(ai.InvalidArgument, match=rf"^axes: expected .*{message}"):
-        ai.InverseKinematics(paper_robot, axes)
+        ai.reference.InverseKinematics(paper_robot, axes)
 
 
 @pytest.mark.parametrize("value", [0, 1.5, True])
 def test_max_iterations_is_a_positive_integer(paper_robot, value):
     with pytest.raises(ai.InvalidArgument, match="^max_iterations: expected an integer >= 1"):
-        ai.InverseKinematics(paper_robot, max_iterations=value)
+        ai.reference.InverseKinematics(paper_robot, max_iterations=value)
 
 
 def test_a_one_joint_arm_is_refused(tmp_path):
     with pytest.raises(ai.InvalidArgument, match="^robot: expected an arm with at least 2"):
-        ai.InverseKinematics(one_joint_arm(tmp_path), (1,))
+        ai.reference.InverseKinematics(one_joint_arm(tmp_path), (1,))
 
 
 def test_three_axes():
     """The three-joint finger_edu on x, y, z (the 3×3 inverse): Newton reaches the target,
     and q̇_d, q̈_d are the time derivatives of the solution along a path."""
     robot, axes = load("finger-edu"), (0, 1, 2)
-    ik = ai.InverseKinematics(robot, axes)
+    ik = ai.reference.InverseKinematics(robot, axes)
     q0 = robot.reference_posture + 0.2
     start = ik.tip_position(q0)
     goal = ik.tip_position(q0 + 0.1)
     q = ik.solve(q0, goal)
     np.testing.assert_allclose(ik.tip_position(q), goal, atol=REACHED)
-    path = ai.LinearPath(start, goal, duration=1.0)
+    path = ai.reference.LinearPath(start, goal, duration=1.0)
 
     def sample(t):
         return ik.joint_reference(q0, *path.sample(t), t)
@@ -77,7 +77,7 @@ def test_continuous_joints_track_on_their_circle():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         robot = ai.load_robot(urdf / "double_pendulum_continuous.urdf", tip_offset=(0, 0, 0.2))
-    ik = ai.InverseKinematics(robot, (1, 2))
+    ik = ai.reference.InverseKinematics(robot, (1, 2))
     q0 = pin.integrate(robot.model, pin.neutral(robot.model), np.array([0.4, -0.9]))
     ik.reset(q0)
     center = ik.tip_position(q0)
@@ -93,14 +93,14 @@ def test_continuous_joints_track_on_their_circle():
 
 def test_a_singular_jacobian_is_refused(paper_robot):
     """The paper arm stretched (q₂ = 0): its task Jacobian is singular."""
-    ik = ai.InverseKinematics(paper_robot)
-    with pytest.raises(ai.UnreachableTarget, match=r"2\.5000 s .*kinematic singularity"):
+    ik = ai.reference.InverseKinematics(paper_robot)
+    with pytest.raises(ai.errors.UnreachableTarget, match=r"2\.5000 s .*kinematic singularity"):
         ik.differential(np.array([0.3, 0.0]), np.zeros(3), np.zeros(3), time=2.5)
 
 
 def test_newton_that_does_not_converge_says_so(paper_robot):
     """One iteration from far away leaves a residual of centimetres: refused, not returned."""
-    ik = ai.InverseKinematics(paper_robot, max_iterations=1)
-    target = ai.InverseKinematics(paper_robot).tip_position(np.array([1.0, 1.0]))
-    with pytest.raises(ai.UnreachableTarget, match="Newton did not converge"):
+    ik = ai.reference.InverseKinematics(paper_robot, max_iterations=1)
+    target = ai.reference.InverseKinematics(paper_robot).tip_position(np.array([1.0, 1.0]))
+    with pytest.raises(ai.errors.UnreachableTarget, match="Newton did not converge"):
         ik.solve(np.array([-0.5, -1.5]), target)

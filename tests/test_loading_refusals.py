@@ -50,7 +50,9 @@ def test_rotor_parameters_of_an_unknown_joint_are_named(tmp_path):
         '<joint name="jointX" mass="0.267" gear_ratio="1.0"/>'
         "</rotor_params></robot>"
     )
-    with pytest.warns(ai.SrdfJointsSkipped, match=r"^srdf: <rotor_params> of typo.srdf .*'jointX'"):
+    with pytest.warns(
+        ai.errors.SrdfJointsSkipped, match=r"^srdf: <rotor_params> of typo.srdf .*'jointX'"
+    ):
         robot = ai.load_robot("paper_2dof", srdf=srdf)
     np.testing.assert_array_equal(robot.model.armature, [0.267, 0.0])  # joint2's is skipped
     np.testing.assert_array_equal(ai.load_robot("paper_2dof").model.armature, [0.267, 0.267])

@@ -19,7 +19,7 @@ DURATION = 1.5
 RELATIVE_TOLERANCE = 0.01
 
 
-class ConstantWrenchPlant(ai.PinocchioPlant):
+class ConstantWrenchPlant(ai.simulation.PinocchioPlant):
     """The plant (1) with a constant wrench ``h`` exerted at the tip (a test double)."""
 
     def __init__(self, robot: ai.Robot, wrench: np.ndarray) -> None:
@@ -35,8 +35,8 @@ class ConstantWrenchPlant(ai.PinocchioPlant):
 
 def lyapunov_run(robot, ctrl, plant, true_parameters, true_wrench, weights):
     model, data = robot.model, robot.model.createData()
-    rows = [ai.WRENCH_COMPONENTS.index(c) for c in ctrl.wrench]
-    trajectory = ai.ExcitingTrajectory.random(
+    rows = [ai.robot.WRENCH_COMPONENTS.index(c) for c in ctrl.wrench]
+    trajectory = ai.reference.ExcitingTrajectory.random(
         robot.reference_posture if robot.nv > 2 else np.array([0.3, -1.2]),
         DURATION,
         amplitude=0.4,
@@ -82,7 +82,7 @@ def test_free_motion_law_8_decreases_v(paper_robot):
     values, predicted = lyapunov_run(
         paper_robot,
         ctrl,
-        ai.PinocchioPlant(paper_robot, None),
+        ai.simulation.PinocchioPlant(paper_robot, None),
         truth,
         np.zeros(6),
         (1.0, 5e-4, 10.0),

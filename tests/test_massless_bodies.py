@@ -31,11 +31,11 @@ def regressor(tmp_path_factory) -> ai.Regressor:
 
 def test_the_urdf_parameters_are_physical_with_the_massless_link(regressor):
     assert massless_bodies(regressor) == (1,)
-    assert ai.physical_violations(regressor, regressor.true_parameters()) == []
+    assert ai.dynamics.physical_violations(regressor, regressor.true_parameters()) == []
     # A zero block is physical only where the model itself has no mass.
     pi = regressor.true_parameters()
     pi[:10] = 0.0
-    assert ai.physical_violations(regressor, pi) == ["l1: mass 0 kg is not > 0"]
+    assert ai.dynamics.physical_violations(regressor, pi) == ["l1: mass 0 kg is not > 0"]
 
 
 def test_the_map_holds_the_massless_body_at_zero_for_every_theta(regressor):
@@ -49,7 +49,7 @@ def test_the_map_holds_the_massless_body_at_zero_for_every_theta(regressor):
         moved = theta + rng.normal(scale=0.5, size=theta.size)
         parameters = chart.to_parameters(moved)
         np.testing.assert_array_equal(parameters[held], 0.0)
-        assert ai.physical_violations(regressor, parameters) == []
+        assert ai.dynamics.physical_violations(regressor, parameters) == []
         gradient = rng.normal(size=theta.size)
         pullback = chart.pullback(moved, gradient)
         np.testing.assert_array_equal(pullback[held], 0.0)
@@ -85,7 +85,7 @@ def test_the_log_cholesky_law_adapts_the_others_and_keeps_the_massless_body_at_z
         q, dq, q_d, dq_d, ddq_d = step_inputs(regressor.robot.nv, seed=k)
         ctrl.step(q, dq, q_d, dq_d, ddq_d, 1e-3)
         np.testing.assert_array_equal(ctrl.theta_hat[10:20], 0.0)
-        assert ai.physical_violations(regressor, ctrl.theta_hat) == []
+        assert ai.dynamics.physical_violations(regressor, ctrl.theta_hat) == []
     assert np.abs(ctrl.theta_hat - start).max() > 0.0
 
 

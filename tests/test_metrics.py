@@ -163,7 +163,7 @@ def test_free_phase_contact_force_is_the_largest_force_before_the_task(log: ai.L
     """With a free phase (2 s of motion, then approach and settle: 4 s in all) the rows
     before it ends are not the task: their largest ``‖f‖`` (the 1.2 N at row 1000) is
     reported, the task's peak excludes them and contact is there from the task's start."""
-    free = ai.ExcitingTrajectory.random(POSTURE, 2.0, amplitude=0.1, seed=0)
+    free = ai.reference.ExcitingTrajectory.random(POSTURE, 2.0, amplitude=0.1, seed=0)
     scenario = ai.scenarios.get("paper").replace(free_motion=free)
     assert scenario.free_duration == pytest.approx(4.0, rel=REL)
     m = metrics.contact_metrics(log, scenario)
@@ -200,7 +200,7 @@ def test_joint_errors_use_the_configuration_difference() -> None:
 
 
 def _free_scenario() -> ai.Scenario:
-    free = ai.ExcitingTrajectory.random(POSTURE, 2.0, amplitude=0.1, seed=0)
+    free = ai.reference.ExcitingTrajectory.random(POSTURE, 2.0, amplitude=0.1, seed=0)
     return ai.scenarios.get("paper").replace(free_motion=free)
 
 
@@ -213,7 +213,7 @@ def test_torque_prediction_error_is_the_rms_of_two_inverse_dynamics() -> None:
     robot = ai.load_robot("paper_2dof")
     regressor = ai.Regressor(robot)
     heavier = robot.with_payload(0.3, center=[0.0, 0.0, 0.05])
-    trajectory = ai.ExcitingTrajectory.random(POSTURE, 3.0, amplitude=0.3, seed=2)
+    trajectory = ai.reference.ExcitingTrajectory.random(POSTURE, 3.0, amplitude=0.3, seed=2)
     error = metrics.torque_prediction_error(
         regressor,
         regressor.parameters_of(heavier.model),
@@ -273,7 +273,7 @@ def test_excitation_counts_and_normalises_the_excited_combinations() -> None:
     assert rest["excited_combinations"] == 2.0
     assert 0.0 < rest["smallest_excitation"] <= 1.0
     assert rest["excitation_condition"] >= 1.0
-    moving = ai.ExcitingTrajectory.random(POSTURE, 10.0, amplitude=0.8, seed=1)
+    moving = ai.reference.ExcitingTrajectory.random(POSTURE, 10.0, amplitude=0.8, seed=1)
     samples = [moving.sample(t) for t in np.linspace(0, 10, 200)]
     m = metrics.excitation(regressor, samples)
     assert m["excited_combinations"] == 9.0
@@ -285,7 +285,7 @@ def test_curved_surface_metrics_use_the_local_normal(log: ai.Log) -> None:
     normal where the tip is (two tip positions, 0.3 rad and −0.2 rad from the apex), not
     along the apex's: 0.8 N along the local normal is 0.8 N, not 0.8 cos θ."""
     center, radius, depth = np.array([0.3, 0.0, -0.5]), 0.2, 0.0008
-    sphere = ai.ContactSphere(center, radius, stiffness=1000.0)
+    sphere = ai.simulation.ContactSphere(center, radius, stiffness=1000.0)
     angle = np.where(np.arange(N) < 3000, 0.3, -0.2)
     outward = np.stack([np.sin(angle), np.zeros(N), np.cos(angle)], axis=1)
     tangent = np.stack([np.cos(angle), np.zeros(N), -np.sin(angle)], axis=1)

@@ -132,7 +132,7 @@ def test_the_surface_friction_is_the_plants_and_reported_so(paper_robot: ai.Robo
     of another μ is refused: it would be reported but not simulated (the pair friction
     staying 1e-5 for a surface of μ = 0.5)."""
     point = np.array([0.3, 0.0, -0.3])
-    plane = ai.ContactPlane([0.0, 0.0, -1.0], point, 5000.0, friction=0.5)
+    plane = ai.simulation.ContactPlane([0.0, 0.0, -1.0], point, 5000.0, friction=0.5)
     plant = MujocoPlant(paper_robot, plane)
     assert plant.contact.friction == 0.5
     np.testing.assert_array_equal(plant.model.pair_friction[0][:2], 0.5)
@@ -140,9 +140,9 @@ def test_the_surface_friction_is_the_plants_and_reported_so(paper_robot: ai.Robo
     assert overridden.contact.friction == 0.2
     np.testing.assert_array_equal(overridden.model.pair_friction[0][:2], 0.2)
     with pytest.raises(InvalidArgument, match="friction μ = 0.5"):
-        plant.contact = ai.ContactPlane([0.0, 0.0, -1.0], point, 5000.0, friction=0.9)
+        plant.contact = ai.simulation.ContactPlane([0.0, 0.0, -1.0], point, 5000.0, friction=0.9)
     assert plant.contact.friction == 0.5
-    plant.contact = ai.ContactPlane([0.0, 0.0, -1.0], point + 0.01, 5000.0, friction=0.5)
+    plant.contact = ai.simulation.ContactPlane([0.0, 0.0, -1.0], point + 0.01, 5000.0, friction=0.5)
 
 
 def test_surface_can_move_and_lose_contact(scenarios: dict[str, ai.Scenario]) -> None:
@@ -151,7 +151,7 @@ def test_surface_can_move_and_lose_contact(scenarios: dict[str, ai.Scenario]) ->
     plant = MujocoPlant(robot, contact)
     _push(plant, robot, start_configuration(scenario), 5.0 * contact.normal)
     assert plant.contact_wrench()[:3] @ contact.normal > 4.0
-    plant.contact = ai.ContactPlane(
+    plant.contact = ai.simulation.ContactPlane(
         contact.normal, contact.point + 0.01 * contact.normal, contact.stiffness
     )
     np.testing.assert_array_equal(plant.contact_wrench(), np.zeros(6))

@@ -16,7 +16,7 @@ from adaptive_interaction.estimation import joint_accelerations, offline_fit
 
 def _data(robot: ai.Robot, truth: np.ndarray, noise: float) -> tuple[np.ndarray, ...]:
     regressor = ai.Regressor(robot)
-    motion = ai.ExcitingTrajectory.random((0.7, -1.6), 20.0, 0.8, 1.0, 2, seed=1)
+    motion = ai.reference.ExcitingTrajectory.random((0.7, -1.6), 20.0, 0.8, 1.0, 2, seed=1)
     states = [motion.sample(t) for t in np.linspace(0.0, 20.0, 800)]
     q, dq, ddq = (np.array([s[i] for s in states]) for i in range(3))
     tau = np.array([regressor(*s[:2], s[1], s[2]) @ truth for s in states])
@@ -33,7 +33,7 @@ def test_exact_data_gives_the_true_base_parameters_and_a_physical_fit() -> None:
     fit = offline_fit(regressor, *_data(robot, truth, 0.0), base=base)
     # Exact torques: least squares is exact up to the conditioning (~10) times rounding.
     np.testing.assert_allclose(fit.base_parameters, base.project(truth), rtol=1e-8, atol=1e-10)
-    assert ai.physical_violations(regressor, fit.parameters) == []
+    assert ai.dynamics.physical_violations(regressor, fit.parameters) == []
     # The physical fit reproduces the torques to the solver's tolerance (1e-8 of 10 N m).
     assert fit.physical_residual < 1e-6
 
@@ -44,7 +44,7 @@ def test_noisy_data_identifies_the_payload_on_held_out_motion() -> None:
     truth = regressor.parameters_of(robot.with_payload(0.5, center=(0.03, 0.0, 0.0)).model)
     fit = offline_fit(regressor, *_data(robot, truth, 0.01))
     np.testing.assert_allclose(fit.joint_noise, 0.01, rtol=0.15)  # 800 samples: ±5 % σ
-    held_out = ai.ExcitingTrajectory.random((0.7, -1.6), 10.0, 0.4, 1.3, 3, seed=101)
+    held_out = ai.reference.ExcitingTrajectory.random((0.7, -1.6), 10.0, 0.4, 1.3, 3, seed=101)
     initial = torque_prediction_error(regressor, regressor.true_parameters(), truth, held_out)
     offline = torque_prediction_error(regressor, fit.parameters, truth, held_out)
     # σ = 0.01 N m over 1600 rows and 9 base parameters: the estimate's torque error is

@@ -58,7 +58,7 @@ def test_optimiser_meets_the_limits_and_beats_its_start() -> None:
     assert quality == excitation_quality(base, trajectory)
     # The random motion of the same length, the same harmonics, scaled into the same limits
     # (what the search starts from) is worse conditioned.
-    random = ai.ExcitingTrajectory.random(scenario.free_motion.posture, 6.0, 0.2, 1.0, 2)
+    random = ai.reference.ExcitingTrajectory.random(scenario.free_motion.posture, 6.0, 0.2, 1.0, 2)
     assert np.all(limit_margins(robot, random, limits, surface)["clearance"] >= 0.0)
     assert quality.condition < excitation_quality(base, random).condition
 

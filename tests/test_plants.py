@@ -45,7 +45,7 @@ def test_the_force_loop_holds_on_unknown_stiffness(plant, factor):
     the controller assumes: hold error at most 1 %, force standard deviation at most 0.5 %
     of h_d (measured ≤ 0.02 % and ≤ 0.01 % on both plants)."""
     base = ai.scenarios.get("panda-table")
-    scenario = base.replace(plant=plant, faults=ai.Faults(stiffness_factor=factor))
+    scenario = base.replace(plant=plant, faults=ai.simulation.Faults(stiffness_factor=factor))
     log = ai.simulate(scenario)
     hold, h_d = _hold(log, scenario), scenario.desired_force
     force = log.h[hold, :3] @ scenario.contact.normal
@@ -94,10 +94,10 @@ def test_a_frictional_contact_plane_keeps_its_friction(plant):
 
     base = ai.scenarios.get("panda-table")
     c = base.contact
-    plane = ai.ContactPlane(c.normal, c.point, c.stiffness, friction=0.3)
+    plane = ai.simulation.ContactPlane(c.normal, c.point, c.stiffness, friction=0.3)
     for scenario in (
         base.replace(plant=plant, contact=plane),
-        base.replace(plant=plant, contact=plane, faults=ai.Faults(stiffness_factor=2.0)),
+        base.replace(plant=plant, contact=plane, faults=ai.simulation.Faults(stiffness_factor=2.0)),
     ):
         built = build_plant(scenario)
         friction = (

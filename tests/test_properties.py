@@ -27,7 +27,7 @@ PROFILE = settings(
 
 #: Single steps with gains chosen for the equations, not for the arm's inertia (the
 #: warning is for closed loops: tests/test_gain_changes.py).
-pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.DivergingDamping")
+pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.errors.DivergingDamping")
 
 
 def _finite(n: int, bound: float) -> st.SearchStrategy[np.ndarray]:
@@ -189,7 +189,7 @@ def test_observer_and_detector_of_finite_inputs_are_finite(data: st.DataObject) 
     """The momentum observer and the contact detector turn any finite input of the right
     shape into a finite estimate / a boolean; wrong shapes raise named library errors."""
     robot = ai.load_robot("paper_2dof")
-    observer = ai.MomentumObserver(robot, gain=50.0)
+    observer = ai.estimation.MomentumObserver(robot, gain=50.0)
     q0 = data.draw(_finite(2, 3.0))
     observer.reset(q0, np.zeros(2))
     for _ in range(3):
@@ -200,8 +200,8 @@ def test_observer_and_detector_of_finite_inputs_are_finite(data: st.DataObject) 
             1e-3,
         )
         assert np.all(np.isfinite(h))
-    detector = ai.ContactDetector(
-        [0, 0, -1], ai.ContactDetection(on_force=0.5, off_force=0.2, dwell_time=0.0)
+    detector = ai.control.ContactDetector(
+        [0, 0, -1], ai.control.ContactDetection(on_force=0.5, off_force=0.2, dwell_time=0.0)
     )
     wrench = data.draw(_finite(6, 1e6))
     # Out of contact, with no dwell: in contact exactly when n·ĥ = −ĥ_z exceeds on_force.

@@ -1,5 +1,6 @@
-"""The public API is a contract: every name the package exported at commit 9366155, before
-its redesign, still imports from `adaptive_interaction`, and everything in `__all__` exists."""
+"""The public API is a contract: the top level holds what a control loop of one's own needs
+(about 25 names), everything else is reached by its subpackage, and a name looked up at the
+wrong level says where it lives."""
 
 from __future__ import annotations
 
@@ -9,38 +10,20 @@ import pytest
 
 import adaptive_interaction as ai
 
-#: `ai.__all__` at commit 9366155, before the redesign.
-BEFORE_THE_REDESIGN = [
-    "PARAMETRIZATIONS",
-    "WRENCH_COMPONENTS",
+#: The top level: a robot, its regressor, the controller and its parts, the simulation,
+#: the scenarios, the sweep, and the errors a caller catches.
+TOP_LEVEL = {
     "AdaptiveInteractionController",
     "AdaptiveInteractionError",
-    "BaseParameters",
-    "ContactDetection",
-    "ContactDetector",
-    "ContactPlane",
-    "Excitation",
-    "ExcitationMonitor",
-    "ExcitingTrajectory",
-    "Faults",
     "ForceLoop",
     "FrameNotFound",
     "Gains",
-    "InsufficientExcitation",
     "InvalidArgument",
-    "InverseKinematics",
-    "LinearPath",
     "Log",
-    "LogCholeskyMap",
     "ModelError",
-    "MomentumObserver",
     "NonFiniteTorque",
     "NonFiniteValue",
-    "NonPhysicalParameters",
-    "NotObservable",
-    "PayloadChange",
     "Phase",
-    "Plant",
     "Regressor",
     "Robot",
     "RobotNotFound",
@@ -48,31 +31,71 @@ BEFORE_THE_REDESIGN = [
     "Scenario",
     "ScenarioNotFound",
     "SimulationDiverged",
-    "SurfaceStep",
-    "SweepResult",
-    "UnreachableTarget",
-    "Variant",
     "__version__",
-    "adaptation_gain",
+    "errors",
     "load_robot",
-    "physical_margin",
-    "physical_violations",
     "robot_names",
     "scenarios",
     "simulate",
     "sweep",
-]
+}
+
+#: The scenarios' registry and the task builders; tuning constants stay in their modules.
+SCENARIOS = {
+    "ArmReach",
+    "ScenarioFactory",
+    "arm_reach",
+    "arm_task",
+    "describe",
+    "get",
+    "identification_first",
+    "inertia_scaled_gains",
+    "names",
+    "normal_estimation",
+    "paper_identification_random",
+    "register",
+    "table_identification_scenario",
+    "table_scenario",
+    "variants",
+}
 
 
-@pytest.mark.parametrize("name", BEFORE_THE_REDESIGN)
-def test_names_exported_before_the_redesign_still_import(name):
-    assert name in ai.__all__
-    assert getattr(ai, name) is not None
-
-
-def test_everything_in_all_exists_and_subpackages_are_reachable():
+def test_the_top_level_is_what_a_loop_of_ones_own_needs():
+    assert set(ai.__all__) == TOP_LEVEL
+    assert len(ai.__all__) <= 30
     for name in ai.__all__:
-        assert hasattr(ai, name), name
+        assert getattr(ai, name) is not None, name
+
+
+def test_the_scenarios_export_their_registry_and_builders_not_their_constants():
+    assert set(ai.scenarios.__all__) == SCENARIOS
+    assert not [name for name in ai.scenarios.__all__ if name.isupper()]
+    assert ai.scenarios.table.TABLE_FORCE > 0.0  # a constant is read from its module
+
+
+@pytest.mark.parametrize(
+    ("name", "package"),
+    [
+        ("ContactPlane", "simulation"),
+        ("PinocchioPlant", "simulation"),
+        ("MomentumObserver", "estimation"),
+        ("InverseKinematics", "reference"),
+        ("write_urdf", "dynamics"),
+        ("DivergingDamping", "errors"),
+    ],
+)
+def test_a_name_outside_the_top_level_says_which_subpackage_holds_it(name, package):
+    with pytest.raises(AttributeError, match=rf"adaptive_interaction\.{package}\.{name}"):
+        getattr(ai, name)
+    assert getattr(getattr(ai, package), name) is not None
+
+
+def test_an_unknown_name_is_an_attribute_error():
+    with pytest.raises(AttributeError, match="has no attribute 'no_such_name'$"):
+        ai.no_such_name  # noqa: B018
+
+
+def test_every_subpackage_documents_its_parts_and_exports_what_it_lists():
     for package in ("control", "dynamics", "estimation", "reference", "simulation", "analysis"):
         module = importlib.import_module(f"adaptive_interaction.{package}")
         assert module.__doc__ is not None and "Parts" in module.__doc__, package

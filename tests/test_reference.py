@@ -25,7 +25,7 @@ def assert_consistent(sample, times):
 
 
 def test_linear_path_is_smooth_and_ends_at_rest():
-    path = ai.LinearPath((0, 0, 0), (0.2, 0, 0.1), duration=2.0, delay=0.5)
+    path = ai.reference.LinearPath((0, 0, 0), (0.2, 0, 0.1), duration=2.0, delay=0.5)
     assert_consistent(path.sample, [0.7, 1.3, 2.2])
     for t in (0.0, 0.5, 2.5, 4.0):
         _, v, a = path.sample(t)
@@ -35,7 +35,7 @@ def test_linear_path_is_smooth_and_ends_at_rest():
 
 
 def test_exciting_trajectory_derivatives_and_rest_at_ends():
-    trajectory = ai.ExcitingTrajectory.random(np.array([0.3, -1.0]), 10.0, seed=2)
+    trajectory = ai.reference.ExcitingTrajectory.random(np.array([0.3, -1.0]), 10.0, seed=2)
     assert_consistent(trajectory.sample, [0.5, 3.3, 7.9])
     for t in (0.0, 10.0):
         q, dq, ddq = trajectory.sample(t)
@@ -56,7 +56,7 @@ def test_tour_and_sequence_are_continuous():
 
 
 def test_inverse_kinematics_is_exact(paper_robot):
-    ik = ai.InverseKinematics(paper_robot)
+    ik = ai.reference.InverseKinematics(paper_robot)
     target = np.array([0.35, 0.0, -0.3])
     q = ik.solve(np.array([-0.2, -1.8]), target)
     np.testing.assert_allclose(ik.tip_position(q)[[0, 2]], target[[0, 2]], atol=1e-12)
@@ -64,8 +64,8 @@ def test_inverse_kinematics_is_exact(paper_robot):
 
 def test_differential_kinematics_matches_the_path(paper_robot):
     """q̇_d, q̈_d of the reference are the time derivatives of the exact IK solution."""
-    ik = ai.InverseKinematics(paper_robot)
-    path = ai.LinearPath((0.25, 0, -0.3), (0.45, 0, -0.3), duration=3.0)
+    ik = ai.reference.InverseKinematics(paper_robot)
+    path = ai.reference.LinearPath((0.25, 0, -0.3), (0.45, 0, -0.3), duration=3.0)
     guess = np.array([-0.2, -1.8])
 
     def sample(t):
@@ -76,8 +76,8 @@ def test_differential_kinematics_matches_the_path(paper_robot):
 
 
 def test_unreachable_target_names_time_and_target(paper_robot):
-    ik = ai.InverseKinematics(paper_robot)
-    with pytest.raises(ai.UnreachableTarget, match=r"^reference: target .* at t = 1.5000 s"):
+    ik = ai.reference.InverseKinematics(paper_robot)
+    with pytest.raises(ai.errors.UnreachableTarget, match=r"^reference: target .* at t = 1.5000 s"):
         ik.solve(np.array([-0.2, -1.8]), np.array([2.0, 0.0, 0.0]), time=1.5)
 
 
@@ -96,15 +96,15 @@ def test_force_loop_integrates_and_saturates():
 
 
 def test_contact_plane_is_unilateral():
-    plane = ai.ContactPlane(normal=(0, 0, -2), point=(0, 0, -0.3), stiffness=1000.0)
+    plane = ai.simulation.ContactPlane(normal=(0, 0, -2), point=(0, 0, -0.3), stiffness=1000.0)
     np.testing.assert_allclose(plane.normal, [0, 0, -1])
     np.testing.assert_array_equal(plane.wrench(np.array([0.3, 0, -0.29])), 0.0)
     h = plane.wrench(np.array([0.3, 0, -0.301]))
     np.testing.assert_allclose(h, [0, 0, -1.0, 0, 0, 0], atol=1e-9)  # 1 mm · 1000 N/m along n
     with pytest.raises(ai.InvalidArgument, match="^stiffness: "):
-        ai.ContactPlane((0, 0, 1), (0, 0, 0), 0.0)
+        ai.simulation.ContactPlane((0, 0, 1), (0, 0, 0), 0.0)
     with pytest.raises(ai.InvalidArgument, match="^normal: "):
-        ai.ContactPlane((0, 0, 0), (0, 0, 0), 1.0)
+        ai.simulation.ContactPlane((0, 0, 0), (0, 0, 0), 1.0)
 
 
 @pytest.mark.parametrize("name", ["paper_2dof", "panda", "ur5", "kinova", "xarm7", "z1"])
@@ -156,7 +156,7 @@ def test_exact_ik_steps_continuous_joints_on_their_circle():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         robot = ai.load_robot(urdf, tip_offset=(0.0, 0.0, 0.2))
-    ik = ai.InverseKinematics(robot, (1, 2))
+    ik = ai.reference.InverseKinematics(robot, (1, 2))
     q0 = pin.neutral(robot.model)
     target = ik.tip_position(pin.integrate(robot.model, q0, np.array([0.4, -0.9])))
     q = ik.solve(pin.integrate(robot.model, q0, np.array([0.3, -0.7])), target)
@@ -168,7 +168,7 @@ def test_the_shifted_sample_is_the_sample_plus_the_shift_along_the_normal() -> N
     """``sample_shifted`` (Python floats, the force loop's path) gives exactly
     ``sample(t)[i] + shift[i] n``: the same operations in the same order, over the hold,
     the motion and after it, on a path and normal with three nonzero components."""
-    path = ai.LinearPath([0.25, 0.1, -0.3], [0.5, -0.2, -0.31], duration=3.0, delay=1.5)
+    path = ai.reference.LinearPath([0.25, 0.1, -0.3], [0.5, -0.2, -0.31], duration=3.0, delay=1.5)
     normal = np.array([0.3, 0.1, -0.9]) / np.linalg.norm([0.3, 0.1, -0.9])
     rng = np.random.default_rng(0)
     for t in rng.uniform(0.0, 6.0, 500):

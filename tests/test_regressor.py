@@ -214,7 +214,7 @@ def test_the_coulomb_scale_is_fixed_when_made() -> None:
     would stay at 0.462 where a regressor made with 0.1 gives 0.0500)."""
     robot = ai.load_robot("paper_2dof")
     regressor = ai.Regressor(robot, coulomb_friction=True)
-    observer = ai.MomentumObserver(robot, gain=50.0)
+    observer = ai.estimation.MomentumObserver(robot, gain=50.0)
     for part in (regressor, observer):
         with pytest.raises(AttributeError, match="coulomb_velocity is fixed"):
             part.coulomb_velocity = 0.1  # type: ignore[misc]

@@ -32,7 +32,7 @@ def test_paper_arm_has_table_2_values(paper_robot):
     # Centre of mass of link 1 with motor 2: (M1 Lc1 + Mm2 L1) / (M1 + Mm2).
     assert link1.lever[0] == pytest.approx((9.78 * 0.136 + 14.0 * 0.359) / 23.78)
     # Tip at L1 + L2 along x at q = 0; q1 = +90° lifts it to +z (vertical plane, gravity -z).
-    ik = ai.InverseKinematics(paper_robot)
+    ik = ai.reference.InverseKinematics(paper_robot)
     np.testing.assert_allclose(ik.tip_position(np.zeros(2)), [0.599, 0, 0], atol=1e-12)
     np.testing.assert_allclose(ik.tip_position(np.array([np.pi / 2, 0])), [0, 0, 0.599], atol=1e-12)
 

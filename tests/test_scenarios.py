@@ -149,7 +149,7 @@ def test_free_phase_never_touches_the_surface(identification_runs):
 def test_phases_follow_the_scenario_with_a_user_controller(identification_runs):
     """A controller passed to simulate runs the scenario's laws, switching on time."""
     scenario = identification_runs["paper-adaptive"][0].replace(
-        free_motion=ai.ExcitingTrajectory.random(
+        free_motion=ai.reference.ExcitingTrajectory.random(
             np.array([0.7, -1.6]), duration=0.5004, amplitude=0.1, seed=1
         ),
         approach_phase=ai.Phase.FIXED,
@@ -158,7 +158,7 @@ def test_phases_follow_the_scenario_with_a_user_controller(identification_runs):
     controller = ai.simulation.build_controller(scenario)
     controller.phase = "contact"
     # A 0.5 s motion cannot excite all 11 identifiable combinations: the monitor says so.
-    with pytest.warns(ai.InsufficientExcitation, match="identifiable combinations"):
+    with pytest.warns(ai.errors.InsufficientExcitation, match="identifiable combinations"):
         log = ai.simulate(scenario, controller=controller)
     assert log.phase[0] == "identify"
     assert "fixed" in set(log.phase)  # the approach phase is applied
@@ -168,7 +168,7 @@ def test_phases_follow_the_scenario_with_a_user_controller(identification_runs):
 @pytest.mark.slow
 def test_force_loop_needs_the_normal_component(identification_runs):
     scenario = ai.scenarios.get("paper").replace(wrench=("fx",))
-    with pytest.raises(ai.NotObservable, match="do not contain the contact normal"):
+    with pytest.raises(ai.errors.NotObservable, match="do not contain the contact normal"):
         ai.simulate(scenario)
 
 

@@ -190,11 +190,11 @@ def test_clik_reference_is_self_consistent(robots):
 
 def test_unreachable_targets_name_time_and_cause(robots):
     ik = ClosedLoopIK(robots["panda"])
-    with pytest.raises(ai.UnreachableTarget, match="reference: target .* at t = 2.0000 s"):
+    with pytest.raises(ai.errors.UnreachableTarget, match="reference: target .* at t = 2.0000 s"):
         ik.solve(robots["panda"].reference_posture, np.array([2.0, 0.0, 0.3]), time=2.0)
     # A pose reachable only past a joint limit names the joint.
     ur5 = ClosedLoopIK(robots["ur5"], joint_margin=3.0)
-    with pytest.raises(ai.UnreachableTarget, match=r"joint \w+ at .* leaves its limits"):
+    with pytest.raises(ai.errors.UnreachableTarget, match=r"joint \w+ at .* leaves its limits"):
         ur5.solve(robots["ur5"].reference_posture, np.array([0.4, 0.1, 0.2]))
 
 

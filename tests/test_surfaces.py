@@ -23,8 +23,8 @@ from adaptive_interaction.simulation.run import build_tracker, task_start_config
 TILT = 0.2  # [rad]
 
 
-def _tilted_plane(point: np.ndarray) -> ai.ContactPlane:
-    return ai.ContactPlane((np.sin(TILT), 0.0, -np.cos(TILT)), point, 5000.0)
+def _tilted_plane(point: np.ndarray) -> ai.simulation.ContactPlane:
+    return ai.simulation.ContactPlane((np.sin(TILT), 0.0, -np.cos(TILT)), point, 5000.0)
 
 
 def test_sphere_geometry() -> None:
@@ -91,8 +91,8 @@ def test_tilted_plane_normal_is_its_own() -> None:
 
 def test_plant_refuses_what_is_no_surface(robots: dict[str, ai.Robot]) -> None:
     with pytest.raises(InvalidArgument, match="contact: expected a Surface or None"):
-        ai.PinocchioPlant(robots["panda"], "table")  # type: ignore[arg-type]
-    plant = ai.PinocchioPlant(robots["panda"], None)
+        ai.simulation.PinocchioPlant(robots["panda"], "table")  # type: ignore[arg-type]
+    plant = ai.simulation.PinocchioPlant(robots["panda"], None)
     with pytest.raises(InvalidArgument, match="contact: expected a Surface or None"):
         plant.contact = "table"  # type: ignore[assignment]
     assert plant.contact is None  # the refused surface is not taken
@@ -134,7 +134,7 @@ def test_mujoco_renders_the_surface(name: str) -> None:
     force = 5.0 * surface.normal_at(scenario.path.start)
     for plant in (
         MujocoPlant(robot, surface, integrator="implicit-euler", substeps=4),
-        ai.PinocchioPlant(robot, surface, integrator="implicit-euler", substeps=4),
+        ai.simulation.PinocchioPlant(robot, surface, integrator="implicit-euler", substeps=4),
     ):
         _push(plant, robot, q0, force)
         x, h = plant.tip_position(), plant.contact_wrench()

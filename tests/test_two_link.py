@@ -51,7 +51,7 @@ def test_tracks_exactly_what_newton_tracks(paper_robot, which, axes, q0):
     """Along a Lissajous path (both elbow branches of the paper arm, and a second planar arm
     whose links start along z), the closed form and Newton agree on q, q̇ and q̈."""
     robot = paper_robot if which == "paper" else _double_pendulum()
-    closed, newton = two_link_ik(robot, axes), ai.InverseKinematics(robot, axes)
+    closed, newton = two_link_ik(robot, axes), ai.reference.InverseKinematics(robot, axes)
     assert isinstance(closed, TwoLinkIK)
     q0 = np.array(q0)
     closed.reset(q0)
@@ -89,12 +89,14 @@ def test_keeps_the_elbow_branch_and_the_turn(paper_robot):
 def test_unreachable_and_singular_targets_raise(paper_robot):
     ik = two_link_ik(paper_robot, (0, 2))
     assert ik is not None
-    with pytest.raises(ai.UnreachableTarget, match=r"1.5000 s.*out of reach; task residual 1.4"):
+    with pytest.raises(
+        ai.errors.UnreachableTarget, match=r"1.5000 s.*out of reach; task residual 1.4"
+    ):
         ik.solve(np.array([0.2, 1.0]), np.array([2.0, 0.0, 0.0]), time=1.5)
     # Stretched to 1e-6 rad of the boundary: cos γ is still inside (−1, 1), J is singular.
     stretched = ik.tip_position(np.array([0.3, 1e-6]))
     ik.reset(np.array([0.3, 0.1]))
-    with pytest.raises(ai.UnreachableTarget, match="kinematic singularity"):
+    with pytest.raises(ai.errors.UnreachableTarget, match="kinematic singularity"):
         ik.track(stretched, np.zeros(3), np.zeros(3), 1e-3)
 
 

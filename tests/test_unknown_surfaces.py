@@ -161,7 +161,7 @@ def test_known_normal_is_logged() -> None:
 def test_tangential_path_error_on_a_sphere() -> None:
     """A tip on the path's projection, pressed 1 mm in, has no tangential error; moved
     1 mm along the surface, it has 1 mm."""
-    sphere = ai.ContactSphere((0.0, 0.0, 0.0), 0.3, 5000.0)
+    sphere = ai.simulation.ContactSphere((0.0, 0.0, 0.0), 0.3, 5000.0)
     path = np.array([[0.1, 0.05, 0.3], [0.0, 0.0, 0.4]])
     normals = np.array([sphere.normal_at(p) for p in path])
     on_surface = -0.3 * normals  # the nearest points (the centre is the origin)

@@ -43,7 +43,7 @@ def _identified(regressor: ai.Regressor, seed: int) -> np.ndarray:
 
 
 def _round_trip(robot: ai.Robot, pi: np.ndarray, path: Path) -> tuple[ai.Robot, np.ndarray]:
-    written = ai.write_urdf(robot, pi, path, regressor=_regressor(robot))
+    written = ai.dynamics.write_urdf(robot, pi, path, regressor=_regressor(robot))
     loaded = ai.load_robot(written, tip_frame=robot.tip_frame)
     return loaded, _regressor(loaded).true_parameters()
 
@@ -86,7 +86,7 @@ def test_round_trip_on_every_user_arm(name: str, tmp_path: Path) -> None:
 def test_urdf_values_round_trip_with_the_default_regressor(tmp_path: Path) -> None:
     robot = ai.load_robot("paper_2dof")
     regressor = ai.Regressor(robot)
-    path = ai.write_urdf(robot, regressor.true_parameters(), tmp_path / "same.urdf")
+    path = ai.dynamics.write_urdf(robot, regressor.true_parameters(), tmp_path / "same.urdf")
     assert path.with_suffix(".srdf").is_file()  # the rotor inertia lives there
     back = ai.Regressor(ai.load_robot(path)).true_parameters()
     np.testing.assert_allclose(back, regressor.true_parameters(), rtol=1e-12, atol=0.0)
@@ -98,24 +98,24 @@ def test_non_physical_parameters_are_refused_naming_the_body(tmp_path: Path) -> 
     pi = regressor.true_parameters().copy()
     pi[10 * 3] = -1.0  # the fourth body's mass
     with pytest.raises(NonPhysicalParameters, match="panda_link4: mass -1 kg"):
-        ai.write_urdf(robot, pi, tmp_path / "bad.urdf")
+        ai.dynamics.write_urdf(robot, pi, tmp_path / "bad.urdf")
     assert not (tmp_path / "bad.urdf").exists()
     pi = regressor.true_parameters().copy()
     pi[regressor.n_inertial] = -0.5  # a negative viscous friction
     with pytest.raises(NonPhysicalParameters, match=r"panda_joint1\.fv"):
-        ai.write_urdf(robot, pi, tmp_path / "bad.urdf")
+        ai.dynamics.write_urdf(robot, pi, tmp_path / "bad.urdf")
 
 
 def test_wrong_inputs_are_refused(tmp_path: Path) -> None:
     robot = ai.load_robot("paper_2dof")
     with pytest.raises(ai.errors.InvalidArgument, match="parameters"):
-        ai.write_urdf(robot, np.zeros(3), tmp_path / "x.urdf")
+        ai.dynamics.write_urdf(robot, np.zeros(3), tmp_path / "x.urdf")
     with pytest.raises(ai.errors.InvalidArgument, match="regressor"):
-        ai.write_urdf(
+        ai.dynamics.write_urdf(
             robot, np.zeros(3), tmp_path / "x.urdf", regressor=ai.Regressor(robot, base=True)
         )
     with pytest.raises(ai.errors.InvalidArgument, match="robot"):
-        ai.write_urdf("paper_2dof", np.zeros(3), tmp_path / "x.urdf")  # type: ignore[arg-type]
+        ai.dynamics.write_urdf("paper_2dof", np.zeros(3), tmp_path / "x.urdf")  # type: ignore[arg-type]
 
 
 def test_a_massless_link_round_trips_without_an_inertial(tmp_path: Path) -> None:
@@ -127,7 +127,7 @@ def test_a_massless_link_round_trips_without_an_inertial(tmp_path: Path) -> None
     pi = ai.Regressor(robot).true_parameters()
     assert not np.any(pi[10:20])  # the middle body (no <inertial>)
     pi[0] *= 1.5  # a heavier first link
-    written = ai.write_urdf(robot, pi, tmp_path / "out.urdf")
+    written = ai.dynamics.write_urdf(robot, pi, tmp_path / "out.urdf")
     # To rounding: the URDF holds c = (m c) / m, which loads back as m c.
     loaded = ai.Regressor(ai.load_robot(written)).true_parameters()
     np.testing.assert_allclose(loaded, pi, rtol=1e-15, atol=0)
@@ -135,4 +135,4 @@ def test_a_massless_link_round_trips_without_an_inertial(tmp_path: Path) -> None
     assert links["l2"].find("inertial") is None and links["l3"].find("inertial") is not None
     pi[14] = 1e-4  # an inertia on a body of zero mass
     with pytest.raises(NonPhysicalParameters, match="l2"):
-        ai.write_urdf(robot, pi, tmp_path / "bad.urdf")
+        ai.dynamics.write_urdf(robot, pi, tmp_path / "bad.urdf")

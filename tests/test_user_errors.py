@@ -55,7 +55,7 @@ def test_continuous_joints_nan_and_plant_reset(robots):
     bad[0] = np.nan
     with pytest.raises(ai.NonFiniteValue, match="q"):
         ctrl.step(bad, zero, q, zero, zero, 1e-3)
-    plant = ai.PinocchioPlant(kinova, None)
+    plant = ai.simulation.PinocchioPlant(kinova, None)
     off = q.copy()
     off[:2] *= 1.1  # the first joint's (cos, sin) at radius 1.1
     with pytest.raises(ai.InvalidArgument, match="q: expected unit \\(cos, sin\\) pairs"):
@@ -70,7 +70,9 @@ def test_more_wrench_components_than_joints_are_not_observable(paper_robot):
     has rank above nv, so the constructor refuses them (without waiting for
     ``check_observability``); two components on two joints are accepted."""
     regressor = ai.Regressor(paper_robot)
-    with pytest.raises(ai.NotObservable, match="6 components .* 2 joints: at most 2 are obs"):
+    with pytest.raises(
+        ai.errors.NotObservable, match="6 components .* 2 joints: at most 2 are obs"
+    ):
         ai.AdaptiveInteractionController(regressor, wrench=("fx", "fy", "fz", "mx", "my", "mz"))
     assert ai.AdaptiveInteractionController(regressor, wrench=("fx", "fy")).wrench == ("fx", "fy")
 
@@ -131,9 +133,9 @@ def test_simulate_names_a_controller_of_another_robot(robots):
 def test_a_plant_refuses_a_non_finite_torque_and_keeps_its_state(paper_robot, plant, bad):
     """Both plants refuse a non-finite torque by name and keep their state (taken, it
     would make the state NaN, and the next controller step would blame ``q``)."""
-    contact = ai.ContactPlane((0.0, 0.0, -1.0), (0.0, 0.0, -1.0), 1000.0)
+    contact = ai.simulation.ContactPlane((0.0, 0.0, -1.0), (0.0, 0.0, -1.0), 1000.0)
     if plant == "pinocchio":
-        simulated = ai.PinocchioPlant(paper_robot, contact)
+        simulated = ai.simulation.PinocchioPlant(paper_robot, contact)
     else:
         from adaptive_interaction.simulation.mujoco import MujocoPlant
 
@@ -172,22 +174,22 @@ def test_force_loop_and_output_buffer_messages_name_the_real_problem(paper_robot
 def _bad_calls(robot: ai.Robot) -> list[tuple[str, object]]:
     from adaptive_interaction.control import NormalEstimation, NormalEstimator
 
-    plane = ai.ContactPlane([0, 0, -1], [0, 0, 0], 1000.0)
+    plane = ai.simulation.ContactPlane([0, 0, -1], [0, 0, 0], 1000.0)
     estimator = NormalEstimator(NormalEstimation(prior=[0, 0, -1]))
     push = np.r_[0.0, 0.0, -5.0, 0.0, 0.0, 0.0]
-    path = ai.LinearPath([0, 0, 0], [1, 0, 0], 1.0)
+    path = ai.reference.LinearPath([0, 0, 0], [1, 0, 0], 1.0)
     return [
         ("velocity", lambda: estimator.update(push, 1e-3, np.array([0.1, 0.0]))),
         ("velocity", lambda: estimator.update(push, 1e-3, np.array([np.nan, 0.0, 0.0]))),
         ("x", lambda: plane.penetration(np.zeros(2))),
         ("x", lambda: plane.penetration(None)),
         ("normal", lambda: path.sample_shifted(0.1, np.zeros(2), (0.0, 0.0, 0.0))),
-        ("gain", lambda: ai.MomentumObserver(robot, gain=True)),
-        ("gain", lambda: ai.MomentumObserver(robot, gain="50")),
+        ("gain", lambda: ai.estimation.MomentumObserver(robot, gain=True)),
+        ("gain", lambda: ai.estimation.MomentumObserver(robot, gain="50")),
         ("safeguards.torque_limit", lambda: ai.Safeguards(torque_limit=True)),
         ("safeguards.torque_limit", lambda: ai.Safeguards(torque_limit="5")),
         ("safeguards.parameter_lower", lambda: ai.Safeguards(parameter_lower=[True, False])),
-        ("gain", lambda: ai.MomentumObserver(robot, gain=[1.0, [2.0, 3.0]])),  # ragged
+        ("gain", lambda: ai.estimation.MomentumObserver(robot, gain=[1.0, [2.0, 3.0]])),  # ragged
         ("safeguards.parameter_lower", lambda: ai.Safeguards(parameter_lower=[1.0, [2.0]])),
     ]
 
@@ -206,15 +208,15 @@ def test_lists_are_still_taken_where_vectors_are(paper_robot):
     """The new checks refuse wrong shapes and kinds, not plain lists of numbers."""
     from adaptive_interaction.control import NormalEstimation, NormalEstimator
 
-    plane = ai.ContactPlane([0, 0, -1], [0, 0, 0], 1000.0)
+    plane = ai.simulation.ContactPlane([0, 0, -1], [0, 0, 0], 1000.0)
     assert plane.penetration([0.0, 0.0, -0.002]) == pytest.approx(0.002, rel=1e-15)
     estimator = NormalEstimator(NormalEstimation(prior=[0, 0, -1]))
     estimator.update(np.r_[0.0, 0.0, -5.0, 0.0, 0.0, 0.0], 1e-3, [0.0, 0.0, 0.0])
-    position, _, _ = ai.LinearPath([0, 0, 0], [1, 0, 0], 1.0).sample_shifted(
+    position, _, _ = ai.reference.LinearPath([0, 0, 0], [1, 0, 0], 1.0).sample_shifted(
         1.0, [0.0, 0.0, 1.0], (0.01, 0.0, 0.0)
     )
     np.testing.assert_allclose(position, [1.0, 0.0, 0.01], atol=1e-15)
-    observer = ai.MomentumObserver(paper_robot, gain=[40, 50])  # a list of ints is taken
+    observer = ai.estimation.MomentumObserver(paper_robot, gain=[40, 50])  # a list of ints is taken
     observer.reset(np.zeros(2), np.zeros(2))
     with pytest.raises(ai.InvalidArgument, match="for gain 50 1/s"):  # read as diag(40, 50)
         observer.update(np.zeros(2), np.zeros(2), np.zeros(2), 0.041)

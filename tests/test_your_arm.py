@@ -129,7 +129,7 @@ def test_a_urdf_without_limits_is_an_unlimited_joint():
     np.testing.assert_array_equal(robot.model.upperPositionLimit, 0.0)
     margin = ExcitationLimits().per_joint(robot)[0]
     np.testing.assert_array_equal(margin, 0.1)
-    motion = ai.ExcitingTrajectory.random(
+    motion = ai.reference.ExcitingTrajectory.random(
         robot.reference_posture, duration=2.0, amplitude=0.3, base_frequency=1.0, seed=0
     )
     with np.errstate(all="raise"):
@@ -292,7 +292,7 @@ def test_the_log_cholesky_law_holds_a_zero_friction_at_zero(tmp_path):
     ctrl = ai.AdaptiveInteractionController(regressor, parametrization="log-cholesky")
     for k in range(100):
         ctrl.step(*step_inputs(3, seed=k), 1e-3)
-        assert ai.physical_violations(regressor, ctrl.theta_hat) == []
+        assert ai.dynamics.physical_violations(regressor, ctrl.theta_hat) == []
     names = list(regressor.parameter_names)
     friction = ctrl.theta_hat[[names.index(f"{joint}.fc") for joint in ("j1", "j2", "j3")]]
     assert friction[0] > 0.0 and np.all(friction[1:] >= 0.0)

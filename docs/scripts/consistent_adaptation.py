@@ -55,7 +55,9 @@ def evaluate(name: str, parametrization: str) -> dict[str, float]:
 
 def main(out: Path, names: tuple[str, ...]) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    report = {name: {law: evaluate(name, law) for law in ai.PARAMETRIZATIONS} for name in names}
+    report = {
+        name: {law: evaluate(name, law) for law in ai.control.PARAMETRIZATIONS} for name in names
+    }
     (out / "consistent_adaptation.json").write_text(json.dumps(report, indent=1) + "\n")
     print(
         "| scenario | law | non-physical steps | smallest pseudo-inertia eigenvalue | "

@@ -29,8 +29,10 @@ def contact_loss(out: Path) -> Path:
     base = ai.scenarios.get("paper")
     scenario = base.replace(
         task_duration=10.0,
-        contact_detection=ai.ContactDetection.for_force(base.desired_force),
-        faults=ai.Faults(surface_step=ai.SurfaceStep(start=4.0, duration=0.5, depth=0.003)),
+        contact_detection=ai.control.ContactDetection.for_force(base.desired_force),
+        faults=ai.simulation.Faults(
+            surface_step=ai.simulation.SurfaceStep(start=4.0, duration=0.5, depth=0.003)
+        ),
     )
     log = ai.simulate(scenario)
     normal = scenario.contact.normal

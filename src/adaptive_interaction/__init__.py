@@ -4,143 +4,93 @@ A Slotine–Li adaptive controller whose parameter vector is augmented with the 
 wrench, so the wrench is estimated without a force sensor, plus an outer loop that
 regulates the estimated normal force ("Adaptive interaction robot control with estimation
 of contact force", eqs. 1–19).
+
+The top level holds what a control loop of one's own needs: a robot, its regressor, the
+controller with its gains, safeguards and force loop, the simulation with its log and the
+registered scenarios, and the errors a caller catches. The rest lives in its subpackage:
+:mod:`.control`, :mod:`.dynamics`, :mod:`.estimation`, :mod:`.reference`,
+:mod:`.simulation`, :mod:`.analysis`, :mod:`.live`, and every error and warning in
+:mod:`.errors`.
 """
 
-from . import scenarios
-from .analysis.sweep import SweepResult, Variant, sweep
-from .control import (
-    PARAMETRIZATIONS,
-    AdaptiveInteractionController,
-    ContactDetection,
-    ContactDetector,
-    ForceLoop,
-    Gains,
-    Phase,
-    Safeguards,
-    adaptation_gain,
-)
-from .dynamics import (
-    BaseParameters,
-    LogCholeskyMap,
-    NonPhysicalParameters,
-    Regressor,
-    physical_margin,
-    physical_violations,
-    write_urdf,
-)
+from __future__ import annotations
+
+import importlib
+
+from . import errors, scenarios
+from .analysis.sweep import sweep
+from .control import AdaptiveInteractionController, ForceLoop, Gains, Phase, Safeguards
+from .dynamics import Regressor
 from .errors import (
     AdaptiveInteractionError,
-    DivergingDamping,
     FrameNotFound,
-    InsufficientExcitation,
     InvalidArgument,
     ModelError,
     NonFiniteTorque,
     NonFiniteValue,
-    NotObservable,
-    PlantMismatch,
     RobotNotFound,
     ScenarioNotFound,
     SimulationDiverged,
-    SrdfJointsSkipped,
-    UnreachableTarget,
-    UnresolvedContact,
 )
-from .estimation import Excitation, ExcitationMonitor, MomentumObserver, stiction_bound
-from .reference import ClosedLoopIK, ExcitingTrajectory, InverseKinematics, LinearPath, Tracker
-from .robot import WRENCH_COMPONENTS, Robot, load_robot, robot_names
-from .simulation import (
-    INTEGRATORS,
-    PLANTS,
-    ContactCylinder,
-    ContactPlane,
-    ContactSphere,
-    ContactTask,
-    Estimation,
-    Faults,
-    Identification,
-    Log,
-    PayloadChange,
-    Physics,
-    PinocchioPlant,
-    Plant,
-    Scenario,
-    Sensing,
-    Surface,
-    SurfaceStep,
-    simulate,
-)
+from .robot import Robot, load_robot, robot_names
+from .simulation import Log, Scenario, simulate
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "INTEGRATORS",
-    "PARAMETRIZATIONS",
-    "PLANTS",
-    "WRENCH_COMPONENTS",
     "AdaptiveInteractionController",
     "AdaptiveInteractionError",
-    "BaseParameters",
-    "ClosedLoopIK",
-    "ContactCylinder",
-    "ContactDetection",
-    "ContactDetector",
-    "ContactPlane",
-    "ContactSphere",
-    "ContactTask",
-    "DivergingDamping",
-    "Estimation",
-    "Excitation",
-    "ExcitationMonitor",
-    "ExcitingTrajectory",
-    "Faults",
     "ForceLoop",
     "FrameNotFound",
     "Gains",
-    "Identification",
-    "InsufficientExcitation",
     "InvalidArgument",
-    "InverseKinematics",
-    "LinearPath",
     "Log",
-    "LogCholeskyMap",
     "ModelError",
-    "MomentumObserver",
     "NonFiniteTorque",
     "NonFiniteValue",
-    "NonPhysicalParameters",
-    "NotObservable",
-    "PayloadChange",
     "Phase",
-    "Physics",
-    "PinocchioPlant",
-    "Plant",
-    "PlantMismatch",
     "Regressor",
     "Robot",
     "RobotNotFound",
     "Safeguards",
     "Scenario",
     "ScenarioNotFound",
-    "Sensing",
     "SimulationDiverged",
-    "SrdfJointsSkipped",
-    "Surface",
-    "SurfaceStep",
-    "SweepResult",
-    "Tracker",
-    "UnreachableTarget",
-    "UnresolvedContact",
-    "Variant",
     "__version__",
-    "adaptation_gain",
+    "errors",
     "load_robot",
-    "physical_margin",
-    "physical_violations",
     "robot_names",
     "scenarios",
     "simulate",
-    "stiction_bound",
     "sweep",
-    "write_urdf",
 ]
+
+#: The subpackages a name outside the top level is looked up in, to say where it is.
+SUBPACKAGES = (
+    "control",
+    "dynamics",
+    "estimation",
+    "reference",
+    "simulation",
+    "analysis",
+    "errors",
+    "robot",
+)
+
+
+def __getattr__(name: str) -> object:
+    """A name that is not at the top level: an ``AttributeError`` that says where it is."""
+    if not name.startswith("_"):
+        for package in SUBPACKAGES:
+            module = importlib.import_module(f"{__name__}.{package}")
+            exported = getattr(module, "__all__", None)
+            if (
+                name in exported
+                if exported is not None
+                else isinstance(vars(module).get(name), type)
+            ):
+                raise AttributeError(
+                    f"module {__name__!r} has no attribute {name!r}: "
+                    f"it is {__name__}.{package}.{name}"
+                )
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -25,7 +25,7 @@ def end_state(name: str) -> dict[str, np.ndarray]:
     parameters ``E π̂`` of the final estimate, what the dynamics sees of it)."""
     scenario = ai.scenarios.get(name)
     log = ai.simulate(scenario)
-    base = ai.BaseParameters.of(ai.Regressor(scenario.robot))
+    base = ai.dynamics.BaseParameters.of(ai.Regressor(scenario.robot))
     theta = log.theta_hat[-1]
     return {
         "q": log.q[-1],

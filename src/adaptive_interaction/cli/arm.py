@@ -81,8 +81,10 @@ def user_robot_scenario(options: ArmOptions, show_progress: bool = True) -> Scen
     task = scenarios.arm_task(
         arm,
         name=f"{arm.name}-task",
-        desired_force=scenarios.TABLE_FORCE if options.force is None else options.force,
-        stiffness=scenarios.TABLE_STIFFNESS if options.stiffness is None else options.stiffness,
+        desired_force=scenarios.table.TABLE_FORCE if options.force is None else options.force,
+        stiffness=scenarios.table.TABLE_STIFFNESS
+        if options.stiffness is None
+        else options.stiffness,
         duration=options.duration,
     )
     if plant is not arm:

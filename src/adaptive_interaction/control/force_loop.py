@@ -10,7 +10,7 @@ estimator and the arm can follow). An optional damping on the estimated force ra
 ``δẋ_n = k_f (h_d − n·ĥ) − k_v n·ĥ̇``, gives ``ḟ (1 + k k_v) = k k_f (h_d − f)``: the pole
 ``k k_f / (1 + k k_v)`` grows with ``k`` on soft surfaces and saturates at ``k_f / k_v`` on
 stiff ones, so no surface, however stiff, makes the loop faster than ``k_f / k_v``
-(:data:`~adaptive_interaction.scenarios.TABLE_FORCE_BANDWIDTH`). ``k_v = 0`` is the paper's
+(:data:`~adaptive_interaction.scenarios.table.TABLE_FORCE_BANDWIDTH`). ``k_v = 0`` is the paper's
 eq. (19). The shift is bounded (``|δx_n| ≤ max_shift``) with conditional integration as
 anti-windup: at the bound the integrator stops while the error pushes further out.
 """
