@@ -99,11 +99,11 @@ def test_the_task_estimates_the_wrench_the_user_chose(name):
     planar arm). A choice without the pressed component is refused."""
     scenario = arm_task(ai.load_robot(name, wrench=("fz",)))
     log = ai.simulate(scenario)
-    hold = log.t > log.t[-1] - scenario.window
-    normal = scenario.contact.normal
+    hold = log.t > log.t[-1] - scenario.task.window
+    normal = scenario.task.contact.normal
     for wrench in (log.h, log.h_hat):  # the true force and its estimate
         force = wrench[hold][:, :3] @ normal
-        np.testing.assert_allclose(force, scenario.desired_force, rtol=1e-5)
+        np.testing.assert_allclose(force, scenario.task.desired_force, rtol=1e-5)
     np.testing.assert_array_equal(log.h_hat[:, :2], 0.0)  # fx, fy are not estimated
     with pytest.raises(ai.InvalidArgument, match="components including 'fz'"):
         arm_task(ai.load_robot(name, wrench=("fx",)))
@@ -117,7 +117,9 @@ def test_a_press_deeper_than_the_arm_reaches_names_the_surface(force, stiffness)
     0.3 m press: an up-front bound would refuse it)."""
     with pytest.raises(ai.InvalidArgument, match=r"^stiffness: expected a surface on which"):
         arm_task(ai.load_robot("paper_2dof"), desired_force=force, stiffness=stiffness)
-    assert arm_task(_load("ur5"), desired_force=10.0, stiffness=100.0).contact.stiffness == 100.0
+    assert (
+        arm_task(_load("ur5"), desired_force=10.0, stiffness=100.0).task.contact.stiffness == 100.0
+    )
 
 
 def test_the_reach_tells_planar_from_spatial():
@@ -135,17 +137,17 @@ def test_a_five_dof_arm_holds_the_tool_axis_and_leaves_its_spin_free():
     rad of straight down (measured 1e-11) and the position within 1e-5 m, 1 % of the task's
     1 mm penetration (measured 3e-6 m: the lag of its semi-implicit Euler step)."""
     scenario = arm_task(_load(SO101, "gripper_frame_link"))
-    assert scenario.held_orientation == "axis"
+    assert scenario.task.held_orientation == "axis"
     tracker = ai.simulation.run.build_tracker(scenario)
-    tracker.reset(scenario.initial_guess)
+    tracker.reset(scenario.task.initial_guess)
     worst_axis = worst_position = 0.0
     for k in range(4500):
         t = k * 1e-3
-        x, v, a = scenario.path.sample(t)
+        x, v, a = scenario.task.path.sample(t)
         tracker.track(x, v, a, 1e-3, t)
         placement = tracker.data.oMf[tracker._frame]
-        axis = scenario.tool_orientation[:, scenario.tool_axis]
-        cross = np.cross(placement.rotation[:, scenario.tool_axis], axis)
+        axis = scenario.task.tool_orientation[:, scenario.task.tool_axis]
+        cross = np.cross(placement.rotation[:, scenario.task.tool_axis], axis)
         worst_axis = max(worst_axis, float(np.linalg.norm(cross)))
         worst_position = max(worst_position, float(np.linalg.norm(placement.translation - x)))
     assert worst_axis < 1e-6 and worst_position < 1e-5
@@ -262,8 +264,8 @@ def test_the_sized_task_holds_on_mujoco(arm):
         assert metrics["final_force_error"] < 0.02, metrics
         assert metrics["final_estimate_error"] < 0.02, metrics
         return
-    final = log.t >= log.t[-1] - scenario.window + 0.5 * scenario.dt
-    n, h_d = scenario.contact.normal, scenario.desired_force
+    final = log.t >= log.t[-1] - scenario.task.window + 0.5 * scenario.dt
+    n, h_d = scenario.task.contact.normal, scenario.task.desired_force
     error = np.abs((log.h_hat[final, :3] - log.h[final, :3]) @ n)
     assert np.all(error <= np.abs(log.h_bound[final, :3]) @ np.abs(n) + 0.01 * h_d)
     assert metrics["final_joint_error"] < 1e-3
@@ -285,7 +287,7 @@ def test_the_task_holds_on_any_surface_and_set_point(force, stiffness):
     lowest rate that builds the force (4 kHz; at 1 kHz it ended 16 % off), in 16 s (the
     search took 8 minutes when it stroke-checked every start)."""
     scenario = arm_task(_load("ur5"), desired_force=force, stiffness=stiffness)
-    assert (scenario.control_rate > 1000.0) == (stiffness == 1e7)
+    assert (scenario.physics.control_rate > 1000.0) == (stiffness == 1e7)
     metrics = all_metrics(ai.simulate(scenario), scenario)
     assert metrics["final_force_error"] < 0.02, metrics
     assert metrics["final_estimate_error"] < 0.02, metrics
@@ -410,7 +412,7 @@ def test_the_peak_force_of_the_task_is_reported():
     scenario = ai.scenarios.get("paper")
     log = ai.simulate(scenario)
     metrics = all_metrics(log, scenario)
-    peak = float(np.max(log.h[:, :3] @ scenario.contact.normal)) / scenario.desired_force
+    peak = float(np.max(log.h[:, :3] @ scenario.task.contact.normal)) / scenario.task.desired_force
     assert metrics["task_peak_force"] == pytest.approx(peak, rel=1e-12)
     assert 1.0 <= metrics["task_peak_force"] < 1.2
 
@@ -449,7 +451,7 @@ def test_a_redundant_planar_arm_gets_the_task(tmp_path):
     error 7e-9 rad (at 4 kHz: the light arm on the 5000 N/m table); bounds 3×."""
     (tmp_path / "planar3r.urdf").write_text(planar_3r())
     scenario = arm_task(ai.load_robot(tmp_path / "planar3r.urdf"))
-    assert scenario.held_orientation == "none" and scenario.ik_axes == (0, 2)
+    assert scenario.task.held_orientation == "none" and scenario.task.ik_axes == (0, 2)
     m = all_metrics(ai.simulate(scenario), scenario)
     assert m["final_force_error"] < 3e-6 and m["final_estimate_error"] < 3e-6
     assert m["final_joint_error"] < 2.1e-8
@@ -489,7 +491,11 @@ def test_a_stiff_surface_under_a_light_arm_holds(tmp_path):
     (tmp_path / "light3.urdf").write_text(LIGHT_3R)
     scenario = arm_task(ai.load_robot(tmp_path / "light3.urdf"), stiffness=1e7)
     assert resolves_contact(
-        scenario.robot, scenario.initial_guess, scenario.contact.normal, 1e7, scenario.control_rate
+        scenario.robot,
+        scenario.task.initial_guess,
+        scenario.task.contact.normal,
+        1e7,
+        scenario.physics.control_rate,
     )
     metrics = all_metrics(ai.simulate(scenario), scenario)
     assert metrics["final_force_error"] < 0.02 and metrics["final_estimate_error"] < 0.02

@@ -24,10 +24,10 @@ def test_observer_recovers_the_force_on_the_exact_model(
     log, scenario = paper_run
     metrics = estimator_metrics(log, scenario, "h_observer")
     assert metrics["steady_state_error"] < 0.01
-    assert metrics["tangential_error"] < 0.01 * scenario.desired_force
+    assert metrics["tangential_error"] < 0.01 * scenario.task.desired_force
     adaptive = estimator_metrics(log, scenario, "h_hat")
     assert adaptive["steady_state_error"] < 0.01
-    assert 0.0 <= metrics["settling_time"] < scenario.task_duration
+    assert 0.0 <= metrics["settling_time"] < scenario.task.task_duration
 
 
 def test_without_observer_the_log_says_so() -> None:

@@ -29,7 +29,7 @@ DT = 1e-3
 
 def motion(duration: float = 15.0) -> ai.reference.ExcitingTrajectory:
     """The paper-adaptive scenario's 15 s optimal motion (harmonics up to 3.4 rad/s)."""
-    return ai.scenarios.get("paper-adaptive").free_motion
+    return ai.scenarios.get("paper-adaptive").identification.free_motion
 
 
 def record(

@@ -38,7 +38,7 @@ def _invalid_rows(scenario: ai.simulation.Scenario, log: ai.simulation.Log) -> i
 
 
 def _short(scenario: ai.simulation.Scenario, duration: float) -> ai.simulation.Scenario:
-    free = dataclasses.replace(scenario.free_motion, duration=duration)
+    free = dataclasses.replace(scenario.identification.free_motion, duration=duration)
     return scenario.replace(free_motion=free, task_duration=0.5)
 
 

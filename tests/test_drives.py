@@ -42,7 +42,7 @@ def with_drives(scenario: ai.Scenario, drives: DriveError) -> ai.Scenario:
 def final_means(log: ai.Log, scenario: ai.Scenario) -> tuple[float, float]:
     """Mean true normal force and mean ``n·(ĥ − h)`` over the last second [N]."""
     final = log.t >= log.t[-1] - 1.0
-    normal = scenario.contact.normal
+    normal = scenario.task.contact.normal
     true = normal_component(log.h[final], normal)
     estimate = normal_component(log.h_hat[final], normal)
     return float(np.mean(true)), float(np.mean(estimate - true))
@@ -213,7 +213,7 @@ def test_the_paper_arm_warns_that_its_set_point_cannot_be_sensed() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error", InfeasibleForce)
         ai.simulate(scenario.replace(torque_accuracy=0.0))  # exact drives stated: silent
-    assert ai.scenarios.get("paper").torque_accuracy == DEFAULT_TORQUE_ACCURACY
+    assert ai.scenarios.get("paper").estimation.torque_accuracy == DEFAULT_TORQUE_ACCURACY
 
 
 def test_the_bound_covers_what_inexact_drives_do_to_the_estimate() -> None:
@@ -225,8 +225,8 @@ def test_the_bound_covers_what_inexact_drives_do_to_the_estimate() -> None:
         log = ai.simulate(scenario)
     force, bias = final_means(log, scenario)
     metrics = contact_metrics(log, scenario)
-    assert force < 0.1 * scenario.desired_force  # measured: 0.000 N
-    assert abs(bias) > 4.0 * scenario.desired_force  # measured: 4.86 N
+    assert force < 0.1 * scenario.task.desired_force  # measured: 0.000 N
+    assert abs(bias) > 4.0 * scenario.task.desired_force  # measured: 4.86 N
     assert abs(bias) <= metrics["final_error_bound"]
     exact = scenario.replace(torque_accuracy=0.0)
     exact_metrics = contact_metrics(ai.simulate(exact), exact)
@@ -243,7 +243,7 @@ def test_identified_drives_hold_the_force_within_two_percent(name: str) -> None:
     scenario = with_drives(scenario, DriveError.alternating(0.02, scenario.robot.nv))
     log = ai.simulate(scenario)
     force, bias = final_means(log, scenario)
-    assert abs(force - scenario.desired_force) < 0.02 * scenario.desired_force
+    assert abs(force - scenario.task.desired_force) < 0.02 * scenario.task.desired_force
     assert abs(bias) <= contact_metrics(log, scenario)["final_error_bound"]
     # The gains it compensated, in the log: the drawn ones up to their common scale, each
     # within 3 of its reported standard deviations plus 1e-3 (the bias the zero-phase
@@ -262,7 +262,7 @@ def test_a_common_drive_error_stays_inside_the_bound() -> None:
     scenario = with_drives(ai.scenarios.get("paper-adaptive"), DriveError(gains=1.03))
     log = ai.simulate(scenario)
     force, bias = final_means(log, scenario)
-    assert 0.01 < abs(force / scenario.desired_force - 1.0) < 0.05
+    assert 0.01 < abs(force / scenario.task.desired_force - 1.0) < 0.05
     assert abs(bias) <= contact_metrics(log, scenario)["final_error_bound"]
 
 
@@ -289,7 +289,9 @@ def test_campaigns_draw_drive_errors_and_state_their_accuracy() -> None:
     gains = np.array(perturbed.faults.drive_error.gains)
     assert gains.shape == (7,)
     assert np.all(np.abs(gains - 1.0) <= NOMINAL["drive_error"]) and np.ptp(gains) > 0
-    assert perturbed.torque_accuracy == pytest.approx(NOMINAL["drive_error"] / math.sqrt(3))
+    assert perturbed.estimation.torque_accuracy == pytest.approx(
+        NOMINAL["drive_error"] / math.sqrt(3)
+    )
 
 
 @pytest.mark.parametrize(

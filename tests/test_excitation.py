@@ -49,7 +49,7 @@ def test_monitor_in_a_simulation_and_the_warning() -> None:
     """A 3 s exciting motion excites everything identifiable on the paper arm (no warning);
     holding the arm still excites only the gravity combinations, and the run warns."""
     base = paper_identification_random()
-    short = dataclasses.replace(base.free_motion, duration=3.0)
+    short = dataclasses.replace(base.identification.free_motion, duration=3.0)
     scenario = base.replace(free_motion=short, task_duration=0.2, excitation_window=3.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error", InsufficientExcitation)

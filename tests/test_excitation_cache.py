@@ -48,8 +48,10 @@ def test_optimise_records_the_optimiser_motion_as_fourier_coefficients(monkeypat
     monkeypatch.setattr(excitation_design, "optimal_exciting_trajectory", stand_in)
     record = excitation_design.optimise(NAME, seed=3)
     scenario = excitation_design.random_motion_scenario(NAME)
-    free = scenario.free_motion
-    np.testing.assert_array_equal(free.posture, ai.scenarios.get(NAME).free_motion.posture)
+    free = scenario.identification.free_motion
+    np.testing.assert_array_equal(
+        free.posture, ai.scenarios.get(NAME).identification.free_motion.posture
+    )
 
     (robot_name, posture, duration, options) = calls[0]
     assert robot_name == "paper_2dof"
@@ -58,7 +60,7 @@ def test_optimise_records_the_optimiser_motion_as_fourier_coefficients(monkeypat
     assert options["harmonics"] == excitation_cache.OPTIMAL_HARMONICS
     assert options["base_frequency"] == pytest.approx(4.0 * np.pi / 15.0, rel=1e-15)
     assert options["seed"] == 3
-    np.testing.assert_array_equal(options["surface"][1], scenario.contact.normal)
+    np.testing.assert_array_equal(options["surface"][1], scenario.task.contact.normal)
 
     rebuilt = fourier_trajectory(
         record["posture"],
@@ -72,7 +74,10 @@ def test_optimise_records_the_optimiser_motion_as_fourier_coefficients(monkeypat
             np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
     assert (record["scenario"], record["robot"], record["seed"]) == (NAME, "paper_2dof", 3)
     assert (record["condition"], record["smallest_eigenvalue"], record["n_base"]) == (40.0, 0.07, 9)
-    assert record["surface"] == [list(scenario.contact.point), list(scenario.contact.normal)]
+    assert record["surface"] == [
+        list(scenario.task.contact.point),
+        list(scenario.task.contact.normal),
+    ]
     assert record["limits"]["clearance"] == ai.reference.ExcitationLimits().clearance
     # The random motion it replaces: its own length, a condition number >= 1 and a smallest
     # normalised eigenvalue in (0, 1] (M̄ has unit diagonal), worst margins per limit.

@@ -24,8 +24,10 @@ def test_batch_fit_is_a_flag() -> None:
 @pytest.mark.parametrize("name", list(CACHED_SCENARIOS))
 def test_fast_scenarios_use_the_cached_motion_and_the_physical_law(name: str) -> None:
     scenario = ai.scenarios.get(name)
-    assert scenario.free_motion.duration <= 15.0
-    assert scenario.parametrization == "log-cholesky" and scenario.batch_fit
+    assert scenario.identification.free_motion.duration <= 15.0
+    assert (
+        scenario.estimation.parametrization == "log-cholesky" and scenario.identification.batch_fit
+    )
 
 
 @pytest.fixture(scope="module", params=list(CACHED_SCENARIOS))
@@ -61,7 +63,7 @@ def test_the_motion_excites_every_identifiable_combination(fast_run) -> None:
     """The excitation monitor as the 15 s motion ends: every base parameter and every
     estimated wrench component (paper arm 9 + 2, Panda 50 + 3)."""
     scenario, log, m = fast_run
-    end = round(scenario.free_motion.duration / scenario.dt) - 1
+    end = round(scenario.identification.free_motion.duration / scenario.dt) - 1
     n_base = ai.dynamics.BaseParameters.of(ai.Regressor(scenario.robot)).n_base
     n_wrench = len(ai.simulation.build_controller(scenario).wrench_indices)
     assert log.excitation[end, 0] == n_base + n_wrench
@@ -125,7 +127,9 @@ def test_identification_first_on_a_users_light_arm(tmp_path) -> None:
     (tmp_path / "light3.urdf").write_text(LIGHT_3R)
     task = ai.scenarios.arm_task(ai.load_robot(tmp_path / "light3.urdf"))
     scenario = ai.scenarios.identification_first(task, payload=0.1, payload_center=(0, 0, 0.02))
-    assert scenario.free_motion.duration == 15.0 and scenario.batch_fit
+    assert (
+        scenario.identification.free_motion.duration == 15.0 and scenario.identification.batch_fit
+    )
     assert scenario.plant_model.model.inertias[-1].mass > task.robot.model.inertias[-1].mass
     log = ai.simulate(scenario)
     m = all_metrics(log, scenario)
@@ -137,7 +141,11 @@ def test_identification_first_on_a_users_light_arm(tmp_path) -> None:
     assert _rounds_to(m["torque_error_reduction"], "2.4e5")
     assert _rounds_to(m["final_force_error"], "1.5e-6")
     assert _rounds_to(m["final_estimate_error"], "7e-7")
-    again = ai.scenarios.identification_first(task, payload=0.1, motion=scenario.free_motion)
-    assert again.free_motion is scenario.free_motion  # reused, not designed again
+    again = ai.scenarios.identification_first(
+        task, payload=0.1, motion=scenario.identification.free_motion
+    )
+    assert (
+        again.identification.free_motion is scenario.identification.free_motion
+    )  # reused, not designed again
     _, cached = ai.scenarios.fast_identification.first_motion(task)
     assert cached  # the design was kept: the next call reads it

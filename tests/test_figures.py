@@ -101,7 +101,7 @@ def test_fig2_fits_the_forces_and_says_where_a_band_is_cut():
     low, high = figure.axes[0].get_ylim()
     forces = [line.get_ydata() for line in figure.axes[0].lines[:2]]
     span = max(float(np.max(f)) for f in forces) - min(0.0, *(float(np.min(f)) for f in forces))
-    assert high - low < 1.5 * max(span, scenario.desired_force)  # not the ±40 N band
+    assert high - low < 1.5 * max(span, scenario.task.desired_force)  # not the ±40 N band
     labels = figure.axes[0].get_legend_handles_labels()[1]
     assert any(
         label.startswith("model and drives bound (3σ) (±") and "cut by the axes" in label

@@ -63,7 +63,7 @@ START_TIP = np.array([0.25, 0.0, -0.297])
 
 
 def _surface(kind: str) -> ai.simulation.ContactPlane | None:
-    plane = ai.scenarios.get("paper").contact
+    plane = ai.scenarios.get("paper").task.contact
     if kind == "tilted":  # the paper's plane turned by 0.4 rad about y, through the start
         normal = np.array([np.sin(0.4), 0.0, -np.cos(0.4)])
         return ai.simulation.ContactPlane(normal, START_TIP, plane.stiffness)
@@ -103,7 +103,7 @@ def test_other_contacts_take_the_stacked_rk4(surface: str) -> None:
     """A frictional plane or a curved surface is not computed in floats: the plant's
     step is then the NumPy RK4 itself: the same operations on one machine, so equal bit
     for bit."""
-    plane = ai.scenarios.get("paper").contact
+    plane = ai.scenarios.get("paper").task.contact
     contact = (
         dataclasses.replace(plane, friction=0.5)
         if surface == "frictional plane"

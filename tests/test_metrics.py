@@ -250,7 +250,7 @@ def test_identification_metrics_on_a_log_with_known_estimates(log: ai.Log) -> No
     delta[20] = 0.1  # joint 1's viscous friction
     theta = np.tile(truth + delta, (N, 1))
     theta[3999:] = truth + delta / 10
-    free = scenario.free_motion
+    free = scenario.identification.free_motion
     rows = [free.sample(t) for t in log.t]
     q_d, dq_d, ddq_d = (np.array([r[i] for r in rows]) for i in range(3))
     changed = {**vars(log), "theta_hat": theta, "q_d": q_d, "dq_d": dq_d, "ddq_d": ddq_d}

@@ -93,9 +93,9 @@ def _push(plant: MujocoPlant, robot: ai.Robot, q0: np.ndarray, force: np.ndarray
 @pytest.mark.parametrize("name", ["paper", "panda-table"])
 def test_static_stiffness_is_the_planes(scenarios: dict[str, ai.Scenario], name: str) -> None:
     scenario = scenarios[name]
-    contact, robot = scenario.contact, scenario.robot
+    contact, robot = scenario.task.contact, scenario.robot
     plant = MujocoPlant(robot, contact, integrator="implicit-euler", substeps=4)
-    push = scenario.desired_force
+    push = scenario.task.desired_force
     _push(plant, robot, start_configuration(scenario), push * contact.normal)
     h = plant.contact_wrench()
     penetration = contact.penetration(plant.tip_position())
@@ -110,7 +110,7 @@ def test_wrench_convention_matches_mujocos_contact_torque(
     """``contact_wrench`` is the wrench on the environment: MuJoCo's contact joint torque
     on the arm is ``−Jᵀ h`` (moment included: friction acts below the tip)."""
     scenario = scenarios["panda-table"]
-    robot, contact = scenario.robot, scenario.contact
+    robot, contact = scenario.robot, scenario.task.contact
     plant = MujocoPlant(robot, contact, surface_friction=0.5, integrator="implicit-euler")
     push = np.array([1.0, 0.5, 0.0]) + 5.0 * contact.normal  # with a tangential load
     _push(plant, robot, start_configuration(scenario), push)
@@ -147,7 +147,7 @@ def test_the_surface_friction_is_the_plants_and_reported_so(paper_robot: ai.Robo
 
 def test_surface_can_move_and_lose_contact(scenarios: dict[str, ai.Scenario]) -> None:
     scenario = scenarios["panda-table"]
-    robot, contact = scenario.robot, scenario.contact
+    robot, contact = scenario.robot, scenario.task.contact
     plant = MujocoPlant(robot, contact)
     _push(plant, robot, start_configuration(scenario), 5.0 * contact.normal)
     assert plant.contact_wrench()[:3] @ contact.normal > 4.0
@@ -162,7 +162,7 @@ def test_surface_can_move_and_lose_contact(scenarios: dict[str, ai.Scenario]) ->
 # ------------------------------------------------------------------------------ options
 def test_scenario_option_validated(scenarios: dict[str, ai.Scenario]) -> None:
     scenario = scenarios["paper"]
-    assert scenario.plant == "pinocchio"
+    assert scenario.physics.plant == "pinocchio"
     assert scenario.plant_model is scenario.robot
     assert isinstance(build_plant(scenario.replace(plant="mujoco")), MujocoPlant)
     with pytest.raises(InvalidArgument, match=r"plant: expected one of \('pinocchio', 'mujoco'\)"):
@@ -195,8 +195,8 @@ def test_closed_loop_on_mujoco(scenarios: dict[str, ai.Scenario], name: str) -> 
     scenario = scenarios[name].replace(plant="mujoco")
     log = ai.simulate(scenario)
     assert log.metadata["plant"] == "mujoco"
-    window = log.t >= log.t[-1] - scenario.window
-    n, h_d = scenario.contact.normal, scenario.desired_force
+    window = log.t >= log.t[-1] - scenario.task.window
+    n, h_d = scenario.task.contact.normal, scenario.task.desired_force
     force, estimate = log.h[window, :3] @ n, log.h_hat[window, :3] @ n
     assert np.max(np.abs(estimate - force)) <= 0.01 * h_d
     assert np.max(np.abs(force - h_d)) <= 0.02 * h_d

@@ -131,12 +131,12 @@ def press_into_paper_surface(
     ``max |q̇|`` at the last step.
     """
     scenario = ai.scenarios.get("paper")
-    contact = scenario.contact
+    contact = scenario.task.contact
     normal = contact.normal
-    start = scenario.path.start - contact.penetration(scenario.path.start) * normal
-    assert scenario.initial_guess is not None
-    q0 = build_tracker(scenario).solve(scenario.initial_guess, start)  # tip on the surface
-    x_d = start + contact.equilibrium_depth(scenario.desired_force) * normal
+    start = scenario.task.path.start - contact.penetration(scenario.task.path.start) * normal
+    assert scenario.task.initial_guess is not None
+    q0 = build_tracker(scenario).solve(scenario.task.initial_guess, start)  # tip on the surface
+    x_d = start + contact.equilibrium_depth(scenario.task.desired_force) * normal
     plant = Plant(plant_robot, contact)
     plant.reset(q0)
     observer.reset(plant.q, plant.dq)
@@ -152,7 +152,7 @@ def press_into_paper_surface(
         B = pin.crba(model, data, q)
         inertia = np.linalg.inv(J @ np.linalg.solve(B, J.T))
         force = inertia @ (400.0 * (x_d - x)[rows] - 40.0 * (J @ dq))
-        force += scenario.desired_force * normal[rows]
+        force += scenario.task.desired_force * normal[rows]
         tau = pin.computeGeneralizedGravity(model, data, q) + J.T @ force
         plant.step(tau, DT)
         h_hat = observer.update(plant.q, plant.dq, tau, DT)
@@ -171,7 +171,7 @@ def test_contact_force_at_steady_state(paper_robot: ai.Robot) -> None:
     observer = MomentumObserver(paper_robot, gain=GAIN, wrench=("fx", "fz"))
     h, h_hat, speed = press_into_paper_surface(paper_robot, observer)
     assert speed < 1e-9
-    normal = ai.scenarios.get("paper").contact.normal
+    normal = ai.scenarios.get("paper").task.contact.normal
     force = float(normal @ h[:3])
     np.testing.assert_allclose(force, 0.8, rtol=1e-6)  # the loop settled where designed
     np.testing.assert_allclose(float(normal @ h_hat[:3]), force, rtol=1e-9)

@@ -44,7 +44,7 @@ def test_optimiser_meets_the_limits_and_beats_its_start() -> None:
     limits = ExcitationLimits()
     trajectory, quality = optimal_exciting_trajectory(
         robot,
-        scenario.free_motion.posture,
+        scenario.identification.free_motion.posture,
         6.0,
         harmonics=2,
         surface=surface,
@@ -58,7 +58,9 @@ def test_optimiser_meets_the_limits_and_beats_its_start() -> None:
     assert quality == excitation_quality(base, trajectory)
     # The random motion of the same length, the same harmonics, scaled into the same limits
     # (what the search starts from) is worse conditioned.
-    random = ai.reference.ExcitingTrajectory.random(scenario.free_motion.posture, 6.0, 0.2, 1.0, 2)
+    random = ai.reference.ExcitingTrajectory.random(
+        scenario.identification.free_motion.posture, 6.0, 0.2, 1.0, 2
+    )
     assert np.all(limit_margins(robot, random, limits, surface)["clearance"] >= 0.0)
     assert quality.condition < excitation_quality(base, random).condition
 
@@ -69,7 +71,9 @@ def test_cached_motion_fits_todays_model_and_limits(name: str) -> None:
     scenario = ai.scenarios.get(name)
     robot = scenario.robot
     # The cache is for today's posture: regenerate it (module docstring) if this fails.
-    np.testing.assert_allclose(record["posture"], scenario.free_motion.posture, atol=1e-9)
+    np.testing.assert_allclose(
+        record["posture"], scenario.identification.free_motion.posture, atol=1e-9
+    )
     assert record["duration"] <= 15.0  # issue #16: at most 15 s of identification motion
     trajectory = cached_trajectory(name, None if robot.nq == robot.nv else robot.model)
     limits = ExcitationLimits(**record["limits"])
@@ -93,16 +97,19 @@ def test_the_random_motion_each_cached_one_replaced(name: str) -> None:
     record = load_record(name)
     random = random_motion_scenario(name)
     registered = ai.scenarios.get(name)
-    assert random.free_motion.duration == record["random_duration"] > 15.0
+    assert random.identification.free_motion.duration == record["random_duration"] > 15.0
     # The cache holds the posture the IK found where the record was made; here the same
     # Newton iteration runs on this machine's BLAS kernel. It stops at a residual < 1e-11 m,
     # so two runs agree to rounding, not bit for bit (3.3e-16 rad measured across kernels):
     # 1e-12 rad is far below any posture another start or surface would give.
     np.testing.assert_allclose(
-        random.free_motion.posture, registered.free_motion.posture, rtol=0.0, atol=1e-12
+        random.identification.free_motion.posture,
+        registered.identification.free_motion.posture,
+        rtol=0.0,
+        atol=1e-12,
     )
     assert surface_of(random)[0].tolist() == surface_of(registered)[0].tolist()
-    assert random.parametrization == "euclidean" and not random.batch_fit
+    assert random.estimation.parametrization == "euclidean" and not random.identification.batch_fit
 
 
 def test_random_motion_scenario_names_the_argument() -> None:

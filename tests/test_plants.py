@@ -17,7 +17,7 @@ PLANTS = ("pinocchio", "mujoco")
 
 
 def _hold(log: ai.Log, scenario: ai.Scenario) -> np.ndarray:
-    return log.t > log.t[-1] - scenario.window
+    return log.t > log.t[-1] - scenario.task.window
 
 
 @pytest.mark.slow
@@ -32,9 +32,9 @@ def test_sliding_on_a_frictional_surface(plant):
     m = contact_metrics(log, scenario)
     assert m["final_tangential_estimation_error"] <= 0.02
     assert m["slide_normal_estimation_error"] <= 0.05
-    n = scenario.contact.normal
+    n = scenario.task.contact.normal
     sliding_force = np.linalg.norm(log.h[:, :3] - np.outer(log.h[:, :3] @ n, n), axis=1)
-    assert sliding_force.max() > 0.25 * scenario.desired_force  # friction really acted
+    assert sliding_force.max() > 0.25 * scenario.task.desired_force  # friction really acted
 
 
 @pytest.mark.slow
@@ -47,8 +47,8 @@ def test_the_force_loop_holds_on_unknown_stiffness(plant, factor):
     base = ai.scenarios.get("panda-table")
     scenario = base.replace(plant=plant, faults=ai.simulation.Faults(stiffness_factor=factor))
     log = ai.simulate(scenario)
-    hold, h_d = _hold(log, scenario), scenario.desired_force
-    force = log.h[hold, :3] @ scenario.contact.normal
+    hold, h_d = _hold(log, scenario), scenario.task.desired_force
+    force = log.h[hold, :3] @ scenario.task.contact.normal
     assert abs(force.mean() - h_d) <= 0.01 * h_d
     assert force.std() <= 0.005 * h_d
 
@@ -66,8 +66,8 @@ def test_dry_joint_friction_is_tracked_and_the_estimate_stays_in_its_bound(xarm7
     measured-velocity compensation) and the normal estimate within h_bound + 1 % of h_d at
     every step of the hold."""
     scenario, log = xarm7_on_mujoco
-    hold, h_d = _hold(log, scenario), scenario.desired_force
-    n = scenario.contact.normal
+    hold, h_d = _hold(log, scenario), scenario.task.desired_force
+    n = scenario.task.contact.normal
     assert np.max(np.abs(log.q_d[hold] - log.q[hold])) < 1e-3
     error = np.abs((log.h_hat[hold, :3] - log.h[hold, :3]) @ n)
     bound = np.abs(log.h_bound[hold, :3]) @ np.abs(n)
@@ -82,8 +82,8 @@ def test_dry_joint_friction_mean_error_within_3_percent(xarm7_on_mujoco):
     1.25 % of h_d (6.1 % with the built-in plant's 0.01 rad/s on every joint)."""
     scenario, log = xarm7_on_mujoco
     hold = _hold(log, scenario)
-    error = np.abs((log.h_hat[hold, :3] - log.h[hold, :3]) @ scenario.contact.normal)
-    assert error.mean() <= 0.03 * scenario.desired_force
+    error = np.abs((log.h_hat[hold, :3] - log.h[hold, :3]) @ scenario.task.contact.normal)
+    assert error.mean() <= 0.03 * scenario.task.desired_force
 
 
 @pytest.mark.parametrize("plant", PLANTS)
@@ -93,7 +93,7 @@ def test_a_frictional_contact_plane_keeps_its_friction(plant):
     from adaptive_interaction.simulation import build_plant
 
     base = ai.scenarios.get("panda-table")
-    c = base.contact
+    c = base.task.contact
     plane = ai.simulation.ContactPlane(c.normal, c.point, c.stiffness, friction=0.3)
     for scenario in (
         base.replace(plant=plant, contact=plane),

@@ -24,7 +24,7 @@ def final_means(log: ai.Log, scenario: ai.Scenario) -> tuple[float, float]:
     """Mean true normal force and ``|mean n·(ĥ − h)|`` over the last second [N] (the bias
     of the estimate, which its model bound bounds; its noise averages out)."""
     final = log.t >= log.t[-1] - 1.0
-    normal = scenario.contact.normal
+    normal = scenario.task.contact.normal
     true = normal_component(log.h[final], normal)
     estimate = normal_component(log.h_hat[final], normal)
     return float(np.mean(true)), abs(float(np.mean(estimate - true)))
@@ -52,11 +52,11 @@ def test_paper_adaptive_holds_the_force_under_real_sensors(sensing: dict) -> Non
         scenario = scenario.replace(faults=faults)
     log = ai.simulate(scenario)
     force, estimate_error = final_means(log, scenario)
-    assert abs(force - scenario.desired_force) < 0.02 * scenario.desired_force
+    assert abs(force - scenario.task.desired_force) < 0.02 * scenario.task.desired_force
     bound = contact_metrics(log, scenario)["final_error_bound"]
     assert 0.0 < estimate_error <= bound
     # The approach after the fit holds π̂: the contact phase runs on the fit.
-    identified = round(scenario.free_motion.duration / scenario.dt) + 1
+    identified = round(scenario.identification.free_motion.duration / scenario.dt) + 1
     np.testing.assert_array_equal(log.theta_hat[identified], log.theta_hat[-1])
 
 
@@ -69,7 +69,7 @@ def test_every_table_arm_holds_the_force_at_1e_3(arm: str) -> None:
     scenario = ai.scenarios.get(f"{arm}-table-adaptive").replace(velocity_noise=1e-3)
     log = ai.simulate(scenario)
     force, estimate_error = final_means(log, scenario)
-    assert abs(force - scenario.desired_force) < 0.01 * scenario.desired_force
+    assert abs(force - scenario.task.desired_force) < 0.01 * scenario.task.desired_force
     assert estimate_error <= contact_metrics(log, scenario)["final_error_bound"]
 
 
@@ -104,7 +104,7 @@ def test_a_stated_model_uncertainty_bounds_a_wrong_prior() -> None:
         warnings.simplefilter("error", ai.errors.IdentificationRejected)
         log = ai.simulate(scenario)
     _, estimate_error = final_means(log, scenario)
-    assert 0.01 * scenario.desired_force < estimate_error  # the prior's error shows
+    assert 0.01 * scenario.task.desired_force < estimate_error  # the prior's error shows
     assert estimate_error <= contact_metrics(log, scenario)["final_model_bound"]
 
 

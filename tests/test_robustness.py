@@ -81,7 +81,7 @@ def paper() -> ai.simulation.Scenario:
 
 
 def _normal(log: ai.simulation.Log, scenario: ai.simulation.Scenario) -> tuple[np.ndarray, ...]:
-    n = scenario.contact.normal
+    n = scenario.task.contact.normal
     return log.h[:, :3] @ n, log.h_hat[:, :3] @ n
 
 
@@ -92,7 +92,7 @@ def test_loss_and_return_of_contact_switch_phases(paper: ai.simulation.Scenario)
     task is lengthened to 10 s: tare (1 s), approach (3 mm at 2 mm/s) and re-approach."""
     scenario = paper.replace(
         task_duration=10.0,
-        contact_detection=ContactDetection.for_force(paper.desired_force),
+        contact_detection=ContactDetection.for_force(paper.task.desired_force),
         faults=Faults(surface_step=SurfaceStep(start=4.0, duration=0.5, depth=0.003)),
     )
     log = ai.simulate(scenario)
@@ -103,9 +103,15 @@ def test_loss_and_return_of_contact_switch_phases(paper: ai.simulation.Scenario)
     assert len(changes) >= 3  # touch, loss, touch again
     assert log.in_contact[-1]
     assert set(log.phase) == {"contact"}  # law (15) throughout (the default out of contact)
-    final = log.t >= log.t[-1] - scenario.window
-    assert abs(np.mean(force[final]) - scenario.desired_force) < 0.05 * scenario.desired_force
-    assert abs(np.mean(estimate[final]) - scenario.desired_force) < 0.05 * scenario.desired_force
+    final = log.t >= log.t[-1] - scenario.task.window
+    assert (
+        abs(np.mean(force[final]) - scenario.task.desired_force)
+        < 0.05 * scenario.task.desired_force
+    )
+    assert (
+        abs(np.mean(estimate[final]) - scenario.task.desired_force)
+        < 0.05 * scenario.task.desired_force
+    )
 
 
 def test_delay_jitter_and_noise_keep_the_estimate(paper: ai.simulation.Scenario) -> None:
@@ -122,8 +128,11 @@ def test_delay_jitter_and_noise_keep_the_estimate(paper: ai.simulation.Scenario)
     assert dt.min() < 0.95 * scenario.dt and dt.max() > 1.05 * scenario.dt  # jitter applied
     assert np.all(dt >= 0.9 * scenario.dt - 1e-12) and np.all(dt <= 1.1 * scenario.dt + 1e-12)
     _, estimate = _normal(log, scenario)
-    final = log.t >= log.t[-1] - scenario.window
-    assert abs(np.mean(estimate[final]) - scenario.desired_force) < 0.05 * scenario.desired_force
+    final = log.t >= log.t[-1] - scenario.task.window
+    assert (
+        abs(np.mean(estimate[final]) - scenario.task.desired_force)
+        < 0.05 * scenario.task.desired_force
+    )
 
 
 def test_stiffness_factor_changes_the_penetration_not_the_force(
@@ -133,11 +142,11 @@ def test_stiffness_factor_changes_the_penetration_not_the_force(
     depth halves (within 5 %) and the force stays at h_d (within 1 %, the paper target)."""
     log = ai.simulate(paper.replace(faults=Faults(stiffness_factor=2.0)))
     force, _ = _normal(log, paper)
-    final = log.t >= log.t[-1] - paper.window
-    depth = np.mean((log.x[final] - paper.contact.point) @ paper.contact.normal)
-    expected = paper.desired_force / (2.0 * paper.contact.stiffness)
+    final = log.t >= log.t[-1] - paper.task.window
+    depth = np.mean((log.x[final] - paper.task.contact.point) @ paper.task.contact.normal)
+    expected = paper.task.desired_force / (2.0 * paper.task.contact.stiffness)
     assert abs(depth - expected) < 0.05 * expected
-    assert abs(np.mean(force[final]) - paper.desired_force) < 0.01 * paper.desired_force
+    assert abs(np.mean(force[final]) - paper.task.desired_force) < 0.01 * paper.task.desired_force
 
 
 def test_unannounced_payload_biases_the_estimate_by_its_weight(
@@ -151,7 +160,7 @@ def test_unannounced_payload_biases_the_estimate_by_its_weight(
     mass = 0.02
     log = ai.simulate(paper.replace(faults=Faults(payload_change=PayloadChange(2.0, mass))))
     force, estimate = _normal(log, paper)
-    final = log.t >= log.t[-1] - paper.window
+    final = log.t >= log.t[-1] - paper.task.window
     bias = np.mean(estimate[final] - force[final])
     weight = mass * 9.81
     assert abs(bias + weight) < 0.05 * weight
@@ -178,10 +187,10 @@ def test_variants_are_reproducible_and_apply() -> None:
     assert Variant.draw(3, 7) == Variant.draw(3, 7)
     assert Variant.draw(3, 7) != Variant.draw(4, 7)
     scenario = apply_variant(ai.scenarios.get("paper"), Variant.draw(0, 0), safeguards=True)
-    assert scenario.safeguards is not None and scenario.contact_detection is not None
+    assert scenario.estimation.safeguards is not None and scenario.contact_detection is not None
     assert scenario.faults.torque_saturation
     off = apply_variant(ai.scenarios.get("paper"), Variant.draw(0, 0), safeguards=False)
-    assert off.safeguards is None
+    assert off.estimation.safeguards is None
 
 
 def test_apply_variant_applies_every_perturbation() -> None:

@@ -37,10 +37,12 @@ def test_registry():
 def test_paper_scenario_matches_table_3(paper_run):
     scenario, _ = paper_run
     assert scenario.robot.name == "paper_2dof"
-    assert scenario.desired_force == 0.8
-    assert scenario.task_phase == ai.Phase.CONTACT and scenario.free_motion is None
+    assert scenario.task.desired_force == 0.8
+    assert (
+        scenario.task.task_phase == ai.Phase.CONTACT and scenario.identification.free_motion is None
+    )
     assert (scenario.gains.k_d, scenario.gains.lam, scenario.gains.k_h) == (10.0, 10.0, 5e-4)
-    np.testing.assert_allclose(scenario.contact.normal, [0, 0, -1])
+    np.testing.assert_allclose(scenario.task.contact.normal, [0, 0, -1])
 
 
 def test_paper_figures_2_to_5(paper_run):
@@ -83,7 +85,7 @@ def test_paper_run_is_pinned_to_what_the_library_achieves(paper_run):
 def test_phase_and_log_shapes(paper_run):
     scenario, log = paper_run
     n = len(log.t)
-    assert n == round(scenario.duration * scenario.control_rate)
+    assert n == round(scenario.duration * scenario.physics.control_rate)
     assert log.q.shape == (n, 2) and log.h.shape == (n, 6) and log.x.shape == (n, 3)
     assert set(log.phase) == {"contact"}
     np.testing.assert_array_equal(log.h_hat[:, [1, 3, 4, 5]], 0.0)
@@ -132,17 +134,19 @@ def test_simulation_is_deterministic(paper_run):
 def test_paper_identification_excites_all_eleven_combinations(identification_runs):
     """9 base parameters + 2 wrench components, all excited by the end of the motion."""
     scenario, log, _ = identification_runs["paper-adaptive"]
-    end = round(scenario.free_motion.duration / scenario.dt) - 1
+    end = round(scenario.identification.free_motion.duration / scenario.dt) - 1
     assert log.excitation[end, 0] == 11
 
 
 @pytest.mark.slow
 def test_free_phase_never_touches_the_surface(identification_runs):
     for scenario, log, metrics in identification_runs.values():
-        if scenario.free_motion is not None:
+        if scenario.identification.free_motion is not None:
             assert metrics["free_phase_contact_force"] == 0.0
-            held = {"fixed"} if scenario.batch_fit else set()  # the approach after a fit
-            assert set(log.phase) == {scenario.free_phase.value, "contact"} | held
+            held = (
+                {"fixed"} if scenario.identification.batch_fit else set()
+            )  # the approach after a fit
+            assert set(log.phase) == {scenario.identification.free_phase.value, "contact"} | held
 
 
 @pytest.mark.slow
@@ -206,7 +210,7 @@ def test_law_8_lets_the_wrench_absorb_the_payload(identification_runs):
     """Law (8) as printed adapts ĥ in free motion too: the payload's weight, statically a
     constant force at the tip, goes into ĥ rather than into π̂."""
     scenario, log, m = identification_runs["paper-adaptive-law8"]
-    end = round(scenario.free_motion.duration / scenario.dt) - 1
+    end = round(scenario.identification.free_motion.duration / scenario.dt) - 1
     weight = 0.5 * 9.81
     assert abs(log.h_hat[end, 2]) > 0.5 * weight
     _, _, identify = identification_runs["paper-adaptive"]

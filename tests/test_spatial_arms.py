@@ -34,15 +34,15 @@ def table_run(request):
 
 def test_table_task_meets_the_targets(table_run):
     scenario, log, m = table_run
-    assert scenario.desired_force == 5.0
+    assert scenario.task.desired_force == 5.0
     assert m["final_force_error"] < 0.02
     assert m["final_estimate_error"] < 0.02
-    assert m["final_tangential_estimate"] < 0.02 * scenario.desired_force
+    assert m["final_tangential_estimate"] < 0.02 * scenario.task.desired_force
     assert m["task_tangential_path_error"] < 1e-3
     assert m["final_joint_error"] < 1e-3
     assert m["joint_limit_violation"] == 0.0
     # The tool really slid the whole stroke on the surface.
-    stroke = np.linalg.norm(scenario.path.end - scenario.path.start)
+    stroke = np.linalg.norm(scenario.task.path.end - scenario.task.path.start)
     assert np.linalg.norm(log.x[-1] - log.x[0]) > 0.95 * stroke
 
 
@@ -162,27 +162,31 @@ def test_tool_orientation_is_held(table_run):
     for q in log.q_d[::250]:
         pin.framesForwardKinematics(robot.model, data, q)
         rotation = data.oMf[robot.tip_frame_id].rotation
-        worst = max(worst, float(np.linalg.norm(pin.log3(scenario.tool_orientation @ rotation.T))))
+        worst = max(
+            worst, float(np.linalg.norm(pin.log3(scenario.task.tool_orientation @ rotation.T)))
+        )
     assert worst < 1e-3  # rad, CLIK error of the reference
 
 
 def test_clik_reference_is_self_consistent(robots):
     """q̇_d is the rate of q_d and q̈_d the rate of q̇_d (semi-implicit Euler, exactly)."""
     scenario = ai.scenarios.get("panda-table")
-    ik = ClosedLoopIK(scenario.robot, scenario.tool_orientation, posture=scenario.initial_guess)
-    q0 = ik.solve(scenario.initial_guess, scenario.path.start)
+    ik = ClosedLoopIK(
+        scenario.robot, scenario.task.tool_orientation, posture=scenario.task.initial_guess
+    )
+    q0 = ik.solve(scenario.task.initial_guess, scenario.task.path.start)
     ik.reset(q0)
     dt = 1e-3
     samples = []
     for k in range(3000):
-        x, v, a = scenario.path.sample(1.0 + k * dt)
+        x, v, a = scenario.task.path.sample(1.0 + k * dt)
         samples.append(ik.track(x, v, a, dt))
     for (q, dq, ddq), (q_next, dq_next, _) in itertools.pairwise(samples):
         np.testing.assert_allclose(dq_next, dq + dt * ddq, atol=1e-12)
         np.testing.assert_allclose(q_next, q + dt * dq_next, atol=1e-12)
     # And the tool follows the path: position error of the reference below 10 µm.
     errors = [
-        np.abs(ik.tip_position(q) - scenario.path.sample(1.0 + k * dt)[0]).max()
+        np.abs(ik.tip_position(q) - scenario.task.path.sample(1.0 + k * dt)[0]).max()
         for k, (q, _, _) in enumerate(samples)
     ]
     assert max(errors) < 1e-5

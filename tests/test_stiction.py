@@ -48,8 +48,8 @@ def test_the_log_carries_the_bound_and_the_estimate_stays_inside(robots):
     the estimated components."""
     scenario = ai.scenarios.get("xarm7-table")
     log = ai.simulate(scenario)
-    n, h_d = scenario.contact.normal, scenario.desired_force
-    hold = log.t > log.t[-1] - scenario.window
+    n, h_d = scenario.task.contact.normal, scenario.task.desired_force
+    hold = log.t > log.t[-1] - scenario.task.window
     error = np.abs((log.h_hat[hold, :3] - log.h[hold, :3]) @ n)
     bound = np.abs(log.h_bound[hold, :3]) @ np.abs(n)
     assert np.all(error <= bound + 0.01 * h_d)

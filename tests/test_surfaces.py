@@ -130,8 +130,8 @@ def test_mujoco_renders_the_surface(name: str) -> None:
     scenario = ai.scenarios.get("panda-table")
     robot = scenario.robot
     q0 = task_start_configuration(scenario, build_tracker(scenario))
-    surface = _surfaces(scenario.path.start)[name]
-    force = 5.0 * surface.normal_at(scenario.path.start)
+    surface = _surfaces(scenario.task.path.start)[name]
+    force = 5.0 * surface.normal_at(scenario.task.path.start)
     for plant in (
         MujocoPlant(robot, surface, integrator="implicit-euler", substeps=4),
         ai.simulation.PinocchioPlant(robot, surface, integrator="implicit-euler", substeps=4),

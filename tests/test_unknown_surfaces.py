@@ -48,10 +48,10 @@ def _run(
 def test_the_controller_is_not_told_the_normal(name: str) -> None:
     """A vertical prior, off the true normal at the path start by the stated tilt."""
     scenario = ai.scenarios.get(name)
-    estimation = scenario.normal_estimation
+    estimation = scenario.task.normal_estimation
     assert estimation is not None
     np.testing.assert_array_equal(estimation.prior, [0.0, 0.0, -1.0])
-    true = scenario.contact.normal_at(scenario.path.start)
+    true = scenario.task.contact.normal_at(scenario.task.path.start)
     tilt = math.degrees(math.acos(float(true @ estimation.prior)))
     expected = {"paper-unknown-slope": 15.0, "panda-unknown-table": 10.0}.get(name)
     if expected is None:  # the sphere: the start is 7.5 cm from the top, R = 0.3 m
@@ -73,7 +73,7 @@ def test_follows_the_unknown_surface(runs, name: str, plant: str) -> None:
 
 def _frictional(name: str, plant: str, hold: bool) -> tuple[ai.Scenario, ai.Log]:
     base = ai.scenarios.get(name)
-    estimation = dataclasses.replace(base.normal_estimation, hold_without_motion=hold)
+    estimation = dataclasses.replace(base.task.normal_estimation, hold_without_motion=hold)
     scenario = base.replace(plant=plant, surface_friction=FRICTION, normal_estimation=estimation)
     return scenario, ai.simulate(scenario)
 
@@ -125,12 +125,12 @@ def test_fig5_plots_the_depth_below_the_curved_surface(runs) -> None:
     figure = trajectory_figure(log, scenario)
     plotted = figure.axes[0].lines[0].get_ydata()  # the tip's depth [mm], over the task
     task = log.t - scenario.free_duration >= 0
-    sphere = 1e3 * np.array([scenario.contact.penetration(x) for x in log.x[task]])
+    sphere = 1e3 * np.array([scenario.task.contact.penetration(x) for x in log.x[task]])
     np.testing.assert_allclose(plotted, sphere, rtol=0, atol=1e-12)
-    final = log.t >= log.t[-1] - scenario.window + 0.5 * scenario.dt
+    final = log.t >= log.t[-1] - scenario.task.window + 0.5 * scenario.dt
     penetration = all_metrics(log, scenario)["final_penetration"]
     assert np.mean(plotted[final[task]]) == pytest.approx(1e3 * penetration, rel=1e-9)
-    plane = 1e3 * (log.x[task] - scenario.contact.point) @ scenario.contact.normal
+    plane = 1e3 * (log.x[task] - scenario.task.contact.point) @ scenario.task.contact.normal
     assert np.max(np.abs(plane - sphere)) > 5.0  # the plane's depth was this far off
 
 
@@ -140,7 +140,7 @@ def test_a_surface_never_touched_keeps_the_prior() -> None:
     path; the shift is bounded at 2 cm) is never touched; ``n̂`` stays the prior all run
     (free-space transients of ``ĥ`` stay below the gate), the force error is 100 %."""
     base = ai.scenarios.get("paper-unknown-slope")
-    away = base.contact.translated(0.1 * base.contact.normal)
+    away = base.task.contact.translated(0.1 * base.task.contact.normal)
     scenario = base.replace(contact=away)
     log = ai.simulate(scenario)
     assert np.all(log.h == 0.0)
@@ -154,7 +154,7 @@ def test_known_normal_is_logged() -> None:
     """Without an estimate ``log.n_hat`` is the normal the scenario gives."""
     scenario = ai.scenarios.get("paper").replace(task_duration=0.05)
     log = ai.simulate(scenario)
-    np.testing.assert_array_equal(log.n_hat, np.tile(scenario.contact.normal, (len(log.t), 1)))
+    np.testing.assert_array_equal(log.n_hat, np.tile(scenario.task.contact.normal, (len(log.t), 1)))
 
 
 # --------------------------------------------------------------- the metrics' geometry
@@ -181,7 +181,7 @@ def test_a_prior_pointing_out_of_the_surface_is_refused() -> None:
     import dataclasses
 
     scenario = ai.scenarios.get("paper-unknown-slope")
-    flipped = dataclasses.replace(scenario.normal_estimation, prior=np.array([0.0, 0.0, 1.0]))
+    flipped = dataclasses.replace(scenario.task.normal_estimation, prior=np.array([0.0, 0.0, 1.0]))
     with pytest.raises(ai.InvalidArgument, match="normal_estimation.prior: expected a direction"):
         scenario.replace(normal_estimation=flipped)
 

@@ -311,10 +311,12 @@ def test_the_task_starts_where_the_drives_hold_the_arm(monkeypatch):
 
     baxter = load("baxter-right-arm")
     task = ai.scenarios.arm_task(baxter)
-    assert task.initial_guess is not None and holds_itself(baxter, task.initial_guess)
+    assert task.task.initial_guess is not None and holds_itself(baxter, task.task.initial_guess)
     monkeypatch.setattr(any_arm, "holds_itself", lambda robot, q: True)  # the rule dropped
     unruled = ai.scenarios.arm_task(baxter)
-    assert unruled.initial_guess is not None and not holds_itself(baxter, unruled.initial_guess)
+    assert unruled.task.initial_guess is not None and not holds_itself(
+        baxter, unruled.task.initial_guess
+    )
 
 
 @pytest.mark.slow

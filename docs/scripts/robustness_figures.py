@@ -29,20 +29,20 @@ def contact_loss(out: Path) -> Path:
     base = ai.scenarios.get("paper")
     scenario = base.replace(
         task_duration=10.0,
-        contact_detection=ai.control.ContactDetection.for_force(base.desired_force),
+        contact_detection=ai.control.ContactDetection.for_force(base.task.desired_force),
         faults=ai.simulation.Faults(
             surface_step=ai.simulation.SurfaceStep(start=4.0, duration=0.5, depth=0.003)
         ),
     )
     log = ai.simulate(scenario)
-    normal = scenario.contact.normal
+    normal = scenario.task.contact.normal
     tare = np.asarray(log.metadata["tare"], dtype=float)
     figure, axis = plt.subplots(figsize=(8, 3.4))
     axis.plot(log.t, normal_component(log.h, normal), "k", lw=1.2, label="true force")
     axis.plot(
         log.t, normal_component(log.h_hat - tare, normal), "C0", lw=1.2, label="estimate − tare"
     )
-    axis.axhline(scenario.desired_force, color="0.6", ls=":", lw=0.8)
+    axis.axhline(scenario.task.desired_force, color="0.6", ls=":", lw=0.8)
     axis.fill_between(
         log.t,
         0,

@@ -40,13 +40,14 @@ def main(out: Path) -> None:
             scenario = ai.scenarios.get(name).replace(plant=plant)
             log = ai.simulate(scenario)
             metrics = surface_metrics(log, scenario)
-            path, t = scenario.path, log.t - scenario.free_duration
+            path, t = scenario.task.path, log.t - scenario.free_duration
             sliding = (t >= path.delay) & (t <= path.delay + path.duration)
-            normals = [scenario.contact.normal_at(x) for x in log.x]
+            normals = [scenario.task.contact.normal_at(x) for x in log.x]
             force = (log.h[:, :3] * normals).sum(axis=1)
-            angle = normal_angle_error(scenario.contact, log.x, log.n_hat)
+            angle = normal_angle_error(scenario.task.contact, log.x, log.n_hat)
             metrics["slide_surface_force_error"] = float(
-                abs(force[sliding] - scenario.desired_force).max() / scenario.desired_force
+                abs(force[sliding] - scenario.task.desired_force).max()
+                / scenario.task.desired_force
             )
             metrics["slide_normal_angle_error_deg"] = math.degrees(float(angle[sliding].max()))
             results[name][plant] = metrics

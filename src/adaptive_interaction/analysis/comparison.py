@@ -35,7 +35,7 @@ def conditions(scenario: Scenario, observer_gain: float = OBSERVER_GAIN) -> dict
         raise InvalidArgument("scenario", "a Scenario", type(scenario).__name__)
     observer_gain = positive_scalar("observer_gain", observer_gain)
     base = scenario.replace(observer_gain=observer_gain)
-    payload = 0.25 * scenario.desired_force / scenario.plant_model.gravity_magnitude
+    payload = 0.25 * scenario.task.desired_force / scenario.plant_model.gravity_magnitude
     noise = {"encoder_resolution": 1e-5, "velocity_noise": 1e-3, "seed": 1}
     if scenario.robot.nq != scenario.robot.nv:
         noise["encoder_resolution"] = 0.0
@@ -96,7 +96,7 @@ def save_comparison_figure(
     chosen = labels or tuple(logs)
     figure, axes = plt.subplots(1, len(chosen), figsize=(4.2 * len(chosen), 3.4), sharey=True)
     axes = np.atleast_1d(axes)
-    normal = scenario.contact.normal
+    normal = scenario.task.contact.normal
     for axis, label in zip(axes, chosen, strict=True):
         log = logs[label]
         axis.plot(
@@ -109,7 +109,7 @@ def save_comparison_figure(
         )
         axis.plot(log.t, normal_component(log.h, normal), "k", lw=1.2, label="true")
         axis.plot(log.t, normal_component(log.h_hat, normal), "C0", lw=1.2, label="adaptive ĥ")
-        axis.axhline(scenario.desired_force, color="0.6", lw=0.8, ls=":")
+        axis.axhline(scenario.task.desired_force, color="0.6", lw=0.8, ls=":")
         axis.set_title(label)
         axis.set_xlabel("t [s]")
         axis.grid(alpha=0.3)

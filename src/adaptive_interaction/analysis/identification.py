@@ -53,7 +53,7 @@ def offline_identification(log: Log, scenario: Scenario) -> tuple[OfflineFit, di
     Raises:
         InvalidArgument: The scenario has no free motion.
     """
-    free = scenario.free_motion
+    free = scenario.identification.free_motion
     if free is None:
         raise InvalidArgument(
             "scenario", "a two-phase scenario (with a free motion)", scenario.name

@@ -131,7 +131,7 @@ def true_normals(log: Log, scenario: Scenario) -> FloatArray:
     """The true surface's normal at the tip of each row: (3,) for a plane (the same
     everywhere), (N, 3) for a curved surface (its local normal at ``x``), so the contact
     metrics measure forces along the normal where the tip is, not at the apex."""
-    contact = scenario.contact
+    contact = scenario.task.contact
     if isinstance(contact, ContactPlane):
         return np.asarray(contact.normal)
     return np.array([contact.normal_at(x) for x in log.x])
@@ -204,15 +204,15 @@ def contact_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
         ``task_peak_force``: max ``n·h`` over the task, relative to ``h_d`` (an overshoot or
         a bouncing contact shows here, not in the final window).
     """
-    normal, desired = true_normals(log, scenario), scenario.desired_force
-    final = log.t >= log.t[-1] - scenario.window + 0.5 * scenario.dt
+    normal, desired = true_normals(log, scenario), scenario.task.desired_force
+    final = log.t >= log.t[-1] - scenario.task.window + 0.5 * scenario.dt
     task = log.t >= scenario.free_duration - 0.5 * scenario.dt
     h_n = normal_component(log.h, normal)
     h_hat_n = normal_component(log.h_hat, normal)
     scale = desired if desired > 0 else 1.0
-    contact = scenario.contact
+    contact = scenario.task.contact
     penetration = depths(contact, log.x)
-    expected_depth = scenario.contact.equilibrium_depth(desired)
+    expected_depth = scenario.task.contact.equilibrium_depth(desired)
     tangential_offset = _tangential(log.x - log.x_d, normal)
     joint_error = np.abs(joint_errors(log, scenario))
     touching = np.flatnonzero(task & (h_n > 0))
@@ -340,7 +340,7 @@ def held_out_trajectory(scenario: Scenario) -> ExcitingTrajectory:
     Same region as the identification motion (half its amplitude), other frequencies and
     phases: a fair test of what was identified, without extrapolation.
     """
-    free = scenario.free_motion
+    free = scenario.identification.free_motion
     if free is None:
         raise InvalidArgument("scenario", "a scenario with a free motion", scenario.name)
     amplitude = 0.4
@@ -365,12 +365,12 @@ def identification_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     phases), their ratio ``torque_error_reduction``, and the :func:`excitation` of the
     free-phase reference.
     """
-    if scenario.free_motion is None:
+    if scenario.identification.free_motion is None:
         return {}
     regressor = Regressor(scenario.robot)
     truth = regressor.parameters_of(scenario.plant_model.model)
     end = round(scenario.free_duration / scenario.dt) - 1
-    free = scenario.free_motion
+    free = scenario.identification.free_motion
     held_out = held_out_trajectory(scenario)
     initial = torque_prediction_error(regressor, log.theta_hat[0], truth, held_out)
     identified = torque_prediction_error(regressor, log.theta_hat[end], truth, held_out)
@@ -408,9 +408,9 @@ def estimator_metrics(
     values = getattr(log, estimate)
     if not np.all(np.isfinite(values)):
         raise InvalidArgument(estimate, "a logged estimate (run with observer_gain)", "NaN")
-    normal, desired = scenario.contact.normal, scenario.desired_force
+    normal, desired = scenario.task.contact.normal, scenario.task.desired_force
     error = normal_component(values - log.h, normal)
-    final = log.t >= log.t[-1] - scenario.window + 0.5 * scenario.dt
+    final = log.t >= log.t[-1] - scenario.task.window + 0.5 * scenario.dt
     touching = np.flatnonzero(
         (normal_component(log.h, normal) > 0) & (log.t >= scenario.free_duration)
     )
@@ -435,13 +435,15 @@ def all_metrics(log: Log, scenario: Scenario) -> dict[str, Any]:
     """Contact and identification metrics together, with the run's identity (and, with
     a normal estimate or a curved surface, :func:`~.surface_metrics.surface_metrics`)."""
     surface: dict[str, float] = {}
-    if scenario.normal_estimation is not None or not isinstance(scenario.contact, ContactPlane):
+    if scenario.task.normal_estimation is not None or not isinstance(
+        scenario.task.contact, ContactPlane
+    ):
         surface = surface_metrics(log, scenario)
     return {
         "scenario": scenario.name,
         "robot": scenario.robot.name,
-        "desired_force": scenario.desired_force,
-        "contact_stiffness": scenario.contact.stiffness,
+        "desired_force": scenario.task.desired_force,
+        "contact_stiffness": scenario.task.contact.stiffness,
         **contact_metrics(log, scenario),
         **identification_metrics(log, scenario),
         **surface,
@@ -452,7 +454,7 @@ def _sliding_metrics(
     log: Log, scenario: Scenario, final: np.ndarray, scale: float
 ) -> dict[str, float]:
     """The estimate's errors while the path slides and, tangentially, in the hold."""
-    normal, path = true_normals(log, scenario), scenario.path
+    normal, path = true_normals(log, scenario), scenario.task.path
     task_time = log.t - scenario.free_duration
     sliding = (task_time > path.delay) & (task_time < path.delay + path.duration)
     error = log.h_hat[:, :3] - log.h[:, :3]

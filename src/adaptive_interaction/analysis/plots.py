@@ -27,8 +27,8 @@ def _task_time(log: Log, scenario: Scenario) -> np.ndarray:
 
 def _tangent(scenario: Scenario) -> np.ndarray:
     """Unit direction of the path in the surface (the tangential axis of Figs. 3 and 5)."""
-    n = scenario.contact.normal
-    direction = scenario.path.end - scenario.path.start
+    n = scenario.task.contact.normal
+    direction = scenario.task.path.end - scenario.task.path.start
     direction = direction - (direction @ n) * n
     norm = np.linalg.norm(direction)
     if norm < 1e-12:
@@ -51,7 +51,7 @@ def normal_force_figure(log: Log, scenario: Scenario) -> Figure:
     ax.plot(t, estimate, "--", label=r"estimated $n^T \hat h$", lw=1.6)
     # The axes fit the forces; a band wider than them (the drives' bound on the paper
     # arm: ±43 N about 0.8 N) is cut, and its label says how wide it is.
-    low, high = _force_range(true, estimate, scenario.desired_force)
+    low, high = _force_range(true, estimate, scenario.task.desired_force)
     stiction = normal_component(np.abs(log.h_bound), np.abs(n))
     total = stiction + normal_component(np.abs(log.h_model_bound), np.abs(n))
     if np.any(stiction > 0):
@@ -66,7 +66,7 @@ def normal_force_figure(log: Log, scenario: Scenario) -> Figure:
         label = "model and drives bound (3σ)" + (" + stiction" if np.any(stiction > 0) else "")
         label += _cut(estimate, total, low, high)
         ax.fill_between(t, estimate - total, estimate + total, alpha=0.12, label=label)
-    ax.axhline(scenario.desired_force, color="k", lw=0.8, ls=":", label="desired $h_d$")
+    ax.axhline(scenario.task.desired_force, color="k", lw=0.8, ls=":", label="desired $h_d$")
     ax.set_ylim(low, high)
     ax.set(
         xlabel="time from task start [s]",
@@ -164,14 +164,14 @@ def trajectory_figure(log: Log, scenario: Scenario) -> Figure:
     tangent = _tangent(scenario)
     t = _task_time(log, scenario)
     task = t >= 0
-    x0 = scenario.contact.point
-    depth = depths(scenario.contact, log.x)
-    depth_d = depths(scenario.contact, log.x_d)
+    x0 = scenario.task.contact.point
+    depth = depths(scenario.task.contact, log.x)
+    depth_d = depths(scenario.task.contact, log.x_d)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5.4), sharex=True, layout="constrained")
     top.plot(t[task], 1e3 * depth[task], label="tip", lw=2)
     top.plot(t[task], 1e3 * depth_d[task], "--", label="reference incl. force loop", lw=1.6)
     top.axhline(
-        1e3 * scenario.contact.equilibrium_depth(scenario.desired_force),
+        1e3 * scenario.task.contact.equilibrium_depth(scenario.task.desired_force),
         color="k",
         lw=0.8,
         ls=":",
@@ -193,7 +193,7 @@ def comparison_figure(runs: dict[str, tuple[Log, Scenario]]) -> Figure:
     """Normal force estimate against the true force, for several runs of one task."""
     fig, ax = plt.subplots(figsize=(7, 3.8), layout="constrained")
     for i, (label, (log, scenario)) in enumerate(runs.items()):
-        n = scenario.contact.normal
+        n = scenario.task.contact.normal
         t = _task_time(log, scenario)
         task = t >= 0
         color = f"C{i}"
@@ -209,7 +209,7 @@ def comparison_figure(runs: dict[str, tuple[Log, Scenario]]) -> Figure:
             label=f"{label}: estimated",
         )
     first = next(iter(runs.values()))[1]
-    ax.axhline(first.desired_force, color="k", lw=0.8, ls=":", label="desired")
+    ax.axhline(first.task.desired_force, color="k", lw=0.8, ls=":", label="desired")
     ax.set(
         xlabel="time from task start [s]",
         ylabel="normal force [N]",
@@ -237,14 +237,16 @@ def excitation_figure(log: Log, scenario: Scenario) -> Figure:
     bottom.plot(t, log.wrench_excitation[:, 0], "C1", label="(18): wrench components")
     bottom.set(ylabel="excited combinations", xlabel="time from task start [s]")
     bottom.grid(alpha=0.3)
-    if scenario.free_motion is not None:
+    if scenario.identification.free_motion is not None:
         for axis in (top, bottom):
-            end = scenario.free_motion.duration - scenario.free_duration
+            end = scenario.identification.free_motion.duration - scenario.free_duration
             axis.axvline(end, color="0.5", ls=":", lw=1, label="free motion ends")
     # Outside the axes: inside, the legend covered the curves.
     for axis in (top, bottom):
         axis.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)
-    fig.suptitle(f"{scenario.name}: persistent excitation (window {scenario.excitation_window} s)")
+    fig.suptitle(
+        f"{scenario.name}: persistent excitation (window {scenario.estimation.excitation_window} s)"
+    )
     return fig
 
 
@@ -252,11 +254,11 @@ def normal_angle_figure(log: Log, scenario: Scenario) -> Figure:
     """The normal estimate: the angle between ``n̂`` and the true surface's
     normal at the tip, against time, with the 2° target."""
     t = _task_time(log, scenario)
-    angle = np.degrees(normal_angle_error(scenario.contact, log.x, log.n_hat))
+    angle = np.degrees(normal_angle_error(scenario.task.contact, log.x, log.n_hat))
     fig, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
     ax.semilogy(t, np.maximum(angle, 1e-4), lw=1.8, label=r"$\angle(\hat n, n)$")
     ax.axhline(2.0, color="k", lw=0.8, ls=":", label="2° target")
-    path = scenario.path
+    path = scenario.task.path
     ax.axvspan(path.delay, path.delay + path.duration, color="0.9", label="path moves")
     ax.set(
         xlabel="time from task start [s]",
@@ -323,7 +325,7 @@ def save_figures(log: Log, scenario: Scenario, directory: str | Path) -> list[Pa
     figures = dict(FIGURES)
     if not np.all(np.isnan(log.excitation)):
         figures["excitation"] = excitation_figure
-    if scenario.normal_estimation is not None:
+    if scenario.task.normal_estimation is not None:
         figures["normal_angle_error"] = normal_angle_figure
     if np.any(log.theta_hat[-1] != log.theta_hat[0]):  # the run adapted or fitted π̂
         figures["parameters"] = parameters_figure

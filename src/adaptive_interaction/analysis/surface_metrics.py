@@ -56,10 +56,10 @@ def surface_metrics(log: Log, scenario: Scenario) -> dict[str, float]:
     (the first step with ``n(x)·h > 0``; NaN if the tip never touched, then also the final
     force error is 1: no force).
     """
-    surface, desired = scenario.contact, scenario.desired_force
+    surface, desired = scenario.task.contact, scenario.task.desired_force
     scale = desired if desired > 0 else 1.0
-    final = log.t >= log.t[-1] - scenario.window + 0.5 * scenario.dt
-    path = np.array([scenario.path.sample(t - scenario.free_duration)[0] for t in log.t])
+    final = log.t >= log.t[-1] - scenario.task.window + 0.5 * scenario.dt
+    path = np.array([scenario.task.path.sample(t - scenario.free_duration)[0] for t in log.t])
     normals = np.array([surface.normal_at(x) for x in log.x])
     force = np.einsum("ij,ij->i", log.h[:, :3], normals)
     angle = normal_angle_error(surface, log.x, log.n_hat)

@@ -154,7 +154,7 @@ def default_safeguards(scenario: Scenario) -> Safeguards:
     """
     return Safeguards.recommended(
         Regressor(scenario.robot),
-        max_force=10.0 * scenario.desired_force + 10.0,
+        max_force=10.0 * scenario.task.desired_force + 10.0,
         leakage=1e-3,
     )
 
@@ -172,8 +172,8 @@ def apply_variant(
     regressor = Regressor(scenario.robot)
     initial = (
         regressor.true_parameters()
-        if scenario.initial_parameters is None
-        else np.array(scenario.initial_parameters, dtype=float)
+        if scenario.estimation.initial_parameters is None
+        else np.array(scenario.estimation.initial_parameters, dtype=float)
     )
     n_bodies = regressor.n_inertial // 10
     scale = 1.0 + variant.model_error * rng.uniform(-1.0, 1.0, n_bodies)
@@ -201,9 +201,9 @@ def apply_variant(
         "torque_accuracy": variant.drive_error / math.sqrt(3.0),
         "seed": variant.seed,
         "faults": faults,
-        "contact_detection": ContactDetection.for_force(scenario.desired_force),
+        "contact_detection": ContactDetection.for_force(scenario.task.desired_force),
         "safeguards": None,
-        "plant": scenario.plant if plant is None else plant,
+        "plant": scenario.physics.plant if plant is None else plant,
     }
     perturbed = scenario.replace(**changes)
     if safeguards:
@@ -219,8 +219,8 @@ def _variant_faults(scenario: Scenario, variant: Variant, drive_gains: FloatArra
     """The faults of ``variant`` in ``scenario``'s task: delay, jitter, stiffness, the
     contact loss and payload placed in the task, saturation, the drives' gains."""
     task_start = scenario.free_duration
-    task = scenario.task_duration
-    depth = 3.0 * scenario.desired_force / scenario.contact.stiffness
+    task = scenario.task.task_duration
+    depth = 3.0 * scenario.task.desired_force / scenario.task.contact.stiffness
     return Faults(
         measurement_delay=variant.measurement_delay,
         rate_jitter=variant.rate_jitter,
@@ -230,7 +230,7 @@ def _variant_faults(scenario: Scenario, variant: Variant, drive_gains: FloatArra
         else None,
         payload_change=PayloadChange(
             task_start + 0.3 * task,
-            variant.payload * scenario.desired_force / scenario.plant_model.gravity_magnitude,
+            variant.payload * scenario.task.desired_force / scenario.plant_model.gravity_magnitude,
         )
         if variant.payload > 0.0
         else None,
@@ -271,14 +271,14 @@ def run_variant(
     metrics = contact_metrics(log, scenario)
     # The force the loop regulates is the tared estimate ĥ − b (see contact_detection).
     tare = np.asarray(log.metadata.get("tare") or np.zeros(6), dtype=float)
-    normal = scenario.contact.normal
-    final = log.t >= log.t[-1] - scenario.window
+    normal = scenario.task.contact.normal
+    final = log.t >= log.t[-1] - scenario.task.window
     normal_error = (log.h_hat[final, :3] - tare[:3] - log.h[final, :3]) @ normal
-    estimate_error = float(np.mean(np.abs(normal_error)) / scenario.desired_force)
+    estimate_error = float(np.mean(np.abs(normal_error)) / scenario.task.desired_force)
     # The bound is of the estimate's bias: the mean over the window against it.
-    bias = abs(float(np.mean(normal_error))) / scenario.desired_force
+    bias = abs(float(np.mean(normal_error))) / scenario.task.desired_force
     touching = np.flatnonzero(log.in_contact & (log.t >= scenario.free_duration))
-    error_bound = metrics["final_error_bound"] / scenario.desired_force
+    error_bound = metrics["final_error_bound"] / scenario.task.desired_force
     outcome.update(
         final_force_error=metrics["final_force_error"],
         final_estimate_error=estimate_error,

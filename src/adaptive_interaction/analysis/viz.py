@@ -154,7 +154,9 @@ class SceneView:
         self.period = 1.0 / positive_scalar("rate", rate)
         if force_scale is None:
             force = (
-                scenario.desired_force if scenario is not None and scenario.desired_force else 5.0
+                scenario.task.desired_force
+                if scenario is not None and scenario.task.desired_force
+                else 5.0
             )
             force_scale = 0.1 / force  # the set point draws 10 cm long
         self.force_scale = positive_scalar("force_scale", force_scale)
@@ -180,7 +182,7 @@ class SceneView:
         self.estimate_node = f"forces/estimated_force_yellow_{scale_label}"
         side = np.array([1.0, 0.0, 0.0])
         if scenario is not None:
-            direction = scenario.path.end - scenario.path.start
+            direction = scenario.task.path.end - scenario.task.path.start
             if np.linalg.norm(direction) > 1e-9:
                 side = direction / np.linalg.norm(direction)
         self._estimate_offset = ARROW_SPACING * side
@@ -196,9 +198,9 @@ class SceneView:
         g, vis = self._geometry, self.viewer
         scenario = self.scenario
         if scenario is not None:
-            n, center = scenario.contact.normal, scenario.contact.point.copy()
-            middle = 0.5 * (scenario.path.start + scenario.path.end)
-            center = middle + (scenario.contact.point - middle) @ n * n
+            n, center = scenario.task.contact.normal, scenario.task.contact.point.copy()
+            middle = 0.5 * (scenario.task.path.start + scenario.task.path.end)
+            center = middle + (scenario.task.contact.point - middle) @ n * n
             z = -n
             helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
             x = np.cross(helper, z)
@@ -208,7 +210,7 @@ class SceneView:
             T[:3, 3] = center + 0.01 * n  # the slab's top face is the surface
             vis["surface"].set_object(g.Box([0.6, 0.6, 0.02]), self._material(0x99AACC, 0.45))
             vis["surface"].set_transform(T)
-            path = np.stack([scenario.path.start, scenario.path.end]).T
+            path = np.stack([scenario.task.path.start, scenario.task.path.end]).T
             vis["desired path"].set_object(
                 g.Line(g.PointsGeometry(path), g.LineBasicMaterial(color=PATH_COLOR, linewidth=3))
             )
@@ -226,7 +228,7 @@ class SceneView:
     def _aim_camera(self) -> None:
         """Orbit about the middle of the path (or the tip), seen from the front-left side."""
         if self.scenario is not None:
-            target = 0.5 * (self.scenario.path.start + self.scenario.path.end)
+            target = 0.5 * (self.scenario.task.path.start + self.scenario.task.path.end)
         else:
             target = self._tip_position(self.robot.reference_posture)
         # Halfway to the base horizontally, at the height of the task: the arm is in view.
@@ -235,13 +237,13 @@ class SceneView:
         if self.robot.nv >= 6 and self.scenario is not None:
             # Spatial arms: look across the path from beyond the tool, so the arrows (3 and
             # 6 cm along the path) stand side by side.
-            along = self.scenario.path.end - self.scenario.path.start
+            along = self.scenario.task.path.end - self.scenario.task.path.start
             along[2] = 0.0
             along = along / max(float(np.linalg.norm(along)), 1e-9)
             across = np.cross([0.0, 0.0, 1.0], along)
             if across @ target < 0:
                 across = -across
-            target = 0.5 * (self.scenario.path.start + self.scenario.path.end)
+            target = 0.5 * (self.scenario.task.path.start + self.scenario.task.path.end)
             target[2] += 0.15
             offset = 0.9 * across - 0.25 * along + np.array([0.0, 0.0, 0.35])
         self.viewer["/Cameras/default"].set_transform(_translation(target))

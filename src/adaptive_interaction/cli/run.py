@@ -147,7 +147,7 @@ def run(
     log = _simulate(scenario, show_progress, out=out) if log is None else log
     robot = scenario.robot
     metrics = {
-        "plant": scenario.plant,
+        "plant": scenario.physics.plant,
         "arm": {
             "name": robot.name,
             "tip_frame": robot.tip_frame,
@@ -176,7 +176,9 @@ def run(
         if note:
             print(note)
     print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
-    if scenario.free_motion is not None:  # a two-phase run: the identified model, offline fit
+    if (
+        scenario.identification.free_motion is not None
+    ):  # a two-phase run: the identified model, offline fit
         try:
             metrics["offline_identification"] = _identified_model(log, scenario, out)
         except AdaptiveInteractionError as error:  # e.g. too short a motion to fit
@@ -197,9 +199,9 @@ def _comparison_runs(
     metrics added under ``metrics["variants"]``. They face what this run faced: its
     engine, drives and stated accuracy."""
     conditions = {
-        "plant": scenario.plant,
+        "plant": scenario.physics.plant,
         "faults": scenario.faults,
-        "torque_accuracy": scenario.torque_accuracy,
+        "torque_accuracy": scenario.estimation.torque_accuracy,
     }
     variants = {label: v.replace(**conditions) for label, v in scenarios.variants(scenario).items()}
     if not variants:
@@ -209,7 +211,10 @@ def _comparison_runs(
     for label, variant in variants.items():
         variant_log = _simulate(variant, show_progress)
         runs[label] = (variant_log, variant)
-        metrics["variants"][label] = {"plant": variant.plant, **all_metrics(variant_log, variant)}
+        metrics["variants"][label] = {
+            "plant": variant.physics.plant,
+            **all_metrics(variant_log, variant),
+        }
     return runs
 
 

@@ -156,8 +156,10 @@ def franka_task(
         stiffness,
         duration,
     )
-    assert task.initial_guess is not None
-    gains = task_gains(robot, task.initial_guess, 1.0 / task.dt, task.wrench, stiffness)
+    assert task.task.initial_guess is not None
+    gains = task_gains(
+        robot, task.task.initial_guess, 1.0 / task.dt, task.estimation.wrench, stiffness
+    )
     detection = ContactDetection.for_force(
         desired_force, start_clearance=START_CLEARANCE, approach_speed=APPROACH_SPEED
     )
@@ -208,7 +210,10 @@ def identified_first(task: Scenario, seed: int = 0) -> Scenario:
     :data:`IDENTIFICATION_POSTURE` (:func:`~adaptive_interaction.reference.
     optimal_exciting_trajectory`: a minute or two), the approach to the task timed for a
     peak joint speed of :data:`APPROACH_JOINT_SPEED`."""
-    surface = (np.asarray(task.contact.point, dtype=float), np.asarray(task.contact.normal))
+    surface = (
+        np.asarray(task.task.contact.point, dtype=float),
+        np.asarray(task.task.contact.normal),
+    )
     motion, _ = optimal_exciting_trajectory(
         task.robot,
         np.array(IDENTIFICATION_POSTURE),
@@ -218,8 +223,8 @@ def identified_first(task: Scenario, seed: int = 0) -> Scenario:
         surface=surface,
         seed=seed,
     )
-    assert task.initial_guess is not None
-    distance = float(np.max(np.abs(motion.final_posture - task.initial_guess)))
+    assert task.task.initial_guess is not None
+    distance = float(np.max(np.abs(motion.final_posture - task.task.initial_guess)))
     # Two quintic moves (through the pre-contact pose) share the approach's duration.
     approach = max(3.0, 2.0 * QUINTIC_PEAK * distance / APPROACH_JOINT_SPEED)
     return identification_first(task, motion=motion).replace(approach_duration=approach)

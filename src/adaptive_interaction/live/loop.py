@@ -91,7 +91,7 @@ def default_guards(schedule: PhaseSchedule, scenario: Scenario, tracker: Tracker
     the approach after it), and a joint speed of 1 rad/s or 1.25 times the free stage's
     fastest, whichever is more."""
     times = np.linspace(0.0, scenario.duration, 200)
-    points = [scenario.path.sample(t)[0] for t in times]
+    points = [scenario.task.path.sample(t)[0] for t in times]
     speed = GUARD_JOINT_SPEED
     stage = schedule.free
     if stage is not None:
@@ -175,10 +175,10 @@ class LiveLoop:
         self.stream = LogStream(folder, sizes, meta)
         self._columns = {name: self.stream.rows[name] for name in self.stream.dtype.names or ()}
         self._columns["h"][:] = np.nan  # no true force on a robot (a simulator's is merged in)
-        free = scenario.free_motion
+        free = scenario.identification.free_motion
         self._fit_rows = (
             {key: np.zeros((self.steps, robot.nv)) for key in ("q", "dq", "tau", "ddq_d")}
-            if scenario.batch_fit and free is not None
+            if scenario.identification.batch_fit and free is not None
             else None
         )
         self._fit_pending = False
@@ -329,7 +329,7 @@ class LiveLoop:
         # The rows of the motion: not this cycle's, the approach's first (as simulate).
         end = self.k - 1
         rows = {**{key: value[:end] for key, value in self._fit_rows.items()}, "t": records["t"]}
-        accuracy = self.scenario.torque_accuracy
+        accuracy = self.scenario.estimation.torque_accuracy
         identification, samples = batch_identification(self.ctrl, rows, end, accuracy)
         if identification.drive_gains is not None:
             self.drives = DriveCompensation(identification.drive_gains)

@@ -112,7 +112,10 @@ def _run(
         robot = franka_robot(urdf, EndEffector.of_state(state), joints=joints)
         check_against_libfranka(robot, np.array(state.q), *connection.libfranka_model(state))
         task = franka_task(
-            robot, shaped.desired_force, shaped.contact.stiffness, shaped.task.task_duration
+            robot,
+            shaped.task.desired_force,
+            shaped.task.contact.stiffness,
+            shaped.task.task_duration,
         )
         if identify:
             task = identified_first(task)
@@ -151,7 +154,7 @@ def start_above(task: Scenario) -> FloatArray:
     start = task_start_configuration(task, tracker)
     for height in SIM_START_HEIGHTS:
         try:
-            return tracker.solve(start, task.path.start - height * task.task.known_normal)
+            return tracker.solve(start, task.task.path.start - height * task.task.known_normal)
         except UnreachableTarget:
             continue
     return start
@@ -159,7 +162,7 @@ def start_above(task: Scenario) -> FloatArray:
 
 def table_center(task: Scenario) -> FloatArray:
     """The table's top under the task's path: the path's mean point, at the surface."""
-    points = np.array([task.path.sample(t)[0] for t in np.linspace(0.0, task.duration, 50)])
+    points = np.array([task.task.path.sample(t)[0] for t in np.linspace(0.0, task.duration, 50)])
     center = points.mean(axis=0)
     normal = task.task.known_normal
-    return center - float((center - task.contact.point) @ normal) * normal
+    return center - float((center - task.task.contact.point) @ normal) * normal

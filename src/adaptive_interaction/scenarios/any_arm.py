@@ -119,32 +119,32 @@ def arm_task(
     if reach.position_rank == 3 and robot.nv >= 6:
         try:  # the registered arms' task, where its fixed sizes fit the arm
             scenario = table_scenario(robot, name, desired_force, stiffness)
-            assert scenario.initial_guess is not None
-            orientation = scenario.tool_orientation
+            assert scenario.task.initial_guess is not None
+            orientation = scenario.task.tool_orientation
             _stroke_fits(
                 robot,
                 ClosedLoopIK(robot, orientation),
                 lambda posture: ClosedLoopIK(robot, orientation, posture=posture),
-                scenario.initial_guess,
-                scenario.path.start,
-                scenario.path.end,
-                press_depth(desired_force, stiffness) * scenario.contact.normal,
+                scenario.task.initial_guess,
+                scenario.task.path.start,
+                scenario.task.path.end,
+                press_depth(desired_force, stiffness) * scenario.task.contact.normal,
             )
             # At 1 kHz only: where that is too slow, the search below finds a start that
             # is fast enough at 1 kHz, or the lowest rate that is.
-            q_start, normal = scenario.initial_guess, scenario.contact.normal
+            q_start, normal = scenario.task.initial_guess, scenario.task.contact.normal
             wrench = task_wrench(robot, 2)
             fast = builds_fast(robot, q_start, wrench, stiffness, wrench.index("fz"))
             holds = holds_itself(robot, q_start)
             if fast and holds and resolves_contact(robot, q_start, normal, stiffness, 1000.0):
-                n, start = scenario.contact.normal, scenario.path.start
+                n, start = scenario.task.contact.normal, scenario.task.path.start
                 surface = ContactPlane(n, start + gap(desired_force, stiffness) * n, stiffness)
                 # The table tasks' K_h (1e-3) suits their 5000 N/m; another surface gets
                 # the rule's (a 1e5 N/m surface with 1e-3 built the force at 0.1 /s).
                 gains = (
                     scenario.gains
                     if stiffness == TABLE_STIFFNESS
-                    else task_gains(robot, scenario.initial_guess, 1000.0, None, stiffness)
+                    else task_gains(robot, scenario.task.initial_guess, 1000.0, None, stiffness)
                 )
                 return scenario.replace(
                     task_duration=task_duration,

@@ -58,7 +58,9 @@ def cache_path(name: str) -> Path:
 
 def surface_of(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
     """``(point, normal)`` of the scenario's contact plane (normal into the surface)."""
-    return np.asarray(scenario.contact.point, float), np.asarray(scenario.contact.normal, float)
+    return np.asarray(scenario.task.contact.point, float), np.asarray(
+        scenario.task.contact.normal, float
+    )
 
 
 def load_record(name: str) -> dict[str, Any]:

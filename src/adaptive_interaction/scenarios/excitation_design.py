@@ -55,7 +55,7 @@ def random_motion_scenario(name: str) -> Scenario:
 def optimise(name: str, seed: int = 0) -> dict[str, Any]:
     """Optimise the identification motion of scenario ``name`` about its posture today."""
     scenario = random_motion_scenario(name)
-    free = scenario.free_motion
+    free = scenario.identification.free_motion
     if not isinstance(free, ExcitingTrajectory):
         raise InvalidArgument("name", "a scenario with an exciting free motion", name)
     robot = scenario.robot

@@ -96,7 +96,7 @@ def _identifying(base: Scenario, free: ExcitingTrajectory, rate: float, weighted
     # under encoder noise law (8) drifts (the noise in Y correlates with the noise in σ),
     # and on the xArm7 it diverged at t ≈ 7.9 s from 3e-4 rad/s on without the box.
     safeguards = Safeguards.recommended(
-        Regressor(robot), max_force=10.0 * base.desired_force + 10.0
+        Regressor(robot), max_force=10.0 * base.task.desired_force + 10.0
     )
     return base.replace(
         free_motion=free,
@@ -105,8 +105,8 @@ def _identifying(base: Scenario, free: ExcitingTrajectory, rate: float, weighted
         safeguards=safeguards,
         initial_parameters=safeguards.in_box(
             Regressor(robot).true_parameters()
-            if base.initial_parameters is None
-            else base.initial_parameters
+            if base.estimation.initial_parameters is None
+            else base.estimation.initial_parameters
         ),
         gains=Gains(k_d=gains.k_d, lam=gains.lam, k_pi=k_pi, k_h=gains.k_h),
     )
@@ -171,10 +171,10 @@ def identification_first(
         InvalidArgument: Not a plane task, or no identification posture is reachable.
     """
     check_type("task", task, Scenario)
-    check_type("task.contact", task.contact, ContactPlane)
+    check_type("task.contact", task.task.contact, ContactPlane)
     positive_scalar("payload", payload, allow_zero=True)
     duration = positive_scalar("duration", duration)
-    if task.initial_guess is None:
+    if task.task.initial_guess is None:
         raise InvalidArgument("task", "a task with an initial_guess", "None")
     check_type("motion", motion, (ExcitingTrajectory, type(None)))
     if motion is None:
@@ -218,15 +218,15 @@ def first_motion(
     path's start (:func:`~.motion_cache.designed_motion`; ``progress(done, total)`` while
     it is designed)."""
     check_type("task", task, Scenario)
-    check_type("task.contact", task.contact, ContactPlane)
+    check_type("task.contact", task.task.contact, ContactPlane)
     check_type("limits", limits, (ExcitationLimits, type(None)))
     duration = positive_scalar("duration", duration)
-    if task.initial_guess is None:
+    if task.task.initial_guess is None:
         raise InvalidArgument("task", "a task with an initial_guess", "None")
     robot = task.robot
     reach = arm_reach(robot)
     height = min(FIRST_CLEARANCE, FIRST_CLEARANCE_OF_REACH * reach.reach)
-    normal = np.asarray(task.contact.normal, dtype=float)
+    normal = np.asarray(task.task.contact.normal, dtype=float)
     return designed_motion(
         robot,
         _posture_above(task, reach.base, height, limits or ExcitationLimits()),
@@ -234,7 +234,7 @@ def first_motion(
         harmonics=OPTIMAL_HARMONICS,
         base_frequency=4.0 * np.pi / duration,  # two periods in the window, as the cache
         limits=limits,
-        surface=(np.asarray(task.contact.point, dtype=float), normal),
+        surface=(np.asarray(task.task.contact.point, dtype=float), normal),
         seed=seed,
         cache=cache,
         progress=progress,
@@ -260,17 +260,17 @@ def _posture_above(
     end has no room to move) and every drive holding the arm there with its share of the
     effort."""
     tracker = build_tracker(task)
-    assert task.initial_guess is not None
-    normal = np.asarray(task.contact.normal, dtype=float)
-    toward_base = base - task.path.start
+    assert task.task.initial_guess is not None
+    normal = np.asarray(task.task.contact.normal, dtype=float)
+    toward_base = base - task.task.path.start
     toward_base -= (toward_base @ normal) * normal  # along the surface
     reasons = []  # the last try's reason at each pull
     for pull in POSTURE_PULLS:
-        start = task.path.start + pull * toward_base
+        start = task.task.path.start + pull * toward_base
         for k in range(POSTURE_TRIES):
             target = start - height * 0.5**k * normal
             try:
-                q = tracker.solve(task.initial_guess, target)
+                q = tracker.solve(task.task.initial_guess, target)
             except UnreachableTarget as unreachable:
                 reason = str(unreachable)
                 continue

@@ -65,10 +65,12 @@ def table_identification_scenario(
     ``<robot>-table-adaptive-random``.
     """
     base = table_scenario(robot)
-    ik = ClosedLoopIK(robot, base.tool_orientation, posture=base.initial_guess)
-    if base.initial_guess is None:  # pragma: no cover - table_scenario always sets it
-        raise UnreachableTarget(0.0, base.path.start, 0.0, "no start pose for the table task")
-    above = ik.solve(base.initial_guess, base.path.start + np.array([0.0, 0.0, TABLE_CLEARANCE]))
+    ik = ClosedLoopIK(robot, base.task.tool_orientation, posture=base.task.initial_guess)
+    if base.task.initial_guess is None:  # pragma: no cover - table_scenario always sets it
+        raise UnreachableTarget(0.0, base.task.path.start, 0.0, "no start pose for the table task")
+    above = ik.solve(
+        base.task.initial_guess, base.task.path.start + np.array([0.0, 0.0, TABLE_CLEARANCE])
+    )
     regressor = Regressor(robot)
     limits = [
         (robot.model.joints[j].idx_q)
@@ -90,11 +92,11 @@ def table_identification_scenario(
         samples = [free.sample(t) for t in np.linspace(0.0, free.duration, 3000)]
         heights = [ik.tip_position(q)[2] for q, _, _ in samples[::5]]
         inside = all(lower[i] <= q[i] <= upper[i] for q, _, _ in samples[::5] for i in limits)
-        if inside and min(heights) > base.contact.point[2] + 0.03:
+        if inside and min(heights) > base.task.contact.point[2] + 0.03:
             break
         amplitude *= 0.7
     else:  # pragma: no cover - every registered arm finds a motion
-        raise UnreachableTarget(0.0, base.path.start, amplitude, "no safe exciting motion")
+        raise UnreachableTarget(0.0, base.task.path.start, amplitude, "no safe exciting motion")
     # Weighted by (K_D + F)⁻¹: the tracking error that drives law (8) settles at
     # σ ≈ −(K_D + F)⁻¹ Y π̃, so with per-joint K_D this is the matrix that sets the speed of
     # each direction, and K_π = M_w / rate makes all excited directions converge at `rate`

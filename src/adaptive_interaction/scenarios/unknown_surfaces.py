@@ -104,16 +104,18 @@ def paper_unknown_slope() -> Scenario:
     paper's surface point below the path start; vertical prior."""
     base = paper()
     normal = tilted(VERTICAL, np.array([0.0, -1.0, 0.0]), SLOPE_TILT)  # rises along +x
-    start = base.path.start
-    surface = ContactPlane(normal, (start[0], 0.0, base.contact.point[2]), base.contact.stiffness)
-    path, duration = _settled(base.path)
+    start = base.task.path.start
+    surface = ContactPlane(
+        normal, (start[0], 0.0, base.task.contact.point[2]), base.task.contact.stiffness
+    )
+    path, duration = _settled(base.task.path)
     return base.replace(
         name="paper-unknown-slope",
         description=description("paper-unknown-slope"),
         contact=surface,
         path=path,
         task_duration=duration,
-        normal_estimation=normal_estimation(base.desired_force, PAPER_NORMAL_TIME_CONSTANT),
+        normal_estimation=normal_estimation(base.task.desired_force, PAPER_NORMAL_TIME_CONSTANT),
     )
 
 
@@ -126,9 +128,11 @@ def panda_unknown_table() -> Scenario:
     axis at :data:`TABLE_TILT_AZIMUTH`, through the table's point below the path start."""
     base = table_scenario(load_robot("panda"), name="panda-unknown-table")
     axis = np.array([math.cos(TABLE_TILT_AZIMUTH), math.sin(TABLE_TILT_AZIMUTH), 0.0])
-    below_start = base.path.start - np.array([0.0, 0.0, TABLE_GAP])
-    surface = ContactPlane(tilted(VERTICAL, axis, TABLE_TILT), below_start, base.contact.stiffness)
-    path, duration = _settled(base.path)
+    below_start = base.task.path.start - np.array([0.0, 0.0, TABLE_GAP])
+    surface = ContactPlane(
+        tilted(VERTICAL, axis, TABLE_TILT), below_start, base.task.contact.stiffness
+    )
+    path, duration = _settled(base.task.path)
     return base.replace(
         description=description("panda-unknown-table"),
         contact=surface,
@@ -146,10 +150,10 @@ def panda_sphere() -> Scenario:
     """The Panda's table stroke over a sphere of radius :data:`SPHERE_RADIUS` whose top is
     ``TABLE_GAP`` below the stroke's middle; the tip follows the stroke's projection."""
     base = table_scenario(load_robot("panda"), name="panda-sphere")
-    middle = 0.5 * (base.path.start + base.path.end)
+    middle = 0.5 * (base.task.path.start + base.task.path.end)
     center = middle - np.array([0.0, 0.0, SPHERE_RADIUS + TABLE_GAP])
-    sphere = ContactSphere(center, SPHERE_RADIUS, base.contact.stiffness)
-    path, duration = _settled(base.path, SPHERE_STROKE_DURATION)
+    sphere = ContactSphere(center, SPHERE_RADIUS, base.task.contact.stiffness)
+    path, duration = _settled(base.task.path, SPHERE_STROKE_DURATION)
     return base.replace(
         description=description("panda-sphere"),
         contact=sphere,

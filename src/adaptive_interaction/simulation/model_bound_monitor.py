@@ -52,13 +52,16 @@ class ModelBoundMonitor:
             size = BaseParameters.of(regressor).n_base
             prior = (
                 self._prior_covariance()
-                if scenario.model_uncertainty > 0.0
+                if scenario.estimation.model_uncertainty > 0.0
                 else np.zeros((size, size))
             )
-            accuracy = scenario.torque_accuracy
+            accuracy = scenario.estimation.torque_accuracy
             if accuracy > 0.0:
                 self._model = (augmented_covariance(prior, accuracy**2 * np.eye(ctrl.nv)), 0)
-            elif scenario.model_uncertainty > 0.0 or scenario.encoder_resolution > 0.0:
+            elif (
+                scenario.estimation.model_uncertainty > 0.0
+                or scenario.sensing.encoder_resolution > 0.0
+            ):
                 self._model = (prior, 0)  # (zero: the resolution's term alone)
 
     def _prior_covariance(self) -> FloatArray:
@@ -68,7 +71,7 @@ class ModelBoundMonitor:
             BaseParameters.of(regressor),
             self.ctrl.theta_hat,
             regressor.n_inertial,
-            self.scenario.model_uncertainty,
+            self.scenario.estimation.model_uncertainty,
         )
 
     def identified(self, identification: Identification, k: int) -> None:
@@ -78,15 +81,16 @@ class ModelBoundMonitor:
         if deviation is not None and not identification.drives_identified:
             gains = identification.fitted_drive_gains
             assert gains is not None  # (fitted whenever a deviation is)
+            accuracy = self.scenario.estimation.torque_accuracy
             warnings.warn(
                 DriveGainsUnidentified(
                     f"{self.scenario.name}: the free motion does not determine the drives' "
                     f"gains: fitted {np.array2string(gains, precision=3)} with standard "
                     f"deviations {np.array2string(deviation, precision=3)}, against a stated "
-                    f"torque_accuracy of {self.scenario.torque_accuracy:.3g} (identified: "
-                    "each known to half of it and within 4 times it of 1). The run keeps "
-                    "the drives as exact and bounds the estimate by that accuracy; "
-                    + _drive_advice(deviation, gains, self.scenario.torque_accuracy)
+                    f"torque_accuracy of {accuracy:.3g} (identified: each known to half of it "
+                    "and within 4 times it of 1). The run keeps the drives as exact and "
+                    "bounds the estimate by that accuracy; "
+                    + _drive_advice(deviation, gains, accuracy)
                 ),
                 stacklevel=7,
             )
@@ -137,7 +141,7 @@ class ModelBoundMonitor:
         which the estimate reads as a wrench, ``|ĥ_i − h_i| ≤ Σ_j |(P ∂g/∂q)_ij| δ / 2``
         (with ``P`` of :func:`~adaptive_interaction.estimation.model_bounds`). The static
         error of a joint at rest, where the bound matters; zero without quantisation."""
-        resolution = self.scenario.encoder_resolution
+        resolution = self.scenario.sensing.encoder_resolution
         if resolution == 0.0:
             return np.zeros(jacobians.shape[:2])
         model = self.ctrl.model
@@ -195,13 +199,14 @@ class ModelBoundMonitor:
         if self._model is None:
             return 0.0
         scenario, ctrl = self.scenario, self.ctrl
+        estimation = scenario.estimation
         covariance = self._model[0]
         base = BaseParameters.of(ctrl.regressor)
         n_base, nv = base.n_base, ctrl.nv
         jacobian = ctrl.wrench_jacobian(q_task)
         normal = np.zeros(6)
-        normal[:3] = scenario.contact.normal
-        wrench = (scenario.desired_force * normal)[list(ctrl.wrench_indices)]
+        normal[:3] = scenario.task.contact.normal
+        wrench = (scenario.task.desired_force * normal)[list(ctrl.wrench_indices)]
         columns = np.zeros((1, nv, covariance.shape[0]))
         Y = np.zeros((nv, ctrl.regressor.n_params))
         ctrl.regressor.evaluate(q_task, np.zeros(nv), np.zeros(nv), np.zeros(nv), Y)
@@ -218,10 +223,10 @@ class ModelBoundMonitor:
         components = np.zeros(6)
         components[list(ctrl.wrench_indices)] = bounds
         bound = float(np.abs(components[:3]) @ np.abs(normal[:3]))
-        if bound > FEASIBLE_FRACTION * scenario.desired_force:
+        if bound > FEASIBLE_FRACTION * scenario.task.desired_force:
             identify = (
                 ""
-                if scenario.free_motion is not None  # identified already: not advice
+                if scenario.identification.free_motion is not None  # identified already: not advice
                 else ", or the arm and its drives identified in a free motion first (run "
                 "--identify; scenarios.identification_first, the <arm>-adaptive scenarios)"
             )
@@ -230,9 +235,9 @@ class ModelBoundMonitor:
                     f"{scenario.name}: at the contact pose the estimate's error bar on the "
                     f"normal force is {bound:.3g} N (3 standard deviations of what the "
                     f"model's and the drives' stated uncertainty hide: torque_accuracy "
-                    f"{scenario.torque_accuracy:.3g}, model_uncertainty "
-                    f"{scenario.model_uncertainty:.3g}), over {FEASIBLE_FRACTION:.0%} of the "
-                    f"set point {scenario.desired_force:.3g} N: the estimate cannot be "
+                    f"{estimation.torque_accuracy:.3g}, model_uncertainty "
+                    f"{estimation.model_uncertainty:.3g}), over {FEASIBLE_FRACTION:.0%} of the "
+                    f"set point {scenario.task.desired_force:.3g} N: the estimate cannot be "
                     "trusted to hold it. A larger force, a lighter arm, a joint torque "
                     f"sensor or calibrated drives (a smaller torque_accuracy){identify} "
                     "would make it feasible"

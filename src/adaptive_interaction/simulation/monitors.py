@@ -1,11 +1,12 @@
 """Estimators that run beside the controller in a simulation and only observe.
 
-* the generalized-momentum observer (``scenario.observer_gain``), logged as ``h_observer``;
+* the generalized-momentum observer (``scenario.estimation.observer_gain``), logged as
+  ``h_observer``;
 * the stiction ambiguity of the wrench estimate (:func:`~adaptive_interaction.estimation.
   stiction_bound`), logged as ``h_bound`` on arms whose model has Coulomb friction;
 * the model bound of the estimate, logged as ``h_model_bound``
   (:class:`~.model_bound_monitor.ModelBoundMonitor`);
-* the excitation monitor of (12) and (18) (``scenario.excitation_window``), logged as
+* the excitation monitor of (12) and (18) (``scenario.estimation.excitation_window``), logged as
   ``excitation`` and ``wrench_excitation``, with a warning
   (:class:`~adaptive_interaction.errors.InsufficientExcitation`) as the exciting motion
   ends if it excited fewer combinations than are identifiable.
@@ -43,10 +44,10 @@ class Monitors:
         self.scenario, self.ctrl, self.recorder = scenario, ctrl, recorder
         self.observer = (
             None
-            if scenario.observer_gain is None
+            if scenario.estimation.observer_gain is None
             else MomentumObserver(
                 scenario.robot,
-                scenario.observer_gain,
+                scenario.estimation.observer_gain,
                 wrench=ctrl.wrench,
                 coulomb_velocity=ctrl.regressor.coulomb_velocity,  # the plant's friction law
             )
@@ -54,11 +55,14 @@ class Monitors:
         size = ctrl.n_params + len(ctrl.wrench_indices)
         self.excitation = (
             None
-            if scenario.excitation_window is None
+            if scenario.estimation.excitation_window is None
             # An eigenvalue report costs ~(p + r)³: one every p + r steps keeps it at a few
             # µs per step on a 7-DOF arm (80 parameters).
             else ExcitationMonitor(
-                size, len(ctrl.wrench_indices), scenario.excitation_window, every=max(20, size)
+                size,
+                len(ctrl.wrench_indices),
+                scenario.estimation.excitation_window,
+                every=max(20, size),
             )
         )
         regressor = ctrl.regressor
@@ -79,7 +83,7 @@ class Monitors:
             self._recorded = 0
         self._previous_tau = np.zeros(ctrl.nv)
         self._previous_dt = scenario.dt
-        free = scenario.free_motion
+        free = scenario.identification.free_motion
         self._free_steps = 0 if free is None else round(free.duration / scenario.dt)
         self.model_bound = ModelBoundMonitor(scenario, ctrl, recorder)
 
@@ -182,19 +186,19 @@ class Monitors:
             if regressor.base is not None
             else BaseParameters.of(regressor).n_base
         ) + len(self.ctrl.wrench_indices)
-        if report.rank < identifiable or report.smallest < scenario.min_excitation:
+        if report.rank < identifiable or report.smallest < scenario.estimation.min_excitation:
             weak = (
                 f"only {report.rank} of the {identifiable} identifiable combinations "
                 "(parameters and wrench) excited"
                 if report.rank < identifiable
                 else f"the smallest normalised eigenvalue {report.smallest:.3g} under the "
-                f"threshold {scenario.min_excitation:g}"
+                f"threshold {scenario.estimation.min_excitation:g}"
             )
             warnings.warn(
                 InsufficientExcitation(
                     f"{scenario.name}: the free phase ends with weak excitation (eq. 12): "
-                    f"{weak}, over its last {scenario.excitation_window:g} s; the parameters "
-                    "along the others may not have converged (the batch fit, if any, "
+                    f"{weak}, over its last {scenario.estimation.excitation_window:g} s; the "
+                    "parameters along the others may not have converged (the batch fit, if any, "
                     "uses the whole motion): a longer motion (--identify-duration) sees more"
                 ),
                 stacklevel=5,

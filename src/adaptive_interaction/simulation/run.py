@@ -54,13 +54,13 @@ def build_controller(
     :func:`simulate` passes the plant's, :func:`~.plant.coulomb_velocity_of`)."""
     return AdaptiveInteractionController(
         Regressor(scenario.robot, coulomb_velocity=coulomb_velocity),
-        wrench=scenario.wrench,
+        wrench=scenario.estimation.wrench,
         gains=scenario.gains,
-        initial_parameters=scenario.initial_parameters,
+        initial_parameters=scenario.estimation.initial_parameters,
         phase=initial_phase(scenario),
-        safeguards=scenario.safeguards,
-        parametrization=scenario.parametrization,
-        relinearization=scenario.log_cholesky_relinearization,
+        safeguards=scenario.estimation.safeguards,
+        parametrization=scenario.estimation.parametrization,
+        relinearization=scenario.estimation.log_cholesky_relinearization,
     )
 
 
@@ -68,42 +68,42 @@ def build_tracker(scenario: Scenario) -> Tracker:
     """The inverse kinematics a scenario uses: exact position IK (in closed form for a
     planar two-link arm, :func:`~adaptive_interaction.reference.two_link_ik`), or CLIK with
     the tool orientation."""
-    if scenario.tool_orientation is None:
-        exact = InverseKinematics(scenario.robot, scenario.ik_axes)
+    if scenario.task.tool_orientation is None:
+        exact = InverseKinematics(scenario.robot, scenario.task.ik_axes)
         return two_link_ik(scenario.robot, exact.axes) or exact
     return ClosedLoopIK(
         scenario.robot,
-        scenario.tool_orientation,
-        posture=scenario.initial_guess,
-        held=scenario.held_orientation,
-        tool_axis=scenario.tool_axis,
-        position_axes=scenario.ik_axes or (0, 1, 2),
+        scenario.task.tool_orientation,
+        posture=scenario.task.initial_guess,
+        held=scenario.task.held_orientation,
+        tool_axis=scenario.task.tool_axis,
+        position_axes=scenario.task.ik_axes or (0, 1, 2),
     )
 
 
 def build_plant(scenario: Scenario) -> Plant:
     """The plant a scenario simulates: the true robot (``scenario.plant_model``), the true
     surface (the fault's stiffness factor applied), the plant's integrator and substeps,
-    on the scenario's engine (``scenario.plant``: ``"pinocchio"`` or ``"mujoco"``).
+    on the scenario's engine (``scenario.physics.plant``: ``"pinocchio"`` or ``"mujoco"``).
 
     Raises:
         InvalidArgument: ``plant="mujoco"`` without the ``mujoco`` package installed.
     """
-    faults, contact = scenario.faults, scenario.contact
+    faults, contact = scenario.faults, scenario.task.contact
     # The surface's friction: the scenario's option, else the contact plane's own.
-    friction = scenario.surface_friction or contact.friction
+    friction = scenario.task.surface_friction or contact.friction
     if faults.stiffness_factor != 1.0 or friction != contact.friction:
         contact = dataclasses.replace(
             contact, stiffness=contact.stiffness * faults.stiffness_factor, friction=friction
         )
-    if scenario.plant == "mujoco":
+    if scenario.physics.plant == "mujoco":
         return _mujoco_plant(scenario, contact)
     return PinocchioPlant(
         scenario.plant_model,
         contact,
-        integrator=scenario.integrator,
+        integrator=scenario.physics.integrator,
         torque_saturation=faults.torque_saturation,
-        substeps=scenario.physics_substeps,
+        substeps=scenario.physics.physics_substeps,
     )
 
 
@@ -134,12 +134,12 @@ def _mujoco_plant(scenario: Scenario, contact: Surface) -> Plant:
         scenario.plant_model,
         contact,
         surface_friction=contact.friction,
-        integrator=scenario.integrator,
-        substeps=scenario.physics_substeps,
+        integrator=scenario.physics.integrator,
+        substeps=scenario.physics.physics_substeps,
         torque_saturation=scenario.faults.torque_saturation,
         # A true robot given apart from the controller's (e.g. with a payload) has
         # inertias the URDF lacks: write them into MuJoCo's bodies (and check them).
-        inertias="urdf" if scenario.plant_robot is None else "model",
+        inertias="urdf" if scenario.physics.plant_robot is None else "model",
     )
 
 
@@ -147,10 +147,10 @@ def task_start_configuration(scenario: Scenario, tracker: Tracker) -> FloatArray
     """Joint configuration at the first point of the contact path (nq,)."""
     guess = (
         scenario.robot.reference_posture
-        if scenario.initial_guess is None
-        else scenario.initial_guess
+        if scenario.task.initial_guess is None
+        else scenario.task.initial_guess
     )
-    start = scenario.path.start
+    start = scenario.task.path.start
     if scenario.contact_detection is not None:
         start = start - scenario.contact_detection.start_clearance * scenario.task.known_normal
     return tracker.solve(np.asarray(guess, dtype=float), start, 0.0)
@@ -369,14 +369,16 @@ class _Run:
         self.monitors = Monitors(scenario, ctrl, self.recorder)
         self.schedule = PhaseSchedule(scenario, tracker, q_task)
         self.q_task = q_task
-        if scenario.free_motion is None:  # the task starts now: can its force be sensed?
+        if (
+            scenario.identification.free_motion is None
+        ):  # the task starts now: can its force be sensed?
             self.monitors.model_bound.check_sensing(q_task, self.schedule.task.detector is not None)
         plant.reset(self.schedule.initial_configuration)
         self.plant = plant
         self.sensor = Sensor(
-            scenario.encoder_resolution,
-            scenario.position_noise,
-            scenario.velocity_noise,
+            scenario.sensing.encoder_resolution,
+            scenario.sensing.position_noise,
+            scenario.sensing.velocity_noise,
             scenario.seed,
         )
         self.disturbances = Disturbances(scenario.faults, scenario.seed, plant)
@@ -395,7 +397,7 @@ class _Run:
         self.drive_deviation: FloatArray | None = None
         #: The measured state per step, kept for ``batch_fit`` only (what the controller saw).
         self.measured: dict[str, FloatArray] | None = None
-        if scenario.batch_fit:
+        if scenario.identification.batch_fit:
             self.measured = {
                 "q": np.zeros((self.steps, scenario.robot.nq)),
                 "dq": np.zeros((self.steps, scenario.robot.nv)),
@@ -405,10 +407,10 @@ class _Run:
         """As the exciting motion ends: the excitation report, then (``batch_fit``) ``π̂``
         from the least-squares fit of the rows recorded so far."""
         self.monitors.identification_ended()
-        if self.scenario.batch_fit:
+        if self.scenario.identification.batch_fit:
             assert self.measured is not None
             rows = {**self.recorder.arrays, **self.measured}
-            accuracy = self.scenario.torque_accuracy
+            accuracy = self.scenario.estimation.torque_accuracy
             identification, samples = batch_identification(self.ctrl, rows, self.k, accuracy)
             self.monitors.identified(identification, self.k)
             if identification.drive_gains is not None:
@@ -479,19 +481,19 @@ def run_metadata(
     return {
         "scenario": scenario.name,
         "robot": scenario.robot.name,
-        "plant": scenario.plant,
+        "plant": scenario.physics.plant,
         # The smooth Coulomb sign's velocity scale the controller used [rad/s] (the plant's).
         "coulomb_velocity": np.broadcast_to(
             ctrl.regressor.coulomb_velocity, (scenario.robot.nv,)
         ).tolist(),
         "parameter_names": list(ctrl.regressor.parameter_names),
         "wrench": list(ctrl.wrench),
-        "contact_normal": scenario.contact.normal.tolist(),
-        "contact_point": scenario.contact.point.tolist(),
-        "contact_stiffness": scenario.contact.stiffness,
-        "desired_force": scenario.desired_force,
+        "contact_normal": scenario.task.contact.normal.tolist(),
+        "contact_point": scenario.task.contact.point.tolist(),
+        "contact_stiffness": scenario.task.contact.stiffness,
+        "desired_force": scenario.task.desired_force,
         "free_duration": scenario.free_duration,
         "dt": scenario.dt,
-        "window": scenario.window,
+        "window": scenario.task.window,
         "tare": [] if detector is None else detector.bias.tolist(),
     }

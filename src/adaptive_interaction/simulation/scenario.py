@@ -2,9 +2,9 @@
 
 The parts (:mod:`.scenario_parts`) validate their own fields; the scenario checks the
 types of its parts and what spans several of them (the robot's size, the control rate).
-Every part's field reads as an attribute of the scenario (``scenario.desired_force`` is
-``scenario.task.desired_force``), and :meth:`Scenario.replace` and :meth:`Scenario.of`
-take the flat names, so a variant is one call: ``scenario.replace(desired_force=2.0)``.
+A part's field is read through its part (``scenario.task.desired_force``), typed;
+:meth:`Scenario.replace` and :meth:`Scenario.of` take the flat names, so a variant is one
+call: ``scenario.replace(desired_force=2.0)``.
 """
 
 from __future__ import annotations
@@ -90,17 +90,19 @@ class Scenario:
         integer("seed", self.seed, minimum=0)
         for name in ("name", "description"):
             check_type(name, getattr(self, name), str)
-        true = self.plant_robot
+        true = self.physics.plant_robot
         if true is not None and (true.nq, true.nv) != (self.robot.nq, self.robot.nv):
             raise InvalidArgument(
                 "plant_robot",
                 f"a robot of the controller's size (nq={self.robot.nq}, nv={self.robot.nv})",
                 f"{true.name} (nq={true.nq}, nv={true.nv})",
             )
-        if self.initial_guess is not None:
-            guess = vector("initial_guess", self.initial_guess, self.robot.nq)
+        if self.task.initial_guess is not None:
+            guess = vector("initial_guess", self.task.initial_guess, self.robot.nq)
             object.__setattr__(self, "task", dataclasses.replace(self.task, initial_guess=guess))
-        if (self.encoder_resolution or self.position_noise) and self.robot.nq != self.robot.nv:
+        if (
+            self.sensing.encoder_resolution or self.sensing.position_noise
+        ) and self.robot.nq != self.robot.nv:
             raise InvalidArgument(
                 "encoder_resolution",
                 "no position noise on arms with continuous joints",
@@ -109,7 +111,7 @@ class Scenario:
         if round(self.duration / self.dt) < 1:  # a run of no step has nothing to measure
             raise InvalidArgument(
                 "task_duration", f"a run of at least one control period ({self.dt:g} s)",
-                self.task_duration,
+                self.task.task_duration,
             )  # fmt: skip
         self._check_longest_period()
 
@@ -119,20 +121,13 @@ class Scenario:
         midway on it: ``Λ dt <= 0.5`` and ``K_O dt <= 2``."""
         jitter = self.faults.rate_jitter
         longest = self.dt * (1.0 + jitter)
-        at = f"at {self.control_rate:g} Hz" + (f" with {jitter:g} jitter" if jitter else "")
+        at = f"at {self.physics.control_rate:g} Hz" + (f" with {jitter:g} jitter" if jitter else "")
         slope = float(np.max(self.gains.lam))
         if slope * longest > MAX_SLOPE_STEP:
             raise InvalidArgument("gains.lam", f"Λ · dt <= {MAX_SLOPE_STEP:g} {at}", slope)
-        gain = self.observer_gain
+        gain = self.estimation.observer_gain
         if gain is not None and gain * longest > MAX_GAIN_STEP:
             raise InvalidArgument("observer_gain", f"K_O · dt <= {MAX_GAIN_STEP:g} {at}", gain)
-
-    def __getattr__(self, name: str) -> Any:
-        """A part's field by its flat name (``scenario.desired_force``)."""
-        part = PART_OF.get(name)
-        if part is None or name.startswith("__"):
-            raise AttributeError(f"'Scenario' object has no attribute {name!r}")
-        return getattr(object.__getattribute__(self, part), name)
 
     @classmethod
     def of(
@@ -171,18 +166,18 @@ class Scenario:
     @property
     def duration(self) -> float:
         """Total simulated time [s]."""
-        return self.free_duration + self.task_duration
+        return self.free_duration + self.task.task_duration
 
     @property
     def dt(self) -> float:
         """Control period [s]."""
-        return 1.0 / self.control_rate
+        return 1.0 / self.physics.control_rate
 
     @property
     def plant_model(self) -> Robot:
         """The true robot simulated as the plant (``plant_robot``, default ``robot``);
         ``plant`` names the engine that simulates it."""
-        return self.robot if self.plant_robot is None else self.plant_robot
+        return self.robot if self.physics.plant_robot is None else self.physics.plant_robot
 
 
 _NONE = dataclasses.MISSING

@@ -70,21 +70,27 @@ class FreeMotionStage:
     """
 
     def __init__(self, scenario: Scenario, tracker: Tracker, q_task: FloatArray) -> None:
-        free = scenario.free_motion
+        free = scenario.identification.free_motion
         assert free is not None
         self.free, self.tracker = free, tracker
         pre_contact = tracker.solve(
-            q_task, scenario.path.start - scenario.approach_clearance * scenario.task.known_normal
+            q_task,
+            scenario.task.path.start
+            - scenario.identification.approach_clearance * scenario.task.known_normal,
         )
         self.approach = RestToRestTour(
             np.array([free.final_posture, pre_contact, q_task]),
-            move_duration=0.5 * scenario.approach_duration,
+            move_duration=0.5 * scenario.identification.approach_duration,
             dwell=0.0,
             model=None if scenario.robot.nq == scenario.robot.nv else scenario.robot.model,
         )
-        self.approach_phase = scenario.approach_phase
+        self.approach_phase = scenario.identification.approach_phase
         if self.approach_phase is None:
-            self.approach_phase = Phase.FIXED if scenario.batch_fit else scenario.free_phase
+            self.approach_phase = (
+                Phase.FIXED
+                if scenario.identification.batch_fit
+                else scenario.identification.free_phase
+            )
         self.approaching = False
 
     @property
@@ -123,8 +129,8 @@ class ContactTaskStage:
 
     def __init__(self, scenario: Scenario, tracker: Tracker, q_task: FloatArray) -> None:
         self.scenario, self.tracker, self.q_task = scenario, tracker, q_task
-        self.normal, self.path = scenario.task.known_normal, scenario.path
-        estimation = scenario.normal_estimation
+        self.normal, self.path = scenario.task.known_normal, scenario.task.path
+        estimation = scenario.task.normal_estimation
         self.estimator = None if estimation is None else NormalEstimator(estimation)
         self.surface_path = None if estimation is None else TangentPlanePath(estimation.pull_rate)
         self.tip_velocity: FloatArray | None = None
@@ -132,10 +138,10 @@ class ContactTaskStage:
         self._data = scenario.robot.model.createData()
         self.loop = ForceLoop(
             self.normal,
-            scenario.desired_force,
-            scenario.force_gain,
-            scenario.max_shift,
-            scenario.force_rate_gain,
+            scenario.task.desired_force,
+            scenario.task.force_gain,
+            scenario.task.max_shift,
+            scenario.task.force_rate_gain,
         )
         detection = scenario.contact_detection
         self.detection = detection
@@ -157,8 +163,10 @@ class ContactTaskStage:
         if self.estimator is not None and self.surface_path is not None:
             self.estimator.reset()
             self.loop.normal = self.estimator.normal
-            self.surface_path.reset(self.scenario.path.start, self.loop.normal, self.loop.shift)
-        return self.scenario.task_phase if detection is None else detection.free_phase
+            self.surface_path.reset(
+                self.scenario.task.path.start, self.loop.normal, self.loop.shift
+            )
+        return self.scenario.task.task_phase if detection is None else detection.free_phase
 
     def observe(self, q: FloatArray, dq: FloatArray) -> None:
         """Take the measured state (nq,), (nv,): the tip's velocity, for the normal
@@ -209,7 +217,7 @@ class ContactTaskStage:
         self.started = True
         loop = self.loop
         x_d, velocity, acceleration = self.surface_path.reference(
-            self.scenario.path.sample(task_time),
+            self.scenario.task.path.sample(task_time),
             loop.normal,
             (shift, loop.shift_rate, loop.shift_acceleration),
             dt,
@@ -236,7 +244,7 @@ class ContactTaskStage:
         was_in_contact = detector.in_contact
         phase = None
         if detector.update(h_hat, dt) != was_in_contact:
-            phase = self.scenario.task_phase if detector.in_contact else settings.free_phase
+            phase = self.scenario.task.task_phase if detector.in_contact else settings.free_phase
         if detector.in_contact:
             shift = loop.update(detector.tared(h_hat), h_hat_rate, dt)
         else:
@@ -255,7 +263,9 @@ class PhaseSchedule:
 
     def __init__(self, scenario: Scenario, tracker: Tracker, q_task: FloatArray) -> None:
         self.free = (
-            None if scenario.free_motion is None else FreeMotionStage(scenario, tracker, q_task)
+            None
+            if scenario.identification.free_motion is None
+            else FreeMotionStage(scenario, tracker, q_task)
         )
         self.task = ContactTaskStage(scenario, tracker, q_task)
         self.free_steps = round(scenario.free_duration / scenario.dt)
@@ -291,8 +301,8 @@ class PhaseSchedule:
 
 def initial_phase(scenario: Scenario) -> Phase:
     """The controller's phase at the start of a run."""
-    if scenario.free_motion is not None:
-        return scenario.free_phase
+    if scenario.identification.free_motion is not None:
+        return scenario.identification.free_phase
     if scenario.contact_detection is not None:
         return scenario.contact_detection.free_phase
-    return scenario.task_phase
+    return scenario.task.task_phase

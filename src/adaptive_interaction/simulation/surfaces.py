@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -42,6 +42,9 @@ class Surface(Protocol):
         slip_velocity: Regularisation of the friction law [m/s].
     """
 
+    __dataclass_fields__: ClassVar[
+        dict[str, Any]
+    ]  # a dataclass: ``dataclasses.replace`` rebuilds it
     normal: FloatArray
     point: FloatArray
     stiffness: float

@@ -118,7 +118,7 @@ class MujocoPlant:
         self._contact: Surface | None = None
         mu = self.options["surface_friction"]
         if contact is not None and contact.friction != mu:  # (a plane, sphere or cylinder)
-            contact = dataclasses.replace(contact, friction=mu)  # type: ignore[type-var]
+            contact = dataclasses.replace(contact, friction=mu)
         self.contact = contact
         self._index_joints()
         #: The velocity scale of MuJoCo's joint friction law per DOF (nv,) [rad/s]
