@@ -40,13 +40,13 @@ from adaptive_interaction.control import AdaptiveInteractionController, Gains, P
 from adaptive_interaction.control.mixing import BLOCKS
 from adaptive_interaction.dynamics.regressor import Regressor
 from adaptive_interaction.robot import Robot
-from adaptive_interaction.simulation.run import (
-    _Run,
+from adaptive_interaction.simulation.build import (
     build_controller,
     build_plant,
     build_tracker,
     task_start_configuration,
 )
+from adaptive_interaction.simulation.run import _Run
 
 #: The targets (ratio to one regressor call) of the three rows measured here.
 TARGETS = {"regressor": 2.5, "step free": 3.5, "step contact": 2.2}

@@ -34,13 +34,13 @@ from adaptive_interaction import scenarios
 from adaptive_interaction.control import AdaptiveInteractionController, Gains, Phase
 from adaptive_interaction.dynamics.regressor import Regressor
 from adaptive_interaction.simulation import simulate
-from adaptive_interaction.simulation.run import (
-    _Run,
+from adaptive_interaction.simulation.build import (
     build_controller,
     build_plant,
     build_tracker,
     task_start_configuration,
 )
+from adaptive_interaction.simulation.run import _Run
 
 
 def _median(function: Callable[[], object], repeats: int = 300) -> tuple[float, float]:

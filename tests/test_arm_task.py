@@ -138,7 +138,7 @@ def test_a_five_dof_arm_holds_the_tool_axis_and_leaves_its_spin_free():
     1 mm penetration (measured 3e-6 m: the lag of its semi-implicit Euler step)."""
     scenario = arm_task(_load(SO101, "gripper_frame_link"))
     assert scenario.task.held_orientation == "axis"
-    tracker = ai.simulation.run.build_tracker(scenario)
+    tracker = ai.simulation.build.build_tracker(scenario)
     tracker.reset(scenario.task.initial_guess)
     worst_axis = worst_position = 0.0
     for k in range(4500):

@@ -13,7 +13,7 @@ import pytest
 
 import adaptive_interaction as ai
 from adaptive_interaction.analysis.metrics import contact_metrics, normal_component
-from adaptive_interaction.analysis.sweep import NOMINAL, Variant, apply_variant
+from adaptive_interaction.analysis.variant import NOMINAL, Variant, apply_variant
 from adaptive_interaction.cli.main import main
 from adaptive_interaction.control import DriveCompensation
 from adaptive_interaction.dynamics import Regressor

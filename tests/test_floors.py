@@ -49,13 +49,13 @@ def test_the_plant_floor_equals_the_built_in_plant_in_contact():
     for bit, on a state of the paper run that presses on the surface (the contact term
     included)."""
     from adaptive_interaction import scenarios
-    from adaptive_interaction.simulation.run import (
-        _Run,
+    from adaptive_interaction.simulation.build import (
         build_controller,
         build_plant,
         build_tracker,
         task_start_configuration,
     )
+    from adaptive_interaction.simulation.run import _Run
 
     scenario = scenarios.get("paper")
     ctrl, tracker = build_controller(scenario), build_tracker(scenario)

@@ -31,7 +31,7 @@ from adaptive_interaction.live.fr3 import EndEffector, franka_robot, franka_task
 from adaptive_interaction.live.franka_sim import fr3_urdf, simulated_joint_dynamics
 from adaptive_interaction.live.session import table_center
 from adaptive_interaction.simulation import Log
-from adaptive_interaction.simulation.run import build_tracker, task_start_configuration
+from adaptive_interaction.simulation.build import build_tracker, task_start_configuration
 
 pytestmark = pytest.mark.slow
 #: Wall-clock limit of one test [s]: a run that hangs past it is a failure, not a stuck CI.

@@ -140,7 +140,7 @@ def test_no_registered_scenario_has_a_diverging_damping(name):
     """The library's own gains are sized to their arms: the first step of every registered
     scenario, at its start configuration, does not warn (Table 3's K_D = 10 would on the
     xArm7 and the Kinova: λ dt = 73 and 13 at their tasks' start)."""
-    from adaptive_interaction.simulation.run import (
+    from adaptive_interaction.simulation.build import (
         build_controller,
         build_tracker,
         task_start_configuration,

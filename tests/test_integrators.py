@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
+from adaptive_interaction.simulation.build import build_tracker, task_start_configuration
 from adaptive_interaction.simulation.integrators import StackedRK4
-from adaptive_interaction.simulation.run import build_tracker, task_start_configuration
 
 
 def _robot(coulomb: tuple[float, float] = (0.0, 0.0)) -> ai.Robot:

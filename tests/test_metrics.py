@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.analysis import metrics
+from adaptive_interaction.analysis import identification_metrics, metrics
 from adaptive_interaction.simulation.log import Recorder
 
 N = 6000  # rows: t = 0, 1 ms, …, 5.999 s
@@ -214,7 +214,7 @@ def test_torque_prediction_error_is_the_rms_of_two_inverse_dynamics() -> None:
     regressor = ai.Regressor(robot)
     heavier = robot.with_payload(0.3, center=[0.0, 0.0, 0.05])
     trajectory = ai.reference.ExcitingTrajectory.random(POSTURE, 3.0, amplitude=0.3, seed=2)
-    error = metrics.torque_prediction_error(
+    error = identification_metrics.torque_prediction_error(
         regressor,
         regressor.parameters_of(heavier.model),
         regressor.true_parameters(),
@@ -231,7 +231,7 @@ def test_torque_prediction_error_is_the_rms_of_two_inverse_dynamics() -> None:
         squares += float(difference @ difference)
     assert error > 0.1  # 0.3 kg at ~0.5 m: newton-metres, not rounding
     assert error == pytest.approx(math.sqrt(squares / 50), rel=1e-9)  # two rounding paths
-    zero = metrics.torque_prediction_error(
+    zero = identification_metrics.torque_prediction_error(
         regressor, regressor.true_parameters(), regressor.true_parameters(), trajectory
     )
     assert zero == 0.0
@@ -254,14 +254,14 @@ def test_identification_metrics_on_a_log_with_known_estimates(log: ai.Log) -> No
     rows = [free.sample(t) for t in log.t]
     q_d, dq_d, ddq_d = (np.array([r[i] for r in rows]) for i in range(3))
     changed = {**vars(log), "theta_hat": theta, "q_d": q_d, "dq_d": dq_d, "ddq_d": ddq_d}
-    m = metrics.identification_metrics(log.__class__(**changed), scenario)
+    m = identification_metrics.identification_metrics(log.__class__(**changed), scenario)
     assert m["torque_error_reduction"] == pytest.approx(10.0, rel=1e-12)
     assert m["identified_torque_error"] == pytest.approx(m["initial_torque_error"] / 10, rel=1e-12)
     assert m["initial_torque_error"] == pytest.approx(INITIAL_TORQUE_ERROR, rel=1e-9)
     assert m["excited_combinations"] == 9.0  # the paper's 9 identifiable combinations
     assert m["smallest_excitation"] == pytest.approx(SMALLEST_EXCITATION, rel=1e-6)
     assert m["excitation_condition"] == pytest.approx(EXCITATION_CONDITION, rel=1e-6)
-    assert metrics.identification_metrics(log, ai.scenarios.get("paper")) == {}
+    assert identification_metrics.identification_metrics(log, ai.scenarios.get("paper")) == {}
     assert "torque_error_reduction" in metrics.all_metrics(log.__class__(**changed), scenario)
 
 
@@ -269,13 +269,13 @@ def test_excitation_counts_and_normalises_the_excited_combinations() -> None:
     """At rest only gravity is excited (2 torques at one pose); the normalised smallest
     eigenvalue lies in (0, 1]; the condition number is largest / smallest."""
     regressor = ai.Regressor(ai.load_robot("paper_2dof"))
-    rest = metrics.excitation(regressor, [(POSTURE, np.zeros(2), np.zeros(2))] * 20)
+    rest = identification_metrics.excitation(regressor, [(POSTURE, np.zeros(2), np.zeros(2))] * 20)
     assert rest["excited_combinations"] == 2.0
     assert 0.0 < rest["smallest_excitation"] <= 1.0
     assert rest["excitation_condition"] >= 1.0
     moving = ai.reference.ExcitingTrajectory.random(POSTURE, 10.0, amplitude=0.8, seed=1)
     samples = [moving.sample(t) for t in np.linspace(0, 10, 200)]
-    m = metrics.excitation(regressor, samples)
+    m = identification_metrics.excitation(regressor, samples)
     assert m["excited_combinations"] == 9.0
     assert m["excitation_condition"] > 1.0
 

@@ -18,7 +18,7 @@ import pytest
 
 import adaptive_interaction as ai
 from adaptive_interaction.errors import InvalidArgument, PlantMismatch
-from adaptive_interaction.simulation.run import (
+from adaptive_interaction.simulation.build import (
     build_plant,
     build_tracker,
     task_start_configuration,

@@ -9,7 +9,7 @@ import pytest
 
 import adaptive_interaction as ai
 from adaptive_interaction.analysis.identification import offline_identification
-from adaptive_interaction.analysis.metrics import torque_prediction_error
+from adaptive_interaction.analysis.identification_metrics import torque_prediction_error
 from adaptive_interaction.dynamics import BaseParameters
 from adaptive_interaction.estimation import joint_accelerations, offline_fit
 

@@ -137,3 +137,15 @@ def test_the_default_tip_is_the_tool_frame_and_trees_need_one_named():
     assert ai.load_robot(root / "ur_description/urdf/ur10_robot.urdf").tip_frame == "tool0"
     with pytest.raises(ai.InvalidArgument, match="tree with 4 moving ends.*FL_FOOT"):
         ai.load_robot(root / "solo_description/robots/solo12.urdf")
+
+
+def test_a_grippers_two_fingers_are_one_end_whose_tool_is_the_hand():
+    """The Panda by path, as ``run --robot`` loads it: the tip is chosen on the whole tree,
+    where both fingers are still moving ends; they are one gripper on one arm, so the tip
+    is the hand's tool frame and the fingers are locked off the chain (7 joints, as the
+    registered Panda)."""
+    root = ai.robot.example_robot_data_root() / "example-robot-data/robots"
+    with pytest.warns(ai.errors.MimicJointsLocked):
+        panda = ai.load_robot(root / "panda_description/urdf/panda.urdf", lock_off_chain=True)
+    assert panda.tip_frame == "panda_hand_tcp" and panda.nv == 7
+    assert {"panda_finger_joint1", "panda_finger_joint2"} <= set(panda.locked_joints)

@@ -9,13 +9,8 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.analysis.sweep import (
-    SweepResult,
-    Variant,
-    apply_variant,
-    run_variant,
-    sweep,
-)
+from adaptive_interaction.analysis.sweep import SweepResult, sweep
+from adaptive_interaction.analysis.variant import Variant, apply_variant, run_variant
 from adaptive_interaction.control.contact_detection import ContactDetection, ContactDetector
 from adaptive_interaction.errors import InvalidArgument, ScenarioNotFound
 from adaptive_interaction.simulation import PinocchioPlant as Plant
@@ -197,7 +192,7 @@ def test_apply_variant_applies_every_perturbation() -> None:
     """Each field of a hand-made variant lands where it should: the model error scales each
     body's 10 parameters by one factor in ``1 ± model_error`` (not all 1), gains are scaled,
     adaptation sped up, sensing and faults set, the payload's weight is ``payload · h_d``."""
-    from adaptive_interaction.analysis.sweep import default_safeguards
+    from adaptive_interaction.analysis.variant import default_safeguards
 
     paper = ai.scenarios.get("paper")
     variant = Variant(
@@ -335,6 +330,8 @@ def test_more_bad_arguments_are_named() -> None:
         Variant.draw(-1, 0)
     with pytest.raises(InvalidArgument, match="scenario"):
         apply_variant("paper", Variant.draw(0, 0))  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgument, match=r"ai\.scenarios\.get\('paper'\) builds it"):
+        ai.simulate("paper")  # type: ignore[arg-type]
     with pytest.raises(InvalidArgument, match="seed"):
         paper.replace(seed=-1)
     with pytest.raises(InvalidArgument, match="parametrization"):

@@ -17,8 +17,8 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.errors import InvalidArgument
 from adaptive_interaction.simulation import Surface
+from adaptive_interaction.simulation.build import build_tracker, task_start_configuration
 from adaptive_interaction.simulation.curved_surfaces import ContactCylinder, ContactSphere
-from adaptive_interaction.simulation.run import build_tracker, task_start_configuration
 
 TILT = 0.2  # [rad]
 

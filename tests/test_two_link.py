@@ -11,7 +11,7 @@ import pytest
 import adaptive_interaction as ai
 from adaptive_interaction.reference import TwoLinkIK, two_link_ik
 from adaptive_interaction.robot import example_robot_data_root
-from adaptive_interaction.simulation.run import build_tracker
+from adaptive_interaction.simulation.build import build_tracker
 
 # Newton stops at a tip residual of 1e-13 m; with links of 0.1–0.36 m and a Jacobian whose
 # condition number stays below ~10 on these paths, its angles are exact to ~1e-12 rad and

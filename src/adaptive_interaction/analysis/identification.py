@@ -4,8 +4,9 @@ The free phase of a two-phase run records ``(q, q̇, τ)`` while law (8) adapts 
 :func:`offline_identification` fits the same samples offline
 (:func:`~adaptive_interaction.estimation.offline_fit`: weighted least squares on the base
 parameters, then a physically consistent ``π̂``) and compares, on the held-out motion of
-:func:`~.metrics.identification_metrics`, the RMS torque error of the initial model (the
-URDF), the online estimate at the end of the free phase and the offline fit.
+:func:`~.identification_metrics.identification_metrics`, the RMS torque error of the
+initial model (the URDF), the online estimate at the end of the free phase and the offline
+fit.
 :func:`write_identified_urdf` exports whichever of the two is physical and predicts the
 held-out torque better (the offline fit was 470× better than law (8)'s estimate on an
 SO-100 carrying 0.3 kg; on ``paper-adaptive`` the two agree to 2e-5).
@@ -26,7 +27,7 @@ from ..estimation import (
     offline_fit,
 )
 from ..simulation import Log, Scenario
-from .metrics import held_out_trajectory, torque_prediction_error
+from .identification_metrics import held_out_trajectory, torque_prediction_error
 
 __all__ = ["offline_identification", "write_identified_urdf"]
 

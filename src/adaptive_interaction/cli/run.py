@@ -163,6 +163,24 @@ def run(
     if comparison is not None:
         figures.append(save_comparison(comparison, out / "comparison_normal_force.png"))
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    _print_metrics(scenario, metrics, log)
+    print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
+    if scenario.identification.free_motion is not None:  # two phases: the identified model
+        try:
+            metrics["offline_identification"] = _identified_model(log, scenario, out)
+        except AdaptiveInteractionError as error:  # e.g. too short a motion to fit
+            print(f"no identified.urdf: {error}")
+        else:
+            (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    if record:  # last: the results are on disk before anything optional can fail
+        from ..analysis.viz import record as record_replay
+
+        print(f"wrote {record_replay(log, scenario, out / 'replay.html', robot=drawn)}")
+    return metrics
+
+
+def _print_metrics(scenario: Scenario, metrics: dict[str, Any], log: Log) -> None:
+    """The run's metrics, a line each with its unit, its variants' forces, and the notes."""
     print(f"{scenario.name}: {scenario.description}")
     for key, value in metrics.items():
         if key != "variants":
@@ -175,21 +193,6 @@ def run(
     for note in (_settling_note(metrics), _effort_note(log, scenario)):
         if note:
             print(note)
-    print(f"wrote {out / 'metrics.json'}, {out / 'log.npz'} and {len(figures)} figures in {out}")
-    if (
-        scenario.identification.free_motion is not None
-    ):  # a two-phase run: the identified model, offline fit
-        try:
-            metrics["offline_identification"] = _identified_model(log, scenario, out)
-        except AdaptiveInteractionError as error:  # e.g. too short a motion to fit
-            print(f"no identified.urdf: {error}")
-        else:
-            (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    if record:  # last: the results are on disk before anything optional can fail
-        from ..analysis.viz import record as record_replay
-
-        print(f"wrote {record_replay(log, scenario, out / 'replay.html', robot=drawn)}")
-    return metrics
 
 
 def _comparison_runs(

@@ -41,7 +41,7 @@ turns as the tip slides at speed ``v`` over a radius ``R``, ``n̂`` lags by ``�
 * A normal outside the estimated components (the paper's planar arm estimates ``fx, fz``):
   ``ĥ`` is zero in the others, so ``n̂`` is the normal's projection on their span,
   normalised. The prior must lie in that span
-  (:func:`~adaptive_interaction.simulation.run.check_normal_is_estimated`).
+  (:func:`~adaptive_interaction.simulation.build.check_normal_is_estimated`).
 """
 
 from __future__ import annotations

@@ -35,7 +35,17 @@ from ..errors import InvalidArgument
 
 IndexArray = NDArray[np.intp]
 
-#: Default rank tolerance, relative to the largest scaled column (see :meth:`BaseParameters.of`).
+#: Default rank tolerance, relative to the largest scaled column: ``1e-8 ≈ √eps``, so a
+#: direction below it has ``σ² / σ₀² < eps`` in the information matrix ``Wᵀ W`` (eq. 12):
+#: no trajectory excites it beyond rounding and law (8) cannot learn it. On the bundled and
+#: example-robot-data arms the kept pivots are all above 0.45 and the dropped ones at
+#: rounding level (<= 1e-14), except on kinova, whose URDF writes π as 3.14159265359: its
+#: joint axes are tilted from the vertical by 2e-13 rad, which makes link 1's ``mcx, mcy``
+#: (columns at 1e-13 of the largest) and a combination of links 2 and 3's ``mcz`` (pivot
+#: 9e-10) formally identifiable through gravity. They are dropped, at a cost of 1e-13 of the
+#: torque scale in ``Y_b β = Y π``. Dropping a direction whose pivot is ``ε`` perturbs that
+#: identity by about ``ε`` times the dependent columns (:attr:`BaseParameters.residual`
+#: reports it); a lower tolerance keeps weaker directions and makes ``Y_b`` ill-conditioned.
 DEFAULT_TOLERANCE = 1e-8
 
 #: A term of a combination is left out of its name (never out of ``E``) when its scaled
@@ -133,20 +143,8 @@ class BaseParameters:
         comparable); a column whose norm is below ``tolerance`` times the largest is taken
         as zero, since scaling would blow a rounding-level column up into a spurious
         independent one (the Panda has columns at 3e-17 of the largest). The rank is the
-        number of pivots of the pivoted QR with ``|R_ii| > tolerance · |R_00|``.
-
-        ``tolerance = 1e-8 ≈ √eps``: a direction below it has ``σ² / σ₀² < eps`` in the
-        information matrix ``Wᵀ W`` (eq. 12), so no trajectory excites it beyond rounding
-        and law (8) cannot learn it. On the bundled and example-robot-data arms the kept
-        pivots are all above 0.45 and the dropped ones at rounding level (<= 1e-14), except
-        on kinova, whose URDF writes π as 3.14159265359: its joint axes are tilted from the
-        vertical by 2e-13 rad, which makes link 1's ``mcx, mcy`` (columns at 1e-13 of the
-        largest) and a combination of links 2 and 3's ``mcz`` (pivot 9e-10) formally
-        identifiable through gravity. They are dropped, at a cost of 1e-13 of the torque
-        scale in ``Y_b β = Y π``. In general, dropping a direction whose pivot is ``ε``
-        perturbs that identity by about ``ε`` times the dependent columns (:attr:`residual`
-        reports it); a lower tolerance keeps weaker directions and makes ``Y_b``
-        ill-conditioned.
+        number of pivots of the pivoted QR with ``|R_ii| > tolerance · |R_00|``
+        (:data:`DEFAULT_TOLERANCE` says why ``1e-8``).
 
         The base columns are the first independent columns in the parameter order (column
         ``j`` is base when it is not a combination of the base columns before it), so each
@@ -174,23 +172,10 @@ class BaseParameters:
         minimum = math.ceil(2 * n_full / nv)
         samples = _integer("samples", samples, minimum, f"an integer >= {minimum} (2 n_full / nv)")
         seed = _integer("seed", seed, 0, "an integer >= 0")
-        if (
-            isinstance(tolerance, bool)
-            or not isinstance(tolerance, (int, float, np.integer, np.floating))
-            or not 0.0 < float(tolerance) < 1.0
-        ):
-            raise InvalidArgument("tolerance", "a number in (0, 1)", repr(tolerance))
-        tolerance = float(tolerance)
-
-        W = _stacked_regressor(regressor, samples, np.random.default_rng(seed))
-        norms = np.linalg.norm(W, axis=0)
-        largest = float(norms.max())
-        nonzero = norms > tolerance * largest
-        if largest == 0.0 or not np.isfinite(largest):
-            raise InvalidArgument("regressor", "a regressor with a non-zero column", "none")
-        scale = np.where(nonzero, norms, 1.0)
-        W = np.where(nonzero, W / scale, 0.0)
-
+        tolerance = _fraction("tolerance", tolerance)
+        W, scale = _scaled_columns(
+            _stacked_regressor(regressor, samples, np.random.default_rng(seed)), tolerance
+        )
         R, pivots = scipy.linalg.qr(W, mode="r", pivoting=True)
         diagonal = np.abs(np.diag(R))
         diagonal = diagonal / diagonal[0]
@@ -298,6 +283,28 @@ class BaseParameters:
 
 
 # ---------------------------------------------------------------------- helpers
+def _scaled_columns(W: FloatArray, tolerance: float) -> tuple[FloatArray, FloatArray]:
+    """``W``'s columns scaled to unit norm, and their norms (the scale); a column below
+    ``tolerance`` times the largest is zeroed, not blown up into a spurious one."""
+    norms = np.linalg.norm(W, axis=0)
+    largest = float(norms.max())
+    if largest == 0.0 or not np.isfinite(largest):
+        raise InvalidArgument("regressor", "a regressor with a non-zero column", "none")
+    nonzero = norms > tolerance * largest
+    scale = np.where(nonzero, norms, 1.0)
+    return np.where(nonzero, W / scale, 0.0), scale
+
+
+def _fraction(name: str, value: Any) -> float:
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float, np.integer, np.floating))
+        or not 0.0 < float(value) < 1.0
+    ):
+        raise InvalidArgument(name, "a number in (0, 1)", repr(value))
+    return float(value)
+
+
 def _integer(name: str, value: Any, minimum: int, expected: str) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise InvalidArgument(name, expected, repr(value))

@@ -180,20 +180,9 @@ def identification_samples(
         InvalidArgument: Shapes disagree, the cutoff is out of range, or the record is
             too short for the filter's transients.
     """
-    times = np.asarray(t, dtype=float)
-    Q, V, T = (np.asarray(x, dtype=float) for x in (q, dq, tau))
-    n = times.size
-    if times.ndim != 1 or Q.shape[:1] != (n,) or V.shape[:1] != (n,) or T.shape != V.shape:
-        raise InvalidArgument(
-            "q, dq, tau",
-            f"arrays of N = {n} rows, dq and tau of one shape",
-            f"{Q.shape}, {V.shape}, {T.shape}",
-        )
+    times, Q, V, T = _record(t, q, dq, tau, lag)
     cutoff = positive_scalar("cutoff", cutoff)
-    if isinstance(lag, bool) or not isinstance(lag, (int, np.integer)) or not 0 <= lag < n:
-        raise InvalidArgument("lag", f"an integer in [0, {n})", repr(lag))
-    if n < 3 or not np.all(np.diff(times) > 0.0):
-        raise InvalidArgument("t", "increasing times, at least 3", times[:5].tolist())
+    n = times.size
     # The state of t_k is the measurement of step k + lag.
     state_times, Q, V = times[: n - lag], Q[lag:], V[lag:]
     origin = Q[0].copy()
@@ -245,6 +234,27 @@ def identification_samples(
         lag=int(lag),
         coulomb=None if coulomb is None else coulomb[keep],
     )
+
+
+def _record(
+    t: ArrayLike, q: ArrayLike, dq: ArrayLike, tau: ArrayLike, lag: int
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The record's arrays ``(t, q, dq, tau)``, checked: N rows each, increasing times, a
+    lag within the record."""
+    times = np.asarray(t, dtype=float)
+    Q, V, T = (np.asarray(x, dtype=float) for x in (q, dq, tau))
+    n = times.size
+    if times.ndim != 1 or Q.shape[:1] != (n,) or V.shape[:1] != (n,) or T.shape != V.shape:
+        raise InvalidArgument(
+            "q, dq, tau",
+            f"arrays of N = {n} rows, dq and tau of one shape",
+            f"{Q.shape}, {V.shape}, {T.shape}",
+        )
+    if isinstance(lag, bool) or not isinstance(lag, (int, np.integer)) or not 0 <= lag < n:
+        raise InvalidArgument("lag", f"an integer in [0, {n})", repr(lag))
+    if n < 3 or not np.all(np.diff(times) > 0.0):
+        raise InvalidArgument("t", "increasing times, at least 3", times[:5].tolist())
+    return times, Q, V, T
 
 
 def _unwrapped(model: pin.Model, q: FloatArray) -> FloatArray:

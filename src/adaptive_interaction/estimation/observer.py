@@ -117,22 +117,8 @@ class MomentumObserver:
         if not isinstance(robot, Robot):
             raise InvalidArgument("robot", "an adaptive_interaction Robot", type(robot).__name__)
         self.robot = robot
-        nominal = robot.model if model is None else model
-        if not isinstance(nominal, pin.Model):
-            raise InvalidArgument("model", "a pinocchio.Model", type(nominal).__name__)
-        if (nominal.nq, nominal.nv) != (robot.nq, robot.nv):
-            raise InvalidArgument(
-                "model",
-                f"a model of the robot's sizes (nq, nv) = ({robot.nq}, {robot.nv})",
-                f"(nq, nv) = ({nominal.nq}, {nominal.nv})",
-            )
+        nominal = _nominal_model(robot, model)
         tip = robot.tip_frame_id
-        if tip >= nominal.nframes or nominal.frames[tip].name != robot.tip_frame:
-            raise InvalidArgument(
-                "model",
-                f"a model whose frame {tip} is the robot's tip frame {robot.tip_frame!r}",
-                "a model with other frames",
-            )
         self.model: pin.Model = nominal
         self.data: pin.Data = nominal.createData()
         nv = int(nominal.nv)
@@ -347,3 +333,25 @@ class MomentumObserver:
             vector("dq", dq, self.nv),
             vector("tau", tau, self.nv),
         )
+
+
+def _nominal_model(robot: Robot, model: pin.Model | None) -> pin.Model:
+    """The observer's model: ``model`` (default the robot's), checked to be the robot's
+    sizes with its tip frame at the robot's index."""
+    nominal = robot.model if model is None else model
+    if not isinstance(nominal, pin.Model):
+        raise InvalidArgument("model", "a pinocchio.Model", type(nominal).__name__)
+    if (nominal.nq, nominal.nv) != (robot.nq, robot.nv):
+        raise InvalidArgument(
+            "model",
+            f"a model of the robot's sizes (nq, nv) = ({robot.nq}, {robot.nv})",
+            f"(nq, nv) = ({nominal.nq}, {nominal.nv})",
+        )
+    tip = robot.tip_frame_id
+    if tip >= nominal.nframes or nominal.frames[tip].name != robot.tip_frame:
+        raise InvalidArgument(
+            "model",
+            f"a model whose frame {tip} is the robot's tip frame {robot.tip_frame!r}",
+            "a model with other frames",
+        )
+    return nominal

@@ -45,14 +45,9 @@ from ..errors import (
 from ..estimation.stiction import stiction_bound, stiction_bounds
 from ..reference import RestToRestTour, Tracker
 from ..simulation import Scenario
+from ..simulation.build import build_controller, prepare
 from ..simulation.log_stream import LogStream, open_records
-from ..simulation.run import (
-    batch_identification,
-    boxed_fit,
-    build_controller,
-    prepare,
-    run_metadata,
-)
+from ..simulation.run import batch_identification, boxed_fit, run_metadata
 from ..simulation.schedule import PhaseSchedule
 from .connection import Connection, RobotState
 from .limits import FRANKA_TORQUE_RATE, CommandLimits, Guards

@@ -18,8 +18,8 @@ import numpy as np
 from .._validation import FloatArray
 from ..errors import InvalidArgument, UnreachableTarget
 from ..simulation import Scenario
+from ..simulation.build import build_tracker, task_start_configuration
 from ..simulation.log_stream import open_records
-from ..simulation.run import build_tracker, task_start_configuration
 from .fr3 import (
     TASK_DURATION,
     EndEffector,

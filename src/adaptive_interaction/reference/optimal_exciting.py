@@ -355,14 +355,26 @@ def optimal_exciting_trajectory(
     )
     report(total, total)
     best = result.x if np.all(evaluate(result.x)[1] >= 0.0) else x0
-    # The bounds hold at the optimisation samples; shrink until they hold on a fine grid.
+    trajectory = _within_limits(build, best, robot, limits, surface)
+    return trajectory, excitation_quality(base, trajectory)
+
+
+def _within_limits(
+    build: Callable[[FloatArray], ExcitingTrajectory],
+    x: FloatArray,
+    robot: Robot,
+    limits: ExcitationLimits,
+    surface: tuple[ArrayLike, ArrayLike] | None,
+) -> ExcitingTrajectory:
+    """The motion of coefficients ``x``, which meets the bounds at the optimisation's
+    samples, shrunk by 2 % steps until it meets them on :data:`CHECK_SAMPLES` samples."""
     for _ in range(50):
-        trajectory = build(best)
+        trajectory = build(x)
         margins = limit_margins(robot, trajectory, limits, surface, CHECK_SAMPLES)
         if all(np.all(m >= 0.0) for m in margins.values()):
             break
-        best = 0.98 * best
-    return trajectory, excitation_quality(base, trajectory)
+        x = 0.98 * x
+    return trajectory
 
 
 def _best_start(

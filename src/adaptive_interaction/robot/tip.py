@@ -29,12 +29,13 @@ def default_tip(model: pin.Model, urdf: Path) -> str:
     (its name in :data:`GRIPPER_JOINT_NAMES`: Z1's ``jointGripper`` after ``joint6``),
     the tool is the gripper's fixed part: the same choice among the frames at the last
     joint before the gripper's (Z1: ``gripperStator``); name the jaw's frame as the
-    tip to press with it.
+    tip to press with it. A gripper's jaws on one arm (the Panda's two fingers, before
+    one is locked as the other's mimic) are that one end.
 
     Raises:
         InvalidArgument: The model is a tree with several moving ends (legs, several
-            arms, actuated fingers): which one touches the surface is the user's choice;
-            the message lists them.
+            arms, fingers of a hand with joints of their own): which one touches the
+            surface is the user's choice; the message lists them.
     """
     parents = set(model.parents[1:])
     leaves = [j for j in range(1, model.njoints) if j not in parents]
@@ -43,7 +44,8 @@ def default_tip(model: pin.Model, urdf: Path) -> str:
         j: [f.name for i, f in enumerate(model.frames) if f.parentJoint == j and i not in hung]
         for j in leaves
     }
-    if len(leaves) > 1:
+    jaws = len(leaves) > 1 and all(_is_gripper(model.names[j]) for j in leaves)
+    if len(leaves) > 1 and not (jaws and len({_arm_end(model, j) for j in leaves}) == 1):
         names = [frames[-1] for frames in ends.values() if frames]
         raise InvalidArgument(
             "tip_frame",
@@ -53,9 +55,7 @@ def default_tip(model: pin.Model, urdf: Path) -> str:
         )
     leaf = leaves[0]
     candidates = ends[leaf] or [model.frames[model.nframes - 1].name]
-    parent = leaf
-    while parent > 0 and _is_gripper(model.names[parent]):  # up the gripper's own joints
-        parent = int(model.parents[parent])
+    parent = _arm_end(model, leaf)
     if parent != leaf and parent > 0:
         # The ends of the parent's fixed links, the gripper's joint and jaw left out.
         fixed = [
@@ -74,6 +74,14 @@ def default_tip(model: pin.Model, urdf: Path) -> str:
         if named:
             return named[0]
     return candidates[-1]
+
+
+def _arm_end(model: pin.Model, joint: int) -> int:
+    """The joint a gripper's ``joint`` hangs from, up its own joints (``joint`` itself if it
+    moves no jaw)."""
+    while joint > 0 and _is_gripper(model.names[joint]):
+        joint = int(model.parents[joint])
+    return joint
 
 
 def _is_gripper(joint_name: str) -> bool:

@@ -28,8 +28,7 @@ much stiffer the surface is than the arm).
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from functools import partial
 
 import numpy as np
@@ -39,11 +38,11 @@ from ..control import Phase
 from ..errors import InvalidArgument, NoTaskFound, UnreachableTarget
 from ..reference import TOOL_DOWN, ClosedLoopIK, InverseKinematics, LinearPath
 from ..robot import Robot
-from ..robot.model import limited_coordinates
 from ..simulation import Scenario
 from ..simulation.surfaces import ContactPlane
-from .contact_rate import CONTACT_RESOLUTION, contact_frequency, resolves_contact
+from .contact_rate import resolves_contact
 from .reach import ArmReach, arm_reach
+from .start_search import TrackerChoice, first_reachable, stroke_fits
 from .table import (
     TABLE_FORCE,
     TABLE_FORCE_BANDWIDTH,
@@ -68,14 +67,8 @@ from .task_sizing import (
 REACH_FRACTIONS = (0.55, 0.5, 0.6, 0.45, 0.65, 0.4, 0.7, 0.35)
 #: Start heights tried, relative to the base, as fractions of the reach.
 HEIGHT_FRACTIONS = (-0.3, -0.15, 0.0, -0.45, 0.15, 0.3, -0.6)
-#: Margin kept from the joint limits along the checked stroke [rad or m] (at most a tenth
-#: of the joint's range).
-LIMIT_MARGIN = 0.05
 #: Contact task length after the stroke's start (wait 1.5 s, slide 3 s, hold 3 s) [s].
 TASK_DURATION = 7.5
-#: Control rates tried, lowest first [Hz] (:func:`_first_reachable`): a stiffer surface
-#: needs a faster loop.
-CONTROL_RATES = (1000.0, 2000.0, 4000.0, 8000.0)
 
 
 def arm_task(
@@ -121,7 +114,7 @@ def arm_task(
             scenario = table_scenario(robot, name, desired_force, stiffness)
             assert scenario.task.initial_guess is not None
             orientation = scenario.task.tool_orientation
-            _stroke_fits(
+            stroke_fits(
                 robot,
                 ClosedLoopIK(robot, orientation),
                 lambda posture: ClosedLoopIK(robot, orientation, posture=posture),
@@ -175,13 +168,6 @@ def _two_or_more_unlocked(robot: Robot) -> None:
     two_or_more_dofs(robot.name, robot.nv)
 
 
-# A tracker factory and how it is described to the scenario: (make, scenario options).
-# ``make(posture)`` builds the tracker as the run will (its null-space posture the start).
-_TrackerChoice = tuple[
-    Callable[[FloatArray | None], ClosedLoopIK | InverseKinematics], dict[str, object]
-]
-
-
 def _down_orientations() -> list[FloatArray]:
     """Tool orientations with one tool axis pointing straight down: the table tasks' two
     (:data:`~.table.TOOL_DOWN_ORIENTATIONS`), then each other axis, either way (a TALOS
@@ -204,7 +190,7 @@ def _closed_loop_ik(
     return ClosedLoopIK(robot, orientation, posture=posture, held=held, tool_axis=tool_axis)
 
 
-def _spatial_choices(robot: Robot) -> Iterator[_TrackerChoice]:
+def _spatial_choices(robot: Robot) -> Iterator[TrackerChoice]:
     """Trackers for a spatial arm: the orientation held as far as its DOF allow, tool-down
     orientations in order."""
     if robot.nv == 3:
@@ -237,7 +223,7 @@ def _spatial_task(
         for h in HEIGHT_FRACTIONS
     ]
     depth = press_depth(force, stiffness)
-    found = _first_reachable(
+    found = first_reachable(
         robot,
         reach,
         _spatial_choices(robot),
@@ -276,7 +262,7 @@ def _planar_task(
                     point[press] += sign * r * reach.reach
                     point[slide] += h * reach.reach
                 starts.append(point)
-    choice: _TrackerChoice = ((lambda _: InverseKinematics(robot, axes)), {"ik_axes": axes})
+    choice: TrackerChoice = ((lambda _: InverseKinematics(robot, axes)), {"ik_axes": axes})
     if robot.nv > 2:  # redundant in its plane: the in-plane position by CLIK, a posture
         planar = partial(ClosedLoopIK, robot, TOOL_DOWN, held="none", position_axes=axes)
         choice = (
@@ -295,7 +281,7 @@ def _planar_task(
         return normal
 
     depth = press_depth(force, stiffness)
-    found = _first_reachable(
+    found = first_reachable(
         robot,
         reach,
         choices,
@@ -318,135 +304,6 @@ def _radial_direction(robot: Robot, reach: ArmReach) -> FloatArray:
     return horizontal / norm if norm > 0.1 * reach.reach else np.array([1.0, 0.0, 0.0])
 
 
-def _first_reachable(
-    robot: Robot,
-    reach: ArmReach,
-    choices: Iterator[_TrackerChoice],
-    starts: list[FloatArray],
-    half_strokes: list[FloatArray],
-    press: Callable[[FloatArray], FloatArray],
-    preferred: Callable[[FloatArray, float], bool],
-    stiffness: float,
-) -> tuple[dict[str, object], FloatArray, FloatArray, FloatArray, float]:
-    """The first (tracker, start, stroke direction) from which the stroke
-    ``start ± half_stroke`` fits (:func:`_stroke_fits`), first among the starts where the
-    drives hold the arm (:func:`~.task_sizing.holds_itself`) and ``preferred(q, rate)``, at
-    the lowest control rate of :data:`CONTROL_RATES` [Hz] where one is, then the same
-    without the holding, then the first that fits at all (at the highest rate); returns the
-    tracker's options,
-    the stroke's ends, the configuration at its beginning and the control rate.
-    ``press(begin)`` is the tip's travel into the surface.
-
-    The preference is tested at the start's own configuration, cheaply; only a preferred
-    start gets the stroke check, which runs the tracker through 4.5 s of the task. (Checking
-    every start cost 8 minutes on a 1e7 N/m surface, where no start is preferred at 1 kHz.)
-    A start counts at a rate only where that rate resolves its contact on a surface of
-    ``stiffness`` (:func:`~.contact_rate.resolves_contact`).
-
-    Raises:
-        NoTaskFound: No candidate fits.
-        InvalidArgument: ``stiffness``: no start's contact is resolved at the highest rate.
-    """
-    trackers = [(make(None), make, options) for make, options in choices]
-    keys = [
-        (c, start - half, start + half)
-        for c in range(len(trackers))
-        for start in starts
-        for half in half_strokes
-    ]
-    configurations: dict[int, FloatArray] = {}
-    frequencies: dict[int, float] = {}  # each start's contact frequency [rad/s], once
-    failed: set[int] = set()
-    last_error: UnreachableTarget | None = None
-    tried = 0
-    softest = math.inf  # the lowest contact frequency among the starts [rad/s]
-    passes = [(rate, hold) for hold in (True, False) for rate in CONTROL_RATES]
-    for rate, hold in (*passes, (None, False)):  # None: the fallback, any start that fits
-        top = CONTROL_RATES[-1] if rate is None else rate
-        for index, (c, begin, end) in enumerate(keys):
-            if index in failed:
-                continue
-            ik, make, options = trackers[c]
-            guess = reach.nearest(begin)
-            try:
-                if index not in configurations:
-                    configurations[index] = ik.solve(guess, begin)
-                    normal = press(begin) / np.linalg.norm(press(begin))
-                    frequencies[index] = contact_frequency(
-                        robot, configurations[index], normal, stiffness
-                    )
-                q_begin, omega = configurations[index], frequencies[index]
-                softest = min(softest, omega)
-                if omega > CONTACT_RESOLUTION * top:
-                    continue
-                if rate is not None and not preferred(q_begin, rate):
-                    continue
-                if hold and not holds_itself(robot, q_begin):
-                    continue
-                tried += 1
-                q = _stroke_fits(robot, ik, make, guess, begin, end, press(begin))
-            except UnreachableTarget as error:
-                last_error = error
-                failed.add(index)
-                continue
-            return options, begin, end, q, top
-    if softest > CONTACT_RESOLUTION * CONTROL_RATES[-1]:
-        top = CONTROL_RATES[-1]
-        limit = stiffness * (CONTACT_RESOLUTION * top / softest) ** 2
-        raise InvalidArgument(
-            "stiffness",
-            f"a surface a {top / 1000:g} kHz loop resolves on {robot.name} (contact frequency"
-            f" times period ≤ {CONTACT_RESOLUTION:g}: at most {limit:.3g} N/m at its best "
-            "start)",
-            f"{stiffness:g} N/m",
-        )
-    assert last_error is not None  # every key failed
-    raise NoTaskFound(robot.name, tried, last_error)
-
-
-def _stroke_fits(
-    robot: Robot,
-    ik: ClosedLoopIK | InverseKinematics,
-    make: Callable[[FloatArray | None], ClosedLoopIK | InverseKinematics],
-    guess: FloatArray,
-    begin: FloatArray,
-    end: FloatArray,
-    press: FloatArray,
-) -> FloatArray:
-    """The configuration at ``begin`` if the stroke to ``end`` is reached at 7 points, both
-    where it starts (above the surface) and ``press`` deeper (pressing), each at least
-    ``LIMIT_MARGIN`` (a tenth of a short joint's range) inside the joint limits, and if the
-    run's own tracker follows it (pressing, then sliding) inside the limits: a redundant
-    arm's CLIK drifts in the null space away from the poses the points check.
-
-    Raises:
-        UnreachableTarget: A point is not reached or is too near a limit.
-    """
-    lower, upper = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
-    limited = limited_coordinates(robot.model)
-    # A margin off the limits: the run's CLIK drifts in the null space from the checked poses.
-    # At most a tenth of a joint's range (a 0.2 m slider keeps 0.16 m, not 0.1 m, of travel).
-    margin = np.minimum(LIMIT_MARGIN, 0.1 * np.where(limited, upper - lower, np.inf))
-    lower, upper = lower + margin, upper - margin
-    q_begin = q = ik.solve(guess, begin)
-    for depth in (np.zeros(3), press):
-        for s in np.linspace(0.0, 1.0, 7):
-            target = begin + s * (end - begin) + depth
-            q = ik.solve(q, target)
-            if np.any((q < lower)[limited] | (q > upper)[limited]):
-                raise UnreachableTarget(0.0, target, 0.0, "too near a joint limit")
-    tracker = make(q_begin)  # the run's tracker: its null-space posture is the start
-    tracker.reset(q_begin)
-    dt, t = 1e-3, 0.0
-    pressing = LinearPath(begin, begin + press, 0.5)
-    sliding = LinearPath(begin + press, end + press, 3.0, delay=1.0)  # the run's timing
-    for segment in (pressing, sliding):
-        for k in range(round((segment.delay + segment.duration) / dt) + 1):
-            tracker.track(*segment.sample(k * dt), dt, t)  # raises past a limit, a singularity
-            t += dt
-    return q_begin
-
-
 def _scenario(
     robot: Robot,
     name: str,
@@ -455,8 +312,8 @@ def _scenario(
     wrench: tuple[str, ...],
     found: tuple[dict[str, object], FloatArray, FloatArray, FloatArray, float],
 ) -> Scenario:
-    """The task from the search's result ``found`` (:func:`_first_reachable`): ``sizes`` are
-    the set point [N], the stiffness [N/m] and the task length [s]."""
+    """The task from the search's result ``found`` (:func:`~.start_search.first_reachable`):
+    ``sizes`` are the set point [N], the stiffness [N/m] and the task length [s]."""
     force, stiffness, duration = sizes
     options, begin, end, q_start, rate = found
     surface = ContactPlane(normal, begin + gap(force, stiffness) * normal, stiffness)

@@ -37,8 +37,8 @@ from ..reference import ExcitationLimits, ExcitingTrajectory
 from ..robot import Robot
 from ..robot.model import limited_coordinates
 from ..simulation import Scenario
+from ..simulation.build import build_tracker
 from ..simulation.plant import accurate_integrator
-from ..simulation.run import build_tracker
 from ..simulation.surfaces import ContactPlane
 from .excitation_cache import OPTIMAL_HARMONICS, cached_trajectory
 from .motion_cache import designed_motion

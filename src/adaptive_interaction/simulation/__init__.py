@@ -16,12 +16,13 @@ Parts:
     run: :func:`simulate` and the builders of its parts.
 """
 
+from .build import build_controller, build_plant, build_tracker, task_start_configuration
 from .curved_surfaces import ContactCylinder, ContactSphere
 from .drives import DriveError
 from .faults import Disturbances, Faults, PayloadChange, SurfaceStep
 from .log import Log, Recorder
 from .plant import INTEGRATORS, PinocchioPlant, Plant
-from .run import build_controller, build_plant, build_tracker, simulate, task_start_configuration
+from .run import simulate
 from .scenario import Scenario
 from .scenario_parts import PLANTS, ContactTask, Estimation, Identification, Physics, Sensing
 from .schedule import PhaseSchedule

@@ -1,15 +1,14 @@
 """Closed-loop simulation: :func:`simulate` runs a :class:`~.scenario.Scenario` and logs it.
 
-A run is a short list of stages: build the controller, the tracker and the plant; find the
-task's start configuration and check the wrench is observable there (eq. 18); then, every
-control step, the schedule gives the reference (:mod:`.schedule`), the sensor and faults
+A run is a short list of stages: build the controller, the tracker and the plant, find the
+task's start configuration and check the wrench is observable there (eq. 18) (:mod:`.build`);
+then, every control step, the schedule gives the reference (:mod:`.schedule`), the sensor and faults
 give the measurement, the controller the torque, the plant moves, and the recorder writes
 the row (:mod:`.log`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Callable
 
@@ -18,8 +17,7 @@ import numpy as np
 from .._validation import FloatArray
 from ..control import AdaptiveInteractionController, DriveCompensation
 from ..dynamics import physical_violations
-from ..dynamics.regressor import Regressor
-from ..errors import InvalidArgument, NotObservable, SimulationDiverged
+from ..errors import InvalidArgument, SimulationDiverged
 from ..estimation import (
     Identification,
     IdentificationSamples,
@@ -28,16 +26,16 @@ from ..estimation import (
     identification_cutoff,
 )
 from ..estimation.offline_fit import stacked_regressor
-from ..reference import ClosedLoopIK, InverseKinematics, Tracker, two_link_ik
+from ..reference import Tracker
 from ..robot import Robot
+from .build import build_controller, build_plant, prepare
 from .faults import Disturbances
 from .log import Log, Recorder
 from .monitors import Monitors
-from .plant import COULOMB_VELOCITY, PinocchioPlant, Plant, coulomb_velocity_of
+from .plant import Plant, coulomb_velocity_of
 from .scenario import Scenario
-from .schedule import PhaseSchedule, initial_phase
+from .schedule import PhaseSchedule
 from .sensing import Sensor
-from .surfaces import Surface
 
 ProgressCallback = Callable[[int, int], None]
 #: ``simulate`` reports progress every this many control steps (and at the end).
@@ -46,130 +44,16 @@ PROGRESS_EVERY = 100
 StepMonitor = Callable[[float, FloatArray, FloatArray, FloatArray, str], None]
 
 
-def build_controller(
-    scenario: Scenario, coulomb_velocity: float | FloatArray = COULOMB_VELOCITY
-) -> AdaptiveInteractionController:
-    """The controller a scenario runs: its regressor on the controller's robot model, whose
-    smooth Coulomb sign has the velocity scale ``coulomb_velocity`` [rad/s] (float or (nv,);
-    :func:`simulate` passes the plant's, :func:`~.plant.coulomb_velocity_of`)."""
-    return AdaptiveInteractionController(
-        Regressor(scenario.robot, coulomb_velocity=coulomb_velocity),
-        wrench=scenario.estimation.wrench,
-        gains=scenario.gains,
-        initial_parameters=scenario.estimation.initial_parameters,
-        phase=initial_phase(scenario),
-        safeguards=scenario.estimation.safeguards,
-        parametrization=scenario.estimation.parametrization,
-        relinearization=scenario.estimation.log_cholesky_relinearization,
-    )
-
-
-def build_tracker(scenario: Scenario) -> Tracker:
-    """The inverse kinematics a scenario uses: exact position IK (in closed form for a
-    planar two-link arm, :func:`~adaptive_interaction.reference.two_link_ik`), or CLIK with
-    the tool orientation."""
-    if scenario.task.tool_orientation is None:
-        exact = InverseKinematics(scenario.robot, scenario.task.ik_axes)
-        return two_link_ik(scenario.robot, exact.axes) or exact
-    return ClosedLoopIK(
-        scenario.robot,
-        scenario.task.tool_orientation,
-        posture=scenario.task.initial_guess,
-        held=scenario.task.held_orientation,
-        tool_axis=scenario.task.tool_axis,
-        position_axes=scenario.task.ik_axes or (0, 1, 2),
-    )
-
-
-def build_plant(scenario: Scenario) -> Plant:
-    """The plant a scenario simulates: the true robot (``scenario.plant_model``), the true
-    surface (the fault's stiffness factor applied), the plant's integrator and substeps,
-    on the scenario's engine (``scenario.physics.plant``: ``"pinocchio"`` or ``"mujoco"``).
-
-    Raises:
-        InvalidArgument: ``plant="mujoco"`` without the ``mujoco`` package installed.
-    """
-    faults, contact = scenario.faults, scenario.task.contact
-    # The surface's friction: the scenario's option, else the contact plane's own.
-    friction = scenario.task.surface_friction or contact.friction
-    if faults.stiffness_factor != 1.0 or friction != contact.friction:
-        contact = dataclasses.replace(
-            contact, stiffness=contact.stiffness * faults.stiffness_factor, friction=friction
-        )
-    if scenario.physics.plant == "mujoco":
-        return _mujoco_plant(scenario, contact)
-    return PinocchioPlant(
-        scenario.plant_model,
-        contact,
-        integrator=scenario.physics.integrator,
-        torque_saturation=faults.torque_saturation,
-        substeps=scenario.physics.physics_substeps,
-    )
-
-
-def require_engine(plant: str) -> None:
-    """Raise :class:`InvalidArgument` (``plant``) if the engine's optional package is not
-    installed (``"mujoco"`` needs the ``[mujoco]`` extra)."""
-    if plant != "mujoco":
-        return
-    # A lazy import, on purpose: MuJoCo is an optional extra, and only this engine needs it.
-    try:
-        import mujoco  # noqa: F401
-    except ModuleNotFoundError as error:
-        if error.name != "mujoco":
-            raise
-        raise InvalidArgument(
-            "plant",
-            "an installed engine: for plant='mujoco' install the [mujoco] extra "
-            '(pip install ".[mujoco]" in the checkout, or pip install mujoco)',
-            "mujoco (not installed)",
-        ) from error
-
-
-def _mujoco_plant(scenario: Scenario, contact: Surface) -> Plant:
-    require_engine("mujoco")
-    from .mujoco import MujocoPlant
-
-    return MujocoPlant(
-        scenario.plant_model,
-        contact,
-        surface_friction=contact.friction,
-        integrator=scenario.physics.integrator,
-        substeps=scenario.physics.physics_substeps,
-        torque_saturation=scenario.faults.torque_saturation,
-        # A true robot given apart from the controller's (e.g. with a payload) has
-        # inertias the URDF lacks: write them into MuJoCo's bodies (and check them).
-        inertias="urdf" if scenario.physics.plant_robot is None else "model",
-    )
-
-
-def task_start_configuration(scenario: Scenario, tracker: Tracker) -> FloatArray:
-    """Joint configuration at the first point of the contact path (nq,)."""
-    guess = (
-        scenario.robot.reference_posture
-        if scenario.task.initial_guess is None
-        else scenario.task.initial_guess
-    )
-    start = scenario.task.path.start
-    if scenario.contact_detection is not None:
-        start = start - scenario.contact_detection.start_clearance * scenario.task.known_normal
-    return tracker.solve(np.asarray(guess, dtype=float), start, 0.0)
-
-
-def check_normal_is_estimated(wrench: tuple[str, ...], normal: FloatArray) -> None:
-    """The force loop (19) regulates ``n·ĥ``: the estimated forces must span ``n``."""
-    axes = [i for i, name in enumerate(("fx", "fy", "fz")) if name in wrench]
-    if float(np.linalg.norm(normal[axes])) < 1.0 - 1e-9:
-        raise NotObservable(
-            f"wrench: the estimated components {list(wrench)} do not contain the contact "
-            f"normal {normal.tolist()}: the force loop would regulate a force it cannot see"
-        )
-
-
 def _check_arguments(
     scenario: object, progress: object, controller: object, monitor: object
 ) -> None:
     """:func:`simulate`'s arguments, refused up front (not a hundred steps in)."""
+    if isinstance(scenario, str):  # a registered name: the registry is a layer above
+        raise InvalidArgument(
+            "scenario",
+            f"an adaptive_interaction Scenario (ai.scenarios.get({scenario!r}) builds it)",
+            repr(scenario),
+        )
     if not isinstance(scenario, Scenario):
         raise InvalidArgument(
             "scenario", "an adaptive_interaction Scenario", type(scenario).__name__
@@ -212,19 +96,6 @@ def _arm_mismatch(robot: Robot, expected: Robot) -> str:
     ):
         return f"tip {robot.tip_frame} at {tip.placement.translation}"
     return ""
-
-
-def prepare(scenario: Scenario, ctrl: AdaptiveInteractionController) -> tuple[Tracker, FloatArray]:
-    """Before a run: the controller reset to the scenario's first law; the tracker and the
-    task's start configuration (nq,), where the estimated wrench must be observable (18)
-    and contain the contact normal."""
-    ctrl.reset()
-    ctrl.phase = initial_phase(scenario)
-    tracker = build_tracker(scenario)
-    q_task = task_start_configuration(scenario, tracker)
-    ctrl.check_observability(q_task)
-    check_normal_is_estimated(ctrl.wrench, scenario.task.known_normal)
-    return tracker, q_task
 
 
 def simulate(

@@ -1,7 +1,7 @@
 """MuJoCo as a second, independent plant (the optional extra ``[mujoco]``).
 
 Nothing outside this folder imports ``mujoco``: ``import adaptive_interaction`` works
-without it, and :func:`~adaptive_interaction.simulation.run.build_plant` imports this
+without it, and :func:`~adaptive_interaction.simulation.build.build_plant` imports this
 folder only for a scenario with ``plant="mujoco"``.
 
 Parts:
