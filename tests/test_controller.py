@@ -346,7 +346,7 @@ def test_jittery_dt_allocates_nothing_new(robots):
 
 def test_excitation_report_separates_rest_from_exciting_motion(paper_robot):
     """Condition (12): holding still excites only gravity; a sum of sines excites more."""
-    from adaptive_interaction.analysis.metrics import excitation
+    from adaptive_interaction.analysis.identification_metrics import excitation
 
     reg = ai.Regressor(paper_robot)
     rest = [(np.array([0.7, -1.6]), np.zeros(2), np.zeros(2))] * 50

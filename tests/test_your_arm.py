@@ -121,7 +121,7 @@ def test_a_urdf_without_limits_is_an_unlimited_joint():
     """The double pendulum's URDF writes ``lower=upper=0``, ``velocity=0``, ``effort=0``:
     no limits (the task treats them so); the motion's bounds then are the caps alone, not
     a zero margin and a zero speed (which divided by zero)."""
-    from adaptive_interaction.reference.optimal_exciting import limit_margins
+    from adaptive_interaction.reference.excitation_limits import limit_margins
 
     from .arms import load
 

@@ -21,7 +21,8 @@ from pathlib import Path
 import numpy as np
 
 import adaptive_interaction as ai
-from adaptive_interaction.analysis.metrics import contact_metrics, identification_metrics
+from adaptive_interaction.analysis.identification_metrics import identification_metrics
+from adaptive_interaction.analysis.metrics import contact_metrics
 from adaptive_interaction.dynamics.physical import nonnegative_indices, physical_margin
 from adaptive_interaction.scenarios.excitation_design import random_motion_scenario
 

@@ -2,7 +2,8 @@
 
 Parts:
     phase: :class:`Phase`, which estimation law runs.
-    gains: :class:`Gains` (Table 3), :func:`adaptation_gain`, the gain blend.
+    gains: :class:`Gains` (Table 3), :func:`adaptation_gain`.
+    gain_schedule: the gains as they change (a blend), each period checked against them.
     mixing: the one product that builds every error vector of a step.
     laws: the parameter laws of (8), Euclidean and log-Cholesky.
     safeguards: :class:`Safeguards` (settings) and their in-place behaviour.

@@ -52,7 +52,8 @@ from ..errors import InvalidArgument, NonFiniteTorque
 from ..robot import Robot
 from .estimate import AugmentedEstimate
 from .frozen_dynamics import FrozenParameterDynamics
-from .gains import MAX_SLOPE_STEP, Gains, GainSchedule
+from .gain_schedule import GainSchedule
+from .gains import MAX_SLOPE_STEP, Gains
 from .laws import EuclideanLaw, LogCholeskyLaw
 from .mixing import BLOCKS, INPUTS, ErrorMixing, check_finite
 from .paths import InverseDynamicsPath, RegressorPath

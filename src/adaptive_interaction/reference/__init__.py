@@ -5,6 +5,8 @@ Parts:
     exciting: :class:`ExcitingTrajectory` and :func:`exciting_trajectory` (eq. 12).
     optimal_exciting: :func:`optimal_exciting_trajectory`, Fourier coefficients minimising
         the condition number of the base information matrix under limits.
+    excitation_limits: :class:`ExcitationLimits`, the bounds such a motion keeps, and
+        :func:`limit_margins`, a motion's margins to them.
     tracker: the :class:`Tracker` protocol (``reset(q)``, ``track(x, v, a, dt, t)``).
     ik: :class:`InverseKinematics`, exact position IK (square tasks).
     two_link: :class:`TwoLinkIK`, the same in closed form for a planar two-link arm.
@@ -13,14 +15,13 @@ Parts:
 """
 
 from .clik import TOOL_DOWN, ClosedLoopIK
+from .excitation_limits import ExcitationLimits, limit_margins
 from .exciting import ExcitingTrajectory, exciting_trajectory
 from .ik import InverseKinematics
 from .optimal_exciting import (
-    ExcitationLimits,
     ExcitationQuality,
     excitation_quality,
     fourier_trajectory,
-    limit_margins,
     optimal_exciting_trajectory,
 )
 from .paths import JointMove, JointTrajectory, LinearPath, RestToRestTour, TrajectorySequence
