@@ -53,6 +53,8 @@ def test_unwritable_output_folder(tmp_path, capsys):
 
 
 def test_sweep_writes_table_and_json(tmp_path, capsys):
+    """The files are named after how the campaign was drawn (exact drives here), and the
+    summary records it."""
     assert (
         main(
             [
@@ -67,13 +69,17 @@ def test_sweep_writes_table_and_json(tmp_path, capsys):
                 "--out",
                 str(tmp_path),
                 "--no-progress",
+                "--drive-error",
+                "0",
             ]
         )
         == 0
     )
-    report = json.loads((tmp_path / "sweep-paper-safeguards.json").read_text())
+    report = json.loads((tmp_path / "sweep-paper-safeguards-drive-error-0.json").read_text())
     assert report["summary"]["runs"] == 2 and len(report["runs"]) == 2
-    assert "| final force error |" in (tmp_path / "sweep-paper-safeguards.md").read_text()
+    assert report["summary"]["drive_error"] == 0.0
+    table = (tmp_path / "sweep-paper-safeguards-drive-error-0.md").read_text()
+    assert "| final force error |" in table and "drives exact" in table
     assert "0 diverged" in capsys.readouterr().out
 
 

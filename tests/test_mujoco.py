@@ -221,6 +221,7 @@ def test_cli_run_and_sweep_on_mujoco(tmp_path, capsys: pytest.CaptureFixture[str
     assert main([*arguments, "--out", str(tmp_path), "--no-progress"]) == 0
     summary = json.loads((tmp_path / "sweep-paper-safeguards-mujoco.json").read_text())
     assert summary["summary"]["plant"] == "mujoco" and summary["summary"]["diverged"] == 0
+    assert summary["summary"]["drive_error"] == 0.03  # the nominal ranges' drives
     assert "paper on mujoco" in capsys.readouterr().out
 
 

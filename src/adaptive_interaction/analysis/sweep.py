@@ -25,12 +25,13 @@ from ..errors import InvalidArgument
 from ..simulation import Scenario
 from ..simulation.build import require_engine
 from ..simulation.scenario_parts import PLANTS
-from .variant import Variant, run_variant
+from .variant import NOMINAL, STRESS, Variant, run_variant
 
 
 @dataclass(frozen=True)
 class SweepResult:
-    """Outcomes of a campaign, one dict per run (ordered by variant index)."""
+    """Outcomes of a campaign, one dict per run (ordered by variant index), and how it was
+    drawn: ``drive_error`` is each joint's drive error range (``±``, 0: exact drives)."""
 
     scenario: str
     seed: int
@@ -38,6 +39,7 @@ class SweepResult:
     runs: list[dict[str, Any]] = field(default_factory=list)
     stress: bool = False
     plant: str = "pinocchio"
+    drive_error: float = NOMINAL["drive_error"]
 
     @property
     def diverged(self) -> int:
@@ -53,6 +55,7 @@ class SweepResult:
             "safeguards": self.safeguards,
             "stress": self.stress,
             "plant": self.plant,
+            "drive_error": self.drive_error,
             "runs": len(self.runs),
             "diverged": self.diverged,
         }
@@ -97,9 +100,10 @@ class SweepResult:
         summary = self.summary()
         lines = [
             f"{self.scenario}{' (stress ranges)' if self.stress else ''} on {self.plant}, "
-            f"{len(self.runs)} "
-            f"runs, seed {self.seed}, safeguards {'on' if self.safeguards else 'off'}: "
-            f"{self.diverged} diverged",
+            f"{len(self.runs)} runs, seed {self.seed}, safeguards "
+            f"{'on' if self.safeguards else 'off'}, drives "
+            + (f"within ±{self.drive_error:.0%}" if self.drive_error else "exact")
+            + f": {self.diverged} diverged",
             "",
             "| metric | p50 | p95 | max |",
             "| --- | --- | --- | --- |",
@@ -229,4 +233,5 @@ def sweep(
         if own:
             pool.shutdown(cancel_futures=True)
     finished = [o for o in outcomes if o is not None]
-    return SweepResult(title, seed, safeguards, finished, stress, plant)
+    drives = (STRESS if stress else NOMINAL)["drive_error"] if drive_error is None else drive_error
+    return SweepResult(title, seed, safeguards, finished, stress, plant, float(drives))

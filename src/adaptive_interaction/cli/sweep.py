@@ -75,6 +75,7 @@ def run_sweep(
         bar.close()
     label = ("safeguards" if safeguards else "no-safeguards") + ("-stress" if stress else "")
     label += "" if plant == "pinocchio" else f"-{plant}"
+    label += "" if drive_error is None else f"-drive-error-{drive_error:g}"
     path = result.save(out / f"sweep-{name}-{label}.json")
     table = result.table()
     (out / f"sweep-{name}-{label}.md").write_text(table + "\n")
