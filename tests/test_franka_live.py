@@ -106,10 +106,11 @@ def test_a_10_newton_press_from_above_the_table(tmp_path: Path) -> None:
     assert metrics["timing"]["compute_max"] > 0.0
 
 
-def test_a_server_killed_mid_hold_ends_the_run_with_its_log(tmp_path: Path) -> None:
-    """The robot's process dies 2.5 s of wall clock into the run: the loop stops with a typed
-    error within a second and a half (libfranka's UDP receive times out after 1 s), and the
-    log on disk holds every cycle up to the fault and loads."""
+def test_a_server_killed_mid_run_ends_it_with_its_log(tmp_path: Path) -> None:
+    """The robot's process dies 1.5 s of wall clock after the loop's first cycle (counted
+    from the cycle, not from the start: a loaded machine takes seconds to connect): the loop
+    stops with a typed error within a second and a half (libfranka's UDP receive times out
+    after 1 s), and the log on disk holds every cycle up to the fault and loads."""
     policy = os.sched_getscheduler(0)
     robot = franka_robot(fr3_urdf(), HAND, joints=simulated_joint_dynamics())
     task = franka_task(robot, 10.0, 20000.0, 4.0)
@@ -119,7 +120,10 @@ def test_a_server_killed_mid_hold_ends_the_run_with_its_log(tmp_path: Path) -> N
         killed: dict[str, float] = {}
 
         def kill() -> None:
-            time.sleep(2.5)
+            deadline = time.monotonic() + WATCHDOG / 2
+            while loop.k == 0 and time.monotonic() < deadline:
+                time.sleep(0.01)
+            time.sleep(1.5)
             killed["at"] = time.monotonic()
             sim.kill()
 
