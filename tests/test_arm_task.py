@@ -131,6 +131,7 @@ def test_the_reach_tells_planar_from_spatial():
         arm_task(ai.load_robot(PENDULUM))  # link2 sits on the joint axis
 
 
+@pytest.mark.slow
 def test_a_five_dof_arm_holds_the_tool_axis_and_leaves_its_spin_free():
     """SO-101 (5 joints): the task holds the tool axis down ("axis"), not the orientation a
     5-DOF arm cannot hold. Along the stroke the CLIK reference keeps the axis within 1e-6
@@ -214,6 +215,7 @@ def test_robot_options_are_refused_one_line_exit_2(argv, flag, tmp_path, capsys)
     assert error.count("\n") == 0 and flag in error
 
 
+@pytest.mark.slow
 def test_fig4_names_each_joint_in_its_unit_and_zooms_on_the_task():
     """PR2's torso joint is prismatic: Fig. 4 labels it [m], not [rad]. A two-phase run
     gets a second panel holding the contact task alone."""

@@ -36,6 +36,7 @@ def check_schema(report: dict) -> None:
     assert floors and all(abs(t["ratio_to_regressor"] - 1.0) < 1e-12 for t in floors)
 
 
+@pytest.mark.slow
 def test_bench_script_writes_a_valid_report_and_compares(tmp_path):
     script = ROOT / "benchmarks" / "bench_step.py"
     out = tmp_path / "report.json"
@@ -65,6 +66,7 @@ def test_bench_script_writes_a_valid_report_and_compares(tmp_path):
     assert "change" in result.stdout and plot.stat().st_size > 5_000
 
 
+@pytest.mark.slow
 def test_cli_bench_runs_the_checkout_harness(tmp_path, capfd, monkeypatch):
     """``adaptive-interaction bench`` forwards to benchmarks/bench_step.py of the checkout
     it is run from, and refuses clearly outside one."""

@@ -52,6 +52,7 @@ def test_unwritable_output_folder(tmp_path, capsys):
     assert "--out: cannot create" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_sweep_writes_table_and_json(tmp_path, capsys):
     """The files are named after how the campaign was drawn (exact drives here), and the
     summary records it."""
@@ -178,6 +179,7 @@ def test_a_run_that_has_not_settled_says_so(tmp_path, capsys):
     assert len(notes) == 1 and "stiction leaves the estimate 300 N uncertain" in notes[0]
 
 
+@pytest.mark.slow
 def test_a_torque_beyond_the_urdf_effort_limit_is_said(tmp_path, capsys):
     """The simulation delivers any torque; a real drive saturates at its effort limit. A
     shoulder limited to 0.05 N m holding a 0.6 kg arm is commanded many times that, and

@@ -42,6 +42,7 @@ def _short(scenario: ai.simulation.Scenario, duration: float) -> ai.simulation.S
     return scenario.replace(free_motion=free, task_duration=0.5)
 
 
+@pytest.mark.slow
 def test_euclidean_law_leaves_the_physical_set_log_cholesky_does_not() -> None:
     """The first 5 s of the random-motion paper identification: law (8) as printed makes the
     estimate non-physical (the URDF's links are thin rods, at the boundary of the set), the

@@ -213,6 +213,7 @@ def test_the_sensor_noise_spread_over_seeds_is_what_results_md_quotes():
             assert abs(max(values) - high) <= half_high, (level, key, max(values))
 
 
+@pytest.mark.slow
 def test_the_metrics_table_is_the_metrics_module():
     """docs/api.md's metrics table lists every metric with the unit and meaning
     ``METRIC_UNITS`` and ``METRIC_MEANINGS`` give (the estimate/estimation pair was

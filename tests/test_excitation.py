@@ -45,6 +45,7 @@ def test_report_is_unit_free() -> None:
     np.testing.assert_allclose([a.smallest, a.condition], [b.smallest, b.condition], rtol=1e-8)
 
 
+@pytest.mark.slow
 def test_monitor_in_a_simulation_and_the_warning() -> None:
     """A 3 s exciting motion excites everything identifiable on the paper arm (no warning);
     holding the arm still excites only the gravity combinations, and the run warns."""

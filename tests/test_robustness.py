@@ -249,6 +249,7 @@ def test_run_variant_reports_divergence_instead_of_raising() -> None:
     assert outcome["diverged"] and "SimulationDiverged" in outcome["reason"]
 
 
+@pytest.mark.slow
 def test_sweep_runs_through_any_executor() -> None:
     """Two runs in a thread pool (the same interface as a process pool or a Dask client's
     executor) give the same outcomes as running the variants directly."""

@@ -217,6 +217,7 @@ def test_law_8_lets_the_wrench_absorb_the_payload(identification_runs):
     assert identify["torque_error_reduction"] > 2 * m["torque_error_reduction"]
 
 
+@pytest.mark.slow
 def test_realistic_sensor_noise_keeps_the_estimate_within_5_percent():
     """Encoder resolution 1e-5 rad and velocity noise 1e-3 rad/s (seeded): the normal-force
     estimate stays within 5 % of the set point over the last second (measured 3.2 %)."""

@@ -202,6 +202,7 @@ def test_unreachable_targets_name_time_and_cause(robots):
         ur5.solve(robots["ur5"].reference_posture, np.array([0.4, 0.1, 0.2]))
 
 
+@pytest.mark.slow
 def test_user_urdf_from_the_command_line(tmp_path, capsys):
     share = ai.robot.example_robot_data_root()
     urdf = share / "example-robot-data/robots/ur_description/urdf/ur10_robot.urdf"

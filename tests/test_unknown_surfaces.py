@@ -115,6 +115,7 @@ def test_the_angle_figure_is_written(runs, tmp_path) -> None:
     assert tmp_path / "normal_angle_error.png" in paths
 
 
+@pytest.mark.slow
 def test_fig5_plots_the_depth_below_the_curved_surface(runs) -> None:
     """On the sphere Fig. 5's depth is the sphere's own penetration, the number
     ``final_penetration`` reports (the plane through the apex would put the tip about

@@ -77,6 +77,7 @@ def test_more_wrench_components_than_joints_are_not_observable(paper_robot):
     assert ai.AdaptiveInteractionController(regressor, wrench=("fx", "fy")).wrench == ("fx", "fy")
 
 
+@pytest.mark.slow
 def test_the_cli_reports_the_tip_and_locked_joints_and_records_last(tmp_path, capsys):
     """The chosen tip and locked joints are printed and in metrics.json, and the results
     are written before the optional replay runs."""

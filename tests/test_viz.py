@@ -83,6 +83,7 @@ def paper_log():
     return scenario, ai.simulate(scenario)
 
 
+@pytest.mark.slow
 def test_replay_renders_robot_and_forces_in_a_real_browser(paper_log, tmp_path):
     scenario, log = paper_log
     # From 1.5 s on the tip is in contact, so both arrows are drawn at any animation time

@@ -80,6 +80,7 @@ def test_the_design_reports_its_progress(rp_slider):
     assert [done for done, _ in calls] == sorted(done for done, _ in calls)
 
 
+@pytest.mark.slow
 def test_a_designed_motion_is_read_back_bit_for_bit(rp_slider, tmp_path, monkeypatch):
     monkeypatch.setenv(motion_cache.CACHE_VARIABLE, str(tmp_path / "cache"))
     inputs = dict(harmonics=2, base_frequency=2.0, surface=None, seed=0)
