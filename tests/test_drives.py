@@ -307,3 +307,18 @@ def test_the_command_line_refuses_bad_drive_options(
 ) -> None:
     assert main(["run", "paper", "--out", str(tmp_path), *flags]) == 2
     assert named in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "flags",
+    [["--drive-error", "2"], ["--torque-accuracy", "-1"], ["--drive-error", "two"]],
+)
+def test_a_users_arm_is_refused_bad_drive_options_before_its_task_is_sized(
+    flags: list[str], capsys: pytest.CaptureFixture, tmp_path: object
+) -> None:
+    """The sizing of ``--robot``'s task takes seconds: a bad number is refused before it."""
+    urdf = ai.robot.example_robot_data_root() / "example-robot-data/robots"
+    path = urdf / "ur_description/urdf/ur5_robot.urdf"
+    assert main(["run", "--robot", str(path), "--out", str(tmp_path), *flags]) == 2
+    captured = capsys.readouterr()
+    assert flags[0] in captured.err and "sizing the task" not in captured.out + captured.err

@@ -192,20 +192,11 @@ def _with_drives(
         return target
     scenario = scenarios.get(target) if isinstance(target, str) else target
     if torque_accuracy is not None:
-        if not 0 <= torque_accuracy < math.inf:
-            raise InvalidArgument("--torque-accuracy", "a finite number >= 0", torque_accuracy)
         scenario = scenario.replace(torque_accuracy=torque_accuracy)
     if drive_error is not None:
-        try:
-            values = [float(v) for v in drive_error.split(",")]
-        except ValueError:
-            expected = "E or K1,K2,... (numbers)"
-            raise InvalidArgument("--drive-error", expected, drive_error) from None
+        values = _drive_values(drive_error)
         nv = scenario.robot.nv
         if len(values) == 1:
-            if not -1.0 < values[0] < 1.0:
-                expected = "a relative error E in (-1, 1): the drives deliver 1 + E, 1 - E, ..."
-                raise InvalidArgument("--drive-error", expected, drive_error)
             drives = DriveError.alternating(values[0], nv)
         elif len(values) == nv:
             drives = DriveError(gains=tuple(values))
@@ -216,9 +207,33 @@ def _with_drives(
     return scenario
 
 
+def _drive_values(drive_error: str) -> list[float]:
+    """``--drive-error``'s numbers: one relative error in (-1, 1), or a gain per joint."""
+    try:
+        values = [float(v) for v in drive_error.split(",")]
+    except ValueError:
+        raise InvalidArgument("--drive-error", "E or K1,K2,... (numbers)", drive_error) from None
+    if len(values) == 1 and not -1.0 < values[0] < 1.0:
+        expected = "a relative error E in (-1, 1): the drives deliver 1 + E, 1 - E, ..."
+        raise InvalidArgument("--drive-error", expected, drive_error)
+    return values
+
+
 def _check_run_numbers(args: argparse.Namespace) -> None:
     """``--speed`` (with ``--viz`` only), ``--force``, ``--stiffness``, ``--duration``:
-    numbers > 0, each refused by its flag."""
+    numbers > 0; ``--torque-accuracy`` >= 0, ``--drive-error``'s numbers, and that ``--out``
+    can be made: each refused by its flag before the task is built."""
+    if args.torque_accuracy is not None and not 0 <= args.torque_accuracy < math.inf:
+        raise InvalidArgument("--torque-accuracy", "a finite number >= 0", args.torque_accuracy)
+    if args.drive_error is not None:
+        _drive_values(args.drive_error)
+    if args.out is not None:
+        try:
+            args.out.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise AdaptiveInteractionError(
+                f"--out: cannot create {args.out}: {error.strerror}"
+            ) from error
     if args.speed is not None and not args.viz:
         raise InvalidArgument("--speed", "--viz with it (it sets the live playback)", "no --viz")
     for flag, value in (
