@@ -16,9 +16,10 @@ def paper() -> ai.Scenario:
 
 
 def test_flat_names_replace_the_parts_whose_fields_are_read_through_them(paper):
-    assert paper.task.desired_force == 0.8
-    with pytest.raises(AttributeError, match="desired_force"):
-        paper.desired_force  # noqa: B018 (a part's field is read through its part)
+    assert paper.desired_force == paper.task.desired_force == 0.8
+    assert paper.contact is paper.task.contact  # the two the public API reads at the top
+    with pytest.raises(AttributeError, match="control_rate"):
+        paper.control_rate  # noqa: B018 (a part's field is read through its part)
     changed = paper.replace(desired_force=1.5, control_rate=500.0, seed=4)
     assert (changed.task.desired_force, changed.physics.control_rate, changed.seed) == (
         1.5,

@@ -2,9 +2,10 @@
 
 The parts (:mod:`.scenario_parts`) validate their own fields; the scenario checks the
 types of its parts and what spans several of them (the robot's size, the control rate).
-A part's field is read through its part (``scenario.task.desired_force``), typed;
-:meth:`Scenario.replace` and :meth:`Scenario.of` take the flat names, so a variant is one
-call: ``scenario.replace(desired_force=2.0)``.
+A part's field is read through its part (``scenario.task.force_gain``), typed; the surface
+and the set point, which every user reads, also at the top (``scenario.contact``,
+``scenario.desired_force``). :meth:`Scenario.replace` and :meth:`Scenario.of` take the flat
+names, so a variant is one call: ``scenario.replace(desired_force=2.0)``.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from ..errors import InvalidArgument
 from ..estimation import MAX_GAIN_STEP
 from ..robot import Robot
 from .faults import Faults
+from .surfaces import Surface
 from .scenario_parts import (
     ContactTask,
     Estimation,
@@ -157,6 +159,17 @@ class Scenario:
             if values:
                 top[part] = dataclasses.replace(getattr(self, part), **values)
         return dataclasses.replace(self, **top)
+
+    @property
+    def contact(self) -> Surface:
+        """The true contact surface, ``task.contact`` (read at the top level, as the public
+        API promises: ``scenario.contact.normal``)."""
+        return self.task.contact
+
+    @property
+    def desired_force(self) -> float:
+        """The normal force set point ``h_d`` [N], ``task.desired_force``."""
+        return self.task.desired_force
 
     @property
     def free_duration(self) -> float:
