@@ -23,7 +23,6 @@ from ..errors import InvalidArgument
 from ..estimation import MAX_GAIN_STEP
 from ..robot import Robot
 from .faults import Faults
-from .surfaces import Surface
 from .scenario_parts import (
     ContactTask,
     Estimation,
@@ -31,6 +30,7 @@ from .scenario_parts import (
     Physics,
     Sensing,
 )
+from .surfaces import Surface
 
 #: The parts of a scenario, by attribute name.
 PARTS: dict[str, type] = {
