@@ -30,6 +30,15 @@ from ..errors import AdaptiveInteractionError, InvalidArgument, MeshesMissing, S
 from ..robot import Robot, load_robot, robot_names
 from ..robot.registry import resolve
 from ..simulation import Log, Scenario
+from .scene_geometry import (
+    HIDDEN,
+    HIDDEN_SCALE,
+    arrow_pose,
+    arrow_transform,
+    camera_view,
+    slab_pose,
+    translation,
+)
 from .scene_legend import (
     ESTIMATED_FORCE_COLOR,
     PATH_COLOR,
@@ -44,8 +53,6 @@ from .skeleton import skeleton_geometry
 #: [m], along the path, so that both stay visible when they agree and neither hides inside
 #: the last link.
 ARROW_SPACING = 0.03
-_HIDDEN_SCALE = [1e-9, 1e-9, 1e-9]
-_HIDDEN = np.diag([*_HIDDEN_SCALE, 1.0])
 
 
 def _meshcat() -> Any:
@@ -95,34 +102,6 @@ def _or_skeleton(robot: Robot) -> Robot:
     if robot.visual_model is not None and robot.visual_model.ngeoms > 0:
         return robot
     return dataclasses.replace(robot, visual_model=skeleton_geometry(robot))
-
-
-def _arrow_pose(tip: FloatArray, vector: FloatArray) -> tuple[FloatArray, list[float]]:
-    """Rigid transform and scale taking meshcat's unit cylinder (along y, centred) to an
-    arrow along ``vector`` that ends at ``tip`` (a force drawn pushing on its point)."""
-    length = float(np.linalg.norm(vector))
-    if length < 1e-9:
-        return np.eye(4), _HIDDEN_SCALE
-    y = vector / length
-    helper = np.array([1.0, 0.0, 0.0]) if abs(y[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
-    x = np.cross(y, helper)
-    x /= np.linalg.norm(x)
-    T = np.eye(4)
-    T[:3, 0], T[:3, 1], T[:3, 2] = x, y, np.cross(x, y)
-    T[:3, 3] = tip - 0.5 * vector
-    return T, [1.0, length, 1.0]
-
-
-def _arrow_transform(tip: FloatArray, vector: FloatArray) -> FloatArray:
-    """:func:`_arrow_pose` as one homogeneous matrix (scale folded in)."""
-    T, scale = _arrow_pose(tip, vector)
-    return T @ np.diag([*scale, 1.0])
-
-
-def _translation(point: FloatArray) -> FloatArray:
-    T = np.eye(4)
-    T[:3, 3] = point
-    return T
 
 
 class SceneView:
@@ -198,18 +177,8 @@ class SceneView:
         g, vis = self._geometry, self.viewer
         scenario = self.scenario
         if scenario is not None:
-            n, center = scenario.task.contact.normal, scenario.task.contact.point.copy()
-            middle = 0.5 * (scenario.task.path.start + scenario.task.path.end)
-            center = middle + (scenario.task.contact.point - middle) @ n * n
-            z = -n
-            helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-            x = np.cross(helper, z)
-            x /= np.linalg.norm(x)
-            T = np.eye(4)
-            T[:3, 0], T[:3, 1], T[:3, 2] = x, np.cross(z, x), z
-            T[:3, 3] = center + 0.01 * n  # the slab's top face is the surface
             vis["surface"].set_object(g.Box([0.6, 0.6, 0.02]), self._material(0x99AACC, 0.45))
-            vis["surface"].set_transform(T)
+            vis["surface"].set_transform(slab_pose(scenario))
             path = np.stack([scenario.task.path.start, scenario.task.path.end]).T
             vis["desired path"].set_object(
                 g.Line(g.PointsGeometry(path), g.LineBasicMaterial(color=PATH_COLOR, linewidth=3))
@@ -220,33 +189,16 @@ class SceneView:
             (self.estimate_node, ESTIMATED_FORCE_COLOR),
         ):
             vis[node].set_object(g.Cylinder(1.0, 0.008), self._material(color))
-            vis[node].set_transform(_HIDDEN)
+            vis[node].set_transform(HIDDEN)
         for phase, color in PHASE_COLORS.items():
             vis[f"tip/{phase}"].set_object(g.Sphere(0.02), self._material(color))
-            vis[f"tip/{phase}"].set_transform(_HIDDEN)
+            vis[f"tip/{phase}"].set_transform(HIDDEN)
 
     def _aim_camera(self) -> None:
         """Orbit about the middle of the path (or the tip), seen from the front-left side."""
-        if self.scenario is not None:
-            target = 0.5 * (self.scenario.task.path.start + self.scenario.task.path.end)
-        else:
-            target = self._tip_position(self.robot.reference_posture)
-        # Halfway to the base horizontally, at the height of the task: the arm is in view.
-        target = np.array([0.5 * target[0], 0.5 * target[1], target[2]])
-        offset = np.array([0.35, -1.0, 0.3])  # the planar arm, seen across its x-z plane
-        if self.robot.nv >= 6 and self.scenario is not None:
-            # Spatial arms: look across the path from beyond the tool, so the arrows (3 and
-            # 6 cm along the path) stand side by side.
-            along = self.scenario.task.path.end - self.scenario.task.path.start
-            along[2] = 0.0
-            along = along / max(float(np.linalg.norm(along)), 1e-9)
-            across = np.cross([0.0, 0.0, 1.0], along)
-            if across @ target < 0:
-                across = -across
-            target = 0.5 * (self.scenario.task.path.start + self.scenario.task.path.end)
-            target[2] += 0.15
-            offset = 0.9 * across - 0.25 * along + np.array([0.0, 0.0, 0.35])
-        self.viewer["/Cameras/default"].set_transform(_translation(target))
+        tip = self._tip_position(self.robot.reference_posture)
+        target, offset = camera_view(self.robot.nv, self.scenario, tip)
+        self.viewer["/Cameras/default"].set_transform(translation(target))
         # meshcat's camera node is y-up: (x, y, z)_world -> (x, z, -y)
         self.viewer["/Cameras/default/rotated/<object>"].set_property(
             "position", [float(offset[0]), float(offset[2]), float(-offset[1])]
@@ -305,13 +257,13 @@ class SceneView:
         ):
             if wrench is not None:
                 arrow = self.force_scale * wrench[:3]
-                vis[node].set_transform(_arrow_transform(tip + offset, arrow))
+                vis[node].set_transform(arrow_transform(tip + offset, arrow))
         if phase is not None and phase != self._phase:
             for name in PHASE_COLORS:
-                vis[f"tip/{name}"].set_transform(_HIDDEN)
+                vis[f"tip/{name}"].set_transform(HIDDEN)
             self._phase = phase
         if self._phase is not None:
-            vis[f"tip/{self._phase}"].set_transform(_translation(tip))
+            vis[f"tip/{self._phase}"].set_transform(translation(tip))
         if len(self._trail) > 1:
             g = self._geometry
             points = np.array(self._trail).T
@@ -381,14 +333,14 @@ class SceneView:
                     (self.true_node, log.h[k], self._estimate_offset),
                     (self.estimate_node, log.h_hat[k], 2.0 * self._estimate_offset),
                 ):
-                    T, scale = _arrow_pose(tip + offset, self.force_scale * wrench[:3])
+                    T, scale = arrow_pose(tip + offset, self.force_scale * wrench[:3])
                     frame[node_name].set_transform(T)
                     frame[node_name].set_property("scale", "vector3", scale)
                 for name in PHASE_COLORS:
                     marker = frame[f"tip/{name}"]
-                    marker.set_transform(_translation(tip))
+                    marker.set_transform(translation(tip))
                     active = str(log.phase[k]) == name
-                    marker.set_property("scale", "vector3", [1.0] * 3 if active else _HIDDEN_SCALE)
+                    marker.set_property("scale", "vector3", [1.0] * 3 if active else HIDDEN_SCALE)
         self.viewer.set_animation(animation, play=True, repetitions=1)
 
 

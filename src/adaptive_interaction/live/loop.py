@@ -135,22 +135,7 @@ class LiveLoop:
         rate: float = FRANKA_TORQUE_RATE,
         metadata: dict[str, object] | None = None,
     ) -> None:
-        check_type("scenario", scenario, Scenario)
-        for name in ("start", "read", "write", "finish", "close"):
-            if not callable(getattr(connection, name, None)):
-                raise InvalidArgument(
-                    "connection", f"a Connection (with {name}())", type(connection).__name__
-                )
-        if abs(scenario.dt - connection.period) > 1e-12:
-            raise InvalidArgument(
-                "scenario", f"a control period of the robot's {connection.period:g} s",
-                f"dt = {scenario.dt:g} s",
-            )  # fmt: skip
-        if np.shape(connection.torque_limit) != (scenario.robot.nv,):
-            raise InvalidArgument(
-                "connection", f"torque limits for the {scenario.robot.nv} joints of "
-                f"{scenario.robot.name}", np.shape(connection.torque_limit),
-            )  # fmt: skip
+        _check_robot(scenario, connection)
         self.scenario, self.connection = scenario, connection
         ctrl = build_controller(scenario)
         tracker, q_task = prepare(scenario, ctrl)
@@ -374,6 +359,27 @@ class LiveLoop:
         with contextlib.suppress(np.linalg.LinAlgError, ValueError):
             _write_stiction_bounds(path, self.ctrl)
         return path
+
+
+def _check_robot(scenario: Scenario, connection: Connection) -> None:
+    """A scenario and a connection that fit: a :class:`Connection`, the robot's control
+    period, a torque limit per joint."""
+    check_type("scenario", scenario, Scenario)
+    for name in ("start", "read", "write", "finish", "close"):
+        if not callable(getattr(connection, name, None)):
+            raise InvalidArgument(
+                "connection", f"a Connection (with {name}())", type(connection).__name__
+            )
+    if abs(scenario.dt - connection.period) > 1e-12:
+        raise InvalidArgument(
+            "scenario", f"a control period of the robot's {connection.period:g} s",
+            f"dt = {scenario.dt:g} s",
+        )  # fmt: skip
+    if np.shape(connection.torque_limit) != (scenario.robot.nv,):
+        raise InvalidArgument(
+            "connection", f"torque limits for the {scenario.robot.nv} joints of "
+            f"{scenario.robot.name}", np.shape(connection.torque_limit),
+        )  # fmt: skip
 
 
 def _write_stiction_bounds(
