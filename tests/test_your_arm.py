@@ -305,7 +305,7 @@ def test_the_task_starts_where_the_drives_hold_the_arm(monkeypatch):
     finds without the rule, the shoulder needs 99 % of its 50 N m to hold the arm out,
     which leaves no torque to move it by. The task starts where every drive holds the arm
     with at most 60 % of its limit (measured: 54 %)."""
-    from adaptive_interaction.scenarios import any_arm
+    from adaptive_interaction.scenarios import any_arm, start_search
     from adaptive_interaction.scenarios.task_sizing import holds_itself
 
     from .arms import load
@@ -313,7 +313,8 @@ def test_the_task_starts_where_the_drives_hold_the_arm(monkeypatch):
     baxter = load("baxter-right-arm")
     task = ai.scenarios.arm_task(baxter)
     assert task.task.initial_guess is not None and holds_itself(baxter, task.task.initial_guess)
-    monkeypatch.setattr(any_arm, "holds_itself", lambda robot, q: True)  # the rule dropped
+    for module in (any_arm, start_search):  # the rule dropped, at the fixed start and in the search
+        monkeypatch.setattr(module, "holds_itself", lambda robot, q: True)
     unruled = ai.scenarios.arm_task(baxter)
     assert unruled.task.initial_guess is not None and not holds_itself(
         baxter, unruled.task.initial_guess
