@@ -25,7 +25,7 @@ from ..errors import InvalidArgument
 from ..simulation import Scenario
 from ..simulation.build import require_engine
 from ..simulation.scenario_parts import PLANTS
-from .variant import NOMINAL, STRESS, Variant, run_variant
+from .variant import NOMINAL, Variant, drive_range, run_variant
 
 
 @dataclass(frozen=True)
@@ -233,5 +233,5 @@ def sweep(
         if own:
             pool.shutdown(cancel_futures=True)
     finished = [o for o in outcomes if o is not None]
-    drives = (STRESS if stress else NOMINAL)["drive_error"] if drive_error is None else drive_error
-    return SweepResult(title, seed, safeguards, finished, stress, plant, float(drives))
+    drives = drive_range(stress, drive_error)
+    return SweepResult(title, seed, safeguards, finished, stress, plant, drives)

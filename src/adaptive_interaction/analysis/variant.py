@@ -91,8 +91,15 @@ class Variant:
             payload=float(rng.choice([0.0, rng.uniform(0.0, r["payload"])])),
             contact_loss=bool(rng.random() < 0.5),
             adaptation_factor=_log_uniform(rng, r["adaptation_factor"]),
-            drive_error=float(r["drive_error"] if drive_error is None else drive_error),
+            drive_error=drive_range(stress, drive_error),
         )
+
+
+def drive_range(stress: bool, drive_error: float | None) -> float:
+    """The drives' error range of a campaign: ``drive_error``, else its ranges' own."""
+    return float(
+        (STRESS if stress else NOMINAL)["drive_error"] if drive_error is None else drive_error
+    )
 
 
 def _log_uniform(rng: np.random.Generator, bounds: Any) -> float:

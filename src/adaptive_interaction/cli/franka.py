@@ -11,10 +11,9 @@ from typing import Any
 import numpy as np
 
 from ..analysis.metrics import METRIC_UNITS, all_metrics
-from ..errors import AdaptiveInteractionError
 from ..simulation import Log
 from .progress import progress_bar
-from .run import _format
+from .run import _format, make_output_folder
 
 
 def run_franka(
@@ -35,10 +34,7 @@ def run_franka(
     from ..analysis.plots import save_figures
     from ..live.session import franka_session
 
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
+    make_output_folder(out)
     where = "the simulated FR3 (franky-sim, started here)" if host is None else host
     print(f"franka: {where}; pressing {force:g} N, the log streams to {out / 'log'}", flush=True)
     bar, update = progress_bar("franka", show_progress)

@@ -17,7 +17,7 @@ from .arm import ArmOptions, excitation_limits, user_robot_scenario
 from .bench import run_bench
 from .franka import run_franka
 from .parser import build_parser
-from .run import run
+from .run import make_output_folder, run
 from .sweep import check_sweep_numbers, run_sweep
 
 
@@ -228,12 +228,7 @@ def _check_run_numbers(args: argparse.Namespace) -> None:
     if args.drive_error is not None:
         _drive_values(args.drive_error)
     if args.out is not None:
-        try:
-            args.out.mkdir(parents=True, exist_ok=True)
-        except OSError as error:
-            raise AdaptiveInteractionError(
-                f"--out: cannot create {args.out}: {error.strerror}"
-            ) from error
+        make_output_folder(args.out)
     if args.speed is not None and not args.viz:
         raise InvalidArgument("--speed", "--viz with it (it sets the live playback)", "no --viz")
     for flag, value in (

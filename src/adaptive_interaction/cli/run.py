@@ -110,6 +110,14 @@ def _format(value: object) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
+def make_output_folder(out: Path) -> None:
+    """Create ``--out`` (and its parents), or refuse it naming the flag."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
+
+
 def run(
     scenario: str | Scenario,
     out: Path,
@@ -134,10 +142,7 @@ def run(
         scenario = scenarios.get(scenario)
     if plant is not None:
         scenario = scenario.replace(plant=plant)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
+    make_output_folder(out)
     drawn = None
     if record:  # what the replay draws, checked before the run (a missing mesh warns here)
         from ..analysis.viz import drawable

@@ -8,8 +8,9 @@ from pathlib import Path
 from tqdm import tqdm
 
 from .. import scenarios
-from ..errors import AdaptiveInteractionError, InvalidArgument
+from ..errors import InvalidArgument
 from ..simulation import Scenario
+from .run import make_output_folder
 
 
 def check_sweep_numbers(
@@ -43,10 +44,7 @@ def run_sweep(
 
     check_sweep_numbers(runs, seed, workers, drive_error)
     name = scenarios.get(scenario).name if isinstance(scenario, str) else scenario.name
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise AdaptiveInteractionError(f"--out: cannot create {out}: {error.strerror}") from error
+    make_output_folder(out)
     bar = tqdm(
         total=runs,
         desc=f"sweep {name}",
