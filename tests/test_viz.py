@@ -28,8 +28,25 @@ def screenshot(page: Path, out: Path, virtual_ms: int) -> str:
         if REQUIRED:
             pytest.fail("chromium is required (ADAPTIVE_INTERACTION_REQUIRE_BROWSER=1)")
         pytest.skip("chromium is not installed (apt-get install chromium)")
-    profile = out.with_suffix(".profile")
-    result = subprocess.run(
+    # Headless Chromium now and then hangs before it writes the shot (seen once in a CI run
+    # on a loaded machine: no output for 120 s); a hung process is retried once, afresh.
+    for attempt in range(2):
+        profile = out.with_suffix(f".profile{attempt}")
+        try:
+            result = _chromium(profile, out, virtual_ms, page)
+            break
+        except subprocess.TimeoutExpired:
+            if attempt == 1:
+                raise
+    assert out.is_file(), result.stderr[-2000:]
+    return result.stderr
+
+
+def _chromium(
+    profile: Path, out: Path, virtual_ms: int, page: Path
+) -> subprocess.CompletedProcess[str]:
+    assert CHROMIUM is not None
+    return subprocess.run(
         [
             CHROMIUM,
             "--headless",
@@ -54,8 +71,6 @@ def screenshot(page: Path, out: Path, virtual_ms: int) -> str:
         timeout=120,
         check=False,
     )
-    assert out.is_file(), result.stderr[-2000:]
-    return result.stderr
 
 
 def colour_pixels(image: np.ndarray, rgb: tuple[float, float, float], tol: float = 0.2) -> int:
