@@ -155,7 +155,7 @@ def free_floor(
     n, n_a = layout.n_inertial, len(ctrl._estimate.current)
     # As the controller lays them out: Y_aᵀ's rows, then the mixing map's outputs, whose
     # first block (K_D σ) is Y_aᵀ's last row (it multiplies the trailing 1 of π̂_a).
-    buffer = ctrl._Y_aT.base.copy()
+    buffer = ctrl._buffers.Y_aT.base.copy()
     Y_aT, w = buffer[:n_a], buffer[n_a - 1 :].reshape(-1)
     z, matrix = np.zeros(5 * nv), mixing.matrix
     blocks = {name: w[i * nv : (i + 1) * nv] for i, name in enumerate(BLOCKS)}
@@ -169,7 +169,7 @@ def free_floor(
         _diagonal(flat, layout.coulomb_offset * nv, nv, stride) if layout.coulomb_friction else None
     )
     inverse_scale = 1.0 / np.broadcast_to(layout.coulomb_velocity, (nv,))
-    rows = ctrl._wrench_rows
+    rows = ctrl._selection.rows
     JS_rows = Y_aT[p:-1]
     sum_t = regressor._data_sum.jointTorqueRegressor.T
     difference_t = regressor._data_difference.jointTorqueRegressor.T
@@ -178,7 +178,7 @@ def free_floor(
     zero = np.zeros(nv)
     current = ctrl._estimate.current.copy()
     proposed, gradient = np.zeros_like(current), np.zeros_like(current)
-    scale = ctrl._law._scale_free
+    scale = ctrl._gain._scale_free
     assert scale is not None, "the floor is written for a diagonal K_π (Gains' default)"
     tau = np.zeros(nv)
     model, data, tip = ctrl.model, ctrl.model.createData(), ctrl.robot.tip_frame_id
@@ -236,7 +236,7 @@ def contact_floor(
     sigma_wrench, ddq_r = blocks["sigma_wrench"], blocks["ddq_r"]
     half_sum, half_difference = blocks["half_sum"], blocks["half_difference"]
     damping, dq_r = blocks["damping_id"], blocks["dq_r"]
-    rows = ctrl._wrench_rows
+    rows = ctrl._selection.rows
     h = ctrl._estimate.wrench.copy()
     h_next, product, tau = np.zeros_like(h), np.zeros(nv), np.zeros(nv)
     models = frozen._sum, frozen._sum_data
@@ -301,7 +301,6 @@ def added_parts(robot: Robot, seed: int = 0) -> dict[str, Callable[[], object]]:
     """What the log-Cholesky and the safeguarded steps add to the free step, each part the
     library's own call on its own buffers, timed alone (not inlined: an estimate of those
     rows' floors is the free step's floor plus these, which still hold some Python)."""
-    from adaptive_interaction.control.paths import _guard
     from adaptive_interaction.control.safeguards import Safeguards
 
     q, dq, q_d, dq_d, ddq_d = harness._state(robot, seed)
@@ -322,14 +321,12 @@ def added_parts(robot: Robot, seed: int = 0) -> dict[str, Callable[[], object]]:
         regressor, gains=gains, phase=Phase.FREE, safeguards=guard
     )
     guarded.step(q, dq, q_d, dq_d, ddq_d, DT)
-    estimate, checks = guarded._estimate, guarded._guard
-    assert checks is not None
-    window, sigma, tau = (0, len(estimate.estimates)), guarded._mixing.sigma, guarded._tau
+    free_law, limits = guarded._laws[Phase.FREE], guarded._limits
+    sigma, tau = guarded._mixing.sigma, guarded._buffers.tau
 
     def safeguards() -> None:
-        _guard(estimate, checks, window, sigma, DT)
-        np.subtract(estimate.proposed, estimate.current, out=estimate.step)
-        checks.exceeds_limit(tau)
+        free_law._limit(sigma, DT)
+        limits.exceeds(tau)
 
     return {
         "log-Cholesky: pullback at θ (exponentials kept)": lambda: law.map.write_pullback(

@@ -59,7 +59,7 @@ def step_breakdown(name: str) -> list[tuple[str, float, float]]:
     ctrl.step(q, dq, q_d, dq_d, ddq_d, 1e-3)
     mixing, frame = ctrl._mixing, robot.tip_frame_id
     Y = np.zeros((robot.nv, regressor.n_params))
-    rows = ctrl._Y_aT
+    rows = ctrl._buffers.Y_aT
     p = regressor.n_params
     parts: dict[str, Callable[[], object]] = {
         "floor: computeJointTorqueRegressor": lambda: pin.computeJointTorqueRegressor(

@@ -209,10 +209,12 @@ def test_base_step_allocates_only_in_pinocchio(robots, name):
     q, dq, _, _ = random_state(robot, rng)
     q_d, dq_d, ddq_d = q + 0.01, rng.normal(size=robot.nv), rng.normal(size=robot.nv)
     first = ctrl.step(q, dq, q_d, dq_d, ddq_d, 1e-3)
+    second = ctrl.step(q, dq, q_d, dq_d, ddq_d, 1e-3)
     binding_bytes = 8 * (2 * robot.nv * reg.n_inertial + 6 * robot.nv)
 
     def step(_: int) -> None:
-        assert ctrl.step(q, dq, q_d, dq_d, ddq_d, 1e-3) is first
+        tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, 1e-3)
+        assert tau is first or tau is second  # the controller's two torque buffers
 
     current, peak = traced_allocation(step)  # after ALLOCATION_WARM_UP untraced steps
     assert current < 2048

@@ -112,9 +112,10 @@ def test_reset_restores_estimates_and_phase(paper_robot):
     np.testing.assert_array_equal(ctrl.sigma, 0.0)
 
 
-def test_step_returns_its_own_buffer_and_allocates_only_in_pinocchio(robots):
-    """The library's own code allocates nothing per step; the only per-step allocations are
-    the arrays Pinocchio's Python bindings return (two regressor matrices, one Jacobian)."""
+def test_step_returns_its_own_buffers_and_allocates_only_in_pinocchio(robots):
+    """The torque comes in one of two buffers of the controller's own, in turn. The
+    library's own code allocates nothing per step; the only per-step allocations are the
+    arrays Pinocchio's Python bindings return (two regressor matrices, one Jacobian)."""
     robot = robots["panda"]
     reg = ai.Regressor(robot)
     ctrl = ai.AdaptiveInteractionController(reg, phase="free")
@@ -122,10 +123,13 @@ def test_step_returns_its_own_buffer_and_allocates_only_in_pinocchio(robots):
     q, dq, _, _ = random_state(robot, rng)
     q_d, dq_d, ddq_d = q + 0.01, rng.normal(size=7), rng.normal(size=7)
     first = ctrl.step(q, dq, q_d, dq_d, ddq_d, DT)
+    second = ctrl.step(q, dq, q_d, dq_d, ddq_d, DT)
+    assert second is not first and ctrl.step(q, dq, q_d, dq_d, ddq_d, DT) is first
     binding_bytes = 8 * (2 * robot.nv * reg.n_inertial + 6 * robot.nv)
 
     def step(_: int) -> None:
-        assert ctrl.step(q, dq, q_d, dq_d, ddq_d, DT) is first
+        tau = ctrl.step(q, dq, q_d, dq_d, ddq_d, DT)
+        assert tau is first or tau is second
 
     current, peak = traced_allocation(step)  # after ALLOCATION_WARM_UP untraced steps
     # Nothing is kept from step to step, and at no time more than the binding's arrays
@@ -241,6 +245,24 @@ class TestBadInput:
         ctrl.theta_hat = np.full(ctrl.n_params, 1e300)
         with pytest.raises(ai.NonFiniteTorque, match="^tau: "):
             ctrl.step(*args)
+
+    @pytest.mark.parametrize("phase", ["free", "identify", "contact", "fixed"])
+    def test_a_failed_step_leaves_the_torque_and_the_rate_it_returned(self, paper_robot, phase):
+        """A loop that sends the last torque again when a step fails sends a finite one: a
+        failed step writes into the other buffer, and ``h_hat_rate`` stays that of the last
+        step that succeeded (its increment over its own period, not the failed step's)."""
+        ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), phase=phase)
+        q, dq = np.array([0.3, -1.2]), np.array([0.2, -0.1])
+        tau = ctrl.step(q, dq, q + 0.01, np.zeros(2), np.zeros(2), DT)
+        held, rate = tau.copy(), ctrl.h_hat_rate
+        with pytest.raises(ai.NonFiniteValue):
+            ctrl.step(q, np.array([np.nan, 0.0]), q + 0.01, np.zeros(2), np.zeros(2), 2 * DT)
+        ctrl.theta_hat = np.full(ctrl.n_params, 1e300)
+        with pytest.raises(ai.NonFiniteTorque):
+            ctrl.step(q, dq, q + 0.01, np.zeros(2), np.zeros(2), 2 * DT)
+        np.testing.assert_array_equal(tau, held)
+        assert np.all(np.isfinite(tau))
+        np.testing.assert_array_equal(ctrl.h_hat_rate, rate)
 
     def test_errors_are_value_errors(self):
         assert issubclass(ai.InvalidArgument, ValueError)
@@ -445,3 +467,20 @@ def test_log_cholesky_parametrization_is_used(paper_robot):
     mapped.step(*state, DT)
     mapped.reset()
     np.testing.assert_array_equal(mapped.theta_hat, reg.true_parameters())
+
+
+def test_gains_keep_a_read_only_copy_of_their_arrays(paper_robot):
+    """A ``Gains`` built from a caller's array is not changed when that array is, cannot be
+    edited in place through ``ctrl.gains`` (the report would disagree with the torque and
+    ``reset`` would restore the edit), and compares and hashes by value."""
+    k_d = np.array([12.0, 14.0])
+    gains = ai.Gains(k_d=k_d, k_pi=np.full(ai.Regressor(paper_robot).n_params, 2.0))
+    k_d[0] = 0.0
+    np.testing.assert_array_equal(gains.k_d, [12.0, 14.0])
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), gains=gains)
+    with pytest.raises(ValueError, match="read-only"):
+        ctrl.gains.k_d[:] = 0.0
+    same = ai.Gains(k_d=[12.0, 14.0], k_pi=gains.k_pi.tolist())
+    assert gains == same and hash(gains) == hash(same)
+    assert gains != ai.Gains(k_d=[12.0, 15.0], k_pi=gains.k_pi)
+    assert ai.Gains.paper() == ai.Gains.paper()

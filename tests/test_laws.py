@@ -18,12 +18,14 @@ from adaptive_interaction.control.laws import (
     EuclideanLaw,
     LogCholeskyLaw,
 )
-from adaptive_interaction.control.phase import Phase
-from adaptive_interaction.control.safeguards import EstimateGuard
+from adaptive_interaction.control.limits import Limits
+from adaptive_interaction.control.safeguards import limits_of
 
 # Dense products and one inverse of a well-conditioned matrix (condition < 1e2 here): the
 # elementwise and the matrix forms agree to a few ulps of the largest term.
 RTOL = 1e-13
+#: No safeguard: the laws' own step.
+NO_LIMITS = Limits((), np.zeros(0))
 
 
 @pytest.fixture(scope="module")
@@ -65,12 +67,12 @@ def test_euclidean_law_is_the_block_diagonal_gain(regressor, k_pi_kind, k_h):
     gain[p : p + r, p : p + r] = np.diag(1.0 / np.broadcast_to(k_h, (r,)))
     gradient = np.random.default_rng(2).normal(size=p + r + 1)
     out = np.full(p + r + 1, np.nan)  # every entry is written
-    law.advance(Phase.FREE, gradient, out)
+    law.advance(gradient, out, adapt_wrench=True)
     scale = float(np.max(np.abs(gain @ gradient)))
     np.testing.assert_allclose(out, gain @ gradient, rtol=0, atol=RTOL * scale)
     assert out[-1] == 0.0  # the constant 1 multiplying K_D σ
     assert np.all(out[p : p + r] != 0.0)
-    law.advance(Phase.IDENTIFY, gradient, out)
+    law.advance(gradient, out, adapt_wrench=False)
     np.testing.assert_allclose(out[:p], (gain @ gradient)[:p], rtol=0, atol=RTOL * scale)
     np.testing.assert_array_equal(out[p:], 0.0)  # ĥ held while identifying
 
@@ -134,7 +136,7 @@ def test_log_cholesky_law_steps_are_the_gradient_steps_of_the_docstring(regresso
         step = _expected_step(law, gain, theta, gradient)
         assert np.max(np.abs(step)) < 0.5 * LOG_CHOLESKY_TRUST  # inside the trust region
         out = np.full(p, np.nan)
-        law.advance(current, gradient, out, None, np.zeros(2), 1e-3)
+        law.advance(current, gradient, out, NO_LIMITS, np.zeros(2), 1e-3)
         expected = law.map.to_parameters(theta + step)
         np.testing.assert_allclose(law.parameters, expected, rtol=LC_RTOL, atol=1e-15)
         np.testing.assert_allclose(
@@ -157,14 +159,14 @@ def test_set_gain_uses_the_initial_jacobian(regressor):
     out = np.zeros(p)
     for _ in range(3):
         current = law.map.to_parameters(law.theta)
-        law.advance(current, 1e-2 * rng.normal(size=p), out, None, np.zeros(2), 1e-3)
+        law.advance(current, 1e-2 * rng.normal(size=p), out, NO_LIMITS, np.zeros(2), 1e-3)
         law.commit()
     new_inverse = np.diag(np.linspace(1.0, 3.0, p)) * 1e-3
     law.set_gain(new_inverse)
     gain = _expected_gain(law, new_inverse)
     theta = law.theta.copy()
     gradient = 1e-3 * rng.normal(size=p)
-    law.advance(law.map.to_parameters(theta), gradient, out, None, np.zeros(2), 1e-3)
+    law.advance(law.map.to_parameters(theta), gradient, out, NO_LIMITS, np.zeros(2), 1e-3)
     law.commit()
     step = _expected_step(law, gain, theta, gradient)
     np.testing.assert_allclose(law.theta - theta, step, rtol=LC_RTOL, atol=1e-15)
@@ -182,11 +184,11 @@ def test_cancel_commit_reset_and_set_parameters(regressor):
     gradient = 1e-3 * np.random.default_rng(7).normal(size=p)
     sigma = np.zeros(2)
     first, again = np.zeros(p), np.zeros(p)
-    law.advance(pi0, gradient, first, None, sigma, 1e-3)
+    law.advance(pi0, gradient, first, NO_LIMITS, sigma, 1e-3)
     law.cancel()
     law.commit()
     np.testing.assert_array_equal(law.theta, law.initial)
-    law.advance(pi0, gradient, again, None, sigma, 1e-3)
+    law.advance(pi0, gradient, again, NO_LIMITS, sigma, 1e-3)
     np.testing.assert_array_equal(again, first)  # the cancelled advance left no trace
     law.commit()
     moved = law.theta.copy()
@@ -196,7 +198,7 @@ def test_cancel_commit_reset_and_set_parameters(regressor):
 
     # reset: θ(0) again, stepping as a fresh law, and θ(0) is not aliased by θ.
     for _ in range(2):
-        law.advance(law.map.to_parameters(law.theta), gradient, again, None, sigma, 1e-3)
+        law.advance(law.map.to_parameters(law.theta), gradient, again, NO_LIMITS, sigma, 1e-3)
         law.commit()
     law.reset()
     np.testing.assert_array_equal(law.theta, law.initial)
@@ -204,8 +206,10 @@ def test_cancel_commit_reset_and_set_parameters(regressor):
     fresh = LogCholeskyLaw(regressor, pi0, inverse_gain)
     expected = np.zeros(p)
     for _ in range(3):
-        fresh.advance(fresh.map.to_parameters(fresh.theta), gradient, expected, None, sigma, 1e-3)
-        law.advance(law.map.to_parameters(law.theta), gradient, again, None, sigma, 1e-3)
+        fresh.advance(
+            fresh.map.to_parameters(fresh.theta), gradient, expected, NO_LIMITS, sigma, 1e-3
+        )
+        law.advance(law.map.to_parameters(law.theta), gradient, again, NO_LIMITS, sigma, 1e-3)
         np.testing.assert_array_equal(again, expected)  # the same operations in order
         fresh.commit()
         law.commit()
@@ -216,7 +220,7 @@ def test_cancel_commit_reset_and_set_parameters(regressor):
     law.set_parameters(pi1)
     theta1 = law.map.to_coordinates(pi1)
     np.testing.assert_array_equal(law.theta, theta1)
-    law.advance(pi1, gradient, again, None, sigma, 1e-3)
+    law.advance(pi1, gradient, again, NO_LIMITS, sigma, 1e-3)
     step = _expected_step(law, gain, theta1, gradient)
     np.testing.assert_allclose(
         again, law.map.to_parameters(theta1 + step) - pi1, rtol=0, atol=LC_RTOL * np.abs(pi1).max()
@@ -238,7 +242,7 @@ def test_an_overflowing_step_holds_the_estimate(regressor):
     out = np.full(p, np.nan)
     gradient = 1e-3 * np.random.default_rng(9).normal(size=p)
     with np.errstate(over="ignore", invalid="ignore"):
-        law.advance(pi0, gradient, out, None, np.zeros(2), 1e-3)
+        law.advance(pi0, gradient, out, NO_LIMITS, np.zeros(2), 1e-3)
     np.testing.assert_array_equal(out, 0.0)
     np.testing.assert_array_equal(law.parameters, pi0)
     law.commit()
@@ -246,8 +250,8 @@ def test_an_overflowing_step_holds_the_estimate(regressor):
     law.set_parameters(pi0)
     fresh = LogCholeskyLaw(regressor, pi0, np.eye(p) * 1e-2)
     expected = np.zeros(p)
-    fresh.advance(pi0, gradient, expected, None, np.zeros(2), 1e-3)
-    law.advance(pi0, gradient, out, None, np.zeros(2), 1e-3)
+    fresh.advance(pi0, gradient, expected, NO_LIMITS, np.zeros(2), 1e-3)
+    law.advance(pi0, gradient, out, NO_LIMITS, np.zeros(2), 1e-3)
     np.testing.assert_allclose(out, expected, rtol=0, atol=1e-15 * np.abs(pi0).max())
 
 
@@ -259,8 +263,8 @@ def test_guard_acts_on_theta_before_the_trust_region(regressor, paper_robot):
     inverse_gain = np.eye(p) * 1e-2
     estimates = np.concatenate([pi0, np.zeros(2)])
 
-    def guard(**settings: float) -> EstimateGuard:
-        return EstimateGuard(
+    def guard(**settings: float) -> Limits:
+        return limits_of(
             ai.Safeguards(**settings), regressor.parameter_names, ("fx", "fz"), 2, estimates
         )
 
@@ -311,7 +315,7 @@ def test_log_cholesky_rate_follows_a_body_whose_mass_grows_eightfold(regressor):
         euclidean = (inverse_gain @ gradient)[mass]
         ratios, start = [], current[mass]
         while current[mass] / start < 8.0 and start / current[mass] < 8.0:
-            law.advance(current, gradient, out, None, np.ones(2), 1e-3)
+            law.advance(current, gradient, out, NO_LIMITS, np.ones(2), 1e-3)
             law.commit()
             current = current + out
             ratios.append(out[mass] / euclidean)

@@ -362,6 +362,7 @@ def test_log_cholesky_trust_region_bounds_each_coordinate_step(robots):
     than :data:`LOG_CHOLESKY_TRUST`, the largest by exactly that, along the direction the
     small gradient gives (the step is linear in the gradient at a fixed ``θ``)."""
     from adaptive_interaction.control.laws import LOG_CHOLESKY_TRUST, LogCholeskyLaw
+    from adaptive_interaction.control.limits import Limits
 
     regressor = ai.Regressor(robots["paper_2dof"])
     pi = regressor.true_parameters()
@@ -371,7 +372,7 @@ def test_log_cholesky_trust_region_bounds_each_coordinate_step(robots):
     def step(scale: float) -> np.ndarray:
         law = LogCholeskyLaw(regressor, pi, gain)
         out = np.zeros(regressor.n_params)
-        law.advance(pi, scale * gradient, out, None, np.zeros(2), 1e-3)
+        law.advance(pi, scale * gradient, out, Limits((), np.zeros(0)), np.zeros(2), 1e-3)
         law.commit()
         return law.theta - law.initial
 

@@ -112,25 +112,27 @@ def test_ball_projection_keeps_the_direction_and_sets_the_norm() -> None:
     """Projection onto ``‖ĥ_f‖ ≤ F`` (and ``‖ĥ_m‖ ≤ M``) is radial: outside the ball the
     estimate is scaled to the sphere (same direction, norm exactly the bound); inside it is
     untouched; the box clips ``π̂`` per entry. Not zeroing, not clipping each component."""
-    from adaptive_interaction.control.safeguards import EstimateGuard
+    from adaptive_interaction.control.safeguards import limits_of
 
     settings = Safeguards(max_force=2.0, max_moment=0.5, parameter_lower=[-1.0, 0.0])
     wrench = ("fx", "fy", "fz", "mx", "my", "mz")
-    guard = EstimateGuard(settings, ("a", "b"), wrench, 2, np.zeros(8))
+    limits = limits_of(settings, ("a", "b"), wrench, 2, np.zeros(8))
     estimate = np.array([-3.0, 0.5, 3.0, -4.0, 12.0, 0.3, -0.4, 0.0])
-    guard.project(estimate, 0, 8)
+    limits.project_parameters(estimate[:2])
+    limits.project_wrench(estimate[2:])
     np.testing.assert_array_equal(estimate[:2], [-1.0, 0.5])  # the box, per entry
     force = np.array([3.0, -4.0, 12.0])  # norm 13
     np.testing.assert_allclose(estimate[2:5], force * 2.0 / 13.0, rtol=1e-15)
     np.testing.assert_allclose(estimate[5:], [0.3, -0.4, 0.0])  # norm 0.5: on the sphere
     inside = np.array([0.0, 0.0, 1.0, -1.0, 1.0, 0.1, 0.1, 0.1])
     kept = inside.copy()
-    guard.project(inside, 0, 8)
+    limits.project_parameters(inside[:2])
+    limits.project_wrench(inside[2:])
     np.testing.assert_array_equal(inside, kept)
-    # A wrench-only slice (the contact law's) and non-contiguous rows (fx, mz, fz).
-    guard = EstimateGuard(settings, ("a", "b"), ("fx", "mz", "fz"), 2, np.zeros(5))
+    # Non-contiguous rows (fx, mz, fz).
+    limits = limits_of(settings, ("a", "b"), ("fx", "mz", "fz"), 2, np.zeros(5))
     h = np.array([6.0, 1.0, -8.0])
-    guard.project(h, 2, 5)
+    limits.project_wrench(h)
     np.testing.assert_allclose(h, [6.0 * 0.2, 0.5, -8.0 * 0.2], rtol=1e-15)
 
 
@@ -232,26 +234,34 @@ def test_bounds_are_inclusive_and_each_side_works_alone(paper_regressor: ai.Regr
     assert guard.torque_limit.dtype == np.float64 and not guard.torque_limit.flags.writeable
 
 
-def test_guard_project_on_a_slice_and_restrain_boundaries() -> None:
-    """``project(estimate, start, stop)`` reads the box from ``start``; the dead zone is
-    strict (``‖σ‖ = dead_zone`` adapts); leakage below 1/s leaks."""
-    from adaptive_interaction.control.safeguards import EstimateGuard
+def test_box_bounds_and_restrain_boundaries() -> None:
+    """The box clips each entry to its own bounds; the dead zone is strict
+    (``‖σ‖ = dead_zone`` adapts) and stops leakage inside it; leakage below 1/s leaks."""
+    from adaptive_interaction.control.safeguards import limits_of
 
     settings = Safeguards(parameter_lower=[0.0, 1.0, 2.0], parameter_upper=[0.5, 1.5, 2.5])
-    guard = EstimateGuard(settings, ("a", "b", "c"), ("fz",), 1, np.array([0.1, 1.2, 2.2, 0.0]))
-    part = np.array([-9.0, 9.0])  # entries 1 and 2
-    guard.project(part, 1, 3)
-    np.testing.assert_array_equal(part, [1.0, 2.5])
-    guard = EstimateGuard(Safeguards(dead_zone=0.5), ("a",), ("fz",), 1, np.zeros(2))
+    limits = limits_of(settings, ("a", "b", "c"), ("fz",), 1, np.array([0.1, 1.2, 2.2, 0.0]))
+    parameters = np.array([0.2, -9.0, 9.0])
+    limits.project_parameters(parameters)
+    np.testing.assert_array_equal(parameters, [0.2, 1.0, 2.5])
+    limits = limits_of(Safeguards(dead_zone=0.5), ("a",), ("fz",), 1, np.zeros(2))
     step = np.ones(2)
-    guard.restrain(np.zeros(2), step, np.zeros(2), np.array([0.5, 0.0]), 1e-3)
+    limits.restrain(np.zeros(2), step, np.zeros(2), np.array([0.5, 0.0]), 1e-3)
     np.testing.assert_array_equal(step, 1.0)
-    guard.restrain(np.zeros(2), step, np.zeros(2), np.array([0.4999, 0.0]), 1e-3)
+    limits.restrain(np.zeros(2), step, np.zeros(2), np.array([0.4999, 0.0]), 1e-3)
     np.testing.assert_array_equal(step, 0.0)
-    guard = EstimateGuard(Safeguards(leakage=0.5), ("a",), ("fz",), 1, np.zeros(2))
+    limits = limits_of(Safeguards(leakage=0.5), ("a",), ("fz",), 1, np.zeros(2))
     step = np.zeros(2)
-    guard.restrain(np.array([2.0, -4.0]), step, np.zeros(2), np.zeros(1), 0.1)
+    limits.restrain(np.array([2.0, -4.0]), step, np.zeros(2), np.zeros(1), 0.1)
     np.testing.assert_allclose(step, [-0.1, 0.2], rtol=1e-15)  # −ρ dt (current − reference)
+    # Inside the dead zone nothing adapts, leakage included; outside, both act.
+    both = limits_of(Safeguards(dead_zone=0.5, leakage=0.5), ("a",), ("fz",), 1, np.zeros(2))
+    step = np.ones(2)
+    both.restrain(np.array([2.0, -4.0]), step, np.zeros(2), np.array([0.1, 0.0]), 0.1)
+    np.testing.assert_array_equal(step, 0.0)
+    step = np.ones(2)
+    both.restrain(np.array([2.0, -4.0]), step, np.zeros(2), np.array([1.0, 0.0]), 0.1)
+    np.testing.assert_allclose(step, [0.9, 1.2], rtol=1e-15)
 
 
 def test_saturation_state_and_negative_clipping(paper_regressor: ai.Regressor) -> None:
@@ -275,18 +285,24 @@ def test_saturation_state_and_negative_clipping(paper_regressor: ai.Regressor) -
     np.testing.assert_allclose(tau, np.clip(unclipped, -limit, limit), rtol=1e-12, atol=1e-12)
 
 
-def test_guard_bounds_are_read_only() -> None:
-    """The guard keeps its torque limits twice (an array for the clip, a float list for the
-    fast test), so an edit in place would make the two disagree: its bounds refuse it."""
-    from adaptive_interaction.control.safeguards import EstimateGuard
+def test_limit_bounds_are_read_only() -> None:
+    """The torque limit is kept twice (an array for the clip, a float list for the fast
+    test), so an edit in place would make the two disagree: the bounds refuse it."""
+    from adaptive_interaction.control.limits import ParameterBox, TorqueLimit
+    from adaptive_interaction.control.safeguards import limits_of
 
     settings = Safeguards(torque_limit=[1.0, 2.0], parameter_lower=0.0)
-    guard = EstimateGuard(settings, ("a", "b"), ("fz",), 2, np.zeros(3))
-    for bound in (guard.torque_limit, guard.lower, guard.upper):
-        assert bound is not None
+    limits = limits_of(settings, ("a", "b"), ("fz",), 2, np.zeros(3))
+    box, torque = (
+        next(x for x in limits.limits if isinstance(x, kind))
+        for kind in (ParameterBox, TorqueLimit)
+    )
+    for bound in (torque.limit, box.lower, box.upper):
         with pytest.raises(ValueError, match="read-only"):
             bound[0] = 5.0
-    assert guard.exceeds_limit(np.array([1.5, 0.0])) is True  # the list matches the array
+    assert limits.exceeds(np.array([1.5, 0.0])) is True  # the list matches the array
+    assert limits.saturated is True
+    assert limits.exceeds(np.array([0.5, -2.0])) is False  # |τ| = limit is within it
 
 
 def test_what_the_controller_was_built_from_cannot_be_reassigned(

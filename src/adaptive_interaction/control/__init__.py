@@ -5,8 +5,11 @@ Parts:
     gains: :class:`Gains` (Table 3), :func:`adaptation_gain`.
     gain_schedule: the gains as they change (a blend), each period checked against them.
     mixing: the one product that builds every error vector of a step.
+    step_buffers: everything a step reads and writes (``σ``, ``Y_aᵀ``, ``π̂_a``, ``τ``).
     laws: the parameter laws of (8), Euclidean and log-Cholesky.
-    safeguards: :class:`Safeguards` (settings) and their in-place behaviour.
+    phase_laws: the law of each phase (8, identify, 15, fixed) and its torque (7).
+    limits: the safeguards as limits (box, balls, dead zone, leakage, torque).
+    safeguards: :class:`Safeguards` (settings) and the limits built from them.
     frozen_dynamics: ``Y π̂`` by RNEA when ``π̂`` is frozen (eq. 14).
     controller: :class:`AdaptiveInteractionController`, the step that wires them.
     force_loop: :class:`ForceLoop`, eq. (19).

@@ -19,17 +19,19 @@ components, so ``ĥ`` is the wrench the robot exerts on the environment at the t
 world-aligned axes, ``[f; m]`` [N; N m]. Along closed-loop solutions on the exact model,
 ``V`` of (9) / (16) decreases as ``V̇ = −σᵀ (K_D + F) σ`` (eq. 10).
 
-The parts: :mod:`.mixing` builds every error vector in one product, :mod:`.laws` moves
-``π̂_a`` (:mod:`.estimate`), :mod:`.safeguards` restrains and projects it, :mod:`.paths`
-are the regressor and RNEA ways to the torque; this module wires them into one step and
-commits its result. The step keeps the transposed augmented regressor of (4),
-``Y_aᵀ = [Yᵀ; S J; (K_D σ)ᵀ]``, and ``π̂_a = [π̂; ĥ; 1]``, so that (7) is one product
-``u = Y_a π̂_a`` and (8) one product ``Y_aᵀ σ``.
+A step, top to bottom: the mixing map (:mod:`.mixing`) builds every error vector in one
+product, the tip Jacobian gives ``S J``, the phase's law (:mod:`.phase_laws`) proposes the
+estimates and writes the torque, and the proposal is committed once the torque is finite.
+Everything a step touches lives in one set of buffers (:mod:`.step_buffers`): the
+transposed augmented regressor of (4), ``Y_aᵀ = [Yᵀ; S J; (K_D σ)ᵀ]``, and
+``π̂_a = [π̂; ĥ; 1]``, so that (7) is one product ``u = Y_a π̂_a`` and (8) one product
+``Y_aᵀ σ``. The safeguards are a list of limits (:mod:`.limits`) that the laws apply.
 
 With the Euclidean parametrization the library's own code allocates nothing per step
 (only Pinocchio's bindings return fresh arrays; the log-Cholesky map allocates small
 temporaries, about 25 kB per step on the Panda); the torque is returned in an internal
-buffer that the next step overwrites (copy it to keep it).
+buffer that a later step overwrites (copy it to keep it); a step that fails leaves the
+torque it returned last untouched, so a loop may send it again.
 
 The estimation laws are integrated semi-implicitly: ``π̂`` and ``ĥ`` are updated from
 the step's ``σ`` first and the torque uses the updated values. (Explicit Euler, torque
@@ -50,15 +52,15 @@ from ..dynamics.regressor import Regressor
 from ..dynamics.wrench import WrenchSelection, smallest_singular_value
 from ..errors import InvalidArgument, NonFiniteTorque
 from ..robot import Robot
-from .estimate import AugmentedEstimate
 from .frozen_dynamics import FrozenParameterDynamics
 from .gain_schedule import GainSchedule
 from .gains import MAX_SLOPE_STEP, Gains
 from .laws import EuclideanLaw, LogCholeskyLaw
-from .mixing import BLOCKS, INPUTS, ErrorMixing, check_finite
-from .paths import InverseDynamicsPath, RegressorPath
+from .mixing import INPUTS, check_finite
 from .phase import Phase
-from .safeguards import EstimateGuard, Safeguards
+from .phase_laws import PhaseLaw, phase_laws
+from .safeguards import Safeguards, limits_of
+from .step_buffers import StepBuffers
 
 PARAMETRIZATIONS = ("euclidean", "log-cholesky")
 __all__ = ["MAX_SLOPE_STEP", "PARAMETRIZATIONS", "AdaptiveInteractionController"]
@@ -115,54 +117,43 @@ class AdaptiveInteractionController:
         gains = _robot_gains(regressor, self._selection.names) if gains is None else gains
         self.wrench, self.wrench_indices = self._selection.names, self._selection.indices
         self._index_list, self._tip = self._selection.index_list, self.robot.tip_frame_id
-        self._wrench_rows, self._wrench_gather = self._selection.rows, self._selection.gather
         r = len(self.wrench_indices)
         self._input_shapes = ((model.nq,), (nv,), (model.nq,), (nv,), (nv,))
 
         self._schedule = GainSchedule(gains, self.robot)
-        self._law = EuclideanLaw(gains, p, r)
+        self._gain = EuclideanLaw(gains, p, r)
         self._initial_parameters = _initial_parameters(regressor, initial_parameters)
         self._initial_wrench = _initial_wrench(initial_wrench, self._index_list)
-        self._initial_phase = self._phase = Phase.parse(phase)
+        self._initial_phase = Phase.parse(phase)
         self.safeguards = Safeguards() if safeguards is None else safeguards
         initial = np.concatenate((self._initial_parameters, self._initial_wrench))
-        guard = EstimateGuard(self.safeguards, regressor.parameter_names, self.wrench, nv, initial)
-        self._guard = guard if self.safeguards.active else None
+        names = regressor.parameter_names
+        self._limits = limits_of(self.safeguards, names, self.wrench, nv, initial)
         self.parametrization = parametrization
-        inverse_gain = self._law.inverse_parameter_gain
+        inverse_gain = self._gain.inverse_parameter_gain
         self._consistent = (
             LogCholeskyLaw(regressor, self._initial_parameters, inverse_gain, relinearization)
             if parametrization == "log-cholesky"
             else None
         )
-        self._allocate(p, r)
+        self._buffers = StepBuffers(model, p, r)
+        self._estimate, self._mixing = self._buffers.estimate, self._buffers.mixing
+        self._frozen = FrozenParameterDynamics(regressor)
+        self._last_dt, self._committed_dt, self._period_checked = 1.0, 1.0, False
+        self._last_used_regressor = False
+        self._build_laws()
         self.reset()
 
-    def _allocate(self, p: int, r: int) -> None:
-        """The step's parts and buffers. Rows [0, n_a) of ``rows`` are ``Y_aᵀ``, rows
-        [n_a − 1, ...) the mixing map's outputs: its first block ``K_D σ`` is ``Y_aᵀ``'s last."""
-        nv, n_a = self.nv, p + r + 1
-        self._estimate = AugmentedEstimate(p, r)
-        self._last_dt = 1.0
-        self._period_checked = False
-        self._frozen = FrozenParameterDynamics(self.regressor)
-        rows = np.zeros((n_a - 1 + len(BLOCKS), nv))
-        self._Y_aT = rows[:n_a]
-        self._mixing = ErrorMixing(self.model, rows[n_a - 1 :].reshape(-1))
-        self._tau = np.zeros(nv)
-        self._JS = np.zeros((r, nv))
-        self._regressor_path = RegressorPath(
-            self.regressor, self._mixing, self._Y_aT, self._estimate, self._tau
+    def _build_laws(self) -> None:
+        """The law of every phase, for the gains in force."""
+        self._laws: dict[Phase, PhaseLaw] = phase_laws(
+            self._buffers, self.regressor, self._frozen, self._gain, self._consistent, self._limits
         )
-        self._model_path = InverseDynamicsPath(
-            self._frozen, self._mixing, self._estimate, self._tau
-        )
-        self._last_used_regressor = False
 
     @property
     def saturated(self) -> bool:
         """Whether the last step hit the torque limit of the safeguards."""
-        return self._guard is not None and self._guard.saturated
+        return self._limits.saturated
 
     # ------------------------------------------------------------------ step
     def step(
@@ -185,8 +176,8 @@ class AdaptiveInteractionController:
             dt: Control period [s], > 0.
 
         Returns:
-            Joint torque ``u``, shape (nv,) [N m]; an internal buffer, overwritten by the
-            next call.
+            Joint torque ``u``, shape (nv,) [N m]; an internal buffer that a later call
+            overwrites (copy it to keep it); a call that fails leaves it as it was.
 
         Raises:
             InvalidArgument: Wrong shape or type, or ``dt <= 0``.
@@ -204,56 +195,39 @@ class AdaptiveInteractionController:
             valid = False
         if not valid:
             q, dq, q_d, dq_d, ddq_d = _converted(self.model, q, dq, q_d, dq_d, ddq_d)
-        phase = self._phase
-        regressor_path = phase is Phase.FREE or phase is Phase.IDENTIFY  # law (8) runs
-        self._prepare(dt, regressor_path, (q, dq, q_d, dq_d, ddq_d))
-        tau = self._tau
+        law = self._law
+        self._prepare(dt, law.uses_regressor, (q, dq, q_d, dq_d, ddq_d))
+        buffers = self._buffers
+        tau = buffers.tau
         try:  # (apply names a NaN or inf input before any NumPy warning)
-            self._mixing.apply(q, dq, q_d, dq_d, ddq_d)
+            buffers.mixing.apply(q, dq, q_d, dq_d, ddq_d)
             J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, _WORLD_ALIGNED)
-            JS = _select_rows(J, self._wrench_rows, self._wrench_gather, self._JS)
-            if regressor_path:
-                self._regressor_path.run(
-                    q, dq, JS, phase, self._law, self._consistent, self._guard, self._last_dt
-                )
-            else:
-                self._model_path.run(q, JS, phase, self._law, self._guard, self._last_dt)
+            JS = self._selection.select(J, buffers.JS)  # S J
+            law.run(q, dq, JS, self._last_dt)  # the phase's law: (8), identify, (15), fixed
             finite = math.isfinite(float(tau.dot(tau)))
         except RuntimeWarning:  # an overflow, with NumPy's warnings raised as errors (-W error)
             tau[:] = math.nan  # not computed
             finite = False
         if not finite:
-            _raise_non_finite(tau, self._estimate.current, q, dq, q_d, dq_d, ddq_d)
-        self._commit(regressor_path, phase)
-        return tau
+            _raise_non_finite(tau, buffers.estimate.current, q, dq, q_d, dq_d, ddq_d)
+        law.commit()  # only after a finite torque: a failed step changes no estimate
+        self._last_used_regressor, self._committed_dt = law.uses_regressor, self._last_dt
+        return buffers.return_torque()
 
-    def _prepare(self, dt: float, regressor_path: bool, inputs: tuple[FloatArray, ...]) -> None:
+    def _prepare(self, dt: float, uses_regressor: bool, inputs: tuple[FloatArray, ...]) -> None:
         """Gains blend, period and RNEA models before a step (the blend only on finite inputs)."""
         if self._schedule.blend is not None:
             check_finite(inputs)
             self._schedule.advance(dt)  # (Λ dt checked first, up to the blend's end)
             self._rebuild_mixing()
-        stale = self._id_stale and not regressor_path
+        stale = self._frozen.stale and not uses_regressor
         if type(dt) is not float or dt != self._last_dt or stale or not self._period_checked:
             dt = self._last_dt = self._schedule.checked_period(dt, inputs[0])
             self._period_checked = self._schedule.damping_known  # (else again, at a valid q)
             if stale:
                 self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂
             else:
-                self._mixing.set_period(dt, self._law.wrench_scale(dt))
-
-    def _commit(self, regressor_path: bool, phase: Phase) -> None:
-        """Make the step's estimates current (only after a finite torque)."""
-        self._last_used_regressor = regressor_path
-        if regressor_path:
-            self._estimate.commit_parameters()
-            if self._consistent is not None:
-                self._consistent.commit()
-            self._id_stale = True
-        elif phase is Phase.CONTACT:
-            self._estimate.commit_wrench()
-        else:
-            self._estimate.hold()
+                self._mixing.set_period(dt, self._gain.wrench_scale(dt))
 
     # ------------------------------------------------------------------ gains and models
     def _rebuild_mixing(self) -> None:
@@ -262,13 +236,12 @@ class AdaptiveInteractionController:
             self._schedule.lam,
             self._frozen.viscous_friction,
             self._last_dt,
-            self._law.wrench_scale(self._last_dt),
+            self._gain.wrench_scale(self._last_dt),
         )
 
     def _refresh_inverse_dynamics(self) -> None:
         """Write ``π̂`` into the two RNEA models (and ``F̂`` into the mixing map)."""
         self._frozen.load(self._estimate.parameters)
-        self._id_stale = False
         self._rebuild_mixing()
 
     def set_gains(self, gains: Gains, blend_time: float = 0.0) -> None:
@@ -279,11 +252,13 @@ class AdaptiveInteractionController:
         once): a bumpless transfer, one rebuild of the mixing map per step while blending.
         """
         check_type("gains", gains, Gains)
-        law = EuclideanLaw(gains, self.n_params, len(self.wrench_indices))
+        gain = EuclideanLaw(gains, self.n_params, len(self.wrench_indices))
         self._schedule.set(gains, blend_time)
-        self._law, self._period_checked = law, False  # Λ dt is checked again (new Λ)
+        self._gain, self._period_checked = gain, False  # Λ dt is checked again (new Λ)
         if self._consistent is not None:
-            self._consistent.set_gain(law.inverse_parameter_gain)
+            self._consistent.set_gain(gain.inverse_parameter_gain)
+        self._build_laws()
+        self._law = self._laws[self._phase]
         self._rebuild_mixing()
 
     @property
@@ -295,12 +270,11 @@ class AdaptiveInteractionController:
         """Return to the initial estimates, gains and phase."""
         if self._schedule.changed:
             self.set_gains(self._schedule.initial)
-        if self._guard is not None:
-            self._guard.saturated = False
+        self._limits.saturated = False
         self._estimate.reset(self._initial_parameters, self._initial_wrench)
         if self._consistent is not None:
             self._consistent.reset()
-        self._phase, self._last_used_regressor = self._initial_phase, False
+        self.phase, self._last_used_regressor = self._initial_phase, False
         self._mixing.sigma[:] = 0.0  # (no last step)
         self._refresh_inverse_dynamics()
 
@@ -313,6 +287,7 @@ class AdaptiveInteractionController:
     @phase.setter
     def phase(self, value: Phase | str) -> None:
         self._phase = Phase.parse(value)
+        self._law = self._laws[self._phase]
 
     @property
     def theta_hat(self) -> FloatArray:
@@ -321,11 +296,12 @@ class AdaptiveInteractionController:
 
     @theta_hat.setter
     def theta_hat(self, value: ArrayLike) -> None:
-        theta = _checked_parameters(value, self.n_params, self._guard)
+        theta = vector("theta_hat", value, self.n_params)
+        self._limits.check_inside("theta_hat", theta)
         if self._consistent is not None:
             self._consistent.set_parameters(theta)
         self._estimate.parameters[:] = theta
-        self._id_stale = True
+        self._frozen.stale = True
 
     @property
     def h_hat(self) -> FloatArray:
@@ -340,7 +316,7 @@ class AdaptiveInteractionController:
     @property
     def h_hat_rate(self) -> FloatArray:
         """``ĥ̇`` during the last step, shape (6,) [N/s] (zero when ``ĥ`` did not adapt)."""
-        return self._selection.expand(self._estimate.wrench_increment / self._last_dt)
+        return self._selection.expand(self._estimate.wrench_increment / self._committed_dt)
 
     @property
     def sigma(self) -> FloatArray:
@@ -350,7 +326,7 @@ class AdaptiveInteractionController:
     @property
     def last_regressor_transposed(self) -> FloatArray | None:
         """``Y_aᵀ`` (n_params + r, nv) of the last step, a view; ``None`` in contact, fixed."""
-        return self._Y_aT[:-1] if self._last_used_regressor else None
+        return self._buffers.Y_aT[:-1] if self._last_used_regressor else None
 
     def wrench_jacobian(self, q: ArrayLike) -> FloatArray:
         """``S J(q)``: the estimated components' rows of the world-aligned tip Jacobian (r, nv)."""
@@ -366,16 +342,6 @@ class AdaptiveInteractionController:
         """Raise ``NotObservable`` naming the components if ``S J(q)`` loses rank (eq. 18)."""
         tolerance = positive_scalar("tolerance", tolerance)
         self._selection.check_observable(self.wrench_jacobian(q), tolerance)
-
-
-def _select_rows(
-    J: FloatArray, rows: slice | list[int], gather: np.ndarray, out: FloatArray
-) -> FloatArray:
-    """``S J``: a view when the rows are contiguous, else gathered into ``out`` (the
-    ndarray method: the ``np.take`` wrapper costs ~1 µs more)."""
-    if isinstance(rows, slice):
-        return J[rows]
-    return J.take(gather, axis=0, out=out, mode="clip")
 
 
 def _converted(model: pin.Model, *arrays: ArrayLike) -> tuple[FloatArray, ...]:
@@ -424,14 +390,6 @@ def _robot_gains(regressor: Regressor, wrench: tuple[str, ...]) -> Gains:
     """The default gains, scaled to the robot (:meth:`~.gains.Gains.for_robot`) for the
     checked ``wrench`` components."""
     return Gains.for_robot(regressor.robot, wrench=wrench)
-
-
-def _checked_parameters(value: ArrayLike, size: int, guard: EstimateGuard | None) -> FloatArray:
-    """``π̂`` set during a run: a finite (size,) vector, inside the safeguards' box."""
-    theta = vector("theta_hat", value, size)
-    if guard is not None:
-        guard.check_inside("theta_hat", theta)
-    return theta
 
 
 def _estimated_part(value: ArrayLike, index_list: list[int], names: tuple[str, ...]) -> FloatArray:

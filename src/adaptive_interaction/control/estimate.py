@@ -40,8 +40,8 @@ class AugmentedEstimate:
         self.estimates, self.proposed_estimates = self.current[:-1], self.proposed[:-1]
         self.step_estimates, self._step_wrench = self.step[:-1], self.step[p:-1]
         self._spare_views = (self.proposed[:p], self.proposed[p:-1])
-        #: ``π̂`` of :attr:`proposed` (follows the swaps).
-        self.proposed_parameters = self._spare_views[0]
+        #: ``π̂`` and ``S ĥ`` of :attr:`proposed` (they follow the swaps).
+        self.proposed_parameters, self.proposed_wrench = self._spare_views
 
     def reset(self, parameters: FloatArray, wrench: FloatArray) -> None:
         """Set ``π̂`` (p,) and ``S ĥ`` (r,); no increment."""
@@ -58,7 +58,7 @@ class AugmentedEstimate:
         spare = (self.parameters, self.wrench)
         self.parameters, self.wrench = self._spare_views
         self._spare_views = spare
-        self.proposed_parameters = spare[0]
+        self.proposed_parameters, self.proposed_wrench = spare
         self.wrench_increment[...] = self._step_wrench
 
     def commit_wrench(self) -> None:

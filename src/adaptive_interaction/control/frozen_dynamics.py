@@ -36,6 +36,8 @@ class FrozenParameterDynamics:
         self._difference_data = self._difference.createData()
         self._zero = np.zeros(model.nv)
         self._coulomb = np.zeros(model.nv)
+        #: Whether ``π̂`` has moved since the last :meth:`load` (the models lag behind it).
+        self.stale = True
 
     @property
     def viscous_friction(self) -> FloatArray:
@@ -51,6 +53,7 @@ class FrozenParameterDynamics:
             gravity = model.gravity
             gravity.linear = factor * self.regressor.gravity  # the regressor's (eq. 2)
             model.gravity = gravity
+        self.stale = False
 
     def evaluate(
         self,

@@ -71,6 +71,9 @@ def _check_gain(name: str, value: ArrayLike, allow_matrix: bool = False) -> None
         raise InvalidArgument(name, "strictly positive finite values", array)
 
 
+_FIELDS = ("k_d", "lam", "k_pi", "k_h")
+
+
 @dataclass(frozen=True)
 class Gains:
     """Controller gains, with the paper's meaning (Table 3). Scalars or diagonals.
@@ -91,8 +94,21 @@ class Gains:
     k_h: ArrayLike = 5e-4
 
     def __post_init__(self) -> None:
-        for name in ("k_d", "lam", "k_pi", "k_h"):
-            _check_gain(f"gains.{name}", getattr(self, name), allow_matrix=name == "k_pi")
+        for name in _FIELDS:
+            value = getattr(self, name)
+            _check_gain(f"gains.{name}", value, allow_matrix=name == "k_pi")
+            if np.ndim(value) > 0:  # a read-only copy: the caller's array may change later
+                array = np.array(value, dtype=float)
+                array.flags.writeable = False
+                object.__setattr__(self, name, array)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Gains):
+            return NotImplemented
+        return all(np.array_equal(getattr(self, n), getattr(other, n)) for n in _FIELDS)
+
+    def __hash__(self) -> int:
+        return hash(tuple(np.asarray(getattr(self, n), dtype=float).tobytes() for n in _FIELDS))
 
     @classmethod
     def paper(cls) -> Gains:

@@ -22,8 +22,7 @@ from ..dynamics.physical import nonnegative_indices
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument
 from .gains import Gains
-from .phase import Phase
-from .safeguards import EstimateGuard
+from .limits import Limits
 
 #: Largest change of a log-Cholesky coordinate per step. The coordinates are logarithms
 #: (``θ = log √m``, ``log`` of the Cholesky diagonal), so 0.05 is a 5 % change of a mass or
@@ -93,14 +92,14 @@ class EuclideanLaw:
         is uniform, else ``dt`` (the per-component ``K_h⁻¹`` is applied after)."""
         return dt * self._wrench_factor
 
-    def advance(self, phase: Phase, gradient: FloatArray, out: FloatArray) -> None:
-        """Write ``Δπ̂_a = K_πa⁻¹ gradient`` for ``phase`` (free or identify) into ``out``."""
-        free = phase is Phase.FREE
-        scale = self._scale_free if free else self._scale_identify
+    def advance(self, gradient: FloatArray, out: FloatArray, adapt_wrench: bool) -> None:
+        """Write ``Δπ̂_a = K_πa⁻¹ gradient`` into ``out``; ``ĥ`` held unless
+        ``adapt_wrench`` (the free phase; the identify phase holds it)."""
+        scale = self._scale_free if adapt_wrench else self._scale_identify
         if scale is not None:
             np.multiply(gradient, scale, out=out)
         else:
-            (self._gain_free if free else self._gain_identify).dot(gradient, out=out)
+            (self._gain_free if adapt_wrench else self._gain_identify).dot(gradient, out=out)
 
 
 class LogCholeskyLaw:
@@ -223,13 +222,14 @@ class LogCholeskyLaw:
         current: FloatArray,
         gradient: FloatArray,
         out: FloatArray,
-        guard: EstimateGuard | None,
+        limits: Limits,
         sigma: FloatArray,
         dt: float,
     ) -> None:
         """Write ``π(θ⁺) − current`` into ``out`` (shape (p,)) for ``gradient = dt Yᵀ σ``.
 
-        Dead zone and leakage (``guard``) act on ``θ``, before the trust region.
+        The restraining ``limits`` (dead zone, leakage) act on ``θ``, before the trust
+        region.
         """
         self.map.write_pullback(
             self.theta, gradient, self._pullback, self._theta_parameters, self._loaded
@@ -237,8 +237,7 @@ class LogCholeskyLaw:
         self._loaded = False
         step = self._step
         self._gain.dot(self._pullback, out=step)
-        if guard is not None:
-            guard.restrain(self.theta, step, self.initial, sigma, dt)
+        limits.restrain(self.theta, step, self.initial, sigma, dt)
         largest = float(np.abs(step, out=self._abs).max())
         if largest > LOG_CHOLESKY_TRUST:  # a trust region on the log coordinates
             step *= LOG_CHOLESKY_TRUST / largest

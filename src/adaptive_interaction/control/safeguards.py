@@ -1,4 +1,4 @@
-"""Estimator safeguards: projection, dead zone, leakage and torque saturation.
+"""Estimator safeguards: what a user asks for, and the limits a controller builds from it.
 
 The laws (8) and (15) are pure integrators of ``Y_aᵀ σ``: on the exact model and with
 exact measurements the Lyapunov argument (9)–(10) bounds everything, but noise, delay,
@@ -6,24 +6,9 @@ unmodelled dynamics or a saturated actuator feed them a ``σ`` that is not cause
 parameter error, and the estimates drift. The classical remedies of robust adaptive
 control (Ioannou & Sun, *Robust Adaptive Control*, ch. 8) are available here, each
 optional; the defaults (:class:`Safeguards` ``()``) change nothing, so the paper's
-behaviour is kept unless they are asked for.
-
-* **Projection** (``max_force``, ``max_moment``, ``parameter_lower/upper``): after each
-  update ``ĥ``'s force and moment parts are projected onto balls and ``π̂`` onto a box.
-  With a diagonal ``K_π`` clipping a box is the projection in the ``K_π`` metric, which
-  keeps ``V̇ ≤ −σᵀ K_D σ`` whenever the true parameters lie in the box (Ioannou & Sun,
-  §8.5.6); with a full matrix ``K_π`` it is a safe approximation (the estimates stay in
-  bounds; the monotone decrease of ``V`` is no longer guaranteed).
-* **Dead zone** (``dead_zone``): no adaptation while ``‖σ‖ < dead_zone`` [rad/s]; the
-  estimates stop integrating noise once tracking is as good as the noise allows.
-* **Leakage** (``leakage``, σ-modification): ``π̂̇_a = K_πa⁻¹ Y_aᵀ σ − ρ (π̂_a − π̂_a(0))``
-  makes the estimator input-to-state stable against bounded disturbances, at the price of a
-  bias ``∝ ρ`` (the estimate of a constant force settles at ``h / (1 + ρ K_h / ‖S J‖²
-  …)``: keep ``ρ`` well below the adaptation rate).
-* **Torque saturation** (``torque_limit``): ``u`` is clipped to ``±limit`` and, on every
-  step where a joint saturates, adaptation is paused. The proof needs the torque of (7)
-  to be applied; a clipped torque leaves a ``σ`` that no parameter change can remove, and
-  integrating it winds the estimates up (the adaptive analogue of integrator windup).
+behaviour is kept unless they are asked for. Each is one limit of :mod:`.limits`
+(:func:`limits_of` builds them): a parameter box and wrench balls (projection), a dead
+zone, leakage (σ-modification) and a torque limit (saturation, adaptation paused).
 """
 
 from __future__ import annotations
@@ -38,6 +23,7 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray, positive_scalar
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument
+from .limits import DeadZone, Leakage, Limit, Limits, ParameterBox, TorqueLimit, WrenchBall
 
 
 @dataclass(frozen=True)
@@ -226,8 +212,15 @@ class Safeguards:
         )
 
 
-class EstimateGuard:
-    """What :class:`Safeguards` do to one controller's estimates, in place (no allocation).
+def limits_of(
+    settings: Safeguards,
+    parameter_names: tuple[str, ...],
+    wrench: tuple[str, ...],
+    nv: int,
+    initial_estimates: FloatArray,
+) -> Limits:
+    """The :class:`~.limits.Limits` of ``settings`` for one controller (empty when none is
+    on), in the order a step meets them: dead zone, leakage, box, wrench balls, torque.
 
     Args:
         settings: The :class:`Safeguards`.
@@ -239,112 +232,26 @@ class EstimateGuard:
     Raises:
         InvalidArgument: A bound of the wrong shape, or ``π̂(0)`` outside the box.
     """
-
-    def __init__(
-        self,
-        settings: Safeguards,
-        parameter_names: tuple[str, ...],
-        wrench: tuple[str, ...],
-        nv: int,
-        initial_estimates: FloatArray,
-    ) -> None:
-        p = len(parameter_names)
-        self.settings = settings
-        self.n_params = p
-        self.lower = _bounds("parameter_lower", settings.parameter_lower, p, -math.inf)
-        self.upper = _bounds("parameter_upper", settings.parameter_upper, p, math.inf)
-        self.box = settings.parameter_lower is not None or settings.parameter_upper is not None
-        self.torque_limit = (
-            None
-            if settings.torque_limit is None
-            else _bounds("torque_limit", settings.torque_limit, nv, math.inf)
-        )
-        self._negative_limit = None if self.torque_limit is None else -self.torque_limit
-        self._limit_list = None if self.torque_limit is None else self.torque_limit.tolist()
-        self.initial_estimates = initial_estimates
-        self._leak_buffer = np.zeros(len(initial_estimates))
-        self._leak_views: dict[int, FloatArray] = {}
-        self._box_views: dict[tuple[int, int], tuple[FloatArray, FloatArray]] = {}
-        self.wrench_balls = _wrench_balls(wrench, settings)
-        self.saturated = False
-        self.parameter_names = parameter_names
-        self.check_inside("initial_parameters", initial_estimates[:p])
-
-    def check_inside(self, name: str, parameters: FloatArray) -> None:
-        """Raise :class:`InvalidArgument` (naming ``name``) if ``parameters`` (p,) leave
-        the box of the safeguards."""
-        outside = (parameters < self.lower) | (parameters > self.upper)
-        if np.any(outside):
-            names = [self.parameter_names[i] for i in np.flatnonzero(outside)]
-            raise InvalidArgument(name, "values within the safeguards' bounds", f"{names} outside")
-
-    def restrain(
-        self,
-        current: FloatArray,
-        step: FloatArray,
-        reference: FloatArray,
-        sigma: FloatArray,
-        dt: float,
-    ) -> None:
-        """Dead zone and leakage on an estimate increment ``step``, in place.
-
-        ``step ← 0`` while ``‖σ‖ < dead_zone``; else ``step −= ρ dt (current − reference)``
-        (σ-modification toward ``reference``, the initial estimate).
-        """
-        settings = self.settings
-        if settings.dead_zone > 0.0 and math.sqrt(float(sigma.dot(sigma))) < (settings.dead_zone):
-            step[:] = 0.0
-            return
-        if settings.leakage > 0.0:
-            size = len(step)
-            buffer = self._leak_views.get(size)
-            if buffer is None:
-                buffer = self._leak_views[size] = self._leak_buffer[:size]
-            np.subtract(current, reference, out=buffer)
-            buffer *= settings.leakage * dt
-            step -= buffer
-
-    def project(self, estimate: FloatArray, start: int, stop: int) -> None:
-        """Project ``π̂_a[start:stop]`` (given as ``estimate``) onto the bounds, in place:
-        ``π̂`` onto the box, ``ĥ``'s force and moment parts onto their balls."""
-        p = self.n_params
-        if self.box and start < p:
-            end = min(stop, p) - start
-            bounds = self._box_views.get((start, end))
-            if bounds is None:  # the bounds' views, made once per (start, end)
-                bounds = (self.lower[start : start + end], self.upper[start : start + end])
-                self._box_views[start, end] = bounds
-            box = estimate if end == len(estimate) else estimate[:end]
-            # Two ufuncs: np.clip's Python wrapper costs 3 µs more.
-            np.maximum(box, bounds[0], out=box)
-            np.minimum(box, bounds[1], out=box)
-        if stop > p:
-            wrench = estimate[p - start :]
-            for rows, bound in self.wrench_balls:
-                part = wrench[rows]
-                norm = math.sqrt(float(part.dot(part)))
-                if norm > bound:
-                    wrench[rows] = part * (bound / norm)
-
-    def exceeds_limit(self, tau: FloatArray) -> bool:
-        """Whether ``tau`` (nv,) [N m] exceeds the torque limit (sets :attr:`saturated`)."""
-        limits = self._limit_list
-        # Python floats: two ufuncs and any() cost ~1.7 µs, this ~0.6 µs on 2 joints and
-        # ~1 µs on 7 (a NaN exceeds nothing, as with NumPy's comparison).
-        self.saturated = limits is not None and any(
-            abs(value) > limit for value, limit in zip(tau.tolist(), limits, strict=True)
-        )
-        return self.saturated
-
-    def saturate(self, tau: FloatArray) -> None:
-        """Clip ``tau`` to ``±torque_limit`` in place."""
-        assert self.torque_limit is not None and self._negative_limit is not None
-        np.minimum(tau, self.torque_limit, out=tau)
-        np.maximum(tau, self._negative_limit, out=tau)
+    p = len(parameter_names)
+    limits: list[Limit] = []
+    if settings.dead_zone > 0.0:
+        limits.append(DeadZone(settings.dead_zone))
+    if settings.leakage > 0.0:
+        limits.append(Leakage(settings.leakage, len(initial_estimates)))
+    if settings.parameter_lower is not None or settings.parameter_upper is not None:
+        lower = _bounds("parameter_lower", settings.parameter_lower, p, -math.inf)
+        upper = _bounds("parameter_upper", settings.parameter_upper, p, math.inf)
+        limits.append(ParameterBox(lower, upper, parameter_names))
+    limits.extend(_wrench_balls(wrench, settings))
+    if settings.torque_limit is not None:
+        limits.append(TorqueLimit(_bounds("torque_limit", settings.torque_limit, nv, math.inf)))
+    composed = Limits(limits, initial_estimates)
+    composed.check_inside("initial_parameters", initial_estimates[:p])
+    return composed
 
 
 def _bounds(name: str, value: ArrayLike | None, size: int, fill: float) -> FloatArray:
-    """``value`` as a read-only (size,) array: the guard derives lists from it once."""
+    """``value`` as a read-only (size,) array (a limit derives lists from it once)."""
     if value is None:
         array = np.full(size, fill)
     elif np.ndim(value) == 0:
@@ -359,14 +266,12 @@ def _bounds(name: str, value: ArrayLike | None, size: int, fill: float) -> Float
     return array
 
 
-def _wrench_balls(
-    wrench: tuple[str, ...], settings: Safeguards
-) -> list[tuple[slice | list[int], float]]:
-    """The balls of ``ĥ``: (rows, bound), rows as a slice when contiguous (a view)."""
-    balls: list[tuple[slice | list[int], float]] = []
+def _wrench_balls(wrench: tuple[str, ...], settings: Safeguards) -> list[WrenchBall]:
+    """The balls of ``ĥ``'s force and moment parts, rows as a slice when contiguous."""
+    balls: list[WrenchBall] = []
     for prefix, bound in (("f", settings.max_force), ("m", settings.max_moment)):
         rows = [i for i, name in enumerate(wrench) if name.startswith(prefix)]
         if bound is not None and rows:
             contiguous = rows == list(range(rows[0], rows[0] + len(rows)))
-            balls.append((slice(rows[0], rows[-1] + 1) if contiguous else rows, bound))
+            balls.append(WrenchBall(slice(rows[0], rows[-1] + 1) if contiguous else rows, bound))
     return balls

@@ -67,10 +67,10 @@ class WrenchSelection:
 
     def select(self, jacobian: FloatArray, out: FloatArray) -> FloatArray:
         """``S J`` for a (6, nv) ``jacobian``: a view when the rows are contiguous, else
-        written into ``out`` (r, nv)."""
+        gathered into ``out`` (r, nv) (the ndarray method: ``np.take``'s wrapper is slower)."""
         if isinstance(self.rows, slice):
             return jacobian[self.rows]
-        return np.take(jacobian, self.indices, axis=0, out=out)
+        return jacobian.take(self.gather, axis=0, out=out, mode="clip")
 
     def expand(self, values: FloatArray, out: FloatArray | None = None) -> FloatArray:
         """The 6-vector with ``values`` (r,) in the selected components, zero elsewhere
