@@ -48,6 +48,8 @@ from .regressor import Regressor
 
 __all__ = ["LogCholeskyMap", "NonnegativeMap"]
 
+#: How a friction or rotor-inertia entry maps to its coordinate: ``"log"`` (positive),
+#: or ``"clip"`` (``max(θ, 0)``, which holds a 0 the URDF gives).
 NonnegativeMap = Literal["log", "clip"]
 
 

@@ -148,7 +148,7 @@ def optimal_exciting_trajectory(
         duration: ``T`` [s], > 0.
         harmonics: ``K``, number of harmonics per joint, >= 1.
         base_frequency: ``ω_f`` [rad/s]; default ``6π / T`` (three periods in the window).
-        limits: The bounds (default :class:`ExcitationLimits`()).
+        limits: The bounds (default ``ExcitationLimits()``).
         surface: ``(point, normal)`` of a plane the tip keeps ``limits.clearance`` from.
         samples: Constraint and criterion samples along the motion.
         seed: Seed of the random starting coefficients.

@@ -7,6 +7,7 @@ from collections.abc import Callable
 from ..errors import ScenarioNotFound
 from ..simulation import Scenario
 
+#: What the registry holds per name: a function that builds the :class:`Scenario`.
 ScenarioFactory = Callable[[], Scenario]
 
 _REGISTRY: dict[str, tuple[ScenarioFactory, str]] = {}
