@@ -370,3 +370,19 @@ def test_an_estimate_set_in_components_not_estimated_is_refused(
     np.testing.assert_array_equal(ctrl.h_hat, 0.0)
     ctrl.h_hat = [1.0, 0.0, 3.0, 0.0, 0.0, 0.0]
     np.testing.assert_array_equal(ctrl.h_hat, [1.0, 0.0, 3.0, 0.0, 0.0, 0.0])
+
+
+def test_a_wrench_set_outside_the_balls_is_refused(paper_regressor: ai.Regressor) -> None:
+    """As ``theta_hat`` outside the box is: ``h_hat`` or ``initial_wrench`` beyond
+    ``max_force`` would be projected onto the ball in one jump at the next contact step,
+    so it is refused, naming the argument; inside the ball it is kept as given."""
+    guard = Safeguards(max_force=1.0)
+    ctrl = ai.AdaptiveInteractionController(paper_regressor, safeguards=guard)
+    with pytest.raises(ai.InvalidArgument, match="^h_hat: expected a wrench within"):
+        ctrl.h_hat = [10.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    ctrl.h_hat = [0.6, 0.0, -0.8, 0.0, 0.0, 0.0]  # on the sphere: inside
+    np.testing.assert_array_equal(ctrl.h_hat[[0, 2]], [0.6, -0.8])
+    with pytest.raises(ai.InvalidArgument, match="^initial_wrench: "):
+        ai.AdaptiveInteractionController(
+            paper_regressor, safeguards=guard, initial_wrench=[0.0, 0.0, 2.0, 0.0, 0.0, 0.0]
+        )

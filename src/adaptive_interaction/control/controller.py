@@ -291,7 +291,9 @@ class AdaptiveInteractionController:
 
     @property
     def theta_hat(self) -> FloatArray:
-        """Estimated dynamic parameters ``π̂``, shape (n_params,) (a copy)."""
+        """Estimated dynamic parameters ``π̂``, shape (n_params,) (a copy). Set, it must lie
+        in the safeguards' box; leakage still decays toward the constructor's ``π̂(0)``
+        (pass ``initial_parameters`` to move that reference)."""
         return self._estimate.parameters.copy()
 
     @theta_hat.setter
@@ -306,12 +308,15 @@ class AdaptiveInteractionController:
     @property
     def h_hat(self) -> FloatArray:
         """Estimated wrench ``ĥ`` on the environment, world-aligned ``[f; m]``, shape (6,),
-        zero in the components that are not estimated [N, N m] (a copy)."""
+        zero in the components that are not estimated [N, N m] (a copy). Set, it must lie
+        in the safeguards' force and moment balls."""
         return self._selection.expand(self._estimate.wrench)
 
     @h_hat.setter
     def h_hat(self, value: ArrayLike) -> None:
-        self._estimate.wrench[:] = _estimated_part(value, self._index_list, self.wrench)
+        wrench = _estimated_part(value, self._index_list, self.wrench)
+        self._limits.check_wrench_inside("h_hat", wrench)
+        self._estimate.wrench[:] = wrench
 
     @property
     def h_hat_rate(self) -> FloatArray:

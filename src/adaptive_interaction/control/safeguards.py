@@ -247,6 +247,7 @@ def limits_of(
         limits.append(TorqueLimit(_bounds("torque_limit", settings.torque_limit, nv, math.inf)))
     composed = Limits(limits, initial_estimates)
     composed.check_inside("initial_parameters", initial_estimates[:p])
+    composed.check_wrench_inside("initial_wrench", initial_estimates[p:])
     return composed
 
 

@@ -135,3 +135,14 @@ class Limits:
                 raise InvalidArgument(
                     name, "values within the safeguards' bounds", f"{listed} outside"
                 )
+
+    def check_wrench_inside(self, name: str, wrench: FloatArray) -> None:
+        """Raise :class:`InvalidArgument` naming ``name`` if a projection of ``wrench``
+        (r,) [N, N m] would move it (it leaves a wrench ball)."""
+        for limit in self._wrench:
+            moved = wrench.copy()
+            limit.project_wrench(moved)
+            if np.any(moved != wrench):
+                raise InvalidArgument(
+                    name, f"a wrench within the safeguards' bound {limit}", np.asarray(wrench)
+                )

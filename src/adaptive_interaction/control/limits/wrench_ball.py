@@ -21,6 +21,9 @@ class WrenchBall(Limit):
     def __init__(self, rows: slice | list[int], bound: float) -> None:
         self.rows, self.bound = rows, bound
 
+    def __repr__(self) -> str:
+        return f"WrenchBall(rows={self.rows}, bound={self.bound:g})"
+
     def project_wrench(self, wrench: FloatArray) -> None:
         """Scale ``ĥ[rows]`` onto the sphere if it lies outside, in place."""
         part = wrench[self.rows]
