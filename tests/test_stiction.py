@@ -42,6 +42,27 @@ def test_a_lost_rank_gives_an_infinite_bound():
 
 
 @pytest.mark.slow
+def test_the_batch_is_the_steps_bound_and_infinite_where_one_loses_rank():
+    """``stiction_bounds`` of N steps equals ``stiction_bound`` step by step (the same
+    products and solves, to a few ulps of a batched BLAS); a step whose ``S J`` loses rank
+    gets ``inf`` there and the others keep their bounds."""
+    from adaptive_interaction.estimation.stiction import stiction_bounds
+
+    rng = np.random.default_rng(3)
+    jacobians = rng.normal(size=(5, 2, 3))
+    frictions, velocities = np.abs(rng.normal(size=(5, 3))), 0.01 * rng.normal(size=(5, 3))
+    each = np.array(
+        [stiction_bound(*step, 0.01) for step in zip(jacobians, frictions, velocities, strict=True)]
+    )
+    np.testing.assert_allclose(
+        stiction_bounds(jacobians, frictions, velocities, 0.01), each, rtol=1e-12
+    )
+    jacobians[2, 1] = jacobians[2, 0]  # rank 1
+    batch = stiction_bounds(jacobians, frictions, velocities, 0.01)
+    assert np.all(np.isinf(batch[2]))
+    np.testing.assert_allclose(np.delete(batch, 2, axis=0), np.delete(each, 2, axis=0), rtol=1e-12)
+
+
 def test_the_log_carries_the_bound_and_the_estimate_stays_inside(robots):
     """xarm7-table on the built-in plant: the normal estimate is within h_bound + 1 % of
     h_d of the true force at every step of the hold, and the bound is zero elsewhere than

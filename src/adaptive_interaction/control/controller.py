@@ -51,7 +51,6 @@ from .._validation import FloatArray, SetOnce, check_type, positive_scalar, vect
 from ..dynamics.regressor import Regressor
 from ..dynamics.wrench import WrenchSelection, smallest_singular_value
 from ..errors import InvalidArgument, NonFiniteTorque
-from ..robot import Robot
 from .frozen_dynamics import FrozenParameterDynamics
 from .gain_schedule import GainSchedule
 from .gains import MAX_SLOPE_STEP, Gains
@@ -113,8 +112,10 @@ class AdaptiveInteractionController:
         self.model, self.data = model, model.createData()
         nv, p = model.nv, regressor.n_params
         self.nv, self.n_params = nv, p
-        self._selection = _wrench_selection(self.robot, wrench, nv)
-        gains = _robot_gains(regressor, self._selection.names) if gains is None else gains
+        self._selection = WrenchSelection(self.robot.wrench if wrench is None else wrench)
+        self._selection.check_count(nv)  # S J (r, nv) can have rank r only if r <= nv
+        if gains is None:  # scaled to the robot for the estimated components
+            gains = Gains.for_robot(self.robot, wrench=self._selection.names)
         self.wrench, self.wrench_indices = self._selection.names, self._selection.indices
         self._index_list, self._tip = self._selection.index_list, self.robot.tip_frame_id
         r = len(self.wrench_indices)
@@ -123,7 +124,8 @@ class AdaptiveInteractionController:
         self._schedule = GainSchedule(gains, self.robot)
         self._gain = EuclideanLaw(gains, p, r)
         self._initial_parameters = _initial_parameters(regressor, initial_parameters)
-        self._initial_wrench = _initial_wrench(initial_wrench, self._index_list)
+        initial_wrench = np.zeros(6) if initial_wrench is None else initial_wrench
+        self._initial_wrench = self._selection.part("initial_wrench", initial_wrench, False)
         self._initial_phase = Phase.parse(phase)
         self.safeguards = Safeguards() if safeguards is None else safeguards
         initial = np.concatenate((self._initial_parameters, self._initial_wrench))
@@ -314,7 +316,7 @@ class AdaptiveInteractionController:
 
     @h_hat.setter
     def h_hat(self, value: ArrayLike) -> None:
-        wrench = _estimated_part(value, self._index_list, self.wrench)
+        wrench = self._selection.part("h_hat", value, others_zero=True)
         self._limits.check_wrench_inside("h_hat", wrench)
         self._estimate.wrench[:] = wrench
 
@@ -380,38 +382,6 @@ def _check_arguments(
         raise InvalidArgument(
             "parametrization", f"one of {PARAMETRIZATIONS}", repr(parametrization)
         )
-
-
-def _wrench_selection(
-    robot: Robot, wrench: tuple[str, ...] | list[str] | None, nv: int
-) -> WrenchSelection:
-    """``S`` of ``wrench`` (default the robot's), refused if it has more rows than joints."""
-    selection = WrenchSelection(robot.wrench if wrench is None else wrench)
-    selection.check_count(nv)
-    return selection
-
-
-def _robot_gains(regressor: Regressor, wrench: tuple[str, ...]) -> Gains:
-    """The default gains, scaled to the robot (:meth:`~.gains.Gains.for_robot`) for the
-    checked ``wrench`` components."""
-    return Gains.for_robot(regressor.robot, wrench=wrench)
-
-
-def _estimated_part(value: ArrayLike, index_list: list[int], names: tuple[str, ...]) -> FloatArray:
-    """``ĥ`` set during a run: the estimated components of a full 6-vector [N, N m], whose
-    others must be zero (they are not estimated: a value there would be dropped)."""
-    full = vector("h_hat", value, 6)
-    others = np.delete(full, index_list)
-    if np.any(others != 0.0):
-        raise InvalidArgument(
-            "h_hat", f"zero in the components not estimated (estimated: {names})", full
-        )
-    return full[index_list]
-
-
-def _initial_wrench(value: ArrayLike | None, index_list: list[int]) -> FloatArray:
-    """``ĥ(0)``'s estimated components from the full 6-vector (default zero) [N, N m]."""
-    return vector("initial_wrench", np.zeros(6) if value is None else value, 6)[index_list]
 
 
 def _initial_parameters(regressor: Regressor, value: ArrayLike | None) -> FloatArray:

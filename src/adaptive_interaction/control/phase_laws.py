@@ -115,7 +115,7 @@ class _RegressorLaw:
             estimate.proposed_parameters[...] = consistent.parameters
         tau = buffers.tau
         proposed.dot(Y_aT, out=tau)  # Y_a π̂_a + K_D σ, eq. (7)
-        if self.limits.exceeds(tau):
+        if self._limited and self.limits.exceeds(tau):
             proposed[:] = current
             step[:] = 0.0
             if consistent is not None:
@@ -217,7 +217,7 @@ class AdaptWrench(_InverseDynamicsLaw):
             limits.project_wrench(proposed)
             np.subtract(proposed, h, out=d_h)
         tau = self._torque(q, JS, proposed)
-        if limits.exceeds(tau):  # back to the held ĥ
+        if self._limited and limits.exceeds(tau):  # back to the held ĥ
             d_h[:] = 0.0
             product = self.buffers.product
             np.subtract(h, proposed, out=proposed)
@@ -237,7 +237,7 @@ class HoldEstimates(_InverseDynamicsLaw):
     def run(self, q: FloatArray, dq: FloatArray, JS: FloatArray, dt: float) -> None:
         """Write ``u = Y π̂ + Jᵀ Sᵀ ĥ + K_D σ``."""
         tau = self._torque(q, JS, self.buffers.estimate.wrench)
-        if self.limits.exceeds(tau):
+        if self._limited and self.limits.exceeds(tau):
             self.limits.saturate(tau)
 
     def commit(self) -> None:

@@ -9,8 +9,9 @@ Jacobian.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .._validation import FloatArray
+from .._validation import FloatArray, vector
 from ..errors import InvalidArgument, NotObservable
 from ..robot import WRENCH_COMPONENTS
 
@@ -80,6 +81,17 @@ class WrenchSelection:
             full.fill(0.0)
         full[self.rows] = values  # a slice when the rows are contiguous: no fancy index
         return full
+
+    def part(self, name: str, value: ArrayLike, others_zero: bool) -> FloatArray:
+        """``S h`` (r,) of a full 6-vector ``value`` [N, N m] (``S``'s inverse of
+        :meth:`expand`), checked as the argument ``name``; with ``others_zero``, the
+        components that are not estimated must be zero (a value there would be dropped)."""
+        full = vector(name, value, 6)
+        if others_zero and np.any(np.delete(full, self.index_list) != 0.0):
+            raise InvalidArgument(
+                name, f"zero in the components not estimated (estimated: {self.names})", full
+            )
+        return full[self.index_list]
 
     def check_count(self, joints: int) -> None:
         """Raise :class:`NotObservable` if more components than ``joints`` are estimated:

@@ -54,13 +54,18 @@ def stiction_bounds(
     coulomb_velocity: float | FloatArray,
 ) -> FloatArray:
     """:func:`stiction_bound` of ``N`` steps at once: ``wrench_jacobians`` (N, r, nv),
-    ``coulomb_friction`` and ``velocities`` (N, nv); returns (N, r).
-
-    Raises:
-        numpy.linalg.LinAlgError: One ``S J`` loses rank (:func:`stiction_bound` gives
-            ``inf`` for that step).
-    """
+    ``coulomb_friction`` and ``velocities`` (N, nv); returns (N, r), the same products and
+    solves as step by step (and step by step, ``inf`` at that step, if one ``S J`` loses
+    rank)."""
     hidden = coulomb_friction * (1.0 - np.tanh(np.abs(velocities) / coulomb_velocity))
     gram = wrench_jacobians @ wrench_jacobians.transpose(0, 2, 1)
-    projection = np.linalg.solve(gram, wrench_jacobians)
+    try:
+        projection = np.linalg.solve(gram, wrench_jacobians)
+    except np.linalg.LinAlgError:
+        return np.array(
+            [
+                stiction_bound(J, f, v, coulomb_velocity)
+                for J, f, v in zip(wrench_jacobians, coulomb_friction, velocities, strict=True)
+            ]
+        )
     return (np.abs(projection) @ hidden[:, :, None])[:, :, 0]

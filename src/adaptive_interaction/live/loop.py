@@ -42,7 +42,7 @@ from ..errors import (
     LiveRunFailed,
     SafetyStop,
 )
-from ..estimation.stiction import stiction_bound, stiction_bounds
+from ..estimation.stiction import stiction_bounds
 from ..reference import RestToRestTour, Tracker
 from ..simulation import Scenario
 from ..simulation.build import build_controller, prepare
@@ -397,17 +397,8 @@ def _write_stiction_bounds(
         rows = records[begin : begin + chunk]
         jacobians = np.array([ctrl.wrench_jacobian(q) for q in rows["q"]])
         frictions = np.broadcast_to(friction, rows["dq"].shape)
-        try:
-            bounds = stiction_bounds(jacobians, frictions, rows["dq"], scale)
-        except np.linalg.LinAlgError:  # one S J singular: row by row (inf at that one)
-            bounds = np.array(
-                [
-                    stiction_bound(J, f, v, scale)
-                    for J, f, v in zip(jacobians, frictions, rows["dq"], strict=True)
-                ]
-            )
         values = rows["h_bound"]
-        values[:, columns] = bounds
+        values[:, columns] = stiction_bounds(jacobians, frictions, rows["dq"], scale)
         records["h_bound"][begin : begin + chunk] = values
     records.flush()
 

@@ -22,7 +22,7 @@ from .._validation import FloatArray
 from ..control import AdaptiveInteractionController
 from ..dynamics.base_parameters import BaseParameters
 from ..errors import InsufficientExcitation
-from ..estimation import ExcitationMonitor, Identification, MomentumObserver, stiction_bound
+from ..estimation import ExcitationMonitor, Identification, MomentumObserver
 from ..estimation.stiction import stiction_bounds
 from .log import Recorder
 from .model_bound_monitor import ModelBoundMonitor
@@ -150,11 +150,10 @@ class Monitors:
         self._recorded = k + 1
 
     def finish(self, steps: int, tare_time: float | None = None) -> None:
-        """Write the bounds of the ``steps`` recorded rows: ``h_bound``
-        (:func:`~adaptive_interaction.estimation.stiction_bound` evaluated for all of them
-        in one batch, the same products and solves as step by step, or step by step if
-        one ``S J`` is singular) and ``h_model_bound`` (of ``ĥ − b`` from ``tare_time``
-        [s] on, if contact detection tared the estimate then)."""
+        """Write the bounds of the ``steps`` recorded rows: ``h_bound`` (all of them in one
+        batch, :func:`~adaptive_interaction.estimation.stiction.stiction_bounds`) and
+        ``h_model_bound`` (of ``ĥ − b`` from ``tare_time`` [s] on, if contact detection
+        tared the estimate then)."""
         self.model_bound.write(steps, tare_time)
         if not self._stiction or self._recorded == 0:
             return
@@ -163,16 +162,7 @@ class Monitors:
         rows = self.recorder["h_bound"]
         columns = list(ctrl.wrench_indices)
         velocity_scale = ctrl.regressor.coulomb_velocity
-        try:
-            bounds = stiction_bounds(jacobians, frictions, velocities, velocity_scale)
-        except np.linalg.LinAlgError:
-            bounds = np.array(
-                [
-                    stiction_bound(J, f, v, velocity_scale)
-                    for J, f, v in zip(jacobians, frictions, velocities, strict=True)
-                ]
-            )
-        rows[:n, columns] = bounds
+        rows[:n, columns] = stiction_bounds(jacobians, frictions, velocities, velocity_scale)
 
     def identification_ended(self) -> None:
         """Warn if the free phase excited fewer combinations than are identifiable (the base
