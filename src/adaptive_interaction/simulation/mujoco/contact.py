@@ -235,22 +235,32 @@ class WrenchReader:
     def __call__(
         self, m: mujoco.MjModel, d: mujoco.MjData, out: FloatArray | None = None
     ) -> FloatArray:
-        """The wrench at the data's current state, written into ``out`` if given."""
+        """The wrench at the data's current state, written into ``out`` if given (sums
+        of a few contacts in Python floats: a NumPy call per 3-vector costs more)."""
         out = np.zeros(6) if out is None else out
-        out[:] = 0.0
-        tip = d.site_xpos[self.tip_site]
+        fx = fy = fz = mx = my = mz = 0.0
+        tool, local = self.tool, self._local
+        tip = None
         for i in range(d.ncon):
             con = d.contact[i]
-            if self.tool not in (con.geom1, con.geom2) or con.efc_address < 0:
+            if (con.geom1 != tool and con.geom2 != tool) or con.efc_address < 0:
                 continue
-            mujoco.mj_contactForce(m, d, i, self._local)
+            if tip is None:
+                tip = d.site_xpos[self.tip_site].tolist()
+            mujoco.mj_contactForce(m, d, i, local)
             # Rows of con.frame are the contact axes (first: the normal, from geom1 to
-            # geom2); mj_contactForce gives the force geom1 exerts on geom2.
-            frame = con.frame.reshape(3, 3)
-            force = frame.T @ self._local[:3]
-            torque = frame.T @ self._local[3:]
-            if con.geom2 == self.tool:  # the force on the tool: the robot's is opposite
-                force, torque = -force, -torque
-            out[:3] += force
-            out[3:] += np.cross(con.pos - tip, force) + torque
+            # geom2); mj_contactForce gives the force geom1 exerts on geom2, in those axes.
+            a = con.frame.tolist()
+            l0, l1, l2, l3, l4, l5 = local.tolist()
+            sign = -1.0 if con.geom2 == tool else 1.0  # on the tool: the robot's is opposite
+            f0 = sign * (a[0] * l0 + a[3] * l1 + a[6] * l2)
+            f1 = sign * (a[1] * l0 + a[4] * l1 + a[7] * l2)
+            f2 = sign * (a[2] * l0 + a[5] * l1 + a[8] * l2)
+            px, py, pz = con.pos.tolist()
+            rx, ry, rz = px - tip[0], py - tip[1], pz - tip[2]
+            fx, fy, fz = fx + f0, fy + f1, fz + f2
+            mx += ry * f2 - rz * f1 + sign * (a[0] * l3 + a[3] * l4 + a[6] * l5)
+            my += rz * f0 - rx * f2 + sign * (a[1] * l3 + a[4] * l4 + a[7] * l5)
+            mz += rx * f1 - ry * f0 + sign * (a[2] * l3 + a[5] * l4 + a[8] * l5)
+        out[:] = (fx, fy, fz, mx, my, mz)
         return out

@@ -19,13 +19,14 @@ import mujoco
 import numpy as np
 
 from ..._validation import FloatArray, integer, positive_scalar, vector
-from ...errors import InvalidArgument, ModelError, PlantMismatch, SimulationDiverged
+from ...errors import InvalidArgument, ModelError, PlantMismatch
 from ...robot import Robot
 from ..surfaces import Surface
 from .check import check_dynamics
 from .contact import ContactSettings, WrenchReader, add_surface, geom_type, place_surface
 from .friction import friction_velocity_scale
 from .model import TIP_SITE, build_spec, copy_inertias
+from .stepper import MujocoStepper
 
 _ONE_DOF = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
 INERTIAS = ("urdf", "model")
@@ -126,6 +127,7 @@ class MujocoPlant:
         self.coulomb_velocity = friction_velocity_scale(self.model, self._dof)
         self._tip_site = self.model.site(TIP_SITE).id
         self._wrench = WrenchReader(self.model, self._tip_site)
+        self._stepper = MujocoStepper(self.model, self.data, self._dof)
         effort = np.asarray(robot.model.effortLimit, dtype=float)
         self.torque_limit: FloatArray | None = (
             np.where((effort > 0) & np.isfinite(effort), effort, np.inf)
@@ -270,7 +272,6 @@ class MujocoPlant:
         :meth:`tip_position` and :meth:`contact_wrench` are current; the first substep only
         re-runs the acceleration stage for the new torque (bitwise the same as ``mj_step``).
         """
-        m, d = self.model, self.data
         nv = self.robot.model.nv
         if not (isinstance(tau, np.ndarray) and tau.shape == (nv,) and np.isfinite(tau).all()):
             tau = vector("tau", tau, nv)  # NaN or inf: NonFiniteValue, state kept
@@ -278,27 +279,7 @@ class MujocoPlant:
             tau = np.clip(tau, -self.torque_limit, self.torque_limit)
         if not (isinstance(dt, float) and 0.0 < dt < math.inf):
             dt = positive_scalar("dt", dt)
-        m.opt.timestep = dt / self.substeps
-        before = d.qpos.copy(), d.qvel.copy(), d.act.copy(), d.time
-        d.qfrc_applied[self._dof] = tau
-        mujoco.mj_forwardSkip(m, d, mujoco.mjtStage.mjSTAGE_VEL, 1)  # new torque: acc only
-        for i in range(self.substeps):
-            if i:
-                mujoco.mj_forward(m, d)
-            if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
-                mujoco.mj_RungeKutta(m, d, 4)
-            elif m.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER:
-                mujoco.mj_Euler(m, d)
-            else:
-                mujoco.mj_implicit(m, d)
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
-            d.qpos[:], d.qvel[:], d.act[:], d.time = before
-            mujoco.mj_forward(m, d)
-            raise SimulationDiverged(
-                f"plant: a step of {dt:g} s with torque {tau} made MuJoCo's state non-finite "
-                "(the torque or the step is too large); the state is kept"
-            )
-        mujoco.mj_forward(m, d)
+        self._stepper.advance(tau, dt, self.substeps)
 
     def tip_position(self) -> FloatArray:
         """The tip frame's origin in the world (3,) [m], at the current state (a copy)."""
