@@ -484,3 +484,16 @@ def test_gains_keep_a_read_only_copy_of_their_arrays(paper_robot):
     assert gains == same and hash(gains) == hash(same)
     assert gains != ai.Gains(k_d=[12.0, 15.0], k_pi=gains.k_pi)
     assert ai.Gains.paper() == ai.Gains.paper()
+
+
+@pytest.mark.parametrize("wrench", [("fx", "fz"), ("fz", "mx", "fx")])
+def test_last_wrench_jacobian_is_the_steps_s_j(robots, wrench):
+    """The monitors read ``S J`` of the step instead of computing it again: it must be
+    ``wrench_jacobian`` at the step's measured ``q``, for contiguous and gathered rows."""
+    robot = robots["panda"]
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(robot), wrench=wrench, phase="contact")
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        q, dq, _, _ = random_state(robot, rng)
+        ctrl.step(q, dq, q + 0.01, np.zeros(7), np.zeros(7), DT)
+        np.testing.assert_array_equal(ctrl.last_wrench_jacobian, ctrl.wrench_jacobian(q))

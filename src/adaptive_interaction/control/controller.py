@@ -143,6 +143,7 @@ class AdaptiveInteractionController:
         self._frozen = FrozenParameterDynamics(regressor)
         self._last_dt, self._committed_dt, self._period_checked = 1.0, 1.0, False
         self._last_used_regressor = False
+        self._last_JS = np.zeros((r, nv))
         self._build_laws()
         self.reset()
 
@@ -214,6 +215,7 @@ class AdaptiveInteractionController:
             _raise_non_finite(tau, buffers.estimate.current, q, dq, q_d, dq_d, ddq_d)
         law.commit()  # only after a finite torque: a failed step changes no estimate
         self._last_used_regressor, self._committed_dt = law.uses_regressor, self._last_dt
+        self._last_JS = JS
         return buffers.return_torque()
 
     def _prepare(self, dt: float, uses_regressor: bool, inputs: tuple[FloatArray, ...]) -> None:
@@ -334,6 +336,12 @@ class AdaptiveInteractionController:
     def last_regressor_transposed(self) -> FloatArray | None:
         """``Y_aᵀ`` (n_params + r, nv) of the last step, a view; ``None`` in contact, fixed."""
         return self._buffers.Y_aT[:-1] if self._last_used_regressor else None
+
+    @property
+    def last_wrench_jacobian(self) -> FloatArray:
+        """``S J`` (r, nv) at the last step's measured ``q``, a view the next step
+        overwrites (the same as :meth:`wrench_jacobian` there, without a second call)."""
+        return self._last_JS
 
     def wrench_jacobian(self, q: ArrayLike) -> FloatArray:
         """``S J(q)``: the estimated components' rows of the world-aligned tip Jacobian (r, nv)."""

@@ -100,7 +100,8 @@ class Monitors:
         dt: float,
         reference: tuple[FloatArray, FloatArray, FloatArray] | None = None,
     ) -> None:
-        """Update on step ``k``'s measurement ``(q, q̇)`` and torque ``tau`` over ``dt``
+        """Update on step ``k``'s measurement ``(q, q̇)`` (the one the controller's step just
+        took: its ``S J`` is read from the step) and torque ``tau`` over ``dt``
         (``reference``: the step's ``(q_d, q̇_d, q̈_d)``, for the excitation of a free
         motion the controller tracks without evaluating its regressor, ``Phase.FIXED``)."""
         observer, excitation, rows = self.observer, self.excitation, self.recorder
@@ -118,7 +119,7 @@ class Monitors:
             regressor_transposed = ctrl.last_regressor_transposed
             if regressor_transposed is None and reference is not None and k < self._free_steps:
                 regressor_transposed = self._identification_regressor(q, dq, reference)
-            excitation.update(regressor_transposed, ctrl.wrench_jacobian(q), dt)
+            excitation.update(regressor_transposed, ctrl.last_wrench_jacobian, dt)
             for key, report in (
                 ("excitation", excitation.regressor),
                 ("wrench_excitation", excitation.wrench),
@@ -141,7 +142,7 @@ class Monitors:
         columns) and ``q̇``; :meth:`finish` evaluates the bounds of all steps at once."""
         ctrl = self.ctrl
         jacobians, frictions, velocities = self._stiction_inputs
-        jacobians[k] = ctrl.wrench_jacobian(q)
+        jacobians[k] = ctrl.last_wrench_jacobian  # S J at this q, from the step
         if self._coulomb is None:
             frictions[k] = self._friction
         else:
