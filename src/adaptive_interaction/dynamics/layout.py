@@ -149,6 +149,10 @@ class ParameterLayout:
             (self.coulomb_friction, self.coulomb_offset),
         )
         self._inertial_only = self.n_params == self.n_inertial
+        #: The column views of the last output buffer written (the step's is always one).
+        self._views_of: FloatArray | None = None
+        self._views_transposed = False
+        self._views: tuple[FloatArray, FloatArray | None, FloatArray | None, FloatArray | None]
 
     def coulomb_sign(self, velocity: FloatArray, out: FloatArray | None = None) -> FloatArray:
         """Smooth sign ``tanh(v / v_c)`` (nv,) of a velocity [rad/s] (the Coulomb columns
@@ -210,26 +214,45 @@ class ParameterLayout:
         (``diag(q̇_r)``, ``diag(q̈_r)``, ``diag(tanh(q̇_r / v_c))``) and only their diagonal
         is written: ``out`` must hold zeros elsewhere in those blocks.
         """
-        nv, n = self.nv, self.n_inertial
         if self._inertial_only:
             np.subtract(*y_inertial, out=out)
             return
-        np.subtract(*y_inertial, out=out[:n] if transposed else out[:, :n])
-        # Diagonal blocks: element (i, offset + i) of Y, i.e. a strided view of the flat
-        # buffer (stride p + 1 in Y, nv + 1 in Yᵀ).
+        views = (
+            self._views if out is self._views_of and transposed is self._views_transposed else None
+        )
+        if views is None:
+            views = self._views = self._column_views(out, transposed)
+            self._views_of, self._views_transposed = out, transposed
+        inertial, viscous, armature, coulomb = views
+        np.subtract(*y_inertial, out=inertial)
+        if viscous is not None:
+            viscous[...] = dq_r
+        if armature is not None:
+            armature[...] = ddq_r
+        if coulomb is not None:
+            self.coulomb_sign(dq_r, out=coulomb)
+
+    def _column_views(
+        self, out: FloatArray, transposed: bool
+    ) -> tuple[FloatArray, FloatArray | None, FloatArray | None, FloatArray | None]:
+        """``out``'s body block and the diagonals of its friction and armature blocks:
+        element (i, offset + i) of ``Y`` is a strided view of the flat buffer (stride
+        p + 1 in ``Y``, nv + 1 in ``Yᵀ``). Made once per output buffer."""
+        nv, n = self.nv, self.n_inertial
         flat = out.reshape(-1)
         stride = nv + 1 if transposed else self.n_params + 1
         factor = nv if transposed else 1
-        for enabled, offset, values in (
-            (self.viscous_friction, self.viscous_offset, dq_r),
-            (self.armature, self.armature_offset, ddq_r),
-        ):
-            if enabled:
-                start = offset * factor
-                flat[start : start + nv * stride : stride] = values
-        if self.coulomb_friction:
-            start = self.coulomb_offset * factor
-            self.coulomb_sign(dq_r, out=flat[start : start + nv * stride : stride])
+
+        def diagonal(enabled: bool, offset: int) -> FloatArray | None:
+            start = offset * factor
+            return flat[start : start + nv * stride : stride] if enabled else None
+
+        return (
+            out[:n] if transposed else out[:, :n],
+            diagonal(self.viscous_friction, self.viscous_offset),
+            diagonal(self.armature, self.armature_offset),
+            diagonal(self.coulomb_friction, self.coulomb_offset),
+        )
 
 
 def _inertia(block: FloatArray) -> pin.Inertia:
