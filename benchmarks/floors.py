@@ -4,7 +4,8 @@ Examples:
     python benchmarks/floors.py                  # Panda and xArm7, 9 runs of 300 batches
     python benchmarks/floors.py --robots ur5 panda --runs 5
 
-For the regressor (eq. 2), the free step (laws 7–8) and the contact step (laws 14–15),
+For the regressor (eq. 2), the free step (laws 7–8), the contact step (laws 14–15) and the
+free step with every safeguard (leakage, box, force ball, torque limit),
 each *floor* is the library's own arithmetic with everything else taken away: no class,
 no method call, no shape or dtype check, no phase logic, no guard; the controller's own
 mixing matrix, polarised model copies and buffers, preallocated; one finite test of the
@@ -38,6 +39,7 @@ import pinocchio as pin
 from adaptive_interaction import scenarios
 from adaptive_interaction.control import AdaptiveInteractionController, Gains, Phase
 from adaptive_interaction.control.mixing import BLOCKS
+from adaptive_interaction.control.safeguards import Safeguards
 from adaptive_interaction.dynamics.regressor import Regressor
 from adaptive_interaction.robot import Robot
 from adaptive_interaction.simulation.build import (
@@ -48,8 +50,8 @@ from adaptive_interaction.simulation.build import (
 )
 from adaptive_interaction.simulation.run import _Run
 
-#: The targets (ratio to one regressor call) of the three rows measured here.
-TARGETS = {"regressor": 2.5, "step free": 3.5, "step contact": 2.2}
+#: The targets (ratio to one regressor call) of the rows measured here.
+TARGETS = {"regressor": 2.5, "step free": 3.5, "step contact": 2.2, "step safeguarded": 5.0}
 
 DT = 1e-3  # [s] the control period of the steps
 
@@ -61,6 +63,7 @@ class Floors:
     regressor: Callable[[], np.ndarray]
     step_free: Callable[[], np.ndarray]
     step_contact: Callable[[], np.ndarray]
+    step_safeguarded: Callable[[], np.ndarray]
     library: dict[str, Callable[[], object]]
     floor: Callable[[], object]
 
@@ -71,22 +74,35 @@ def build(robot: Robot, seed: int = 0) -> Floors:
     regressor = Regressor(robot)
     free = AdaptiveInteractionController(regressor, gains=Gains(), phase=Phase.FREE)
     contact = AdaptiveInteractionController(regressor, gains=Gains(), phase=Phase.CONTACT)
+    guarded = AdaptiveInteractionController(
+        regressor, gains=Gains(), phase=Phase.FREE, safeguards=every_safeguard(regressor)
+    )
     free.step(q, dq, q_d, dq_d, ddq_d, DT)  # builds the mixing map for DT
     contact.step(q, dq, q_d, dq_d, ddq_d, DT)
+    guarded.step(q, dq, q_d, dq_d, ddq_d, DT)
     model, data = robot.model, robot.model.createData()
     Y = np.zeros((robot.nv, regressor.n_params))
     library = {
         "regressor": lambda: regressor(q, dq, dq_d, ddq_d, out=Y),
         "step free": lambda: free.step(q, dq, q_d, dq_d, ddq_d, DT),
         "step contact": lambda: contact.step(q, dq, q_d, dq_d, ddq_d, DT),
+        "step safeguarded": lambda: guarded.step(q, dq, q_d, dq_d, ddq_d, DT),
     }
     return Floors(
         regressor=regressor_floor(regressor, q, dq, dq_d, ddq_d),
         step_free=free_floor(free, q, dq, q_d, dq_d, ddq_d),
         step_contact=contact_floor(contact, q, dq, q_d, dq_d, ddq_d),
+        step_safeguarded=free_floor(guarded, q, dq, q_d, dq_d, ddq_d, safeguarded=True),
         library=library,
         floor=lambda: pin.computeJointTorqueRegressor(model, data, q, dq, ddq_d),
     )
+
+
+def every_safeguard(regressor: Regressor) -> Safeguards:
+    """The harness's safeguarded case: the recommended box and force ball, leakage, and a
+    torque limit this state does not reach (a saturated step also recomputes the torque)."""
+    recommended = Safeguards.recommended(regressor, leakage=1e-3, torque_limits=False)
+    return dataclasses.replace(recommended, torque_limit=1e4)
 
 
 def _diagonal(flat: np.ndarray, start: int, count: int, stride: int) -> np.ndarray:
@@ -146,10 +162,13 @@ def free_floor(
     q_d: np.ndarray,
     dq_d: np.ndarray,
     ddq_d: np.ndarray,
+    safeguarded: bool = False,
 ) -> Callable[[], np.ndarray]:
     """Laws (7)–(8) in the free phase: the mixing product, ``Y_aᵀ`` (two regressor calls,
     the friction diagonals, ``S J``), ``Δπ̂_a = K⁻¹ Y_aᵀ σ dt``, ``τ = Y_a π̂_a⁺`` (the last
-    row of ``Y_aᵀ`` is ``K_D σ``), one finite test of ``τ``, the commit."""
+    row of ``Y_aᵀ`` is ``K_D σ``), one finite test of ``τ``, the commit. ``safeguarded``
+    (the controller's :func:`every_safeguard`): leakage on ``Δπ̂_a``, the box on ``π̂⁺``,
+    the ball on ``ĥ_f⁺`` and the torque limit's test, in the library's order."""
     regressor, mixing = ctrl.regressor, ctrl._mixing
     nv, p, layout = ctrl.nv, ctrl.n_params, regressor._layout
     n, n_a = layout.n_inertial, len(ctrl._estimate.current)
@@ -195,6 +214,18 @@ def free_floor(
         np.tanh,
     )
 
+    maximum, minimum = np.maximum, np.minimum
+    guard = ctrl.safeguards
+    if safeguarded:  # the views and constants the limits hold, made once as they are
+        rate_dt, initial = guard.leakage * DT, ctrl._limits.initial_estimates
+        leak, moved, moved_parameters = np.zeros(n_a - 1), gradient[:-1], proposed[:p]
+        current_estimates = current[:-1]
+        lower, upper = np.asarray(guard.parameter_lower), np.asarray(guard.parameter_upper)
+        forces = [name for name in ctrl.wrench if name.startswith("f")]
+        assert ctrl.wrench == tuple(forces), "the floor's ball: the estimate is forces only"
+        force, bound = proposed[p : p + len(forces)], float(guard.max_force)
+        torque_limits = np.broadcast_to(guard.torque_limit, (nv,)).tolist()
+
     def run() -> np.ndarray:
         concatenate((q_d, dq_d, q, dq, ddq_d), out=z)
         matrix.dot(z, out=w)
@@ -208,8 +239,22 @@ def free_floor(
         JS_rows[...] = jacobian(model, data, q, tip, frame)[rows]
         Y_aT.dot(sigma_dt, out=gradient)
         multiply(gradient, scale, out=gradient)
+        if safeguarded:
+            subtract(current_estimates, initial, out=leak)
+            multiply(leak, rate_dt, out=leak)
+            subtract(moved, leak, out=moved)
         add(current, gradient, out=proposed)
+        if safeguarded:
+            maximum(moved_parameters, lower, out=moved_parameters)
+            minimum(moved_parameters, upper, out=moved_parameters)
+            norm = math.sqrt(float(force.dot(force)))
+            if norm > bound:
+                force[...] = force * (bound / norm)
         proposed.dot(Y_aT, out=tau)
+        if safeguarded and any(
+            abs(v) > limit for v, limit in zip(tau.tolist(), torque_limits, strict=True)
+        ):
+            raise ValueError("saturated: the floor covers steps within the torque limit")
         if not math.isfinite(tau.dot(tau)):
             raise ValueError("non-finite torque")
         current[...] = proposed
@@ -287,6 +332,7 @@ def measure(robot_name: str, repeats: int) -> list[tuple[str, float, float, floa
         "regressor": floors.regressor,
         "step free": floors.step_free,
         "step contact": floors.step_contact,
+        "step safeguarded": floors.step_safeguarded,
     }
     base = float(np.median(harness.measure(floors.floor, repeats)))
     rows = []

@@ -30,13 +30,15 @@ pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.errors.Div
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "panda", "xarm7"])
 def test_each_floor_equals_the_library_over_successive_steps(name):
     """Three calls in lockstep: the steps adapt (π̂ in free, ĥ in contact), so equality on
-    the second and third calls also checks the floors' commits. The xArm7 has Coulomb and
+    the second and third calls also checks the floors' commits; the safeguarded step runs
+    its leakage, box, ball and torque test on every call. The xArm7 has Coulomb and
     viscous columns, the Panda viscous only, the paper arm neither."""
     built = floors.build(harness.scene_robot(name))
     inlined = {
         "regressor": built.regressor,
         "step free": built.step_free,
         "step contact": built.step_contact,
+        "step safeguarded": built.step_safeguarded,
     }
     for row, floor in inlined.items():
         for _ in range(3):

@@ -126,11 +126,14 @@ class _RegressorLaw:
     def _limit(self, sigma: FloatArray, dt: float) -> None:
         """Restrain the increment of what adapts, propose ``π̂_a⁺ = π̂_a + Δπ̂_a`` and project it."""
         estimate, limits = self.buffers.estimate, self.limits
-        if self._limit_parameters:
+        if self._limit_parameters and self.adapt_wrench:  # all of [π̂; ĥ] in one call
+            initial = limits.initial_estimates
+            limits.restrain(estimate.estimates, estimate.step_estimates, initial, sigma, dt)
+        elif self._limit_parameters:
             limits.restrain(
                 estimate.parameters, self._step_parameters, self._initial_parameters, sigma, dt
             )
-        if self.adapt_wrench:
+        elif self.adapt_wrench:
             limits.restrain(estimate.wrench, self._step_wrench, self._initial_wrench, sigma, dt)
         np.add(estimate.current, estimate.step, out=estimate.proposed)
         if self._limit_parameters:
