@@ -27,8 +27,10 @@ class TorqueLimit(Limit):
 
     def exceeds(self, tau: FloatArray) -> bool:
         """Whether ``|tau_i| > limit_i`` for some joint."""
-        pairs = zip(tau.tolist(), self._limits, strict=True)
-        return any(abs(value) > limit for value, limit in pairs)
+        for value, limit in zip(tau.tolist(), self._limits, strict=True):
+            if abs(value) > limit:
+                return True
+        return False
 
     def saturate(self, tau: FloatArray) -> None:
         """Clip ``tau`` to ``±limit``, in place."""
