@@ -366,9 +366,9 @@ def added_parts(robot: Robot, seed: int = 0) -> dict[str, Callable[[], object]]:
     guarded = AdaptiveInteractionController(
         regressor, gains=gains, phase=Phase.FREE, safeguards=guard
     )
-    guarded.step(q, dq, q_d, dq_d, ddq_d, DT)
+    tau = guarded.step(q, dq, q_d, dq_d, ddq_d, DT)  # the torque the step returned
     free_law, limits = guarded._laws[Phase.FREE], guarded._limits
-    sigma, tau = guarded._mixing.sigma, guarded._buffers.tau
+    sigma = guarded._mixing.sigma
 
     def safeguards() -> None:
         free_law._limit(sigma, DT)

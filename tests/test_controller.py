@@ -484,6 +484,10 @@ def test_gains_keep_a_read_only_copy_of_their_arrays(paper_robot):
     assert gains == same and hash(gains) == hash(same)
     assert gains != ai.Gains(k_d=[12.0, 15.0], k_pi=gains.k_pi)
     assert ai.Gains.paper() == ai.Gains.paper()
+    scalar = np.array(10.0)  # a 0-d array is copied too
+    held = ai.Gains(k_d=scalar)
+    scalar[...] = 99.0
+    assert held.k_d == 10.0 and hash(held) == hash(ai.Gains(k_d=10.0))
 
 
 @pytest.mark.parametrize("wrench", [("fx", "fz"), ("fz", "mx", "fx")])
@@ -497,3 +501,19 @@ def test_last_wrench_jacobian_is_the_steps_s_j(robots, wrench):
         q, dq, _, _ = random_state(robot, rng)
         ctrl.step(q, dq, q + 0.01, np.zeros(7), np.zeros(7), DT)
         np.testing.assert_array_equal(ctrl.last_wrench_jacobian, ctrl.wrench_jacobian(q))
+
+
+def test_a_failed_step_leaves_the_last_wrench_jacobian(robots):
+    """With gathered rows (``fx, fz, my`` are not contiguous) a failed step gathers into
+    the other buffer: ``last_wrench_jacobian`` stays that of the last step that succeeded."""
+    robot = robots["panda"]
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(robot), wrench=("fx", "fz", "my"))
+    rng = np.random.default_rng(5)
+    q, dq, _, _ = random_state(robot, rng)
+    ctrl.step(q, dq, q + 0.01, np.zeros(7), np.zeros(7), DT)
+    kept = ctrl.last_wrench_jacobian.copy()
+    ctrl.theta_hat = np.full(ctrl.n_params, 1e300)
+    other, _, _, _ = random_state(robot, rng)
+    with pytest.raises(ai.NonFiniteTorque):
+        ctrl.step(other, dq, other + 0.01, np.zeros(7), np.zeros(7), DT)
+    np.testing.assert_array_equal(ctrl.last_wrench_jacobian, kept)

@@ -289,3 +289,28 @@ def test_substeps_are_checked_when_set_and_kept_by_a_payload(paper_robot: ai.Rob
         plant.substeps = 0
     plant.substeps = 3
     assert plant.with_payload(0.1).substeps == 3
+
+
+def test_a_copied_plant_and_a_changed_integrator_are_followed(paper_robot: ai.Robot) -> None:
+    """The step reads MuJoCo's arrays, period and integrator from the plant's own model and
+    data at every call: a deep copy steps as the original (bit for bit: the same C calls
+    on equal states), and an integrator set on ``plant.model.opt`` afterwards is used."""
+    import copy
+
+    import mujoco
+
+    plant = MujocoPlant(paper_robot, None)
+    plant.reset(np.array([0.3, -1.2]), np.zeros(2))
+    twin = copy.deepcopy(plant)
+    tau = np.array([1.0, -0.5])
+    for _ in range(50):
+        plant.step(tau, 1e-3)
+        twin.step(tau, 1e-3)
+    np.testing.assert_array_equal(twin.q, plant.q)
+    np.testing.assert_array_equal(twin.dq, plant.dq)
+    euler = copy.deepcopy(plant)
+    euler.model.opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    plant.step(tau, 1e-3)
+    euler.step(tau, 1e-3)
+    assert not np.array_equal(euler.dq, plant.dq)  # RK4 and Euler differ after one step
+    assert euler.data.time == plant.data.time

@@ -386,3 +386,21 @@ def test_a_wrench_set_outside_the_balls_is_refused(paper_regressor: ai.Regressor
         ai.AdaptiveInteractionController(
             paper_regressor, safeguards=guard, initial_wrench=[0.0, 0.0, 2.0, 0.0, 0.0, 0.0]
         )
+
+
+def test_an_estimate_projected_onto_the_ball_can_be_set_back(paper_regressor: ai.Regressor) -> None:
+    """The ball's scaling leaves the norm within a few ulps of the bound, above it as often
+    as below: the check admits that, so ``ctrl.h_hat = ctrl.h_hat`` and a warm start from
+    another controller's estimate work once adaptation has reached the sphere."""
+    from adaptive_interaction.control.safeguards import limits_of
+
+    limits = limits_of(
+        Safeguards(max_force=2.5703184143482574), ("a",), ("fx", "fz"), 2, np.zeros(3)
+    )
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        wrench = rng.normal(size=2) * 10.0
+        limits.project_wrench(wrench)
+        limits.check_wrench_inside("h_hat", wrench)  # on the sphere: accepted
+    with pytest.raises(ai.InvalidArgument, match="^h_hat: "):
+        limits.check_wrench_inside("h_hat", np.array([2.5703184143482574 * (1 + 1e-9), 0.0]))

@@ -198,7 +198,7 @@ class AdaptiveInteractionController:
             valid = False
         if not valid:
             q, dq, q_d, dq_d, ddq_d = _converted(self.model, q, dq, q_d, dq_d, ddq_d)
-        law = self._law
+        law = self._phase_law
         self._prepare(dt, law.uses_regressor, (q, dq, q_d, dq_d, ddq_d))
         buffers = self._buffers
         tau = buffers.tau
@@ -215,7 +215,7 @@ class AdaptiveInteractionController:
             _raise_non_finite(tau, buffers.estimate.current, q, dq, q_d, dq_d, ddq_d)
         law.commit()  # only after a finite torque: a failed step changes no estimate
         self._last_used_regressor, self._committed_dt = law.uses_regressor, self._last_dt
-        self._last_JS = JS
+        self._last_JS = buffers.keep_wrench_jacobian(JS)
         return buffers.return_torque()
 
     def _prepare(self, dt: float, uses_regressor: bool, inputs: tuple[FloatArray, ...]) -> None:
@@ -262,7 +262,7 @@ class AdaptiveInteractionController:
         if self._consistent is not None:
             self._consistent.set_gain(gain.inverse_parameter_gain)
         self._build_laws()
-        self._law = self._laws[self._phase]
+        self._phase_law = self._laws[self._phase]
         self._rebuild_mixing()
 
     @property
@@ -291,7 +291,7 @@ class AdaptiveInteractionController:
     @phase.setter
     def phase(self, value: Phase | str) -> None:
         self._phase = Phase.parse(value)
-        self._law = self._laws[self._phase]
+        self._phase_law = self._laws[self._phase]
 
     @property
     def theta_hat(self) -> FloatArray:
@@ -339,8 +339,9 @@ class AdaptiveInteractionController:
 
     @property
     def last_wrench_jacobian(self) -> FloatArray:
-        """``S J`` (r, nv) at the last step's measured ``q``, a view the next step
-        overwrites (the same as :meth:`wrench_jacobian` there, without a second call)."""
+        """``S J`` (r, nv) at the measured ``q`` of the last step that succeeded (zeros
+        before the first), the same as :meth:`wrench_jacobian` there without a second
+        call; a view that a later step overwrites (copy it to keep it)."""
         return self._last_JS
 
     def wrench_jacobian(self, q: ArrayLike) -> FloatArray:

@@ -97,10 +97,10 @@ class Gains:
         for name in _FIELDS:
             value = getattr(self, name)
             _check_gain(f"gains.{name}", value, allow_matrix=name == "k_pi")
-            if np.ndim(value) > 0:  # a read-only copy: the caller's array may change later
+            if isinstance(value, np.ndarray) or np.ndim(value) > 0:  # the caller's may change
                 array = np.array(value, dtype=float)
                 array.flags.writeable = False
-                object.__setattr__(self, name, array)
+                object.__setattr__(self, name, float(array) if array.ndim == 0 else array)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Gains):

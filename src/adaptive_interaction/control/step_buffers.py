@@ -31,7 +31,7 @@ class StepBuffers:
             ``JS_rows`` the next r (``S J``).
         estimate: ``π̂_a`` with its proposal and increments (:class:`~.estimate.AugmentedEstimate`).
         tau: Where the step writes the torque ``u`` (nv,) [N m].
-        JS: ``S J`` gathered when its rows are not contiguous (r, nv).
+        JS: Where ``S J`` is gathered when its rows are not contiguous (r, nv).
         product: Scratch (nv,) for ``Jᵀ Sᵀ ĥ`` [N m].
     """
 
@@ -46,6 +46,7 @@ class StepBuffers:
         self.tau = np.zeros(nv)
         self._returned = np.zeros(nv)
         self.JS = np.zeros((r, nv))
+        self._JS_spare = np.zeros((r, nv))
         self.product = np.zeros(nv)
 
     def return_torque(self) -> FloatArray:
@@ -54,3 +55,10 @@ class StepBuffers:
         tau = self.tau
         self.tau, self._returned = self._returned, tau
         return tau
+
+    def keep_wrench_jacobian(self, JS: FloatArray) -> FloatArray:
+        """``S J`` of a step that succeeded, to keep: when it was gathered into :attr:`JS`,
+        the next step gathers into the other of two buffers (a failed step leaves it)."""
+        if JS is self.JS:
+            self.JS, self._JS_spare = self._JS_spare, JS
+        return JS

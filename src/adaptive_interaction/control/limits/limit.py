@@ -59,6 +59,7 @@ class Limit:
 
 
 def _acts(limit: Limit, point: str) -> bool:
+    """Whether ``limit`` acts at ``point``: its class overrides :class:`Limit`'s no-op."""
     return getattr(type(limit), point) is not getattr(Limit, point)
 
 
@@ -142,7 +143,9 @@ class Limits:
         for limit in self._wrench:
             moved = wrench.copy()
             limit.project_wrench(moved)
-            if np.any(moved != wrench):
+            # A projected estimate lies on the sphere to a few ulps (the scaling rounds):
+            # it is inside, so that a value read from the controller can be set back.
+            if not np.allclose(moved, wrench, rtol=1e-12, atol=0.0):
                 raise InvalidArgument(
                     name, f"a wrench within the safeguards' bound {limit}", np.asarray(wrench)
                 )

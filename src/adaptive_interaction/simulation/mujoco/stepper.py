@@ -1,7 +1,8 @@
 """One plant step in MuJoCo: a torque held over ``dt``, the state kept if it diverges.
 
-The data's arrays are MuJoCo's own memory, so the views and the rollback buffers are made
-once; the integrator's function is chosen once from the model's options.
+The rollback buffers are made once; the data's arrays, the integrator and the period are
+read from the model and data at every step, so a change to ``model.opt`` (or a copy of
+the plant) is followed.
 """
 
 from __future__ import annotations
@@ -30,13 +31,9 @@ class MujocoStepper:
 
     def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, dof: np.ndarray) -> None:
         self.m, self.d = m, d
-        self._qpos, self._qvel, self._act = d.qpos, d.qvel, d.act
-        contiguous = np.array_equal(dof, np.arange(dof[0], dof[0] + len(dof))) if len(dof) else True
-        self._applied = d.qfrc_applied[dof[0] : dof[0] + len(dof)] if contiguous else None
-        self._dof = dof
+        contiguous = len(dof) > 0 and np.array_equal(dof, np.arange(dof[0], dof[0] + len(dof)))
+        self._dof: slice | np.ndarray = slice(dof[0], dof[0] + len(dof)) if contiguous else dof
         self._before = (np.zeros(m.nq), np.zeros(m.nv), np.zeros(m.na))
-        self._integrate = _INTEGRATORS.get(int(m.opt.integrator), mujoco.mj_implicit)
-        self._timestep = math.nan
 
     def advance(self, tau: FloatArray, dt: float, substeps: int) -> None:
         """``substeps`` MuJoCo steps of ``dt / substeps`` [s] with ``tau`` (nv,) [N m] held;
@@ -47,21 +44,16 @@ class MujocoStepper:
             SimulationDiverged: The state became non-finite (it is restored first).
         """
         m, d = self.m, self.d
-        timestep = dt / substeps
-        if timestep != self._timestep:
-            m.opt.timestep = self._timestep = timestep
-        qpos, qvel, act = self._qpos, self._qvel, self._act
+        m.opt.timestep = dt / substeps
+        qpos, qvel, act = d.qpos, d.qvel, d.act
         before_q, before_v, before_act = self._before
         np.copyto(before_q, qpos)
         np.copyto(before_v, qvel)
         np.copyto(before_act, act)
         time = d.time
-        if self._applied is not None:
-            np.copyto(self._applied, tau)
-        else:
-            d.qfrc_applied[self._dof] = tau
+        d.qfrc_applied[self._dof] = tau
         mujoco.mj_forwardSkip(m, d, mujoco.mjtStage.mjSTAGE_VEL, 1)  # new torque: acc only
-        integrate = self._integrate
+        integrate = _INTEGRATORS.get(int(m.opt.integrator), mujoco.mj_implicit)
         for i in range(substeps):
             if i:
                 mujoco.mj_forward(m, d)
