@@ -39,6 +39,14 @@ def test_scenarios_lists_names(capsys):
     assert "paper" in listed and "paper-adaptive" in listed
 
 
+def test_version_is_the_installed_distributions(capsys):
+    """``--version`` prints the package's version and exits 0 (argparse's action)."""
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0
+    assert capsys.readouterr().out.strip() == f"adaptive-interaction {ai.__version__}"
+
+
 def test_unknown_scenario_is_one_line_and_exit_2(tmp_path, capsys):
     assert main(["run", "nope", "--out", str(tmp_path), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -404,3 +404,17 @@ def test_an_estimate_projected_onto_the_ball_can_be_set_back(paper_regressor: ai
         limits.check_wrench_inside("h_hat", wrench)  # on the sphere: accepted
     with pytest.raises(ai.InvalidArgument, match="^h_hat: "):
         limits.check_wrench_inside("h_hat", np.array([2.5703184143482574 * (1 + 1e-9), 0.0]))
+
+
+def test_box_bounds_may_mix_a_scalar_and_an_array_and_name_crossed_entries() -> None:
+    """A scalar lower bound with per-entry upper bounds is a box (broadcast, as the
+    controller reads it); bounds of two lengths are refused by shape, and an upper bound
+    below its lower bound by entry."""
+    box = Safeguards(parameter_lower=0.0, parameter_upper=[1.0, 2.0])
+    np.testing.assert_array_equal(box.in_box([-1.0, 3.0]), [0.0, 2.0])
+    with pytest.raises(ai.InvalidArgument, match=r"lower bounds' shape \(3,\), got shape \(2,\)"):
+        Safeguards(parameter_lower=[0.0, 3.0, 1.0], parameter_upper=[1.0, 2.0])
+    with pytest.raises(ai.InvalidArgument, match=r"upper < lower at entries \[1\]"):
+        Safeguards(parameter_lower=[0.0, 3.0], parameter_upper=[1.0, 2.0])
+    with pytest.raises(ai.InvalidArgument, match=r"upper < lower at entries \[0\]"):
+        Safeguards(parameter_lower=5.0, parameter_upper=[1.0, 7.0])

@@ -115,6 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Sensorless force/position control: adaptive interaction control with "
         "contact-force estimation (Slotine-Li + wrench estimation + outer force loop).",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     commands = parser.add_subparsers(dest="command", required=True)
     run_parser = commands.add_parser("run", help="run a scenario: figures, metrics.json, log")
     run_parser.add_argument(
@@ -229,3 +230,15 @@ def _add_plant_option(parser: argparse.ArgumentParser, default: str | None) -> N
         help="simulation engine: pinocchio (built-in) or mujoco (the [mujoco] extra); "
         + ("default: the scenario's" if default is None else f"default: {default}"),
     )
+
+
+def _version() -> str:
+    """The installed package's version (the distribution's metadata, else the source's)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("adaptive-interaction")
+    except PackageNotFoundError:
+        from .. import __version__
+
+        return __version__

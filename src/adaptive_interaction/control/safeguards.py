@@ -79,11 +79,23 @@ class Safeguards:
         lower, upper = self.parameter_lower, self.parameter_upper
         if lower is not None and upper is not None:
             lower_array, upper_array = np.asarray(lower), np.asarray(upper)
-            if lower_array.shape != upper_array.shape or np.any(lower_array > upper_array):
+            if lower_array.ndim and upper_array.ndim and lower_array.shape != upper_array.shape:
                 raise InvalidArgument(
                     "safeguards.parameter_upper",
-                    "an array of the lower bounds' shape, >= them",
-                    upper_array,
+                    f"a scalar or the lower bounds' shape {lower_array.shape}",
+                    f"shape {upper_array.shape}",
+                )
+            below = np.flatnonzero(
+                np.broadcast_to(
+                    lower_array > upper_array,
+                    np.broadcast_shapes(lower_array.shape, upper_array.shape),
+                )
+            )
+            if below.size:
+                raise InvalidArgument(
+                    "safeguards.parameter_upper",
+                    "bounds >= the lower bounds",
+                    f"upper < lower at entries {below.tolist()}",
                 )
 
     @property
