@@ -161,8 +161,8 @@ def test_recommended_defaults_and_unlimited_joints() -> None:
         ),
         (
             lambda r: Safeguards(parameter_lower=[0, 0], parameter_upper=[0, 0, 0]),
-            r"safeguards.parameter_upper: expected an array of the lower bounds' "
-            r"shape, >= them, got \[0. 0. 0.\]",
+            r"safeguards.parameter_upper: expected a scalar or the lower bounds' shape "
+            r"\(2,\), got shape \(3,\)",
         ),
         (
             lambda r: Safeguards(leakage=-1),
