@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 import adaptive_interaction as ai
-from adaptive_interaction.simulation.plant import friction_rate
+from adaptive_interaction.simulation.friction_stiffness import friction_rate
 
 robot = ai.load_robot("ur5")
 model, data = robot.model, robot.model.createData()

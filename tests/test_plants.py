@@ -128,7 +128,7 @@ def test_friction_too_stiff_for_rk4_is_warned_with_what_works(tmp_path):
     implicit integrator hold the arm at rest (no warning either)."""
     import re
 
-    from adaptive_interaction.simulation.plant import RK4_STABLE_STEP, friction_rate
+    from adaptive_interaction.simulation.friction_stiffness import RK4_STABLE_STEP, friction_rate
 
     robot = _stiff_light_arm(tmp_path)
     q0 = np.array([0.0, 0.5, 0.5])

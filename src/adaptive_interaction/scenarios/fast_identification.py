@@ -38,7 +38,7 @@ from ..robot import Robot
 from ..robot.model import limited_coordinates
 from ..simulation import Scenario
 from ..simulation.build import build_tracker
-from ..simulation.plant import accurate_integrator
+from ..simulation.friction_stiffness import accurate_integrator
 from ..simulation.surfaces import ContactPlane
 from .excitation_cache import OPTIMAL_HARMONICS, cached_trajectory
 from .motion_cache import designed_motion
@@ -146,7 +146,8 @@ def identification_first(
     (``Phase.IDENTIFY``), ``K_π`` at :data:`FIRST_ADAPTATION_RATE`, then ``π̂`` becomes the
     physical least-squares fit of the recorded motion; then the approach (3 s), a 1 s rest
     and ``task``. The simulated arm is integrated by RK4 where its friction allows it in
-    a few substeps (:func:`~adaptive_interaction.simulation.plant.accurate_integrator`).
+    a few substeps
+    (:func:`~adaptive_interaction.simulation.friction_stiffness.accurate_integrator`).
     Designing the motion is the slow part (about 10 s on 3 joints, 35 s on 7: the
     optimiser's 20 starts and 60 SLSQP iterations); it is cached by the arm's model and the
     design's inputs (:mod:`.motion_cache`), so the next call on the same arm and task takes none

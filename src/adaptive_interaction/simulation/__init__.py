@@ -2,6 +2,8 @@
 
 Parts:
     plant: the :class:`Plant` protocol and :class:`PinocchioPlant`, the built-in plant.
+    integrators: its Runge–Kutta 4 and semi-implicit Euler steps.
+    friction_stiffness: how stiff the joint friction is for RK4, and what integrates it.
     surfaces: the :class:`Surface` protocol and :class:`ContactPlane`, the environment of
         eqs. (5)–(6).
     curved_surfaces: :class:`ContactSphere`, :class:`ContactCylinder` (a local normal).

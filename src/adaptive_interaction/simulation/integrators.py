@@ -4,7 +4,8 @@ Both take the plant's ``acceleration(q, q̇, u)`` (eq. 1 solved for ``q̈``) and
 torque ``u`` over the step (zero-order hold). :class:`StackedRK4` is the vector-space one
 (``nq = nv``) on preallocated stage rows, :class:`TwoJointRK4` the same in Python floats
 for two joints; :func:`rk4_on_manifold` moves configurations with Pinocchio's
-``integrate`` (continuous joints, ``nq != nv``).
+``integrate`` (continuous joints, ``nq != nv``). :class:`ImplicitEuler` is semi-implicit
+Euler, linearly implicit in the joint friction (stable whatever the friction).
 """
 
 from __future__ import annotations
@@ -144,3 +145,41 @@ class TwoJointRK4:
             v0 += sixth * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
             v1 += sixth * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
         return np.array([q0, q1]), np.array([v0, v1])
+
+
+class ImplicitEuler:
+    """Semi-implicit Euler, linearly implicit in the joint friction.
+
+    With ``D = F + F_c s'(q̇)`` the friction's slope, ``(B + h D)(q̇⁺ − q̇) = h (u − F q̇
+    − F_c s(q̇) − ...)``: ``aba`` on a model whose armature is raised by ``h D`` computes
+    exactly that, so joints whose friction is large against their inertia (``D / B ≫
+    1/h``: light wrists with URDF damping and Coulomb friction) stay stable. Then
+    ``q⁺ = q ⊕ h q̇⁺``.
+
+    Args:
+        model: The plant's model (copied: the copy's armature is raised at each step).
+        torque: The plant's :class:`~.applied_torque.AppliedTorque` (the friction's
+            ``coulomb_velocity`` is read from it at each step).
+    """
+
+    def __init__(self, model: pin.Model, torque: AppliedTorque) -> None:
+        self.model, self.torque = model, torque
+        self._raised = model.copy()
+        self._data = self._raised.createData()
+        self._vector_q = model.nq == model.nv
+
+    def integrate(
+        self, q: FloatArray, dq: FloatArray, tau: FloatArray, h: float, substeps: int
+    ) -> tuple[FloatArray, FloatArray]:
+        """``substeps`` steps of ``h`` [s] from ``(q, q̇)`` with ``tau`` [N m] held."""
+        base, raised, torque = self.model, self._raised, self.torque
+        for _ in range(substeps):
+            slope = base.damping
+            if torque.has_coulomb:
+                scale = torque.coulomb_velocity
+                with np.errstate(over="ignore"):  # past |q̇| ≈ 355 v_c: cosh² is inf, slope 0
+                    slope = slope + base.friction / scale / np.cosh(dq / scale) ** 2
+            raised.armature = base.armature + h * slope
+            dq = dq + h * pin.aba(raised, self._data, q, dq, torque.array(q, dq, tau))
+            q = q + dq * h if self._vector_q else pin.integrate(base, q, dq * h)
+        return q, dq

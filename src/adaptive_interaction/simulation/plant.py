@@ -15,7 +15,6 @@ continuous joints), or semi-implicit Euler steps. Everything is deterministic.
 from __future__ import annotations
 
 import math
-import warnings
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -23,18 +22,14 @@ import pinocchio as pin
 
 from .._validation import FloatArray, integer, positive_scalar, vector
 from ..control.gains import mass_matrix
-from ..errors import InvalidArgument, ModelError, SimulationDiverged, StiffPlant
+from ..errors import InvalidArgument, ModelError, SimulationDiverged
 from ..robot import Robot
 from .applied_torque import AppliedTorque
-from .integrators import StackedRK4, TwoJointRK4, rk4_on_manifold
+from .friction_stiffness import COULOMB_VELOCITY, warn_if_stiff
+from .integrators import ImplicitEuler, StackedRK4, TwoJointRK4, rk4_on_manifold
 from .surfaces import Surface
 
 INTEGRATORS = ("rk4", "implicit-euler")
-#: RK4's stability interval on the negative real axis: a mode decaying at ``λ`` [1/s] is
-#: integrated stably with the step ``h`` only while ``λ h <= 2.785``.
-RK4_STABLE_STEP = 2.785
-#: Velocity scale of the built-in plant's smooth Coulomb law ``F_c tanh(q̇ / v_c)`` [rad/s].
-COULOMB_VELOCITY = 0.01
 
 
 @runtime_checkable
@@ -118,8 +113,6 @@ class PinocchioPlant:
         self.substeps = substeps
         self.integrator = integrator
         self._stiffness_checked = False  # (the friction's stiffness, at the first step)
-        self._implicit_model: pin.Model | None = None
-        self._implicit_data: pin.Data | None = None
         self.robot = robot
         self.model: pin.Model = robot.model.copy()  # (the plant's own: see the class's note)
         self.data: pin.Data = self.model.createData()
@@ -147,6 +140,7 @@ class PinocchioPlant:
         self._rk4 = StackedRK4(self.model.nv) if self._vector_q else None
         pair = robot.nq == robot.nv == 2
         self._pair_rk4 = TwoJointRK4(self.model, self.data, self._torque) if pair else None
+        self._implicit: ImplicitEuler | None = None
         self._own_class_dynamics = type(self).acceleration is PinocchioPlant.acceleration
 
     @property
@@ -280,11 +274,6 @@ class PinocchioPlant:
         self._placed = None  # (a contact's Jacobian call places the tip at q)
         return pin.aba(self.model, self.data, q, dq, self._torque.array(q, dq, tau))
 
-    def _advance(self, q: FloatArray, dq: FloatArray, dt: float) -> FloatArray:
-        if self._vector_q:
-            return q + dq * dt
-        return pin.integrate(self.model, q, dq * dt)
-
     def step(self, tau: FloatArray, dt: float, substeps: int | None = None) -> None:
         """Advance the state by ``dt`` [s] with the torque ``tau`` [N m] (nv,) held, in
         ``substeps`` (default :attr:`substeps`) steps of the plant's integrator."""
@@ -300,7 +289,7 @@ class PinocchioPlant:
         substeps = self.substeps if substeps is None else _substeps(substeps)
         if not self._stiffness_checked:
             self._stiffness_checked = True
-            _warn_stiff(self.robot, self.q, dt, substeps, self._integrator)
+            warn_if_stiff(self.robot, self.q, dt, substeps, self._integrator)
         before = self.q, self.dq
         self._integrate(tau, dt / substeps, substeps)
         if not math.isfinite(float(self.q.dot(self.q)) + float(self.dq.dot(self.dq))):
@@ -314,7 +303,9 @@ class PinocchioPlant:
         """``substeps`` steps of ``h`` [s] of the plant's integrator (new state arrays)."""
         self._placed = None  # (the stages' Jacobian calls move the tip)
         if self.integrator == "implicit-euler":
-            self._implicit_euler(tau, h, substeps)
+            if self._implicit is None:  # (a model copy: made at the first implicit step)
+                self._implicit = ImplicitEuler(self.model, self._torque)
+            self.q, self.dq = self._implicit.integrate(self.q, self.dq, tau, h, substeps)
         elif self._pair_rk4 is not None and self._torque.simple_contact and self._own_dynamics():
             self.q, self.dq = self._pair_rk4.integrate(self.q, self.dq, tau, h, substeps)
         elif self._rk4 is not None:
@@ -326,32 +317,6 @@ class PinocchioPlant:
                 self.model, self.q, self.dq, tau, h, substeps, self.acceleration
             )
 
-    def _implicit_euler(self, tau: FloatArray, h: float, substeps: int) -> None:
-        """Semi-implicit Euler, linearly implicit in the joint friction.
-
-        With ``D = F + F_c s'(q̇)`` the friction's slope, ``(B + h D)(q̇⁺ − q̇) = h (u − F q̇
-        − F_c s(q̇) − ...)``: ``aba`` on a model whose armature is raised by ``h D`` computes
-        exactly that, so joints whose friction is large against their inertia (``D / B ≫
-        1/h``: light wrists with URDF damping and Coulomb friction) stay stable.
-        """
-        if self._implicit_model is None:
-            self._implicit_model = self.model.copy()
-            self._implicit_data = self._implicit_model.createData()
-        model, data = self._implicit_model, self._implicit_data
-        base = self.model
-        q, dq = self.q, self.dq
-        for _ in range(substeps):
-            slope = base.damping
-            if self._torque.has_coulomb:
-                scaled = dq / self.coulomb_velocity
-                with np.errstate(over="ignore"):  # past |q̇| ≈ 355 v_c: cosh² is inf, slope 0
-                    slope = slope + base.friction / self.coulomb_velocity / np.cosh(scaled) ** 2
-            model.armature = base.armature + h * slope
-            total = self._torque.array(q, dq, tau)
-            dq = dq + h * pin.aba(model, data, q, dq, total)
-            q = self._advance(q, dq, h)
-        self.q, self.dq = q, dq
-
 
 def _cause(robot: Robot, q: FloatArray) -> str:
     """Why a step from ``q`` diverged, as far as the model tells: a joint that moves no
@@ -361,76 +326,6 @@ def _cause(robot: Robot, q: FloatArray) -> str:
     except ModelError as error:
         return str(error).removeprefix("robot: ")
     return "the torque or the step is too large"
-
-
-def friction_rate(
-    robot: Robot, q: FloatArray, coulomb_velocity: float | None = None
-) -> tuple[float, int]:
-    """``λ_max(B(q)⁻¹ F)`` [1/s], the fastest decay the viscous friction ``F`` (the URDF's
-    ``damping``) imposes at ``q``, and the velocity index of the joint its mode moves most.
-    With ``coulomb_velocity`` [rad/s], ``F`` also holds the slope ``F_c / v_c`` of the
-    smooth Coulomb law at rest (the stiffest it gets).
-
-    Raises:
-        ModelError: ``B`` is singular (a joint moving no mass, named).
-    """
-    damping = np.asarray(robot.model.damping, dtype=float)
-    if coulomb_velocity is not None:
-        damping = damping + np.asarray(robot.model.friction, dtype=float) / coulomb_velocity
-    if not np.any(damping > 0):
-        return 0.0, 0
-    scale = np.sqrt(np.maximum(damping, 0.0))
-    inverse = np.linalg.inv(mass_matrix(robot, q))
-    eigenvalues, vectors = np.linalg.eigh(scale[:, None] * inverse * scale)
-    return float(eigenvalues[-1]), int(np.argmax(np.abs(vectors[:, -1])))
-
-
-#: The most RK4 substeps :func:`accurate_integrator` takes before it keeps semi-implicit
-#: Euler (stable for any friction, but first-order: it biases a batch fit).
-MAX_RK4_SUBSTEPS = 16
-
-
-def accurate_integrator(robot: Robot, q: FloatArray, dt: float) -> tuple[str, int] | None:
-    """``("rk4", substeps)`` that integrate ``robot``'s friction at ``q`` stably at the
-    period ``dt`` [s] (its viscous and its smooth Coulomb law at rest: 90 % of RK4's
-    interval), or ``None`` where that takes more than :data:`MAX_RK4_SUBSTEPS`.
-
-    A batch fit of the simulated motion needs the plant to follow the model's continuous
-    dynamics: on a Kinova with an unknown 0.3 kg, semi-implicit Euler at 4 substeps left
-    the fit 3.7 times better than the URDF (16 substeps: 15 times), RK4 at one step 2.4e5.
-    """
-    try:
-        rate, _ = friction_rate(robot, q, COULOMB_VELOCITY)
-    except (ModelError, np.linalg.LinAlgError):
-        return None
-    substeps = max(1, math.ceil(rate * dt / (0.9 * RK4_STABLE_STEP)))
-    return ("rk4", substeps) if substeps <= MAX_RK4_SUBSTEPS else None
-
-
-def _warn_stiff(robot: Robot, q: FloatArray, dt: float, substeps: int, integrator: str) -> None:
-    """:class:`StiffPlant` when RK4's step ``dt / substeps`` is beyond its stability
-    interval for the URDF's friction at ``q`` (nothing for the implicit integrator, which
-    is stable whatever the friction, or where ``B`` is singular: the step names that)."""
-    if integrator != "rk4":
-        return
-    try:
-        rate, index = friction_rate(robot, q)
-    except (ModelError, np.linalg.LinAlgError):
-        return
-    h = dt / substeps
-    if rate * h <= RK4_STABLE_STEP:
-        return
-    joint = robot.joint_names[index] if index < len(robot.joint_names) else str(index)
-    unit = "N s/m" if robot.prismatic[index] else "N m s/rad"
-    warnings.warn(
-        f"plant: the viscous friction of {robot.name}'s joint {joint!r} "
-        f"({robot.model.damping[index]:g} {unit}) is too stiff for RK4 at a step of {h:g} s: "
-        f"λ_max(B⁻¹ F) h = {rate * h:.3g} > {RK4_STABLE_STEP} and the simulation diverges; "
-        f"integrator='implicit-euler' is stable for any friction, or substeps >= "
-        f"{math.ceil(rate * dt / (0.9 * RK4_STABLE_STEP))}",
-        StiffPlant,
-        stacklevel=3,
-    )
 
 
 def _substeps(value: object) -> int:
