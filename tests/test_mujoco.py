@@ -122,7 +122,7 @@ def test_wrench_convention_matches_mujocos_contact_torque(
         robot.model, data, plant.q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
     )
     # The Panda has no frictionloss: every constraint force is the contact's.
-    contact_torque = plant.data.qfrc_constraint[plant._dof]
+    contact_torque = plant.data.qfrc_constraint[plant.joints.dof]
     np.testing.assert_allclose(contact_torque, -J.T @ h, atol=1e-9 * np.abs(J.T @ h).max())
 
 
@@ -254,7 +254,7 @@ def test_the_friction_scale_predicts_mujocos_creep(robots: dict[str, ai.Robot]) 
     assert np.all(friction > 0.0)
     for j in range(robots["xarm7"].nv):
         mujoco.mj_resetData(m, d)
-        dof = plant._dof[j]
+        dof = plant.joints.dof[j]
         d.qfrc_applied[:] = 0.0
         d.qfrc_applied[dof] = 0.5 * friction[j]
         for _ in range(3000):

@@ -12,6 +12,8 @@ Parts:
     contact: the surface as a MuJoCo plane, :class:`ContactSettings` (stiffness exact by
         construction, the sliding fix) and the wrench in the library's convention.
     friction: MuJoCo's soft joint friction as a smooth-sign velocity scale per joint.
+    joint_map: :class:`JointMap`, Pinocchio's joint indices and convention to MuJoCo's.
+    stepper: the torque step, its substeps and the evaluated data after it.
     plant: :class:`MujocoPlant`, the :class:`~adaptive_interaction.simulation.plant.Plant`.
 """
 

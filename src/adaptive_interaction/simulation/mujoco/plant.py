@@ -19,16 +19,16 @@ import mujoco
 import numpy as np
 
 from ..._validation import FloatArray, integer, positive_scalar, vector
-from ...errors import InvalidArgument, ModelError, PlantMismatch
+from ...errors import InvalidArgument, ModelError
 from ...robot import Robot
 from ..surfaces import Surface
 from .check import check_dynamics
 from .contact import ContactSettings, WrenchReader, add_surface, geom_type, place_surface
 from .friction import friction_velocity_scale
+from .joint_map import JointMap
 from .model import TIP_SITE, build_spec, copy_inertias
 from .stepper import MujocoStepper
 
-_ONE_DOF = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
 INERTIAS = ("urdf", "model")
 
 
@@ -121,13 +121,13 @@ class MujocoPlant:
         if contact is not None and contact.friction != mu:  # (a plane, sphere or cylinder)
             contact = dataclasses.replace(contact, friction=mu)
         self.contact = contact
-        self._index_joints()
+        self.joints = JointMap(robot.model, self.model)
         #: The velocity scale of MuJoCo's joint friction law per DOF (nv,) [rad/s]
         #: (:mod:`.friction`): the controller's smooth sign takes it in a simulation.
-        self.coulomb_velocity = friction_velocity_scale(self.model, self._dof)
+        self.coulomb_velocity = friction_velocity_scale(self.model, self.joints.dof)
         self._tip_site = self.model.site(TIP_SITE).id
         self._wrench = WrenchReader(self.model, self._tip_site)
-        self._stepper = MujocoStepper(self.model, self.data, self._dof)
+        self._stepper = MujocoStepper(self.model, self.data, self.joints.dof)
         effort = np.asarray(robot.model.effortLimit, dtype=float)
         self.torque_limit: FloatArray | None = (
             np.where((effort > 0) & np.isfinite(effort), effort, np.inf)
@@ -138,15 +138,13 @@ class MujocoPlant:
             robot,
             self.model,
             self.data,
-            self._set_state,
-            self._dof,
+            lambda q, dq: self.joints.write(self.data, q, dq),
+            self.joints.dof,
             self._tip_site,
             rtol=check_rtol,
             count=check_count,
         )
         self.reset(None)
-
-    # --------------------------------------------------------------- joint correspondence
 
     def _spec(
         self, robot: Robot, integrator: str, friction: float, placeholders: bool
@@ -163,40 +161,11 @@ class MujocoPlant:
             add_surface(spec, friction, self.settings, self._surface_geom)
         return spec
 
-    def _index_joints(self) -> None:
-        """Map Pinocchio's ``q``/``v`` indices to MuJoCo's ``qpos``/``qvel`` by joint name."""
-        model, m = self.robot.model, self.model
-        self._dof = np.zeros(model.nv, dtype=int)
-        qidx, qadr, self._continuous = [], [], []
-        for j in range(1, model.njoints):
-            joint, mj = model.joints[j], m.joint(model.names[j])
-            if joint.nv != 1 or int(mj.type[0]) not in _ONE_DOF:
-                raise PlantMismatch(f"joint {model.names[j]}: only 1-DoF joints are supported")
-            self._dof[joint.idx_v] = int(mj.dofadr[0])
-            if joint.nq == 1:
-                qidx.append(joint.idx_q)
-                qadr.append(int(mj.qposadr[0]))
-            else:  # continuous revolute: (cos, sin)
-                self._continuous.append((joint.idx_q, int(mj.qposadr[0])))
-        self._qidx, self._qadr = np.array(qidx, dtype=int), np.array(qadr, dtype=int)
-
-    def _set_state(self, q: FloatArray, dq: FloatArray) -> None:
-        d = self.data
-        d.qpos[self._qadr] = q[self._qidx]
-        for idx, adr in self._continuous:
-            d.qpos[adr] = math.atan2(q[idx + 1], q[idx])
-        d.qvel[self._dof] = dq
-
     # ------------------------------------------------------------------------ the state
     @property
     def q(self) -> FloatArray:
         """Configuration (nq,) in Pinocchio's order and convention [rad, m] (a copy)."""
-        q = np.empty(self.robot.model.nq)
-        q[self._qidx] = self.data.qpos[self._qadr]
-        for idx, adr in self._continuous:
-            angle = float(self.data.qpos[adr])
-            q[idx], q[idx + 1] = math.cos(angle), math.sin(angle)
-        return q
+        return self.joints.configuration(self.data)
 
     @q.setter
     def q(self, value: FloatArray) -> None:
@@ -205,7 +174,7 @@ class MujocoPlant:
     @property
     def dq(self) -> FloatArray:
         """Velocity (nv,) in Pinocchio's order [rad/s, m/s] (a copy)."""
-        return np.array(self.data.qvel[self._dof])
+        return self.joints.velocity(self.data)
 
     @dq.setter
     def dq(self, value: FloatArray) -> None:
@@ -252,17 +221,11 @@ class MujocoPlant:
     def reset(self, q: FloatArray | None, dq: FloatArray | None = None) -> None:
         """Set the state ``(q, q̇)`` (Pinocchio order; default neutral, at rest)."""
         model = self.robot.model
-        q = self._neutral() if q is None else vector("q", q, model.nq)
+        q = self.joints.neutral() if q is None else vector("q", q, model.nq)
         dq = np.zeros(model.nv) if dq is None else vector("dq", dq, model.nv)
         mujoco.mj_resetData(self.model, self.data)
-        self._set_state(q, dq)
+        self.joints.write(self.data, q, dq)
         mujoco.mj_forward(self.model, self.data)
-
-    def _neutral(self) -> FloatArray:
-        q = np.zeros(self.robot.model.nq)
-        for idx, _ in self._continuous:
-            q[idx] = 1.0
-        return q
 
     def step(self, tau: FloatArray, dt: float) -> None:
         """Advance by ``dt`` [s] with the joint torque ``tau`` (nv,) [N m] held, in
