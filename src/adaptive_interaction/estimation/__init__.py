@@ -2,6 +2,7 @@
 
 Parts:
     observer: :class:`MomentumObserver`, a generalized-momentum wrench observer (baseline).
+    momentum: the momentum ``B q̇`` and the model's part of its rate, which it integrates.
     excitation: :class:`ExcitationMonitor` and :class:`Excitation`, eqs. (12) and (18).
     stiction: :func:`stiction_bound`, what joint stiction hides from a wrench estimate.
     offline_fit: :func:`offline_fit`, weighted least squares on recorded free motion, then a

@@ -55,6 +55,7 @@ from .._validation import FloatArray, SetOnce, positive_diagonal, positive_scala
 from ..dynamics.regressor import wrench_indices
 from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..robot import Robot
+from .momentum import MomentumDynamics
 
 #: Largest ``K_O dt`` accepted: beyond it the discrete filter's pole is negative.
 MAX_GAIN_STEP = 2.0
@@ -120,7 +121,7 @@ class MomentumObserver:
         nominal = _nominal_model(robot, model)
         tip = robot.tip_frame_id
         self.model: pin.Model = nominal
-        self.data: pin.Data = nominal.createData()
+        self.data: pin.Data = nominal.createData()  # (the tip Jacobian of O2)
         nv = int(nominal.nv)
         self.nv = nv
         self.wrench_indices: tuple[int, ...] = wrench_indices(
@@ -142,11 +143,7 @@ class MomentumObserver:
             if np.ndim(coulomb_velocity) == 0
             else positive_diagonal("coulomb_velocity", coulomb_velocity, nv)
         )
-        self._inverse_coulomb_velocity = 1.0 / self.coulomb_velocity
-        self._damping = np.array(nominal.damping, dtype=np.float64)
-        self._friction = np.array(nominal.friction, dtype=np.float64)
-        self._has_coulomb = bool(np.any(self._friction != 0.0))
-        self._lower = np.tril_indices(nv, -1)
+        self._momentum_and_phi = MomentumDynamics(nominal, self.coulomb_velocity).write
         self._shapes = ((nominal.nq,), (nv,), (nv,))
 
         # State: `_offset` = p(0) + ∫₀^t_k (β + r) ds, `_phi` = β − u at the last sample.
@@ -288,30 +285,6 @@ class MomentumObserver:
             solution = np.linalg.lstsq(JS.T, self._tmp, rcond=None)[0]
         self._h_hat[self._index_list] = solution  # (O2)
         return self._h_hat
-
-    # ------------------------------------------------------------------ helpers
-    def _momentum_and_phi(
-        self, q: FloatArray, dq: FloatArray, p_out: FloatArray, phi_out: FloatArray
-    ) -> None:
-        """``p = B(q) q̇`` and ``φ = Cᵀ(q,q̇) q̇ − g(q) − F q̇ − F_c tanh(q̇ / v_c)`` [N m s, N m]."""
-        model, data = self.model, self.data
-        B = pin.crba(model, data, q)
-        # Pinocchio's CRBA computes the upper triangle (pinocchio 4's binding returns the
-        # full matrix): copy it down so that any version gives the symmetric B.
-        lower = self._lower
-        B[lower] = B.T[lower]
-        np.dot(B, dq, out=p_out)
-        C = pin.computeCoriolisMatrix(model, data, q, dq)
-        np.dot(dq, C, out=phi_out)  # Cᵀ q̇
-        phi_out -= pin.computeGeneralizedGravity(model, data, q)
-        tmp = self._tmp
-        np.multiply(self._damping, dq, out=tmp)
-        phi_out -= tmp
-        if self._has_coulomb:
-            np.multiply(dq, self._inverse_coulomb_velocity, out=tmp)
-            np.tanh(tmp, out=tmp)
-            tmp *= self._friction
-            phi_out -= tmp
 
     def _checked(
         self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike
