@@ -7,6 +7,7 @@ import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
+from adaptive_interaction.dynamics import augmented_regressor, column_energy, information_matrix
 from adaptive_interaction.dynamics.base_parameters import BaseParameters, random_configuration
 
 from .conftest import ROBOT_NAMES, random_state, traced_allocation
@@ -188,7 +189,7 @@ def test_controller_adapts_base_parameters_by_law_8(robots, regressors, name):
     J = pin.computeFrameJacobian(
         robot.model, robot.model.createData(), q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
     )
-    rows = list(ai.dynamics.regressor.wrench_indices(ctrl.wrench))
+    rows = list(ai.dynamics.wrench_indices(ctrl.wrench))
     beta = base.true_parameters() + dt * Y_b.T @ sigma / k_pi
     h = dt * J[rows] @ sigma / k_h
     expected = Y_b @ beta + J[rows].T @ h + k_d * sigma
@@ -251,17 +252,20 @@ def test_every_evaluation_path_speaks_base_coordinates(robots, name):
     base.evaluate_full(q, dq, dq_r, ddq_r, Y_full)
     np.testing.assert_array_equal(Y_full, full(q, dq, dq_r, ddq_r))
     # Augmented regressor, information matrix and column energy restricted to the base.
-    Y_a, Y_a_full = base.augmented(q, dq, dq_r, ddq_r), full.augmented(q, dq, dq_r, ddq_r)
+    Y_a, Y_a_full = (
+        augmented_regressor(base, q, dq, dq_r, ddq_r),
+        augmented_regressor(full, q, dq, dq_r, ddq_r),
+    )
     np.testing.assert_array_equal(Y_a[:, : base.n_params], Y_a_full[:, indices])
     np.testing.assert_array_equal(Y_a[:, base.n_params :], Y_a_full[:, full.n_params :])
     samples = [(random_state(robot, rng)[0], *rng.normal(size=(2, robot.nv))) for _ in range(4)]
     np.testing.assert_allclose(
-        base.information_matrix(samples),
-        full.information_matrix(samples)[np.ix_(indices, indices)],
+        information_matrix(base, samples),
+        information_matrix(full, samples)[np.ix_(indices, indices)],
         rtol=1e-13,
     )
     np.testing.assert_allclose(
-        base.column_energy(samples), full.column_energy(samples)[indices], rtol=1e-13
+        column_energy(base, samples), column_energy(full, samples)[indices], rtol=1e-13
     )
 
 
@@ -273,7 +277,7 @@ def test_base_information_matrix_is_regular_where_the_full_one_is_singular(robot
     rng = np.random.default_rng(6)
     samples = [(random_state(robot, rng)[0], *rng.normal(size=(2, robot.nv))) for _ in range(50)]
     for reg, regular in ((full, False), (base, True)):
-        M = reg.information_matrix(samples)
+        M = information_matrix(reg, samples)
         scale = np.sqrt(np.diag(M))
         scale[scale == 0] = 1.0
         eigenvalues = np.linalg.eigvalsh(M / np.outer(scale, scale))

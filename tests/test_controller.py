@@ -9,7 +9,8 @@ import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.dynamics.regressor import wrench_indices
+from adaptive_interaction.dynamics.information import information_matrix
+from adaptive_interaction.dynamics.wrench import wrench_indices
 
 from .conftest import random_state, traced_allocation
 
@@ -276,7 +277,7 @@ class TestBadInput:
 def test_adaptation_gain_makes_excited_directions_isotropic(paper_robot):
     reg = ai.Regressor(paper_robot)
     trajectory = ai.reference.ExcitingTrajectory.random(np.array([0.7, -1.6]), 20.0, seed=1)
-    M = reg.information_matrix(trajectory.sample(t) for t in np.linspace(0, 20, 400))
+    M = information_matrix(reg, [trajectory.sample(t) for t in np.linspace(0, 20, 400)])
     K = ai.control.adaptation_gain(M, rate=15.0, regularization=1e-6)
     np.linalg.cholesky(K)  # symmetric positive definite: the Lyapunov argument holds
     rates = np.sort(np.linalg.eigvals(np.linalg.solve(K, M)).real)

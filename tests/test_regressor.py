@@ -7,7 +7,8 @@ import pinocchio as pin
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.dynamics.regressor import wrench_indices
+from adaptive_interaction.dynamics import augmented_regressor, column_energy
+from adaptive_interaction.dynamics.wrench import wrench_indices
 
 from .arms import one_joint_arm
 from .conftest import ROBOT_NAMES, random_state
@@ -105,7 +106,7 @@ def test_augmented_regressor_adds_jacobian_transpose_columns(robots, name):
     q, dq, dq_r, ddq_r = random_state(robot, rng)
     wrench = rng.normal(size=6)
     components = robot.wrench
-    Y_a = regressor.augmented(q, dq, dq_r, ddq_r)
+    Y_a = augmented_regressor(regressor, q, dq, dq_r, ddq_r)
     assert Y_a.shape == (robot.nv, regressor.n_params + len(components))
     J = pin.computeFrameJacobian(
         robot.model, robot.model.createData(), q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
@@ -122,7 +123,7 @@ def test_column_energy_is_mean_square(paper_robot):
     regressor = ai.Regressor(paper_robot)
     rng = np.random.default_rng(0)
     samples = [tuple(rng.normal(size=(3, 2))) for _ in range(5)]
-    energy = regressor.column_energy(samples)
+    energy = column_energy(regressor, samples)
     expected = np.mean([regressor(q, v, v, a) ** 2 for q, v, a in samples], axis=0).sum(axis=0)
     np.testing.assert_allclose(energy, expected)
 

@@ -7,7 +7,8 @@ from __future__ import annotations
 import numpy as np
 
 from .._validation import FloatArray
-from ..dynamics.regressor import Regressor, excited_columns
+from ..dynamics.information import excited_columns, information_matrix
+from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument
 from ..reference import ExcitingTrajectory
 from ..simulation import Log, Scenario
@@ -38,7 +39,7 @@ def excitation(
     parameter combinations, tolerance 1e-9) and its smallest non-zero eigenvalue (how well
     the weakest of them is excited; 1 would be ideal, small is slow convergence of (8)).
     """
-    M = regressor.information_matrix(samples)
+    M = information_matrix(regressor, samples)
     scale, excited = excited_columns(M)
     normalised = M[np.ix_(excited, excited)] / np.outer(scale[excited], scale[excited])
     eigenvalues = np.linalg.eigvalsh(normalised)

@@ -11,7 +11,8 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, check_type, positive_scalar, vector
-from ..dynamics.regressor import Regressor, excited_columns
+from ..dynamics.information import excited_columns
+from ..dynamics.regressor import Regressor
 from ..dynamics.wrench import wrench_indices
 from ..errors import InvalidArgument, ModelError, UnresolvedContact
 from ..robot import Robot

@@ -8,12 +8,14 @@ Parts (one concept per module):
 * :mod:`.base_columns` — the base columns ``Y_b`` (``Y_b β = Y π``), written allocation-free.
 * :mod:`.information` — excitation along a trajectory: column energy, ``mean Yᵀ W Y`` (eq. 12).
 * :mod:`.wrench` — the selection ``S`` of the estimated wrench components (eqs. 3–4).
+* :mod:`.augmented` — the augmented regressor ``Y_a = [Y, Jᵀ Sᵀ]`` of eq. (4).
 * :mod:`.physical` — physical consistency: pseudo-inertias, margins, violations.
 * :mod:`.log_cholesky` — the smooth map ``θ ↦ π(θ)`` onto the physical parameters.
 * :mod:`.log_cholesky_bodies` — that map's batched per-body arithmetic.
 * :mod:`.urdf_export` — identified ``π`` written into a URDF (and SRDF): :func:`write_urdf`.
 """
 
+from .augmented import augmented_regressor
 from .base_columns import BaseColumns
 from .base_parameters import BaseParameters, FullRegressor, random_configuration
 from .information import column_energy, excited_columns, information_matrix
@@ -44,6 +46,7 @@ __all__ = [
     "ParameterLayout",
     "Regressor",
     "WrenchSelection",
+    "augmented_regressor",
     "body_names",
     "column_energy",
     "dof_names",

@@ -129,6 +129,7 @@ class ParameterLayout:
         )
         nv = self.nv = model.nv
         names = [f"{body}.{p}" for body in body_names(model) for p in BODY_PARAMETER_NAMES]
+        self.njoints = model.njoints
         self.n_inertial = 10 * (model.njoints - 1)
         offset = self.n_inertial
         self.viscous_offset = self.armature_offset = self.coulomb_offset = -1
@@ -162,8 +163,22 @@ class ParameterLayout:
         return np.tanh(out, out=out)
 
     # ------------------------------------------------------------------ π ↔ model
+    def check_model(self, model: object) -> None:
+        """Refuse anything but a ``pinocchio.Model`` with this layout's joints."""
+        if not isinstance(model, pin.Model):
+            raise InvalidArgument("model", "a pinocchio.Model", type(model).__name__)
+        if model.njoints != self.njoints or model.nv != self.nv:
+            raise InvalidArgument(
+                "model", f"a model with {self.njoints} joints", f"{model.njoints} joints"
+            )
+
     def read(self, model: pin.Model) -> FloatArray:
-        """``π`` of a model with this structure (inertias, damping, armature, friction)."""
+        """``π`` of a model with this structure (inertias, damping, armature, friction).
+
+        Raises:
+            InvalidArgument: ``model`` is not a ``pinocchio.Model`` of this structure.
+        """
+        self.check_model(model)
         parts = [model.inertias[j].toDynamicParameters() for j in range(1, model.njoints)]
         if self.viscous_friction:
             parts.append(np.asarray(model.damping, dtype=float))
@@ -175,6 +190,7 @@ class ParameterLayout:
 
     def write(self, theta: FloatArray, model: pin.Model) -> None:
         """Write ``π = theta`` (n_params,) into ``model``, in place; absent blocks are zeroed."""
+        self.check_model(model)
         for j in range(1, model.njoints):
             block = theta[10 * (j - 1) : 10 * j]
             model.inertias[j] = _inertia(block)

@@ -29,7 +29,6 @@ of the full regressor, with ``Y_b β = Y π``.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
 
 import numpy as np
 import pinocchio as pin
@@ -37,21 +36,11 @@ import pinocchio as pin
 from .._validation import FloatArray, SetOnce, read_only, two_or_more_dofs, vector, zeroed_buffer
 from ..errors import InvalidArgument
 from ..robot import Robot
-from . import information
 from .base_columns import BaseColumns, checked_base
 from .base_parameters import BaseParameters
-from .information import excited_columns
-from .layout import BODY_PARAMETER_NAMES, ParameterLayout, body_names, dof_names
-from .wrench import wrench_indices
+from .layout import ParameterLayout
 
-__all__ = [
-    "BODY_PARAMETER_NAMES",
-    "Regressor",
-    "body_names",
-    "dof_names",
-    "excited_columns",
-    "wrench_indices",
-]
+__all__ = ["Regressor"]
 
 
 class Regressor:
@@ -151,7 +140,7 @@ class Regressor:
         """Switch to base coordinates (called once, by the constructor)."""
         base = checked_base(base, self)
         # Dependent columns of a lifted π keep the URDF's values (apply_parameters).
-        self._reference = self._full_parameters_of(self.model)
+        self._reference = self._layout.read(self.model)
         self.base = base
         self.n_params = base.n_base
         self._out_shape = (self._nv, self.n_params)
@@ -167,20 +156,8 @@ class Regressor:
     def parameters_of(self, model: pin.Model) -> FloatArray:
         """Parameter vector ``π`` of another model with the same structure (e.g. with
         payload); ``β = E π`` with ``base``."""
-        theta = self._full_parameters_of(model)
+        theta = self._layout.read(model)
         return theta if self.base is None else self.base.project(theta)
-
-    def _check_model(self, model: pin.Model) -> None:
-        if not isinstance(model, pin.Model):
-            raise InvalidArgument("model", "a pinocchio.Model", type(model).__name__)
-        if model.njoints != self.model.njoints or model.nv != self._nv:
-            raise InvalidArgument(
-                "model", f"a model with {self.model.njoints} joints", f"{model.njoints} joints"
-            )
-
-    def _full_parameters_of(self, model: pin.Model) -> FloatArray:
-        self._check_model(model)
-        return self._layout.read(model)
 
     def apply_parameters(self, parameters: FloatArray, model: pin.Model) -> None:
         """Write ``π`` into ``model`` (inertias, damping, armature, friction), in place.
@@ -195,7 +172,6 @@ class Regressor:
         theta = vector("parameters", parameters, self.n_params)
         if self.base is not None:
             theta = self.base.lift(theta, self._reference)
-        self._check_model(model)
         self._layout.write(theta, model)
 
     def coulomb_sign(self, velocity: FloatArray, out: FloatArray | None = None) -> FloatArray:
@@ -244,12 +220,7 @@ class Regressor:
         method writes: the friction and armature blocks are diagonal and their off-diagonal
         zeros are never touched again.
         """
-        half_sum, half_difference = self._v_plus, self._v_minus
-        np.add(dq, dq_r, out=half_sum)
-        half_sum *= 0.5
-        np.subtract(dq, dq_r, out=half_difference)
-        half_difference *= 0.5
-        self.evaluate_polarized(q, dq, dq_r, ddq_r, half_sum, half_difference, out)
+        self.evaluate_polarized(q, dq, dq_r, ddq_r, *self._halves_of(dq, dq_r), out)
 
     def evaluate_polarized(
         self,
@@ -285,13 +256,17 @@ class Regressor:
         """Write the full regressor ``Y`` (nv, n_full_params) into ``out``, even with
         ``base``; no input checks, same contract on ``out`` as :meth:`evaluate` without
         ``base``."""
+        pair = self._inertial_block(q, ddq_r, *self._halves_of(dq, dq_r))
+        self._layout.write_columns(pair, dq, dq_r, ddq_r, out, False)
+
+    def _halves_of(self, dq: FloatArray, dq_r: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """``(q̇ + q̇_r)/2`` and ``(q̇ − q̇_r)/2`` (nv,), in the regressor's buffers."""
         half_sum, half_difference = self._v_plus, self._v_minus
         np.add(dq, dq_r, out=half_sum)
         half_sum *= 0.5
         np.subtract(dq, dq_r, out=half_difference)
         half_difference *= 0.5
-        pair = self._inertial_block(q, ddq_r, half_sum, half_difference)
-        self._layout.write_columns(pair, dq, dq_r, ddq_r, out, False)
+        return half_sum, half_difference
 
     def _inertial_block(
         self, q: FloatArray, ddq_r: FloatArray, half_sum: FloatArray, half_difference: FloatArray
@@ -307,43 +282,6 @@ class Regressor:
                 self._model_difference, self._data_difference, q, half_difference, self._zero
             ),
         )
-
-    def augmented(
-        self,
-        q: FloatArray,
-        dq: FloatArray,
-        dq_r: FloatArray,
-        ddq_r: FloatArray,
-        wrench: tuple[str, ...] | None = None,
-    ) -> FloatArray:
-        """Augmented regressor ``Y_a = [Y, Jᵀ Sᵀ]`` (eq. 4), shape (nv, n_params + r).
-
-        ``Y_a [π; S h]`` is the torque of eq. (3); ``S`` selects the ``wrench`` components
-        (default: the robot's) of the world-aligned wrench at the tip frame.
-        """
-        indices = wrench_indices(self.robot.wrench if wrench is None else wrench)
-        q = vector("q", q, self._nq)
-        Y = self(q, dq, dq_r, ddq_r)
-        J = pin.computeFrameJacobian(
-            self.model, self.data, q, self.robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
-        )
-        return np.hstack([Y, J[list(indices)].T])
-
-    def column_energy(
-        self, samples: Iterable[tuple[FloatArray, FloatArray, FloatArray]]
-    ) -> FloatArray:
-        """Mean square of each column along ``(q, q̇, q̈)`` samples, shape (n_params,)
-        (:func:`~adaptive_interaction.dynamics.information.column_energy`)."""
-        return information.column_energy(self, samples)
-
-    def information_matrix(
-        self,
-        samples: Iterable[tuple[FloatArray, FloatArray, FloatArray]],
-        weights: FloatArray | None = None,
-    ) -> FloatArray:
-        """Mean ``Yᵀ W Y`` along ``(q, q̇, q̈)`` samples, shape (n_params, n_params) (eq. 12;
-        :func:`~adaptive_interaction.dynamics.information.information_matrix`)."""
-        return information.information_matrix(self, samples, weights)
 
     def _checked(
         self, q: FloatArray, dq: FloatArray, dq_r: FloatArray, ddq_r: FloatArray

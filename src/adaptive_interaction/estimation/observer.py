@@ -52,7 +52,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, SetOnce, positive_diagonal, positive_scalar, vector
-from ..dynamics.regressor import wrench_indices
+from ..dynamics.wrench import wrench_indices
 from ..errors import AdaptiveInteractionError, InvalidArgument
 from ..robot import Robot
 from .momentum import MomentumDynamics

@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike
 from scipy.optimize import minimize
 
 from .._validation import FloatArray, positive_scalar, vector
+from ..dynamics.information import information_matrix
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument
 from ..robot import Robot
@@ -103,7 +104,7 @@ def fourier_trajectory(
 def _normalised_spectrum(regressor: Regressor, samples: list[State]) -> FloatArray:
     """Eigenvalues of ``M̄`` along ``samples`` (ascending): the information matrix (12)
     normalised to a unit diagonal."""
-    M = regressor.information_matrix(samples)
+    M = information_matrix(regressor, samples)
     d = np.sqrt(np.maximum(np.diag(M), 1e-300))
     return np.asarray(np.linalg.eigvalsh(M / np.outer(d, d)))
 

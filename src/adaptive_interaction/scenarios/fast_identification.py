@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 from .._validation import check_type, positive_scalar, vector
 from ..control import Gains, Phase, Safeguards, adaptation_gain
 from ..control.laws import LOG_CHOLESKY_RELINEARIZATION
+from ..dynamics.information import information_matrix
 from ..dynamics.regressor import Regressor
 from ..errors import InvalidArgument, UnreachableTarget
 from ..reference import ExcitationLimits, ExcitingTrajectory
@@ -89,7 +90,7 @@ def _identifying(base: Scenario, free: ExcitingTrajectory, rate: float, weighted
     robot = base.robot
     samples = [free.sample(t) for t in np.linspace(0.0, free.duration, GAIN_SAMPLES)]
     weights = tracking_weights(base.gains, robot) if weighted else None
-    information = Regressor(robot).information_matrix(samples, weights)
+    information = information_matrix(Regressor(robot), samples, weights)
     k_pi = adaptation_gain(information, rate, IDENTIFICATION_REGULARIZATION)
     gains = base.gains
     # The URDF-sized parameter box and the drives' effort limits, as a cell would run:

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..control import Gains, Phase, adaptation_gain
+from ..dynamics.information import information_matrix
 from ..dynamics.regressor import Regressor
 from ..reference import ExcitingTrajectory, LinearPath
 from ..robot import load_robot
@@ -110,8 +111,8 @@ def paper_identification_random(free_phase: Phase = Phase.IDENTIFY) -> Scenario:
     base = paper()
     plant = base.robot.with_payload(0.5, center=(0.03, 0.0, 0.0))
     free = ExcitingTrajectory.random(np.array(PAPER_FREE_POSTURE), **PAPER_EXCITATION)
-    information = Regressor(base.robot).information_matrix(
-        free.sample(t) for t in np.linspace(0.0, free.duration, 2000)
+    information = information_matrix(
+        Regressor(base.robot), [free.sample(t) for t in np.linspace(0.0, free.duration, 2000)]
     )
     k_pi = adaptation_gain(information, PAPER_ADAPTATION_RATE)
     law8 = "-law8" if free_phase is Phase.FREE else ""

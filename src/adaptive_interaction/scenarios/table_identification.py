@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..control import Gains, Phase, adaptation_gain
+from ..dynamics.information import information_matrix
 from ..dynamics.regressor import Regressor
 from ..errors import UnreachableTarget
 from ..reference import ClosedLoopIK, ExcitingTrajectory
@@ -101,7 +102,7 @@ def table_identification_scenario(
     # σ ≈ −(K_D + F)⁻¹ Y π̃, so with per-joint K_D this is the matrix that sets the speed of
     # each direction, and K_π = M_w / rate makes all excited directions converge at `rate`
     # [1/s] while the σ–π̃ loop stays slow against K_D / B_jj (stable at 1 kHz).
-    information = regressor.information_matrix(samples, tracking_weights(base.gains, robot))
+    information = information_matrix(regressor, samples, tracking_weights(base.gains, robot))
     return base.replace(
         name=name or f"{robot.name}-table-adaptive-random",
         description=f"{robot.name}: unknown {TABLE_PAYLOAD:g} kg payload, identified, then table",

@@ -1,0 +1,40 @@
+"""The augmented regressor ``Y_a = [Y, Jᵀ Sᵀ]`` of eq. (4), for analysis and tests.
+
+``Y_a [π; S h]`` is the torque of eq. (3); ``J`` is the tip frame's world-aligned Jacobian
+(``pin.LOCAL_WORLD_ALIGNED``) and ``S`` selects the estimated wrench components. The
+controller builds the same rows, transposed, into its own buffers at each step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .._validation import FloatArray, vector
+from .regressor import Regressor
+from .wrench import wrench_indices
+
+
+def augmented_regressor(
+    regressor: Regressor,
+    q: FloatArray,
+    dq: FloatArray,
+    dq_r: FloatArray,
+    ddq_r: FloatArray,
+    wrench: tuple[str, ...] | None = None,
+) -> FloatArray:
+    """``Y_a = [Y, Jᵀ Sᵀ]`` (eq. 4), shape (nv, n_params + r).
+
+    Args:
+        regressor: The robot's regressor (full or base columns).
+        q, dq, dq_r, ddq_r: The state and reference of :meth:`Regressor.__call__`.
+        wrench: The components ``S`` selects (default: the robot's).
+    """
+    robot = regressor.robot
+    indices = wrench_indices(robot.wrench if wrench is None else wrench)
+    q = vector("q", q, robot.nq)
+    Y = regressor(q, dq, dq_r, ddq_r)
+    J = pin.computeFrameJacobian(
+        robot.model, robot.model.createData(), q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
+    )
+    return np.hstack([Y, J[list(indices)].T])
