@@ -4,17 +4,19 @@ Examples:
     python benchmarks/floors.py                  # Panda and xArm7, 9 runs of 300 batches
     python benchmarks/floors.py --robots ur5 panda --runs 5
 
-For the regressor (eq. 2), the free step (laws 7–8), the contact step (laws 14–15) and the
-free step with every safeguard (leakage, box, force ball, torque limit),
-each *floor* is the library's own arithmetic with everything else taken away: no class,
-no method call, no shape or dtype check, no phase logic, no guard; the controller's own
-mixing matrix, polarised model copies and buffers, preallocated; one finite test of the
-inputs (regressor) or of the torque (steps), which the library's contract needs. What is
-left is the unavoidable sequence: Pinocchio's calls (two polarised regressors or two RNEA
-passes, one Jacobian) and the NumPy calls of the equations (the mixing product, the
-subtraction of the two regressors, the friction diagonals, ``Y_aᵀ σ dt``, the gain,
-``π̂ + Δπ̂``, ``Y_a π̂_a``, the finite test). Each floor computes the library's torque bit
-for bit (tests/test_floors.py holds them to it), so it is not a straw man.
+For the regressor (eq. 2), the free step (laws 7–8), the free step in log-Cholesky
+coordinates, the contact step (laws 14–15) and the free step with every safeguard (leakage,
+box, force ball, torque limit), each *floor* is the library's own arithmetic with
+everything else taken away: no class, no method call, no shape or dtype check, no phase
+logic, no guard; the controller's own mixing matrix, polarised model copies and buffers,
+preallocated; one finite test of the inputs (regressor) or of the torque (steps), which
+the library's contract needs. What is left is the unavoidable sequence: Pinocchio's calls
+(two polarised regressors or two RNEA passes, one Jacobian) and the NumPy calls of the
+equations (the mixing product, the subtraction of the two regressors, the friction
+diagonals, ``Y_aᵀ σ dt``, the gain, ``π̂ + Δπ̂``, ``Y_a π̂_a``, the finite test; with
+log-Cholesky the map's pullback, ``K_θ⁻¹``, the trust region and ``π(θ⁺)``). Each floor
+computes the library's torque (and the log-Cholesky floor its ``θ`` and ``π̂``) bit for bit
+(tests/test_floors.py holds them to it), so it is not a straw man.
 
 A floor above its target says that this formulation (NumPy on preallocated buffers) cannot
 meet the target on this machine, however its Python is arranged; another arithmetic (Python
@@ -38,8 +40,14 @@ import pinocchio as pin
 
 from adaptive_interaction import scenarios
 from adaptive_interaction.control import AdaptiveInteractionController, Gains, Phase
+from adaptive_interaction.control.laws import LOG_CHOLESKY_TRUST
 from adaptive_interaction.control.mixing import BLOCKS
 from adaptive_interaction.control.safeguards import Safeguards
+from adaptive_interaction.dynamics.log_cholesky_bodies import (
+    PULLBACK_MATRIX,
+    QUADRATIC_FORMS,
+    BodyBatch,
+)
 from adaptive_interaction.dynamics.regressor import Regressor
 from adaptive_interaction.robot import Robot
 from adaptive_interaction.simulation.build import (
@@ -51,17 +59,24 @@ from adaptive_interaction.simulation.build import (
 from adaptive_interaction.simulation.run import _Run
 
 #: The targets (ratio to one regressor call) of the rows measured here.
-TARGETS = {"regressor": 2.5, "step free": 3.5, "step contact": 2.2, "step safeguarded": 5.0}
+TARGETS = {
+    "regressor": 2.5,
+    "step free": 3.5,
+    "step log-Cholesky": 8.0,
+    "step contact": 2.2,
+    "step safeguarded": 5.0,
+}
 
 DT = 1e-3  # [s] the control period of the steps
 
 
 @dataclass
 class Floors:
-    """The three inlined sequences on one robot and state, and the library's calls."""
+    """The inlined sequences on one robot and state, and the library's calls."""
 
     regressor: Callable[[], np.ndarray]
     step_free: Callable[[], np.ndarray]
+    step_log_cholesky: Callable[[], np.ndarray]
     step_contact: Callable[[], np.ndarray]
     step_safeguarded: Callable[[], np.ndarray]
     library: dict[str, Callable[[], object]]
@@ -73,11 +88,17 @@ def build(robot: Robot, seed: int = 0) -> Floors:
     q, dq, q_d, dq_d, ddq_d = harness._state(robot, seed)
     regressor = Regressor(robot)
     free = AdaptiveInteractionController(regressor, gains=Gains(), phase=Phase.FREE)
+    # The harness's slow adaptation for this row (with K_π = 1, θ overflows within a few
+    # thousand steps of one frozen state; see harness.scene_cases).
+    consistent = AdaptiveInteractionController(
+        regressor, gains=Gains(k_pi=1e6), phase=Phase.FREE, parametrization="log-cholesky"
+    )
     contact = AdaptiveInteractionController(regressor, gains=Gains(), phase=Phase.CONTACT)
     guarded = AdaptiveInteractionController(
         regressor, gains=Gains(), phase=Phase.FREE, safeguards=every_safeguard(regressor)
     )
     free.step(q, dq, q_d, dq_d, ddq_d, DT)  # builds the mixing map for DT
+    consistent.step(q, dq, q_d, dq_d, ddq_d, DT)
     contact.step(q, dq, q_d, dq_d, ddq_d, DT)
     guarded.step(q, dq, q_d, dq_d, ddq_d, DT)
     model, data = robot.model, robot.model.createData()
@@ -85,12 +106,14 @@ def build(robot: Robot, seed: int = 0) -> Floors:
     library = {
         "regressor": lambda: regressor(q, dq, dq_d, ddq_d, out=Y),
         "step free": lambda: free.step(q, dq, q_d, dq_d, ddq_d, DT),
+        "step log-Cholesky": lambda: consistent.step(q, dq, q_d, dq_d, ddq_d, DT),
         "step contact": lambda: contact.step(q, dq, q_d, dq_d, ddq_d, DT),
         "step safeguarded": lambda: guarded.step(q, dq, q_d, dq_d, ddq_d, DT),
     }
     return Floors(
         regressor=regressor_floor(regressor, q, dq, dq_d, ddq_d),
         step_free=free_floor(free, q, dq, q_d, dq_d, ddq_d),
+        step_log_cholesky=log_cholesky_floor(consistent, q, dq, q_d, dq_d, ddq_d),
         step_contact=contact_floor(contact, q, dq, q_d, dq_d, ddq_d),
         step_safeguarded=free_floor(guarded, q, dq, q_d, dq_d, ddq_d, safeguarded=True),
         library=library,
@@ -263,6 +286,199 @@ def free_floor(
     return run
 
 
+def log_cholesky_floor(
+    ctrl: AdaptiveInteractionController,
+    q: np.ndarray,
+    dq: np.ndarray,
+    q_d: np.ndarray,
+    dq_d: np.ndarray,
+    ddq_d: np.ndarray,
+) -> Callable[[], np.ndarray]:
+    """Law (8) in log-Cholesky coordinates in the free phase: the free floor's ``Y_aᵀ`` and
+    ``g = Y_aᵀ σ dt``, then the pullback ``(∂π/∂θ)ᵀ g`` at ``θ`` (``g ⊗ u`` on the
+    exponentials ``u`` kept from the last ``π(θ)``, one (100, 9) product, ``∂/∂α = 2 g·π``,
+    the friction entries' ``g π``), ``Δθ = K_θ⁻¹`` times it, the trust region, ``θ⁺``,
+    ``π(θ⁺)`` (exponentials, ``u ⊗ u``, one (100, 10) product, the friction entries) into
+    ``π̂⁺``, ``ĥ⁺ = ĥ + K_h⁻¹ g_h``, ``τ = Y_a π̂_a⁺``, one finite test of ``τ`` (which also
+    catches an overflow of ``π(θ⁺)``: an infinite or NaN entry of ``π̂⁺`` makes every entry
+    of ``τ`` non-finite, so the library's hold of ``θ`` there is not covered), the commit
+    (two buffer swaps, as the library's). The per-body buffers are a fresh
+    :class:`~adaptive_interaction.dynamics.log_cholesky_bodies.BodyBatch`'s, laid out as the
+    controller's map holds its own, not a copy of those: a copied buffer no longer views the
+    others (``copy.deepcopy`` of the map leaves ``u`` and ``V`` detached from where
+    ``exp`` writes, so that map returns ``π`` of the ``θ`` it was copied at)."""
+    law = ctrl._consistent
+    assert law is not None, "the floor is written for parametrization='log-cholesky'"
+    assert not ctrl._limits.limits, "the floor is written without safeguards"
+    assert math.isinf(law._relinearization), "the floor is written for a fixed K_θ"
+    assert law._loaded, "the controller's last step committed (π(θ) and its u are kept)"
+    regressor, mixing, chart = ctrl.regressor, ctrl._mixing, law.map
+    nv, p, layout = ctrl.nv, ctrl.n_params, regressor._layout
+    n, n_a = layout.n_inertial, len(ctrl._estimate.current)
+    # Y_aᵀ, the mixing map's outputs and the regressor's views, as in free_floor.
+    buffer = ctrl._buffers.Y_aT.base.copy()
+    Y_aT, w = buffer[:n_a], buffer[n_a - 1 :].reshape(-1)
+    z, matrix = np.zeros(5 * nv), mixing.matrix
+    blocks = {name: w[i * nv : (i + 1) * nv] for i, name in enumerate(BLOCKS)}
+    sigma_dt, dq_r, ddq_r = blocks["sigma_dt"], blocks["dq_r"], blocks["ddq_r"]
+    half_sum, half_difference = blocks["half_sum"], blocks["half_difference"]
+    inertial, flat, stride = Y_aT[:n], Y_aT.reshape(-1), nv + 1
+    viscous = (
+        _diagonal(flat, layout.viscous_offset * nv, nv, stride) if layout.viscous_friction else None
+    )
+    armature = _diagonal(flat, layout.armature_offset * nv, nv, stride) if layout.armature else None
+    coulomb = (
+        _diagonal(flat, layout.coulomb_offset * nv, nv, stride) if layout.coulomb_friction else None
+    )
+    inverse_scale = 1.0 / np.broadcast_to(layout.coulomb_velocity, (nv,))
+    rows = ctrl._selection.rows
+    JS_rows = Y_aT[p:-1]
+    sum_t = regressor._data_sum.jointTorqueRegressor.T
+    difference_t = regressor._data_difference.jointTorqueRegressor.T
+    models = regressor._model_sum, regressor._data_sum
+    others = regressor._model_difference, regressor._data_difference
+    zero = np.zeros(nv)
+    model, data, tip = ctrl.model, ctrl.model.createData(), ctrl.robot.tip_frame_id
+    # The estimates: π̂_a = [π(θ); ĥ; 1] (current π̂ is π(θ), bit for bit: the library copies
+    # π(θ⁺) into π̂⁺), θ, and their spares for the swaps; ĥ's gain as the free step's.
+    current, proposed = ctrl._estimate.current.copy(), np.zeros(n_a)
+    proposed[-1] = 1.0
+    theta, theta_next = law.theta.copy(), np.zeros(p)
+    gradient, pullback, step, magnitudes = np.zeros(n_a), np.zeros(p), np.zeros(p), np.zeros(p)
+    scale = ctrl._gain._scale_free
+    assert scale is not None, "the floor is written for a diagonal K_π (Gains' default)"
+    gain_rest, gradient_rest = scale[p:], gradient[p:]
+    gradient_bodies = gradient[:n].reshape(-1, 10)
+    gain_theta, trust = law._gain, LOG_CHOLESKY_TRUST
+    # Per body (see log_cholesky_bodies): V, E = e^α V (u = E[:10], ∂u/∂θ_b[1:] = E[7:]).
+    bodies = BodyBatch(chart.n_bodies)
+    v, v_st, v_exp_d, exp_alpha, e = (
+        bodies._v,
+        bodies._v_st,
+        bodies._v_exp_d,
+        bodies._exp_alpha,
+        bodies._e,
+    )
+    du, u_top, u_left, u_right = bodies._du, bodies._u_top, bodies._u_left, bodies._u_right[:, 0]
+    outer_u, outer_u_flat = bodies._outer_u, bodies._outer_u_flat
+    outer_g, outer_g_flat = bodies._outer_g, bodies._outer_g_flat
+    combined_du, product = bodies._combined_du, bodies._product
+    quadratic, pulled = QUADRATIC_FORMS, PULLBACK_MATRIX
+    pull_bodies = pullback[:n].reshape(-1, 10)
+    pull_d, pull_alpha = pull_bodies[:, 1:], pull_bodies[:, 0]
+    gradient_left = gradient_bodies[:, :, None]
+    held = chart._held
+    log_runs, clip_runs, free_runs = chart._log_runs, chart._clip_runs, chart._free_runs
+    identity_runs = chart._identity_runs
+
+    def side(estimate: np.ndarray, coordinates: np.ndarray) -> tuple:
+        """One buffer of ``π̂_a`` and one of ``θ``, with the views the step reads: ``π``'s
+        bodies, its log, clip and free runs, ``[ĥ; 1]``; ``θ``'s bodies' ``d``, ``(s, t)``
+        and ``α``, its log, clip and free runs."""
+        T = coordinates[:n].reshape(-1, 10)
+        return (
+            estimate,
+            estimate[:n].reshape(-1, 10),
+            *([estimate[r] for r in runs] for runs in (log_runs, clip_runs, free_runs)),
+            estimate[p:],
+            coordinates,
+            T[:, 1:4],
+            T[:, 4:],
+            T[:, :1],
+            *([coordinates[r] for r in runs] for runs in (log_runs, clip_runs, free_runs)),
+        )
+
+    # The current side and the spare one, swapped at the commit (as the library swaps).
+    state = [side(current, theta), side(proposed, theta_next)]
+    pull_log = [(gradient[r], pullback[r]) for r in log_runs]
+    pull_identity = [(gradient[r], pullback[r]) for r in identity_runs]
+    bodies._load(theta)  # u of π(θ), as the controller's map holds it after its commit
+    tau = np.zeros(nv)
+    jtr, jacobian, frame = (
+        pin.computeJointTorqueRegressor,
+        pin.computeFrameJacobian,
+        pin.LOCAL_WORLD_ALIGNED,
+    )
+    concatenate, subtract, multiply, add, tanh, exp, maximum, matmul, reduce = (
+        np.concatenate,
+        np.subtract,
+        np.multiply,
+        np.add,
+        np.tanh,
+        np.exp,
+        np.maximum,
+        np.matmul,
+        np.add.reduce,
+    )
+    absolute = np.abs
+
+    def run() -> np.ndarray:
+        now, following = state
+        _, pi_bodies, pi_log, _, _, now_rest, th, *_ = now
+        then, then_bodies, then_log, then_clip, then_free, then_rest, th_next, *ahead = following
+        concatenate((q_d, dq_d, q, dq, ddq_d), out=z)
+        matrix.dot(z, out=w)
+        jtr(*models, q, half_sum, ddq_r)
+        jtr(*others, q, half_difference, zero)
+        subtract(sum_t, difference_t, out=inertial)
+        if viscous is not None:
+            viscous[...] = dq_r
+        if armature is not None:
+            armature[...] = ddq_r
+        if coulomb is not None:
+            tanh(dq_r * inverse_scale, out=coulomb)
+        JS_rows[...] = jacobian(model, data, q, tip, frame)[rows]
+        Y_aT.dot(sigma_dt, out=gradient)
+        # (∂π/∂θ)ᵀ g at θ, on u and ∂u/∂θ kept from π(θ)
+        multiply(gradient_left, u_top, out=outer_g)
+        matmul(outer_g_flat, pulled, out=combined_du)
+        multiply(combined_du, du, out=pull_d)
+        multiply(gradient_bodies, pi_bodies, out=product)
+        reduce(product, axis=1, out=pull_alpha)
+        multiply(pull_alpha, 2.0, out=pull_alpha)
+        if held is not None:
+            pullback[held] = 0.0
+        for (g, pulled_run), pi_run in zip(pull_log, pi_log, strict=True):
+            multiply(g, pi_run, out=pulled_run)
+        for g, pulled_run in pull_identity:
+            pulled_run[...] = g
+        gain_theta.dot(pullback, out=step)
+        largest = float(absolute(step, out=magnitudes).max())
+        if largest > trust:
+            multiply(step, trust / largest, out=step)
+        add(th, step, out=th_next)
+        # π(θ⁺) into π̂⁺
+        d_next, st_next, alpha_next, log_next, clip_next, free_next = ahead
+        exp(d_next, out=v_exp_d)
+        v_st[...] = st_next
+        exp(alpha_next, out=exp_alpha)
+        multiply(v, exp_alpha, out=e)
+        multiply(u_left, u_right, out=outer_u)
+        matmul(outer_u_flat, quadratic, out=then_bodies)
+        if held is not None:
+            then[held] = 0.0
+        for source, target in zip(log_next, then_log, strict=True):
+            exp(source, out=target)
+        for source, target in zip(clip_next, then_clip, strict=True):
+            maximum(source, 0.0, out=target)
+        for source, target in zip(free_next, then_free, strict=True):
+            target[...] = source
+        multiply(gradient_rest, gain_rest, out=then_rest)  # ĥ⁺ = ĥ + K_h⁻¹ g_h (and the 1)
+        add(now_rest, then_rest, out=then_rest)
+        then.dot(Y_aT, out=tau)
+        if not math.isfinite(tau.dot(tau)):
+            raise ValueError("non-finite torque")
+        state.reverse()  # the commit: π̂_a⁺ and θ⁺ become current
+        return tau
+
+    def estimates() -> tuple[np.ndarray, np.ndarray]:
+        """The floor's current ``π̂_a = [π̂; ĥ; 1]`` and ``θ`` (its buffers, not copies)."""
+        return state[0][0], state[0][6]
+
+    run.estimates = estimates  # type: ignore[attr-defined]  # (read by the tests, not timed)
+    return run
+
+
 def contact_floor(
     ctrl: AdaptiveInteractionController,
     q: np.ndarray,
@@ -331,6 +547,7 @@ def measure(robot_name: str, repeats: int) -> list[tuple[str, float, float, floa
     inlined = {
         "regressor": floors.regressor,
         "step free": floors.step_free,
+        "step log-Cholesky": floors.step_log_cholesky,
         "step contact": floors.step_contact,
         "step safeguarded": floors.step_safeguarded,
     }
@@ -345,8 +562,8 @@ def measure(robot_name: str, repeats: int) -> list[tuple[str, float, float, floa
 
 def added_parts(robot: Robot, seed: int = 0) -> dict[str, Callable[[], object]]:
     """What the log-Cholesky and the safeguarded steps add to the free step, each part the
-    library's own call on its own buffers, timed alone (not inlined: an estimate of those
-    rows' floors is the free step's floor plus these, which still hold some Python)."""
+    library's own call on its own buffers, timed alone (a breakdown; those rows' inlined
+    floors are in the table)."""
     from adaptive_interaction.control.safeguards import Safeguards
 
     q, dq, q_d, dq_d, ddq_d = harness._state(robot, seed)
@@ -489,17 +706,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=300, help="batches per case and run")
     parser.add_argument("--no-millisecond", action="store_true", help="skip the paper's ms")
     args = parser.parse_args(argv)
-    print(f"{'robot':8s} {'row':14s} {'library':>18s} {'floor':>18s} {'target':>8s}")
+    print(
+        f"{'robot':8s} {'row':17s} {'library':>18s} {'floor':>18s} {'lib/floor':>9s} {'target':>8s}"
+    )
     for name in args.robots:
-        runs = np.array([[r[1:] for r in measure(name, args.repeats)] for _ in range(args.runs)])
+        measured = [measure(name, args.repeats) for _ in range(args.runs)]
+        assert [r[0] for r in measured[0]] == list(TARGETS), "rows in TARGETS' order"
+        runs = np.array([[r[1:] for r in rows] for rows in measured])
         for i, row in enumerate(TARGETS):
             library, floor, base = (np.median(runs[:, i, j]) for j in range(3))
             lib_ratio = np.median(runs[:, i, 0] / runs[:, i, 2])
             floor_ratio = np.median(runs[:, i, 1] / runs[:, i, 2])
+            over_floor = np.median(runs[:, i, 0] / runs[:, i, 1])
             verdict = "below" if floor_ratio <= TARGETS[row] else "ABOVE"
             print(
-                f"{name:8s} {row:14s} {library:7.2f} µs {lib_ratio:5.2f}× "
-                f"{floor:7.2f} µs {floor_ratio:5.2f}× {TARGETS[row]:6.1f}×  floor {verdict} target"
+                f"{name:8s} {row:17s} {library:7.2f} µs {lib_ratio:5.2f}× "
+                f"{floor:7.2f} µs {floor_ratio:5.2f}× {over_floor:8.2f}× "
+                f"{TARGETS[row]:6.1f}×  floor {verdict} target"
                 f"  (one regressor call {base:.2f} µs)"
             )
     for name in args.robots:
@@ -523,7 +746,7 @@ def print_added(name: str, runs: int, repeats: int) -> None:
     for part, values in ratios.items():
         print(f"  {part:48s} {np.median(values):5.2f}×")
     lc = sum(np.median(v) for p, v in ratios.items() if p.startswith("log-Cholesky"))
-    print(f"  {'log-Cholesky parts together':48s} {lc:5.2f}× (add the free floor: an estimate)")
+    print(f"  {'log-Cholesky parts together':48s} {lc:5.2f}× (the library's calls)")
 
 
 def print_millisecond(runs: int, repeats: int) -> None:

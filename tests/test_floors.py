@@ -3,8 +3,8 @@
 The floors are the evidence that the step rows' targets sit below what Python can do with the
 same equations; that evidence holds only if each floor does the library's whole arithmetic
 (no term left out). Exact equality is the right tolerance: the floors call the same
-Pinocchio functions and NumPy operations in the same order on the same buffers' values.
-No timing is asserted here.
+Pinocchio functions and NumPy operations in the same order on the same buffers' values,
+on the same machine, so each rounding is the library's. No timing is asserted here.
 """
 
 from __future__ import annotations
@@ -22,6 +22,13 @@ import doubled_model  # noqa: E402  (the benchmarks are not part of the package)
 import floors  # noqa: E402
 import harness  # noqa: E402
 
+import adaptive_interaction as ai  # noqa: E402
+from adaptive_interaction.control import AdaptiveInteractionController, Gains, Phase  # noqa: E402
+from adaptive_interaction.control.laws import LOG_CHOLESKY_TRUST  # noqa: E402
+from adaptive_interaction.dynamics.regressor import Regressor  # noqa: E402
+
+from .small_arms import planar_3r  # noqa: E402
+
 #: Single steps with gains chosen for the equations, not for the arm's inertia (the
 #: warning is for closed loops: tests/test_gain_changes.py).
 pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.errors.DivergingDamping")
@@ -29,14 +36,16 @@ pytestmark = pytest.mark.filterwarnings("ignore::adaptive_interaction.errors.Div
 
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "panda", "xarm7"])
 def test_each_floor_equals_the_library_over_successive_steps(name):
-    """Three calls in lockstep: the steps adapt (π̂ in free, ĥ in contact), so equality on
-    the second and third calls also checks the floors' commits; the safeguarded step runs
-    its leakage, box, ball and torque test on every call. The xArm7 has Coulomb and
-    viscous columns, the Panda viscous only, the paper arm neither."""
+    """Three calls in lockstep: the steps adapt (π̂ in free, θ and π̂ = π(θ) with
+    log-Cholesky, ĥ in contact), so equality on the second and third calls also checks the
+    floors' commits; the safeguarded step runs its leakage, box, ball and torque test on
+    every call. The xArm7 has Coulomb and viscous columns, the Panda viscous only, the paper
+    arm neither."""
     built = floors.build(harness.scene_robot(name))
     inlined = {
         "regressor": built.regressor,
         "step free": built.step_free,
+        "step log-Cholesky": built.step_log_cholesky,
         "step contact": built.step_contact,
         "step safeguarded": built.step_safeguarded,
     }
@@ -44,6 +53,75 @@ def test_each_floor_equals_the_library_over_successive_steps(name):
         for _ in range(3):
             expected = np.array(built.library[row](), copy=True)
             np.testing.assert_array_equal(floor(), expected, err_msg=f"{name}: {row}")
+
+
+def _log_cholesky_pair(regressor, gains, initial_parameters=None):
+    """A log-Cholesky controller at the benchmarks' state after one step, and its floor."""
+    q, dq, q_d, dq_d, ddq_d = harness._state(regressor.robot)
+    ctrl = AdaptiveInteractionController(
+        regressor,
+        gains=gains,
+        phase=Phase.FREE,
+        initial_parameters=initial_parameters,
+        parametrization="log-cholesky",
+    )
+    ctrl.step(q, dq, q_d, dq_d, ddq_d, floors.DT)  # the mixing map for DT
+    step = lambda: ctrl.step(q, dq, q_d, dq_d, ddq_d, floors.DT)  # noqa: E731
+    return ctrl, step, floors.log_cholesky_floor(ctrl, q, dq, q_d, dq_d, ddq_d)
+
+
+def _planar_arm_with_every_column(tmp_path):
+    """The planar 3R with a massless middle link and viscous, armature and Coulomb columns
+    that its URDF sets to zero: the map holds a body at zero and clips the friction
+    coordinates (``nonnegative="clip"``); every other arm here has neither."""
+    path = tmp_path / "planar3r.urdf"
+    path.write_text(planar_3r(middle_mass=None))
+    regressor = ai.Regressor(
+        ai.load_robot(path), viscous_friction=True, armature=True, coulomb_friction=True
+    )
+    initial = regressor.true_parameters()
+    initial[regressor.n_inertial + 1] = 0.02  # one friction entry above zero (it adapts)
+    return regressor, initial
+
+
+@pytest.mark.parametrize(
+    "case", ["panda", "xarm7", "panda slow", "xarm7 slow", "planar 3R, massless, clipped"]
+)
+def test_the_log_cholesky_floor_equals_the_library_in_torque_and_estimates(case, tmp_path):
+    """The log-Cholesky floor's torque, ``π̂_a = [π(θ); ĥ; 1]`` and ``θ`` equal the
+    library's after one step and after each of twelve, exactly.
+
+    Exact equality is right here because the floor does the library's floating-point
+    operations in the library's order on the same machine: the same Pinocchio calls, the
+    same NumPy ufuncs and products (``g ⊗ u`` then the (100, 9) product, ``K_θ⁻¹``, the
+    trust region's ``max |Δθ|`` and scaling, ``θ + Δθ``, ``exp``, ``u ⊗ u`` then the (100,
+    10) product, ``exp`` or ``max(·, 0)`` of the friction coordinates) on operands of the
+    same shapes, strides and values, the per-body buffers a fresh ``BodyBatch``'s like the
+    controller's map's own. (A deep copy of the map is not such a reference: its buffers
+    no longer view one another, so ``exp`` writes where the products do not read, and it
+    returns ``π`` of the ``θ`` it was copied at, off by one step's change of ``π``.)
+
+    With Gains' ``K_π = 1`` the Panda's ``Δθ`` reaches the trust region within twelve
+    steps (checked), so its scaling is compared too; ``slow`` is the benchmark's
+    ``K_π = 1e6``. The planar arm covers a massless body, ``"clip"`` and armature."""
+    if case.startswith("planar"):
+        regressor, initial = _planar_arm_with_every_column(tmp_path)
+        ctrl, library, floor = _log_cholesky_pair(regressor, Gains(), initial)
+        assert ctrl._consistent.map.nonnegative == "clip" and ctrl._consistent.map.massless
+    else:
+        name, _, speed = case.partition(" ")
+        gains = Gains(k_pi=1e6) if speed == "slow" else Gains()
+        ctrl, library, floor = _log_cholesky_pair(Regressor(harness.scene_robot(name)), gains)
+    law, trusted = ctrl._consistent, []
+    for k in range(12):
+        expected = np.array(library(), copy=True)
+        np.testing.assert_array_equal(floor(), expected, err_msg=f"{case}: τ, step {k + 1}")
+        pi_hat, theta = floor.estimates()
+        np.testing.assert_array_equal(pi_hat, ctrl._estimate.current, err_msg=f"π̂, {k + 1}")
+        np.testing.assert_array_equal(theta, law.theta, err_msg=f"{case}: θ, step {k + 1}")
+        trusted.append(law._largest_step == LOG_CHOLESKY_TRUST)
+    if case == "panda":
+        assert any(trusted), "the trust region was not reached: its scaling is untested"
 
 
 def test_the_plant_floor_equals_the_built_in_plant_in_contact():
