@@ -117,7 +117,7 @@ def test_user_errors_are_one_line_and_exit_2(tmp_path, capfd):
         (["run", "--robot", "paper_2dof", "--tip-frame", "x"], "--tip-frame (tip_frame): no frame"),
         (["run", "paper", "--drive-error", "-2"], "--drive-error: expected a relative error"),
         (["run", "paper", "--speed", "0", "--no-progress"], "--speed:"),
-        # --speed 1 without --viz is refused too (not only != 1); the
+        # --speed without --viz is refused whatever its value; the
         # --robot numbers are checked before the task's sizing, by their flags.
         (["run", "paper", "--speed", "1", "--no-progress"], "--speed: expected --viz"),
         (["run", "paper", "--speed", "0", "--viz", "--no-progress"], "--speed: expected a finite"),
@@ -158,7 +158,7 @@ def test_a_run_that_has_not_settled_says_so(tmp_path, capsys):
         {"desired_force": 5.0, "final_force_error": 1.0, "final_normal_estimate": 0.0}
     )
     # No contact while the estimate reads a force (drives 2 % off on the paper arm: 0 N
-    # pressed, 4.86 N estimated): a biased estimate, which no longer run settles.
+    # pressed, 4.86 N estimated): a biased estimate, however long the run settles.
     biased = {"desired_force": 0.8, "final_force_error": 1.0, "final_normal_force": 0.0}
     note = _settling_note({**biased, "arm": {}, "final_normal_estimate": 4.864})
     assert (

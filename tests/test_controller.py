@@ -518,3 +518,22 @@ def test_a_failed_step_leaves_the_last_wrench_jacobian(robots):
     with pytest.raises(ai.NonFiniteTorque):
         ctrl.step(other, dq, other + 0.01, np.zeros(7), np.zeros(7), DT)
     np.testing.assert_array_equal(ctrl.last_wrench_jacobian, kept)
+
+
+@pytest.mark.parametrize("parametrization", ["euclidean", "log-cholesky"])
+def test_a_controller_refuses_to_be_copied(paper_robot, parametrization):
+    """Its buffers are views of one another: a deep copy or a pickle would make separate
+    arrays of them, and the copy's estimates would stop following its steps (measured: ĥ
+    0.087 N off the original's after five steps on the Panda). Each copy is refused."""
+    import copy
+    import pickle
+
+    ctrl = ai.AdaptiveInteractionController(
+        ai.Regressor(paper_robot), parametrization=parametrization
+    )
+    for attempt in (copy.copy, copy.deepcopy, pickle.dumps):
+        with pytest.raises(ai.errors.NotCopyable, match="views of one another"):
+            attempt(ctrl)
+    if parametrization == "log-cholesky":
+        with pytest.raises(ai.errors.NotCopyable):
+            copy.deepcopy(ai.dynamics.LogCholeskyMap(ai.Regressor(paper_robot)))

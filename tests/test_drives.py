@@ -208,7 +208,8 @@ def test_the_paper_arm_warns_that_its_set_point_cannot_be_sensed() -> None:
     bar is tens of newtons, and the run says so before the task, naming both numbers and,
     as the run has no free phase, an identification first among the remedies."""
     scenario = ai.scenarios.get("paper").replace(task_duration=0.05)
-    with pytest.warns(InfeasibleForce, match=r"normal force is .* N.*0\.8 N.*run --identify"):
+    advice = r"normal force is .* N.*0\.8 N.*run paper-adaptive where it is registered"
+    with pytest.warns(InfeasibleForce, match=advice):
         ai.simulate(scenario)
     with warnings.catch_warnings():
         warnings.simplefilter("error", InfeasibleForce)

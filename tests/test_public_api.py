@@ -23,6 +23,7 @@ TOP_LEVEL = {
     "ModelError",
     "NonFiniteTorque",
     "NonFiniteValue",
+    "NotObservable",
     "Phase",
     "Regressor",
     "Robot",

@@ -67,7 +67,7 @@ def test_paper_figures_2_to_5(paper_run):
 
 def test_paper_run_is_pinned_to_what_the_library_achieves(paper_run):
     """The paper's targets above are 6–125× looser than what the run achieves; these pins
-    (deterministic run: measured on ba8d7fc, 2026-12-15; 3× margin) fail on a 3× regression."""
+    (a deterministic run, with a 3× margin over what it achieves) fail on a 3× regression."""
     scenario, log = paper_run
     m = all_metrics(log, scenario)
     assert m["final_force_error"] < 0.0047  # measured 0.00155; 3× margin

@@ -39,7 +39,8 @@ def test_each_joint_s_bounds_are_in_its_own_unit(rp_slider):
 
 
 def test_a_motion_about_the_slide_s_middle_is_designed(rp_slider):
-    """Mid-travel (0.1 m of 0.2): the old margin of 0.1 m refused any motion here."""
+    """Mid-travel (0.1 m of 0.2): a margin of 0.1 m applied to metres as to radians would
+    refuse any motion here; the slide's margin is sized to its travel."""
     motion, quality = optimal_exciting_trajectory(
         rp_slider, np.array([0.3, 0.1]), 2.0, harmonics=2, starts=2, max_iterations=3
     )

@@ -28,6 +28,7 @@ from .errors import (
     ModelError,
     NonFiniteTorque,
     NonFiniteValue,
+    NotObservable,
     RobotNotFound,
     ScenarioNotFound,
     SimulationDiverged,
@@ -48,6 +49,7 @@ __all__ = [
     "ModelError",
     "NonFiniteTorque",
     "NonFiniteValue",
+    "NotObservable",
     "Phase",
     "Regressor",
     "Robot",
@@ -73,13 +75,17 @@ SUBPACKAGES = (
     "reference",
     "simulation",
     "analysis",
+    "live",
     "errors",
     "robot",
 )
 
 
 def __getattr__(name: str) -> object:
-    """A name that is not at the top level: an ``AttributeError`` that says where it is."""
+    """A subpackage not imported by the top level (:mod:`.live`), imported on first use;
+    else a name that is not at the top level: an ``AttributeError`` that says where it is."""
+    if name in SUBPACKAGES:
+        return importlib.import_module(f"{__name__}.{name}")
     if not name.startswith("_"):
         for package in SUBPACKAGES:
             module = importlib.import_module(f"{__name__}.{package}")

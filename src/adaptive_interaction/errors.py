@@ -11,6 +11,39 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import Any
 
+__all__ = [
+    "AdaptiveInteractionError",
+    "DivergingDamping",
+    "DriveGainsUnidentified",
+    "FileNotFound",
+    "FrameNotFound",
+    "IdentificationRejected",
+    "InfeasibleForce",
+    "InsufficientExcitation",
+    "InvalidArgument",
+    "LiveRunFailed",
+    "MeshesMissing",
+    "MimicJointsLocked",
+    "ModelError",
+    "NoTaskFound",
+    "NonFiniteTorque",
+    "NonFiniteValue",
+    "NonPhysicalInertia",
+    "NotCopyable",
+    "NotObservable",
+    "PlantMismatch",
+    "RobotNotFound",
+    "RobotUnreachable",
+    "SafetyStop",
+    "ScenarioNotFound",
+    "SimulationDiverged",
+    "SrdfJointsSkipped",
+    "StickFigureDrawn",
+    "StiffPlant",
+    "UnreachableTarget",
+    "UnresolvedContact",
+]
+
 
 class AdaptiveInteractionError(Exception):
     """Root of every exception raised by adaptive-interaction."""
@@ -35,8 +68,16 @@ def _one_line(value: object) -> str:
     return " ".join(str(value).split())
 
 
+class FileNotFound(InvalidArgument, FileNotFoundError):
+    """A path argument names no file (also a :class:`FileNotFoundError`)."""
+
+
 class NonFiniteValue(InvalidArgument):
     """An input array holds NaN or infinity."""
+
+
+class NotCopyable(AdaptiveInteractionError, TypeError):
+    """An object whose buffers are views of one another was copied or pickled."""
 
 
 class NonFiniteTorque(AdaptiveInteractionError, ArithmeticError):

@@ -47,6 +47,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from .._not_copyable import ViewsNotCopied
 from .._validation import FloatArray, SetOnce, check_type, positive_scalar, vector
 from ..dynamics.regressor import Regressor
 from ..dynamics.wrench import WrenchSelection, smallest_singular_value
@@ -67,7 +68,7 @@ _FLOAT64 = np.dtype(np.float64)
 _WORLD_ALIGNED = pin.LOCAL_WORLD_ALIGNED  # the tip Jacobian's frame (J of eqs. 3 and 15)
 
 
-class AdaptiveInteractionController:
+class AdaptiveInteractionController(ViewsNotCopied):
     """Slotine–Li adaptive controller with contact-wrench estimation (eqs. 7, 8, 14, 15).
 
     Args:
@@ -93,6 +94,7 @@ class AdaptiveInteractionController:
     """
 
     wrench, safeguards, parametrization, regressor, robot, nv = (SetOnce() for _ in range(6))
+    _how_to_copy = "build another controller with the same arguments and set theta_hat, h_hat"
 
     def __init__(
         self,

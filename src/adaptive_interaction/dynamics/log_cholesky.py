@@ -32,6 +32,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from .._not_copyable import ViewsNotCopied
 from .._validation import FloatArray, _describe, output_buffer, vector
 from ..errors import InvalidArgument, NonFiniteValue
 from .log_cholesky_bodies import BodyBatch, cholesky_coordinates
@@ -123,7 +124,7 @@ def _check_float64(name: str, value: object, shape: tuple[int, ...]) -> None:
         raise InvalidArgument(name, f"a float64 array of shape {shape}", _describe(value))
 
 
-class LogCholeskyMap:
+class LogCholeskyMap(ViewsNotCopied):
     """Smooth map ``θ ↦ π(θ)`` onto the physical parameters (Rucker & Wensing 2022).
 
     ``θ`` has the layout of ``π`` (``n_params`` entries): per moving body the ten

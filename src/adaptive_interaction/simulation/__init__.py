@@ -27,7 +27,7 @@ from .plant import INTEGRATORS, PinocchioPlant, Plant
 from .run import simulate
 from .scenario import Scenario
 from .scenario_parts import PLANTS, ContactTask, Estimation, Identification, Physics, Sensing
-from .schedule import PhaseSchedule
+from .schedule import PhaseSchedule, StepCommand
 from .sensing import Sensor
 from .surfaces import ContactPlane, Surface
 
@@ -53,6 +53,7 @@ __all__ = [
     "Scenario",
     "Sensing",
     "Sensor",
+    "StepCommand",
     "Surface",
     "SurfaceStep",
     "build_controller",

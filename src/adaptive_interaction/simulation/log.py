@@ -17,7 +17,7 @@ import numpy as np
 
 from .._validation import FloatArray, output_file
 from ..control import Phase
-from ..errors import InvalidArgument
+from ..errors import FileNotFound, InvalidArgument
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,6 +106,8 @@ class Log:
             return load_stream(path)
         if not path.exists() and _npz_path(path).exists():
             path = _npz_path(path)
+        if not path.exists():
+            raise FileNotFound("path", "a log written by Log.save", f"{path}: no such file")
         if path.is_file() and _magic(path) != b"PK":  # not a zip (NumPy would speak of pickles)
             raise InvalidArgument(
                 "path", "a log written by Log.save", f"{path}: not an .npz archive"

@@ -228,7 +228,8 @@ class ModelBoundMonitor:
                 ""
                 if scenario.identification.free_motion is not None  # identified already: not advice
                 else ", or the arm and its drives identified in a free motion first (run "
-                "--identify; scenarios.identification_first, the <arm>-adaptive scenarios)"
+                f"{scenario.name}-adaptive where it is registered, run --robot PATH --identify "
+                "for an arm of your own; scenarios.identification_first)"
             )
             warnings.warn(
                 InfeasibleForce(
