@@ -368,8 +368,9 @@ def log_cholesky_floor(
     pull_d, pull_alpha = pull_bodies[:, 1:], pull_bodies[:, 0]
     gradient_left = gradient_bodies[:, :, None]
     held = chart._held
-    log_runs, clip_runs, free_runs = chart._log_runs, chart._clip_runs, chart._free_runs
-    identity_runs = chart._identity_runs
+    entries = chart._entries
+    log_runs, clip_runs, free_runs = entries.log_runs, entries.clip_runs, entries.free_runs
+    identity_runs = entries.identity_runs
 
     def side(estimate: np.ndarray, coordinates: np.ndarray) -> tuple:
         """One buffer of ``π̂_a`` and one of ``θ``, with the views the step reads: ``π``'s

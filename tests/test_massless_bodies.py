@@ -61,7 +61,8 @@ def test_the_map_holds_the_massless_body_at_zero_for_every_theta(regressor):
         )
         # The fused step evaluates the same products in another order: a few ulps apart,
         # and the held block exactly zero in both.
-        together, pulled = chart.parameters_and_pullback(moved, gradient)
+        together, pulled = np.empty(chart.n_params), np.empty(chart.n_params)
+        chart.write_step(moved, gradient, together, pulled)
         np.testing.assert_allclose(together, parameters, rtol=1e-14, atol=1e-16)
         np.testing.assert_allclose(pulled, pullback, rtol=1e-14, atol=1e-16)
         np.testing.assert_array_equal(together[held], 0.0)

@@ -244,24 +244,21 @@ def test_pullback_and_combined_step_match_the_jacobian(panda_map):
         # Different summation orders of the same ~30-term sums: 1e-12 relative to |J||g|.
         atol = 1e-12 * float(np.max(np.abs(J))) * float(np.max(np.abs(gradient))) * 10
         np.testing.assert_allclose(panda_map.pullback(theta, gradient), expected, rtol=0, atol=atol)
-        pi, pulled = panda_map.parameters_and_pullback(theta, gradient)
+        pi, pulled = np.empty(panda_map.n_params), np.empty(panda_map.n_params)
+        panda_map.write_step(theta, gradient, pi, pulled)
         # The combined step sums the same products in another (BLAS) order: a few ulps.
         np.testing.assert_allclose(
             pi, panda_map.to_parameters(theta), rtol=0, atol=16 * EPS * np.max(np.abs(pi))
         )
         np.testing.assert_allclose(pulled, expected, rtol=0, atol=atol)
-        out_pi, out_g = np.empty(panda_map.n_params), np.empty(panda_map.n_params)
-        panda_map.write_step(theta, gradient, out_pi, out_g)
-        np.testing.assert_array_equal(out_pi, pi)
-        np.testing.assert_array_equal(out_g, pulled)
         blocks, diagonal = panda_map.jacobian_blocks(theta)
         np.testing.assert_array_equal(blocks[2], J[20:30, 20:30])
         np.testing.assert_array_equal(diagonal, np.diag(J)[70:])
         # The control step's pullback, given π(θ) (and the exponentials of that evaluation).
         for loaded in (False, True):
             given = np.empty(panda_map.n_params)
-            panda_map.write_parameters(theta, out_pi)
-            panda_map.write_pullback(theta, gradient, given, out_pi, loaded)
+            panda_map.write_parameters(theta, pi)
+            panda_map.write_pullback(theta, gradient, given, pi, loaded)
             np.testing.assert_allclose(given, expected, rtol=0, atol=atol)
 
 

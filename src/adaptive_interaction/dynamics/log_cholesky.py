@@ -26,8 +26,6 @@ Any other non-inertial entry is left unconstrained (``π_i = θ_i``).
 
 from __future__ import annotations
 
-from typing import Literal
-
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
@@ -36,6 +34,7 @@ from .._not_copyable import ViewsNotCopied
 from .._validation import FloatArray, _describe, output_buffer, vector
 from ..errors import InvalidArgument, NonFiniteValue
 from .log_cholesky_bodies import BodyBatch, cholesky_coordinates
+from .nonnegative_entries import NonnegativeEntries, NonnegativeMap
 from .physical import (
     NonPhysicalParameters,
     _body_names,
@@ -48,37 +47,6 @@ from .physical import (
 from .regressor import Regressor
 
 __all__ = ["LogCholeskyMap", "NonnegativeMap"]
-
-#: How a friction or rotor-inertia entry maps to its coordinate: ``"log"`` (positive),
-#: or ``"clip"`` (``max(θ, 0)``, which holds a 0 the URDF gives).
-NonnegativeMap = Literal["log", "clip"]
-
-
-def _runs(constrained: np.ndarray, start: int) -> list[tuple[slice, bool]]:
-    """Runs of consecutive entries of ``constrained[start:]`` with the same value, as
-    ``(slice, value)`` in order (none when ``start == constrained.size``)."""
-    runs: list[tuple[slice, bool]] = []
-    stop = constrained.size
-    for i in range(start + 1, stop + 1):
-        if i == stop or constrained[i] != constrained[start]:
-            runs.append((slice(start, i), bool(constrained[start])))
-            start = i
-    return runs
-
-
-def _pullback_nonnegative(
-    runs: tuple[list[slice], list[slice]],
-    gradient: FloatArray,
-    parameters: FloatArray,
-    out: FloatArray,
-) -> None:
-    """The pullback of the non-inertial entries: ``g π`` on the ``log`` runs (``∂π/∂θ = π``),
-    ``g`` on the others (``"clip"`` and unconstrained: ``∂π/∂θ = 1``)."""
-    log_runs, identity_runs = runs
-    for run in log_runs:
-        np.multiply(gradient[run], parameters[run], out=out[run])
-    for run in identity_runs:
-        out[run] = gradient[run]
 
 
 def _check_in_domain(chart: LogCholeskyMap, pi: FloatArray) -> None:
@@ -137,8 +105,8 @@ class LogCholeskyMap(ViewsNotCopied):
     the model leaves massless (:func:`~.physical.massless_bodies`) has no coordinates: the
     map holds its ``π_b`` at zero for every ``θ`` (``θ_b`` ignored, a zero Jacobian block).
 
-    The per-step methods (:meth:`to_parameters`, :meth:`pullback`,
-    :meth:`parameters_and_pullback` and their unchecked ``write_*`` variants) evaluate all
+    The per-step methods (:meth:`to_parameters`, :meth:`pullback` and their unchecked
+    ``write_*`` variants) evaluate all
     bodies at once with a few NumPy calls on preallocated buffers (no per-body Python
     loop); given ``out`` arrays, the unchecked variants allocate only array views. A control
     step that needs both ``π(θ)`` and ``(∂π/∂θ)ᵀ Yᵀσ`` should call :meth:`write_step`, which
@@ -169,17 +137,11 @@ class LogCholeskyMap(ViewsNotCopied):
         self.n_bodies: int = self._n_inertial // 10
         self.body_names = _body_names(regressor)
         self.nonnegative_indices = nonnegative_indices(regressor)
-        # Runs of consecutive non-inertial entries with the same kind (usually one run).
-        constrained = np.zeros(self.n_params, dtype=bool)
-        constrained[self.nonnegative_indices] = True
-        self._runs = _runs(constrained, self._n_inertial)
+        self._entries = NonnegativeEntries(
+            self.n_params, self._n_inertial, self.nonnegative_indices, nonnegative
+        )
         self._bodies = BodyBatch(self.n_bodies)
         self._parameters = np.empty(self.n_params)
-        self._log_runs = [run for run, c in self._runs if c and nonnegative == "log"]
-        self._clip_runs = [run for run, c in self._runs if c and nonnegative == "clip"]
-        self._free_runs = [run for run, c in self._runs if not c]
-        self._identity_runs = self._clip_runs + self._free_runs
-        self._runs_by_kind = (self._log_runs, self._identity_runs)
         self.massless = massless_bodies(regressor)
         held = [10 * b + k for b in self.massless for k in range(10)]
         self._held = np.array(held, dtype=np.intp) if held else None
@@ -218,11 +180,7 @@ class LogCholeskyMap(ViewsNotCopied):
         bodies = with_unit_bodies(pi[:n], self.massless).reshape(-1, 10)
         cholesky_coordinates(bodies, out[:n].reshape(-1, 10))
         _hold(self._held, out)  # (any finite value: the map ignores them)
-        for run, constrained in self._runs:
-            if constrained and self.nonnegative == "log":
-                np.log(pi[run], out=out[run])
-            else:
-                out[run] = pi[run]
+        self._entries.coordinates(pi, out)
         return out
 
     # ------------------------------------------------------------------ θ → π
@@ -250,14 +208,6 @@ class LogCholeskyMap(ViewsNotCopied):
         _check_finite(out, theta)
         return out
 
-    def _write_nonnegative(self, theta: FloatArray, out: FloatArray) -> None:
-        for run in self._log_runs:
-            np.exp(theta[run], out=out[run])
-        for run in self._clip_runs:
-            np.maximum(theta[run], 0.0, out=out[run])
-        for run in self._free_runs:
-            out[run] = theta[run]
-
     def write_parameters(self, theta: FloatArray, out: FloatArray) -> None:
         """:meth:`to_parameters` without input checks.
 
@@ -265,7 +215,7 @@ class LogCholeskyMap(ViewsNotCopied):
         """
         self._bodies.parameters(theta, out)
         _hold(self._held, out)
-        self._write_nonnegative(theta, out)
+        self._entries.parameters(theta, out)
 
     # ------------------------------------------------------------------ Jacobian
     def jacobian_blocks(
@@ -291,12 +241,7 @@ class LogCholeskyMap(ViewsNotCopied):
         for b in range(self.n_bodies):
             blocks[b] = pin.LogCholeskyParameters(theta[10 * b : 10 * b + 10]).calculateJacobian()
         blocks[list(self.massless)] = 0.0
-        n = self._n_inertial
-        diagonal = np.ones(self.n_params - n)
-        for run, constrained in self._runs:
-            if constrained and self.nonnegative == "log":
-                diagonal[run.start - n : run.stop - n] = np.exp(theta[run])
-        return blocks, diagonal
+        return blocks, self._entries.jacobian_diagonal(theta)
 
     def jacobian(self, coordinates: ArrayLike, out: FloatArray | None = None) -> FloatArray:
         """``∂π/∂θ``, shape (n_params, n_params), block diagonal (see :meth:`jacobian_blocks`).
@@ -338,35 +283,6 @@ class LogCholeskyMap(ViewsNotCopied):
         self.write_pullback(theta, g, out)
         return out
 
-    def parameters_and_pullback(
-        self,
-        coordinates: ArrayLike,
-        gradient: ArrayLike,
-        parameters_out: FloatArray | None = None,
-        pullback_out: FloatArray | None = None,
-    ) -> tuple[FloatArray, FloatArray]:
-        """``π(θ)`` and ``(∂π/∂θ)ᵀ g`` in one pass (:meth:`to_parameters` + :meth:`pullback`).
-
-        Args:
-            coordinates: ``θ``, shape (n_params,).
-            gradient: ``g = ∂f/∂π``, shape (n_params,).
-            parameters_out: Optional C-contiguous float64 (n_params,) array for ``π``.
-            pullback_out: Optional C-contiguous float64 (n_params,) array for ``∂f/∂θ``.
-
-        Returns:
-            ``(π, ∂f/∂θ)``, both of shape (n_params,).
-
-        Raises:
-            NonFiniteValue: ``θ`` or ``g`` is not finite, or ``π`` overflows.
-        """
-        theta = self._coordinates("coordinates", coordinates)
-        g = self._coordinates("gradient", gradient)
-        parameters_out = self._out(parameters_out, (self.n_params,))
-        pullback_out = self._out(pullback_out, (self.n_params,))
-        self.write_step(theta, g, parameters_out, pullback_out)
-        _check_finite(parameters_out, theta)
-        return parameters_out, pullback_out
-
     def write_pullback(
         self,
         theta: FloatArray,
@@ -384,7 +300,7 @@ class LogCholeskyMap(ViewsNotCopied):
             return
         self._bodies.pullback(theta, parameters, gradient, out, loaded)
         _hold(self._held, out)
-        _pullback_nonnegative(self._runs_by_kind, gradient, parameters, out)
+        self._entries.pullback(gradient, parameters, out)
 
     def write_step(
         self,
@@ -405,8 +321,8 @@ class LogCholeskyMap(ViewsNotCopied):
         """
         self._bodies.step(theta, gradient, parameters_out, pullback_out)
         _hold(self._held, parameters_out, pullback_out)
-        self._write_nonnegative(theta, parameters_out)
-        _pullback_nonnegative(self._runs_by_kind, gradient, parameters_out, pullback_out)
+        self._entries.parameters(theta, parameters_out)
+        self._entries.pullback(gradient, parameters_out, pullback_out)
 
     # ------------------------------------------------------------------ projection
     def project(self, coordinates: FloatArray) -> FloatArray:
@@ -420,6 +336,5 @@ class LogCholeskyMap(ViewsNotCopied):
             coordinates: ``θ``, a float64 array of shape (n_params,), modified in place.
         """
         _check_float64("coordinates", coordinates, (self.n_params,))
-        for run in self._clip_runs:
-            np.maximum(coordinates[run], 0.0, out=coordinates[run])
+        self._entries.project(coordinates)
         return coordinates
