@@ -43,7 +43,7 @@ class NonnegativeEntries:
     """
 
     def __init__(
-        self, n_params: int, n_inertial: int, indices: list[int], nonnegative: NonnegativeMap
+        self, n_params: int, n_inertial: int, indices: np.ndarray, nonnegative: NonnegativeMap
     ) -> None:
         self.n_params, self.n_inertial = n_params, n_inertial
         constrained = np.zeros(n_params, dtype=bool)
