@@ -220,7 +220,7 @@ def free_floor(
     zero = np.zeros(nv)
     current = ctrl._estimate.current.copy()
     proposed, gradient = np.zeros_like(current), np.zeros_like(current)
-    scale = ctrl._gain._scale_free
+    scale = ctrl._period.gain._scale_free
     assert scale is not None, "the floor is written for a diagonal K_π (Gains' default)"
     tau = np.zeros(nv)
     model, data, tip = ctrl.model, ctrl.model.createData(), ctrl.robot.tip_frame_id
@@ -345,7 +345,7 @@ def log_cholesky_floor(
     proposed[-1] = 1.0
     theta, theta_next = law.theta.copy(), np.zeros(p)
     gradient, pullback, step, magnitudes = np.zeros(n_a), np.zeros(p), np.zeros(p), np.zeros(p)
-    scale = ctrl._gain._scale_free
+    scale = ctrl._period.gain._scale_free
     assert scale is not None, "the floor is written for a diagonal K_π (Gains' default)"
     gain_rest, gradient_rest = scale[p:], gradient[p:]
     gradient_bodies = gradient[:n].reshape(-1, 10)

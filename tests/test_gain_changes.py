@@ -36,7 +36,7 @@ def test_a_blend_toward_a_too_steep_slope_is_refused_at_once(paper_robot, blend_
     for _ in range(3):
         with pytest.raises(ai.InvalidArgument, match="Λ = 200"):
             ctrl.step(zero, zero, zero, zero, zero, dt)
-    np.testing.assert_array_equal(ctrl._schedule.lam, ai.Gains.paper().lam)
+    np.testing.assert_array_equal(ctrl._period.schedule.lam, ai.Gains.paper().lam)
     ctrl.set_gains(ai.Gains.paper(), blend_time=blend_time)  # back down: accepted
     ctrl.step(zero, zero, zero, zero, zero, dt)
 
@@ -54,7 +54,7 @@ def test_the_period_check_follows_a_blend_down(paper_robot):
     for _ in range(50):
         ctrl.step(zero, zero, zero, zero, zero, 1e-3)
     ctrl.step(zero, zero, zero, zero, zero, 0.006)
-    np.testing.assert_allclose(ctrl._schedule.lam, 49.6, rtol=1e-12)
+    np.testing.assert_allclose(ctrl._period.schedule.lam, 49.6, rtol=1e-12)
 
 
 def test_a_refused_step_does_not_advance_a_blend(paper_robot):
@@ -66,7 +66,9 @@ def test_a_refused_step_does_not_advance_a_blend(paper_robot):
         with pytest.raises(ai.NonFiniteValue, match="dq"):
             ctrl.step(zero, np.array([np.nan, 0.0]), zero, zero, zero, 1e-3)
     ctrl.step(zero, zero, zero, zero, zero, 1e-3)
-    np.testing.assert_allclose(ctrl._schedule.k_d, 13.0, rtol=1e-12)  # 10 + 30 · (1 ms / 10 ms)
+    np.testing.assert_allclose(
+        ctrl._period.schedule.k_d, 13.0, rtol=1e-12
+    )  # 10 + 30 · (1 ms / 10 ms)
 
 
 def test_an_overflowing_torque_is_named_so(paper_robot):

@@ -16,13 +16,12 @@ from .errors import NotCopyable
 class ViewsNotCopied:
     """Refuse ``copy.copy``, ``copy.deepcopy`` and ``pickle`` with :class:`NotCopyable`."""
 
-    _how_to_copy = "build another with the same arguments"
-
     def _refuse(self) -> NoReturn:
         name = type(self).__name__
         raise NotCopyable(
             f"{name}: its buffers are views of one another, which a copy would make separate "
-            f"arrays and so run a wrong law; {self._how_to_copy}"
+            "arrays and so run a wrong law; build another with the same arguments (and set "
+            "its estimates: theta_hat, h_hat)"
         )
 
     def __copy__(self) -> NoReturn:

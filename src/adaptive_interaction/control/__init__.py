@@ -4,6 +4,7 @@ Parts:
     phase: :class:`Phase`, which estimation law runs.
     gains: :class:`Gains` (Table 3), :func:`adaptation_gain`.
     gain_schedule: the gains as they change (a blend), each period checked against them.
+    step_period: the period and gains a step runs with, and the maps rebuilt from them.
     mixing: the one product that builds every error vector of a step.
     step_buffers: everything a step reads and writes (``σ``, ``Y_aᵀ``, ``π̂_a``, ``τ``).
     laws: the parameter laws of (8), Euclidean and log-Cholesky.

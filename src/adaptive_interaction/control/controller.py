@@ -50,22 +50,21 @@ from numpy.typing import ArrayLike
 from .._not_copyable import ViewsNotCopied
 from .._validation import FloatArray, SetOnce, check_type, positive_scalar, vector
 from ..dynamics.regressor import Regressor
-from ..dynamics.wrench import WrenchSelection, smallest_singular_value
+from ..dynamics.wrench import WrenchJacobian, WrenchSelection
 from ..errors import InvalidArgument, NonFiniteTorque
 from .frozen_dynamics import FrozenParameterDynamics
-from .gain_schedule import GainSchedule
 from .gains import MAX_SLOPE_STEP, Gains
-from .laws import EuclideanLaw, LogCholeskyLaw
+from .laws import LogCholeskyLaw
 from .mixing import INPUTS, check_finite
 from .phase import Phase
 from .phase_laws import PhaseLaw, phase_laws
 from .safeguards import Safeguards, limits_of
 from .step_buffers import StepBuffers
+from .step_period import StepPeriod
 
 PARAMETRIZATIONS = ("euclidean", "log-cholesky")
 __all__ = ["MAX_SLOPE_STEP", "PARAMETRIZATIONS", "AdaptiveInteractionController"]
 _FLOAT64 = np.dtype(np.float64)
-_WORLD_ALIGNED = pin.LOCAL_WORLD_ALIGNED  # the tip Jacobian's frame (J of eqs. 3 and 15)
 
 
 class AdaptiveInteractionController(ViewsNotCopied):
@@ -94,7 +93,6 @@ class AdaptiveInteractionController(ViewsNotCopied):
     """
 
     wrench, safeguards, parametrization, regressor, robot, nv = (SetOnce() for _ in range(6))
-    _how_to_copy = "build another controller with the same arguments and set theta_hat, h_hat"
 
     def __init__(
         self,
@@ -111,7 +109,7 @@ class AdaptiveInteractionController(ViewsNotCopied):
         _check_arguments(regressor, gains, safeguards, parametrization)
         self.regressor, self.robot = regressor, regressor.robot
         model = regressor.model
-        self.model, self.data = model, model.createData()
+        self.model = model
         nv, p = model.nv, regressor.n_params
         self.nv, self.n_params = nv, p
         self._selection = WrenchSelection(self.robot.wrench if wrench is None else wrench)
@@ -119,12 +117,10 @@ class AdaptiveInteractionController(ViewsNotCopied):
         if gains is None:  # scaled to the robot for the estimated components
             gains = Gains.for_robot(self.robot, wrench=self._selection.names)
         self.wrench, self.wrench_indices = self._selection.names, self._selection.indices
-        self._index_list, self._tip = self._selection.index_list, self.robot.tip_frame_id
+        self._jacobian = WrenchJacobian(model, self.robot.tip_frame_id, self._selection)
         r = len(self.wrench_indices)
         self._input_shapes = ((model.nq,), (nv,), (model.nq,), (nv,), (nv,))
 
-        self._schedule = GainSchedule(gains, self.robot)
-        self._gain = EuclideanLaw(gains, p, r)
         self._initial_parameters = _initial_parameters(regressor, initial_parameters)
         initial_wrench = np.zeros(6) if initial_wrench is None else initial_wrench
         self._initial_wrench = self._selection.part("initial_wrench", initial_wrench, False)
@@ -134,16 +130,16 @@ class AdaptiveInteractionController(ViewsNotCopied):
         names = regressor.parameter_names
         self._limits = limits_of(self.safeguards, names, self.wrench, nv, initial)
         self.parametrization = parametrization
-        inverse_gain = self._gain.inverse_parameter_gain
+        self._buffers = StepBuffers(model, p, r)
+        self._estimate, self._mixing = self._buffers.estimate, self._buffers.mixing
+        self._frozen = FrozenParameterDynamics(regressor)
+        self._period = StepPeriod(gains, self.robot, self._estimate, self._mixing, self._frozen)
+        inverse_gain = self._period.gain.inverse_parameter_gain
         self._consistent = (
             LogCholeskyLaw(regressor, self._initial_parameters, inverse_gain, relinearization)
             if parametrization == "log-cholesky"
             else None
         )
-        self._buffers = StepBuffers(model, p, r)
-        self._estimate, self._mixing = self._buffers.estimate, self._buffers.mixing
-        self._frozen = FrozenParameterDynamics(regressor)
-        self._last_dt, self._committed_dt, self._period_checked = 1.0, 1.0, False
         self._last_used_regressor = False
         self._last_JS = np.zeros((r, nv))
         self._build_laws()
@@ -151,16 +147,14 @@ class AdaptiveInteractionController(ViewsNotCopied):
 
     def _build_laws(self) -> None:
         """The law of every phase, for the gains in force."""
-        self._laws: dict[Phase, PhaseLaw] = phase_laws(
-            self._buffers, self.regressor, self._frozen, self._gain, self._consistent, self._limits
-        )
+        parts = self._frozen, self._period.gain, self._consistent, self._limits
+        self._laws: dict[Phase, PhaseLaw] = phase_laws(self._buffers, self.regressor, *parts)
 
     @property
     def saturated(self) -> bool:
         """Whether the last step hit the torque limit of the safeguards."""
         return self._limits.saturated
 
-    # ------------------------------------------------------------------ step
     def step(
         self,
         q: FloatArray,
@@ -200,15 +194,14 @@ class AdaptiveInteractionController(ViewsNotCopied):
             valid = False
         if not valid:
             q, dq, q_d, dq_d, ddq_d = _converted(self.model, q, dq, q_d, dq_d, ddq_d)
-        law = self._phase_law
-        self._prepare(dt, law.uses_regressor, (q, dq, q_d, dq_d, ddq_d))
+        law, period = self._phase_law, self._period
+        period.prepare(dt, law.uses_regressor, (q, dq, q_d, dq_d, ddq_d))
         buffers = self._buffers
         tau = buffers.tau
         try:  # (apply names a NaN or inf input before any NumPy warning)
             buffers.mixing.apply(q, dq, q_d, dq_d, ddq_d)
-            J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, _WORLD_ALIGNED)
-            JS = self._selection.select(J, buffers.JS)  # S J
-            law.run(q, dq, JS, self._last_dt)  # the phase's law: (8), identify, (15), fixed
+            JS = self._jacobian.write(q, buffers.JS)  # S J
+            law.run(q, dq, JS, period.dt)  # the phase's law: (8), identify, (15), fixed
             finite = math.isfinite(float(tau.dot(tau)))
         except RuntimeWarning:  # an overflow, with NumPy's warnings raised as errors (-W error)
             tau[:] = math.nan  # not computed
@@ -216,39 +209,9 @@ class AdaptiveInteractionController(ViewsNotCopied):
         if not finite:
             _raise_non_finite(tau, buffers.estimate.current, q, dq, q_d, dq_d, ddq_d)
         law.commit()  # only after a finite torque: a failed step changes no estimate
-        self._last_used_regressor, self._committed_dt = law.uses_regressor, self._last_dt
+        self._last_used_regressor, period.committed_dt = law.uses_regressor, period.dt
         self._last_JS = buffers.keep_wrench_jacobian(JS)
         return buffers.return_torque()
-
-    def _prepare(self, dt: float, uses_regressor: bool, inputs: tuple[FloatArray, ...]) -> None:
-        """Gains blend, period and RNEA models before a step (the blend only on finite inputs)."""
-        if self._schedule.blend is not None:
-            check_finite(inputs)
-            self._schedule.advance(dt)  # (Λ dt checked first, up to the blend's end)
-            self._rebuild_mixing()
-        stale = self._frozen.stale and not uses_regressor
-        if type(dt) is not float or dt != self._last_dt or stale or not self._period_checked:
-            dt = self._last_dt = self._schedule.checked_period(dt, inputs[0])
-            self._period_checked = self._schedule.damping_known  # (else again, at a valid q)
-            if stale:
-                self._refresh_inverse_dynamics()  # π̂ changed: new RNEA models and F̂
-            else:
-                self._mixing.set_period(dt, self._gain.wrench_scale(dt))
-
-    # ------------------------------------------------------------------ gains and models
-    def _rebuild_mixing(self) -> None:
-        self._mixing.rebuild(
-            self._schedule.k_d,
-            self._schedule.lam,
-            self._frozen.viscous_friction,
-            self._last_dt,
-            self._gain.wrench_scale(self._last_dt),
-        )
-
-    def _refresh_inverse_dynamics(self) -> None:
-        """Write ``π̂`` into the two RNEA models (and ``F̂`` into the mixing map)."""
-        self._frozen.load(self._estimate.parameters)
-        self._rebuild_mixing()
 
     def set_gains(self, gains: Gains, blend_time: float = 0.0) -> None:
         """Change the gains during a run, keeping the estimates.
@@ -258,33 +221,30 @@ class AdaptiveInteractionController(ViewsNotCopied):
         once): a bumpless transfer, one rebuild of the mixing map per step while blending.
         """
         check_type("gains", gains, Gains)
-        gain = EuclideanLaw(gains, self.n_params, len(self.wrench_indices))
-        self._schedule.set(gains, blend_time)
-        self._gain, self._period_checked = gain, False  # Λ dt is checked again (new Λ)
+        gain = self._period.set_gains(gains, blend_time)  # (Λ dt is checked again)
         if self._consistent is not None:
             self._consistent.set_gain(gain.inverse_parameter_gain)
         self._build_laws()
         self._phase_law = self._laws[self._phase]
-        self._rebuild_mixing()
 
     @property
     def gains(self) -> Gains:
         """The gains in force."""
-        return self._schedule.gains
+        return self._period.schedule.gains
 
     def reset(self) -> None:
         """Return to the initial estimates, gains and phase."""
-        if self._schedule.changed:
-            self.set_gains(self._schedule.initial)
+        schedule = self._period.schedule
+        if schedule.changed:
+            self.set_gains(schedule.initial)
         self._limits.saturated = False
         self._estimate.reset(self._initial_parameters, self._initial_wrench)
         if self._consistent is not None:
             self._consistent.reset()
         self.phase, self._last_used_regressor = self._initial_phase, False
         self._mixing.sigma[:] = 0.0  # (no last step)
-        self._refresh_inverse_dynamics()
+        self._period.refresh_inverse_dynamics()
 
-    # ------------------------------------------------------------------ state
     @property
     def phase(self) -> Phase:
         """Current phase; set it with a :class:`~.phase.Phase` or its string value."""
@@ -327,7 +287,7 @@ class AdaptiveInteractionController(ViewsNotCopied):
     @property
     def h_hat_rate(self) -> FloatArray:
         """``ĥ̇`` during the last step, shape (6,) [N/s] (zero when ``ĥ`` did not adapt)."""
-        return self._selection.expand(self._estimate.wrench_increment / self._committed_dt)
+        return self._selection.expand(self._estimate.wrench_increment / self._period.committed_dt)
 
     @property
     def sigma(self) -> FloatArray:
@@ -341,25 +301,21 @@ class AdaptiveInteractionController(ViewsNotCopied):
 
     @property
     def last_wrench_jacobian(self) -> FloatArray:
-        """``S J`` (r, nv) at the measured ``q`` of the last step that succeeded (zeros
-        before the first), the same as :meth:`wrench_jacobian` there without a second
-        call; a view that a later step overwrites (copy it to keep it)."""
+        """``S J`` (r, nv) at the ``q`` of the last step that succeeded (zeros before the
+        first): :meth:`wrench_jacobian` there, a view that a later step overwrites."""
         return self._last_JS
 
     def wrench_jacobian(self, q: ArrayLike) -> FloatArray:
         """``S J(q)``: the estimated components' rows of the world-aligned tip Jacobian (r, nv)."""
-        q = vector("q", q, self.model.nq)
-        J = pin.computeFrameJacobian(self.model, self.data, q, self._tip, _WORLD_ALIGNED)
-        return J[self._index_list]
+        return self._jacobian(q)
 
     def observability(self, q: ArrayLike) -> float:
         """Smallest singular value of ``S J(q)`` (pointwise rank behind (18); 0: unobservable)."""
-        return smallest_singular_value(self.wrench_jacobian(q))
+        return self._jacobian.observability(q)
 
     def check_observability(self, q: ArrayLike, tolerance: float = 1e-6) -> None:
         """Raise ``NotObservable`` naming the components if ``S J(q)`` loses rank (eq. 18)."""
-        tolerance = positive_scalar("tolerance", tolerance)
-        self._selection.check_observable(self.wrench_jacobian(q), tolerance)
+        self._jacobian.check_observability(q, positive_scalar("tolerance", tolerance))
 
 
 def _converted(model: pin.Model, *arrays: ArrayLike) -> tuple[FloatArray, ...]:

@@ -9,6 +9,7 @@ Jacobian.
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, vector
@@ -122,6 +123,39 @@ class WrenchSelection:
                 f"{tolerance:g}, mostly along {unseen}); drop {unseen} from the estimated "
                 "components, or start the task away from this pose"
             )
+
+
+class WrenchJacobian:
+    """``S J(q)``: the selected rows of the tip frame's world-aligned Jacobian (r, nv).
+
+    Args:
+        model: The robot's model.
+        tip: The tip frame's index.
+        selection: ``S``.
+    """
+
+    def __init__(self, model: pin.Model, tip: int, selection: WrenchSelection) -> None:
+        self.model, self.data, self.tip, self.selection = model, model.createData(), tip, selection
+
+    def write(self, q: FloatArray, out: FloatArray) -> FloatArray:
+        """``S J(q)`` at a checked ``q`` (nq,): a view of Pinocchio's returned array when the
+        rows are contiguous, else gathered into ``out`` (r, nv) (the control step's path)."""
+        J = pin.computeFrameJacobian(self.model, self.data, q, self.tip, pin.LOCAL_WORLD_ALIGNED)
+        return self.selection.select(J, out)
+
+    def __call__(self, q: ArrayLike) -> FloatArray:
+        """``S J(q)`` (r, nv), a new array, at ``q`` (nq,) (checked)."""
+        return self.write(
+            vector("q", q, self.model.nq), np.empty((self.selection.size, self.model.nv))
+        ).copy()
+
+    def observability(self, q: ArrayLike) -> float:
+        """Smallest singular value of ``S J(q)`` (pointwise rank behind (18); 0: unobservable)."""
+        return smallest_singular_value(self(q))
+
+    def check_observability(self, q: ArrayLike, tolerance: float) -> None:
+        """Raise ``NotObservable`` naming the components if ``S J(q)`` loses rank (eq. 18)."""
+        self.selection.check_observable(self(q), tolerance)
 
 
 def smallest_singular_value(matrix: FloatArray) -> float:
