@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import adaptive_interaction as ai
-from adaptive_interaction.analysis import viz
+from adaptive_interaction.analysis import scene_legend, viz
 from adaptive_interaction.cli import main
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -107,9 +107,9 @@ def test_replay_renders_robot_and_forces_in_a_real_browser(paper_log, tmp_path):
     html = page.read_text()
     legend = html.split('id="replay-legend"', 1)[1].split("</body>", 1)[0]
     for colour, meaning in (
-        (viz.TRUE_FORCE_COLOR, "true contact force"),
-        (viz.ESTIMATED_FORCE_COLOR, "estimated force"),
-        (viz.PHASE_COLORS["contact"], "tip: contact phase"),
+        (scene_legend.TRUE_FORCE_COLOR, "true contact force"),
+        (scene_legend.ESTIMATED_FORCE_COLOR, "estimated force"),
+        (scene_legend.PHASE_COLORS["contact"], "tip: contact phase"),
     ):
         assert f"#{colour:06x}" in legend and meaning in legend
     assert "<script" in html and "http://" not in html.split("<script", 1)[1][:200]

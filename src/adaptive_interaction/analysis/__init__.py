@@ -9,5 +9,7 @@ Parts:
     variant: one campaign run: a randomised variant of a scenario, run and scored.
     sweep: robustness campaigns over any ``concurrent.futures`` executor (Dask too).
     viz: meshcat, live and as an offline replay (imported on demand: it needs meshcat).
+    scene_view: :class:`SceneView`, the scene those draw into.
+    drawable: what the replay draws of a robot (its visuals, or a stick figure).
     scene_geometry: where the replay draws the arrows, the surface and the camera.
 """
