@@ -1,7 +1,7 @@
 """The shape of the package: size limits and one-way imports.
 
-Limits, from the project's design: a module at most 500 lines, a class at most 300, a
-function at most 80 lines of code after its docstring; no import cycle between modules.
+Limits, from the project's design: a module at most 400 lines, a class at most 250, a
+function at most 60 lines of code after its docstring; no import cycle between modules.
 A module that outgrows them has taken on a second concept: split it, do not raise the limit.
 """
 
@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "adaptive_interaction"
-LIMITS = {"module": 500, "class": 300, "function": 80}
+LIMITS = {"module": 400, "class": 250, "function": 60}
 pytestmark = pytest.mark.skipif(not PACKAGE.is_dir(), reason="needs the source checkout")
 
 

@@ -15,9 +15,14 @@ import numpy as np
 
 from .._validation import FloatArray, positive_scalar, vector
 from ..errors import InvalidArgument, SafetyStop
+from ..reference import Tracker
+from ..simulation import Scenario
+from ..simulation.schedule import PhaseSchedule
 
 #: A Franka's joint torque-rate limit [N m/s] (libfranka ``kMaxTorqueRate``).
 FRANKA_TORQUE_RATE = 1000.0
+#: The default guards: the margin around the task [m], the joint speed [rad/s].
+GUARD_MARGIN, GUARD_JOINT_SPEED = 0.15, 1.0
 
 
 class CommandLimits:
@@ -95,3 +100,20 @@ class Guards:
         margin = positive_scalar("margin", margin)
         box = (points.min(axis=0) - margin, points.max(axis=0) + margin)
         return cls(positive_scalar("max_joint_velocity", max_joint_velocity), box)
+
+
+def default_guards(schedule: PhaseSchedule, scenario: Scenario, tracker: Tracker) -> Guards:
+    """The box 0.15 m around every point the tip is to pass (the path; the free motion and
+    the approach after it), and a joint speed of 1 rad/s or 1.25 times the free stage's
+    fastest, whichever is more."""
+    times = np.linspace(0.0, scenario.duration, 200)
+    points = [scenario.task.path.sample(t)[0] for t in times]
+    speed = GUARD_JOINT_SPEED
+    stage = schedule.free
+    if stage is not None:
+        approach = 2.0 * stage.approach.move_duration
+        samples = [stage.free.sample(t) for t in np.linspace(0.0, stage.free.duration, 400)]
+        samples += [stage.approach.sample(t) for t in np.linspace(0.0, approach, 200)]
+        points += [tracker.tip_position(q) for q, _, _ in samples]
+        speed = max(speed, 1.25 * max(float(np.abs(dq).max()) for _, dq, _ in samples))
+    return Guards.around(np.array(points), GUARD_MARGIN, speed)

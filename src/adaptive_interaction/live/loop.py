@@ -14,9 +14,8 @@ experiment's start, the estimates frozen (``Phase.FIXED``). A two-phase run (ide
 then press) ends the motion as the exciting trajectory ends, so that the robot holds itself
 while the least-squares fit runs (a fit takes longer than a cycle), then resumes.
 
-The garbage collector is frozen and disabled in the loop (:func:`_no_collection`): a
-collection of the young generation costs tens of µs at unpredictable cycles, and the step
-itself allocates nothing that forms a cycle.
+The garbage collector is frozen and disabled in the loop
+(:func:`~.timing.no_collection`).
 """
 
 from __future__ import annotations
@@ -25,8 +24,7 @@ import contextlib
 import gc
 import time
 import warnings
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -43,22 +41,20 @@ from ..errors import (
     SafetyStop,
 )
 from ..estimation.stiction import stiction_bounds
-from ..reference import RestToRestTour, Tracker
+from ..reference import RestToRestTour
 from ..simulation import Scenario
 from ..simulation.build import build_controller, prepare
 from ..simulation.log_stream import LogStream, open_records
 from ..simulation.run import batch_identification, boxed_fit, run_metadata
 from ..simulation.schedule import PhaseSchedule
 from .connection import Connection, RobotState
-from .limits import FRANKA_TORQUE_RATE, CommandLimits, Guards
-from .timing import TimingReport, command_lags
+from .limits import FRANKA_TORQUE_RATE, CommandLimits, Guards, default_guards
+from .timing import TimingReport, command_lags, no_collection
 
 #: Peak joint speed of the move to the experiment's start [rad/s] (the farthest joint's).
 HOMING_SPEED = 0.25
 #: Shortest move to the start [s]; the rest before it and after it [s].
 HOMING_MIN_DURATION, HOMING_REST = 1.0, 0.5
-#: The default guards: the margin around the task [m], the joint speed [rad/s].
-GUARD_MARGIN, GUARD_JOINT_SPEED = 0.15, 1.0
 #: A quintic rest-to-rest move's peak speed over its mean.
 QUINTIC_PEAK = 1.875
 #: A cycle that took longer than this many periods of robot time ends the run: the robot
@@ -79,38 +75,6 @@ class LiveResult:
     log_path: Path
     timing: TimingReport
     cycles: int
-
-
-def default_guards(schedule: PhaseSchedule, scenario: Scenario, tracker: Tracker) -> Guards:
-    """The box 0.15 m around every point the tip is to pass (the path; the free motion and
-    the approach after it), and a joint speed of 1 rad/s or 1.25 times the free stage's
-    fastest, whichever is more."""
-    times = np.linspace(0.0, scenario.duration, 200)
-    points = [scenario.task.path.sample(t)[0] for t in times]
-    speed = GUARD_JOINT_SPEED
-    stage = schedule.free
-    if stage is not None:
-        approach = 2.0 * stage.approach.move_duration
-        samples = [stage.free.sample(t) for t in np.linspace(0.0, stage.free.duration, 400)]
-        samples += [stage.approach.sample(t) for t in np.linspace(0.0, approach, 200)]
-        points += [tracker.tip_position(q) for q, _, _ in samples]
-        speed = max(speed, 1.25 * max(float(np.abs(dq).max()) for _, dq, _ in samples))
-    return Guards.around(np.array(points), GUARD_MARGIN, speed)
-
-
-@contextmanager
-def _no_collection() -> Iterator[None]:
-    """The garbage collector frozen and off for the loop, back on after."""
-    enabled = gc.isenabled()
-    gc.collect()
-    gc.freeze()
-    gc.disable()
-    try:
-        yield
-    finally:
-        gc.unfreeze()
-        if enabled:
-            gc.enable()
 
 
 class LiveLoop:
@@ -173,7 +137,7 @@ class LiveLoop:
         """Home, run the experiment, finish; on any failure stop the robot, keep the log,
         and raise :class:`~adaptive_interaction.errors.LiveRunFailed` from the cause."""
         try:
-            with _no_collection():
+            with no_collection():
                 state = self.connection.start()
                 self.limits.reset(state.commanded)
                 self._home(state)

@@ -2,11 +2,16 @@
 
 The robot's clock, not the wall clock, says whether a cycle was missed: a gap of more than
 one period between two states means the robot ran a cycle without a fresh command (a
-Franka holds the last one, and stops on too many in a row).
+Franka holds the last one, and stops on too many in a row). In the loop the garbage
+collector is off (:func:`no_collection`): a collection of the young generation costs tens
+of µs at unpredictable cycles, and the step allocates nothing that forms a cycle.
 """
 
 from __future__ import annotations
 
+import gc
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -101,3 +106,18 @@ def command_lags(
         found = errors[best, np.arange(stop - begin)] < 1e-6
         lags[begin:stop] = np.where(found, best, np.nan)
     return lags
+
+
+@contextmanager
+def no_collection() -> Iterator[None]:
+    """The garbage collector frozen and off for the loop, back on after."""
+    enabled = gc.isenabled()
+    gc.collect()
+    gc.freeze()
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
+        if enabled:
+            gc.enable()
