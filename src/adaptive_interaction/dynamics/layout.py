@@ -127,6 +127,7 @@ class ParameterLayout:
             if np.ndim(coulomb_velocity) == 0
             else positive_diagonal("coulomb_velocity", coulomb_velocity, model.nv)
         )
+        self._inverse_coulomb_velocity = 1.0 / self.coulomb_velocity  # (once: an array's is new)
         nv = self.nv = model.nv
         names = [f"{body}.{p}" for body in body_names(model) for p in BODY_PARAMETER_NAMES]
         self.njoints = model.njoints
@@ -159,7 +160,7 @@ class ParameterLayout:
         """Smooth sign ``tanh(v / v_c)`` (nv,) of a velocity [rad/s] (the Coulomb columns
         take ``v = q̇_r``, see the module docstring)."""
         out = np.empty(self.nv) if out is None else out
-        np.multiply(velocity, 1.0 / self.coulomb_velocity, out=out)
+        np.multiply(velocity, self._inverse_coulomb_velocity, out=out)
         return np.tanh(out, out=out)
 
     # ------------------------------------------------------------------ π ↔ model
