@@ -80,6 +80,8 @@ def _step_matrix(Q: FloatArray) -> FloatArray:
 
 
 _Q3 = _quadratic_forms()
+#: How many arrays :class:`BodyBatch` keeps the block views of (the control step passes five).
+KEPT_ARRAYS = 8
 #: ``Q`` of :func:`_quadratic_forms` as (100, 10): ``π_b = (u ⊗ u) Q``.
 QUADRATIC_FORMS = np.ascontiguousarray(_Q3.reshape(100, 10))
 #: ``B`` of :func:`_step_matrix`, column-major (a faster BLAS path for ``(n, 200) @ B``).
@@ -116,6 +118,7 @@ class BodyBatch:
 
     def __init__(self, n: int) -> None:
         self._n_inertial = 10 * n
+        self._kept: dict[int, tuple[FloatArray, tuple[FloatArray, ...]]] = {}
         v = np.zeros((n, 16))  # V of the comment above U_POSITIONS
         v[:, 6] = 1.0
         v[:, 10:] = 1.0
@@ -143,12 +146,29 @@ class BodyBatch:
             combined[:, 19:],
         )
 
+    def _blocks(self, array: FloatArray) -> tuple[FloatArray, ...]:
+        """Views of a (p,) array's body blocks ``B = array[:10 n]`` as (n, 10): ``B``,
+        ``B[:, 1:4]``, ``B[:, 4:]``, ``B[:, :1]``, ``B[:, 1:]``, ``B[:, 0]``, ``B[:, :, None]``.
+
+        Made once per array and kept (a slice costs ~0.2 µs; the control step passes the
+        same few buffers every step), for at most :data:`KEPT_ARRAYS` arrays at a time.
+        """
+        kept = self._kept.get(id(array))
+        if kept is not None and kept[0] is array:
+            return kept[1]
+        if len(self._kept) >= KEPT_ARRAYS:
+            self._kept.clear()
+        B = array[: self._n_inertial].reshape(-1, 10)
+        views = (B, B[:, 1:4], B[:, 4:], B[:, :1], B[:, 1:], B[:, 0], B[:, :, None])
+        self._kept[id(array)] = (array, views)
+        return views
+
     def _load(self, theta: FloatArray) -> FloatArray:
         """Fill ``E = e^α V`` from the inertial coordinates; return ``u``, shape (n_bodies, 10)."""
-        T = theta[: self._n_inertial].reshape(-1, 10)
-        np.exp(T[:, 1:4], out=self._v_exp_d)
-        self._v_st[...] = T[:, 4:]
-        np.exp(T[:, :1], out=self._exp_alpha)
+        _, d, st, alpha, *_ = self._blocks(theta)
+        np.exp(d, out=self._v_exp_d)
+        self._v_st[...] = st
+        np.exp(alpha, out=self._exp_alpha)
         np.multiply(self._v, self._exp_alpha, out=self._e)
         return self._u
 
@@ -156,7 +176,7 @@ class BodyBatch:
         """``π_b,k = uᵀ Q_k u`` per body into ``out[:10 n]`` (one outer product, one matmul)."""
         self._load(theta)
         np.multiply(self._u_left, self._u_right[:, 0], out=self._outer_u)
-        np.matmul(self._outer_u_flat, QUADRATIC_FORMS, out=out[: self._n_inertial].reshape(-1, 10))
+        np.matmul(self._outer_u_flat, QUADRATIC_FORMS, out=self._blocks(out)[0])
 
     def step(
         self,
@@ -190,14 +210,13 @@ class BodyBatch:
         last :meth:`parameters`): the products of :meth:`step` without ``u ⊗ u``, since
         ``∂π_b/∂α = 2 π_b``. ``loaded``: the last call was :meth:`parameters` of this same
         ``θ``, whose ``u`` and ``∂u/∂θ`` are still in the buffers (not loaded again)."""
-        n = self._n_inertial
         if not loaded:
             self._load(theta)
-        G = gradient[:n].reshape(-1, 10)
-        np.multiply(G[:, :, None], self._u_top, out=self._outer_g)
+        G, *_, G_column = self._blocks(gradient)
+        np.multiply(G_column, self._u_top, out=self._outer_g)
         np.matmul(self._outer_g_flat, PULLBACK_MATRIX, out=self._combined_du)
-        result = pullback_out[:n].reshape(-1, 10)
-        np.multiply(self._combined_du, self._du, out=result[:, 1:])
-        np.multiply(G, parameters[:n].reshape(-1, 10), out=self._product)
-        np.add.reduce(self._product, axis=1, out=result[:, 0])
-        result[:, 0] *= 2.0
+        *_, result_rest, result_alpha, _ = self._blocks(pullback_out)
+        np.multiply(self._combined_du, self._du, out=result_rest)
+        np.multiply(G, self._blocks(parameters)[0], out=self._product)
+        np.add.reduce(self._product, axis=1, out=result_alpha)
+        result_alpha *= 2.0
