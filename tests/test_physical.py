@@ -380,3 +380,19 @@ def test_log_cholesky_trust_region_bounds_each_coordinate_step(robots):
     np.testing.assert_allclose(
         large, LOG_CHOLESKY_TRUST * small / np.max(np.abs(small)), rtol=1e-9, atol=1e-14
     )  # 1e-9: θ + step rounds at ~1e-16 |θ| on steps of ~1e-2
+
+
+def test_the_map_keeps_few_buffers_and_evaluates_fresh_ones(panda_map):
+    """The map keeps its per-body views of the buffers it is handed (the control step hands
+    it the same few every step), but no more than a handful: forty calls, each with a new
+    output and new coordinates, leave at most that many kept, and each result is the map of
+    its own coordinates (a view kept for an array no longer in use would write elsewhere)."""
+    from adaptive_interaction.dynamics.log_cholesky_bodies import KEPT_ARRAYS
+
+    reference = [panda_map.to_parameters(random_coordinates(panda_map, seed)) for seed in range(3)]
+    for k in range(40):
+        theta = random_coordinates(panda_map, k % 3)
+        out = np.empty(panda_map.n_params)
+        assert panda_map.to_parameters(theta, out=out) is out
+        np.testing.assert_array_equal(out, reference[k % 3])  # same θ, same operations
+        assert len(panda_map._bodies._kept) <= KEPT_ARRAYS
