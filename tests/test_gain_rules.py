@@ -105,3 +105,19 @@ def test_the_task_sizes_follow_their_rules(force, stiffness, expected_gap) -> No
     )
     # A soft surface: the shift bound grows past 2 cm (100 N/m at 5 N needs 5 cm).
     assert task_sizing.max_shift(5.0, 100.0) == pytest.approx(2.0 * (0.003 + 0.05))
+
+
+def test_the_heavy_damping_warning_names_a_slider_s_units(tmp_path) -> None:
+    """K_D on a prismatic joint is a force per velocity (N s/m), not a torque's N m s/rad:
+    the warning that K_D is too heavy for the period says so, naming the slider's index."""
+    from .small_arms import RP_SHORT_SLIDER
+
+    path = tmp_path / "rp.urdf"
+    path.write_text(RP_SHORT_SLIDER)
+    robot = ai.load_robot(path, tip_frame="tcp")
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(robot), gains=ai.Gains(k_d=1e4))
+    q, zero = np.array([0.3, 0.1]), np.zeros(2)
+    with pytest.warns(
+        ai.errors.DivergingDamping, match=r"N m s/rad \(N s/m on the prismatic joint \[1\]\)"
+    ):
+        ctrl.step(q, zero, q, zero, zero, 1e-3)

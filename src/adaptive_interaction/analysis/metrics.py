@@ -18,7 +18,7 @@ from .identification_metrics import identification_metrics
 from .surface_metrics import surface_metrics
 
 #: The unit of each metric as ``run`` prints it: ``"× h_d"`` is a ratio to the set point,
-#: ``"rad|m"`` a joint error (metres on a slider).
+#: ``"rad|m"`` a joint error (metres on a slider), ``"N m|N"`` a joint torque (N on a slider).
 METRIC_UNITS: dict[str, str] = {
     "desired_force": "N",
     "contact_stiffness": "N/m",
@@ -46,11 +46,11 @@ METRIC_UNITS: dict[str, str] = {
     "peak_effort_fraction": "× effort limit",
     "task_peak_force": "× h_d",
     "free_phase_contact_force": "N",
-    "initial_torque_error": "N m",
-    "identified_torque_error": "N m",
+    "initial_torque_error": "N m|N",
+    "identified_torque_error": "N m|N",
     "torque_error_reduction": "×",
     "excited_combinations": "count",
-    "smallest_excitation": "1 (normalised)",
+    "smallest_excitation": "(normalised)",
     "excitation_condition": "×",
     "final_surface_force_error": "× h_d",
     "final_normal_angle_error": "rad",

@@ -258,7 +258,7 @@ def _identified_model(log: Log, scenario: Scenario, out: Path) -> dict[str, Any]
     numbers = fit[1]
     path, which = write_identified_urdf(log, scenario, out / "identified.urdf", fit)
     print(
-        f"  held-out torque error: initial {numbers['initial_torque_error']:.4g} N m, online "
+        f"  held-out torque error: initial {numbers['initial_torque_error']:.4g} N m|N, online "
         f"{numbers['online_torque_error']:.4g}, offline {numbers['offline_torque_error']:.4g}"
     )
     print(f"wrote {path} (the {which} estimate) and {path.with_suffix('.srdf').name}")

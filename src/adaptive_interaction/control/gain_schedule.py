@@ -110,7 +110,7 @@ class GainSchedule:
         if rate * dt > DIVERGING_DAMPING_STEP and not self._damping_warned:
             self._damping_warned = True  # (once per gains and period: a jitter moves dt)
             warnings.warn(
-                f"gains.k_d = {self._damping_bound} N m s/rad is too heavy for "
+                f"gains.k_d = {self._damping_bound} {_damping_unit(self.robot)} is too heavy for "
                 f"{self.robot.name} at dt = {dt:g} s: λ_max(B⁻¹ K_D) + Λ = {rate:.3g} /s at "
                 f"the first step's q, so (λ + Λ) dt = {rate * dt:.3g} > "
                 f"{DIVERGING_DAMPING_STEP:g}: the errors grow each period in a closed loop "
@@ -150,3 +150,11 @@ class GainSchedule:
     def changed(self) -> bool:
         """Whether the gains differ from the initial ones or are still blending."""
         return self.gains is not self.initial or self.blend is not None
+
+
+def _damping_unit(robot: Robot) -> str:
+    """``K_D``'s unit: N m s/rad, and N s/m on the prismatic joints (named by index)."""
+    sliders = [i for i, prismatic in enumerate(robot.prismatic) if prismatic]
+    if not sliders:
+        return "N m s/rad"
+    return f"N m s/rad (N s/m on the prismatic joint{'s' if len(sliders) > 1 else ''} {sliders})"
