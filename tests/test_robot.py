@@ -149,3 +149,11 @@ def test_a_grippers_two_fingers_are_one_end_whose_tool_is_the_hand():
         panda = ai.load_robot(root / "panda_description/urdf/panda.urdf", lock_off_chain=True)
     assert panda.tip_frame == "panda_hand_tcp" and panda.nv == 7
     assert {"panda_finger_joint1", "panda_finger_joint2"} <= set(panda.locked_joints)
+
+
+def test_a_robot_s_repr_is_one_line_that_names_it():
+    """Printed in a notebook or a log, a robot is its name, tip and wrench on one line, not
+    Pinocchio's multi-line model dump."""
+    robot = ai.load_robot("paper_2dof")
+    text = repr(robot)
+    assert "\n" not in text and "name='paper_2dof'" in text and "tip_frame='tip'" in text

@@ -37,7 +37,7 @@ class Robot:
     """
 
     name: str
-    model: pin.Model
+    model: pin.Model = field(repr=False)
     tip_frame: str
     tip_frame_id: int
     wrench: tuple[str, ...] = ("fx", "fy", "fz")
