@@ -353,3 +353,32 @@ def test_an_unknown_payload_is_identified_on_arms_the_urdf_barely_holds(arm):
     scenario = ai.scenarios.identification_first(task, payload=0.3)
     log = ai.simulate(scenario)
     assert contact_metrics(log, scenario)["final_force_error"] < 1e-4
+
+
+@pytest.mark.slow  # four short simulations (about 20 s)
+def test_a_campaign_runs_on_one_s_own_arm(tmp_path, capsys):
+    """A campaign takes one's own arm, as a scenario object (``ai.sweep``) and by path
+    (``sweep --robot``): each run is a randomised variant of the arm's task, scored, and the
+    CLI writes its summary. Two short runs in one process: the point is that the campaign
+    runs on an arm no scenario names, not its statistics."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    urdf = tmp_path / "light3.urdf"
+    urdf.write_text(LIGHT_3R)
+    robot = ai.load_robot(urdf, tip_frame="tool")
+    task = ai.scenarios.arm_task(robot, duration=4.0)
+    with ThreadPoolExecutor(1) as pool:
+        result = ai.sweep(task, runs=2, executor=pool, drive_error=0.0)
+    assert len(result.runs) == 2 and result.diverged == 0
+    assert result.scenario == task.name
+    # Two variants (their own seeds, surfaces and drives): each reached its surface and
+    # was scored; 4 s leave under a second of contact, so the errors are not the point.
+    assert all(np.isfinite(run["time_to_contact"]) for run in result.runs)
+    errors = [run["final_force_error"] for run in result.runs]
+    assert all(0.0 <= error <= 1.0 for error in errors) and errors[0] != errors[1]
+    out = tmp_path / "campaign"
+    argv = ["sweep", "--robot", str(urdf), "--tip-frame", "tool", "--runs", "2"]
+    argv += ["--workers", "1", "--duration", "4", "--no-progress", "--out", str(out)]
+    assert main(argv) == 0
+    written = json.loads(next(out.glob("sweep-*.json")).read_text())
+    assert "2 runs" in capsys.readouterr().out and "light3" in json.dumps(written)
