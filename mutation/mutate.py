@@ -59,10 +59,30 @@ TARGETS: dict[str, Target] = {
         ("test_laws.py", "test_controller.py", "test_physical.py", "test_consistent.py"),
     ),
     "observer": Target("estimation/observer.py", ("test_observer.py",)),
+    "step_period": Target(
+        "control/step_period.py",
+        ("test_gain_changes.py", "test_controller.py", "test_bumpless_changes.py"),
+    ),
+    "nonnegative_entries": Target(
+        "dynamics/nonnegative_entries.py",
+        ("test_physical.py", "test_massless_bodies.py", "test_consistent.py"),
+    ),
+    "friction_stiffness": Target("simulation/friction_stiffness.py", ("test_plants.py",)),
+    "momentum": Target("estimation/momentum.py", ("test_observer.py",)),
+    "wrench": Target("dynamics/wrench.py", ("test_wrench_selection.py", "test_controller.py")),
+    "augmented": Target("dynamics/augmented.py", ("test_regressor.py", "test_base_parameters.py")),
+    "joint_map": Target("simulation/mujoco/joint_map.py", ("test_mujoco.py",)),
 }
 
 #: Always copied into a sandbox's tests/ (fixtures and helpers the test files import).
-TEST_SUPPORT = ("__init__.py", "conftest.py", "arms.py")
+TEST_SUPPORT = (
+    "__init__.py",
+    "conftest.py",
+    "arms.py",
+    "small_arms.py",
+    "step_inputs.py",
+    "must_shows.py",
+)
 
 STATUS = re.compile(r"^\s+(\S+): (\w[\w ]*)$")
 

@@ -434,6 +434,15 @@ def test_the_period_bound_is_inclusive_and_int_steps_work(paper_robot):
     assert np.all(np.isfinite(fast.step(*_REST, 1)))  # Λ dt = 0.1
 
 
+def test_a_period_that_is_not_a_number_is_refused_after_a_good_step(paper_robot):
+    """The period's type is checked on every step, not only when its value changes: after
+    a step of 1 ms, a 0-d array holding 1 ms is refused as the first step refuses it."""
+    ctrl = ai.AdaptiveInteractionController(ai.Regressor(paper_robot), gains=ai.Gains(lam=10.0))
+    ctrl.step(*_REST, 1e-3)
+    with pytest.raises(ai.InvalidArgument, match="^dt: expected a real number, got array"):
+        ctrl.step(*_REST, np.array(1e-3))
+
+
 def test_default_gains_follow_the_estimated_wrench(paper_robot):
     """Without gains the controller takes ``Gains.for_robot(robot, wrench)`` for its own
     wrench selection (K_h has one entry per estimated component)."""

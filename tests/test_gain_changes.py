@@ -24,6 +24,15 @@ def test_a_new_slope_is_checked_against_the_period(paper_robot):
         ctrl.step(zero, zero, zero, zero, zero, 1e-3)
 
 
+def test_the_first_period_is_checked_whatever_its_value(paper_robot):
+    """A new controller checks its first step's period like any later one: dt = 1 s at the
+    paper's Λ = 10 /s (Λ dt = 10 > 0.5) is refused, and refused again on the next try."""
+    ctrl, zero = _controller(paper_robot), np.zeros(2)
+    for _ in range(2):
+        with pytest.raises(ai.InvalidArgument, match="^dt: .*Λ = 10 /s"):
+            ctrl.step(zero, zero, zero, zero, zero, 1.0)
+
+
 @pytest.mark.parametrize("blend_time", [0.1, 1.0])
 def test_a_blend_toward_a_too_steep_slope_is_refused_at_once(paper_robot, blend_time):
     """A blend reaches its end's Λ, so ``Λ dt ≤ 0.5`` is checked against the end from the

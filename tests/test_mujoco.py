@@ -76,6 +76,46 @@ def test_continuous_joints_round_trip(robots: dict[str, ai.Robot]) -> None:
     np.testing.assert_allclose(plant.q, q, atol=1e-14)
 
 
+#: Two continuous joints about z (no angle limits): q is (cos θ₁, sin θ₁, cos θ₂, sin θ₂).
+SPIN_2R = """<?xml version="1.0"?>
+<robot name="spin2">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value="0.5"/>
+    <inertia ixx="1e-4" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.1 0 0"/><mass value="0.3"/>
+    <inertia ixx="1e-4" iyy="7e-4" izz="7e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tool"/>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit effort="5" velocity="5"/></joint>
+  <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.2 0 0"/><axis xyz="0 0 1"/><limit effort="5" velocity="5"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="l2"/><child link="tool"/>
+    <origin xyz="0.2 0 0"/></joint>
+</robot>
+"""
+
+
+def test_an_arm_of_continuous_joints_only_round_trips(tmp_path, robots) -> None:
+    """An arm whose every joint is continuous (no angle crosses to MuJoCo as it is: each
+    is ``atan2(sin, cos)``) is set and read back, ``q`` to rounding and ``q̇`` exactly; a
+    reset without ``q`` starts at Pinocchio's neutral configuration, ``(1, 0)`` on every
+    continuous joint (a point of the unit circle), here and on the Kinova."""
+    path = tmp_path / "spin2.urdf"
+    path.write_text(SPIN_2R)
+    robot = ai.load_robot(path)
+    assert (robot.nq, robot.nv) == (4, 2)
+    plant = MujocoPlant(robot, None)
+    q = pin.randomConfiguration(robot.model, -np.ones(robot.nq), np.ones(robot.nq))
+    plant.reset(q, np.array([0.3, -0.2]))
+    np.testing.assert_allclose(plant.q, q, rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(plant.dq, [0.3, -0.2])
+    for arm in (robot, robots["kinova"]):
+        plant = MujocoPlant(arm, None)
+        np.testing.assert_array_equal(plant.joints.neutral(), pin.neutral(arm.model))
+        plant.reset(None)
+        np.testing.assert_allclose(plant.q, pin.neutral(arm.model), rtol=0, atol=1e-15)
+
+
 # --------------------------------------------------------------------------- the contact
 def _push(plant: MujocoPlant, robot: ai.Robot, q0: np.ndarray, force: np.ndarray) -> None:
     """Hold the tip against the surface with the Cartesian force ``force`` [N] on top of

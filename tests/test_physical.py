@@ -396,3 +396,44 @@ def test_the_map_keeps_few_buffers_and_evaluates_fresh_ones(panda_map):
         assert panda_map.to_parameters(theta, out=out) is out
         np.testing.assert_array_equal(out, reference[k % 3])  # same θ, same operations
         assert len(panda_map._bodies._kept) <= KEPT_ARRAYS
+
+
+@pytest.mark.parametrize("nonnegative", ["log", "clip"])
+def test_nonnegative_entries_map_exactly_the_indices_given(nonnegative):
+    """The friction / armature part of the map acts entry by entry on the indices it is
+    given, whatever their runs: after 10 inertial entries, ``[c, free, c, c, free, c]``
+    (runs of one and two). The constrained entries map by ``e^θ`` (log) or ``max(θ, 0)``
+    (clip), the free ones are ``π = θ``; the inverse, the pullback, the Jacobian's
+    diagonal and the projection follow the same split. (The library's regressors give one
+    run; the class does not rely on it.)"""
+    from adaptive_interaction.dynamics.nonnegative_entries import NonnegativeEntries
+
+    n, constrained = 16, np.array([10, 12, 13, 15])
+    entries = NonnegativeEntries(n, 10, constrained, nonnegative)
+    mask = np.zeros(n, dtype=bool)
+    mask[constrained] = True
+    free, part = ~mask & (np.arange(n) >= 10), slice(10, n)
+    theta = np.full(n, np.nan)  # the inertial entries are not this part's
+    theta[part] = [-0.5, 0.7, 0.3, -1.2, -0.4, 0.9]
+    pi = np.full(n, np.nan)
+    entries.parameters(theta, pi)
+    expected = theta.copy()
+    expected[mask] = np.exp(theta[mask]) if nonnegative == "log" else np.maximum(theta[mask], 0)
+    np.testing.assert_allclose(pi[part], expected[part], rtol=1e-15, atol=0)
+    assert np.all(np.isnan(pi[:10]))  # nothing written before n_inertial
+    log = nonnegative == "log"
+    back = np.full(n, np.nan)
+    entries.coordinates(np.where(mask, np.abs(theta) + 0.1, theta), back)
+    inverse = np.where(mask, np.log(np.abs(theta) + 0.1) if log else np.abs(theta) + 0.1, theta)
+    np.testing.assert_allclose(back[part], inverse[part], rtol=1e-15, atol=0)
+    gradient = np.linspace(-1.0, 1.0, n)
+    pulled = np.full(n, np.nan)
+    entries.pullback(gradient, pi, pulled)
+    slope = np.where(mask & log, pi, 1.0)  # ∂π/∂θ: π on the log entries, else 1
+    np.testing.assert_allclose(pulled[part], (slope * gradient)[part], rtol=1e-15, atol=0)
+    np.testing.assert_allclose(entries.jacobian_diagonal(theta), slope[part], rtol=1e-15)
+    projected = theta.copy()
+    entries.project(projected)
+    clipped = np.where(mask & (not log), np.maximum(theta, 0.0), theta)
+    np.testing.assert_array_equal(projected[part], clipped[part])
+    assert np.all(projected[free] == theta[free])

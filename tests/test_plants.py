@@ -6,6 +6,7 @@ Tolerances are the plants' acceptance targets, relative to the set point h_d.
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -106,18 +107,19 @@ def test_a_frictional_contact_plane_keeps_its_friction(plant):
         assert friction == 0.3
 
 
-def _stiff_light_arm(tmp_path) -> ai.Robot:
+def _stiff_light_arm(tmp_path, dynamics: str = '<dynamics damping="1.5"/>') -> ai.Robot:
     """LIGHT_3R with 1.5 N m s/rad of viscous friction on its 0.1 kg last link: about
-    λ_max(B⁻¹ F) = 4.5e3 /s, beyond RK4's stability at 1 ms (as Tiago's wrist, 4.4e3 /s)."""
+    λ_max(B⁻¹ F) = 4.5e3 /s, beyond RK4's stability at 1 ms (as Tiago's wrist, 4.4e3 /s)
+    (or with the ``<dynamics>`` element given, on that joint)."""
     from .small_arms import LIGHT_3R
 
     text = LIGHT_3R.replace(
         '<limit lower="-2.5" upper="2.5" effort="5" velocity="5"/></joint>\n'
         '  <joint name="tool_joint"',
         '<limit lower="-2.5" upper="2.5" effort="5" velocity="5"/>'
-        '<dynamics damping="1.5"/></joint>\n  <joint name="tool_joint"',
+        f'{dynamics}</joint>\n  <joint name="tool_joint"',
     )
-    assert 'damping="1.5"' in text
+    assert dynamics in text
     path = tmp_path / "stiff3.urdf"
     path.write_text(text)
     return ai.load_robot(path)
@@ -140,7 +142,16 @@ def test_friction_too_stiff_for_rk4_is_warned_with_what_works(tmp_path):
     with stiff as record, pytest.raises(ai.errors.SimulationDiverged):
         for _ in range(500):
             plant.step(np.zeros(3), 1e-3)
-    substeps = int(re.search(r"substeps >= (\d+)", str(record[0].message)).group(1))
+    message = str(record[0].message)
+    # The warning points at the caller's code, not inside the library.
+    library = Path(ai.__file__).resolve().parent
+    assert library not in Path(record[0].filename).resolve().parents
+    # The λ h it quotes (3 significant digits) is the one that diverged.
+    claimed = float(re.search(r"λ_max\(B⁻¹ F\) h = (\S+) >", message).group(1))
+    assert claimed == pytest.approx(rate * 1e-3, rel=1e-2)
+    substeps = int(re.search(r"substeps >= (\d+)", message).group(1))
+    # The least count that puts λ h within 90 % of RK4's interval, not just any that does.
+    assert rate * 1e-3 / substeps <= 0.9 * RK4_STABLE_STEP < rate * 1e-3 / (substeps - 1)
     for options in ({"substeps": substeps}, {"integrator": "implicit-euler"}):
         plant = ai.simulation.PinocchioPlant(robot, None, **options)
         plant.reset(q0)
@@ -149,3 +160,76 @@ def test_friction_too_stiff_for_rk4_is_warned_with_what_works(tmp_path):
             for _ in range(500):
                 plant.step(np.zeros(3), 1e-3)
         assert np.all(np.isfinite(plant.q)) and np.max(np.abs(plant.dq)) < 50.0
+
+
+def test_friction_rate_is_the_fastest_decay_of_the_friction(tmp_path):
+    """``λ_max(B⁻¹ F)``, compared with the eigenvalues of the non-symmetric ``B⁻¹ F`` (an
+    independent route to the same spectrum, to 1e-9 relative): with 0.5 N m s/rad on the
+    last joint (every damping below 1), and with the Coulomb law's slope at rest added
+    (``F_c / v_c`` = 0.02 / 0.01 = 2 N m s/rad, five times the rate); an arm without
+    friction imposes no decay."""
+    from adaptive_interaction.control.gains import mass_matrix
+    from adaptive_interaction.simulation.friction_stiffness import friction_rate
+
+    from .small_arms import LIGHT_3R
+
+    robot = _stiff_light_arm(tmp_path, '<dynamics damping="0.5" friction="0.02"/>')
+    q = np.array([0.0, 0.5, 0.5])
+    inverse = np.linalg.inv(mass_matrix(robot, q))
+    for coulomb_velocity, friction in ((None, [0.0, 0.0, 0.5]), (0.01, [0.0, 0.0, 2.5])):
+        expected = np.max(np.linalg.eigvals(inverse @ np.diag(friction)).real)
+        rate, index = friction_rate(robot, q, coulomb_velocity)
+        assert rate == pytest.approx(expected, rel=1e-9)
+        assert robot.joint_names[index] == "j3"
+    path = tmp_path / "plain3.urdf"
+    path.write_text(LIGHT_3R)
+    assert friction_rate(ai.load_robot(path), q)[0] == 0.0
+
+
+def test_accurate_integrator_takes_the_fewest_stable_rk4_substeps(tmp_path):
+    """``accurate_integrator`` gives RK4 at the fewest substeps that keep λ h within 90 %
+    of its interval, λ including the smooth Coulomb law's slope at rest; one step without
+    friction; ``None`` beyond 16 substeps (semi-implicit Euler then): 15.5 periods' worth
+    of λ h is 16 substeps, 16.5 is too many."""
+    from adaptive_interaction.simulation.friction_stiffness import (
+        COULOMB_VELOCITY,
+        MAX_RK4_SUBSTEPS,
+        RK4_STABLE_STEP,
+        accurate_integrator,
+        friction_rate,
+    )
+
+    from .small_arms import LIGHT_3R
+
+    q = np.array([0.0, 0.5, 0.5])
+    path = tmp_path / "plain3.urdf"
+    path.write_text(LIGHT_3R)
+    assert accurate_integrator(ai.load_robot(path), q, 1e-3) == ("rk4", 1)
+    robot = _stiff_light_arm(tmp_path, '<dynamics damping="0.5" friction="0.02"/>')
+    rate, _ = friction_rate(robot, q, COULOMB_VELOCITY)  # 7.5e3 /s, 1.5e3 of it viscous
+    integrator, substeps = accurate_integrator(robot, q, 1e-3)
+    assert integrator == "rk4" and substeps > 1
+    assert rate * 1e-3 / substeps <= 0.9 * RK4_STABLE_STEP < rate * 1e-3 / (substeps - 1)
+    period = 0.9 * RK4_STABLE_STEP / rate  # λ h = 90 % of the interval
+    assert MAX_RK4_SUBSTEPS == 16
+    assert accurate_integrator(robot, q, 15.5 * period) == ("rk4", 16)
+    assert accurate_integrator(robot, q, 16.5 * period) is None
+
+
+def test_a_stiff_slider_is_named_in_its_own_unit(tmp_path):
+    """A prismatic joint's viscous friction is quoted in N s/m: 5 N s/m on the 0.5 kg ram
+    of the Cartesian pair is λ = 10 /s, beyond RK4 at a coarse 1 s step."""
+    from adaptive_interaction.simulation.friction_stiffness import warn_if_stiff
+
+    from .small_arms import CARTESIAN_XZ
+
+    text = CARTESIAN_XZ.replace(
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="100" velocity="1"/>',
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="100" velocity="1"/>'
+        '<dynamics damping="5"/>',
+    )
+    assert 'damping="5"' in text
+    path = tmp_path / "xz.urdf"
+    path.write_text(text)
+    with pytest.warns(ai.errors.StiffPlant, match=r"joint 'z' \(5 N s/m\) is too stiff"):
+        warn_if_stiff(ai.load_robot(path), np.zeros(2), 1.0, 1, "rk4")

@@ -119,6 +119,25 @@ def test_augmented_regressor_adds_jacobian_transpose_columns(robots, name):
     np.testing.assert_allclose(Y_a @ np.concatenate([regressor.true_parameters(), S_h]), expected)
 
 
+def test_augmented_regressor_takes_the_given_wrench_and_names_a_bad_q(robots):
+    """``wrench`` selects the columns ``Jᵀ Sᵀ`` (not the robot's default): with ``("mz",
+    "fx")`` the last two columns are the ``mz`` and ``fx`` rows of the tip Jacobian, in that
+    order; the regressor's columns are unchanged. A ``q`` of the wrong length is refused
+    as ``q``."""
+    robot = robots["panda"]
+    regressor = ai.Regressor(robot)
+    q, dq, dq_r, ddq_r = random_state(robot, np.random.default_rng(12))
+    Y_a = augmented_regressor(regressor, q, dq, dq_r, ddq_r, wrench=("mz", "fx"))
+    assert Y_a.shape == (robot.nv, regressor.n_params + 2)
+    J = pin.computeFrameJacobian(
+        robot.model, robot.model.createData(), q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
+    )
+    np.testing.assert_array_equal(Y_a[:, regressor.n_params :], J[[5, 0]].T)
+    np.testing.assert_array_equal(Y_a[:, : regressor.n_params], regressor(q, dq, dq_r, ddq_r))
+    with pytest.raises(ai.InvalidArgument, match="^q: "):
+        augmented_regressor(regressor, q[:-1], dq, dq_r, ddq_r)
+
+
 def test_column_energy_is_mean_square(paper_robot):
     regressor = ai.Regressor(paper_robot)
     rng = np.random.default_rng(0)
