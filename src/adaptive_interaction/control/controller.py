@@ -120,7 +120,11 @@ class AdaptiveInteractionController(ViewsNotCopied):
         self._jacobian = WrenchJacobian(model, self.robot.tip_frame_id, self._selection)
         r = len(self.wrench_indices)
         self._input_shapes = ((model.nq,), (nv,), (model.nq,), (nv,), (nv,))
-
+        # The gains are checked first (StepPeriod), before the estimates' arguments.
+        self._buffers = StepBuffers(model, p, r)
+        self._estimate, self._mixing = self._buffers.estimate, self._buffers.mixing
+        self._frozen = FrozenParameterDynamics(regressor)
+        self._period = StepPeriod(gains, self.robot, self._estimate, self._mixing, self._frozen)
         self._initial_parameters = _initial_parameters(regressor, initial_parameters)
         initial_wrench = np.zeros(6) if initial_wrench is None else initial_wrench
         self._initial_wrench = self._selection.part("initial_wrench", initial_wrench, False)
@@ -130,10 +134,6 @@ class AdaptiveInteractionController(ViewsNotCopied):
         names = regressor.parameter_names
         self._limits = limits_of(self.safeguards, names, self.wrench, nv, initial)
         self.parametrization = parametrization
-        self._buffers = StepBuffers(model, p, r)
-        self._estimate, self._mixing = self._buffers.estimate, self._buffers.mixing
-        self._frozen = FrozenParameterDynamics(regressor)
-        self._period = StepPeriod(gains, self.robot, self._estimate, self._mixing, self._frozen)
         inverse_gain = self._period.gain.inverse_parameter_gain
         self._consistent = (
             LogCholeskyLaw(regressor, self._initial_parameters, inverse_gain, relinearization)

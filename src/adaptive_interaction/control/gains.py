@@ -215,12 +215,13 @@ def adaptation_gain(
     """A matrix ``K_π`` for law (8) under which every excited direction adapts at ``rate``.
 
     With the information matrix ``M = mean(Yᵀ Y)`` of a planned trajectory (eq. 12,
-    :meth:`Regressor.information_matrix`), ``K_π = M / rate`` makes the averaged error
-    dynamics ``π̃̇ ≈ −K_π⁻¹ M π̃ / K_D`` isotropic: every excited direction converges at
-    ``rate / K_D`` instead of at a speed set by its own, possibly tiny, eigenvalue. The
-    matrix is computed in column-normalised coordinates and regularised by
-    ``regularization`` (relative to the largest normalised eigenvalue), so directions that
-    the trajectory does not excite adapt slowly instead of not at all. Any symmetric
+    :func:`~adaptive_interaction.dynamics.information.information_matrix`),
+    ``K_π = M / rate`` makes the averaged error dynamics ``π̃̇ ≈ −K_π⁻¹ M π̃ / K_D``
+    isotropic: every excited direction converges at ``rate / K_D`` instead of at a speed
+    set by its own, possibly tiny, eigenvalue. The matrix is computed in column-normalised
+    coordinates and regularised by ``regularization`` (relative to the largest normalised
+    eigenvalue), so directions that the trajectory does not excite adapt slowly instead of
+    not at all. Any symmetric
     positive definite ``K_π`` keeps the Lyapunov argument (9)–(10).
 
     Args:
