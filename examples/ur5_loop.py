@@ -16,7 +16,6 @@ import numpy as np
 import pinocchio as pin
 
 import adaptive_interaction as ai
-from adaptive_interaction.simulation.friction_stiffness import friction_rate
 
 robot = ai.load_robot("ur5")
 model, data = robot.model, robot.model.createData()
@@ -41,7 +40,7 @@ def reference(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 # The explicit velocity step below is stable while DT · λ_max(B⁻¹ F) < 2. Another URDF's
 # friction can be stiffer (Tiago's wrist: 4.4 at 1 kHz): this loop then diverges, and the
 # library's plant, which takes the friction implicitly, is the one to use.
-rate, joint = friction_rate(robot, Q0)
+rate, joint = ai.simulation.friction_rate(robot, Q0)
 if rate * DT >= 2.0:
     raise SystemExit(
         f"{robot.name}: joint {robot.joint_names[joint]!r}'s viscous friction is too stiff "

@@ -22,6 +22,7 @@ from .build import build_controller, build_plant, build_tracker, task_start_conf
 from .curved_surfaces import ContactCylinder, ContactSphere
 from .drives import DriveError
 from .faults import Disturbances, Faults, PayloadChange, SurfaceStep
+from .friction_stiffness import friction_rate
 from .log import Log, Recorder
 from .plant import INTEGRATORS, PinocchioPlant, Plant
 from .run import simulate
@@ -59,6 +60,7 @@ __all__ = [
     "build_controller",
     "build_plant",
     "build_tracker",
+    "friction_rate",
     "simulate",
     "task_start_configuration",
 ]
