@@ -76,33 +76,14 @@ def test_continuous_joints_round_trip(robots: dict[str, ai.Robot]) -> None:
     np.testing.assert_allclose(plant.q, q, atol=1e-14)
 
 
-#: Two continuous joints about z (no angle limits): q is (cos θ₁, sin θ₁, cos θ₂, sin θ₂).
-SPIN_2R = """<?xml version="1.0"?>
-<robot name="spin2">
-  <link name="base"/>
-  <link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value="0.5"/>
-    <inertia ixx="1e-4" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="l2"><inertial><origin xyz="0.1 0 0"/><mass value="0.3"/>
-    <inertia ixx="1e-4" iyy="7e-4" izz="7e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="tool"/>
-  <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/>
-    <axis xyz="0 0 1"/><limit effort="5" velocity="5"/></joint>
-  <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/>
-    <origin xyz="0.2 0 0"/><axis xyz="0 0 1"/><limit effort="5" velocity="5"/></joint>
-  <joint name="tool_joint" type="fixed"><parent link="l2"/><child link="tool"/>
-    <origin xyz="0.2 0 0"/></joint>
-</robot>
-"""
-
-
-def test_an_arm_of_continuous_joints_only_round_trips(tmp_path, robots) -> None:
+def test_an_arm_of_continuous_joints_only_round_trips(robots) -> None:
     """An arm whose every joint is continuous (no angle crosses to MuJoCo as it is: each
     is ``atan2(sin, cos)``) is set and read back, ``q`` to rounding and ``q̇`` exactly; a
     reset without ``q`` starts at Pinocchio's neutral configuration, ``(1, 0)`` on every
     continuous joint (a point of the unit circle), here and on the Kinova."""
-    path = tmp_path / "spin2.urdf"
-    path.write_text(SPIN_2R)
-    robot = ai.load_robot(path)
+    from .arms import load
+
+    robot = load("double-pendulum-continuous")  # example-robot-data's: two continuous joints
     assert (robot.nq, robot.nv) == (4, 2)
     plant = MujocoPlant(robot, None)
     q = pin.randomConfiguration(robot.model, -np.ones(robot.nq), np.ones(robot.nq))

@@ -8,11 +8,10 @@ controller builds the same rows, transposed, into its own buffers at each step.
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
-from .._validation import FloatArray, vector
+from .._validation import FloatArray
 from .regressor import Regressor
-from .wrench import wrench_indices
+from .wrench import WrenchJacobian, WrenchSelection
 
 
 def augmented_regressor(
@@ -31,10 +30,6 @@ def augmented_regressor(
         wrench: The components ``S`` selects (default: the robot's).
     """
     robot = regressor.robot
-    indices = wrench_indices(robot.wrench if wrench is None else wrench)
-    q = vector("q", q, robot.nq)
-    Y = regressor(q, dq, dq_r, ddq_r)
-    J = pin.computeFrameJacobian(
-        robot.model, robot.model.createData(), q, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
-    )
-    return np.hstack([Y, J[list(indices)].T])
+    selection = WrenchSelection(robot.wrench if wrench is None else wrench)
+    JS = WrenchJacobian(robot.model, robot.tip_frame_id, selection)(q)  # (checks q)
+    return np.hstack([regressor(q, dq, dq_r, ddq_r), JS.T])
